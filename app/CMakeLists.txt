@@ -1,0 +1,28 @@
+# app/: the only layer that knows all the others. vrcm_app holds the main window and the
+# wiring so tests can drive it; vrcm-planner is the GUI, vrcm the headless command line.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/app/Version.h)
+
+file(GLOB VRCM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER VRCM_APP_SOURCES EXCLUDE REGEX "planner_main\\.cpp$")
+file(GLOB VRCM_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+add_library(vrcm_app STATIC ${VRCM_APP_SOURCES} ${VRCM_APP_HEADERS})
+set_target_properties(vrcm_app PROPERTIES AUTOMOC ON)
+target_include_directories(vrcm_app PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(vrcm_app
+  PUBLIC vrcm_widgets vrcm_devices vrcm_control Qt5::Widgets Qt5::Charts
+  PRIVATE ${VTK_LIBRARIES} nlohmann_json::nlohmann_json vrcm_warnings)
+target_compile_definitions(vrcm_app PUBLIC VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
+vtk_module_autoinit(TARGETS vrcm_app MODULES ${VTK_LIBRARIES})
+
+add_executable(vrcm-planner planner_main.cpp)
+target_link_libraries(vrcm-planner PRIVATE vrcm_app ${VTK_LIBRARIES} vrcm_warnings)
+vtk_module_autoinit(TARGETS vrcm-planner MODULES ${VTK_LIBRARIES})
+
+# The headless command line: control + devices, plus QtGui/Charts only to write PNG plots
+# on Qt's offscreen platform (no X display needed).
+file(GLOB VRCM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(vrcm ${VRCM_CLI_SOURCES})
+target_include_directories(vrcm PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(vrcm PRIVATE vrcm_devices vrcm_control Qt5::Gui Qt5::Charts Qt5::Widgets
+  nlohmann_json::nlohmann_json Threads::Threads vrcm_warnings)
+target_compile_definitions(vrcm PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")

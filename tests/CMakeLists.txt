@@ -1,0 +1,54 @@
+include(GoogleTest)
+set(VRCM_XVFB xvfb-run -a -s "-screen 0 1280x1024x24")
+
+# One executable per layer, mirroring the source tree. Headless layers list their tests
+# individually in CTest; GUI layers run as one CTest entry each under Xvfb (Qt's xcb
+# platform is the only one that renders VTK here).
+function(vrcm_headless_tests name)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  add_executable(test_${name} ${_src})
+  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main vrcm_warnings)
+  target_compile_definitions(test_${name} PRIVATE
+    VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(test_${name} TEST_PREFIX "${name}." DISCOVERY_MODE PRE_TEST
+    PROPERTIES TIMEOUT 600)
+endfunction()
+
+function(vrcm_gui_tests name)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  add_executable(test_${name} ${_src})
+  set_target_properties(test_${name} PROPERTIES AUTOMOC ON)
+  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest Qt5::Test vrcm_warnings)
+  target_compile_definitions(test_${name} PRIVATE
+    VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  vtk_module_autoinit(TARGETS test_${name} MODULES ${VTK_LIBRARIES})
+  add_test(NAME ${name}.gui COMMAND ${VRCM_XVFB} $<TARGET_FILE:test_${name}>)
+  set_tests_properties(${name}.gui PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+endfunction()
+
+vrcm_headless_tests(control vrcm_control)
+vrcm_headless_tests(devices vrcm_devices nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads)
+vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
+vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
+vrcm_gui_tests(app vrcm_app ${VTK_LIBRARIES})
+
+# control/ links neither Qt nor VTK: check the built test binary's dynamic dependencies.
+if(TARGET test_control)
+  add_test(NAME control.links_without_qt_or_vtk
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_control>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui_deps.cmake)
+endif()
+
+# The command line's behaviour as a user sees it (exit codes, JSON, errors).
+file(GLOB _cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(_t IN LISTS _cli_tests)
+  get_filename_component(_n ${_t} NAME_WE)
+  add_test(NAME cli.${_n} COMMAND bash ${_t} $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
+  set_tests_properties(cli.${_n} PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+endforeach()
