@@ -1,58 +1,197 @@
 #include "render/Scene.h"
 
 #include <vtkActor.h>
+#include <vtkArrowSource.h>
 #include <vtkAxesActor.h>
 #include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCaptionActor2D.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCubeSource.h>
 #include <vtkLineSource.h>
+#include <vtkMatrix4x4.h>
 #include <vtkNew.h>
 #include <vtkOrientationMarkerWidget.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkPolyDataNormals.h>
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkTubeFilter.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
 
 namespace vrcm {
 
 namespace {
 
+constexpr double kSphereRadiusMm = 4.0;
+constexpr double kNeedleRadiusMm = 1.0;
+constexpr double kTipLengthMm = 8.0;
+constexpr double kStageArrowMmPerUnit = 40.0;
+constexpr double kPathColor[3] = {0.95, 0.85, 0.30};
+constexpr double kStatusColor[3] = {0.95, 0.95, 0.95};
+constexpr double kLegendColor[3] = {0.85, 0.87, 0.90};
+
+void setColor(vtkActor* a, const double c[3]) { a->GetProperty()->SetColor(c[0], c[1], c[2]); }
+
+void styleLabel(vtkTextProperty* p, const double c[3], int size) {
+    p->SetFontSize(size);
+    p->SetBold(true);
+    p->SetColor(c[0], c[1], c[2]);
+    p->SetShadow(true);
+}
+
+// A unit vector perpendicular to n, chosen deterministically (tracker x, else y, projected).
+Vector3d perpendicularTo(const Vector3d& n) {
+    Vector3d seed = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+    Vector3d p = seed - seed.dot(n) * n;
+    return p.normalized();
+}
+
+// A view-up vector perpendicular to the viewing direction: the tracker's z when possible.
+Vector3d viewUpFor(const Vector3d& viewDir) {
+    const Vector3d dir = viewDir.normalized();
+    Vector3d up = Vector3d::UnitZ();
+    if (std::abs(up.dot(dir)) > 0.95) up = Vector3d::UnitY();
+    up = up - up.dot(dir) * dir;
+    return up.normalized();
+}
+
 struct LabelledSphere {
     vtkNew<vtkSphereSource> source;
     vtkNew<vtkActor> actor;
     vtkNew<vtkBillboardTextActor3D> label;
+    Vector3d center = Vector3d::Zero();
 
-    void build(vtkRenderer* r, const double color[3], const char* text) {
-        source->SetRadius(4.0);
+    void build(vtkRenderer* r, const double color[3], const char* text, double radius) {
+        source->SetRadius(radius);
         source->SetThetaResolution(32);
         source->SetPhiResolution(24);
         vtkNew<vtkPolyDataMapper> mapper;
         mapper->SetInputConnection(source->GetOutputPort());
         actor->SetMapper(mapper);
-        actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+        setColor(actor, color);
         actor->GetProperty()->SetAmbient(0.35);
         actor->GetProperty()->SetDiffuse(0.75);
         label->SetInput(text);
-        label->GetTextProperty()->SetFontSize(16);
-        label->GetTextProperty()->SetBold(true);
-        label->GetTextProperty()->SetColor(color[0], color[1], color[2]);
-        label->GetTextProperty()->SetShadow(true);
+        styleLabel(label->GetTextProperty(), color, 16);
         label->SetDisplayOffset(10, 10);
         r->AddActor(actor);
         r->AddActor(label);
     }
     void place(const Vector3d& p) {
+        center = p;
         source->SetCenter(p.x(), p.y(), p.z());
         label->SetPosition(p.x(), p.y(), p.z());
     }
     void setVisible(bool v) {
         actor->SetVisibility(v);
         label->SetVisibility(v);
+    }
+    bool visible() const { return actor->GetVisibility() != 0; }
+};
+
+// A tube along a segment.
+struct Tube {
+    vtkNew<vtkLineSource> line;
+    vtkNew<vtkTubeFilter> tube;
+    vtkNew<vtkActor> actor;
+
+    void build(vtkRenderer* r, const double color[3], double radius, int sides = 20) {
+        tube->SetInputConnection(line->GetOutputPort());
+        tube->SetRadius(radius);
+        tube->SetNumberOfSides(sides);
+        tube->CappingOn();
+        vtkNew<vtkPolyDataMapper> mapper;
+        mapper->SetInputConnection(tube->GetOutputPort());
+        actor->SetMapper(mapper);
+        setColor(actor, color);
+        r->AddActor(actor);
+    }
+    void place(const Vector3d& a, const Vector3d& b) {
+        line->SetPoint1(a.data());
+        line->SetPoint2(b.data());
+    }
+};
+
+// Three arrows for the columns of a stage matrix.
+struct StageArrows {
+    std::array<vtkSmartPointer<vtkActor>, 3> arrows;
+    std::array<vtkSmartPointer<vtkBillboardTextActor3D>, 3> labels;
+    bool shown = false;
+
+    void build(vtkRenderer* r, bool calibrated) {
+        static const double colors[3][3] = {{1.0, 0.55, 0.20}, {0.75, 0.95, 0.25}, {0.30, 0.70, 1.0}};
+        static const char* names[3] = {"s1", "s2", "s3"};
+        vtkNew<vtkArrowSource> source;
+        source->SetShaftResolution(16);
+        source->SetTipResolution(24);
+        source->SetTipLength(0.22);
+        source->SetTipRadius(0.07);
+        source->SetShaftRadius(0.022);
+        for (int i = 0; i < 3; ++i) {
+            arrows[i] = vtkSmartPointer<vtkActor>::New();
+            vtkNew<vtkPolyDataMapper> mapper;
+            mapper->SetInputConnection(source->GetOutputPort());
+            arrows[i]->SetMapper(mapper);
+            if (calibrated) {
+                setColor(arrows[i], colors[i]);
+            } else {
+                // The truth: pale and see-through, so the calibrated arrow reads on top of it.
+                const double pale[3] = {0.5 * colors[i][0] + 0.5, 0.5 * colors[i][1] + 0.5,
+                                        0.5 * colors[i][2] + 0.5};
+                setColor(arrows[i], pale);
+                arrows[i]->GetProperty()->SetOpacity(0.45);
+            }
+            arrows[i]->SetVisibility(false);
+            r->AddActor(arrows[i]);
+            labels[i] = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+            labels[i]->SetInput(calibrated ? names[i] : "");
+            styleLabel(labels[i]->GetTextProperty(), colors[i], 13);
+            labels[i]->SetVisibility(false);
+            r->AddActor(labels[i]);
+        }
+    }
+    void place(const Matrix3d& m, const Vector3d& origin) {
+        for (int i = 0; i < 3; ++i) {
+            const Vector3d col = m.col(i);
+            const double len = std::max(col.norm(), 1e-9) * kStageArrowMmPerUnit;
+            const Vector3d dir = col.normalized();
+            const Vector3d e2 = perpendicularTo(dir);
+            const Vector3d e3 = dir.cross(e2);
+            // The arrow source points along +x from 0 to 1; map x to the axis, and keep the
+            // cross-section a fixed size whatever the scale.
+            const double width = kStageArrowMmPerUnit;
+            vtkNew<vtkMatrix4x4> mat;
+            for (int row = 0; row < 3; ++row) {
+                mat->SetElement(row, 0, dir[row] * len);
+                mat->SetElement(row, 1, e2[row] * width);
+                mat->SetElement(row, 2, e3[row] * width);
+                mat->SetElement(row, 3, origin[row]);
+            }
+            arrows[i]->SetUserMatrix(mat);
+            const Vector3d tip = origin + dir * (len + 4.0);
+            labels[i]->SetPosition(tip.x(), tip.y(), tip.z());
+        }
+    }
+    void setVisible(bool v) {
+        for (int i = 0; i < 3; ++i) {
+            arrows[i]->SetVisibility(v);
+            labels[i]->SetVisibility(v);
+        }
     }
 };
 
@@ -63,11 +202,50 @@ struct Scene::Impl {
     vtkNew<vtkAxesActor> trackerAxes;
     vtkNew<vtkAxesActor> markerAxes;
     vtkSmartPointer<vtkOrientationMarkerWidget> marker;
+
     LabelledSphere entry, target;
-    vtkNew<vtkLineSource> pathSource;
-    vtkNew<vtkTubeFilter> pathTube;
-    vtkNew<vtkActor> pathActor;
-    bool hasPlan = false;
+    Tube path;
+
+    // Skin: exact cylinder parameters (for picking) and the drawn mesh.
+    vtkNew<vtkPolyData> skinMesh;
+    vtkNew<vtkPolyDataNormals> skinNormals;
+    vtkNew<vtkActor> skinActor;
+    bool hasSkin = false;
+    Vector3d skinCenter = Vector3d::Zero(), skinNormal = Vector3d::UnitZ();
+    Vector3d skinE1 = Vector3d::UnitX(), skinE2 = Vector3d::UnitY();
+    double skinRadius = 220.0, skinHalf = 80.0;
+
+    Tube shaft, tipSegment;
+    vtkNew<vtkSphereSource> tipSphereSource;
+    vtkNew<vtkActor> tipSphere;
+    bool hasNeedle = false;
+    Vector3d needleTip = Vector3d::Zero(), needleBase = Vector3d::Zero();
+
+    vtkNew<vtkActor> sensorBox;
+    vtkNew<vtkActor> sensorAxes;
+
+    vtkNew<vtkPoints> trailPoints;
+    vtkNew<vtkCellArray> trailLines;
+    vtkNew<vtkPolyData> trailData;
+    vtkNew<vtkActor> trailActor;
+
+    LabelledSphere rcm;
+
+    StageArrows calibratedStage, trueStage;
+    bool trueStageWanted = false;
+
+    vtkNew<vtkTextActor> statusText;
+    vtkNew<vtkTextActor> insertionText;
+    vtkNew<vtkTextActor> legendText;
+
+    void updateLegend() {
+        std::string s;
+        if (calibratedStage.shown) s += "stage axes s1 s2 s3: calibrated (solid)";
+        if (trueStage.shown && trueStageWanted)
+            s += std::string(s.empty() ? "stage axes: " : "\n") + "true (pale)";
+        legendText->SetInput(s.c_str());
+        legendText->SetVisibility(!s.empty());
+    }
 };
 
 Scene::Scene() : d(std::make_unique<Impl>()) {
@@ -92,19 +270,131 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     }
     r->AddActor(d->trackerAxes);
 
-    d->entry.build(r, kEntryColor, "Entry");
-    d->target.build(r, kTargetColor, "Target");
+    // Skin first among the translucent props; the mesh is filled by setSkin.
+    d->skinNormals->SetInputData(d->skinMesh);
+    d->skinNormals->SplittingOff();
+    d->skinNormals->ConsistencyOn();
+    vtkNew<vtkPolyDataMapper> skinMapper;
+    skinMapper->SetInputConnection(d->skinNormals->GetOutputPort());
+    d->skinActor->SetMapper(skinMapper);
+    setColor(d->skinActor, kSkinColor);
+    d->skinActor->GetProperty()->SetOpacity(0.42);
+    d->skinActor->GetProperty()->SetSpecular(0.15);
+    d->skinActor->GetProperty()->BackfaceCullingOff();
+    r->AddActor(d->skinActor);
 
-    d->pathTube->SetInputConnection(d->pathSource->GetOutputPort());
-    d->pathTube->SetRadius(0.8);
-    d->pathTube->SetNumberOfSides(16);
-    vtkNew<vtkPolyDataMapper> pathMapper;
-    pathMapper->SetInputConnection(d->pathTube->GetOutputPort());
-    d->pathActor->SetMapper(pathMapper);
-    d->pathActor->GetProperty()->SetColor(0.95, 0.85, 0.30);
-    d->pathActor->GetProperty()->SetOpacity(0.8);
-    r->AddActor(d->pathActor);
+    d->entry.build(r, kEntryColor, "Entry", kSphereRadiusMm);
+    d->target.build(r, kTargetColor, "Target", kSphereRadiusMm);
+    d->path.build(r, kPathColor, 0.8, 16);
+    d->path.actor->GetProperty()->SetOpacity(0.8);
+
+    // Needle: a grey shaft, an orange tip segment and a bead at the very tip.
+    d->shaft.build(r, kNeedleColor, kNeedleRadiusMm);
+    d->shaft.actor->GetProperty()->SetSpecular(0.6);
+    d->shaft.actor->GetProperty()->SetSpecularPower(30);
+    d->tipSegment.build(r, kTipColor, kNeedleRadiusMm * 1.05);
+    d->tipSegment.actor->GetProperty()->SetAmbient(0.4);
+    d->tipSphereSource->SetRadius(kNeedleRadiusMm * 1.8);
+    d->tipSphereSource->SetThetaResolution(20);
+    d->tipSphereSource->SetPhiResolution(16);
+    vtkNew<vtkPolyDataMapper> tipMapper;
+    tipMapper->SetInputConnection(d->tipSphereSource->GetOutputPort());
+    d->tipSphere->SetMapper(tipMapper);
+    setColor(d->tipSphere, kTipColor);
+    d->tipSphere->GetProperty()->SetAmbient(0.5);
+    r->AddActor(d->tipSphere);
+
+    // Sensor glyph: a 10 x 10 x 4 mm box with 16 mm axes (x red, y green, z blue).
+    vtkNew<vtkCubeSource> box;
+    box->SetXLength(10);
+    box->SetYLength(10);
+    box->SetZLength(4);
+    vtkNew<vtkPolyDataMapper> boxMapper;
+    boxMapper->SetInputConnection(box->GetOutputPort());
+    d->sensorBox->SetMapper(boxMapper);
+    d->sensorBox->GetProperty()->SetColor(0.35, 0.38, 0.45);
+    r->AddActor(d->sensorBox);
+    {
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> lines;
+        vtkNew<vtkUnsignedCharArray> colors;
+        colors->SetNumberOfComponents(3);
+        colors->SetName("Colors");
+        pts->InsertNextPoint(0, 0, 0);
+        const unsigned char rgb[3][3] = {{230, 60, 60}, {60, 210, 80}, {70, 120, 255}};
+        for (int i = 0; i < 3; ++i) {
+            double p[3] = {0, 0, 0};
+            p[i] = 16.0;
+            pts->InsertNextPoint(p);
+            const vtkIdType ids[2] = {0, i + 1};
+            lines->InsertNextCell(2, ids);
+            colors->InsertNextTypedTuple(rgb[i]);
+        }
+        vtkNew<vtkPolyData> glyph;
+        glyph->SetPoints(pts);
+        glyph->SetLines(lines);
+        glyph->GetCellData()->SetScalars(colors);
+        vtkNew<vtkTubeFilter> tubes;
+        tubes->SetInputData(glyph);
+        tubes->SetRadius(0.7);
+        tubes->SetNumberOfSides(12);
+        vtkNew<vtkPolyDataMapper> m;
+        m->SetInputConnection(tubes->GetOutputPort());
+        m->SetScalarModeToUseCellData();
+        d->sensorAxes->SetMapper(m);
+        r->AddActor(d->sensorAxes);
+    }
+
+    // Trail of the tip: a polyline grown point by point.
+    d->trailData->SetPoints(d->trailPoints);
+    d->trailData->SetLines(d->trailLines);
+    vtkNew<vtkPolyDataMapper> trailMapper;
+    trailMapper->SetInputData(d->trailData);
+    d->trailActor->SetMapper(trailMapper);
+    setColor(d->trailActor, kTrailColor);
+    d->trailActor->GetProperty()->SetLineWidth(2.5);
+    d->trailActor->GetProperty()->SetRenderLinesAsTubes(true);
+    d->trailActor->GetProperty()->SetPointSize(5);
+    d->trailActor->GetProperty()->SetRenderPointsAsSpheres(true);
+    r->AddActor(d->trailActor);
+
+    d->rcm.build(r, kRcmColor, "RCM", 2.5);
+    d->rcm.label->GetTextProperty()->SetFontSize(13);
+
+    d->calibratedStage.build(r, true);
+    d->trueStage.build(r, false);
+
+    // Text overlays.
+    styleLabel(d->statusText->GetTextProperty(), kStatusColor, 16);
+    d->statusText->GetTextProperty()->SetBold(false);
+    d->statusText->GetTextProperty()->SetVerticalJustificationToTop();
+    d->statusText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    d->statusText->SetPosition(0.015, 0.975);
+    r->AddActor2D(d->statusText);
+
+    styleLabel(d->insertionText->GetTextProperty(), kTipColor, 20);
+    d->insertionText->GetTextProperty()->SetJustificationToCentered();
+    d->insertionText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    d->insertionText->SetPosition(0.5, 0.03);
+    r->AddActor2D(d->insertionText);
+
+    styleLabel(d->legendText->GetTextProperty(), kLegendColor, 13);
+    d->legendText->GetTextProperty()->SetBold(false);
+    d->legendText->GetTextProperty()->SetJustificationToRight();
+    d->legendText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    d->legendText->SetPosition(0.985, 0.02);
+    r->AddActor2D(d->legendText);
+
     clearPlan();
+    clearSkin();
+    clearNeedle();
+    clearSensor();
+    clearTrail();
+    clearRcmPoint();
+    clearCalibratedStageAxes();
+    clearTrueStageAxes();
+    clearInsertion();
+    setStatusText("");
 }
 
 Scene::~Scene() {
@@ -117,7 +407,7 @@ void Scene::attach(vtkRenderWindow* window) {
         d->marker = vtkSmartPointer<vtkOrientationMarkerWidget>::New();
         d->marker->SetOrientationMarker(d->markerAxes);
         d->marker->SetInteractor(iren);
-        d->marker->SetViewport(0.0, 0.0, 0.18, 0.18);
+        d->marker->SetViewport(0.0, 0.0, 0.16, 0.16);
         d->marker->SetEnabled(1);
         d->marker->InteractiveOff();
     }
@@ -125,23 +415,206 @@ void Scene::attach(vtkRenderWindow* window) {
 
 vtkRenderer* Scene::renderer() const { return d->renderer; }
 
+// ---- plan -------------------------------------------------------------------------------
+
 void Scene::setPlan(const Vector3d& entryMm, const Vector3d& targetMm) {
     d->entry.place(entryMm);
     d->target.place(targetMm);
-    d->pathSource->SetPoint1(entryMm.data());
-    d->pathSource->SetPoint2(targetMm.data());
+    d->path.place(entryMm, targetMm);
     d->entry.setVisible(true);
     d->target.setVisible(true);
-    d->pathActor->SetVisibility(true);
-    d->hasPlan = true;
+    d->path.actor->SetVisibility(true);
 }
 
 void Scene::clearPlan() {
     d->entry.setVisible(false);
     d->target.setVisible(false);
-    d->pathActor->SetVisibility(false);
-    d->hasPlan = false;
+    d->path.actor->SetVisibility(false);
 }
+
+bool Scene::hasPlan() const { return d->entry.visible(); }
+
+// ---- skin -------------------------------------------------------------------------------
+
+void Scene::setSkin(const Vector3d& centerMm, const Vector3d& outwardNormal, double halfSizeMm,
+                    double curvatureRadiusMm) {
+    const Vector3d n = outwardNormal.normalized();
+    d->skinCenter = centerMm;
+    d->skinNormal = n;
+    d->skinE1 = perpendicularTo(n);  // curved direction
+    d->skinE2 = n.cross(d->skinE1);  // flat direction (the cylinder's axis)
+    d->skinRadius = std::max(curvatureRadiusMm, halfSizeMm);
+    d->skinHalf = halfSizeMm;
+
+    // The cylinder p(theta, v) = c + R sin(theta) e1 + v e2 - R (1 - cos(theta)) n, theta within
+    // +-half/R (arc length half each way), v within +-half.
+    constexpr int kCurved = 64, kFlat = 16;
+    const double thetaMax = d->skinHalf / d->skinRadius;
+    vtkNew<vtkPoints> pts;
+    for (int j = 0; j <= kFlat; ++j) {
+        const double v = -d->skinHalf + 2.0 * d->skinHalf * j / kFlat;
+        for (int i = 0; i <= kCurved; ++i) {
+            const double th = -thetaMax + 2.0 * thetaMax * i / kCurved;
+            const Vector3d p = centerMm + d->skinRadius * std::sin(th) * d->skinE1 + v * d->skinE2 -
+                               d->skinRadius * (1.0 - std::cos(th)) * n;
+            pts->InsertNextPoint(p.data());
+        }
+    }
+    vtkNew<vtkCellArray> polys;
+    for (int j = 0; j < kFlat; ++j) {
+        for (int i = 0; i < kCurved; ++i) {
+            const vtkIdType a = j * (kCurved + 1) + i;
+            const vtkIdType quad[4] = {a, a + 1, a + kCurved + 2, a + kCurved + 1};
+            polys->InsertNextCell(4, quad);
+        }
+    }
+    d->skinMesh->SetPoints(pts);
+    d->skinMesh->SetPolys(polys);
+    d->skinMesh->Modified();
+    d->skinActor->SetVisibility(true);
+    d->hasSkin = true;
+}
+
+void Scene::clearSkin() {
+    d->skinActor->SetVisibility(false);
+    d->hasSkin = false;
+}
+
+bool Scene::hasSkin() const { return d->hasSkin; }
+
+// ---- needle, sensor ---------------------------------------------------------------------
+
+void Scene::setNeedle(const Vector3d& tipMm, const Vector3d& baseMm) {
+    const Vector3d axis = tipMm - baseMm;
+    const double len = axis.norm();
+    if (!(len > 0.0)) return;
+    const Vector3d u = axis / len;
+    const Vector3d split = tipMm - u * std::min(kTipLengthMm, 0.5 * len);
+    d->shaft.place(baseMm, split);
+    d->tipSegment.place(split, tipMm);
+    d->tipSphereSource->SetCenter(tipMm.data());
+    d->needleTip = tipMm;
+    d->needleBase = baseMm;
+    d->shaft.actor->SetVisibility(true);
+    d->tipSegment.actor->SetVisibility(true);
+    d->tipSphere->SetVisibility(true);
+    d->hasNeedle = true;
+}
+
+void Scene::clearNeedle() {
+    d->shaft.actor->SetVisibility(false);
+    d->tipSegment.actor->SetVisibility(false);
+    d->tipSphere->SetVisibility(false);
+    d->hasNeedle = false;
+}
+
+bool Scene::hasNeedle() const { return d->hasNeedle; }
+
+void Scene::setSensorPose(const Pose& sensorToTracker) {
+    vtkNew<vtkMatrix4x4> m;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m->SetElement(r, c, sensorToTracker.matrix()(r, c));
+    d->sensorBox->SetUserMatrix(m);
+    d->sensorAxes->SetUserMatrix(m);
+    d->sensorBox->SetVisibility(true);
+    d->sensorAxes->SetVisibility(true);
+}
+
+void Scene::clearSensor() {
+    d->sensorBox->SetVisibility(false);
+    d->sensorAxes->SetVisibility(false);
+}
+
+// ---- trail, RCM -------------------------------------------------------------------------
+
+void Scene::appendTrailPoint(const Vector3d& tipMm) {
+    const vtkIdType id = d->trailPoints->InsertNextPoint(tipMm.data());
+    if (id == 0) {
+        d->trailLines->InsertNextCell(1, &id);  // a lone first point is drawn as a dot
+    } else {
+        const vtkIdType seg[2] = {id - 1, id};
+        d->trailLines->InsertNextCell(2, seg);
+    }
+    d->trailPoints->Modified();
+    d->trailLines->Modified();
+    d->trailData->Modified();
+    d->trailActor->SetVisibility(true);
+}
+
+void Scene::clearTrail() {
+    d->trailPoints->Reset();
+    d->trailLines->Reset();
+    d->trailPoints->Modified();
+    d->trailLines->Modified();
+    d->trailData->Modified();
+    d->trailActor->SetVisibility(false);
+}
+
+int Scene::trailPointCount() const { return static_cast<int>(d->trailPoints->GetNumberOfPoints()); }
+
+void Scene::setRcmPoint(const Vector3d& pointMm) {
+    d->rcm.place(pointMm);
+    d->rcm.setVisible(true);
+}
+
+void Scene::clearRcmPoint() { d->rcm.setVisible(false); }
+
+// ---- stage axes -------------------------------------------------------------------------
+
+void Scene::setCalibratedStageAxes(const Matrix3d& m, const Vector3d& originMm) {
+    d->calibratedStage.place(m, originMm);
+    d->calibratedStage.setVisible(true);
+    d->calibratedStage.shown = true;
+    d->updateLegend();
+}
+
+void Scene::clearCalibratedStageAxes() {
+    d->calibratedStage.setVisible(false);
+    d->calibratedStage.shown = false;
+    d->updateLegend();
+}
+
+void Scene::setTrueStageAxes(const Matrix3d& m, const Vector3d& originMm) {
+    d->trueStage.place(m, originMm);
+    d->trueStage.shown = true;
+    d->trueStage.setVisible(d->trueStageWanted);
+    d->updateLegend();
+}
+
+void Scene::clearTrueStageAxes() {
+    d->trueStage.setVisible(false);
+    d->trueStage.shown = false;
+    d->updateLegend();
+}
+
+void Scene::setTrueStageAxesVisible(bool visible) {
+    d->trueStageWanted = visible;
+    d->trueStage.setVisible(visible && d->trueStage.shown);
+    d->updateLegend();
+}
+
+bool Scene::trueStageAxesVisible() const { return d->trueStageWanted; }
+
+// ---- text -------------------------------------------------------------------------------
+
+void Scene::setInsertion(double depthMm, double plannedDepthMm) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "Insertion  %.1f / %.1f mm", depthMm, plannedDepthMm);
+    d->insertionText->SetInput(buf);
+    d->insertionText->SetVisibility(true);
+}
+
+void Scene::clearInsertion() {
+    d->insertionText->SetInput("");
+    d->insertionText->SetVisibility(false);
+}
+
+void Scene::setStatusText(const std::string& text) {
+    d->statusText->SetInput(text.c_str());
+    d->statusText->SetVisibility(!text.empty());
+}
+
+// ---- camera -----------------------------------------------------------------------------
 
 void Scene::resetCamera() {
     vtkCamera* cam = d->renderer->GetActiveCamera();
@@ -153,12 +626,143 @@ void Scene::resetCamera() {
     d->renderer->ResetCameraClippingRange();
 }
 
+namespace {
+
+// Puts the camera on the line through `focal` along `viewDir`, far enough back that every
+// point in `keep` fits in the view angle.
+void lookAlong(vtkRenderer* r, const Vector3d& focal, const Vector3d& viewDir,
+               std::initializer_list<Vector3d> keep, double minDistance) {
+    vtkCamera* cam = r->GetActiveCamera();
+    const Vector3d dir = viewDir.normalized();
+    double radius = 30.0;
+    for (const Vector3d& p : keep) {
+        const Vector3d rel = p - focal;
+        const Vector3d lateral = rel - rel.dot(dir) * dir;
+        radius = std::max(radius, lateral.norm());
+    }
+    const double halfAngle = degToRad(cam->GetViewAngle() / 2.0);
+    const double dist = std::max(minDistance, 1.25 * radius / std::tan(halfAngle));
+    const Vector3d pos = focal - dir * dist;
+    const Vector3d up = viewUpFor(dir);
+    cam->SetFocalPoint(focal.data());
+    cam->SetPosition(pos.data());
+    cam->SetViewUp(up.data());
+    r->ResetCameraClippingRange();
+}
+
+}  // namespace
+
+void Scene::viewAlongNeedle() {
+    if (!d->hasNeedle) {
+        resetCamera();
+        return;
+    }
+    const Vector3d u = d->needleTip - d->needleBase;
+    const double len = u.norm();
+    std::initializer_list<Vector3d> keepWithPlan = {d->entry.center, d->target.center};
+    std::initializer_list<Vector3d> keepAlone = {d->needleTip};
+    lookAlong(d->renderer, d->needleTip, u, hasPlan() ? keepWithPlan : keepAlone, len + 120.0);
+}
+
+void Scene::viewAlongPath() {
+    if (!hasPlan()) {
+        resetCamera();
+        return;
+    }
+    const Vector3d e = d->entry.center, t = d->target.center;
+    if (d->hasNeedle)
+        lookAlong(d->renderer, t, t - e, {d->needleTip, d->needleBase}, (t - e).norm() + 150.0);
+    else
+        lookAlong(d->renderer, t, t - e, {e}, (t - e).norm() + 150.0);
+}
+
+// ---- projection and picking -------------------------------------------------------------
+
 Eigen::Vector2d Scene::worldToDisplay(const Vector3d& worldMm) const {
     d->renderer->SetWorldPoint(worldMm.x(), worldMm.y(), worldMm.z(), 1.0);
     d->renderer->WorldToDisplay();
     double out[3];
     d->renderer->GetDisplayPoint(out);
     return {out[0], out[1]};
+}
+
+namespace {
+
+// The view ray through a display point: from the near plane towards the far plane.
+void displayRay(vtkRenderer* r, double x, double y, Vector3d& origin, Vector3d& dir) {
+    Vector3d pts[2];
+    for (int k = 0; k < 2; ++k) {
+        r->SetDisplayPoint(x, y, k == 0 ? 0.0 : 1.0);
+        r->DisplayToWorld();
+        double w[4];
+        r->GetWorldPoint(w);
+        pts[k] = Vector3d(w[0], w[1], w[2]) / (w[3] != 0.0 ? w[3] : 1.0);
+    }
+    origin = pts[0];
+    dir = (pts[1] - pts[0]).normalized();
+}
+
+}  // namespace
+
+std::optional<Vector3d> Scene::pickSkin(double displayX, double displayY) const {
+    if (!d->hasSkin) return std::nullopt;
+    Vector3d o, r;
+    displayRay(d->renderer, displayX, displayY, o, r);
+    // Intersect with the exact cylinder (axis through c - R n along e2, radius R).
+    const Vector3d axisPoint = d->skinCenter - d->skinRadius * d->skinNormal;
+    const Vector3d& e2 = d->skinE2;
+    const Vector3d op = (o - axisPoint) - (o - axisPoint).dot(e2) * e2;
+    const Vector3d rp = r - r.dot(e2) * e2;
+    const double a = rp.squaredNorm();
+    if (a < 1e-15) return std::nullopt;  // looking along the cylinder's axis
+    const double b = 2.0 * op.dot(rp);
+    const double c = op.squaredNorm() - d->skinRadius * d->skinRadius;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) return std::nullopt;
+    const double sq = std::sqrt(disc);
+    const double thetaMax = d->skinHalf / d->skinRadius;
+    for (double t : {(-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)}) {
+        if (t < 0.0) continue;
+        const Vector3d p = o + t * r;
+        const Vector3d rel = p - axisPoint;
+        const double theta = std::atan2(rel.dot(d->skinE1), rel.dot(d->skinNormal));
+        const double v = rel.dot(e2);
+        if (std::abs(theta) <= thetaMax && std::abs(v) <= d->skinHalf) return p;
+    }
+    return std::nullopt;
+}
+
+std::optional<Vector3d> Scene::pickPlane(double displayX, double displayY, const Vector3d& planePointMm,
+                                         const Vector3d& planeNormal) const {
+    const Vector3d n = planeNormal.normalized();
+    Vector3d o, r;
+    displayRay(d->renderer, displayX, displayY, o, r);
+    const double denom = n.dot(r);
+    if (std::abs(denom) < 1e-9) return std::nullopt;
+    const double t = n.dot(planePointMm - o) / denom;
+    if (t < 0.0) return std::nullopt;
+    return Vector3d(o + t * r);
+}
+
+Scene::Handle Scene::handleAt(double displayX, double displayY, double tolerancePx) const {
+    if (!hasPlan()) return Handle::None;
+    vtkCamera* cam = d->renderer->GetActiveCamera();
+    double upArr[3];
+    cam->GetViewUp(upArr);
+    const Vector3d up(upArr[0], upArr[1], upArr[2]);
+    const Eigen::Vector2d click(displayX, displayY);
+    Handle best = Handle::None;
+    double bestDist = 0.0;
+    for (auto [h, sphere] : {std::pair{Handle::Entry, &d->entry}, std::pair{Handle::Target, &d->target}}) {
+        const Eigen::Vector2d c = worldToDisplay(sphere->center);
+        const double radiusPx = (worldToDisplay(sphere->center + kSphereRadiusMm * up) - c).norm();
+        const double dist = (c - click).norm();
+        if (dist <= radiusPx + tolerancePx && (best == Handle::None || dist < bestDist)) {
+            best = h;
+            bestDist = dist;
+        }
+    }
+    return best;
 }
 
 }  // namespace vrcm

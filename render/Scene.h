@@ -1,9 +1,21 @@
 #pragma once
-// The 3D scene of the planning station, in tracker coordinates (mm): the tracker frame axes
-// with labels, the plan's entry (green) and target (red) as labelled spheres, the planned
-// path, and an orientation marker. VTK stays behind a pimpl so that including this header
-// costs nothing; the Qt side only hands over its render window.
+// The 3D scene of the planning station, in tracker coordinates (mm). It draws what the
+// application hands it and computes nothing of the method:
+//   - the tracker frame axes with labels and an orientation marker;
+//   - the plan: entry (green) and target (red) as labelled spheres and the planned path;
+//   - the needle (base to tip) as a tube with its tip highlighted, and the tracker sensor as
+//     a small glyph (sensorToTracker);
+//   - the trail of the tip over a run, the robot's mechanical RCM point;
+//   - the Cartesian stage axes as calibrated and, toggleable, as they truly are (simulation);
+//   - the phantom's skin, a smooth patch through the entry (see setSkin);
+//   - the insertion depth as it happens, and a short status line.
+// Camera presets (reset, along the needle, along the path) and picking (the world point
+// under a display point on the skin or on any plane; which plan sphere is under the cursor).
+// VTK stays behind a pimpl so that including this header costs nothing; the Qt side only
+// hands over its render window. Display coordinates are VTK's: pixels, origin bottom left.
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "control/Geometry.h"
 
@@ -24,16 +36,94 @@ public:
     void attach(vtkRenderWindow* window);
     vtkRenderer* renderer() const;
 
+    // ---- the plan ------------------------------------------------------------------------
     void setPlan(const Vector3d& entryMm, const Vector3d& targetMm);
     void clearPlan();
-    void resetCamera();
+    bool hasPlan() const;
 
+    // ---- the phantom's skin --------------------------------------------------------------
+    // A smooth skin patch through `centerMm` whose outward normal there is `outwardNormal`:
+    // a cylindrical surface (like a torso or a limb) curved about an axis perpendicular to
+    // the normal, with radius of curvature `curvatureRadiusMm`, flat along that axis,
+    // `halfSizeMm` wide each way. The application builds it through the scenario's entry with
+    // the normal pointing from the target to the entry, so the planned path meets it at right
+    // angles. Drawn semi-transparent so the needle stays visible beneath it.
+    void setSkin(const Vector3d& centerMm, const Vector3d& outwardNormal,
+                 double halfSizeMm = 80.0, double curvatureRadiusMm = 220.0);
+    void clearSkin();
+    bool hasSkin() const;
+    // Largest distance between the drawn (triangulated) skin and the exact cylinder: the
+    // accuracy of a pick on the skin.
+    double skinMeshToleranceMm() const;
+
+    // ---- the needle and the sensor -------------------------------------------------------
+    // The needle from its base to its tip (tracker mm); the last `tipLengthMm` are highlighted.
+    void setNeedle(const Vector3d& tipMm, const Vector3d& baseMm);
+    void clearNeedle();
+    bool hasNeedle() const;
+    // The tracker sensor on the tool holder: a small box with its x, y, z axes (red, green,
+    // blue), placed by its pose in the tracker frame.
+    void setSensorPose(const Pose& sensorToTracker);
+    void clearSensor();
+
+    // ---- trail, RCM point ----------------------------------------------------------------
+    void appendTrailPoint(const Vector3d& tipMm);
+    void clearTrail();
+    int trailPointCount() const;
+    void setRcmPoint(const Vector3d& pointMm);
+    void clearRcmPoint();
+
+    // ---- the Cartesian stage axes --------------------------------------------------------
+    // Column i of `tracker mm per commanded mm` is stage axis i; drawn as arrows from
+    // `originMm`, 40 mm per unit of scale. The calibrated axes are solid and labelled
+    // s1, s2, s3; the true axes (simulation) are pale and can be toggled.
+    void setCalibratedStageAxes(const Matrix3d& trackerPerCommandMm, const Vector3d& originMm);
+    void clearCalibratedStageAxes();
+    void setTrueStageAxes(const Matrix3d& trackerPerCommandMm, const Vector3d& originMm);
+    void clearTrueStageAxes();
+    void setTrueStageAxesVisible(bool visible);
+    bool trueStageAxesVisible() const;
+
+    // ---- text ----------------------------------------------------------------------------
+    // Insertion depth along the needle as it happens, out of the planned depth; shown at the
+    // bottom of the view. clearInsertion() hides it.
+    void setInsertion(double depthMm, double plannedDepthMm);
+    void clearInsertion();
+    // One or two lines at the top left of the view (workflow, phase, step).
+    void setStatusText(const std::string& text);
+
+    // ---- camera --------------------------------------------------------------------------
+    // Oblique overview fitted to everything shown.
+    void resetCamera();
+    // From behind the needle base looking along the needle towards its tip (falls back to the
+    // overview when no needle is shown).
+    void viewAlongNeedle();
+    // From outside the skin looking down the planned path, entry in front of target (the
+    // bull's eye view); falls back to the overview without a plan.
+    void viewAlongPath();
+
+    // ---- projection and picking ----------------------------------------------------------
     // Display (pixel) coordinates of a world point, origin at the bottom left, as VTK
-    // computes them for the current camera; for tests and picking.
+    // computes them for the current camera.
     Eigen::Vector2d worldToDisplay(const Vector3d& worldMm) const;
+    // The world point on the skin under a display point, if the skin is shown and hit.
+    std::optional<Vector3d> pickSkin(double displayX, double displayY) const;
+    // The world point on the plane (point, normal) under a display point; none when the view
+    // ray is parallel to the plane or the point lies behind the camera.
+    std::optional<Vector3d> pickPlane(double displayX, double displayY, const Vector3d& planePointMm,
+                                      const Vector3d& planeNormal) const;
+    enum class Handle { None, Entry, Target };
+    // The plan sphere whose projection lies within `tolerancePx` of the display point (the
+    // nearer one to the point when both do).
+    Handle handleAt(double displayX, double displayY, double tolerancePx = 12.0) const;
 
     static constexpr double kEntryColor[3] = {0.20, 0.85, 0.30};
     static constexpr double kTargetColor[3] = {0.90, 0.20, 0.20};
+    static constexpr double kNeedleColor[3] = {0.80, 0.82, 0.86};
+    static constexpr double kTipColor[3] = {1.00, 0.62, 0.05};
+    static constexpr double kTrailColor[3] = {0.25, 0.80, 0.95};
+    static constexpr double kSkinColor[3] = {0.93, 0.74, 0.62};
+    static constexpr double kRcmColor[3] = {0.85, 0.35, 0.95};
 
 private:
     struct Impl;
