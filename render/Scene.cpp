@@ -234,6 +234,10 @@ struct Scene::Impl {
     StageArrows calibratedStage, trueStage;
     bool trueStageWanted = false;
 
+    vtkNew<vtkPolyData> pickPlaneMesh;
+    vtkNew<vtkActor> pickPlaneActor;
+    vtkNew<vtkActor> pickPlaneGrid;
+
     vtkNew<vtkTextActor> statusText;
     vtkNew<vtkTextActor> insertionText;
     vtkNew<vtkTextActor> legendText;
@@ -364,6 +368,25 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     d->calibratedStage.build(r, true);
     d->trueStage.build(r, false);
 
+    // Pickable plane: a translucent square and its grid lines (same points).
+    {
+        vtkNew<vtkPolyDataMapper> m;
+        m->SetInputData(d->pickPlaneMesh);
+        d->pickPlaneActor->SetMapper(m);
+        d->pickPlaneActor->GetProperty()->SetColor(0.55, 0.75, 1.0);
+        d->pickPlaneActor->GetProperty()->SetOpacity(0.18);
+        d->pickPlaneActor->GetProperty()->LightingOff();
+        r->AddActor(d->pickPlaneActor);
+        vtkNew<vtkPolyDataMapper> g;
+        g->SetInputData(d->pickPlaneMesh);
+        d->pickPlaneGrid->SetMapper(g);
+        d->pickPlaneGrid->GetProperty()->SetRepresentationToWireframe();
+        d->pickPlaneGrid->GetProperty()->SetColor(0.65, 0.82, 1.0);
+        d->pickPlaneGrid->GetProperty()->SetOpacity(0.5);
+        d->pickPlaneGrid->GetProperty()->LightingOff();
+        r->AddActor(d->pickPlaneGrid);
+    }
+
     // Text overlays.
     styleLabel(d->statusText->GetTextProperty(), kStatusColor, 16);
     d->statusText->GetTextProperty()->SetBold(false);
@@ -394,6 +417,7 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     clearCalibratedStageAxes();
     clearTrueStageAxes();
     clearInsertion();
+    clearPickPlane();
     setStatusText("");
 }
 
@@ -433,6 +457,8 @@ void Scene::clearPlan() {
 }
 
 bool Scene::hasPlan() const { return d->entry.visible(); }
+Vector3d Scene::planEntry() const { return d->entry.center; }
+Vector3d Scene::planTarget() const { return d->target.center; }
 
 // ---- skin -------------------------------------------------------------------------------
 
@@ -743,6 +769,38 @@ std::optional<Vector3d> Scene::pickPlane(double displayX, double displayY, const
     if (t < 0.0) return std::nullopt;
     return Vector3d(o + t * r);
 }
+
+void Scene::setPickPlane(const Vector3d& pointMm, const Vector3d& normal, double halfSizeMm) {
+    const Vector3d n = normal.normalized();
+    const Vector3d e1 = perpendicularTo(n), e2 = n.cross(e1);
+    constexpr int kCells = 14;
+    vtkNew<vtkPoints> pts;
+    for (int j = 0; j <= kCells; ++j)
+        for (int i = 0; i <= kCells; ++i) {
+            const Vector3d p = pointMm + (-1.0 + 2.0 * i / kCells) * halfSizeMm * e1 +
+                               (-1.0 + 2.0 * j / kCells) * halfSizeMm * e2;
+            pts->InsertNextPoint(p.data());
+        }
+    vtkNew<vtkCellArray> polys;
+    for (int j = 0; j < kCells; ++j)
+        for (int i = 0; i < kCells; ++i) {
+            const vtkIdType a = j * (kCells + 1) + i;
+            const vtkIdType quad[4] = {a, a + 1, a + kCells + 2, a + kCells + 1};
+            polys->InsertNextCell(4, quad);
+        }
+    d->pickPlaneMesh->SetPoints(pts);
+    d->pickPlaneMesh->SetPolys(polys);
+    d->pickPlaneMesh->Modified();
+    d->pickPlaneActor->SetVisibility(true);
+    d->pickPlaneGrid->SetVisibility(true);
+}
+
+void Scene::clearPickPlane() {
+    d->pickPlaneActor->SetVisibility(false);
+    d->pickPlaneGrid->SetVisibility(false);
+}
+
+bool Scene::hasPickPlane() const { return d->pickPlaneActor->GetVisibility() != 0; }
 
 Scene::Handle Scene::handleAt(double displayX, double displayY, double tolerancePx) const {
     if (!hasPlan()) return Handle::None;

@@ -40,6 +40,9 @@ public:
     void setPlan(const Vector3d& entryMm, const Vector3d& targetMm);
     void clearPlan();
     bool hasPlan() const;
+    // The plan's points as last set (meaningful when hasPlan()).
+    Vector3d planEntry() const;
+    Vector3d planTarget() const;
 
     // ---- the phantom's skin --------------------------------------------------------------
     // A smooth skin patch through `centerMm` whose outward normal there is `outwardNormal`:
@@ -112,6 +115,12 @@ public:
     // ray is parallel to the plane or the point lies behind the camera.
     std::optional<Vector3d> pickPlane(double displayX, double displayY, const Vector3d& planePointMm,
                                       const Vector3d& planeNormal) const;
+    // A translucent square on a plane (point, normal), `halfSizeMm` each way: shows the user
+    // where a click on a pickable plane lands (e.g. the target plane while placing a target).
+    void setPickPlane(const Vector3d& pointMm, const Vector3d& normal, double halfSizeMm = 70.0);
+    void clearPickPlane();
+    bool hasPickPlane() const;
+
     enum class Handle { None, Entry, Target };
     // The plan sphere whose projection lies within `tolerancePx` of the display point (the
     // nearer one to the point when both do).
