@@ -110,7 +110,9 @@ struct RunParameters {
     // Safety near the patient: bound on the tip's excursion from the entry before the
     // compensating move, estimated online from observed tip displacements.
     double excursionBoundMm = 2.0;        // [0.05, 50]
-    double initialSafeStepDeg = 0.5;      // [0.001, 10] per-joint step while its lever is unknown
+    // Prior upper bound on the tip's distance from either rotation axis: while a joint's lever
+    // is not yet observed, its step is limited to excursionBoundMm / (safety * maxLeverMm) rad.
+    double maxLeverMm = 200.0;            // [1, 2000]
     double excursionSafetyFactor = 1.25;  // [1, 10] margin on the estimated lever
     double maxStepDeg = 45.0;             // [0.01, 90] cap on one rotation command (free space)
     // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.

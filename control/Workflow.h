@@ -75,6 +75,7 @@ struct WorkflowOutcome {
 // What the workflow knows after its last decision (the session adds truth and time).
 struct WorkflowProgress {
     std::string phase;
+    HeuristicKind heuristic = HeuristicKind::Cross;  // the heuristic of the current phase
     StepCounts steps;                 // rotation / translation / insertion commands issued
     double heuristicValue = 0.0;      // NaN before the first reading
     bool haveMeasurement = false;

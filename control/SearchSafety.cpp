@@ -1,0 +1,60 @@
+#include "control/SearchSafety.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vrcm {
+
+ExcursionEstimator::ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor)
+    : bound_(boundMm), priorLever_(degToRad(maxLeverMm)), safety_(safetyFactor) {}
+
+void ExcursionEstimator::observe(const Eigen::Vector2d& d, const Vector3d& dTipMm) {
+    const double a = std::abs(d(0)), b = std::abs(d(1));
+    const double moved = dTipMm.norm();
+    if (!std::isfinite(moved) || a + b <= 0.0) return;
+    // Single-joint move: the whole displacement belongs to that joint.
+    const double rel = 1e-9 * std::max(a, b);
+    for (int j = 0; j < 2; ++j) {
+        const double mine = j == 0 ? a : b, other = j == 0 ? b : a;
+        if (mine > 0.0 && other <= rel) {
+            sumTip_[j] += moved;
+            sumAngle_[j] += mine;
+            k_[j] = sumTip_[j] / sumAngle_[j];
+            known_[j] = true;
+            return;
+        }
+    }
+    // Combined move: with one lever unknown, attribute the rest to it (an upper bound).
+    for (int j = 0; j < 2; ++j) {
+        const int o = 1 - j;
+        const double mine = j == 0 ? a : b, other = j == 0 ? b : a;
+        if (!known_[j] && known_[o]) {
+            const double rest = std::max(0.0, moved - k_[o] * scale_ * other);
+            sumTip_[j] += rest;
+            sumAngle_[j] += mine;
+            k_[j] = sumTip_[j] / sumAngle_[j];
+            known_[j] = true;
+            return;
+        }
+    }
+    if (known_[0] && known_[1]) {
+        const double predicted = (k_[0] * a + k_[1] * b) * scale_;
+        if (moved > predicted && predicted > 0.0) scale_ *= moved / predicted;
+    }
+}
+
+double ExcursionEstimator::predictedExcursionMm(const Eigen::Vector2d& d) const {
+    double e = 0.0;
+    for (int j = 0; j < 2; ++j) e += (known_[j] ? k_[j] * scale_ : priorLever_) * std::abs(d(j));
+    return safety_ * e;
+}
+
+Eigen::Vector2d ExcursionEstimator::clip(const Eigen::Vector2d& d, double offsetMm) const {
+    double t = 1.0;
+    const double budget = std::max(0.0, bound_ - offsetMm);
+    const double full = predictedExcursionMm(d);
+    if (full > budget) t = std::min(t, full > 0.0 ? budget / full : 0.0);
+    return t * d;
+}
+
+}  // namespace vrcm
