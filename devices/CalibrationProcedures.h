@@ -62,9 +62,9 @@ SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSe
 // open-loop execution errors the true position may differ by those errors). Motions are
 // counted in `motions`.
 struct StageProcedureOptions {
-    double stepMm = 30.0;
+    double stepMm = 40.0;
     double minStepMm = 2.0;
-    int samplesPerStation = 25;
+    int samplesPerStation = 40;
     double settleS = 0.0;
     PoseCollectionOptions collect;
     StageAxisCalibrationOptions fit;

@@ -1,0 +1,292 @@
+// `vrcm calibrate pivot|spin|stage --scenario NAME|FILE [--seed N] [--json] [--trials N]`:
+// runs one calibration in the simulated world (hand-held pivot and spin motions seen through
+// the scenario's tracker; the stage pattern driven on the simulated robot) and prints the
+// result. --trials N repeats it with seeds N0, N0+1, ... and reports the mean and spread of
+// each estimate's error against the simulator's ground truth.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/Commands.h"
+#include "devices/CalibrationSimulated.h"
+#include "devices/ScenarioFile.h"
+
+namespace vrcm::cli {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+void usage(FILE* f) {
+    std::fprintf(f,
+                 "Usage: vrcm calibrate pivot|spin|stage --scenario NAME|FILE [--seed N] [--json] [--trials N]\n\n"
+                 "  pivot   tip in a divot, tool pivoted by hand: tip offset (sensor frame), pivot point\n"
+                 "  spin    tool spun about its shaft: needle axis (sensor frame, base to tip); runs\n"
+                 "          the pivot calibration first to orient the axis\n"
+                 "  stage   the robot moves the stage +-40 mm per axis: the matrix M (tracker mm per\n"
+                 "          commanded mm), axis directions, scales, inter-axis angles\n\n"
+                 "  --seed N    seed (default: the scenario's)\n"
+                 "  --json      one JSON object on stdout\n"
+                 "  --trials N  N seeded runs (seeds N0, N0+1, ...): mean, sd, min and max of each\n"
+                 "              estimate's error against the ground truth\n"
+                 "Exit codes: 0 ok, 1 calibration refused, 2 bad input.\n");
+}
+
+int bad(const std::string& msg) {
+    std::fprintf(stderr, "vrcm calibrate: %s\n", msg.c_str());
+    return 2;
+}
+
+Json vec(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+bool parseUnsigned(const std::string& s, unsigned long long& out) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 19) return false;
+    out = std::stoull(s);
+    return true;
+}
+
+struct Stats {
+    std::vector<double> v;
+    void add(double x) { v.push_back(x); }
+    Json json() const {
+        if (v.empty()) return Json{{"mean", nullptr}, {"sd", nullptr}, {"min", nullptr}, {"max", nullptr}};
+        double m = 0;
+        for (double x : v) m += x;
+        m /= static_cast<double>(v.size());
+        double ss = 0;
+        for (double x : v) ss += (x - m) * (x - m);
+        const double sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+        return Json{{"mean", m},
+                    {"sd", sd},
+                    {"min", *std::min_element(v.begin(), v.end())},
+                    {"max", *std::max_element(v.begin(), v.end())}};
+    }
+};
+
+// One run of the chosen calibration. Returns the refusal reason, empty when ok.
+struct RunOutcome {
+    std::string refusal;
+    PivotCalibrationResult pivot;
+    SpinCalibrationResult spin;
+    StageProcedureResult stage;
+    ToolCalibration truth;
+    Vector3d divot = Vector3d::Zero();
+    Matrix3d trueM = Matrix3d::Identity();
+};
+
+RunOutcome runOnce(const Scenario& s, const std::string& kind, unsigned long long seed) {
+    RunOutcome o;
+    SimulatedWorld world(s, seed);
+    world.connectAndEnable();
+    o.truth = world.trueTool();
+    o.trueM = world.stageMatrix();
+    const SimulatedCalibrationOptions opt;
+    if (kind == "pivot" || kind == "spin") {
+        const PivotProcedureResult p = simulatePivotCalibration(world, opt);
+        o.pivot = p.fit;
+        o.divot = world.divotPointMm();
+        if (!p.fit.ok) {
+            o.refusal = "pivot calibration refused: " + p.fit.reason;
+            return o;
+        }
+        if (kind == "spin") {
+            const SpinProcedureResult sp = simulateSpinCalibration(world, p.fit.tipInSensorMm, opt);
+            o.spin = sp.fit;
+            if (!sp.fit.ok) o.refusal = "spin calibration refused: " + sp.fit.reason;
+        }
+    } else {
+        o.stage = simulateStageCalibration(world, opt);
+        if (!o.stage.fit.ok) o.refusal = "stage calibration refused: " + o.stage.fit.reason;
+    }
+    return o;
+}
+
+Json resultJson(const std::string& kind, const RunOutcome& o) {
+    if (kind == "pivot")
+        return Json{{"tip_in_sensor_mm", vec(o.pivot.tipInSensorMm)},
+                    {"pivot_point_mm", vec(o.pivot.pivotPointMm)},
+                    {"mean_error_mm", o.pivot.meanErrorMm},
+                    {"rms_error_mm", o.pivot.rmsErrorMm},
+                    {"poses_used", o.pivot.posesUsed},
+                    {"outliers", o.pivot.outliers}};
+    if (kind == "spin") return Json{{"axis_in_sensor", vec(o.spin.axisInSensor)}, {"error_deg", o.spin.errorDeg}};
+    const StageAxisCalibrationResult& f = o.stage.fit;
+    Json m = Json::array(), axes = Json::array();
+    for (int r = 0; r < 3; ++r) m.push_back(Json::array({f.matrix(r, 0), f.matrix(r, 1), f.matrix(r, 2)}));
+    for (const Vector3d& a : f.axesInTracker) axes.push_back(vec(a));
+    return Json{{"matrix", m},
+                {"axes_in_tracker", axes},
+                {"scale", vec(f.scale)},
+                {"inter_axis_angles_deg", vec(f.interAxisAnglesDeg)},
+                {"residual_rms_mm", f.residualRmsMm},
+                {"condition_number", f.conditionNumber}};
+}
+
+void printText(const std::string& kind, const Scenario& s, unsigned long long seed, const RunOutcome& o) {
+    std::printf("%s calibration, scenario %s, seed %llu, tracker %s\n", kind.c_str(), s.name.c_str(), seed,
+                s.tracker.preset.c_str());
+    if (kind == "pivot" || kind == "spin") {
+        const PivotCalibrationResult& p = o.pivot;
+        std::printf("  pivot: tip in sensor (%.3f, %.3f, %.3f) mm, pivot point (%.3f, %.3f, %.3f) mm\n",
+                    p.tipInSensorMm.x(), p.tipInSensorMm.y(), p.tipInSensorMm.z(), p.pivotPointMm.x(),
+                    p.pivotPointMm.y(), p.pivotPointMm.z());
+        std::printf("         mean error %.3f mm, RMS error %.3f mm, %d poses used, %d outliers, rotation %.1f deg\n",
+                    p.meanErrorMm, p.rmsErrorMm, p.posesUsed, p.outliers, p.rotationSpanDeg);
+    }
+    if (kind == "spin") {
+        const SpinCalibrationResult& sp = o.spin;
+        std::printf("  spin:  axis in sensor (%.5f, %.5f, %.5f) (base to tip), error %.3f deg, %d poses, spin %.1f deg\n",
+                    sp.axisInSensor.x(), sp.axisInSensor.y(), sp.axisInSensor.z(), sp.errorDeg, sp.posesUsed,
+                    sp.spinRangeDeg);
+    }
+    if (kind == "stage") {
+        const StageAxisCalibrationResult& f = o.stage.fit;
+        std::printf("  M (tracker mm per commanded mm; column i = axis i):\n");
+        for (int r = 0; r < 3; ++r)
+            std::printf("    [%9.5f %9.5f %9.5f]\n", f.matrix(r, 0), f.matrix(r, 1), f.matrix(r, 2));
+        for (std::size_t i = 0; i < 3; ++i)
+            std::printf("  axis %zu: direction (%.5f, %.5f, %.5f), scale %.5f\n", i + 1, f.axesInTracker[i].x(),
+                        f.axesInTracker[i].y(), f.axesInTracker[i].z(), f.scale[static_cast<int>(i)]);
+        std::printf("  angles between axes: 1-2 %.3f, 1-3 %.3f, 2-3 %.3f deg\n", f.interAxisAnglesDeg[0],
+                    f.interAxisAnglesDeg[1], f.interAxisAnglesDeg[2]);
+        std::printf("  residual RMS %.3f mm, condition number %.4f, %d stations, %d stage motions\n",
+                    f.residualRmsMm, f.conditionNumber, f.stations, o.stage.motions);
+    }
+}
+
+}  // namespace
+
+int cmdCalibrate(const Args& args) {
+    if (args.empty()) {
+        usage(stderr);
+        return 2;
+    }
+    if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+        usage(stdout);
+        return 0;
+    }
+    const std::string kind = args[0];
+    if (kind != "pivot" && kind != "spin" && kind != "stage")
+        return bad("unknown calibration '" + kind + "' (pivot, spin, stage)");
+    std::string scenarioArg;
+    bool json = false;
+    bool haveSeed = false;
+    unsigned long long seed = 0, trials = 0;
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&](std::string& out) {
+            if (i + 1 >= args.size()) return false;
+            out = args[++i];
+            return true;
+        };
+        std::string v;
+        if (a == "--help" || a == "-h") {
+            usage(stdout);
+            return 0;
+        } else if (a == "--scenario") {
+            if (!value(scenarioArg)) return bad("--scenario needs a NAME or FILE");
+        } else if (a == "--seed") {
+            if (!value(v) || !parseUnsigned(v, seed)) return bad("--seed needs a non-negative integer");
+            haveSeed = true;
+        } else if (a == "--trials") {
+            if (!value(v) || !parseUnsigned(v, trials) || trials < 1 || trials > 100000)
+                return bad("--trials needs an integer from 1 to 100000");
+        } else if (a == "--json") {
+            json = true;
+        } else {
+            return bad("unknown option '" + a + "'");
+        }
+    }
+    if (scenarioArg.empty()) return bad("--scenario is required");
+    Scenario s;
+    try {
+        s = loadScenario(scenarioArg);
+    } catch (const ScenarioError& e) {
+        return bad(e.what());
+    }
+    if (!haveSeed) seed = s.seed;
+
+    if (trials == 0) {
+        const RunOutcome o = runOnce(s, kind, seed);
+        if (!o.refusal.empty()) {
+            std::fprintf(stderr, "vrcm calibrate: %s\n", o.refusal.c_str());
+            return 1;
+        }
+        if (json)
+            std::printf("%s\n", resultJson(kind, o).dump().c_str());
+        else
+            printText(kind, s, seed, o);
+        return 0;
+    }
+
+    // Trials: errors against the ground truth.
+    Stats tipErr, pivotErr, rmsErr, axisErr, reportedErr, mDirErr, mScaleErr, mErr, resid, cond;
+    int refused = 0;
+    std::string lastRefusal;
+    for (unsigned long long t = 0; t < trials; ++t) {
+        const RunOutcome o = runOnce(s, kind, seed + t);
+        if (!o.refusal.empty()) {
+            ++refused;
+            lastRefusal = o.refusal;
+            continue;
+        }
+        if (kind == "pivot") {
+            tipErr.add((o.pivot.tipInSensorMm - o.truth.tipInSensorMm).norm());
+            pivotErr.add((o.pivot.pivotPointMm - o.divot).norm());
+            rmsErr.add(o.pivot.rmsErrorMm);
+        } else if (kind == "spin") {
+            axisErr.add(angleBetweenDeg(o.spin.axisInSensor, o.truth.axisInSensor()));
+            reportedErr.add(o.spin.errorDeg);
+        } else {
+            const StageAxisCalibrationResult& f = o.stage.fit;
+            double dirMax = 0, scaleMax = 0;
+            for (int i = 0; i < 3; ++i) {
+                dirMax = std::max(dirMax, angleBetweenDeg(f.matrix.col(i), o.trueM.col(i)));
+                scaleMax = std::max(scaleMax, std::abs(f.scale[i] / o.trueM.col(i).norm() - 1.0));
+            }
+            mDirErr.add(dirMax);
+            mScaleErr.add(scaleMax);
+            mErr.add((f.matrix - o.trueM).norm());
+            resid.add(f.residualRmsMm);
+            cond.add(f.conditionNumber);
+        }
+    }
+    Json j{{"calibration", kind}, {"scenario", s.name}, {"tracker", s.tracker.preset}, {"first_seed", seed},
+           {"trials", trials}, {"refused", refused}};
+    if (kind == "pivot") {
+        j["tip_error_mm"] = tipErr.json();
+        j["pivot_point_error_mm"] = pivotErr.json();
+        j["rms_error_mm"] = rmsErr.json();
+    } else if (kind == "spin") {
+        j["axis_error_deg"] = axisErr.json();
+        j["reported_error_deg"] = reportedErr.json();
+    } else {
+        j["axis_direction_error_deg"] = mDirErr.json();
+        j["scale_relative_error"] = mScaleErr.json();
+        j["matrix_error"] = mErr.json();
+        j["residual_rms_mm"] = resid.json();
+        j["condition_number"] = cond.json();
+    }
+    if (json) {
+        std::printf("%s\n", j.dump().c_str());
+    } else {
+        std::printf("%s calibration, scenario %s, tracker %s: %llu trials (seeds %llu..%llu), %d refused\n",
+                    kind.c_str(), s.name.c_str(), s.tracker.preset.c_str(), trials, seed, seed + trials - 1, refused);
+        std::printf("  %-28s %12s %12s %12s %12s\n", "error vs ground truth", "mean", "sd", "min", "max");
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            if (!it.value().is_object() || it.value()["mean"].is_null()) continue;
+            const Json& v = it.value();
+            std::printf("  %-28s %12.5g %12.5g %12.5g %12.5g\n", it.key().c_str(), v["mean"].get<double>(),
+                        v["sd"].get<double>(), v["min"].get<double>(), v["max"].get<double>());
+        }
+        if (refused) std::printf("  last refusal: %s\n", lastRefusal.c_str());
+    }
+    return refused == static_cast<int>(trials) ? 1 : 0;
+}
+
+}  // namespace vrcm::cli

@@ -1,0 +1,197 @@
+// `vrcm scenario show NAME|FILE`, `vrcm scenario export NAME|FILE [--output FILE]`,
+// `vrcm scenario list`.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "app/cli/Commands.h"
+#include "devices/ScenarioFile.h"
+#include "devices/SimulatedWorld.h"
+
+namespace vrcm::cli {
+
+namespace {
+
+void usage(FILE* f) {
+    std::fprintf(f,
+                 "Usage: vrcm scenario show NAME|FILE\n"
+                 "       vrcm scenario export NAME|FILE [--output FILE]\n"
+                 "       vrcm scenario list\n\n"
+                 "NAME is a built-in scenario (see 'list'); FILE a scenario JSON file\n"
+                 "(format: docs/scenario-format.md). 'export' writes every field, defaults\n"
+                 "included, to stdout or FILE, ready for editing.\n");
+}
+
+int bad(const std::string& msg) {
+    std::fprintf(stderr, "vrcm scenario: %s\n", msg.c_str());
+    return 2;
+}
+
+std::string v3(const Vector3d& v) {
+    char b[128];
+    std::snprintf(b, sizeof b, "(%.4g, %.4g, %.4g)", v.x(), v.y(), v.z());
+    return b;
+}
+
+std::string poseText(const Pose& p) {
+    const Eigen::AngleAxisd aa(p.linear());
+    char b[256];
+    if (std::abs(aa.angle()) < 1e-12)
+        std::snprintf(b, sizeof b, "translation %s mm, no rotation", v3(p.translation()).c_str());
+    else
+        std::snprintf(b, sizeof b, "translation %s mm, rotation %.4g deg about %s", v3(p.translation()).c_str(),
+                      radToDeg(aa.angle()), v3(aa.axis()).c_str());
+    return b;
+}
+
+struct Initial {
+    double angleDeg, displacementMm, tipToEntryMm, depthMm;
+};
+
+Initial initialFigures(const Scenario& s) {
+    const JointValues j = simStartJoints(s.robot);
+    const Pose rcm = simRcmToTracker(s.robot, j);
+    const Vector3d u0 = rcm.linear() * simAxisInRcm(s.robot);
+    const Vector3d tip = rcm * simTipInRcm(s.robot, 0.0);
+    const Vector3d path = s.plan.targetMm - s.plan.entryMm;
+    const double D = path.norm();
+    return {angleBetweenDeg(u0, path), (s.plan.entryMm + D * u0 - s.plan.targetMm).norm(),
+            (tip - s.plan.entryMm).norm(), D};
+}
+
+void show(const Scenario& s, const std::string& source) {
+    const RobotSpec& r = s.robot;
+    std::printf("Scenario %s (seed %llu), from %s\n\n", s.name.c_str(), s.seed, source.c_str());
+    std::printf("Robot (ground truth, hidden from the controller)\n");
+    std::printf("  base (in tracker):    %s\n", poseText(r.baseToTracker).c_str());
+    std::printf("  Cartesian stage:\n");
+    for (std::size_t i = 0; i < 3; ++i)
+        std::printf("    axis %zu: direction %s (base frame), scale %.4g mm/mm, limits [%g, %g] mm, start %g mm\n",
+                    i + 1, v3(r.stage.axes[i]).c_str(), r.stage.scale[static_cast<int>(i)], r.stage.limitsMm[i].min,
+                    r.stage.limitsMm[i].max, r.stage.startMm[static_cast<int>(i)]);
+    std::printf("    angles between axes: 1-2 %.3f, 1-3 %.3f, 2-3 %.3f deg; execution error %g (sigma)\n",
+                angleBetweenDeg(r.stage.axes[0], r.stage.axes[1]), angleBetweenDeg(r.stage.axes[0], r.stage.axes[2]),
+                angleBetweenDeg(r.stage.axes[1], r.stage.axes[2]), r.stage.executionError);
+    std::printf("  passive arm (RCM in carriage): %s\n", poseText(r.rcmToCarriage).c_str());
+    const RotationStageSpec& rs = r.rotationStage;
+    std::printf("  rotation stage: alpha [%g, %g] deg start %g, beta [%g, %g] deg start %g,\n"
+                "                  scale (%g, %g) deg/deg, execution error %g\n",
+                rs.alphaLimitsDeg.min, rs.alphaLimitsDeg.max, rs.startAlphaDeg, rs.betaLimitsDeg.min,
+                rs.betaLimitsDeg.max, rs.startBetaDeg, rs.scale[0], rs.scale[1], rs.executionError);
+    std::printf("  needle (RCM frame): tip %s, base %s mm; length %.4g mm, tip %.4g mm from the RCM point\n",
+                v3(r.needle.tipMm).c_str(), v3(r.needle.baseMm).c_str(), (r.needle.tipMm - r.needle.baseMm).norm(),
+                r.needle.tipMm.norm());
+    std::printf("  sensor (in RCM frame): %s\n", poseText(r.sensorToRcm).c_str());
+    std::printf("  insertion: limits [%g, %g] mm, scale %g; step time %g s\n", r.insertion.limitsMm.min,
+                r.insertion.limitsMm.max, r.insertion.scale, r.stepTimeS);
+    const TrackerSpec& t = s.tracker;
+    std::printf("\nTracker: preset %s; position RMS %g mm, orientation RMS %g deg, %g Hz, latency %g ms,\n"
+                "         dropout probability %g\n",
+                t.preset.c_str(), t.positionRmsMm, t.orientationRmsDeg, t.rateHz, t.latencyMs, t.dropoutProbability);
+    const Initial in = initialFigures(s);
+    std::printf("\nPlan (tracker frame): entry %s mm, target %s mm, depth %.4g mm\n", v3(s.plan.entryMm).c_str(),
+                v3(s.plan.targetMm).c_str(), in.depthMm);
+    std::printf("Initial (ground truth): angle deviation %.2f deg, target displacement %.2f mm,\n"
+                "                        tip to entry %.2f mm\n",
+                in.angleDeg, in.displacementMm, in.tipToEntryMm);
+}
+
+// Writes through a temporary file and renames it, so a failure leaves no partial file.
+bool writeFileAtomically(const std::string& path, const std::string& text, std::string& error) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path tmp = target.string() + ".tmp-vrcm";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) {
+            error = "cannot write '" + path + "'";
+            return false;
+        }
+        out << text;
+        out.flush();
+        if (!out) {
+            error = "error writing '" + path + "'";
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            return false;
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        error = "cannot write '" + path + "'";
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+int cmdScenario(const Args& args) {
+    if (args.empty()) {
+        usage(stderr);
+        return 2;
+    }
+    const std::string& sub = args[0];
+    if (sub == "--help" || sub == "-h" || sub == "help") {
+        usage(stdout);
+        return 0;
+    }
+    if (sub == "list") {
+        if (args.size() > 1) return bad("list takes no arguments (got '" + args[1] + "')");
+        for (const std::string& n : builtinScenarioNames()) {
+            try {
+                const Scenario s = loadScenario(n);
+                const Initial in = initialFigures(s);
+                std::printf("%-14s tracker %-12s initial angle %5.1f deg, target displacement %6.1f mm\n",
+                            n.c_str(), s.tracker.preset.c_str(), in.angleDeg, in.displacementMm);
+            } catch (const ScenarioError& e) {
+                std::printf("%-14s (invalid: %s)\n", n.c_str(), e.what());
+            }
+        }
+        return 0;
+    }
+    if (sub != "show" && sub != "export") return bad("unknown subcommand '" + sub + "' (show, export, list)");
+
+    std::string which, output;
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (a == "--help" || a == "-h") {
+            usage(stdout);
+            return 0;
+        }
+        if (sub == "export" && (a == "--output" || a == "-o")) {
+            if (i + 1 >= args.size()) return bad("--output needs a file name");
+            output = args[++i];
+        } else if (!a.empty() && a[0] == '-') {
+            return bad("unknown option '" + a + "'");
+        } else if (which.empty()) {
+            which = a;
+        } else {
+            return bad("unexpected argument '" + a + "'");
+        }
+    }
+    if (which.empty()) return bad(sub + " needs a scenario NAME or FILE");
+    Scenario s;
+    try {
+        s = loadScenario(which);
+    } catch (const ScenarioError& e) {
+        return bad(e.what());
+    }
+    if (sub == "show") {
+        show(s, which);
+        return 0;
+    }
+    const std::string text = scenarioToJson(s);
+    if (output.empty()) {
+        std::fputs(text.c_str(), stdout);
+        return 0;
+    }
+    std::string error;
+    if (!writeFileAtomically(output, text, error)) return bad("--output: " + error);
+    return 0;
+}
+
+}  // namespace vrcm::cli
