@@ -76,7 +76,7 @@ case "$cmd" in
     exec "$BUILD_DIR/app/vrcm-planner" "$@"
     ;;
   *)
-    sed -n '2,8p' "$0"
+    sed -n '2,7p' "$0"
     exit 2
     ;;
 esac
