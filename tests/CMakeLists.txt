@@ -52,3 +52,29 @@ foreach(_t IN LISTS _cli_tests)
   add_test(NAME cli.${_n} COMMAND bash ${_t} $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
   set_tests_properties(cli.${_n} PROPERTIES TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endforeach()
+
+# ---- OpenIGTLink devices, Slicer link, network simulator (issue 6) ------------------------
+# tests/igtl/*.cpp: unit tests, every socket on 127.0.0.1 (port 0: no fixed port needed).
+# tests/igtl/peers/: against the upstream example programs, built from Debian's
+# openigtlink-examples into the build tree by a fixture; that executable moves itself into a
+# private network namespace with only loopback before it starts any example (their servers
+# listen on every address).
+vrcm_headless_tests(igtl vrcm_devices vrcm::OpenIGTLink Threads::Threads)
+if(TARGET test_igtl)
+  set(VRCM_IGTL_EXAMPLES_DIR ${PROJECT_BINARY_DIR}/igtl-examples)
+  add_test(NAME igtl.build_examples
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/build-igtl-examples.sh ${VRCM_IGTL_EXAMPLES_DIR})
+  set_tests_properties(igtl.build_examples PROPERTIES FIXTURES_SETUP igtl_examples TIMEOUT 300)
+  file(GLOB _peer_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/igtl/peers/*.cpp)
+  add_executable(test_igtl_peers ${_peer_src})
+  target_link_libraries(test_igtl_peers PRIVATE vrcm_devices vrcm::OpenIGTLink Threads::Threads
+    GTest::gtest vrcm_warnings)
+  target_compile_definitions(test_igtl_peers PRIVATE VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  foreach(_peer TrackerServerStream TrackingDataServerStream ReceiveClientReadsSlicerLink)
+    add_test(NAME igtl.peers.${_peer}
+      COMMAND $<TARGET_FILE:test_igtl_peers> --gtest_filter=*.${_peer})
+    set_tests_properties(igtl.peers.${_peer} PROPERTIES FIXTURES_REQUIRED igtl_examples
+      TIMEOUT 60 ENVIRONMENT "VRCM_IGTL_EXAMPLES=${VRCM_IGTL_EXAMPLES_DIR}"
+      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  endforeach()
+endif()

@@ -1,0 +1,70 @@
+#pragma once
+// The vrcm robot protocol over OpenIGTLink (docs/robot-protocol.md), in the manner of the
+// BRP protocol of the MRI prostate robots: the controller sends STRING "CMD_<id>" commands,
+// the robot acknowledges each with STRING "ACK_<id>" (the command text echoed), then answers
+// with STATUS "RES_<id>" (completed, or refused/stopped with a reason) and reports its
+// lifecycle state with STATUS "STATE". Shared by the client (IgtlRobotClient) and the server
+// (IgtlRobotServer) so both sides parse and print the same text.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "devices/DeviceState.h"
+#include "devices/Robot.h"
+
+namespace vrcm {
+
+struct IgtlStatus;
+
+namespace robotproto {
+
+constexpr const char* kProtocol = "vrcm-robot/1";
+constexpr int kDefaultPort = 18946;
+
+enum class Verb { Hello, Enable, Disable, MoveStage, Rotate, Insert, Stop, Status };
+const char* verbName(Verb v);
+
+struct Command {
+    Verb verb = Verb::Status;
+    std::vector<double> args;  // MOVE_STAGE: dq1 dq2 dq3 (mm); ROTATE: dalpha dbeta (deg);
+                               // INSERT: depth (mm)
+    std::string text;          // HELLO: the client's name
+};
+std::string formatCommand(const Command& c);
+// Parses a command text. Returns nullopt and sets `error` for an unknown verb, a wrong number
+// of arguments, or a malformed / non-finite number.
+std::optional<Command> parseCommand(const std::string& text, std::string& error);
+
+// Device names: "CMD_12", "ACK_12", "RES_12"; "STATE" for state reports.
+std::string deviceFor(const char* prefix, std::uint32_t id);
+std::optional<std::uint32_t> idFrom(const std::string& device, const char* prefix);
+constexpr const char* kStateDevice = "STATE";
+
+// The outcome of one command, as RES_<id> carries it.
+enum class Outcome { Completed, Limit, NotEnabled, Fault, Stopped, BadCommand, Busy, Refused };
+const char* outcomeName(Outcome o);
+std::optional<Outcome> outcomeFromName(const std::string& s);
+int statusCodeFor(Outcome o);  // the OpenIGTLink STATUS code sent with it
+MotionOutcome motionOutcomeFor(Outcome o);
+Outcome outcomeFor(MotionOutcome o);
+
+struct Result {
+    Outcome outcome = Outcome::Completed;
+    std::optional<double> deviceTimeS;  // when the command ended on the robot's clock
+    std::string reason;                 // human-readable; empty when completed
+};
+IgtlStatus encodeResult(const Result& r);
+// Throws IgtlError when the STATUS is not a well-formed result.
+Result decodeResult(const IgtlStatus& s);
+
+struct StateReport {
+    DeviceState state = DeviceState::Disconnected;
+    std::string reason;
+};
+IgtlStatus encodeState(const StateReport& s);
+StateReport decodeState(const IgtlStatus& s);  // throws IgtlError
+std::optional<DeviceState> stateFromName(const std::string& s);
+
+}  // namespace robotproto
+}  // namespace vrcm

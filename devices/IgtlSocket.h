@@ -1,0 +1,83 @@
+#pragma once
+// TCP transport for the OpenIGTLink devices: a connection whose every blocking call has a
+// deadline (poll-based), and a listener bound to ONE address (127.0.0.1 unless told
+// otherwise; port 0 picks a free port). The OpenIGTLink library's own sockets bind every
+// address and block without bound, so the library does the message codec and this does the
+// bytes. Nothing here throws on a peer's behaviour except NetError with a readable message.
+#include <chrono>
+#include <cstddef>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace vrcm {
+
+class NetError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+using SteadyClock = std::chrono::steady_clock;
+using Deadline = SteadyClock::time_point;
+Deadline deadlineIn(double seconds);
+double secondsUntil(Deadline d);  // negative once passed
+
+enum class ReadStatus { Ok, Timeout, Closed };
+
+class TcpConnection {
+public:
+    TcpConnection() = default;
+    explicit TcpConnection(int fd, std::string peer);
+    ~TcpConnection();
+    TcpConnection(TcpConnection&& o) noexcept;
+    TcpConnection& operator=(TcpConnection&& o) noexcept;
+    TcpConnection(const TcpConnection&) = delete;
+    TcpConnection& operator=(const TcpConnection&) = delete;
+
+    // Connects to host:port (numeric IPv4 or a name resolving to IPv4) within timeoutS.
+    static TcpConnection connect(const std::string& host, int port, double timeoutS);
+
+    bool isOpen() const { return fd_ >= 0; }
+    const std::string& peer() const { return peer_; }
+
+    // Sends every byte before the deadline or throws NetError (peer gone, timeout).
+    void sendAll(const void* data, std::size_t n, Deadline deadline);
+    // Reads exactly n bytes. Ok: all read. Timeout: deadline passed (got says how many came).
+    // Closed: the peer closed the stream (got says how many came before).
+    ReadStatus readExact(void* buf, std::size_t n, Deadline deadline, std::size_t& got);
+    // True when at least one byte (or EOF) can be read before timeoutS.
+    bool waitReadable(double timeoutS);
+    // Wakes any thread blocked on this connection (it sees Closed) without freeing the fd.
+    void shutdown();
+    void close();
+
+private:
+    int fd_ = -1;
+    std::string peer_;
+};
+
+class TcpListener {
+public:
+    TcpListener() = default;
+    ~TcpListener();
+    TcpListener(TcpListener&& o) noexcept;
+    TcpListener& operator=(TcpListener&& o) noexcept;
+    TcpListener(const TcpListener&) = delete;
+    TcpListener& operator=(const TcpListener&) = delete;
+
+    // Binds host:port (port 0: the system picks a free one) and listens.
+    static TcpListener bind(const std::string& host, int port);
+    bool isOpen() const { return fd_ >= 0; }
+    int port() const { return port_; }
+    const std::string& host() const { return host_; }
+    // Waits at most timeoutS for a client.
+    std::optional<TcpConnection> accept(double timeoutS);
+    void close();
+
+private:
+    int fd_ = -1;
+    int port_ = 0;
+    std::string host_;
+};
+
+}  // namespace vrcm

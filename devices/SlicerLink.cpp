@@ -1,0 +1,208 @@
+#include "devices/SlicerLink.h"
+
+#include <chrono>
+
+#include "devices/IgtlWire.h"
+
+namespace vrcm {
+
+SlicerLink::SlicerLink(SlicerLinkConfig cfg) : cfg_(std::move(cfg)) {}
+
+SlicerLink::~SlicerLink() { stop(); }
+
+void SlicerLink::emit(const std::string& line) {
+    std::lock_guard<std::mutex> lk(logMu_);
+    if (log) log(line);
+}
+
+std::size_t SlicerLink::clientCount() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    std::size_t n = 0;
+    for (const auto& c : clients_)
+        if (!c->done.load()) ++n;
+    return n;
+}
+
+void SlicerLink::start() {
+    if (running_.load()) return;
+    if (cfg_.headerVersion != 1 && cfg_.headerVersion != 2) {
+        throw NetError("Slicer link: header version must be 1 or 2");
+    }
+    for (const std::string* n : {&cfg_.needleName, &cfg_.entryName, &cfg_.targetName,
+                                 &cfg_.statusName}) {
+        if (n->empty() || n->size() > 20) {
+            throw NetError("Slicer link: device name '" + *n + "' must have 1 to 20 characters");
+        }
+    }
+    listener_ = TcpListener::bind(cfg_.host, cfg_.port);
+    port_ = listener_.port();
+    stop_ = false;
+    running_ = true;
+    acceptThread_ = std::thread([this] { acceptLoop(); });
+    senderThread_ = std::thread([this] { senderLoop(); });
+    emit("Slicer link: listening on " + listener_.host() + ":" + std::to_string(port_));
+}
+
+void SlicerLink::stop() {
+    if (!running_.load()) return;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        stop_ = true;
+        cv_.notify_all();
+    }
+    if (acceptThread_.joinable()) acceptThread_.join();
+    if (senderThread_.joinable()) senderThread_.join();
+    std::list<std::unique_ptr<Client>> clients;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        clients.swap(clients_);
+    }
+    for (auto& c : clients) {
+        c->conn.shutdown();
+        if (c->reader.joinable()) c->reader.join();
+    }
+    listener_.close();
+    running_ = false;
+}
+
+void SlicerLink::put(const std::string& key, std::vector<std::uint8_t> bytes) {
+    std::lock_guard<std::mutex> lk(mu_);
+    Item& it = latest_[key];
+    it.bytes = std::move(bytes);
+    it.version = ++version_;
+    cv_.notify_all();
+}
+
+void SlicerLink::publishNeedle(const Pose& needleToTracker, ToolStatus status, double timeS) {
+    const bool ok = status == ToolStatus::Ok;
+    if (!ok && cfg_.headerVersion == 1) return;  // never send an invalid pose as if valid
+    IgtlMessage m = makeTransform(cfg_.needleName, ok ? needleToTracker : Pose::Identity());
+    m.setTimestampS(timeS);
+    m.headerVersion = cfg_.headerVersion;
+    if (cfg_.headerVersion == 2) {
+        m.metadata[kMetaTransformStatus] = toString(status);
+        m.metadata[kMetaTransformValid] = ok ? "true" : "false";
+    }
+    put("TRANSFORM/" + cfg_.needleName, encodeIgtl(m));
+}
+
+void SlicerLink::publishPlan(const Vector3d& entryMm, const Vector3d& targetMm) {
+    auto point = [](const std::string& name, const Vector3d& p, std::uint8_t r, std::uint8_t g,
+                    std::uint8_t b) {
+        IgtlPoint pt;
+        pt.name = name;
+        pt.group = "Plan";
+        pt.rgba[0] = r;
+        pt.rgba[1] = g;
+        pt.rgba[2] = b;
+        pt.rgba[3] = 255;
+        pt.positionMm = p;
+        pt.radiusMm = 2.0;
+        pt.owner = "Tracker";
+        return pt;
+    };
+    IgtlMessage e = makePoints(cfg_.entryName, {point(cfg_.entryName, entryMm, 0, 255, 0)});
+    IgtlMessage t = makePoints(cfg_.targetName, {point(cfg_.targetName, targetMm, 255, 0, 0)});
+    e.headerVersion = t.headerVersion = cfg_.headerVersion;
+    put("POINT/" + cfg_.entryName, encodeIgtl(e));
+    put("POINT/" + cfg_.targetName, encodeIgtl(t));
+}
+
+void SlicerLink::publishStatus(const std::string& phase, const std::string& detail, bool ok) {
+    IgtlMessage s = makeString(cfg_.statusName, detail.empty() ? phase : phase + ": " + detail);
+    IgtlStatus st;
+    st.code = ok ? 1 : 2;  // STATUS_OK / STATUS_UNKNOWN_ERROR
+    st.errorName = phase.substr(0, 20);
+    st.text = detail;
+    IgtlMessage t = makeStatus(cfg_.statusName, st);
+    s.headerVersion = t.headerVersion = cfg_.headerVersion;
+    put("STRING/" + cfg_.statusName, encodeIgtl(s));
+    put("STATUS/" + cfg_.statusName, encodeIgtl(t));
+}
+
+void SlicerLink::acceptLoop() {
+    while (!stop_.load()) {
+        std::optional<TcpConnection> c = listener_.accept(0.1);
+        if (!c) continue;
+        if (clientCount() >= cfg_.maxClients) {
+            emit("Slicer link: refusing " + c->peer() + ": too many clients");
+            continue;
+        }
+        auto client = std::make_unique<Client>();
+        client->conn = std::move(*c);
+        Client* raw = client.get();
+        emit("Slicer link: client " + raw->conn.peer() + " connected");
+        std::lock_guard<std::mutex> lk(mu_);
+        clients_.push_back(std::move(client));
+        raw->reader = std::thread([this, raw] { readerLoop(raw); });
+        cv_.notify_all();
+    }
+}
+
+void SlicerLink::readerLoop(Client* c) {
+    // Slicer may send queries or its own data; read and check them, act on none.
+    std::string why = "link stopping";
+    try {
+        while (!stop_.load() && !c->done.load()) {
+            IgtlMessage m;
+            const IgtlRead r = readIgtl(c->conn, 0.1, 2.0, 16u << 20, m);
+            if (r == IgtlRead::Closed) {
+                why = "closed the connection";
+                break;
+            }
+        }
+    } catch (const std::exception& e) {
+        why = e.what();
+    }
+    if (!stop_.load()) emit("Slicer link: client " + c->conn.peer() + " left: " + why);
+    c->done = true;
+    c->conn.shutdown();
+}
+
+void SlicerLink::senderLoop() {
+    std::unique_lock<std::mutex> lk(mu_);
+    while (!stop_.load()) {
+        // Reap clients whose reader has finished (only this thread touches clients outside mu_).
+        for (auto it = clients_.begin(); it != clients_.end();) {
+            if ((*it)->done.load()) {
+                (*it)->conn.shutdown();
+                if ((*it)->reader.joinable()) (*it)->reader.join();
+                it = clients_.erase(it);
+            } else {
+                ++it;
+            }
+        }
+        std::vector<std::pair<Client*, std::vector<std::vector<std::uint8_t>>>> work;
+        for (auto& c : clients_) {
+            std::vector<std::vector<std::uint8_t>> msgs;
+            for (const auto& [key, item] : latest_) {
+                std::uint64_t& seen = c->sentVersion[key];
+                if (item.version > seen) {
+                    msgs.push_back(item.bytes);
+                    seen = item.version;
+                }
+            }
+            if (!msgs.empty()) work.emplace_back(c.get(), std::move(msgs));
+        }
+        if (work.empty()) {
+            cv_.wait_for(lk, std::chrono::milliseconds(100));
+            continue;
+        }
+        lk.unlock();
+        for (auto& [c, msgs] : work) {
+            try {
+                for (const auto& b : msgs) {
+                    c->conn.sendAll(b.data(), b.size(), deadlineIn(cfg_.sendTimeoutS));
+                    ++sent_;
+                }
+            } catch (const std::exception& e) {
+                emit("Slicer link: dropping client " + c->conn.peer() + ": " + e.what());
+                c->done = true;
+                c->conn.shutdown();
+            }
+        }
+        lk.lock();
+    }
+}
+
+}  // namespace vrcm
