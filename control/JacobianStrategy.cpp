@@ -22,6 +22,7 @@ void JacobianStrategy::start(const Joint2& x, const Evaluation& e) {
     J_.setZero();
     trust_ = p_.trustRadiusDeg;
     failures_ = 0;
+    reprobes_ = 0;
     probeSign_[0] = probeSign_[1] = 1;
 }
 
@@ -35,6 +36,7 @@ void JacobianStrategy::beginPhase(const Joint2& x, const Evaluation& e, double t
     angleDeg_ = e.angleDeg;
     sigmaAngleDeg_ = e.angleSigmaDeg;
     failures_ = 0;
+    reprobes_ = 0;
     if (!sameHeuristic || stage_ != Stage::Servo) {
         stage_ = Stage::ProbeAlpha;
         J_.setZero();
@@ -85,7 +87,16 @@ StrategyDecision JacobianStrategy::decide() {
     Joint2 dx = gaussNewtonStep(&resolution);
     const double tol = std::max(tolerance_, p_.noiseFactor * resolution);
     const double len = dx.norm();
-    if (!(len >= tol)) return {true, x_};
+    if (!(len >= tol)) {
+        // A short step is only convergence if the reading agrees: a Jacobian corrupted by
+        // noisy or shortened probes can predict a tiny step while the needle is still far off.
+        const bool inconsistent = angleDeg_ > tolerance_ + 3.0 * sigmaAngleDeg_ + 2.0 * len;
+        if (!inconsistent || reprobes_ >= 3) return {true, x_};
+        ++reprobes_;
+        stage_ = Stage::AwaitAlpha;
+        lastProbe_ = probeSize();
+        return {false, x_ + Joint2(probeSign_[0] * lastProbe_, 0.0)};
+    }
     if (len > trust_) dx *= trust_ / len;
     return {false, x_ + dx};
 }

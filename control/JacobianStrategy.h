@@ -15,7 +15,10 @@
 //   (up to trustRadiusDeg) after a move that lowered the objective and halves after one that
 //   did not; three failures in a row re-probe the Jacobian.
 // - Converged when |dx| < max(tolerance, noiseFactor * sigma_x), sigma_x = the residual's
-//   standard error over the smallest singular value of J (what the reading can resolve).
+//   standard error over the smallest singular value of J (what the reading can resolve) —
+//   unless the reading still shows a misalignment well above its noise and that step, which
+//   means the Jacobian is wrong (noisy or shortened probes): then it is probed again (three
+//   times per phase at most).
 #include <Eigen/Core>
 
 #include "control/SearchStrategy.h"
@@ -53,6 +56,7 @@ private:
     double sigmaAngleDeg_ = 0.0;
     double trust_ = 0.0;
     int failures_ = 0;
+    int reprobes_ = 0;
     int probeSign_[2] = {1, 1};
     double lastProbe_ = 0.0;
     bool awaitingServo_ = false;

@@ -108,8 +108,9 @@ WorkflowRequest PlacementWorkflow::read(int samples, Pending then) {
     q.kind = RequestKind::ReadTracker;
     q.samples = samples;
     q.minSamples = std::min(p_.sensing.minSamples, samples);
-    q.targetStdErrDeg = p_.sensing.targetStdErrDeg;
-    q.targetStdErrMm = p_.sensing.targetStdErrMm;
+    const bool fin = samples >= p_.sensing.finalSamples;
+    q.targetStdErrDeg = fin ? p_.sensing.targetStdErrDeg : p_.sensing.fineStdErrDeg;
+    q.targetStdErrMm = fin ? p_.sensing.targetStdErrMm : p_.sensing.fineStdErrMm;
     q.timeoutS = p_.sensing.timeoutS;
     return q;
 }

@@ -78,6 +78,7 @@ const char* toString(RunStatus s) {
         case RunStatus::Stopped: return "stopped";
         case RunStatus::Estop: return "estop";
         case RunStatus::BadInput: return "bad-input";
+        case RunStatus::CalibrationFailed: return "calibration-failed";
     }
     return "?";
 }
@@ -111,17 +112,23 @@ const std::vector<Entry>& entries() {
         VRCM_INT("sensing.samples", sensing.samples, "Samples per reading", "", 1, 2000,
                  "tracker samples averaged per reading in free-space search phases"),
         VRCM_INT("sensing.fineSamples", sensing.fineSamples, "Samples per fine reading", "", 1,
-                 2000, "samples averaged per reading while the tip is at the entry"),
+                 5000, "samples averaged per reading while the tip is at the entry (at most)"),
         VRCM_INT("sensing.finalSamples", sensing.finalSamples, "Samples per final reading", "",
-                 1, 5000, "samples averaged in the final verification readings"),
+                 1, 10000, "samples averaged in the final verification readings (at most)"),
         VRCM_INT("sensing.minSamples", sensing.minSamples, "Minimum samples", "", 1, 100,
                  "a reading may end early after this many samples"),
+        VRCM_DOUBLE("sensing.fineStdErrDeg", sensing.fineStdErrDeg,
+                    "Search orientation standard error", "deg", 1e-9, 10,
+                    "search and fine readings end once their orientation standard error is below this"),
+        VRCM_DOUBLE("sensing.fineStdErrMm", sensing.fineStdErrMm, "Search position standard error",
+                    "mm", 1e-9, 10,
+                    "search and fine readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.targetStdErrDeg", sensing.targetStdErrDeg,
-                    "Target orientation standard error", "deg", 1e-9, 10,
-                    "a reading ends early once its orientation standard error is below this"),
+                    "Final orientation standard error", "deg", 1e-9, 10,
+                    "final readings end once their orientation standard error is below this"),
         VRCM_DOUBLE("sensing.targetStdErrMm", sensing.targetStdErrMm,
-                    "Target position standard error", "mm", 1e-9, 10,
-                    "a reading ends early once its position standard error is below this"),
+                    "Final position standard error", "mm", 1e-9, 10,
+                    "final readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.timeoutS", sensing.timeoutS, "Tracker timeout", "s", 1e-3, 60,
                     "no OK sample for this long ends the run as tracker-lost"),
         VRCM_DOUBLE("fixed.incrementDeg", fixed.incrementDeg, "Fixed increment", "deg", 0.01, 20,

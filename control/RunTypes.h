@@ -64,15 +64,19 @@ struct ControllerKnowledge {
 // ---- parameters (defaults and ranges documented; docs/controller.md explains them) -------
 
 // Noise-aware sensing. A reading averages up to N samples (N depends on the phase), skipping
-// samples that are not OK; it may stop early, after minSamples, once the standard errors of
-// the mean are below the targets (so a noise-free tracker costs minSamples per reading).
+// samples that are not OK; it ends early, after minSamples, once the standard errors of the
+// mean are below the phase's targets (so a noise-free tracker costs minSamples per reading and
+// a noisy one spends samples where they buy accuracy: few in free space, enough near the
+// patient to know the tip within a fraction of the excursion bound, many in the final check).
 struct SensingParameters {
     int samples = 8;              // [1, 2000] search phases (Align/Move, Hybrid coarse)
-    int fineSamples = 30;         // [1, 2000] Virtual RCM phases (tip at the entry)
-    int finalSamples = 250;       // [1, 5000] final verification reading before insertion
+    int fineSamples = 200;        // [1, 5000] Virtual RCM phases (tip at the entry)
+    int finalSamples = 400;       // [1, 10000] final verification readings
     int minSamples = 3;           // [1, 100] lower bound before early stopping
-    double targetStdErrDeg = 0.005;  // (0, 10] orientation standard error that ends a reading
-    double targetStdErrMm = 0.01;    // (0, 10] position standard error that ends a reading
+    double fineStdErrDeg = 0.05;  // (0, 10] search and fine readings end at this orientation SE
+    double fineStdErrMm = 0.2;    // (0, 10] ... and this position SE
+    double targetStdErrDeg = 0.003;  // (0, 10] final readings end at this orientation SE
+    double targetStdErrMm = 0.01;    // (0, 10] ... and this position SE
     double timeoutS = 0.5;        // (0, 60] device-clock time without an OK sample -> tracker-lost
 };
 
@@ -159,10 +163,11 @@ enum class RunStatus {
     Fault,         // a device fault
     Stopped,       // requestStop(): stopped by the user
     Estop,         // emergencyStop()
-    BadInput       // the plan, calibration or parameters are unusable
+    BadInput,      // the plan, calibration or parameters are unusable
+    CalibrationFailed  // a calibration run before the workflow refused its data
 };
 // "running", "ok", "not-converged", "tracker-lost", "limit", "not-enabled", "fault",
-// "stopped", "estop", "bad-input".
+// "stopped", "estop", "bad-input", "calibration-failed".
 const char* toString(RunStatus s);
 
 // ---- counts, events, results -----------------------------------------------------------

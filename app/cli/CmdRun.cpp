@@ -1,0 +1,122 @@
+// `vrcm run`: one simulated needle placement (../shared/contract.md, "The command line").
+//   vrcm run --scenario FILE [--workflow W] [--strategy S] [--heuristic H]
+//            [--calibration simulate|ideal] [--seed N] [--param KEY=VALUE ...] [--json]
+// With --json stdout is exactly one JSON object with the contract's fields. Exit codes:
+// 0 ok, 1 a run that stopped (any other status), 2 bad input (one message on stderr, nothing
+// on stdout).
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/PlotCommon.h"
+#include "devices/ScenarioFile.h"
+#include "devices/Study.h"
+
+namespace vrcm::cli {
+
+namespace {
+
+void help() {
+    std::printf(
+        "Usage: vrcm run --scenario NAME|FILE [options]\n\n"
+        "Runs one needle placement in the simulated world and reports the contract's metrics\n"
+        "(from the simulator's ground truth).\n\n"
+        "Options:\n"
+        "  --scenario S       built-in scenario name or scenario file (required)\n"
+        "%s"
+        "  --seed N           seed of the simulated world (default: the scenario's)\n"
+        "  --json             print exactly one JSON object on stdout\n\n"
+        "Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.\n",
+        controllerOptionsHelp());
+}
+
+double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
+
+}  // namespace
+
+int cmdRun(const Args& args) {
+    std::string scenarioArg;
+    RunParameters params;
+    CalibrationMode calibration = CalibrationMode::Simulate;
+    std::optional<unsigned long long> seed;
+    bool json = false;
+    Scenario scenario;
+    try {
+        ArgReader r(args);
+        std::string flag;
+        while (r.next(flag)) {
+            if (flag == "--help" || flag == "-h") {
+                help();
+                return 0;
+            } else if (flag == "--scenario") {
+                scenarioArg = r.value(flag);
+            } else if (flag == "--seed") {
+                seed = parseUnsigned(flag, r.value(flag));
+            } else if (flag == "--json") {
+                json = true;
+            } else if (!controllerOption(flag, r, params, calibration)) {
+                throw BadArgs("unknown option '" + flag + "' (see 'vrcm run --help')");
+            }
+        }
+        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
+        const std::string bad = validate(params);
+        if (!bad.empty()) throw BadArgs(bad);
+        scenario = loadScenario(scenarioArg);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm run: %s\n", e.what());
+        return 2;
+    }
+
+    SimulatedRun run;
+    try {
+        run = runSimulated(scenario, params, calibration, seed);
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "vrcm run: %s\n", e.what());
+        return 2;
+    }
+    const RunResult& r = run.result;
+    if (json) {
+        nlohmann::ordered_json j;
+        j["scenario"] = scenario.name;
+        j["workflow"] = toString(r.workflow);
+        j["strategy"] = toString(r.strategy);
+        j["status"] = toString(r.status);
+        j["converged"] = r.converged;
+        j["initial"] = {{"angle_error_deg", finiteOr0(r.initialAngleErrorDeg)},
+                        {"target_displacement_mm", finiteOr0(r.initialTargetDisplacementMm)}};
+        j["steps"] = {{"rotation", r.steps.rotation},
+                      {"translation", r.steps.translation},
+                      {"insertion", r.steps.insertion}};
+        j["final"] = {{"angle_error_deg", finiteOr0(r.finalAngleErrorDeg)},
+                      {"entry_error_mm", finiteOr0(r.finalEntryErrorMm)},
+                      {"target_displacement_mm", finiteOr0(r.finalTargetDisplacementMm)}};
+        j["sim_time_s"] = finiteOr0(r.simTimeS);
+        j["compute_time_ms"] = finiteOr0(r.computeTimeMs);
+        std::printf("%s\n", j.dump().c_str());
+    } else {
+        std::printf("scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
+                    scenario.name.c_str(), toString(r.workflow), toString(r.strategy),
+                    toString(r.heuristic), toString(calibration));
+        std::printf("status      %s%s%s\n", toString(r.status), r.message.empty() ? "" : ": ",
+                    r.message.c_str());
+        std::printf("converged   %s\n", r.converged ? "yes" : "no");
+        std::printf("initial     angle error %.3f deg, target displacement %.3f mm\n",
+                    r.initialAngleErrorDeg, r.initialTargetDisplacementMm);
+        std::printf("steps       rotation %d (coarse %d), translation %d, insertion %d; "
+                    "%d readings, %d tracker samples\n",
+                    r.steps.rotation, r.steps.coarseRotation, r.steps.translation,
+                    r.steps.insertion, r.steps.readings, r.steps.samples);
+        std::printf("final       angle error %.3f deg, entry error %.3f mm, target displacement %.3f mm\n",
+                    r.finalAngleErrorDeg, r.finalEntryErrorMm, r.finalTargetDisplacementMm);
+        std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
+                    r.simTimeS, run.calibrationSimTimeS, r.computeTimeMs);
+    }
+    if (r.status != RunStatus::Ok && !r.message.empty() && json)
+        std::fprintf(stderr, "vrcm run: %s: %s\n", toString(r.status), r.message.c_str());
+    return r.status == RunStatus::Ok ? 0 : 1;
+}
+
+}  // namespace vrcm::cli
