@@ -14,7 +14,8 @@ namespace vrcm {
 class DevicePacer {
 public:
     explicit DevicePacer(double speed = 1.0) : speed_(speed > 0.0 ? speed : 1.0) {}
-    // Anchors device time `deviceNowS` to the wall clock now (first call only).
+    // Anchors device time `deviceNowS` (the simulator's clock when serving starts) to the wall
+    // clock now; first call only. Unanchored, the first wait anchors at its own device time.
     void anchor(double deviceNowS);
     // Waits until device time t is due; false when cancelled first (cancel() or *flag set).
     bool waitUntil(double deviceTimeS, const std::atomic<bool>* flag = nullptr);

@@ -203,6 +203,9 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                         }
                         ++motions_;
                         if (pacer_ && r.ok()) pacer_->waitUntil(r.completedAtS, &cancelPace);
+                        // Free before the result goes out: the controller may answer it with
+                        // its next motion at once.
+                        motionBusy = false;
                         try {
                             sendResult(cid, Result{robotproto::outcomeFor(r.outcome),
                                                    r.completedAtS, r.reason});
@@ -210,7 +213,6 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                         } catch (const std::exception&) {
                             sendFailed = true;
                         }
-                        motionBusy = false;
                     });
                     break;
                 }

@@ -250,11 +250,16 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
             }
         }
     }
+    // The message's timestamp is the acquisition time (an unset one, 0, means "now").
     double t = m.hasTimestamp() ? m.timestampS() : wallClockS();
     auto it = m.metadata.find(kMetaVrcmTime);
     if (it != m.metadata.end()) {
+        // The exact device time, when it agrees with the header's (or the header has none).
         double exactT = 0.0;
-        if (parseNumber(it->second, exactT) && std::abs(exactT - t) < 1e-6) t = exactT;
+        if (parseNumber(it->second, exactT) &&
+            (!m.hasTimestamp() ? exactT < 2.5e-10 : std::abs(exactT - t) < 1e-6)) {
+            t = exactT;
+        }
     }
     out.acquiredAtS = t;
     out.status = status;
