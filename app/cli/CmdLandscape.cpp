@@ -1,0 +1,221 @@
+// `vrcm landscape`: a heuristic over the alpha-beta grid (the article's Figure 6) and its
+// alpha sweeps at beta = 5 and 50 deg (Figure 5), computed noise-free from the scenario's
+// kinematics and true tool transform.
+//   vrcm landscape --scenario FILE [--heuristic cross|distance] [--step DEG] [--raw]
+//                  [--csv FILE] [--png FILE] [--sweep-png FILE]
+// cross: the normalised cross product sin(theta) (or, with --raw, |(base - tip) x (entry -
+// target)| in mm^2). distance: d_normal, the target's distance from the needle line, with the
+// Cartesian stage fixed where it puts the tip on the entry at the scenario's start angles
+// (no compensation, so the off-fulcrum tip moves as alpha and beta change; d is in the CSV).
+// The grid covers alpha, beta in [-180, 180] deg (the whole rotation space, beyond the joint
+// limits). Wrong-way points (needle base toward the target) are flagged in the CSV.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <vector>
+
+#include "app/cli/Plot.h"
+#include "app/cli/PlotCommon.h"
+#include "control/Heuristic.h"
+#include "devices/ScenarioFile.h"
+#include "devices/SimulatedWorld.h"
+
+namespace vrcm::cli {
+
+namespace {
+
+void help() {
+    std::printf(
+        "Usage: vrcm landscape --scenario NAME|FILE [options]\n\n"
+        "The heuristic over the whole alpha-beta grid as CSV and a heat map PNG (Figure 6), and\n"
+        "its alpha sweeps at beta = 5 and 50 deg as a line plot PNG (Figure 5). Noise-free, from\n"
+        "the scenario's kinematics.\n\n"
+        "Options:\n"
+        "  --scenario S     built-in scenario name or scenario file (required)\n"
+        "  --heuristic H    cross (default: normalised cross product, sin of the angle) |\n"
+        "                   distance (d_normal with the stage fixed, tip on the entry at start)\n"
+        "  --raw            cross: the article's raw |(base - tip) x (entry - target)| in mm^2\n"
+        "  --step DEG       grid step (default 2, 0.1..30)\n"
+        "  --csv FILE       default landscape-SCENARIO-HEURISTIC.csv\n"
+        "  --png FILE       heat map, default landscape-SCENARIO-HEURISTIC.png\n"
+        "  --sweep-png FILE alpha sweeps, default landscape-SCENARIO-HEURISTIC-sweep.png\n");
+}
+
+struct Model {
+    const Scenario& s;
+    HeuristicKind kind;
+    bool raw;
+    Plan plan;
+    Vector3d shift = Vector3d::Zero();  // distance: stage offset putting the tip on the entry
+
+    NeedleMeasurement needle(double a, double b) const {
+        JointValues j = simStartJoints(s.robot);
+        j.alphaDeg = a;
+        j.betaDeg = b;
+        const Pose rcm = simRcmToTracker(s.robot, j);
+        NeedleMeasurement n;
+        n.tipMm = rcm * simTipInRcm(s.robot, 0.0) + shift;
+        n.baseMm = rcm * simBaseInRcm(s.robot, 0.0) + shift;
+        return n;
+    }
+    double value(double a, double b, bool* wrong = nullptr, double* d = nullptr) const {
+        const NeedleMeasurement n = needle(a, b);
+        if (wrong) *wrong = isWrongWay(kind, n, plan);
+        if (d) *d = tipToEntryDistance(n, plan);
+        if (kind == HeuristicKind::Distance) return needleLineToTargetDistance(n, plan);
+        return raw ? crossProductRaw(n, plan) : crossProductNormalised(n, plan);
+    }
+};
+
+}  // namespace
+
+int cmdLandscape(const Args& args) {
+    std::string scenarioArg, csv, png, sweepPng;
+    HeuristicKind kind = HeuristicKind::Cross;
+    bool raw = false;
+    double step = 2.0;
+    Scenario scenario;
+    try {
+        ArgReader r(args);
+        std::string flag;
+        while (r.next(flag)) {
+            if (flag == "--help" || flag == "-h") {
+                help();
+                return 0;
+            } else if (flag == "--scenario") {
+                scenarioArg = r.value(flag);
+            } else if (flag == "--heuristic") {
+                const std::string v = r.value(flag);
+                const auto h = heuristicFromString(v);
+                if (!h) throw BadArgs("--heuristic: '" + v + "' is not cross or distance");
+                kind = *h;
+            } else if (flag == "--raw") {
+                raw = true;
+            } else if (flag == "--step") {
+                step = parseNumber(flag, r.value(flag));
+                if (step < 0.1 || step > 30) throw BadArgs("--step: must be within [0.1, 30] deg");
+            } else if (flag == "--csv") {
+                csv = r.value(flag);
+            } else if (flag == "--png") {
+                png = r.value(flag);
+            } else if (flag == "--sweep-png") {
+                sweepPng = r.value(flag);
+            } else {
+                throw BadArgs("unknown option '" + flag + "' (see 'vrcm landscape --help')");
+            }
+        }
+        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
+        if (raw && kind != HeuristicKind::Cross) throw BadArgs("--raw applies to the cross heuristic only");
+        scenario = loadScenario(scenarioArg);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm landscape: %s\n", e.what());
+        return 2;
+    }
+    const std::string stem = "landscape-" + scenario.name + "-" + toString(kind);
+    if (csv.empty()) csv = stem + ".csv";
+    if (png.empty()) png = stem + ".png";
+    if (sweepPng.empty()) sweepPng = stem + "-sweep.png";
+
+    Model m{scenario, kind, raw, {}, Vector3d::Zero()};
+    m.plan.entryMm = scenario.plan.entryMm;
+    m.plan.targetMm = scenario.plan.targetMm;
+    const JointValues j0 = simStartJoints(scenario.robot);
+    if (kind == HeuristicKind::Distance) m.shift = m.plan.entryMm - m.needle(j0.alphaDeg, j0.betaDeg).tipMm;
+
+    const int n = static_cast<int>(std::floor(360.0 / step + 1e-9)) + 1;
+    std::vector<double> axis(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) axis[static_cast<size_t>(i)] = -180.0 + i * step;
+    std::vector<double> grid(static_cast<size_t>(n) * n);
+    std::vector<char> wrong(grid.size());
+    std::ostringstream os;
+    os << "alpha_deg,beta_deg," << (kind == HeuristicKind::Cross ? (raw ? "cross_raw_mm2" : "cross_normalised") : "d_normal_mm")
+       << ",wrong_way" << (kind == HeuristicKind::Distance ? ",d_mm" : "") << "\n";
+    for (int ib = 0; ib < n; ++ib)
+        for (int ia = 0; ia < n; ++ia) {
+            bool w = false;
+            double d = 0.0;
+            const size_t k = static_cast<size_t>(ib) * n + ia;
+            grid[k] = m.value(axis[static_cast<size_t>(ia)], axis[static_cast<size_t>(ib)], &w, &d);
+            wrong[k] = w;
+            os << axis[static_cast<size_t>(ia)] << ',' << axis[static_cast<size_t>(ib)] << ',' << grid[k] << ',' << (w ? 1 : 0);
+            if (kind == HeuristicKind::Distance) os << ',' << d;
+            os << '\n';
+        }
+
+    // Local minima of the grid (8-neighbourhood, periodic), the lowest first.
+    struct Minimum {
+        double a, b, v;
+        bool wrong;
+    };
+    std::vector<Minimum> minima;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (double v : grid) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (int ib = 0; ib < n - 1; ++ib)
+        for (int ia = 0; ia < n - 1; ++ia) {  // the last row/column repeat the first (+-180)
+            const double v = grid[static_cast<size_t>(ib) * n + ia];
+            bool isMin = true;
+            for (int db = -1; db <= 1 && isMin; ++db)
+                for (int da = -1; da <= 1; ++da) {
+                    if (!da && !db) continue;
+                    const int ja = (ia + da + (n - 1)) % (n - 1), jb = (ib + db + (n - 1)) % (n - 1);
+                    if (grid[static_cast<size_t>(jb) * n + ja] < v) {
+                        isMin = false;
+                        break;
+                    }
+                }
+            if (isMin && v <= lo + 0.25 * (hi - lo))
+                minima.push_back({axis[static_cast<size_t>(ia)], axis[static_cast<size_t>(ib)], v,
+                                  wrong[static_cast<size_t>(ib) * n + ia] != 0});
+        }
+    std::sort(minima.begin(), minima.end(), [](const Minimum& x, const Minimum& y) { return x.v < y.v; });
+    if (minima.size() > 12) minima.resize(12);
+
+    // Alpha sweeps at beta = 5 and 50 deg, 0.25 deg resolution.
+    std::vector<LineSeries> sweeps;
+    std::vector<double> sweepMin;
+    for (double beta : {5.0, 50.0}) {
+        LineSeries s;
+        char name[64];
+        std::snprintf(name, sizeof name, "beta = %g deg", beta);
+        s.name = name;
+        double mn = HUGE_VAL;
+        for (double a = -180.0; a <= 180.0 + 1e-9; a += 0.25) {
+            s.x.push_back(a);
+            s.y.push_back(m.value(a, beta));
+            mn = std::min(mn, s.y.back());
+        }
+        char full[96];
+        std::snprintf(full, sizeof full, "beta = %g deg (min %.3g)", beta, mn);
+        s.name = full;
+        sweepMin.push_back(mn);
+        sweeps.push_back(std::move(s));
+    }
+
+    const std::string what = kind == HeuristicKind::Distance
+                                 ? "distance metric d_normal (mm)"
+                                 : (raw ? "cross product |(base-tip) x (entry-target)| (mm^2)"
+                                        : "normalised cross product (sin of angle)");
+    std::vector<std::pair<double, double>> marks, wrongMarks;
+    for (const Minimum& x : minima) (x.wrong ? wrongMarks : marks).emplace_back(x.a, x.b);
+    try {
+        writeFileAtomically(csv, os.str());
+        writeHeatMapPng(png, axis, axis, grid, scenario.name + ": " + what + " over alpha and beta",
+                        "alpha (deg)", "beta (deg)", what, marks, wrongMarks);
+        writeLinePlotPng(sweepPng, sweeps, scenario.name + ": " + what + " versus alpha",
+                         "alpha (deg)", what);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm landscape: %s\n", e.what());
+        return 2;
+    }
+    std::printf("landscape: scenario %s, %s, %d x %d grid (step %g deg), start alpha %.2f beta %.2f\n",
+                scenario.name.c_str(), what.c_str(), n, n, step, j0.alphaDeg, j0.betaDeg);
+    std::printf("range %.4g .. %.4g; local minima (lowest first, x on the heat map):\n", lo, hi);
+    for (const Minimum& x : minima)
+        std::printf("  alpha %7.1f  beta %7.1f  value %.4g%s\n", x.a, x.b, x.v, x.wrong ? "  (wrong way: discarded)" : "");
+    std::printf("alpha sweep minima: beta = 5 deg: %.4g, beta = 50 deg: %.4g\n", sweepMin[0], sweepMin[1]);
+    std::printf("files: %s, %s, %s\n", csv.c_str(), png.c_str(), sweepPng.c_str());
+    return 0;
+}
+
+}  // namespace vrcm::cli

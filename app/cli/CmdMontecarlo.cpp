@@ -1,0 +1,214 @@
+// `vrcm montecarlo`: many seeded runs of one scenario, spread over all cores.
+//   vrcm montecarlo --scenario FILE --trials N [--workflow W] [--strategy S] [--heuristic H]
+//                   [--calibration C] [--seed N] [--threads N] [--png FILE] [--csv FILE]
+//                   [--json] [--param KEY=VALUE]
+// Prints mean, sd, median and 95th percentile of the angle error, entry error, target
+// displacement, steps and simulated time; writes a histogram PNG (and, on request, one CSV
+// row per trial). A progress bar goes to stderr.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/Plot.h"
+#include "app/cli/PlotCommon.h"
+#include "devices/ScenarioFile.h"
+#include "devices/Study.h"
+
+namespace vrcm::cli {
+
+void printProgress(const char* what, int done, int total) {
+    static std::mutex mu;
+    static int lastPct = -1;
+    std::lock_guard<std::mutex> lock(mu);
+    const int pct = total > 0 ? done * 100 / total : 100;
+    if (pct == lastPct && done != total) return;
+    lastPct = done == total ? -1 : pct;
+    const int width = 40, fill = width * pct / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% (%d/%d)", what, fill,
+                 "########################################", width - fill, "", pct, done, total);
+    std::fflush(stderr);
+}
+
+namespace {
+
+void help() {
+    std::printf(
+        "Usage: vrcm montecarlo --scenario NAME|FILE --trials N [options]\n\n"
+        "N seeded runs (seeds SEED .. SEED+N-1) of one scenario, spread over all cores;\n"
+        "mean, sd, median and 95th percentile of the metrics over the runs that ended ok.\n\n"
+        "Options:\n"
+        "  --scenario S       built-in scenario name or scenario file (required)\n"
+        "  --trials N         number of runs (required, 1..1000000)\n"
+        "%s"
+        "  --seed N           first seed (default: the scenario's)\n"
+        "  --threads N        worker threads (default: all cores)\n"
+        "  --png FILE         histogram PNG (default montecarlo-SCENARIO.png)\n"
+        "  --csv FILE         one row per trial\n"
+        "  --json             print the summary as one JSON object instead of the table\n",
+        controllerOptionsHelp());
+}
+
+nlohmann::ordered_json statJson(const Statistic& s) {
+    return {{"mean", s.mean}, {"sd", s.sd}, {"median", s.median}, {"p95", s.p95},
+            {"min", s.min}, {"max", s.max}};
+}
+
+}  // namespace
+
+int cmdMontecarlo(const Args& args) {
+    std::string scenarioArg, png, csv;
+    RunParameters params;
+    CalibrationMode calibration = CalibrationMode::Simulate;
+    std::optional<unsigned long long> seed;
+    long trials = 0, threads = 0;
+    bool json = false;
+    Scenario scenario;
+    try {
+        ArgReader r(args);
+        std::string flag;
+        while (r.next(flag)) {
+            if (flag == "--help" || flag == "-h") {
+                help();
+                return 0;
+            } else if (flag == "--scenario") {
+                scenarioArg = r.value(flag);
+            } else if (flag == "--trials") {
+                trials = parseInteger(flag, r.value(flag), 1, 1000000);
+            } else if (flag == "--seed") {
+                seed = parseUnsigned(flag, r.value(flag));
+            } else if (flag == "--threads") {
+                threads = parseInteger(flag, r.value(flag), 1, 1024);
+            } else if (flag == "--png") {
+                png = r.value(flag);
+                if (png.empty()) throw BadArgs("--png needs a file name");
+            } else if (flag == "--csv") {
+                csv = r.value(flag);
+                if (csv.empty()) throw BadArgs("--csv needs a file name");
+            } else if (flag == "--json") {
+                json = true;
+            } else if (!controllerOption(flag, r, params, calibration)) {
+                throw BadArgs("unknown option '" + flag + "' (see 'vrcm montecarlo --help')");
+            }
+        }
+        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
+        if (trials == 0) throw BadArgs("--trials is required");
+        const std::string bad = validate(params);
+        if (!bad.empty()) throw BadArgs(bad);
+        scenario = loadScenario(scenarioArg);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());
+        return 2;
+    }
+    if (png.empty()) png = "montecarlo-" + scenario.name + ".png";
+    const unsigned long long first = seed ? *seed : scenario.seed;
+
+    MonteCarloResult m;
+    try {
+        m = runMonteCarlo(scenario, params, calibration, static_cast<int>(trials), first,
+                          static_cast<int>(threads), [](int d, int t) { printProgress("montecarlo", d, t); });
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "\nvrcm montecarlo: %s\n", e.what());
+        return 2;
+    }
+    std::fprintf(stderr, "\n");
+
+    // Files first: a failure to write is reported before the summary.
+    try {
+        std::vector<double> a, e, t, rot, st;
+        for (const RunResult& r : m.runs) {
+            if (r.status != RunStatus::Ok) continue;
+            a.push_back(r.finalAngleErrorDeg);
+            e.push_back(r.finalEntryErrorMm);
+            t.push_back(r.finalTargetDisplacementMm);
+            rot.push_back(r.steps.rotation);
+            st.push_back(r.simTimeS);
+        }
+        char title[256];
+        std::snprintf(title, sizeof title, "%s: %s / %s / %s, %d of %ld runs ok (seeds %llu..%llu)",
+                      scenario.name.c_str(), toString(params.workflow), toString(params.strategy),
+                      toString(params.heuristic), m.ok, trials, first,
+                      first + static_cast<unsigned long long>(trials) - 1);
+        writeHistogramsPng(png,
+                           {{"angle error", "angle error (deg)", a},
+                            {"entry error", "tip to entry when aligned (mm)", e},
+                            {"target displacement", "tip to target after insertion (mm)", t},
+                            {"rotation steps", "rotation steps", rot},
+                            {"simulated time", "simulated time (s)", st}},
+                           title);
+        if (!csv.empty()) {
+            std::ostringstream os;
+            os << "trial,seed,status,converged,initial_angle_error_deg,initial_target_displacement_mm,"
+                  "rotation,coarse_rotation,translation,insertion,readings,samples,angle_error_deg,"
+                  "entry_error_mm,target_displacement_mm,sim_time_s,compute_time_ms\n";
+            for (size_t i = 0; i < m.runs.size(); ++i) {
+                const RunResult& r = m.runs[i];
+                os << i << ',' << first + i << ',' << toString(r.status) << ',' << (r.converged ? 1 : 0) << ','
+                   << r.initialAngleErrorDeg << ',' << r.initialTargetDisplacementMm << ',' << r.steps.rotation
+                   << ',' << r.steps.coarseRotation << ',' << r.steps.translation << ',' << r.steps.insertion
+                   << ',' << r.steps.readings << ',' << r.steps.samples << ',' << r.finalAngleErrorDeg << ','
+                   << r.finalEntryErrorMm << ',' << r.finalTargetDisplacementMm << ',' << r.simTimeS << ','
+                   << r.computeTimeMs << '\n';
+            }
+            writeFileAtomically(csv, os.str());
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());
+        return 2;
+    }
+
+    std::map<std::string, int> statuses;
+    for (const RunResult& r : m.runs) statuses[toString(r.status)]++;
+    if (json) {
+        nlohmann::ordered_json j;
+        j["scenario"] = scenario.name;
+        j["workflow"] = toString(params.workflow);
+        j["strategy"] = toString(params.strategy);
+        j["heuristic"] = toString(params.heuristic);
+        j["calibration"] = toString(calibration);
+        j["trials"] = trials;
+        j["first_seed"] = first;
+        j["ok"] = m.ok;
+        j["statuses"] = statuses;
+        j["angle_error_deg"] = statJson(m.angleErrorDeg);
+        j["entry_error_mm"] = statJson(m.entryErrorMm);
+        j["target_displacement_mm"] = statJson(m.targetDisplacementMm);
+        j["rotation_steps"] = statJson(m.rotationSteps);
+        j["translation_steps"] = statJson(m.translationSteps);
+        j["sim_time_s"] = statJson(m.simTimeS);
+        j["compute_time_ms"] = statJson(m.computeTimeMs);
+        j["wall_time_s"] = m.wallTimeS;
+        j["threads"] = m.threads;
+        j["png"] = png;
+        std::printf("%s\n", j.dump().c_str());
+        return 0;
+    }
+    std::printf("Monte Carlo: scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
+                scenario.name.c_str(), toString(params.workflow), toString(params.strategy),
+                toString(params.heuristic), toString(calibration));
+    std::printf("%ld trials (seeds %llu..%llu), %d ok", trials, first,
+                first + static_cast<unsigned long long>(trials) - 1, m.ok);
+    for (const auto& [k, v] : statuses)
+        if (k != "ok") std::printf(", %d %s", v, k.c_str());
+    std::printf("; %.2f s wall on %d threads (%.0f trials/s)\n\n", m.wallTimeS, m.threads,
+                trials / std::max(m.wallTimeS, 1e-9));
+    std::printf("%-34s %10s %10s %10s %10s\n", "metric (runs ok)", "mean", "sd", "median", "p95");
+    auto row = [](const char* name, const Statistic& s) {
+        std::printf("%-34s %10.4g %10.4g %10.4g %10.4g\n", name, s.mean, s.sd, s.median, s.p95);
+    };
+    row("angle error (deg)", m.angleErrorDeg);
+    row("entry error (mm)", m.entryErrorMm);
+    row("target displacement (mm)", m.targetDisplacementMm);
+    row("rotation steps", m.rotationSteps);
+    row("translation steps", m.translationSteps);
+    row("simulated time (s)", m.simTimeS);
+    row("controller compute (ms)", m.computeTimeMs);
+    std::printf("\nhistograms: %s%s%s\n", png.c_str(), csv.empty() ? "" : ", per-trial CSV: ", csv.c_str());
+    return 0;
+}
+
+}  // namespace vrcm::cli

@@ -1,0 +1,232 @@
+// `vrcm table1`: the article's Table I (three sets x three workflows) with our figures beside
+// the published ones: mean +- standard deviation over N seeded trials per cell.
+//   vrcm table1 [--strategy S] [--trials N] [--seed N] [--csv FILE] [--threads N]
+//               [--heuristic H] [--calibration C] [--param KEY=VALUE]
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli/PlotCommon.h"
+#include "devices/Study.h"
+
+namespace vrcm::cli {
+
+void printProgress(const char* what, int done, int total);  // CmdMontecarlo.cpp
+
+namespace {
+
+void help() {
+    std::printf(
+        "Usage: vrcm table1 [options]\n\n"
+        "Runs the article's three sets (scenarios table1-set1..3: 15.6, 28.7 and 51.4 deg initial\n"
+        "deviation, FOB-2004 tracker) with the three workflows, N seeded trials per cell, and\n"
+        "prints the article's published figures beside ours (mean +- sd of the trials).\n\n"
+        "Options:\n"
+        "  --strategy S       fixed (default: the article's search) | adaptive | jacobian\n"
+        "  --trials N         trials per cell (default 20; seeds SEED .. SEED+N-1)\n"
+        "  --seed N           first seed (default 1)\n"
+        "  --csv FILE         CSV output (default table1-STRATEGY.csv in the current folder)\n"
+        "  --threads N        worker threads (default: all cores)\n"
+        "  --heuristic H      cross (default) | distance (Virtual RCM and Hybrid only; Align/Move\n"
+        "                     always uses cross)\n"
+        "  --calibration C    simulate (default) | ideal\n"
+        "  --param KEY=VALUE  controller parameter (see docs/controller.md)\n");
+}
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+std::string pm(const Statistic& s, int decimals) {
+    if (s.n == 0) return "n/a";
+    char b[96];
+    std::snprintf(b, sizeof b, "%.*f +- %.*f", decimals, s.mean, decimals, s.sd);
+    return b;
+}
+
+const char* workflowTitle(WorkflowKind w) {
+    switch (w) {
+        case WorkflowKind::AlignMove: return "Align/Move";
+        case WorkflowKind::VirtualRcm: return "Virtual RCM";
+        case WorkflowKind::Hybrid: return "Hybrid";
+    }
+    return "?";
+}
+
+struct Row {
+    std::string label;
+    std::string cells[6];  // article / ours for sets I..III
+};
+
+}  // namespace
+
+int cmdTable1(const Args& args) {
+    RunParameters params;
+    params.strategy = StrategyKind::Fixed;
+    CalibrationMode calibration = CalibrationMode::Simulate;
+    long trials = 20, threads = 0;
+    unsigned long long seed = 1;
+    std::string csv;
+    try {
+        ArgReader r(args);
+        std::string flag;
+        while (r.next(flag)) {
+            if (flag == "--help" || flag == "-h") {
+                help();
+                return 0;
+            } else if (flag == "--trials") {
+                trials = parseInteger(flag, r.value(flag), 1, 100000);
+            } else if (flag == "--seed") {
+                seed = parseUnsigned(flag, r.value(flag));
+            } else if (flag == "--csv") {
+                csv = r.value(flag);
+                if (csv.empty()) throw BadArgs("--csv needs a file name");
+            } else if (flag == "--threads") {
+                threads = parseInteger(flag, r.value(flag), 1, 1024);
+            } else if (flag == "--workflow") {
+                throw BadArgs("--workflow: table1 always runs all three workflows");
+            } else if (!controllerOption(flag, r, params, calibration)) {
+                throw BadArgs("unknown option '" + flag + "' (see 'vrcm table1 --help')");
+            }
+        }
+        RunParameters check = params;
+        check.workflow = WorkflowKind::Hybrid;
+        const std::string bad = validate(check);
+        if (!bad.empty()) throw BadArgs(bad);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm table1: %s\n", e.what());
+        return 2;
+    }
+    if (csv.empty()) csv = std::string("table1-") + toString(params.strategy) + ".csv";
+
+    std::vector<Table1Cell> cells;
+    try {
+        cells = runTable1(params, calibration, static_cast<int>(trials), seed, static_cast<int>(threads),
+                          [](int d, int t) { printProgress("table1", d, t); });
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "\nvrcm table1: %s\n", e.what());
+        return 2;
+    }
+    std::fprintf(stderr, "\n");
+
+    auto cell = [&](int set, WorkflowKind w) -> const Table1Cell& {
+        for (const Table1Cell& c : cells)
+            if (c.set == set && c.workflow == w) return c;
+        return cells.front();
+    };
+
+    // ---- CSV first (so a write failure is reported before anything is printed) ----
+    std::ostringstream os;
+    os << "set,workflow,strategy,heuristic,calibration,trials,ok,"
+          "article_initial_angle_deg,article_initial_displacement_mm,article_rotation,"
+          "article_fine_rotation,article_translation,article_angle_error_deg,"
+          "article_target_displacement_mm,initial_angle_deg_mean,initial_displacement_mm_mean,"
+          "rotation_mean,rotation_sd,coarse_rotation_mean,coarse_rotation_sd,fine_rotation_mean,"
+          "fine_rotation_sd,translation_mean,translation_sd,angle_error_deg_mean,"
+          "angle_error_deg_sd,angle_error_deg_median,entry_error_mm_mean,entry_error_mm_sd,"
+          "target_displacement_mm_mean,target_displacement_mm_sd,target_displacement_mm_median,"
+          "sim_time_s_mean,sim_time_s_sd\n";
+    for (const Table1Cell& c : cells) {
+        const MonteCarloResult& m = c.ours;
+        const HeuristicKind h = c.workflow == WorkflowKind::AlignMove ? HeuristicKind::Cross : params.heuristic;
+        os << c.set << ',' << toString(c.workflow) << ',' << toString(params.strategy) << ','
+           << toString(h) << ',' << toString(calibration) << ',' << trials << ',' << m.ok << ','
+           << c.article.initialAngleDeg << ',' << c.article.initialDisplacementMm << ','
+           << c.article.rotation << ',' << c.article.fineRotation << ',' << c.article.translation
+           << ',' << c.article.angleErrorDeg << ',' << c.article.targetDisplacementMm << ','
+           << c.initialAngleDeg.mean << ',' << c.initialDisplacementMm.mean << ','
+           << m.rotationSteps.mean << ',' << m.rotationSteps.sd << ',' << c.coarseRotation.mean
+           << ',' << c.coarseRotation.sd << ',' << c.fineRotation.mean << ',' << c.fineRotation.sd
+           << ',' << m.translationSteps.mean << ',' << m.translationSteps.sd << ','
+           << m.angleErrorDeg.mean << ',' << m.angleErrorDeg.sd << ',' << m.angleErrorDeg.median
+           << ',' << m.entryErrorMm.mean << ',' << m.entryErrorMm.sd << ','
+           << m.targetDisplacementMm.mean << ',' << m.targetDisplacementMm.sd << ','
+           << m.targetDisplacementMm.median << ',' << m.simTimeS.mean << ',' << m.simTimeS.sd << '\n';
+    }
+    try {
+        writeFileAtomically(csv, os.str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm table1: --csv %s\n", e.what());
+        return 2;
+    }
+
+    // ---- text table in the article's layout ----
+    std::vector<Row> rows;
+    Row hdr{"", {"article", "ours", "article", "ours", "article", "ours"}};
+    Row ia{"initial angle deviation (deg)", {}}, id{"initial target displacement (mm)", {}};
+    for (int s = 1; s <= 3; ++s) {
+        const Table1Cell& c = cell(s, WorkflowKind::AlignMove);
+        ia.cells[2 * (s - 1)] = fmt("%.1f", c.article.initialAngleDeg);
+        ia.cells[2 * (s - 1) + 1] = pm(c.initialAngleDeg, 1);
+        id.cells[2 * (s - 1)] = fmt("%.1f", c.article.initialDisplacementMm);
+        id.cells[2 * (s - 1) + 1] = pm(c.initialDisplacementMm, 1);
+    }
+    rows.push_back(hdr);
+    rows.push_back(ia);
+    rows.push_back(id);
+    int notOk = 0;
+    for (WorkflowKind w : allWorkflows()) {
+        rows.push_back(Row{workflowTitle(w), {}});
+        const bool hybrid = w == WorkflowKind::Hybrid;
+        Row steps{hybrid ? "  rotation (coarse + fine) / translation" : "  rotation / translation steps", {}};
+        Row ang{"  angle error (deg)", {}}, disp{"  target displacement (mm)", {}}, ok{"  runs ok", {}};
+        for (int s = 1; s <= 3; ++s) {
+            const Table1Cell& c = cell(s, w);
+            const MonteCarloResult& m = c.ours;
+            notOk += static_cast<int>(m.runs.size()) - m.ok;
+            const int a = 2 * (s - 1), o = a + 1;
+            if (hybrid) {
+                steps.cells[a] = std::to_string(c.article.rotation) + "+" + std::to_string(c.article.fineRotation) +
+                                 " / " + std::to_string(c.article.translation);
+                steps.cells[o] = fmt("%.1f", c.coarseRotation.mean) + "+" + fmt("%.1f", c.fineRotation.mean) +
+                                 " / " + fmt("%.1f", m.translationSteps.mean);
+            } else {
+                steps.cells[a] = std::to_string(c.article.rotation) + " / " + std::to_string(c.article.translation);
+                steps.cells[o] = pm(m.rotationSteps, 1) + " / " + fmt("%.1f", m.translationSteps.mean);
+            }
+            ang.cells[a] = fmt("%.1f", c.article.angleErrorDeg);
+            ang.cells[o] = pm(m.angleErrorDeg, 2);
+            disp.cells[a] = fmt("%.2f", c.article.targetDisplacementMm);
+            disp.cells[o] = pm(m.targetDisplacementMm, 2);
+            ok.cells[a] = "";
+            ok.cells[o] = std::to_string(m.ok) + "/" + std::to_string(m.runs.size());
+        }
+        rows.push_back(steps);
+        rows.push_back(ang);
+        rows.push_back(disp);
+        rows.push_back(ok);
+    }
+    size_t w0 = 0, wc[6] = {0, 0, 0, 0, 0, 0};
+    for (const Row& r : rows) {
+        w0 = std::max(w0, r.label.size());
+        for (int i = 0; i < 6; ++i) wc[i] = std::max(wc[i], r.cells[i].size());
+    }
+    std::printf("Table I (Boctor et al. 2004) beside ours: strategy %s, heuristic %s, calibration %s,\n"
+                "%ld trials per cell (seeds %llu..%llu), mean +- sd; article: FOB tracker, fixed-step search\n\n",
+                toString(params.strategy), toString(params.heuristic), toString(calibration), trials, seed,
+                seed + static_cast<unsigned long long>(trials) - 1);
+    std::printf("%-*s", static_cast<int>(w0), "");
+    const char* sets[3] = {"Set I", "Set II", "Set III"};
+    for (int s = 0; s < 3; ++s)
+        std::printf(" | %-*s", static_cast<int>(wc[2 * s] + wc[2 * s + 1] + 2), sets[s]);
+    std::printf("\n");
+    for (const Row& r : rows) {
+        std::printf("%-*s", static_cast<int>(w0), r.label.c_str());
+        const bool title = r.cells[0].empty() && r.cells[1].empty() && r.label.rfind("  ", 0) != 0 && !r.label.empty();
+        if (!title) {
+            for (int s = 0; s < 3; ++s)
+                std::printf(" | %*s  %*s", static_cast<int>(wc[2 * s]), r.cells[2 * s].c_str(),
+                            static_cast<int>(wc[2 * s + 1]), r.cells[2 * s + 1].c_str());
+        }
+        std::printf("\n");
+    }
+    std::printf("\nCSV: %s%s\n", csv.c_str(),
+                notOk ? (" (" + std::to_string(notOk) + " runs did not end ok; statistics are over ok runs)").c_str() : "");
+    return 0;
+}
+
+}  // namespace vrcm::cli

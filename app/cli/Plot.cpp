@@ -1,0 +1,349 @@
+#include "app/cli/Plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <QFont>
+#include <QGuiApplication>
+#include <QImage>
+#include <QPainter>
+#include <QPainterPath>
+#include <QString>
+
+#include "app/cli/PlotCommon.h"
+
+namespace vrcm::cli {
+
+namespace {
+
+// Qt's informational warnings (e.g. about XDG_RUNTIME_DIR) are not the user's business on a
+// command line that only draws into images; real failures surface as failed saves.
+void quietMessages(QtMsgType type, const QMessageLogContext&, const QString& msg) {
+    if (type == QtCriticalMsg || type == QtFatalMsg) std::fprintf(stderr, "%s\n", msg.toLocal8Bit().constData());
+}
+
+void ensureGui() {
+    if (QCoreApplication::instance()) return;
+    qInstallMessageHandler(quietMessages);
+    if (!std::getenv("QT_QPA_PLATFORM")) setenv("QT_QPA_PLATFORM", "offscreen", 1);
+    static int argc = 1;
+    static char name[] = "vrcm";
+    static char* argv[] = {name, nullptr};
+    static QGuiApplication* app = new QGuiApplication(argc, argv);
+    (void)app;
+}
+
+QString q(const std::string& s) { return QString::fromStdString(s); }
+
+void save(const QImage& img, const std::string& path) {
+    const std::string tmp = path + ".tmp.png";
+    if (!img.save(q(tmp), "PNG")) {
+        std::remove(tmp.c_str());
+        throw BadArgs(path + ": cannot write PNG");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw BadArgs(path + ": cannot write PNG");
+    }
+}
+
+// 1, 2 or 5 times a power of ten, about range / n.
+double niceStep(double range, int n) {
+    if (!(range > 0.0)) return 1.0;
+    const double raw = range / n;
+    const double p = std::pow(10.0, std::floor(std::log10(raw)));
+    const double m = raw / p;
+    return (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0) * p;
+}
+
+std::vector<double> ticks(double lo, double hi, int n) {
+    std::vector<double> t;
+    const double s = niceStep(hi - lo, n);
+    for (double v = std::ceil(lo / s - 1e-9) * s; v <= hi + 1e-9 * s; v += s) t.push_back(std::abs(v) < 1e-12 * s ? 0.0 : v);
+    return t;
+}
+
+QString tickText(double v, double step) {
+    const int dec = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+    return QString::number(v, 'f', std::min(dec, 6));
+}
+
+QColor colormap(double t) {  // viridis-like
+    static const int c[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+    if (!std::isfinite(t)) return QColor(160, 160, 160);
+    t = std::clamp(t, 0.0, 1.0) * 4.0;
+    const int i = std::min(3, static_cast<int>(std::floor(t)));
+    const double f = t - i;
+    return QColor(static_cast<int>(c[i][0] + f * (c[i + 1][0] - c[i][0])),
+                  static_cast<int>(c[i][1] + f * (c[i + 1][1] - c[i][1])),
+                  static_cast<int>(c[i][2] + f * (c[i + 1][2] - c[i][2])));
+}
+
+struct Axes {
+    QRectF r;
+    double x0, x1, y0, y1;
+    double px(double x) const { return r.left() + (x - x0) / (x1 - x0) * r.width(); }
+    double py(double y) const { return r.bottom() - (y - y0) / (y1 - y0) * r.height(); }
+};
+
+void drawAxes(QPainter& p, const Axes& a, const std::string& xLabel, const std::string& yLabel,
+              bool grid) {
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const std::vector<double> xt = ticks(a.x0, a.x1, 8), yt = ticks(a.y0, a.y1, 6);
+    const double xs = niceStep(a.x1 - a.x0, 8), ys = niceStep(a.y1 - a.y0, 6);
+    for (double v : xt) {
+        const double x = a.px(v);
+        if (grid) {
+            p.setPen(QPen(QColor(225, 225, 225), 1));
+            p.drawLine(QPointF(x, a.r.top()), QPointF(x, a.r.bottom()));
+        }
+        p.setPen(QPen(Qt::black, 1));
+        p.drawLine(QPointF(x, a.r.bottom()), QPointF(x, a.r.bottom() + 5));
+        p.drawText(QRectF(x - 40, a.r.bottom() + 6, 80, 18), Qt::AlignHCenter | Qt::AlignTop, tickText(v, xs));
+    }
+    for (double v : yt) {
+        const double y = a.py(v);
+        if (grid) {
+            p.setPen(QPen(QColor(225, 225, 225), 1));
+            p.drawLine(QPointF(a.r.left(), y), QPointF(a.r.right(), y));
+        }
+        p.setPen(QPen(Qt::black, 1));
+        p.drawLine(QPointF(a.r.left() - 5, y), QPointF(a.r.left(), y));
+        p.drawText(QRectF(a.r.left() - 78, y - 9, 70, 18), Qt::AlignRight | Qt::AlignVCenter, tickText(v, ys));
+    }
+    p.setPen(QPen(Qt::black, 1.2));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(a.r);
+    f.setPointSizeF(11);
+    p.setFont(f);
+    p.drawText(QRectF(a.r.left(), a.r.bottom() + 28, a.r.width(), 22), Qt::AlignHCenter, q(xLabel));
+    p.save();
+    p.translate(a.r.left() - 62, a.r.center().y());
+    p.rotate(-90);
+    p.drawText(QRectF(-a.r.height() / 2, -22, a.r.height(), 22), Qt::AlignHCenter | Qt::AlignBottom, q(yLabel));
+    p.restore();
+}
+
+void drawTitle(QPainter& p, const QRectF& area, const std::string& title) {
+    QFont f = p.font();
+    f.setPointSizeF(13);
+    f.setBold(true);
+    p.setFont(f);
+    p.setPen(Qt::black);
+    p.drawText(area, Qt::AlignHCenter | Qt::AlignVCenter, q(title));
+    f.setBold(false);
+    p.setFont(f);
+}
+
+QImage canvas(int w, int h) {
+    QImage img(w, h, QImage::Format_ARGB32);
+    img.fill(Qt::white);
+    return img;
+}
+
+}  // namespace
+
+void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
+                     const std::vector<double>& ys, const std::vector<double>& values,
+                     const std::string& title, const std::string& xLabel,
+                     const std::string& yLabel, const std::string& colorLabel,
+                     const std::vector<std::pair<double, double>>& markers,
+                     const std::vector<std::pair<double, double>>& wrongMarkers) {
+    ensureGui();
+    const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+    if (nx < 2 || ny < 2 || values.size() != static_cast<size_t>(nx) * ny)
+        throw BadArgs(path + ": heat map needs at least a 2 x 2 grid");
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (double v : values)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (!(hi > lo)) hi = lo + 1.0;
+    QImage img = canvas(1100, 820);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    drawTitle(p, QRectF(0, 8, 1100, 40), title);
+    const double dx = (xs.back() - xs.front()) / (nx - 1), dy = (ys.back() - ys.front()) / (ny - 1);
+    Axes a{QRectF(100, 60, 820, 660), xs.front() - dx / 2, xs.back() + dx / 2, ys.front() - dy / 2, ys.back() + dy / 2};
+    QImage cells(nx, ny, QImage::Format_RGB32);
+    for (int iy = 0; iy < ny; ++iy)
+        for (int ix = 0; ix < nx; ++ix)
+            cells.setPixelColor(ix, ny - 1 - iy, colormap((values[static_cast<size_t>(iy) * nx + ix] - lo) / (hi - lo)));
+    p.setRenderHint(QPainter::SmoothPixmapTransform, false);
+    p.drawImage(a.r, cells);
+    drawAxes(p, a, xLabel, yLabel, false);
+    for (const auto& m : markers) {
+        const QPointF c(a.px(m.first), a.py(m.second));
+        for (int pass = 0; pass < 2; ++pass) {
+            p.setPen(QPen(pass == 0 ? Qt::black : Qt::white, pass == 0 ? 4.0 : 2.0));
+            p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
+            p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
+        }
+    }
+    for (const auto& m : wrongMarkers) {
+        const QPointF c(a.px(m.first), a.py(m.second));
+        p.setBrush(Qt::NoBrush);
+        p.setPen(QPen(Qt::black, 4.0));
+        p.drawEllipse(c, 7.0, 7.0);
+        p.setPen(QPen(QColor(255, 80, 80), 2.0));
+        p.drawEllipse(c, 7.0, 7.0);
+    }
+    if (!markers.empty() || !wrongMarkers.empty()) {
+        QFont lf = p.font();
+        lf.setPointSizeF(10);
+        p.setFont(lf);
+        p.setPen(Qt::black);
+        p.drawText(QRectF(a.r.left(), a.r.bottom() + 52, a.r.width(), 20), Qt::AlignHCenter,
+                   wrongMarkers.empty() ? "x: local minima"
+                                        : "x: minima (needle toward the target)    o: wrong-way minima (discarded)");
+    }
+    // Colour bar with its own ticks and label.
+    const QRectF bar(960, 60, 26, 660);
+    for (int i = 0; i < 256; ++i) {
+        const double t = i / 255.0;
+        p.fillRect(QRectF(bar.left(), bar.bottom() - (i + 1) * bar.height() / 256.0, bar.width(), bar.height() / 256.0 + 1), colormap(t));
+    }
+    p.setPen(QPen(Qt::black, 1));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(bar);
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const double cs = niceStep(hi - lo, 6);
+    for (double v : ticks(lo, hi, 6)) {
+        const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
+        p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
+        p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
+    }
+    p.save();
+    p.translate(bar.right() + 88, bar.center().y());
+    p.rotate(90);
+    f.setPointSizeF(11);
+    p.setFont(f);
+    p.drawText(QRectF(-bar.height() / 2, -2, bar.height(), 22), Qt::AlignHCenter | Qt::AlignTop, q(colorLabel));
+    p.restore();
+    p.end();
+    save(img, path);
+}
+
+void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& series,
+                      const std::string& title, const std::string& xLabel,
+                      const std::string& yLabel) {
+    ensureGui();
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = 0.0, y1 = -HUGE_VAL;
+    for (const LineSeries& s : series)
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.y[i])) continue;
+            x0 = std::min(x0, s.x[i]);
+            x1 = std::max(x1, s.x[i]);
+            y0 = std::min(y0, s.y[i]);
+            y1 = std::max(y1, s.y[i]);
+        }
+    if (!(x1 > x0)) x1 = x0 + 1.0;
+    if (!(y1 > y0)) y1 = y0 + 1.0;
+    y1 += 0.05 * (y1 - y0);
+    QImage img = canvas(1100, 720);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    drawTitle(p, QRectF(0, 8, 1100, 40), title);
+    Axes a{QRectF(100, 60, 960, 570), x0, x1, y0, y1};
+    drawAxes(p, a, xLabel, yLabel, true);
+    static const QColor colors[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44), QColor(214, 39, 40)};
+    p.setClipRect(a.r);
+    for (size_t k = 0; k < series.size(); ++k) {
+        QPainterPath path;
+        bool pen = false;
+        for (size_t i = 0; i < series[k].x.size() && i < series[k].y.size(); ++i) {
+            if (!std::isfinite(series[k].y[i])) {
+                pen = false;
+                continue;
+            }
+            const QPointF pt(a.px(series[k].x[i]), a.py(series[k].y[i]));
+            if (pen) path.lineTo(pt); else path.moveTo(pt);
+            pen = true;
+        }
+        p.setPen(QPen(colors[k % 4], 2.2));
+        p.setBrush(Qt::NoBrush);
+        p.drawPath(path);
+    }
+    p.setClipping(false);
+    // Legend, top right inside the plot.
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const double lw = 300, lh = 22.0 * series.size() + 10;
+    const QRectF box(a.r.right() - lw - 10, a.r.top() + 10, lw, lh);
+    p.setPen(QPen(QColor(120, 120, 120), 1));
+    p.setBrush(QColor(255, 255, 255, 230));
+    p.drawRect(box);
+    for (size_t k = 0; k < series.size(); ++k) {
+        const double y = box.top() + 16 + 22.0 * k;
+        p.setPen(QPen(colors[k % 4], 3));
+        p.drawLine(QPointF(box.left() + 10, y), QPointF(box.left() + 40, y));
+        p.setPen(Qt::black);
+        p.drawText(QRectF(box.left() + 48, y - 10, lw - 55, 20), Qt::AlignLeft | Qt::AlignVCenter, q(series[k].name));
+    }
+    p.end();
+    save(img, path);
+}
+
+void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,
+                        const std::string& title) {
+    ensureGui();
+    const int cols = 2, rows = static_cast<int>((panels.size() + 1) / 2);
+    const int pw = 620, ph = 360;
+    QImage img = canvas(cols * pw, rows * ph + 50);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    drawTitle(p, QRectF(0, 6, cols * pw, 40), title);
+    for (size_t k = 0; k < panels.size(); ++k) {
+        const HistogramPanel& h = panels[k];
+        const double ox = (k % cols) * pw, oy = 50 + (k / cols) * ph;
+        std::vector<double> v;
+        for (double x : h.values)
+            if (std::isfinite(x)) v.push_back(x);
+        std::sort(v.begin(), v.end());
+        QFont f = p.font();
+        f.setPointSizeF(11);
+        f.setBold(true);
+        p.setFont(f);
+        p.setPen(Qt::black);
+        p.drawText(QRectF(ox, oy, pw, 24), Qt::AlignHCenter, q(h.title));
+        f.setBold(false);
+        p.setFont(f);
+        if (v.empty()) {
+            p.drawText(QRectF(ox, oy + 100, pw, 30), Qt::AlignHCenter, "no data");
+            continue;
+        }
+        const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(v.size()))), 5, 40);
+        double lo = v.front(), hi = v.back();
+        if (!(hi > lo)) {
+            lo -= 0.5;
+            hi += 0.5;
+        }
+        std::vector<int> count(static_cast<size_t>(bins), 0);
+        for (double x : v) count[static_cast<size_t>(std::min(bins - 1, static_cast<int>((x - lo) / (hi - lo) * bins)))]++;
+        const int cmax = *std::max_element(count.begin(), count.end());
+        Axes a{QRectF(ox + 85, oy + 30, pw - 115, ph - 110), lo, hi, 0.0, cmax * 1.1};
+        for (int b = 0; b < bins; ++b) {
+            const double xa = lo + (hi - lo) * b / bins, xb = lo + (hi - lo) * (b + 1) / bins;
+            const QRectF bar(QPointF(a.px(xa), a.py(count[static_cast<size_t>(b)])), QPointF(a.px(xb), a.py(0)));
+            p.fillRect(bar, QColor(31, 119, 180));
+            p.setPen(QPen(Qt::white, 1));
+            p.drawRect(bar);
+        }
+        const double med = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+        p.setPen(QPen(QColor(214, 39, 40), 2, Qt::DashLine));
+        p.drawLine(QPointF(a.px(med), a.r.top()), QPointF(a.px(med), a.r.bottom()));
+        p.setPen(QColor(214, 39, 40));
+        p.drawText(QRectF(a.r.left(), a.r.top() + 2, a.r.width() - 6, 18), Qt::AlignRight,
+                   QString("median %1").arg(med, 0, 'g', 4));
+        drawAxes(p, a, h.xLabel, "runs", false);
+    }
+    p.end();
+    save(img, path);
+}
+
+}  // namespace vrcm::cli

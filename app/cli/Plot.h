@@ -1,0 +1,41 @@
+#pragma once
+// PNG plots for the study commands, drawn with QPainter on a QImage on Qt's offscreen platform
+// (QT_QPA_PLATFORM=offscreen is set when unset, so no X display is needed). Every writer
+// draws a title, labelled axes with ticks and, where it applies, a legend or colour bar, and
+// writes the file atomically (no partial file on failure: BadArgs naming the path).
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vrcm::cli {
+
+struct LineSeries {
+    std::string name;
+    std::vector<double> x, y;
+};
+
+struct HistogramPanel {
+    std::string title;
+    std::string xLabel;
+    std::vector<double> values;
+};
+
+// values: row-major, values[iy * xs.size() + ix]; NaN cells are drawn grey. markers: points
+// drawn as white crosses (e.g. the heuristic's minima); wrongMarkers as red circles (the
+// wrong-way minima).
+void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
+                     const std::vector<double>& ys, const std::vector<double>& values,
+                     const std::string& title, const std::string& xLabel,
+                     const std::string& yLabel, const std::string& colorLabel,
+                     const std::vector<std::pair<double, double>>& markers = {},
+                     const std::vector<std::pair<double, double>>& wrongMarkers = {});
+
+void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& series,
+                      const std::string& title, const std::string& xLabel,
+                      const std::string& yLabel);
+
+// A grid of histograms (2 columns), one per panel, with the median marked.
+void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,
+                        const std::string& title);
+
+}  // namespace vrcm::cli
