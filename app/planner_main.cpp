@@ -1,9 +1,12 @@
 // vrcm-planner: the planning and control station (GUI).
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QDir>
+#include <QFileInfo>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QVTKOpenGLNativeWidget.h>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -50,6 +53,7 @@ int main(int argc, char** argv) {
 
     QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
     QApplication app(argc, argv);
+    QApplication::setStyle("Fusion");
     QApplication::setOrganizationName("vrcm");
     QApplication::setApplicationName("vrcm-planner");
     QApplication::setApplicationVersion(VRCM_VERSION);
@@ -61,29 +65,79 @@ int main(int argc, char** argv) {
     parser.addVersionOption();
     QCommandLineOption scenarioOpt("scenario", "Built-in scenario name or scenario file.", "NAME|FILE",
                                    "default");
-    QCommandLineOption screenshotOpt("screenshot", "Save a capture of the window to OUT.png.",
-                                     "OUT.png");
-    QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions.");
-    parser.addOption(scenarioOpt);
-    parser.addOption(screenshotOpt);
-    parser.addOption(quitOpt);
+    QCommandLineOption workflowOpt("workflow", "Workflow: align-move, virtual-rcm or hybrid.", "W", "hybrid");
+    QCommandLineOption strategyOpt("strategy", "Search strategy: fixed, adaptive or jacobian.", "S", "jacobian");
+    QCommandLineOption heuristicOpt("heuristic", "Heuristic: cross or distance.", "H", "cross");
+    QCommandLineOption calibrationOpt("calibration",
+                                      "simulate: run and accept the three calibrations first; ideal: the "
+                                      "simulator's true tool and stage.",
+                                      "simulate|ideal", "simulate");
+    QCommandLineOption seedOpt("seed", "Seed of the simulated world (overrides the scenario's).", "N");
+    QCommandLineOption speedOpt("speed", "Playback speed of the simulation: 0 = as fast as possible (the "
+                                "default with --autorun), else a factor over real time.", "X");
+    QCommandLineOption autorunOpt("autorun", "Connect, calibrate and run the workflow without asking.");
+    QCommandLineOption screenshotOpt("screenshot", "Save a capture of the window to OUT.png (after the run "
+                                     "with --autorun).", "OUT.png");
+    QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
+                               "that ended ok, 1 for one that stopped, 2 for bad input).");
+    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, seedOpt, speedOpt,
+                       autorunOpt, screenshotOpt, quitOpt});
     parser.process(app);
 
     vrcm::Scenario scenario;
     try {
         scenario = vrcm::loadScenario(parser.value(scenarioOpt).toStdString());
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm-planner: %s\n", e.what());
+        std::fprintf(stderr, "vrcm-planner: --scenario: %s\n", e.what());
+        return 2;
+    }
+    if (parser.isSet(seedOpt)) {
+        bool ok = false;
+        const qulonglong seed = parser.value(seedOpt).toULongLong(&ok);
+        if (!ok) {
+            std::fprintf(stderr, "vrcm-planner: --seed: '%s' is not a non-negative integer\n",
+                         qPrintable(parser.value(seedOpt)));
+            return 2;
+        }
+        scenario.seed = seed;
+    }
+    double speed = 0.0;
+    if (parser.isSet(speedOpt)) {
+        bool ok = false;
+        speed = parser.value(speedOpt).toDouble(&ok);
+        if (!ok || !(speed >= 0.0) || !std::isfinite(speed)) {
+            std::fprintf(stderr, "vrcm-planner: --speed: '%s' is not a number >= 0\n",
+                         qPrintable(parser.value(speedOpt)));
+            return 2;
+        }
+    }
+    const QString screenshot = parser.value(screenshotOpt);
+    if (!screenshot.isEmpty() && QFileInfo(screenshot).absoluteDir().exists() == false) {
+        std::fprintf(stderr, "vrcm-planner: --screenshot: folder of '%s' does not exist\n", qPrintable(screenshot));
         return 2;
     }
 
     vrcm::MainWindow window;
     window.show();
     window.setScenario(scenario);
-
-    const QString screenshot = parser.value(screenshotOpt);
     const bool quit = parser.isSet(quitOpt);
-    if (!screenshot.isEmpty() || quit) {
+
+    if (parser.isSet(autorunOpt)) {
+        vrcm::MainWindow::Autorun run;
+        run.workflow = parser.value(workflowOpt);
+        run.strategy = parser.value(strategyOpt);
+        run.heuristic = parser.value(heuristicOpt);
+        run.calibration = parser.value(calibrationOpt);
+        run.screenshot = screenshot;
+        run.speed = speed;
+        QObject::connect(&window, &vrcm::MainWindow::autorunFinished, &app, [&](int rc) {
+            if (quit) {
+                window.close();
+                QApplication::exit(rc);
+            }
+        });
+        QTimer::singleShot(200, &window, [&window, run] { window.autorun(run); });
+    } else if (!screenshot.isEmpty() || quit) {
         QTimer::singleShot(300, &window, [&] {
             int rc = 0;
             if (!screenshot.isEmpty() && !window.saveScreenshot(screenshot)) {

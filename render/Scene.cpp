@@ -268,8 +268,11 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     for (vtkCaptionActor2D* c : {d->trackerAxes->GetXAxisCaptionActor2D(),
                                  d->trackerAxes->GetYAxisCaptionActor2D(),
                                  d->trackerAxes->GetZAxisCaptionActor2D()}) {
+        // Fixed-size labels (a caption otherwise scales its text to its box).
+        c->GetTextActor()->SetTextScaleModeToNone();
         c->GetCaptionTextProperty()->SetFontSize(14);
         c->GetCaptionTextProperty()->SetItalic(false);
+        c->GetCaptionTextProperty()->SetBold(false);
         c->GetCaptionTextProperty()->SetShadow(false);
     }
     r->AddActor(d->trackerAxes);
@@ -282,8 +285,10 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     skinMapper->SetInputConnection(d->skinNormals->GetOutputPort());
     d->skinActor->SetMapper(skinMapper);
     setColor(d->skinActor, kSkinColor);
-    d->skinActor->GetProperty()->SetOpacity(0.42);
-    d->skinActor->GetProperty()->SetSpecular(0.15);
+    d->skinActor->GetProperty()->SetOpacity(0.45);
+    d->skinActor->GetProperty()->SetAmbient(0.25);
+    d->skinActor->GetProperty()->SetDiffuse(0.8);
+    d->skinActor->GetProperty()->SetSpecular(0.1);
     d->skinActor->GetProperty()->BackfaceCullingOff();
     r->AddActor(d->skinActor);
 
@@ -404,8 +409,9 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     styleLabel(d->legendText->GetTextProperty(), kLegendColor, 13);
     d->legendText->GetTextProperty()->SetBold(false);
     d->legendText->GetTextProperty()->SetJustificationToRight();
+    d->legendText->GetTextProperty()->SetVerticalJustificationToTop();
     d->legendText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    d->legendText->SetPosition(0.985, 0.02);
+    d->legendText->SetPosition(0.985, 0.975);
     r->AddActor2D(d->legendText);
 
     clearPlan();
@@ -647,7 +653,15 @@ void Scene::resetCamera() {
     cam->SetFocalPoint(0, 0, 0);
     cam->SetPosition(260, -320, 220);
     cam->SetViewUp(0, 0, 1);
-    d->renderer->ResetCamera();
+    // Fit what the user works on (plan, skin, needle); the tracker axes only when nothing else
+    // is shown, so a plan far from the tracker's origin is not drawn tiny.
+    const bool other = hasPlan() || d->hasSkin || d->hasNeedle;
+    d->trackerAxes->SetVisibility(!other);
+    double b[6];
+    d->renderer->ComputeVisiblePropBounds(b);
+    d->trackerAxes->SetVisibility(true);
+    if (b[0] <= b[1]) d->renderer->ResetCamera(b);
+    else d->renderer->ResetCamera();
     cam->Zoom(1.15);
     d->renderer->ResetCameraClippingRange();
 }

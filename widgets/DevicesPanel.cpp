@@ -1,5 +1,6 @@
 #include "widgets/DevicesPanel.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -27,6 +28,7 @@ struct DevicesPanel::Impl {
     QPushButton* connect = nullptr;
     QPushButton* disconnect = nullptr;
     QComboBox* speed = nullptr;
+    QCheckBox* restart = nullptr;
     QList<QWidget*> editors;
     bool connected = false;
 };
@@ -93,6 +95,12 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     for (const char* n : kSpeedNames) d->speed->addItem(n);
     d->speed->setToolTip("How fast simulated time runs: real time shows the robot moving as it would");
     pf->addRow("Playback:", d->speed);
+    d->restart = new QCheckBox("Restart from the scenario's start for each run");
+    d->restart->setObjectName("restartEachRun");
+    d->restart->setChecked(true);
+    d->restart->setToolTip("Each run then starts from the same pose with the same seed, as 'vrcm run' does;\n"
+                           "off: a run continues from where the previous one left the robot");
+    pf->addRow(d->restart);
     layout->addWidget(pg);
     connect(d->speed, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
             [this](int i) { emit speedChanged(kSpeeds[std::max(0, i)]); });
@@ -168,6 +176,9 @@ void DevicesPanel::setSpeed(double factor) {
         if (kSpeeds[i] == factor) best = i;
     d->speed->setCurrentIndex(best);
 }
+
+bool DevicesPanel::restartEachRun() const { return d->restart->isChecked(); }
+void DevicesPanel::setRestartEachRun(bool on) { d->restart->setChecked(on); }
 
 StatusIndicator* DevicesPanel::trackerIndicator() const { return d->tracker; }
 StatusIndicator* DevicesPanel::robotIndicator() const { return d->robot; }

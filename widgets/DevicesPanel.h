@@ -36,6 +36,9 @@ public:
     // Playback speed of the simulation: a factor over real time, 0 = as fast as possible.
     double speed() const;
     void setSpeed(double factor);
+    // Simulation: rebuild the simulated world at the scenario's start before every run.
+    bool restartEachRun() const;
+    void setRestartEachRun(bool on);
     StatusIndicator* trackerIndicator() const;
     StatusIndicator* robotIndicator() const;
 

@@ -33,12 +33,13 @@ QColor viridis(double t) {
 double niceStep(double range, int count) {
     const double raw = range / std::max(1, count);
     const double p = std::pow(10.0, std::floor(std::log10(raw)));
+    double best = p;
     for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
-        if (raw <= m * p) return m * p;
-    return 10 * p;
+        if (std::abs(std::log(m * p / raw)) < std::abs(std::log(best / raw))) best = m * p;
+    return best;
 }
 
-constexpr int kLeft = 46, kRight = 64, kTop = 22, kBottom = 36;
+constexpr int kLeft = 46, kRight = 74, kTop = 22, kBottom = 36;
 
 }  // namespace
 
@@ -53,7 +54,7 @@ struct HeatMapWidget::Impl {
 
     double mapped(double v) const {
         if (!(vMax > vMin)) return 0.0;
-        return std::sqrt(std::clamp((v - vMin) / (vMax - vMin), 0.0, 1.0));
+        return std::clamp((v - vMin) / (vMax - vMin), 0.0, 1.0);
     }
 };
 
@@ -126,8 +127,21 @@ QColor HeatMapWidget::colourFor(double value) const { return viridis(d->mapped(v
 QSize HeatMapWidget::sizeHint() const { return {340, 300}; }
 QSize HeatMapWidget::minimumSizeHint() const { return {220, 200}; }
 
+QRectF HeatMapWidget::plotRect() const {
+    const QRectF avail(kLeft, kTop, std::max(10, width() - kLeft - kRight), std::max(10, height() - kTop - kBottom));
+    const HeatMapData& g = d->data;
+    if (!d->has) return avail;
+    const double aspect = (g.xMax - g.xMin) / (g.yMax - g.yMin);
+    double w = avail.width(), h = w / aspect;
+    if (h > avail.height()) {
+        h = avail.height();
+        w = h * aspect;
+    }
+    return QRectF(avail.left() + (avail.width() - w) / 2, avail.top() + (avail.height() - h) / 2, w, h);
+}
+
 QPointF HeatMapWidget::dataToWidget(const QPointF& p) const {
-    const QRectF plot(kLeft, kTop, width() - kLeft - kRight, height() - kTop - kBottom);
+    const QRectF plot = plotRect();
     const HeatMapData& g = d->data;
     return {plot.left() + (p.x() - g.xMin) / (g.xMax - g.xMin) * plot.width(),
             plot.bottom() - (p.y() - g.yMin) / (g.yMax - g.yMin) * plot.height()};
@@ -137,7 +151,7 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.setRenderHint(QPainter::Antialiasing);
     p.fillRect(rect(), palette().window());
-    const QRectF plot(kLeft, kTop, width() - kLeft - kRight, height() - kTop - kBottom);
+    const QRectF plot = plotRect();
     const HeatMapData& g = d->data;
     QFont small = font();
     small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1));
@@ -160,7 +174,7 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     QFont bold = small;
     bold.setBold(true);
     p.setFont(bold);
-    p.drawText(QRectF(plot.left(), 2, plot.width(), kTop - 4), Qt::AlignLeft | Qt::AlignVCenter, g.title);
+    p.drawText(QRectF(plot.left(), plot.top() - kTop + 2, plot.width(), kTop - 4), Qt::AlignLeft | Qt::AlignVCenter, g.title);
     p.setFont(small);
 
     // Axes ticks and labels.
@@ -179,16 +193,16 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
         const QString t = QString::number(y, 'g', 4);
         p.drawText(QPointF(plot.left() - 6 - fm.horizontalAdvance(t), w.y() + fm.ascent() / 2.0 - 1), t);
     }
-    p.drawText(QRectF(plot.left(), height() - fm.height() - 2, plot.width(), fm.height()),
+    p.drawText(QRectF(plot.left(), plot.bottom() + 6 + fm.height(), plot.width(), fm.height()),
                Qt::AlignHCenter, g.xLabel);
     p.save();
-    p.translate(10, plot.center().y());
+    p.translate(plot.left() - kLeft + 10, plot.center().y());
     p.rotate(-90);
     p.drawText(QRectF(-plot.height() / 2, -fm.height() / 2.0, plot.height(), fm.height()),
                Qt::AlignHCenter, g.yLabel);
     p.restore();
 
-    // Colour bar with value labels (the scale is square-root, so ticks are placed by value).
+    // Colour bar with value labels.
     const QRectF bar(plot.right() + 10, plot.top(), 12, plot.height());
     for (int k = 0; k < int(bar.height()); ++k) {
         const double t = 1.0 - k / std::max(1.0, bar.height() - 1);
@@ -198,7 +212,7 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     p.setPen(QPen(ink, 1));
     p.drawRect(bar);
     for (double t : {0.0, 0.25, 0.5, 0.75, 1.0}) {
-        const double v = d->vMin + (d->vMax - d->vMin) * t * t;
+        const double v = d->vMin + (d->vMax - d->vMin) * t;
         const double yy = bar.bottom() - t * bar.height();
         p.drawLine(QPointF(bar.right(), yy), QPointF(bar.right() + 3, yy));
         p.drawText(QPointF(bar.right() + 5, yy + fm.ascent() / 2.0 - 1), QString::number(v, 'g', 2));
@@ -230,14 +244,14 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     p.setClipping(false);
     if (!d->markerLegend.isEmpty() && !d->markers.isEmpty()) {
         p.setPen(ink);
-        p.drawText(QRectF(plot.left(), 2, plot.width() + kRight - 4, kTop - 4),
+        p.drawText(QRectF(plot.left(), plot.top() - kTop + 2, plot.width() + kRight - 4, kTop - 4),
                    Qt::AlignRight | Qt::AlignVCenter, QString::fromUtf8("\u25CB ") + d->markerLegend);
     }
 }
 
 void HeatMapWidget::mouseMoveEvent(QMouseEvent* e) {
     if (!d->has) return;
-    const QRectF plot(kLeft, kTop, width() - kLeft - kRight, height() - kTop - kBottom);
+    const QRectF plot = plotRect();
     if (!plot.contains(e->pos())) {
         QToolTip::hideText();
         return;

@@ -2,8 +2,8 @@
 // The alpha-beta heat map: a heuristic sampled over a grid of the rotation stage's two
 // angles, with the search path drawn on it as it goes (start ring, path, current point) and
 // optional markers (e.g. the solutions). Values arrive through setters; the widget only
-// draws. Colours follow a perceptually uniform map (viridis) on a square-root scale, so the
-// shallow floor near a minimum stays readable; the colour bar is labelled in data values.
+// draws. Colours follow a perceptually uniform map (viridis), linear in the value, with a
+// labelled colour bar; one degree is as long across as up.
 #include <QPointF>
 #include <QString>
 #include <QVector>
@@ -46,6 +46,7 @@ public:
     QSize minimumSizeHint() const override;
 
 protected:
+    QRectF plotRect() const;
     void paintEvent(QPaintEvent*) override;
     void mouseMoveEvent(QMouseEvent* e) override;
 

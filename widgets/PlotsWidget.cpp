@@ -78,7 +78,7 @@ struct PlotsWidget::Impl {
             p.y = y;
         } else {
             auto* y = new QValueAxis;
-            y->setLabelFormat("%.3g");
+            y->setLabelFormat("%g");
             y->setRange(0, 1);
             p.y = y;
         }
@@ -101,6 +101,7 @@ struct PlotsWidget::Impl {
             hi = std::max(hi, q.y());
         }
         p.x->setRange(0, std::ceil(maxX * 1.05));
+        p.x->applyNiceNumbers();
         if (p.logY) {
             // Whole decades around the data, at least one decade tall.
             double l = std::pow(10.0, std::floor(std::log10(lo)));
@@ -109,7 +110,9 @@ struct PlotsWidget::Impl {
             static_cast<QLogValueAxis*>(p.y)->setRange(l, h);
         } else {
             const double top = hi > 0 ? hi * 1.1 : 1.0;
-            static_cast<QValueAxis*>(p.y)->setRange(std::min(0.0, lo), top);
+            auto* y = static_cast<QValueAxis*>(p.y);
+            y->setRange(std::min(0.0, lo), top);
+            y->applyNiceNumbers();
         }
     }
 };

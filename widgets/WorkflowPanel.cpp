@@ -127,8 +127,9 @@ WorkflowPanel::WorkflowPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     scroll->setWidget(inner);
     scroll->setVisible(false);
     layout->addWidget(scroll, 1);
-    connect(d->paramsToggle, &QToolButton::toggled, this, [this](bool on) {
+    connect(d->paramsToggle, &QToolButton::toggled, this, [this, layout](bool on) {
         d->paramsBox->setVisible(on);
+        layout->setStretch(layout->count() - 1, on ? 0 : 1);
         d->paramsToggle->setArrowType(on ? Qt::DownArrow : Qt::RightArrow);
     });
     connect(restore, &QPushButton::clicked, this, &WorkflowPanel::restoreDefaults);
@@ -157,6 +158,7 @@ WorkflowPanel::WorkflowPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     d->blocked->setVisible(false);
     cl->addWidget(d->blocked);
     layout->addWidget(controls);
+    layout->addStretch(1);  // takes the room while the parameters are folded away
     connect(d->run, &QPushButton::clicked, this, &WorkflowPanel::runRequested);
     connect(d->pause, &QPushButton::clicked, this, [this] {
         if (d->state == RunState::Running)

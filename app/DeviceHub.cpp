@@ -1,0 +1,186 @@
+#include "app/DeviceHub.h"
+
+#include "devices/SimulatedWorld.h"
+
+namespace vrcm {
+
+// ---- MonitoredTracker -------------------------------------------------------------------
+
+std::optional<TrackerSample> MonitoredTracker::nextSample(double timeoutS) {
+    std::optional<TrackerSample> s = inner_.nextSample(timeoutS);
+    if (s) {
+        ++samples_;
+        if (s->status == ToolStatus::Ok) ++okSamples_;
+        std::lock_guard<std::mutex> lock(mutex_);
+        last_ = s;
+    }
+    return s;
+}
+
+std::optional<TrackerSample> MonitoredTracker::lastSample() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_;
+}
+
+// ---- GuardedRobot -----------------------------------------------------------------------
+
+MotionResult GuardedRobot::count(MotionResult r) {
+    if (r.outcome == MotionOutcome::Completed) ++completed_;
+    return r;
+}
+
+MotionResult GuardedRobot::moveStage(const Vector3d& dqMm) {
+    ++started_;
+    return count(inner_.moveStage(dqMm));
+}
+
+MotionResult GuardedRobot::rotate(double dAlphaDeg, double dBetaDeg) {
+    ++started_;
+    return count(inner_.rotate(dAlphaDeg, dBetaDeg));
+}
+
+MotionResult GuardedRobot::insert(double dDepthMm) {
+    if (gate_ && !confirmedThisRun_) {
+        if (!gate_()) {
+            MotionResult r;
+            r.outcome = MotionOutcome::Stopped;
+            r.reason = "insertion declined by the operator";
+            return r;
+        }
+        confirmedThisRun_ = true;
+    }
+    ++started_;
+    return count(inner_.insert(dDepthMm));
+}
+
+void GuardedRobot::stop() {
+    inner_.stop();
+    answerInsertion(false);
+}
+
+void GuardedRobot::setInsertionGate(std::function<bool()> askOperator) { gate_ = std::move(askOperator); }
+
+void GuardedRobot::newRun() {
+    confirmedThisRun_ = false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    answer_.reset();
+}
+
+void GuardedRobot::answerInsertion(bool insert) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!waiting_.load() && insert) return;  // only a "no" may arrive early (a stop)
+        answer_ = insert;
+    }
+    cv_.notify_all();
+}
+
+bool GuardedRobot::waitForAnswer() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (answer_.has_value() && !*answer_) {  // stopped before we asked
+        answer_.reset();
+        return false;
+    }
+    answer_.reset();
+    waiting_ = true;
+    cv_.wait(lock, [this] { return answer_.has_value(); });
+    waiting_ = false;
+    const bool yes = *answer_;
+    answer_.reset();
+    return yes;
+}
+
+// ---- DeviceHub --------------------------------------------------------------------------
+
+struct DeviceHub::Impl {
+    std::unique_ptr<SimulatedWorld> world;
+    std::unique_ptr<Tracker> ownedTracker;
+    std::unique_ptr<Robot> ownedRobot;
+    std::unique_ptr<MonitoredTracker> tracker;
+    std::unique_ptr<GuardedRobot> robot;
+    std::function<bool()> gate;
+    double speed = 0.0;
+    std::string description;
+    std::string trackerUrl, robotUrl;
+
+    void applySpeed() {
+        if (world) world->clock().setRealTimePacing(speed > 0.0, speed > 0.0 ? speed : 1.0);
+    }
+};
+
+DeviceHub::DeviceHub() : d(std::make_unique<Impl>()) {}
+DeviceHub::~DeviceHub() { disconnect(); }
+
+namespace {
+bool isSim(const std::string& url) { return url.empty() || url == "sim" || url == "sim://" || url.rfind("sim://", 0) == 0; }
+}  // namespace
+
+std::string DeviceHub::urlHelp() {
+    return "sim:// uses the loaded scenario's simulated tracker and robot.";
+}
+
+std::string DeviceHub::connect(const std::string& trackerUrl, const std::string& robotUrl, const Scenario& scenario) {
+    disconnect();
+    if (!isSim(trackerUrl) || !isSim(robotUrl))
+        return "unsupported device URL '" + (isSim(trackerUrl) ? robotUrl : trackerUrl) +
+               "': this build knows sim:// only";
+    d->trackerUrl = trackerUrl;
+    d->robotUrl = robotUrl;
+    return restartSimulation(scenario);
+}
+
+std::string DeviceHub::restartSimulation(const Scenario& scenario) {
+    if (!isSim(d->trackerUrl) || !isSim(d->robotUrl)) return {};
+    d->robot.reset();
+    d->tracker.reset();
+    d->world.reset();
+    try {
+        d->world = std::make_unique<SimulatedWorld>(scenario);
+        d->world->connectAndEnable();
+    } catch (const std::exception& e) {
+        d->world.reset();
+        return std::string("cannot start the simulation: ") + e.what();
+    }
+    d->tracker = std::make_unique<MonitoredTracker>(d->world->tracker());
+    d->robot = std::make_unique<GuardedRobot>(d->world->robot());
+    d->robot->setInsertionGate(d->gate);
+    d->applySpeed();
+    d->description = "simulated (" + scenario.name + ", tracker " + scenario.tracker.preset + ")";
+    return {};
+}
+
+void DeviceHub::disconnect() {
+    if (d->robot) {
+        d->robot->stop();
+        d->robot->request(DeviceRequest::Disable);
+        d->robot->request(DeviceRequest::Disconnect);
+    }
+    if (d->tracker) d->tracker->request(DeviceRequest::Disconnect);
+    d->robot.reset();
+    d->tracker.reset();
+    d->ownedRobot.reset();
+    d->ownedTracker.reset();
+    d->world.reset();
+    d->description.clear();
+}
+
+bool DeviceHub::connected() const { return d->tracker && d->robot; }
+MonitoredTracker* DeviceHub::tracker() const { return d->tracker.get(); }
+GuardedRobot* DeviceHub::robot() const { return d->robot.get(); }
+SimulatedWorld* DeviceHub::world() const { return d->world.get(); }
+const GroundTruth* DeviceHub::truth() const { return d->world.get(); }
+const Clock* DeviceHub::clock() const { return d->world ? &d->world->clock() : nullptr; }
+bool DeviceHub::simulated() const { return d->world != nullptr; }
+std::string DeviceHub::description() const { return d->description; }
+
+void DeviceHub::setInsertionGate(std::function<bool()> askOperator) {
+    d->gate = std::move(askOperator);
+    if (d->robot) d->robot->setInsertionGate(d->gate);
+}
+
+void DeviceHub::setPlaybackSpeed(double factor) {
+    d->speed = factor;
+    d->applySpeed();
+}
+
+}  // namespace vrcm
