@@ -25,7 +25,7 @@ struct Fit {
     Vector3d tip = Vector3d::Zero();
     Vector3d pivot = Vector3d::Zero();
     bool ok = false;
-    double tipVarianceFactor = 0.0;  // trace((A^T A)^-1) over the tip block
+    Eigen::Matrix<double, 6, 6> normalInverse = Eigen::Matrix<double, 6, 6>::Zero();  // (A^T A)^-1
 };
 
 Fit solve(const std::vector<Pose>& poses, const std::vector<char>& use) {
@@ -51,7 +51,7 @@ Fit solve(const std::vector<Pose>& poses, const std::vector<char>& use) {
     const Eigen::MatrixXd Rinv = R.inverse();
     const Eigen::MatrixXd cov = qr.colsPermutation() * (Rinv * Rinv.transpose()) *
                                 qr.colsPermutation().transpose();
-    f.tipVarianceFactor = cov.topLeftCorner(3, 3).trace();
+    f.normalInverse = cov;
     f.ok = true;
     return f;
 }
@@ -145,8 +145,20 @@ PivotCalibrationResult calibratePivot(const std::vector<Pose>& poses, const Pivo
     r.posesUsed = m;
     r.meanErrorMm = sum / m;
     r.rmsErrorMm = std::sqrt(sum2 / m);
+    // Heteroscedasticity-consistent (sandwich) covariance: rotation noise moves the tip by
+    // R (w x tip), not isotropically, so the residuals' own spread per pose is used:
+    // Cov = N^-1 (sum g_k g_k^T) N^-1 * 3m / (3m - 6), g_k = A_k^T e_k = [R_k^T e_k; -e_k].
+    Eigen::Matrix<double, 6, 6> meat = Eigen::Matrix<double, 6, 6>::Zero();
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+        if (!use[k]) continue;
+        const Vector3d e = poses[k].linear() * fit.tip + poses[k].translation() - fit.pivot;
+        Eigen::Matrix<double, 6, 1> g;
+        g << poses[k].linear().transpose() * e, -e;
+        meat += g * g.transpose();
+    }
     const double dof = 3.0 * m - 6.0;
-    r.tipStandardErrorMm = dof > 0 ? std::sqrt(sum2 / dof * fit.tipVarianceFactor) : 0.0;
+    const Eigen::Matrix<double, 6, 6> cov = fit.normalInverse * meat * fit.normalInverse;
+    r.tipStandardErrorMm = dof > 0 ? std::sqrt(std::max(0.0, cov.topLeftCorner<3, 3>().trace() * 3.0 * m / dof)) : 0.0;
     if (r.rmsErrorMm > opt.maxRmsErrorMm) {
         r.ok = false;
         r.reason = "pivot error too high: RMS " + fmt(r.rmsErrorMm) + " mm (at most " +

@@ -33,7 +33,8 @@ struct PivotCalibrationResult {
     int outliers = 0;
     double rotationSpanDeg = 0.0;                 // largest rotation between two poses (approx.)
     // First-order standard error of the tip estimate (3-D RMS), from the residuals and the
-    // pose geometry: sqrt(sigma^2 * trace((A^T A)^-1)_tip) with sigma^2 = RSS / (3n - 6).
+    // pose geometry: the heteroscedasticity-consistent (sandwich) covariance
+    // (A^T A)^-1 (sum_k A_k^T e_k e_k^T A_k) (A^T A)^-1 * 3n / (3n - 6), tip block's trace.
     double tipStandardErrorMm = 0.0;
 };
 

@@ -445,6 +445,12 @@ Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
         const std::size_t pos = what.find("error while parsing");
         if (pos != std::string::npos) what = what.substr(pos);
         throw ScenarioError(origin + ": malformed JSON at " + locate(jsonText, e.byte) + ": " + what);
+    } catch (const nlohmann::json::exception& e) {
+        // e.g. out_of_range 406: a number too large for a double.
+        std::string what = e.what();
+        const std::size_t pos = what.find("] ");
+        if (pos != std::string::npos) what = what.substr(pos + 2);
+        throw ScenarioError(origin + ": malformed JSON: " + what);
     }
     Scenario s;
     const Reader top(j, "", origin);

@@ -26,6 +26,8 @@ double SimClock::advanceTo(double tS, const std::function<bool()>& abort) {
         for (;;) {
             const double simByWall = simAnchorS_ + (wallNowS() - wallAnchorS_) * speed_;
             if (simByWall >= tS) break;
+            // Simulated time follows wall time while it waits, so other threads see it move.
+            if (simByWall > nowS()) now_.store(simByWall, std::memory_order_release);
             if (abort && abort()) {
                 const double reached = std::clamp(simByWall, start, tS);
                 now_.store(reached, std::memory_order_release);
