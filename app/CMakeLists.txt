@@ -26,3 +26,11 @@ target_include_directories(vrcm PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BI
 target_link_libraries(vrcm PRIVATE vrcm_devices vrcm_control Qt5::Gui Qt5::Charts Qt5::Widgets
   nlohmann_json::nlohmann_json Threads::Threads vrcm_warnings)
 target_compile_definitions(vrcm PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
+
+# vrcm-sim-server: a scenario's simulated world served over OpenIGTLink (tracker stream and
+# robot protocol), so the planner and `vrcm run` can drive it across processes.
+file(GLOB VRCM_SIM_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim_server/*.cpp)
+add_executable(vrcm-sim-server ${VRCM_SIM_SERVER_SOURCES})
+target_include_directories(vrcm-sim-server PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(vrcm-sim-server PRIVATE vrcm_devices vrcm_control Threads::Threads
+  vrcm_warnings)

@@ -12,6 +12,14 @@ void DevicePacer::anchor(double deviceNowS) {
                                            std::chrono::duration<double>(deviceNowS / speed_));
 }
 
+void DevicePacer::reanchor(double deviceNowS) {
+    std::lock_guard<std::mutex> lk(mu_);
+    anchored_ = true;
+    wallAtZero_ = SteadyClock::now() - std::chrono::duration_cast<SteadyClock::duration>(
+                                           std::chrono::duration<double>(deviceNowS / speed_));
+    cv_.notify_all();
+}
+
 bool DevicePacer::waitUntil(double deviceTimeS, const std::atomic<bool>* flag) {
     std::unique_lock<std::mutex> lk(mu_);
     if (!anchored_) {

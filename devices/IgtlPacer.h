@@ -17,6 +17,8 @@ public:
     // Anchors device time `deviceNowS` (the simulator's clock when serving starts) to the wall
     // clock now; first call only. Unanchored, the first wait anchors at its own device time.
     void anchor(double deviceNowS);
+    // Re-anchors unconditionally (a new simulated world whose clock restarts).
+    void reanchor(double deviceNowS);
     // Waits until device time t is due; false when cancelled first (cancel() or *flag set).
     bool waitUntil(double deviceTimeS, const std::atomic<bool>* flag = nullptr);
     void cancel();  // wakes every waiter for good (server shutdown)

@@ -80,6 +80,7 @@ std::optional<std::uint32_t> IgtlRobotClient::sendCommand(const Command& c, bool
         std::lock_guard<std::mutex> lk(mu_);
         if (!conn_ || linkBroken_) return std::nullopt;
         id = nextId_++;
+        if (c.verb != Verb::SimTruth && c.verb != Verb::Status) ++changes_;
         Pending p;
         p.text = text;
         p.detached = detached;
@@ -366,6 +367,23 @@ MotionResult IgtlRobotClient::rotate(double dAlphaDeg, double dBetaDeg) {
 
 MotionResult IgtlRobotClient::insert(double dDepthMm) {
     return motion(Command{Verb::Insert, {dDepthMm}, {}});
+}
+
+std::optional<Result> IgtlRobotClient::call(const Command& c) {
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        if (state_ == DeviceState::Fault) return std::nullopt;  // lastError_ says why
+        if (state_ == DeviceState::Disconnected) {
+            lastError_ = "robot is disconnected";
+            return std::nullopt;
+        }
+    }
+    return transact(c);
+}
+
+std::uint64_t IgtlRobotClient::changeCount() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return changes_;
 }
 
 void IgtlRobotClient::stop() {

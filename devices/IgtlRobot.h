@@ -52,6 +52,12 @@ public:
     // The lifecycle state the robot last reported (STATE), and the protocol it announced.
     DeviceState reportedState() const;
     std::string robotHello() const;
+    // Any protocol command (e.g. the simulator extension, IgtlSimulatorLink), whatever the
+    // lifecycle state while connected. nullopt: the client faulted (reason in lastError()).
+    std::optional<robotproto::Result> call(const robotproto::Command& c);
+    // Counts every command sent except SIM_TRUTH and STATUS: when it changes, the robot (or
+    // the simulated world behind it) may have changed.
+    std::uint64_t changeCount() const;
 
 private:
     struct Pending {
@@ -87,6 +93,7 @@ private:
     std::map<std::uint32_t, Pending> pending_;
     std::uint32_t nextId_ = 1;
     std::uint64_t stopEpoch_ = 0;  // incremented by stop(); a motion seeing it change ends Stopped
+    std::uint64_t changes_ = 0;
 };
 
 }  // namespace vrcm

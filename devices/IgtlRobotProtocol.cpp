@@ -55,13 +55,19 @@ const char* verbName(Verb v) {
         case Verb::Insert: return "INSERT";
         case Verb::Stop: return "STOP";
         case Verb::Status: return "STATUS";
+        case Verb::SimReset: return "SIM_RESET";
+        case Verb::SimTruth: return "SIM_TRUTH";
+        case Verb::SimCalibrate: return "SIM_CALIBRATE";
     }
     return "?";
 }
 
 std::string formatCommand(const Command& c) {
     std::string s = verbName(c.verb);
-    if (c.verb == Verb::Hello && !c.text.empty()) s += " " + c.text;
+    if ((c.verb == Verb::Hello || c.verb == Verb::SimReset || c.verb == Verb::SimCalibrate) &&
+        !c.text.empty()) {
+        s += " " + c.text;
+    }
     if (!c.args.empty()) s += " " + formatNumbers(c.args);
     return s;
 }
@@ -72,8 +78,10 @@ std::optional<Command> parseCommand(const std::string& text, std::string& error)
         error = "empty command";
         return std::nullopt;
     }
-    static const Verb verbs[] = {Verb::Hello,  Verb::Enable, Verb::Disable, Verb::MoveStage,
-                                 Verb::Rotate, Verb::Insert, Verb::Stop,    Verb::Status};
+    static const Verb verbs[] = {Verb::Hello,    Verb::Enable,   Verb::Disable,
+                                 Verb::MoveStage, Verb::Rotate,  Verb::Insert,
+                                 Verb::Stop,     Verb::Status,   Verb::SimReset,
+                                 Verb::SimTruth, Verb::SimCalibrate};
     std::optional<Verb> verb;
     for (Verb v : verbs)
         if (words[0] == verbName(v)) verb = v;
@@ -85,6 +93,31 @@ std::optional<Command> parseCommand(const std::string& text, std::string& error)
     c.verb = *verb;
     if (c.verb == Verb::Hello) {
         for (std::size_t i = 1; i < words.size(); ++i) c.text += (i > 1 ? " " : "") + words[i];
+        return c;
+    }
+    if (c.verb == Verb::SimCalibrate) {
+        if (words.size() != 2 || (words[1] != "simulate" && words[1] != "ideal")) {
+            error = "SIM_CALIBRATE takes one argument, simulate or ideal";
+            return std::nullopt;
+        }
+        c.text = words[1];
+        return c;
+    }
+    if (c.verb == Verb::SimReset) {
+        if (words.size() > 2) {
+            error = "SIM_RESET takes at most one argument, the seed";
+            return std::nullopt;
+        }
+        if (words.size() == 2) {
+            const std::string& w = words[1];
+            bool digits = !w.empty() && w.size() <= 20;
+            for (char ch : w) digits = digits && std::isdigit(static_cast<unsigned char>(ch));
+            if (!digits) {
+                error = "SIM_RESET: seed '" + w + "' is not a non-negative integer";
+                return std::nullopt;
+            }
+            c.text = w;
+        }
         return c;
     }
     const int n = argCount(c.verb);

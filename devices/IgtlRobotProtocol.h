@@ -22,14 +22,20 @@ namespace robotproto {
 constexpr const char* kProtocol = "vrcm-robot/1";
 constexpr int kDefaultPort = 18946;
 
-enum class Verb { Hello, Enable, Disable, MoveStage, Rotate, Insert, Stop, Status };
+// SIM_* verbs are the simulator extension (vrcm-sim-server only; a real robot answers them
+// with "refused"): SIM_RESET [seed], SIM_TRUTH, SIM_CALIBRATE simulate|ideal.
+enum class Verb {
+    Hello, Enable, Disable, MoveStage, Rotate, Insert, Stop, Status,
+    SimReset, SimTruth, SimCalibrate
+};
 const char* verbName(Verb v);
 
 struct Command {
     Verb verb = Verb::Status;
     std::vector<double> args;  // MOVE_STAGE: dq1 dq2 dq3 (mm); ROTATE: dalpha dbeta (deg);
                                // INSERT: depth (mm)
-    std::string text;          // HELLO: the client's name
+    std::string text;          // HELLO: the client's name; SIM_CALIBRATE: simulate|ideal;
+                               // SIM_RESET: the seed (decimal) or empty
 };
 std::string formatCommand(const Command& c);
 // Parses a command text. Returns nullopt and sets `error` for an unknown verb, a wrong number

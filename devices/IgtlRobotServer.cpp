@@ -136,12 +136,41 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                 continue;
             }
             switch (cmd->verb) {
-                case Verb::Hello:
-                    sendResult(*id, Result{Outcome::Completed, std::nullopt,
-                                           std::string(robotproto::kProtocol) + " " +
-                                               cfg_.robotName});
+                case Verb::Hello: {
+                    std::string hello = std::string(robotproto::kProtocol) + " " + cfg_.robotName;
+                    if (helloDetails) {
+                        std::optional<std::lock_guard<std::mutex>> lk;
+                        if (worldMutex_) lk.emplace(*worldMutex_);
+                        const std::string more = helloDetails();
+                        if (!more.empty()) hello += " " + more;
+                    }
+                    sendResult(*id, Result{Outcome::Completed, std::nullopt, hello});
                     sendState("hello " + cmd->text);
                     break;
+                }
+                case Verb::SimReset:
+                case Verb::SimTruth:
+                case Verb::SimCalibrate: {
+                    if (!simulator) {
+                        sendResult(*id, Result{Outcome::Refused, std::nullopt,
+                                               "this robot is not a simulator"});
+                        break;
+                    }
+                    if (motionBusy.load()) {
+                        sendResult(*id, Result{Outcome::Busy, std::nullopt,
+                                               "a motion is under way"});
+                        break;
+                    }
+                    Result res;
+                    {
+                        std::optional<std::lock_guard<std::mutex>> lk;
+                        if (worldMutex_) lk.emplace(*worldMutex_);
+                        res = simulator(*cmd);
+                    }
+                    sendResult(*id, res);
+                    if (cmd->verb != Verb::SimTruth) sendState(robotproto::verbName(cmd->verb));
+                    break;
+                }
                 case Verb::Status:
                     sendResult(*id, Result{Outcome::Completed, std::nullopt,
                                            std::string("state=") + toString(stateNow())});

@@ -1,5 +1,6 @@
 #include "devices/IgtlTrackerServer.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "devices/IgtlWire.h"
@@ -117,6 +118,8 @@ void IgtlTrackerServer::streamLoop() {
         {
             std::lock_guard<std::mutex> lk(lastMu_);
             last_ = s;
+            ++lastSerial_;
+            lastCv_.notify_all();
         }
         if (cfg_.headerVersion == 1 && s->status != ToolStatus::Ok) continue;
         broadcast(messageFor(*s));
@@ -155,6 +158,7 @@ void IgtlTrackerServer::acceptLoop() {
 
 void IgtlTrackerServer::clientLoop(Client* c) {
     std::string why = "server stopping";
+    std::uint64_t served = 0;  // stream pace: serial of the last sample given by GET_TRANS
     try {
         while (!stop_.load() && !c->done.load()) {
             IgtlMessage m;
@@ -174,26 +178,30 @@ void IgtlTrackerServer::clientLoop(Client* c) {
                 sendIgtl(c->conn, reply, cfg_.messageTimeoutS);
                 continue;
             }
+            double timeout = cfg_.sampleTimeoutS;
+            auto it = m.metadata.find(kMetaVrcmTimeout);
+            if (it != m.metadata.end()) {
+                double t = 0.0;
+                if (!parseNumber(it->second, t) || t < 0.0) {
+                    throw IgtlError("GET_TRANS: malformed " + std::string(kMetaVrcmTimeout) +
+                                    " '" + it->second + "'");
+                }
+                timeout = t;
+            }
             std::optional<TrackerSample> s;
             if (cfg_.pace == IgtlTrackerServerConfig::Pace::Lockstep) {
-                double timeout = cfg_.sampleTimeoutS;
-                auto it = m.metadata.find(kMetaVrcmTimeout);
-                if (it != m.metadata.end()) {
-                    double t = 0.0;
-                    if (!parseNumber(it->second, t) || t < 0.0) {
-                        throw IgtlError("GET_TRANS: malformed " + std::string(kMetaVrcmTimeout) +
-                                        " '" + it->second + "'");
-                    }
-                    timeout = t;
-                }
                 s = sampleLocked(timeout);
-                if (s) {
-                    std::lock_guard<std::mutex> lk(lastMu_);
-                    last_ = s;
-                }
             } else {
-                std::lock_guard<std::mutex> lk(lastMu_);
-                s = last_;
+                // Never the same sample twice: wait (in wall-clock time, scaled by the pacer)
+                // for one this client has not had.
+                const double speed = pacer_ ? pacer_->speed() : 1.0;
+                std::unique_lock<std::mutex> lk(lastMu_);
+                lastCv_.wait_for(lk, std::chrono::duration<double>(std::min(timeout / speed, 60.0)),
+                                 [&] { return lastSerial_ > served || stop_.load(); });
+                if (lastSerial_ > served && last_) {
+                    s = last_;
+                    served = lastSerial_;
+                }
             }
             IgtlMessage reply;
             if (s && (cfg_.headerVersion == 2 || s->status == ToolStatus::Ok)) {

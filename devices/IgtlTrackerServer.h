@@ -6,11 +6,13 @@
 // SendValidTransformsOnly). Two paces:
 //   Stream: every sample is broadcast to every client as the tracker produces it (at its
 //     rate, played in wall-clock time by the pacer when one is given).
+//     A GET_TRANS is answered with the next sample the client has not been given yet.
 //   Lockstep: nothing is sent unprompted; each GET_TRANS is answered with the tracker's next
 //     sample (or STATUS TIME_OUT when none comes within the timeout the request carries), so
 //     the simulation advances exactly as the controller asks, as it does in process.
 // Clients' messages are checked like any peer's; a malformed one drops that client only.
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <list>
@@ -88,7 +90,9 @@ private:
     mutable std::mutex clientsMu_;
     std::list<std::unique_ptr<Client>> clients_;
     std::mutex lastMu_;
+    std::condition_variable lastCv_;
     std::optional<TrackerSample> last_;
+    std::uint64_t lastSerial_ = 0;  // counts samples produced (stream pace)
     std::mutex logMu_;
 };
 

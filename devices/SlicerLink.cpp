@@ -1,10 +1,32 @@
 #include "devices/SlicerLink.h"
 
 #include <chrono>
+#include <stdexcept>
+#include <cmath>
+#include <cstdio>
 
 #include "devices/IgtlWire.h"
 
 namespace vrcm {
+
+SlicerLinkConfig slicerLinkConfig(const std::string& hostPort) {
+    SlicerLinkConfig c;
+    std::string port = hostPort;
+    if (const std::size_t colon = hostPort.rfind(':'); colon != std::string::npos) {
+        c.host = hostPort.substr(0, colon);
+        port = hostPort.substr(colon + 1);
+        if (c.host.empty()) throw std::invalid_argument("--slicer-link '" + hostPort + "': no host");
+    }
+    bool digits = !port.empty() && port.size() <= 5;
+    for (char ch : port) digits = digits && ch >= '0' && ch <= '9';
+    const int p = digits ? std::stoi(port) : -1;
+    if (p < 0 || p > 65535) {
+        throw std::invalid_argument("--slicer-link '" + hostPort + "': port '" + port +
+                                    "' is not in 0..65535");
+    }
+    c.port = p;
+    return c;
+}
 
 SlicerLink::SlicerLink(SlicerLinkConfig cfg) : cfg_(std::move(cfg)) {}
 
@@ -118,6 +140,36 @@ void SlicerLink::publishStatus(const std::string& phase, const std::string& deta
     s.headerVersion = t.headerVersion = cfg_.headerVersion;
     put("STRING/" + cfg_.statusName, encodeIgtl(s));
     put("STATUS/" + cfg_.statusName, encodeIgtl(t));
+}
+
+Pose SlicerLink::needleFrame(const Vector3d& tipMm, const Vector3d& direction) {
+    const Vector3d d = direction.normalized();
+    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), d);
+    return makePose(q.toRotationMatrix(), tipMm);
+}
+
+void SlicerLink::publishStep(const StepEvent& e) {
+    if (e.haveMeasurement) {
+        publishNeedle(needleFrame(e.measuredTipMm, e.measuredDirection), ToolStatus::Ok,
+                      e.simTimeS);
+    }
+    char buf[256];
+    if (e.finished) {
+        std::snprintf(buf, sizeof buf, "%s after %d rotation, %d translation, %d insertion steps%s%s",
+                      toString(e.status), e.steps.rotation, e.steps.translation, e.steps.insertion,
+                      e.message.empty() ? "" : ": ", e.message.c_str());
+        publishStatus("done", buf, e.status == RunStatus::Ok);
+        return;
+    }
+    if (std::isfinite(e.heuristicValue)) {
+        std::snprintf(buf, sizeof buf, "step %d (%s): rotation %d, translation %d, heuristic %.4g",
+                      e.index, e.action.c_str(), e.steps.rotation, e.steps.translation,
+                      e.heuristicValue);
+    } else {
+        std::snprintf(buf, sizeof buf, "step %d (%s): rotation %d, translation %d", e.index,
+                      e.action.c_str(), e.steps.rotation, e.steps.translation);
+    }
+    publishStatus(e.phase, buf, true);
 }
 
 void SlicerLink::acceptLoop() {

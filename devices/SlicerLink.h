@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "control/Geometry.h"
+#include "control/RunTypes.h"
 #include "devices/IgtlSocket.h"
 #include "devices/Tracker.h"
 
@@ -40,6 +41,10 @@ struct SlicerLinkConfig {
     double sendTimeoutS = 1.0;  // a client that takes no data for this long is dropped
     std::size_t maxClients = 8;
 };
+
+// "[HOST:]PORT" (host 127.0.0.1 when absent; port 0 picks a free one) as given to
+// --slicer-link; throws std::invalid_argument naming the text.
+SlicerLinkConfig slicerLinkConfig(const std::string& hostPort);
 
 class SlicerLink {
 public:
@@ -62,6 +67,14 @@ public:
     // phase: a short word such as "calibrating", "aligning", "inserting", "done", "stopped"
     // (the STATUS error name, at most 20 characters); ok = false sends an error status code.
     void publishStatus(const std::string& phase, const std::string& detail, bool ok = true);
+
+    // A run's progress as the controller sees it: the needle pose from the last reading
+    // (needle frame: origin at the measured tip, +z along the needle from base to tip), and
+    // the status (phase, step counts, heuristic; the end status and message when finished).
+    void publishStep(const StepEvent& e);
+    // The needle frame used by publishStep: origin at the tip, +z = direction (unit), x and y
+    // completing a right-handed frame by the smallest rotation from the tracker's z axis.
+    static Pose needleFrame(const Vector3d& tipMm, const Vector3d& direction);
 
     std::function<void(const std::string&)> log;
 

@@ -78,3 +78,11 @@ if(TARGET test_igtl)
       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
 endif()
+# A full run through vrcm-sim-server equals the in-process run (same scenario and seed).
+if(TARGET vrcm AND TARGET vrcm-sim-server)
+  add_test(NAME igtl.sim_server_e2e
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/igtl/sim_server_e2e.sh
+            $<TARGET_FILE:vrcm> $<TARGET_FILE:vrcm-sim-server>)
+  set_tests_properties(igtl.sim_server_e2e PROPERTIES TIMEOUT 300
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+endif()

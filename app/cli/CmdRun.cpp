@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/PlotCommon.h"
+#include "devices/DeviceUrl.h"
 #include "devices/ScenarioFile.h"
+#include "devices/SlicerLink.h"
 #include "devices/Study.h"
 
 namespace vrcm::cli {
@@ -28,7 +30,11 @@ void help() {
         "  --scenario S       built-in scenario name or scenario file (required)\n"
         "%s"
         "  --seed N           seed of the simulated world (default: the scenario's)\n"
-        "  --json             print exactly one JSON object on stdout\n\n"
+        "  --json             print exactly one JSON object on stdout\n"
+        "  --tracker URL      sim (default) or igtl://HOST[:PORT][/TOOL][?mode=poll...]\n"
+        "  --robot URL        sim (default) or igtl://HOST[:PORT]: a vrcm-sim-server\n"
+        "  --slicer-link [HOST:]PORT\n"
+        "                     stream the needle, entry/target and status to 3D Slicer\n\n"
         "Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.\n",
         controllerOptionsHelp());
 }
@@ -43,6 +49,7 @@ int cmdRun(const Args& args) {
     CalibrationMode calibration = CalibrationMode::Simulate;
     std::optional<unsigned long long> seed;
     bool json = false;
+    std::string trackerUrl = "sim", robotUrl = "sim", slicerLink;
     Scenario scenario;
     try {
         ArgReader r(args);
@@ -57,6 +64,13 @@ int cmdRun(const Args& args) {
                 seed = parseUnsigned(flag, r.value(flag));
             } else if (flag == "--json") {
                 json = true;
+            } else if (flag == "--tracker") {
+                trackerUrl = parseTrackerUrl(r.value(flag)).text;
+            } else if (flag == "--robot") {
+                robotUrl = parseRobotUrl(r.value(flag)).text;
+            } else if (flag == "--slicer-link") {
+                slicerLink = r.value(flag);
+                slicerLinkConfig(slicerLink);  // refuse a malformed [HOST:]PORT now
             } else if (!controllerOption(flag, r, params, calibration)) {
                 throw BadArgs("unknown option '" + flag + "' (see 'vrcm run --help')");
             }
@@ -72,8 +86,17 @@ int cmdRun(const Args& args) {
 
     SimulatedRun run;
     try {
-        run = runSimulated(scenario, params, calibration, seed);
-    } catch (const std::invalid_argument& e) {
+        std::unique_ptr<SlicerLink> link;
+        std::function<void(const StepEvent&)> onEvent;
+        if (!slicerLink.empty()) {
+            link = std::make_unique<SlicerLink>(slicerLinkConfig(slicerLink));
+            link->start();
+            std::fprintf(stderr, "vrcm run: Slicer link on port %d\n", link->port());
+            link->publishPlan(scenario.plan.entryMm, scenario.plan.targetMm);
+            onEvent = [&link](const StepEvent& e) { link->publishStep(e); };
+        }
+        run = runOnDeviceUrls(scenario, params, calibration, seed, trackerUrl, robotUrl, onEvent);
+    } catch (const std::exception& e) {  // unusable parameters, devices or Slicer port
         std::fprintf(stderr, "vrcm run: %s\n", e.what());
         return 2;
     }

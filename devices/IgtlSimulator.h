@@ -1,0 +1,92 @@
+#pragma once
+// The client side of vrcm-sim-server's simulator extension (docs/robot-protocol.md,
+// "Simulator extension"), over an IgtlRobotClient connected to it: the served world's ground
+// truth and simulated clock (the same GroundTruth and Clock interfaces the in-process
+// simulator offers, so RunSession computes the contract's metrics from the served world),
+// world reset with a seed, and the simulated or ideal calibrations run in the served world.
+// Truth is fetched in one SIM_TRUTH round trip and cached until the next command that may
+// change the world; the clock is fetched on every nowS(). A failed exchange throws
+// std::runtime_error (GroundTruth has no error channel).
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "control/Calibration.h"
+#include "devices/Clock.h"
+#include "devices/GroundTruth.h"
+#include "devices/IgtlRobot.h"
+
+namespace vrcm {
+
+// What a vrcm-sim-server says about itself in its HELLO answer:
+// "vrcm-robot/1 vrcm-sim scenario=NAME scenario_hash=HEX seed=N pace=lockstep|realtime".
+struct SimulatorHello {
+    std::string robotName;
+    std::string scenario;
+    std::string scenarioHash;
+    unsigned long long seed = 0;
+    std::string pace;
+};
+// nullopt unless the text is a simulator's HELLO answer.
+std::optional<SimulatorHello> parseSimulatorHello(const std::string& helloText);
+// The hash a server reports for its scenario (FNV-1a 64 of scenarioToJson, 16 hex digits).
+std::string scenarioHash(const std::string& scenarioJson);
+
+struct SimulatorCalibration {
+    bool ok = false;
+    std::string reason;
+    ToolCalibration tool;
+    StageCalibration stage;
+    double simTimeS = 0.0;  // simulated time the calibrations took
+};
+
+class IgtlSimulatorLink : public GroundTruth, public Clock {
+public:
+    // `robot` must be connected and outlive the link. Throws std::runtime_error when the
+    // robot is not a vrcm-sim-server.
+    explicit IgtlSimulatorLink(IgtlRobotClient& robot);
+
+    const SimulatorHello& hello() const { return hello_; }
+    // A fresh world from the server's scenario with this seed (its own when absent).
+    void reset(std::optional<unsigned long long> seed);
+    // "simulate" or "ideal", run in the served world as `vrcm run --calibration` does.
+    SimulatorCalibration calibrate(const std::string& mode);
+
+    // GroundTruth
+    Pose sensorToTracker() const override { return snap().sensorToTracker; }
+    Pose rcmToTracker() const override { return snap().rcmToTracker; }
+    Vector3d tipInTracker() const override { return snap().tip; }
+    Vector3d baseInTracker() const override { return snap().base; }
+    Vector3d axisInTracker() const override { return snap().axis; }
+    JointValues joints() const override { return snap().joints; }
+    Matrix3d stageMatrix() const override { return snap().stage; }
+    ToolCalibration trueTool() const override { return snap().tool; }
+    // Clock: the served world's simulated time.
+    double nowS() const override;
+
+    struct Snapshot {
+        double timeS = 0.0;
+        Pose sensorToTracker = Pose::Identity();
+        Pose rcmToTracker = Pose::Identity();
+        Vector3d tip = Vector3d::Zero();
+        Vector3d base = Vector3d::Zero();
+        Vector3d axis = Vector3d::UnitZ();
+        JointValues joints;
+        Matrix3d stage = Matrix3d::Identity();
+        ToolCalibration tool;
+    };
+    // Text forms used on the wire (server and client share them).
+    static std::string formatSnapshot(const Snapshot& s);
+    static bool parseSnapshot(const std::string& text, Snapshot& out, std::string& error);
+
+private:
+    const Snapshot& snap() const;
+    robotproto::Result callOrThrow(const robotproto::Command& c) const;
+
+    IgtlRobotClient& robot_;
+    SimulatorHello hello_;
+    mutable std::optional<Snapshot> cache_;
+    mutable std::uint64_t cacheChange_ = 0;
+};
+
+}  // namespace vrcm
