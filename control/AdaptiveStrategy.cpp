@@ -7,24 +7,36 @@ namespace vrcm {
 
 namespace {
 Joint2 unit(int j) { return j == 0 ? Joint2(1.0, 0.0) : Joint2(0.0, 1.0); }
+constexpr double kMaxMultiplier = 4.0;
+constexpr double kMinMultiplier = 1e-3;
 }  // namespace
 
 AdaptiveStrategy::AdaptiveStrategy(const AdaptiveParameters& p, double toleranceDeg)
     : p_(p), tolerance_(toleranceDeg) {}
 
-double AdaptiveStrategy::minIncrement() const {
-    return std::max({p_.minDeg, tolerance_, noiseDeg_});
+double AdaptiveStrategy::gain(double theta) const {
+    const double span = p_.gainNear - p_.gainFar;
+    if (std::abs(span) < 1e-12) return p_.gainNear;
+    return span * std::exp(-p_.gainSlope * theta / span) + p_.gainFar;
+}
+
+double AdaptiveStrategy::minIncrement() const { return std::max(p_.minDeg, noiseDeg_); }
+
+double AdaptiveStrategy::incrementDeg(int j) const {
+    double d = m_[j] * gain(bestAngle_) * bestAngle_;
+    if (first_[j]) d = std::min(d, p_.initialDeg);
+    return std::clamp(d, minIncrement(), std::max(p_.maxDeg, minIncrement()));
 }
 
 void AdaptiveStrategy::start(const Joint2& x, const Evaluation& e) {
     x_ = best_ = x;
     bestF_ = e.objective;
+    bestAngle_ = e.angleDeg;
     noiseDeg_ = e.angleSigmaDeg;
-    delta_[0] = delta_[1] = std::min(p_.initialDeg, p_.maxDeg);
+    m_[0] = m_[1] = 1.0;
     dir_[0] = dir_[1] = 1;
-    acceptsAtFinish_[0] = acceptsAtFinish_[1] = -1;
-    reopened_[0] = reopened_[1] = false;
-    accepts_ = 0;
+    fails_[0] = fails_[1] = 0;
+    first_[0] = first_[1] = true;
     nextJoint_ = 0;
     trialJoint_ = -1;
     returning_ = false;
@@ -33,72 +45,66 @@ void AdaptiveStrategy::start(const Joint2& x, const Evaluation& e) {
 
 void AdaptiveStrategy::beginPhase(const Joint2& x, const Evaluation& e, double toleranceDeg,
                                   bool) {
-    // The fine phase starts from increments a few times the coarse tolerance: the coarse
-    // phase has brought the needle within about that of the solution.
-    const double coarse = tolerance_;
     tolerance_ = toleranceDeg;
+    const int d0 = dir_[0], d1 = dir_[1];
     start(x, e);
-    delta_[0] = delta_[1] = std::min(p_.maxDeg, std::max(2.0 * coarse, minIncrement() * 2.0));
+    // Directions that improved last are likely still right.
+    dir_[0] = d0;
+    dir_[1] = d1;
+    first_[0] = first_[1] = false;
 }
 
 StrategyDecision AdaptiveStrategy::decide() {
-    for (;;) {
-        if (stuck_) return {true, best_};
-        const bool f0 = finished(0), f1 = finished(1);
-        if (f0 && f1) {
-            bool reopened = false;
-            for (int j = 0; j < 2; ++j) {
-                if (!reopened_[j] && acceptsAtFinish_[j] >= 0 && acceptsAtFinish_[j] != accepts_) {
-                    reopened_[j] = true;
-                    delta_[j] = minIncrement() / p_.shrinkFactor;
-                    reopened = true;
-                }
-            }
-            if (reopened) continue;
-            if ((x_ - best_).norm() > 1e-12) {
-                returning_ = true;
-                return {false, best_};
-            }
-            return {true, best_};
+    const double tol = std::max({tolerance_, p_.minDeg, 2.0 * noiseDeg_});
+    // Both joints keep failing: at the smallest judgeable increment, or many times in a row
+    // (a refused direction at a joint limit, a minimum the increments cannot resolve).
+    auto spent = [&](int j) {
+        return fails_[j] >= 2 && (incrementDeg(j) <= minIncrement() * (1.0 + 1e-12) || fails_[j] >= 8);
+    };
+    const bool exhausted = spent(0) && spent(1);
+    if (stuck_ || bestAngle_ <= tol || exhausted) {
+        if (!stuck_ && (x_ - best_).norm() > 1e-12) {
+            returning_ = true;
+            return {false, best_};
         }
-        int j = nextJoint_;
-        if (finished(j)) j = 1 - j;
-        trialJoint_ = j;
-        return {false, best_ + dir_[j] * delta_[j] * unit(j)};
+        return {true, best_};
     }
+    const int j = nextJoint_;
+    trialJoint_ = j;
+    return {false, best_ + dir_[j] * incrementDeg(j) * unit(j)};
 }
 
 void AdaptiveStrategy::failTrial() {
     const int j = trialJoint_;
     trialJoint_ = -1;
     if (j < 0) return;
-    const bool was = finished(j);
     dir_[j] = -dir_[j];
-    delta_[j] *= p_.shrinkFactor;
-    if (!was && finished(j)) acceptsAtFinish_[j] = accepts_;
+    m_[j] = std::max(m_[j] * p_.shrinkFactor, kMinMultiplier);
+    ++fails_[j];
+    first_[j] = false;
     nextJoint_ = 1 - j;
 }
 
 void AdaptiveStrategy::observe(const Joint2& x, const Evaluation& e) {
-    const Joint2 from = best_;
     x_ = x;
     noiseDeg_ = e.angleSigmaDeg;
     if (returning_) {
         returning_ = false;
         best_ = x;
         bestF_ = e.objective;
+        bestAngle_ = e.angleDeg;
         return;
     }
     const int j = trialJoint_;
     if (j < 0) return;
     if (e.objective < bestF_) {
         trialJoint_ = -1;
-        // Grow from the length actually executed (a safety-shortened move counts as such).
-        const double executed = std::abs(x[j] - from[j]);
-        delta_[j] = std::min(p_.maxDeg, std::max(executed, 1e-12) * p_.growFactor);
         best_ = x;
         bestF_ = e.objective;
-        ++accepts_;
+        bestAngle_ = e.angleDeg;
+        m_[j] = std::min(m_[j] * p_.growFactor, kMaxMultiplier);
+        fails_[0] = fails_[1] = 0;
+        first_[j] = false;
         nextJoint_ = 1 - j;
     } else {
         failTrial();
@@ -107,7 +113,10 @@ void AdaptiveStrategy::observe(const Joint2& x, const Evaluation& e) {
 
 void AdaptiveStrategy::reevaluate(const Evaluation& e) {
     noiseDeg_ = e.angleSigmaDeg;
-    if ((x_ - best_).norm() <= 1e-12) bestF_ = e.objective;
+    if ((x_ - best_).norm() <= 1e-12) {
+        bestF_ = e.objective;
+        bestAngle_ = e.angleDeg;
+    }
 }
 
 void AdaptiveStrategy::refused() {

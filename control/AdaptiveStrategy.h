@@ -1,14 +1,18 @@
 #pragma once
-// The article's suggested improvement: the same alternating trials as the fixed strategy,
-// but each joint has its own increment that grows (x growFactor, up to maxDeg) after an
-// improving move and shrinks (x shrinkFactor, with the direction reversed) after a worsening
-// one, in the manner of ViSP's vpAdaptiveGain (large far from the goal, small near it).
-// Near the patient the workflow shortens a move to the safety bound; the increment then
-// continues from the length actually executed. A joint is finished when its increment falls
-// below max(minDeg, phase tolerance, the reading's noise as an angle) (smaller moves cannot be
-// judged against the noise); the search ends when both are finished, with a final command
-// back to the best point. A finished joint is reopened once if the other joint improves the
-// best point afterwards (the joints are coupled).
+// The article's suggested improvement: "a large initial step, adapted as the solution is
+// approached". The same alternating single-joint trials as the fixed strategy (a trial goes to
+// best +- increment along one joint; an improving trial becomes the new best, a worsening one
+// reverses that joint's direction), but the increment of joint j is
+//     delta_j = clamp(m_j * lambda(theta) * theta, delta_min, maxDeg),
+// where theta is the misalignment the heuristic shows at the best point (so the step is large
+// far from the goal and small near it), lambda(theta) is ViSP's vpAdaptiveGain law
+//     lambda(theta) = (gainNear - gainFar) exp(-gainSlope theta / (gainNear - gainFar)) + gainFar,
+// and m_j is a multiplier that grows (x growFactor, up to 4) while that joint's moves improve
+// and shrinks (x shrinkFactor) when they do not. delta_min = max(minDeg, the reading's noise as
+// an angle): smaller moves cannot be judged against the noise. Near the patient the workflow
+// shortens a move to the safety bound; the next increment follows from the new theta.
+// Ends when theta <= max(tolerance, minDeg, 2 x noise) or when both joints keep failing (twice
+// in a row at delta_min, or eight times in a row), after a final command back to the best point.
 #include "control/SearchStrategy.h"
 
 namespace vrcm {
@@ -25,11 +29,13 @@ public:
     void beginPhase(const Joint2& x, const Evaluation& e, double toleranceDeg,
                     bool sameHeuristic) override;
 
-    double incrementDeg(int joint) const { return delta_[joint]; }
+    // The increment the next trial of `joint` would use (deg).
+    double incrementDeg(int joint) const;
+    double gain(double thetaDeg) const;
+    double multiplier(int joint) const { return m_[joint]; }
 
 private:
     double minIncrement() const;
-    bool finished(int j) const { return delta_[j] < minIncrement(); }
     void failTrial();
     AdaptiveParameters p_;
     double tolerance_ = 0.0;
@@ -37,11 +43,11 @@ private:
     Joint2 x_ = Joint2::Zero();
     Joint2 best_ = Joint2::Zero();
     double bestF_ = 0.0;
-    double delta_[2] = {0.0, 0.0};
+    double bestAngle_ = 0.0;
+    double m_[2] = {1.0, 1.0};
     int dir_[2] = {1, 1};
-    long acceptsAtFinish_[2] = {-1, -1};
-    bool reopened_[2] = {false, false};
-    long accepts_ = 0;
+    int fails_[2] = {0, 0};
+    bool first_[2] = {true, true};
     int nextJoint_ = 0;
     int trialJoint_ = -1;
     bool returning_ = false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -250,6 +251,7 @@ WorkflowRequest PlacementWorkflow::onMotion(MotionStatus s, const std::string& w
     if (s != MotionStatus::Completed) {
         if (pending_ == Pending::RotateMotion && s == MotionStatus::RefusedLimit) {
             // The rotation stage refused (joint limit): the strategy may try another way.
+            anyRefusal_ = true;
             if (++refusals_ >= 3) return finish(RunStatus::Limit, why);
             strategy_->refused();
             return decideAlign();
@@ -379,8 +381,16 @@ WorkflowRequest PlacementWorkflow::startInsert() {
     alignmentEnded_ = true;
     phase_ = Phase::Insert;
     if (!converged_) return finish(RunStatus::NotConverged, "alignment did not converge");
-    if (!p_.insert) return finish(RunStatus::Ok);
     const Vector3d u = (last_.sensorToTracker.linear() * (k_.tipInSensorMm - k_.baseInSensorMm)).normalized();
+    const double measured = angleBetweenDeg(u, plan_.direction());
+    if (measured > p_.acceptAngleDeg) {
+        converged_ = false;
+        char why[160];
+        std::snprintf(why, sizeof why, "the needle is %.2f deg off the path (acceptAngleDeg %.2f)%s",
+                      measured, p_.acceptAngleDeg, anyRefusal_ ? " after rotation-stage refusals" : "");
+        return finish(anyRefusal_ ? RunStatus::Limit : RunStatus::NotConverged, why);
+    }
+    if (!p_.insert) return finish(RunStatus::Ok);
     const double depth = (plan_.targetMm - tipOf(last_)).dot(u);
     if (!(depth > 0.0)) return finish(RunStatus::NotConverged, "the target is not ahead of the needle tip");
     return insert(depth, Pending::InsertMotion);

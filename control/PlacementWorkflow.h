@@ -92,6 +92,7 @@ private:
     double pendingDepth_ = 0.0;
     StepCounts counts_;
     int refusals_ = 0;
+    bool anyRefusal_ = false;
     int verifyCount_ = 0;
     int approachMoves_ = 0;
     int finalMoves_ = 0;

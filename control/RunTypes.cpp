@@ -135,8 +135,8 @@ const std::vector<Entry>& entries() {
                     "the fixed strategy's joint increment"),
         VRCM_INT("fixed.halvings", fixed.halvings, "Fixed halvings", "", 0, 30,
                  "halve the increment this many times after convergence"),
-        VRCM_DOUBLE("adaptive.initialDeg", adaptive.initialDeg, "Adaptive initial increment",
-                    "deg", 0.01, 45, "first increment of each joint"),
+        VRCM_DOUBLE("adaptive.initialDeg", adaptive.initialDeg, "Adaptive first increment cap",
+                    "deg", 0.01, 90, "cap on the very first increment of each joint"),
         VRCM_DOUBLE("adaptive.growFactor", adaptive.growFactor, "Adaptive growth", "", 1, 10,
                     "increment multiplier after an improving move"),
         VRCM_DOUBLE("adaptive.shrinkFactor", adaptive.shrinkFactor, "Adaptive shrink", "", 0.05,
@@ -144,7 +144,13 @@ const std::vector<Entry>& entries() {
         VRCM_DOUBLE("adaptive.maxDeg", adaptive.maxDeg, "Adaptive maximum increment", "deg",
                     0.01, 90, "cap on one increment"),
         VRCM_DOUBLE("adaptive.minDeg", adaptive.minDeg, "Adaptive minimum increment", "deg",
-                    1e-7, 10, "the search ends when both increments fall below this"),
+                    1e-9, 10, "smallest increment; the search ends below this misalignment"),
+        VRCM_DOUBLE("adaptive.gainNear", adaptive.gainNear, "Adaptive gain near the goal", "",
+                    0.01, 2, "increment per degree of misalignment close to the solution"),
+        VRCM_DOUBLE("adaptive.gainFar", adaptive.gainFar, "Adaptive gain far from the goal", "",
+                    0.01, 2, "increment per degree of misalignment far from the solution"),
+        VRCM_DOUBLE("adaptive.gainSlope", adaptive.gainSlope, "Adaptive gain slope", "1/deg", 0,
+                    10, "slope of the gain at zero misalignment (vpAdaptiveGain)"),
         VRCM_DOUBLE("jacobian.probeDeg", jacobian.probeDeg, "Probe size", "deg", 0.01, 30,
                     "size of each probing motion that estimates the Jacobian"),
         VRCM_DOUBLE("jacobian.trustRadiusDeg", jacobian.trustRadiusDeg, "Trust radius", "deg",
@@ -173,6 +179,8 @@ const std::vector<Entry>& entries() {
                     "the depth check corrects only a larger error"),
         VRCM_INT("maxRotationSteps", maxRotationSteps, "Maximum rotation steps", "", 1, 100000,
                  "alignment gives up after this many rotations"),
+        VRCM_DOUBLE("acceptAngleDeg", acceptAngleDeg, "Acceptable misalignment", "deg", 0.001, 180,
+                    "insert only if the final reading shows at most this misalignment"),
     };
     return all;
 }
@@ -225,6 +233,8 @@ std::string validate(const RunParameters& p) {
         if (!std::isfinite(v) || v < e.info.minValue || v > e.info.maxValue)
             return rangeMessage(e.info, v);
     }
+    if (p.adaptive.gainFar > p.adaptive.gainNear)
+        return "adaptive.gainFar: must not exceed adaptive.gainNear (the gain decreases with the error)";
     if (p.workflow == WorkflowKind::AlignMove && p.heuristic == HeuristicKind::Distance)
         return "heuristic: the distance metric needs the tip at the entry; align-move aligns "
                "away from the patient (use cross, or the virtual-rcm / hybrid workflow)";

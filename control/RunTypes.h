@@ -83,16 +83,23 @@ struct SensingParameters {
 struct FixedParameters {
     // Table I's proportional growth (17, 35, 66 steps at 15.6, 28.7, 51.4 deg) is matched by
     // this increment; see docs/controller.md.
-    double incrementDeg = 1.0;    // [0.01, 20]
+    double incrementDeg = 1.5;    // [0.01, 20]
     int halvings = 0;             // [0, 30] halve the increment this many times after convergence
 };
 
+// The increment of joint j is  m_j * lambda(theta) * theta  (deg), theta the misalignment the
+// heuristic shows, lambda the adaptive gain of ViSP's vpAdaptiveGain,
+// lambda(theta) = (gainNear - gainFar) exp(-gainSlope theta / (gainNear - gainFar)) + gainFar,
+// and m_j a multiplier that grows after an improving move and shrinks after a worsening one.
 struct AdaptiveParameters {
-    double initialDeg = 4.0;      // [0.01, 45] first increment of each joint
-    double growFactor = 2.0;      // [1, 10] increment multiplier after an improving move
-    double shrinkFactor = 0.5;    // [0.05, 1) increment multiplier after a worsening move
+    double initialDeg = 20.0;     // [0.01, 90] cap on the very first increment of each joint
+    double growFactor = 1.5;      // [1, 10] multiplier m_j after an improving move
+    double shrinkFactor = 0.5;    // [0.05, 0.99] multiplier m_j after a worsening move
     double maxDeg = 30.0;         // [0.01, 90] cap on one increment
-    double minDeg = 0.02;         // [1e-7, 10] search ends when both increments fall below
+    double minDeg = 0.005;        // [1e-9, 10] smallest increment; converged below this angle
+    double gainNear = 0.8;        // [0.01, 2] lambda at theta = 0
+    double gainFar = 0.5;         // [0.01, 2] lambda far from the goal (<= gainNear)
+    double gainSlope = 0.05;      // [0, 10] d lambda / d theta at 0 (per degree)
 };
 
 struct JacobianParameters {
@@ -126,6 +133,9 @@ struct RunParameters {
     int maxEntryMoves = 4;                // [1, 20] Cartesian moves allowed to reach the entry
     double depthToleranceMm = 0.5;        // [0, 20] depth check: correct only above this
     int maxRotationSteps = 400;           // [1, 100000] alignment gives up: not-converged
+    // The needle is inserted only if the final reading shows at most this misalignment (deg);
+    // otherwise the run ends "not-converged" (or "limit" when the rotation stage refused).
+    double acceptAngleDeg = 3.0;          // [0.001, 180]
     bool insert = true;                   // insert to the planned depth after alignment
 };
 

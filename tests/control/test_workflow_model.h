@@ -25,7 +25,7 @@ struct ModelRobot {
     Vector3d baseRcm{0, 0, 60};
     Eigen::Vector2d rotScale{1, 1};
     double execError = 0.0;
-    double alphaLimit = 90, betaLimit = 90;
+    double alphaMin = -90, alphaMax = 90, betaMin = -90, betaMax = 90;
     // State (true values).
     Vector3d q = Vector3d::Zero();
     double alpha = 0, beta = 0, depth = 0;
@@ -160,7 +160,7 @@ inline DriveLog drive(Workflow& wf, ModelRobot& w, const Plan& plan,
                 ++log.rotations;
                 const double na = w.alpha + q.dAlphaDeg * w.rotScale(0) * w.err();
                 const double nb = w.beta + q.dBetaDeg * w.rotScale(1) * w.err();
-                if (std::abs(na) > w.alphaLimit || std::abs(nb) > w.betaLimit) {
+                if (na < w.alphaMin || na > w.alphaMax || nb < w.betaMin || nb > w.betaMax) {
                     ++log.refusals;
                     o = WorkflowOutcome::of(MotionStatus::RefusedLimit, "joint limit");
                 } else {
