@@ -1,5 +1,6 @@
 #include "devices/SimulatedWorld.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -118,9 +119,11 @@ void SimulatedWorld::pushEpoch(const Epoch& e) {
 }
 
 void SimulatedWorld::prune() {
-    // Samples not yet drawn are acquired at or after t = nextDraw_ / rate: keep the last epoch
-    // in effect then and everything after it.
-    const double tOldest = static_cast<double>(nextDraw_) / scenario_.tracker.rateHz;
+    // The next sample returned is acquired at or after max(nextDraw_ / rate, now - latency)
+    // (skipped samples only draw their random numbers): keep the last epoch in effect then
+    // and everything after it, so the history stays short however long nobody reads.
+    const double tOldest = std::max(static_cast<double>(nextDraw_) / scenario_.tracker.rateHz,
+                                    clock_.nowS() - scenario_.tracker.latencyMs / 1000.0 - 1e-6);
     while (history_.size() > 1 && history_[1].tS <= tOldest) history_.pop_front();
 }
 
@@ -247,15 +250,11 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
         Vector3d nt, nr;
         for (int a = 0; a < 3; ++a) nt[a] = noiseNormal_(noiseRng_);
         for (int a = 0; a < 3; ++a) nr[a] = noiseNormal_(noiseRng_);
-        const double tj = static_cast<double>(j) / rate;
-        const Epoch& e = epochAt(tj);
-        Vector3d hw = Vector3d::Zero();
-        double hu = 0.0;
-        if (e.mode != Mode::Robot) {
-            for (int a = 0; a < 3; ++a) hw[a] = handNormal_(handRng_);
-            hu = handUniform_(handRng_);
-        }
+        Vector3d hw;
+        for (int a = 0; a < 3; ++a) hw[a] = handNormal_(handRng_);
+        const double hu = handUniform_(handRng_);
         if (j != k) continue;
+        const Epoch& e = epochAt(tAcquired);
 
         Pose truth;
         if (e.mode == Mode::Robot) {

@@ -23,8 +23,9 @@
 //
 // Randomness: one seed drives everything through separate std::mt19937_64 streams (tracker
 // noise, dropouts, execution errors, hand-held motions). Every sample index draws the same
-// numbers whether it is returned or skipped, so sample k's noise depends only on the seed and
-// k; the same scenario, seed and sequence of calls give bit-identical results.
+// numbers (1 dropout, 6 noise, 4 hand-motion) whether it is returned or skipped, so sample k's
+// noise depends only on the seed and k; the same scenario, seed and sequence of calls give
+// bit-identical results.
 //
 // Threads: one controlling thread drives the devices; stop(), lifecycle requests, clock reads
 // and GroundTruth reads are safe from any other thread.
