@@ -86,6 +86,10 @@ void IgtlRobotServer::acceptLoop() {
 void IgtlRobotServer::serve(TcpConnection conn) {
     const std::string peer = conn.peer();
     emit("robot: controller " + peer + " connected");
+    std::thread motionThread;
+    std::atomic<bool> motionBusy{false};
+    std::atomic<bool> cancelPace{false};
+    std::atomic<bool> sendFailed{false};
     std::mutex sendMu;
     auto send = [&](const IgtlMessage& m) {
         std::lock_guard<std::mutex> lk(sendMu);
@@ -96,25 +100,43 @@ void IgtlRobotServer::serve(TcpConnection conn) {
         if (worldMutex_) lk.emplace(*worldMutex_);
         return robot_.state();
     };
+    std::atomic<int> reported{-1};  // the DeviceState last sent in a STATE message
     auto sendState = [&](const std::string& reason) {
+        const DeviceState st = stateNow();
+        reported = static_cast<int>(st);
         send(makeStatus(robotproto::kStateDevice,
-                        robotproto::encodeState(robotproto::StateReport{stateNow(), reason})));
+                        robotproto::encodeState(robotproto::StateReport{st, reason})));
+    };
+    // The robot may change state on its own (a fault, a stop from elsewhere): report it. The
+    // world is not waited for; a busy world is looked at again on the next idle turn.
+    auto reportChanges = [&] {
+        if (reported.load() < 0 || motionBusy.load()) return;
+        std::unique_lock<std::mutex> lk;
+        if (worldMutex_) {
+            lk = std::unique_lock<std::mutex>(*worldMutex_, std::try_to_lock);
+            if (!lk.owns_lock()) return;
+        }
+        const DeviceState st = robot_.state();
+        if (static_cast<int>(st) == reported.load()) return;
+        lk = {};
+        reported = static_cast<int>(st);
+        send(makeStatus(robotproto::kStateDevice,
+                        robotproto::encodeState(robotproto::StateReport{st, "changed"})));
     };
     auto sendResult = [&](std::uint32_t id, const Result& r) {
         send(makeStatus(robotproto::deviceFor("RES_", id), robotproto::encodeResult(r)));
     };
 
-    std::thread motionThread;
-    std::atomic<bool> motionBusy{false};
-    std::atomic<bool> cancelPace{false};
-    std::atomic<bool> sendFailed{false};
     std::string endReason = "server stopping";
 
     try {
         while (!stop_.load() && !sendFailed.load()) {
             IgtlMessage m;
             const IgtlRead rd = readIgtl(conn, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
-            if (rd == IgtlRead::Idle) continue;
+            if (rd == IgtlRead::Idle) {
+                reportChanges();
+                continue;
+            }
             if (rd == IgtlRead::Closed) {
                 endReason = "the controller closed the connection";
                 break;

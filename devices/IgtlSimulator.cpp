@@ -1,11 +1,16 @@
 #include "devices/IgtlSimulator.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "devices/CalibrationSimulated.h"
 #include "devices/IgtlWire.h"
+#include "devices/ScenarioFile.h"
+#include "devices/SimulatedWorld.h"
 
 namespace vrcm {
 
@@ -240,6 +245,122 @@ double IgtlSimulatorLink::nowS() const {
     cache_.reset();
     const Snapshot& s = snap();
     return s.timeS;
+}
+
+// ---- server side ----------------------------------------------------------------------------
+
+class ServedSimulation::ForwardingTracker : public Tracker {
+public:
+    explicit ForwardingTracker(ServedSimulation& s) : s_(s) {}
+    DeviceState state() const override { return s_.world()->tracker().state(); }
+    DeviceAnswer request(DeviceRequest r) override { return s_.world()->tracker().request(r); }
+    std::string toolName() const override { return s_.world()->tracker().toolName(); }
+    std::optional<TrackerSample> nextSample(double timeoutS) override {
+        return s_.world()->tracker().nextSample(timeoutS);
+    }
+
+private:
+    ServedSimulation& s_;
+};
+
+class ServedSimulation::ForwardingRobot : public Robot {
+public:
+    explicit ForwardingRobot(ServedSimulation& s) : s_(s) {}
+    DeviceState state() const override { return s_.world()->robot().state(); }
+    DeviceAnswer request(DeviceRequest r) override { return s_.world()->robot().request(r); }
+    MotionResult moveStage(const Vector3d& dq) override { return s_.world()->robot().moveStage(dq); }
+    MotionResult rotate(double a, double b) override { return s_.world()->robot().rotate(a, b); }
+    MotionResult insert(double d) override { return s_.world()->robot().insert(d); }
+    // The world is kept alive by the copy of its pointer even if a reset replaces it now.
+    void stop() override { s_.world()->robot().stop(); }
+
+private:
+    ServedSimulation& s_;
+};
+
+ServedSimulation::ServedSimulation(Scenario scenario, unsigned long long seed)
+    : scenario_(std::move(scenario)),
+      hash_(scenarioHash(scenarioToJson(scenario_))),
+      seed_(seed),
+      tracker_(std::make_unique<ForwardingTracker>(*this)),
+      robot_(std::make_unique<ForwardingRobot>(*this)) {
+    reset(seed);
+}
+
+ServedSimulation::~ServedSimulation() = default;
+
+Tracker& ServedSimulation::tracker() { return *tracker_; }
+Robot& ServedSimulation::robot() { return *robot_; }
+
+std::shared_ptr<SimulatedWorld> ServedSimulation::world() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return world_;
+}
+
+void ServedSimulation::reset(unsigned long long seed) {
+    auto w = std::make_shared<SimulatedWorld>(scenario_, seed);
+    w->connectAndEnable();
+    std::lock_guard<std::mutex> lk(mu_);
+    world_ = std::move(w);
+    seed_ = seed;
+}
+
+std::string ServedSimulation::helloDetails(const std::string& pace) const {
+    std::string name = scenario_.name.empty() ? "unnamed" : scenario_.name;
+    for (char& c : name)
+        if (c == ' ' || c == '\t' || c == '=') c = '_';
+    return "scenario=" + name + " scenario_hash=" + hash_ + " seed=" + std::to_string(seed_) +
+           " pace=" + pace;
+}
+
+Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
+    if (c.verb == Verb::SimReset) {
+        unsigned long long seed = seed_;
+        if (!c.text.empty()) {
+            errno = 0;
+            char* end = nullptr;
+            seed = std::strtoull(c.text.c_str(), &end, 10);
+            if (errno == ERANGE || !end || *end != '\0') {
+                return Result{Outcome::BadCommand, std::nullopt,
+                              "SIM_RESET: seed '" + c.text + "' is out of range"};
+            }
+        }
+        reset(seed);
+        const double now = world()->clock().nowS();
+        if (pacer) pacer->reanchor(now);
+        return Result{Outcome::Completed, now, "seed=" + std::to_string(seed)};
+    }
+    const std::shared_ptr<SimulatedWorld> w = world();
+    if (c.verb == Verb::SimTruth) {
+        IgtlSimulatorLink::Snapshot s;
+        s.sensorToTracker = w->sensorToTracker();
+        s.rcmToTracker = w->rcmToTracker();
+        s.tip = w->tipInTracker();
+        s.base = w->baseInTracker();
+        s.axis = w->axisInTracker();
+        s.joints = w->joints();
+        s.stage = w->stageMatrix();
+        s.tool = w->trueTool();
+        return Result{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
+    }
+    if (c.verb != Verb::SimCalibrate) {
+        return Result{Outcome::BadCommand, std::nullopt,
+                      std::string(robotproto::verbName(c.verb)) + " is not a simulator command"};
+    }
+    const double t0 = w->clock().nowS();
+    CalibrationSet cal;
+    if (c.text == "simulate") {
+        const SimulatedCalibrationReport rep = runSimulatedCalibrations(*w);
+        if (!rep.ok) return Result{Outcome::Refused, w->clock().nowS(), rep.reason};
+        cal = rep.calibration;
+    } else {
+        cal = idealCalibrations(*w);
+    }
+    const std::string text = "tool " +
+                             formatNumbers(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
+                             " stage " + formatNumbers(rowMajor(cal.stage.matrix)) + " simtime " +
+                             formatNumber(w->clock().nowS() - t0);
+    return Result{Outcome::Completed, w->clock().nowS(), text};
 }
 
 }  // namespace vrcm

@@ -11,10 +11,17 @@
 #include <optional>
 #include <string>
 
+#include <memory>
+#include <mutex>
+
 #include "control/Calibration.h"
 #include "devices/Clock.h"
 #include "devices/GroundTruth.h"
+#include "devices/IgtlPacer.h"
 #include "devices/IgtlRobot.h"
+#include "devices/IgtlRobotProtocol.h"
+#include "devices/Scenario.h"
+#include "devices/Tracker.h"
 
 namespace vrcm {
 
@@ -87,6 +94,41 @@ private:
     SimulatorHello hello_;
     mutable std::optional<Snapshot> cache_;
     mutable std::uint64_t cacheChange_ = 0;
+};
+
+class SimulatedWorld;
+
+// The server side (vrcm-sim-server): a scenario's world that SIM_RESET replaces, its Tracker
+// and Robot faces (they forward to the current world, so the servers keep one device each),
+// and the handler of the SIM_* verbs. Every call but Robot::stop() must be made with the
+// servers' world mutex held (IgtlTrackerServer / IgtlRobotServer do so); stop() is safe from
+// any thread. A new world is connected and enabled at once, as `vrcm run` does in process.
+class ServedSimulation {
+public:
+    ServedSimulation(Scenario scenario, unsigned long long seed);
+    ~ServedSimulation();
+    Tracker& tracker();
+    Robot& robot();
+    std::shared_ptr<SimulatedWorld> world() const;
+    const Scenario& scenario() const { return scenario_; }
+    unsigned long long seed() const { return seed_; }
+    // "scenario=... scenario_hash=... seed=... pace=..." for the HELLO answer.
+    std::string helloDetails(const std::string& pace) const;
+    // SIM_RESET, SIM_TRUTH, SIM_CALIBRATE. With a pacer, a reset re-anchors it.
+    robotproto::Result handle(const robotproto::Command& c, DevicePacer* pacer = nullptr);
+
+private:
+    class ForwardingTracker;
+    class ForwardingRobot;
+    void reset(unsigned long long seed);
+
+    Scenario scenario_;
+    std::string hash_;
+    unsigned long long seed_;
+    mutable std::mutex mu_;  // guards world_ (the pointer), for stop() from any thread
+    std::shared_ptr<SimulatedWorld> world_;
+    std::unique_ptr<ForwardingTracker> tracker_;
+    std::unique_ptr<ForwardingRobot> robot_;
 };
 
 }  // namespace vrcm

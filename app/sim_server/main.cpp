@@ -21,9 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "devices/CalibrationSimulated.h"
 #include "devices/IgtlPacer.h"
-#include "devices/IgtlRobotProtocol.h"
 #include "devices/IgtlRobotServer.h"
 #include "devices/IgtlSimulator.h"
 #include "devices/IgtlTrackerServer.h"
@@ -144,117 +142,6 @@ Options parseArgs(int argc, char** argv) {
     return o;
 }
 
-// The current world, replaceable by SIM_RESET. The servers hold the forwarding devices below;
-// every call but stop() runs with the world mutex held, so a reset never races a call.
-class WorldHolder {
-public:
-    WorldHolder(Scenario s, std::optional<unsigned long long> seed) : scenario_(std::move(s)) {
-        reset(seed);
-    }
-    void reset(std::optional<unsigned long long> seed) {
-        auto w = std::make_shared<SimulatedWorld>(scenario_, seed);
-        w->connectAndEnable();  // as `vrcm run` does in process
-        std::lock_guard<std::mutex> lk(mu_);
-        world_ = std::move(w);
-    }
-    std::shared_ptr<SimulatedWorld> world() const {
-        std::lock_guard<std::mutex> lk(mu_);
-        return world_;
-    }
-    const Scenario& scenario() const { return scenario_; }
-
-private:
-    Scenario scenario_;
-    mutable std::mutex mu_;
-    std::shared_ptr<SimulatedWorld> world_;
-};
-
-class ForwardingTracker : public Tracker {
-public:
-    explicit ForwardingTracker(WorldHolder& h) : h_(h) {}
-    DeviceState state() const override { return h_.world()->tracker().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return h_.world()->tracker().request(r); }
-    std::string toolName() const override { return h_.world()->tracker().toolName(); }
-    std::optional<TrackerSample> nextSample(double timeoutS) override {
-        return h_.world()->tracker().nextSample(timeoutS);
-    }
-
-private:
-    WorldHolder& h_;
-};
-
-class ForwardingRobot : public Robot {
-public:
-    explicit ForwardingRobot(WorldHolder& h) : h_(h) {}
-    DeviceState state() const override { return h_.world()->robot().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return h_.world()->robot().request(r); }
-    MotionResult moveStage(const Vector3d& dq) override { return h_.world()->robot().moveStage(dq); }
-    MotionResult rotate(double a, double b) override { return h_.world()->robot().rotate(a, b); }
-    MotionResult insert(double d) override { return h_.world()->robot().insert(d); }
-    void stop() override { h_.world()->robot().stop(); }
-
-private:
-    WorldHolder& h_;
-};
-
-std::string wordSafe(std::string s) {
-    for (char& c : s)
-        if (c == ' ' || c == '\t' || c == '=') c = '_';
-    return s.empty() ? "unnamed" : s;
-}
-
-robotproto::Result simulatorCommand(const robotproto::Command& c, WorldHolder& holder,
-                                    DevicePacer* pacer, unsigned long long& seed) {
-    using robotproto::Outcome;
-    using robotproto::Result;
-    if (c.verb == robotproto::Verb::SimReset) {
-        if (!c.text.empty()) {
-            errno = 0;
-            const unsigned long long s = std::strtoull(c.text.c_str(), nullptr, 10);
-            if (errno == ERANGE) return Result{Outcome::BadCommand, std::nullopt, "seed too large"};
-            seed = s;
-        }
-        holder.reset(seed);
-        if (pacer) pacer->reanchor(holder.world()->clock().nowS());
-        return Result{Outcome::Completed, holder.world()->clock().nowS(),
-                      "seed=" + std::to_string(seed)};
-    }
-    std::shared_ptr<SimulatedWorld> w = holder.world();
-    if (c.verb == robotproto::Verb::SimTruth) {
-        IgtlSimulatorLink::Snapshot s;
-        s.sensorToTracker = w->sensorToTracker();
-        s.rcmToTracker = w->rcmToTracker();
-        s.tip = w->tipInTracker();
-        s.base = w->baseInTracker();
-        s.axis = w->axisInTracker();
-        s.joints = w->joints();
-        s.stage = w->stageMatrix();
-        s.tool = w->trueTool();
-        return Result{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
-    }
-    // SIM_CALIBRATE simulate|ideal
-    const double t0 = w->clock().nowS();
-    CalibrationSet cal;
-    if (c.text == "simulate") {
-        const SimulatedCalibrationReport rep = runSimulatedCalibrations(*w);
-        if (!rep.ok) return Result{Outcome::Refused, w->clock().nowS(), rep.reason};
-        cal = rep.calibration;
-    } else {
-        cal = idealCalibrations(*w);
-    }
-    const Matrix3d& m = cal.stage.matrix;
-    std::vector<double> stage;
-    for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col) stage.push_back(m(r, col));
-    const std::string text =
-        "tool " +
-        formatNumbers({cal.tool.tipInSensorMm.x(), cal.tool.tipInSensorMm.y(),
-                       cal.tool.tipInSensorMm.z(), cal.tool.baseInSensorMm.x(),
-                       cal.tool.baseInSensorMm.y(), cal.tool.baseInSensorMm.z()}) +
-        " stage " + formatNumbers(stage) + " simtime " + formatNumber(w->clock().nowS() - t0);
-    return Result{Outcome::Completed, w->clock().nowS(), text};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -267,17 +154,13 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "vrcm-sim-server: %s\n", e.what());
         return 2;
     }
-    unsigned long long seed = o.seed.value_or(scenario.seed);
-    WorldHolder holder(scenario, seed);
-    ForwardingTracker tracker(holder);
-    ForwardingRobot robot(holder);
+    ServedSimulation sim(scenario, o.seed.value_or(scenario.seed));
     std::mutex worldMu;
     std::unique_ptr<DevicePacer> pacer;
     if (!o.lockstep) {
         pacer = std::make_unique<DevicePacer>(o.speed);
-        pacer->anchor(holder.world()->clock().nowS());
+        pacer->anchor(sim.world()->clock().nowS());
     }
-    const std::string hash = scenarioHash(scenarioToJson(scenario));
     std::mutex logMu;
     auto log = [&](const std::string& line) {
         if (o.quiet) return;
@@ -292,22 +175,17 @@ int main(int argc, char** argv) {
     tcfg.pace = o.lockstep ? IgtlTrackerServerConfig::Pace::Lockstep
                            : IgtlTrackerServerConfig::Pace::Stream;
     tcfg.headerVersion = static_cast<std::uint16_t>(o.headerVersion);
-    IgtlTrackerServer trackerServer(tracker, tcfg, &worldMu, pacer.get());
+    IgtlTrackerServer trackerServer(sim.tracker(), tcfg, &worldMu, pacer.get());
     trackerServer.log = log;
 
     IgtlRobotServerConfig rcfg;
     rcfg.host = o.bind;
     rcfg.port = o.robotPort;
     rcfg.robotName = "vrcm-sim";
-    IgtlRobotServer robotServer(robot, rcfg, &worldMu, pacer.get());
+    IgtlRobotServer robotServer(sim.robot(), rcfg, &worldMu, pacer.get());
     robotServer.log = log;
-    robotServer.helloDetails = [&] {
-        return "scenario=" + wordSafe(scenario.name) + " scenario_hash=" + hash +
-               " seed=" + std::to_string(seed) + " pace=" + (o.lockstep ? "lockstep" : "realtime");
-    };
-    robotServer.simulator = [&](const robotproto::Command& c) {
-        return simulatorCommand(c, holder, pacer.get(), seed);
-    };
+    robotServer.helloDetails = [&] { return sim.helloDetails(o.lockstep ? "lockstep" : "realtime"); };
+    robotServer.simulator = [&](const robotproto::Command& c) { return sim.handle(c, pacer.get()); };
 
     try {
         trackerServer.start();
@@ -321,7 +199,7 @@ int main(int argc, char** argv) {
     std::signal(SIGPIPE, SIG_IGN);
 
     const std::string host = o.bind == "0.0.0.0" ? "127.0.0.1" : o.bind;
-    std::printf("vrcm-sim-server: scenario %s, seed %llu, pace %s\n", scenario.name.c_str(), seed,
+    std::printf("vrcm-sim-server: scenario %s, seed %llu, pace %s\n", scenario.name.c_str(), sim.seed(),
                 o.lockstep ? "lockstep" : "realtime");
     std::printf("  tracker igtl://%s:%d/%s%s\n", host.c_str(), trackerServer.port(),
                 o.tool.c_str(), o.lockstep ? "?mode=poll" : "");
