@@ -75,7 +75,7 @@ void GuardedRobot::answerInsertion(bool insert) {
     cv_.notify_all();
 }
 
-bool GuardedRobot::waitForAnswer() {
+bool GuardedRobot::waitForAnswer(const std::function<void()>& ask) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (answer_.has_value() && !*answer_) {  // stopped before we asked
         answer_.reset();
@@ -83,6 +83,9 @@ bool GuardedRobot::waitForAnswer() {
     }
     answer_.reset();
     waiting_ = true;
+    lock.unlock();
+    if (ask) ask();
+    lock.lock();
     cv_.wait(lock, [this] { return answer_.has_value(); });
     waiting_ = false;
     const bool yes = *answer_;

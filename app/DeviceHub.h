@@ -62,8 +62,9 @@ public:
     // Any thread: the operator's answer to the pending question.
     void answerInsertion(bool insert);
     bool waitingForInsertion() const { return waiting_.load(); }
-    // Blocks the controlling thread until answerInsertion() or stop().
-    bool waitForAnswer();
+    // Blocks the controlling thread until answerInsertion() or stop(); `ask` (which should
+    // only post the question to the operator) is called once the robot is waiting.
+    bool waitForAnswer(const std::function<void()>& ask);
 
     long long motionsStarted() const { return started_.load(); }
     long long motionsCompleted() const { return completed_.load(); }

@@ -193,9 +193,8 @@ struct MainWindow::Impl {
     // Runs on the controlling thread: asks the GUI, waits for the answer (or a stop).
     std::function<bool()> insertionGate() {
         return [this] {
-            GuardedRobot* r = hub.robot();
-            QMetaObject::invokeMethod(w, [this] { askInsertion(); }, Qt::QueuedConnection);
-            return r->waitForAnswer();
+            return hub.robot()->waitForAnswer(
+                [this] { QMetaObject::invokeMethod(w, [this] { askInsertion(); }, Qt::QueuedConnection); });
         };
     }
     void showState(const QString& s) { stateLabel->setText(s); }

@@ -15,8 +15,23 @@ namespace vrcm {
 
 namespace {
 
-const QStringList kColumns = {"#", "time", "scenario", "workflow", "strategy", "status", "rot.", "transl.",
-                              "ins.", "angle err (°)", "entry err (mm)", "target disp (mm)", "sim time (s)"};
+// The most telling columns first; the table scrolls sideways for the rest.
+const QStringList kColumns = {"#",    "scenario",        "workflow",       "strategy",      "status",
+                              "rot.", "transl.",         "ins.",           "angle err (°)", "target disp (mm)",
+                              "entry err (mm)", "sim time (s)", "time"};
+const QStringList kColumnTips = {"run number",
+                                 "scenario",
+                                 "workflow",
+                                 "search strategy",
+                                 "how the run ended",
+                                 "rotation-stage motions (probes and rejected trials included)",
+                                 "Cartesian motions of the workflow",
+                                 "insertion motions",
+                                 "true angle between needle and path when alignment ended",
+                                 "true distance from the tip to the target after insertion",
+                                 "true distance from the tip to the entry when alignment ended",
+                                 "device clock time of the run",
+                                 "local time the run ended"};
 
 QString num(double v, int prec) { return QString::number(v, 'f', prec); }
 
@@ -66,6 +81,7 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     d->table = new QTableWidget(0, kColumns.size());
     d->table->setObjectName("resultsTable");
     d->table->setHorizontalHeaderLabels(kColumns);
+    for (int c = 0; c < kColumns.size(); ++c) d->table->horizontalHeaderItem(c)->setToolTip(kColumnTips[c]);
     d->table->verticalHeader()->hide();
     d->table->setEditTriggers(QAbstractItemView::NoEditTriggers);
     d->table->setSelectionBehavior(QAbstractItemView::SelectRows);
@@ -99,16 +115,16 @@ void ResultsPanel::addResult(const ResultRow& r) {
     const int i = d->table->rowCount();
     d->table->insertRow(i);
     const QString na = QStringLiteral("–");
-    const QStringList cells = {QString::number(i + 1), r.when, r.scenario, r.workflow, r.strategy, r.status,
+    const QStringList cells = {QString::number(i + 1), r.scenario, r.workflow, r.strategy, r.status,
                                QString::number(r.rotation), QString::number(r.translation),
                                QString::number(r.insertion),
                                r.haveTruth ? num(r.angleErrorDeg, 2) : na,
-                               r.haveTruth ? num(r.entryErrorMm, 2) : na,
-                               r.haveTruth ? num(r.targetDisplacementMm, 2) : na, num(r.simTimeS, 2)};
+                               r.haveTruth ? num(r.targetDisplacementMm, 2) : na,
+                               r.haveTruth ? num(r.entryErrorMm, 2) : na, num(r.simTimeS, 2), r.when};
     for (int c = 0; c < cells.size(); ++c) {
         auto* item = new QTableWidgetItem(cells[c]);
-        if (c >= 6 || c == 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
-        if (c == 5) item->setForeground(r.status == "ok" ? QColor(30, 130, 50) : QColor(190, 40, 40));
+        if (c >= 5 || c == 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+        if (c == 4) item->setForeground(r.status == "ok" ? QColor(30, 130, 50) : QColor(190, 40, 40));
         if (!r.message.isEmpty()) item->setToolTip(r.message);
         d->table->setItem(i, c, item);
     }

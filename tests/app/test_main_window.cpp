@@ -4,6 +4,7 @@
 
 #include <QApplication>
 #include <QImage>
+#include <QSettings>
 #include <QSurfaceFormat>
 #include <QTest>
 #include <QVTKOpenGLNativeWidget.h>
@@ -97,6 +98,9 @@ int main(int argc, char** argv) {
     QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
     QApplication app(argc, argv);
     QApplication::setOrganizationName("vrcm-test");  // keep test settings apart from the user's
+    QApplication::setApplicationName("vrcm-planner-test");
+    QApplication::setStyle("Fusion");
+    QSettings().clear();  // every run starts from the default layout and choices
     ::testing::InitGoogleTest(&argc, argv);
     return RUN_ALL_TESTS();
 }
