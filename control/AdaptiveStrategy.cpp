@@ -30,6 +30,8 @@ double AdaptiveStrategy::incrementDeg(int j) const {
 
 void AdaptiveStrategy::start(const Joint2& x, const Evaluation& e) {
     x_ = best_ = x;
+    target_ = x;
+    inTransit_ = false;
     bestF_ = e.objective;
     bestAngle_ = e.angleDeg;
     noiseDeg_ = e.angleSigmaDeg;
@@ -55,6 +57,14 @@ void AdaptiveStrategy::beginPhase(const Joint2& x, const Evaluation& e, double t
 }
 
 StrategyDecision AdaptiveStrategy::decide() {
+    // A trial the workflow shortened for safety is not judged; the robot continues to it.
+    if (inTransit_) return {false, target_};
+    const StrategyDecision d = decideNext();
+    target_ = d.targetDeg;
+    return d;
+}
+
+StrategyDecision AdaptiveStrategy::decideNext() {
     const double tol = std::max({tolerance_, p_.minDeg, 2.0 * noiseDeg_});
     // Both joints keep failing: at the smallest judgeable increment, or many times in a row
     // (a refused direction at a joint limit, a minimum the increments cannot resolve).
@@ -86,6 +96,34 @@ void AdaptiveStrategy::failTrial() {
 }
 
 void AdaptiveStrategy::observe(const Joint2& x, const Evaluation& e) {
+    inTransit_ = (x - target_).norm() > 1e-9 * (1.0 + target_.norm());
+    if (inTransit_) {
+        x_ = x;
+        noiseDeg_ = e.angleSigmaDeg;
+        // On the way, a point past the best toward the trial is a shortened trial: taken if
+        // it improves, a failure if it is worse and at least half way. A point short of the
+        // best (the robot coming from the other side) is not judged.
+        const Joint2 span = target_ - best_;
+        const double t = span.squaredNorm() > 0.0 ? (x - best_).dot(span) / span.squaredNorm() : 0.0;
+        if (!returning_ && trialJoint_ >= 0 && t >= 0.5 && !(e.objective < bestF_)) {
+            inTransit_ = false;
+            failTrial();
+            return;
+        }
+        if (!returning_ && trialJoint_ >= 0 && t > 0.0 && e.objective < bestF_) {
+            inTransit_ = false;
+            const int j = trialJoint_;
+            trialJoint_ = -1;
+            best_ = x;
+            bestF_ = e.objective;
+            bestAngle_ = e.angleDeg;
+            m_[j] = std::min(m_[j] * p_.growFactor, kMaxMultiplier);
+            fails_[0] = fails_[1] = 0;
+            first_[j] = false;
+            nextJoint_ = 1 - j;
+        }
+        return;
+    }
     x_ = x;
     noiseDeg_ = e.angleSigmaDeg;
     if (returning_) {
@@ -120,6 +158,7 @@ void AdaptiveStrategy::reevaluate(const Evaluation& e) {
 }
 
 void AdaptiveStrategy::refused() {
+    inTransit_ = false;
     if (returning_) {
         returning_ = false;
         stuck_ = true;

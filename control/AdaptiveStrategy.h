@@ -35,6 +35,7 @@ public:
     double multiplier(int joint) const { return m_[joint]; }
 
 private:
+    StrategyDecision decideNext();
     double minIncrement() const;
     void failTrial();
     AdaptiveParameters p_;
@@ -51,6 +52,8 @@ private:
     int nextJoint_ = 0;
     int trialJoint_ = -1;
     bool returning_ = false;
+    bool inTransit_ = false;
+    Joint2 target_ = Joint2::Zero();
     bool stuck_ = false;
 };
 

@@ -12,6 +12,8 @@ void FixedStrategy::start(const Joint2& x, const Evaluation& e) {
     delta_ = p_.incrementDeg;
     halvingsLeft_ = p_.halvings;
     x_ = best_ = x;
+    target_ = x;
+    inTransit_ = false;
     bestF_ = e.objective;
     dir_[0] = dir_[1] = 1;
     failMask_[0] = failMask_[1] = 0;
@@ -33,6 +35,14 @@ void FixedStrategy::beginPhase(const Joint2& x, const Evaluation& e, double, boo
 }
 
 StrategyDecision FixedStrategy::decide() {
+    // A trial the workflow shortened for safety is not judged; the robot continues to it.
+    if (inTransit_) return {false, target_};
+    const StrategyDecision d = decideNext();
+    target_ = d.targetDeg;
+    return d;
+}
+
+StrategyDecision FixedStrategy::decideNext() {
     for (;;) {
         const bool s0 = failMask_[0] == 3, s1 = failMask_[1] == 3;
         if (s0 && s1) {
@@ -78,6 +88,32 @@ void FixedStrategy::failTrial() {
 }
 
 void FixedStrategy::observe(const Joint2& x, const Evaluation& e) {
+    inTransit_ = (x - target_).norm() > 1e-9 * (1.0 + target_.norm());
+    if (inTransit_) {
+        x_ = x;
+        // On the way, a point past the best toward the trial is a shortened trial: taken if
+        // it improves, a failure if it is worse and at least half way. A point short of the
+        // best (the robot coming from the other side) is not judged.
+        const Joint2 span = target_ - best_;
+        const double t = span.squaredNorm() > 0.0 ? (x - best_).dot(span) / span.squaredNorm() : 0.0;
+        if (!returning_ && trialJoint_ >= 0 && t >= 0.5 && !(e.objective < bestF_)) {
+            inTransit_ = false;
+            failTrial();
+            return;
+        }
+        if (!returning_ && trialJoint_ >= 0 && t > 0.0 && e.objective < bestF_) {
+            inTransit_ = false;
+            const int j = trialJoint_;
+            trialJoint_ = -1;
+            best_ = x;
+            bestF_ = e.objective;
+            ++accepts_;
+            failMask_[j] = 0;
+            if (failMask_[1 - j] != 3) failMask_[1 - j] = 0;
+            nextJoint_ = 1 - j;
+        }
+        return;
+    }
     x_ = x;
     if (returning_) {
         // Back at the best point: the fresh reading there replaces the old one (an open-loop
@@ -107,6 +143,7 @@ void FixedStrategy::reevaluate(const Evaluation& e) {
 }
 
 void FixedStrategy::refused() {
+    inTransit_ = false;
     if (returning_) {
         // Cannot get back to the best point: end where the robot is.
         returning_ = false;

@@ -27,6 +27,7 @@ public:
     double incrementDeg() const { return delta_; }
 
 private:
+    StrategyDecision decideNext();
     void failTrial();
     FixedParameters p_;
     double delta_ = 1.0;
@@ -41,6 +42,8 @@ private:
     int nextJoint_ = 0;
     int trialJoint_ = -1;            // joint of the trial under way, -1 none
     bool returning_ = false;
+    bool inTransit_ = false;
+    Joint2 target_ = Joint2::Zero();
 };
 
 }  // namespace vrcm

@@ -129,6 +129,7 @@ WorkflowRequest PlacementWorkflow::rotate(const Joint2& d) {
     pending_ = Pending::RotateMotion;
     pendingRotation_ = d;
     tipBeforeRotation_ = tipOf(last_);
+    tipStdErrBeforeRotation_ = tipStdErrMm(last_);
     ++counts_.rotation;
     if (phase_ == Phase::Coarse) ++counts_.coarseRotation;
     WorkflowRequest q;
@@ -190,7 +191,8 @@ WorkflowRequest PlacementWorkflow::onReading(const TrackerReading& r) {
             return decideApproach();
         case Pending::ReadAfterRotate: {
             const Vector3d tip = tipOf(r);
-            excursion_.observe(pendingRotation_, tip - tipBeforeRotation_);
+            excursion_.observe(pendingRotation_, tip - tipBeforeRotation_,
+                               std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_));
             last_ = r;
             lastReadingFinal_ = isFinal;
             if (phase_ == Phase::Coarse) {

@@ -88,6 +88,7 @@ private:
     Joint2 x_ = Joint2::Zero();
     Joint2 pendingRotation_ = Joint2::Zero();
     Vector3d tipBeforeRotation_ = Vector3d::Zero();
+    double tipStdErrBeforeRotation_ = 0.0;
     double depthMm_ = 0.0;
     double pendingDepth_ = 0.0;
     StepCounts counts_;

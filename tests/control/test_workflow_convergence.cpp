@@ -133,6 +133,7 @@ TEST(WorkflowConvergence, ExcursionBoundHoldsAtEveryStepNearTheEntry) {
                     p.workflow = wk;
                     p.strategy = sk;
                     p.excursionBoundMm = bound;
+                    p.maxRotationSteps = 5000;  // a tight bound means many small steps
                     std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
                     double worst = 0.0;
                     bool started = false;
