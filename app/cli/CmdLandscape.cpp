@@ -129,6 +129,7 @@ int cmdLandscape(const Args& args) {
     std::vector<double> grid(static_cast<size_t>(n) * n);
     std::vector<char> wrong(grid.size());
     std::ostringstream os;
+    os.precision(12);
     os << "alpha_deg,beta_deg," << (kind == HeuristicKind::Cross ? (raw ? "cross_raw_mm2" : "cross_normalised") : "d_normal_mm")
        << ",wrong_way" << (kind == HeuristicKind::Distance ? ",d_mm" : "") << "\n";
     for (int ib = 0; ib < n; ++ib)

@@ -142,6 +142,7 @@ int cmdMontecarlo(const Args& args) {
                            title);
         if (!csv.empty()) {
             std::ostringstream os;
+    os.precision(12);
             os << "trial,seed,status,converged,initial_angle_error_deg,initial_target_displacement_mm,"
                   "rotation,coarse_rotation,translation,insertion,readings,samples,angle_error_deg,"
                   "entry_error_mm,target_displacement_mm,sim_time_s,compute_time_ms\n";

@@ -121,6 +121,7 @@ int cmdTable1(const Args& args) {
 
     // ---- CSV first (so a write failure is reported before anything is printed) ----
     std::ostringstream os;
+    os.precision(12);
     os << "set,workflow,strategy,heuristic,calibration,trials,ok,"
           "article_initial_angle_deg,article_initial_displacement_mm,article_rotation,"
           "article_fine_rotation,article_translation,article_angle_error_deg,"

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# vrcm montecarlo: statistics over seeded runs, a histogram PNG, a per-trial CSV, a progress
+# bar on stderr; trial i is the run with seed SEED + i.
+set -u
+vrcm="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+out=$(env -u DISPLAY "$vrcm" montecarlo --scenario table1-set2 --trials 12 --seed 4 --threads 2 --json \
+      --png "$tmp/h.png" --csv "$tmp/t.csv" 2>"$tmp/err") || fail "montecarlo exited $?"
+python3 - <<PY || fail "summary: $out"
+import json
+o = json.loads('''$out''')
+assert o["trials"] == 12 and o["ok"] == 12, o
+for k in ("angle_error_deg", "entry_error_mm", "target_displacement_mm", "rotation_steps", "sim_time_s"):
+    s = o[k]
+    assert s["min"] <= s["median"] <= s["max"] and s["median"] <= s["p95"] + 1e-12 and s["sd"] >= 0, (k, s)
+PY
+grep -q "montecarlo \[" "$tmp/err" || fail "no progress bar"
+[ -s "$tmp/h.png" ] || fail "no histogram"
+[ "$(wc -l < "$tmp/t.csv")" -eq 13 ] || fail "CSV rows"
+# Trial 3 (seed 7) is the same run as `vrcm run --seed 7`.
+row=$(sed -n 5p "$tmp/t.csv")
+single=$("$vrcm" run --scenario table1-set2 --seed 7 --json)
+python3 - "$row" <<PY || fail "trial 3 differs from the single run: $row / $single"
+import json, sys
+f = sys.argv[1].split(",")
+o = json.loads('''$single''')
+assert f[1] == "7" and f[2] == o["status"]
+assert int(f[6]) == o["steps"]["rotation"]
+assert abs(float(f[14]) - o["final"]["target_displacement_mm"]) < 1e-9 * (1 + o["final"]["target_displacement_mm"])
+PY
+out=$("$vrcm" montecarlo --scenario default --trials 4 --workflow align-move --strategy fixed --calibration ideal --png "$tmp/a.png" 2>/dev/null) || fail "text mode exited $?"
+grep -q "angle error (deg)" <<<"$out" || fail "text table: $out"
+echo "montecarlo_cli: ok"

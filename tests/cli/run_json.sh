@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# vrcm run: with --json stdout is exactly one JSON object with the contract's fields in the
+# contract's order; metrics come from ground truth; exit 0 ok / 1 stopped; same seed, same run.
+set -u
+vrcm="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+command -v python3 >/dev/null || fail "python3 is needed to check the JSON"
+
+check() {  # $1 = JSON text, $2 = expected workflow, $3 = expected strategy
+  python3 - "$2" "$3" <<PY || fail "contract check failed for: $1"
+import json, sys
+o = json.loads('''$1''')
+assert list(o.keys()) == ["scenario","workflow","strategy","status","converged","initial","steps","final","sim_time_s","compute_time_ms"], list(o.keys())
+assert list(o["initial"].keys()) == ["angle_error_deg","target_displacement_mm"]
+assert list(o["steps"].keys()) == ["rotation","translation","insertion"]
+assert list(o["final"].keys()) == ["angle_error_deg","entry_error_mm","target_displacement_mm"]
+assert o["workflow"] == sys.argv[1] and o["strategy"] == sys.argv[2], (o["workflow"], o["strategy"])
+assert isinstance(o["converged"], bool)
+for k in ("rotation","translation","insertion"): assert isinstance(o["steps"][k], int) and o["steps"][k] >= 0
+for v in list(o["initial"].values()) + list(o["final"].values()) + [o["sim_time_s"], o["compute_time_ms"]]:
+    assert isinstance(v, (int, float)) and v >= 0, v
+PY
+}
+field() { python3 -c "import json,sys; o=json.load(sys.stdin); print(eval('o' + sys.argv[1]))" "$1"; }
+
+# Every workflow x strategy on table1-set1 (ideal calibration keeps it fast).
+for w in align-move virtual-rcm hybrid; do
+  for s in fixed adaptive jacobian; do
+    out=$("$vrcm" run --scenario table1-set1 --workflow $w --strategy $s --calibration ideal --seed 2 --json); rc=$?
+    [ $(wc -l <<<"$out") -eq 1 ] || fail "$w/$s: stdout is not one line: $out"
+    check "$out" $w $s
+    st=$(field '["status"]' <<<"$out")
+    [ "$st" = ok ] || fail "$w/$s: status $st"
+    [ $rc -eq 0 ] || fail "$w/$s: exit $rc for status ok"
+    # The scenario's design: 15.6 deg initial deviation, 21.2 mm initial target displacement.
+    python3 -c "import json,sys; o=json.load(sys.stdin); i=o['initial']; assert abs(i['angle_error_deg']-15.6)<0.05 and abs(i['target_displacement_mm']-21.2)<0.1, i" <<<"$out" || fail "$w/$s initial: $out"
+    if [ $w = align-move ]; then
+      [ "$(field '["steps"]["translation"]' <<<"$out")" = 1 ] || fail "align-move must make exactly one Cartesian move: $out"
+    fi
+    [ "$(field '["steps"]["insertion"]' <<<"$out")" -ge 1 ] || fail "$w/$s: no insertion: $out"
+  done
+done
+
+# Defaults: hybrid + jacobian + simulated calibrations.
+out=$("$vrcm" run --scenario default --json) || fail "default run exited $?"
+check "$out" hybrid jacobian
+python3 -c "import json,sys; o=json.load(sys.stdin); assert o['steps']['rotation'] <= 10 and o['final']['angle_error_deg'] < 0.5, o" <<<"$out" || fail "default run: $out"
+
+# Same seed, same run (compute time is wall clock and may differ).
+strip() { sed -e 's/,"compute_time_ms":[^}]*}$/}/'; }
+a=$("$vrcm" run --scenario table1-set2 --seed 9 --json | strip)
+b=$("$vrcm" run --scenario table1-set2 --seed 9 --json | strip)
+c=$("$vrcm" run --scenario table1-set2 --seed 10 --json | strip)
+[ "$a" = "$b" ] || fail "same seed, different runs: $a vs $b"
+[ "$a" != "$c" ] || fail "different seeds, identical runs"
+
+# The distance heuristic runs where the tip is at the entry.
+out=$("$vrcm" run --scenario table1-set1 --workflow virtual-rcm --heuristic distance --calibration ideal --json) || fail "distance heuristic exited $?"
+check "$out" virtual-rcm jacobian
+
+# A run that stops: the tool is never visible -> tracker-lost, exit 1, still one JSON object.
+"$vrcm" scenario export default > "$tmp/blind.json" || fail "scenario export"
+sed -i 's/"dropout_probability": [0-9.e-]*/"dropout_probability": 1/' "$tmp/blind.json"
+grep -q '"dropout_probability": 1' "$tmp/blind.json" || fail "could not edit the scenario"
+out=$("$vrcm" run --scenario "$tmp/blind.json" --calibration ideal --json 2>"$tmp/err"); rc=$?
+[ $rc -eq 1 ] || fail "tracker-lost run exited $rc, expected 1"
+check "$out" hybrid jacobian
+[ "$(field '["status"]' <<<"$out")" = tracker-lost ] || fail "status: $out"
+
+# Without --json: a readable summary.
+out=$("$vrcm" run --scenario table1-set3 --strategy adaptive) || fail "text run exited $?"
+grep -q "^status      ok" <<<"$out" || fail "text output: $out"
+echo "run_json: ok"
