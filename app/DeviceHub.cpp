@@ -1,6 +1,9 @@
 #include "app/DeviceHub.h"
 
+#include "devices/DeviceUrl.h"
 #include "devices/SimulatedWorld.h"
+
+#include <stdexcept>
 
 namespace vrcm {
 
@@ -114,26 +117,62 @@ struct DeviceHub::Impl {
 DeviceHub::DeviceHub() : d(std::make_unique<Impl>()) {}
 DeviceHub::~DeviceHub() { disconnect(); }
 
-namespace {
-bool isSim(const std::string& url) { return url.empty() || url == "sim" || url == "sim://" || url.rfind("sim://", 0) == 0; }
-}  // namespace
+bool DeviceHub::isSimulatorUrl(const std::string& url) { return url.empty() || url == "sim" || url == "sim://"; }
 
 std::string DeviceHub::urlHelp() {
-    return "sim:// uses the loaded scenario's simulated tracker and robot.";
+    return "sim: the loaded scenario's simulated tracker and robot.\n"
+           "igtl://HOST[:PORT][/TOOL][?mode=stream|poll&rate=HZ&validity=N&timeout=S]: an OpenIGTLink tracker "
+           "(port 18944, tool NeedleToTracker by default)\n"
+           "igtl://HOST[:PORT][?ack_timeout=S&result_timeout=S&timeout=S]: a robot speaking the vrcm robot "
+           "protocol (port 18946 by default)";
 }
 
 std::string DeviceHub::connect(const std::string& trackerUrl, const std::string& robotUrl, const Scenario& scenario) {
     disconnect();
-    if (!isSim(trackerUrl) || !isSim(robotUrl))
-        return "unsupported device URL '" + (isSim(trackerUrl) ? robotUrl : trackerUrl) +
-               "': this build knows sim:// only";
-    d->trackerUrl = trackerUrl;
-    d->robotUrl = robotUrl;
+    if (!isSimulatorUrl(trackerUrl) || !isSimulatorUrl(robotUrl))
+        return isSimulatorUrl(trackerUrl) != isSimulatorUrl(robotUrl)
+                   ? "the tracker and the robot must both be sim, or both igtl:// devices"
+                   : "network devices are opened with openNetworkDevices()";
+    d->trackerUrl = "sim";
+    d->robotUrl = "sim";
     return restartSimulation(scenario);
 }
 
+NetworkDevices DeviceHub::openNetworkDevices(const std::string& trackerUrl, const std::string& robotUrl) {
+    if (isSimulatorUrl(trackerUrl) || isSimulatorUrl(robotUrl))
+        throw std::runtime_error("the tracker and the robot must both be sim, or both igtl:// devices");
+    NetworkDevices n;
+    n.tracker = makeTracker(parseTrackerUrl(trackerUrl));  // throws DeviceUrlError naming the URL
+    n.robot = makeRobot(parseRobotUrl(robotUrl));
+    if (DeviceAnswer a = n.tracker->request(DeviceRequest::Connect); !a.ok)
+        throw std::runtime_error("tracker " + trackerUrl + ": " + a.reason);
+    if (DeviceAnswer a = n.robot->request(DeviceRequest::Connect); !a.ok) {
+        n.tracker->request(DeviceRequest::Disconnect);
+        throw std::runtime_error("robot " + robotUrl + ": " + a.reason);
+    }
+    if (DeviceAnswer a = n.robot->request(DeviceRequest::Enable); !a.ok) {
+        n.robot->request(DeviceRequest::Disconnect);
+        n.tracker->request(DeviceRequest::Disconnect);
+        throw std::runtime_error("robot " + robotUrl + ": cannot enable: " + a.reason);
+    }
+    n.description = "OpenIGTLink: tracker " + trackerUrl + ", robot " + robotUrl;
+    return n;
+}
+
+void DeviceHub::adopt(NetworkDevices devices) {
+    disconnect();
+    d->ownedTracker = std::move(devices.tracker);
+    d->ownedRobot = std::move(devices.robot);
+    d->tracker = std::make_unique<MonitoredTracker>(*d->ownedTracker);
+    d->robot = std::make_unique<GuardedRobot>(*d->ownedRobot);
+    d->robot->setInsertionGate(d->gate);
+    d->description = devices.description;
+    d->trackerUrl.clear();
+    d->robotUrl.clear();
+}
+
 std::string DeviceHub::restartSimulation(const Scenario& scenario) {
-    if (!isSim(d->trackerUrl) || !isSim(d->robotUrl)) return {};
+    if (d->trackerUrl != "sim" || d->robotUrl != "sim") return {};
     d->robot.reset();
     d->tracker.reset();
     d->world.reset();

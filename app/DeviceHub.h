@@ -81,15 +81,30 @@ private:
     std::atomic<bool> waiting_{false};
 };
 
-// The connected devices. connect() builds them from URLs: "sim://" (or "sim") uses the
-// scenario's simulated world; other schemes are created through the device URL factory when
-// the build has one.
+// Network devices opened (connected, robot enabled) but not yet in use: made on a worker
+// thread by openNetworkDevices(), then handed to DeviceHub::adopt() on the GUI thread.
+struct NetworkDevices {
+    std::unique_ptr<Tracker> tracker;
+    std::unique_ptr<Robot> robot;
+    std::string description;
+};
+
+// The connected devices, chosen by URL (devices/DeviceUrl.h): "sim" (also "sim://") is the
+// scenario's simulated world, igtl://... an OpenIGTLink tracker and robot (e.g. PlusServer
+// and a robot speaking docs/robot-protocol.md, or vrcm-sim-server).
 class DeviceHub {
 public:
     DeviceHub();
     ~DeviceHub();
-    // Connects the tracker and the robot and enables the robot. Returns "" or an error.
+    static bool isSimulatorUrl(const std::string& url);
+    // Simulation: builds the world, connects both devices and enables the robot ("" or an
+    // error). Network URLs are refused here: use openNetworkDevices() and adopt().
     std::string connect(const std::string& trackerUrl, const std::string& robotUrl, const Scenario& scenario);
+    // Any thread: parses the URLs, connects the tracker and the robot and enables the robot.
+    // Throws std::runtime_error naming the URL and the problem; nothing stays open then.
+    static NetworkDevices openNetworkDevices(const std::string& trackerUrl, const std::string& robotUrl);
+    // GUI thread: uses opened network devices (replacing whatever was connected).
+    void adopt(NetworkDevices devices);
     void disconnect();
     bool connected() const;
     // Rebuilds the simulated world at the scenario's start (seed included); no-op otherwise.

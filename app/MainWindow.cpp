@@ -198,6 +198,8 @@ struct MainWindow::Impl {
         };
     }
     void showState(const QString& s) { stateLabel->setText(s); }
+    void connected();
+    QString connectFailed(const QString& why);
     void autorunNext();
     void autorunFail(const QString& why, int code);
     void updateStatusFromEvent(const StepEvent& e);
@@ -679,7 +681,7 @@ void MainWindow::setScenario(const Scenario& s) {
     d->heatMap->clearPath();
     d->haveLastEvent = false;
     // Reconnect simulated devices to the new world (or connect them the first time).
-    if (d->hub.connected() || d->devices->trackerUrl().startsWith("sim")) connectDevices();
+    if (DeviceHub::isSimulatorUrl(d->devices->trackerUrl().toStdString())) connectDevices();
     d->refreshTrueAxes();
     scene.resetCamera();
     d->view->renderNow();
@@ -728,7 +730,8 @@ void MainWindow::Impl::refreshTrueAxes() {
     // user looks, not at the robot's base (which may coincide with the tracker axes).
     const Vector3d n0 = scenario.plan.entryMm - scenario.plan.targetMm;
     const Vector3d n = n0.norm() > 0 ? Vector3d(n0.normalized()) : Vector3d::UnitZ();
-    const Vector3d origin = scenario.plan.entryMm + 75.0 * n.unitOrthogonal() + 10.0 * n;
+    const Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    const Vector3d origin = scenario.plan.entryMm + 70.0 * e1 + 45.0 * e2 + 10.0 * n;
     if (const GroundTruth* t = hub.truth()) scene.setTrueStageAxes(t->stageMatrix(), origin);
     else scene.clearTrueStageAxes();
     if (cal.stage) scene.setCalibratedStageAxes(cal.stage->matrix, origin);
@@ -743,28 +746,70 @@ void MainWindow::Impl::refreshTrueAxes() {
 QString MainWindow::connectDevices() {
     if (d->runner.busy()) return "busy";
     if (!d->haveScenario) return "no scenario loaded";
-    const std::string err = d->hub.connect(d->devices->trackerUrl().toStdString(), d->devices->robotUrl().toStdString(), d->scenario);
-    if (!err.empty()) {
-        d->devices->setConnected(false);
-        d->devices->setTrackerStatus(StatusIndicator::Level::Error, "not connected");
-        d->devices->setRobotStatus(StatusIndicator::Level::Error, "not connected");
-        d->logError("Cannot connect: " + q(err));
-        statusBar()->showMessage("Cannot connect: " + q(err), 8000);
-        d->updateReadiness();
-        return q(err);
+    const std::string trackerUrl = d->devices->trackerUrl().toStdString();
+    const std::string robotUrl = d->devices->robotUrl().toStdString();
+    if (DeviceHub::isSimulatorUrl(trackerUrl) && DeviceHub::isSimulatorUrl(robotUrl)) {
+        const std::string err = d->hub.connect(trackerUrl, robotUrl, d->scenario);
+        if (!err.empty()) return d->connectFailed(q(err));
+        d->connected();
+        return {};
     }
-    d->hub.setPlaybackSpeed(d->devices->speed());
-    d->hub.setInsertionGate(d->insertionGate());
-    d->devices->setConnected(true);
-    d->devices->setTrackerStatus(StatusIndicator::Level::Ok, "connected: " + q(d->hub.tracker()->toolName()));
-    d->devices->setRobotStatus(StatusIndicator::Level::Ok, "enabled");
-    d->trackerIndicator->setStatus(StatusIndicator::Level::Ok, "Tracker: connected");
-    d->calibration->setIdealAvailable(d->hub.simulated());
-    d->logInfo("Connected: " + q(d->hub.description()));
-    d->drawnTip = Vector3d::Constant(NAN);
-    d->refreshTrueAxes();
-    d->updateReadiness();
+    if (DeviceHub::isSimulatorUrl(trackerUrl) != DeviceHub::isSimulatorUrl(robotUrl))
+        return d->connectFailed("the tracker and the robot must both be sim, or both igtl:// devices");
+    // Network devices: connecting may take up to their timeouts, so it runs off the GUI thread.
+    d->hub.disconnect();
+    d->devices->setConnected(false);
+    d->devices->setTrackerStatus(StatusIndicator::Level::Warning, "connecting...");
+    d->devices->setRobotStatus(StatusIndicator::Level::Warning, "connecting...");
+    d->logInfo(QString("Connecting to %1 and %2...").arg(q(trackerUrl), q(robotUrl)));
+    d->setBusyUi(true);
+    d->runner.startBackground(
+        [this, trackerUrl, robotUrl]() -> std::function<void()> {
+            try {
+                auto opened = std::make_shared<NetworkDevices>(DeviceHub::openNetworkDevices(trackerUrl, robotUrl));
+                return [this, opened] {
+                    d->setBusyUi(false);
+                    d->hub.adopt(std::move(*opened));
+                    d->connected();
+                };
+            } catch (const std::exception& e) {
+                const QString why = q(e.what());
+                return [this, why] {
+                    d->setBusyUi(false);
+                    d->connectFailed(why);
+                };
+            }
+        },
+        nullptr);
     return {};
+}
+
+QString MainWindow::Impl::connectFailed(const QString& why) {
+    devices->setConnected(false);
+    devices->setTrackerStatus(StatusIndicator::Level::Error, "not connected");
+    devices->setRobotStatus(StatusIndicator::Level::Error, "not connected");
+    trackerIndicator->setStatus(StatusIndicator::Level::Error, "Tracker: not connected");
+    logError("Cannot connect: " + why);
+    w->statusBar()->showMessage("Cannot connect: " + why, 8000);
+    calibration->setIdealAvailable(false);
+    updateReadiness();
+    emit w->devicesConnected(false, why);
+    return why;
+}
+
+void MainWindow::Impl::connected() {
+    hub.setPlaybackSpeed(devices->speed());
+    hub.setInsertionGate(insertionGate());
+    devices->setConnected(true);
+    devices->setTrackerStatus(StatusIndicator::Level::Ok, "connected: " + q(hub.tracker()->toolName()));
+    devices->setRobotStatus(StatusIndicator::Level::Ok, "enabled");
+    trackerIndicator->setStatus(StatusIndicator::Level::Ok, "Tracker: connected");
+    calibration->setIdealAvailable(hub.simulated());
+    logInfo("Connected: " + q(hub.description()));
+    drawnTip = Vector3d::Constant(NAN);
+    refreshTrueAxes();
+    updateReadiness();
+    emit w->devicesConnected(true, {});
 }
 
 void MainWindow::Impl::drawDevices() {
@@ -1171,8 +1216,6 @@ void MainWindow::autorun(const Autorun& options) {
     if (!d->workflow->setWorkflow(options.workflow)) bad = "--workflow: unknown workflow '" + options.workflow + "' (align-move, virtual-rcm, hybrid)";
     else if (!d->workflow->setStrategy(options.strategy)) bad = "--strategy: unknown strategy '" + options.strategy + "' (fixed, adaptive, jacobian)";
     else if (!d->workflow->setHeuristic(options.heuristic)) bad = "--heuristic: unknown heuristic '" + options.heuristic + "' (cross, distance)";
-    else if (options.calibration != "simulate" && options.calibration != "ideal")
-        bad = "--calibration: expected simulate or ideal, not '" + options.calibration + "'";
     if (!bad.isEmpty()) {
         d->autorunFail(bad, 2);
         return;
@@ -1180,15 +1223,39 @@ void MainWindow::autorun(const Autorun& options) {
     d->devices->setSpeed(options.speed);
     d->hub.setPlaybackSpeed(options.speed);
     d->workflow->setConfirmInsertion(false);
-    if (!d->hub.connected()) {
-        const QString err = connectDevices();
-        if (!err.isEmpty()) {
-            d->autorunFail("cannot connect: " + err, 2);
+    auto proceed = [this] {
+        const QString& c = d->autorunOptions.calibration;
+        if (c == "ideal") {
+            if (!d->hub.simulated()) {
+                d->autorunFail("--calibration ideal: only with the simulator (sim devices)", 2);
+                return;
+            }
+            d->calibration->setIdealSelected(true);
+        } else if (c != "simulate") {
+            const QString err = loadCalibration(c);
+            if (!err.isEmpty()) {
+                d->autorunFail("--calibration: " + err, 2);
+                return;
+            }
+            d->autorunStage = 3;  // nothing to calibrate
+        } else if (!d->hub.simulated()) {
+            d->autorunFail("--calibration simulate: only with the simulator; give a calibration file", 2);
             return;
         }
+        d->autorunNext();
+    };
+    if (d->hub.connected()) {
+        proceed();
+        return;
     }
-    d->calibration->setIdealSelected(options.calibration == "ideal");
-    d->autorunNext();
+    auto* once = new QObject(this);
+    connect(this, &MainWindow::devicesConnected, once, [this, once, proceed](bool ok, const QString& why) {
+        once->deleteLater();
+        if (ok) proceed();
+        else d->autorunFail("cannot connect: " + why, 2);
+    });
+    const QString err = connectDevices();
+    if (!err.isEmpty() && err != "busy") return;  // devicesConnected(false) already reported it
 }
 
 void MainWindow::Impl::autorunNext() {
@@ -1304,26 +1371,33 @@ void MainWindow::Impl::savePlanFile() {
 void MainWindow::Impl::loadCalibrationFile() {
     const QString path = askOpenPath("Load calibration", "Calibration files (*.json);;All files (*)");
     if (path.isEmpty()) return;
+    const QString err = w->loadCalibration(path);
+    if (!err.isEmpty()) QMessageBox::warning(w, "Cannot load calibration", err);
+}
+
+QString MainWindow::loadCalibration(const QString& path) {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly)) {
-        logError("Cannot read " + path);
-        return;
+        const QString err = QString("cannot read %1: %2").arg(path, f.errorString());
+        d->logError(err);
+        return err;
     }
-    CalibrationStore loaded = cal;
-    const QString err = loaded.loadJson(f.readAll());
-    if (!err.isEmpty()) {
-        logError(QFileInfo(path).fileName() + ": " + err);
-        QMessageBox::warning(w, "Cannot load calibration", QFileInfo(path).fileName() + ": " + err);
-        return;
+    CalibrationStore loaded = d->cal;
+    const QString bad = loaded.loadJson(f.readAll());
+    if (!bad.isEmpty()) {
+        const QString err = QFileInfo(path).fileName() + ": " + bad;
+        d->logError(err);
+        return err;
     }
-    cal = loaded;
-    if (cal.tip) calibration->setAccepted(CalibrationPanel::Pivot, acceptedToolHtml(cal));
-    if (cal.axis) calibration->setAccepted(CalibrationPanel::Spin, acceptedToolHtml(cal));
-    if (cal.stage) calibration->setAccepted(CalibrationPanel::Stage, acceptedStageHtml(*cal.stage, hub.truth()));
-    calibration->setIdealSelected(false);
-    logInfo("Calibration loaded from " + path);
-    refreshTrueAxes();
-    updateReadiness();
+    d->cal = loaded;
+    if (d->cal.tip) d->calibration->setAccepted(CalibrationPanel::Pivot, acceptedToolHtml(d->cal));
+    if (d->cal.axis) d->calibration->setAccepted(CalibrationPanel::Spin, acceptedToolHtml(d->cal));
+    if (d->cal.stage) d->calibration->setAccepted(CalibrationPanel::Stage, acceptedStageHtml(*d->cal.stage, d->hub.truth()));
+    d->calibration->setIdealSelected(false);
+    d->logInfo("Calibration loaded from " + path);
+    d->refreshTrueAxes();
+    d->updateReadiness();
+    return {};
 }
 
 void MainWindow::Impl::saveCalibrationFile() {

@@ -41,12 +41,16 @@ public:
     // Grabs the whole window (VTK view included) to a PNG; false with a status message on error.
     bool saveScreenshot(const QString& path);
 
-    // Connects the devices named in the Devices panel; "" or the error (also logged).
+    // Connects the devices named in the Devices panel: the simulator at once ("" or the
+    // error, also logged); network devices off the GUI thread (devicesConnected() reports).
     QString connectDevices();
     // Starts the workflow chosen in the Workflow panel; "" or why it was refused.
     QString startRun();
     void emergencyStop();
     bool running() const;
+    // Reads a calibration file (see CalibrationStore.h); its parts count as accepted.
+    // "" or the error naming the file and field.
+    QString loadCalibration(const QString& path);
 
     // Scripted mode (vrcm-planner --autorun): choose, connect, calibrate (or ideal), run
     // without insertion confirmation, then capture and report through autorunFinished().
@@ -54,7 +58,7 @@ public:
         QString workflow = "hybrid";
         QString strategy = "jacobian";
         QString heuristic = "cross";
-        QString calibration = "simulate";  // or "ideal"
+        QString calibration = "simulate";  // "ideal", or a calibration file
         QString screenshot;                // empty: no capture
         double speed = 0.0;                // playback: 0 as fast as possible, else x real time
     };
@@ -84,6 +88,7 @@ public:
     void showModule(const QString& name);
 
 signals:
+    void devicesConnected(bool ok, const QString& why);
     void runFinished(const vrcm::RunResult& result);
     void calibrationFinished(int kind, bool ok);
     void autorunFinished(int exitCode);

@@ -11,6 +11,7 @@
 #include <cstdlib>
 
 #include "app/MainWindow.h"
+#include "widgets/DevicesPanel.h"
 #include "app/Version.h"
 #include "devices/ScenarioFile.h"
 
@@ -70,8 +71,11 @@ int main(int argc, char** argv) {
     QCommandLineOption heuristicOpt("heuristic", "Heuristic: cross or distance.", "H", "cross");
     QCommandLineOption calibrationOpt("calibration",
                                       "simulate: run and accept the three calibrations first; ideal: the "
-                                      "simulator's true tool and stage.",
-                                      "simulate|ideal", "simulate");
+                                      "simulator's true tool and stage; or a calibration file to load.",
+                                      "simulate|ideal|FILE", "simulate");
+    QCommandLineOption trackerOpt("tracker", "Tracker URL: sim, or igtl://HOST[:PORT][/TOOL][?options].", "URL",
+                                  "sim");
+    QCommandLineOption robotOpt("robot", "Robot URL: sim, or igtl://HOST[:PORT][?options].", "URL", "sim");
     QCommandLineOption seedOpt("seed", "Seed of the simulated world (overrides the scenario's).", "N");
     QCommandLineOption speedOpt("speed", "Playback speed of the simulation: 0 = as fast as possible (the "
                                 "default with --autorun), else a factor over real time.", "X");
@@ -80,8 +84,8 @@ int main(int argc, char** argv) {
                                      "with --autorun).", "OUT.png");
     QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
                                "that ended ok, 1 for one that stopped, 2 for bad input).");
-    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, seedOpt, speedOpt,
-                       autorunOpt, screenshotOpt, quitOpt});
+    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, trackerOpt, robotOpt,
+                       seedOpt, speedOpt, autorunOpt, screenshotOpt, quitOpt});
     parser.process(app);
 
     vrcm::Scenario scenario;
@@ -118,6 +122,7 @@ int main(int argc, char** argv) {
     }
 
     vrcm::MainWindow window;
+    window.devicesPanel()->setUrls(parser.value(trackerOpt), parser.value(robotOpt));
     window.show();
     window.setScenario(scenario);
     const bool quit = parser.isSet(quitOpt);

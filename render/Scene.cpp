@@ -409,9 +409,9 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     styleLabel(d->legendText->GetTextProperty(), kLegendColor, 13);
     d->legendText->GetTextProperty()->SetBold(false);
     d->legendText->GetTextProperty()->SetJustificationToRight();
-    d->legendText->GetTextProperty()->SetVerticalJustificationToTop();
+    d->legendText->GetTextProperty()->SetVerticalJustificationToBottom();
     d->legendText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    d->legendText->SetPosition(0.985, 0.975);
+    d->legendText->SetPosition(0.985, 0.10);
     r->AddActor2D(d->legendText);
 
     clearPlan();

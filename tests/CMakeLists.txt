@@ -37,6 +37,9 @@ vrcm_headless_tests(devices vrcm_devices nlohmann_json::nlohmann_json vrcm::Open
 vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
 vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
 vrcm_gui_tests(app vrcm_app ${VTK_LIBRARIES})
+if(TARGET test_app AND TARGET vrcm-sim-server)
+  add_dependencies(test_app vrcm-sim-server)  # the planner's network test serves devices with it
+endif()
 
 # control/ links neither Qt nor VTK: check the built test binary's dynamic dependencies.
 if(TARGET test_control)

@@ -64,9 +64,9 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
 
     auto* dg = new QGroupBox("Tracker and robot");
     auto* form = new QFormLayout(dg);
-    d->trackerUrl = new QLineEdit("sim://");
+    d->trackerUrl = new QLineEdit("sim");
     d->trackerUrl->setObjectName("trackerUrl");
-    d->robotUrl = new QLineEdit("sim://");
+    d->robotUrl = new QLineEdit("sim");
     d->robotUrl->setObjectName("robotUrl");
     d->tracker = new StatusIndicator("disconnected");
     d->robot = new StatusIndicator("disconnected");

@@ -1,6 +1,6 @@
 #pragma once
 // The Devices section: which scenario (the simulated world and its plan) is loaded, which
-// tracker and robot to use (by URL: sim:// for the scenario's simulator; other schemes as the
+// tracker and robot to use (by URL: sim for the scenario's simulator; other schemes as the
 // application supports them, e.g. igtl://host:port/Tool), connecting them, their status, and
 // the simulation's playback speed. It only collects choices and shows states.
 #include <QWidget>
