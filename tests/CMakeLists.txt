@@ -1,5 +1,5 @@
 include(GoogleTest)
-set(VRCM_XVFB xvfb-run -a -s "-screen 0 1280x1024x24")
+set(VRCM_XVFB bash ${CMAKE_CURRENT_SOURCE_DIR}/with-xvfb.sh)
 
 # One executable per layer, mirroring the source tree. Headless layers list their tests
 # individually in CTest; GUI layers run as one CTest entry each under Xvfb (Qt's xcb
