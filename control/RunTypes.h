@@ -107,7 +107,7 @@ struct JacobianParameters {
     double trustRadiusDeg = 40.0; // [0.01, 90] initial and maximal trust radius of one step
     double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
     double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
-    double noiseFactor = 2.0;     // [0, 10] ... or below this many standard errors of the reading
+    double noiseFactor = 4.0;     // [0, 10] ... or below this many standard errors of the reading
 };
 
 struct RunParameters {

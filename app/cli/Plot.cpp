@@ -317,9 +317,15 @@ void writeHistogramsPng(const std::string& path, const std::vector<HistogramPane
             p.drawText(QRectF(ox, oy + 100, pw, 30), Qt::AlignHCenter, "no data");
             continue;
         }
-        const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(v.size()))), 5, 40);
+        int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(v.size()))), 5, 40);
         double lo = v.front(), hi = v.back();
-        if (!(hi > lo)) {
+        bool integers = true;
+        for (double x : v) integers = integers && std::abs(x - std::round(x)) < 1e-9;
+        if (integers && hi - lo <= 60) {  // counts: one bar per value
+            lo -= 0.5;
+            hi += 0.5;
+            bins = static_cast<int>(std::lround(hi - lo));
+        } else if (!(hi > lo)) {
             lo -= 0.5;
             hi += 0.5;
         }
