@@ -52,7 +52,7 @@ Gradient6 gradientTipBase(HeuristicFunction f, const NeedleMeasurement& n, const
         case HeuristicFunction::TipToEntry: {
             const Vector3d r = n.tipMm - plan.entryMm;
             const double d = r.norm();
-            if (d <= kTiny) return g;
+            if (d <= 1e-9) return g;  // at the entry: not differentiable (a cone)
             g.segment<3>(0) = (r / d).transpose();
             return g;
         }
