@@ -21,7 +21,7 @@ PACKAGES=(
   libeigen3-dev nlohmann-json3-dev
   libopenigtlink-dev openigtlink-examples
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth libgl1-mesa-dri fonts-dejavu-core util-linux
+  xvfb xauth libgl1-mesa-dri fonts-dejavu-core util-linux iproute2 python3
 )
 
 setup() {
