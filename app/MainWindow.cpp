@@ -245,6 +245,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
     d->workflow->setStrategy(settings.value("strategy", "jacobian").toString());
     d->workflow->setHeuristic(settings.value("heuristic", "cross").toString());
     d->workflow->setConfirmInsertion(settings.value("confirmInsertion", true).toBool());
+    d->workflow->setParametersShown(settings.value("parametersShown", false).toBool());
     d->devices->setSpeed(settings.value("speed", 1.0).toDouble());
     d->hub.setPlaybackSpeed(d->devices->speed());
     d->trueAxesAction->setChecked(settings.value("showTrueStageAxes", true).toBool());
@@ -313,9 +314,8 @@ void MainWindow::Impl::buildUi() {
     heatMap->setToolTip("The heuristic over the rotation stage's angles (true kinematics)");
     sl->addWidget(heatMap, 1);
     auto* caption = new QLabel(
-        "The heuristic over the rotation stage's range, from the robot's kinematics. White: the search "
-        "path (commanded α, β from the start); ring: start; orange: now; circles: the two right-way "
-        "solutions.");
+        "The heuristic over the rotation stage's range (robot kinematics). White: the search path "
+        "(commanded α, β from the start); ring: start; orange: now; circles: the solutions.");
     caption->setWordWrap(true);
     caption->setStyleSheet("QLabel { color: #555; }");
     sl->addWidget(caption);
@@ -337,7 +337,7 @@ void MainWindow::Impl::buildUi() {
     plotsDock->setWidget(bottomSplit);
     w->addDockWidget(Qt::BottomDockWidgetArea, plotsDock);
     w->resizeDocks({plotsDock}, {250}, Qt::Vertical);
-    w->resizeDocks({searchDock}, {330}, Qt::Horizontal);
+    w->resizeDocks({searchDock}, {290}, Qt::Horizontal);
 
     // Choices and parameters from the controller's tables.
     QVector<ChoiceItem> wf, st, he;
@@ -683,6 +683,7 @@ void MainWindow::setScenario(const Scenario& s) {
     // Reconnect simulated devices to the new world (or connect them the first time).
     if (DeviceHub::isSimulatorUrl(d->devices->trackerUrl().toStdString())) connectDevices();
     d->refreshTrueAxes();
+    d->drawDevices();  // the needle at its start, so the camera takes it in
     scene.resetCamera();
     d->view->renderNow();
     d->logInfo(QString("Scenario '%1' loaded.").arg(q(s.name)));
@@ -1103,6 +1104,7 @@ void MainWindow::Impl::onRunFinished(const RunResult& r) {
     if (scripted) {
         autorunStage = 100;
         const int code = ok ? 0 : r.status == RunStatus::BadInput ? 2 : 1;
+        w->showModule(autorunOptions.module.isEmpty() ? QString("Results") : autorunOptions.module);
         QTimer::singleShot(150, w, [this, code] {
             plots->flush();
             view->renderNow();
@@ -1497,6 +1499,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
                                                       : d->workflow->confirmInsertion());
     if (!d->scripted) settings.setValue("speed", d->devices->speed());
     settings.setValue("showTrueStageAxes", d->trueAxesAction->isChecked());
+    settings.setValue("parametersShown", d->workflow->parametersShown());
     settings.setValue("module", d->modules->currentIndex());
     event->accept();
 }

@@ -61,6 +61,7 @@ public:
         QString calibration = "simulate";  // "ideal", or a calibration file
         QString screenshot;                // empty: no capture
         double speed = 0.0;                // playback: 0 as fast as possible, else x real time
+        QString module;                    // section shown in the capture (default: Results)
     };
     void autorun(const Autorun& options);
 

@@ -82,10 +82,13 @@ int main(int argc, char** argv) {
     QCommandLineOption autorunOpt("autorun", "Connect, calibrate and run the workflow without asking.");
     QCommandLineOption screenshotOpt("screenshot", "Save a capture of the window to OUT.png (after the run "
                                      "with --autorun).", "OUT.png");
+    QCommandLineOption moduleOpt("module", "Module section to show: Devices, Planning, Calibration, Workflow or "
+                                 "Results (with --autorun: in the capture after the run; default Results).",
+                                 "NAME");
     QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
                                "that ended ok, 1 for one that stopped, 2 for bad input).");
     parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, trackerOpt, robotOpt,
-                       seedOpt, speedOpt, autorunOpt, screenshotOpt, quitOpt});
+                       seedOpt, speedOpt, autorunOpt, screenshotOpt, moduleOpt, quitOpt});
     parser.process(app);
 
     vrcm::Scenario scenario;
@@ -121,6 +124,13 @@ int main(int argc, char** argv) {
         return 2;
     }
 
+    const QString module = parser.value(moduleOpt);
+    if (!module.isEmpty() && !QStringList{"Devices", "Planning", "Calibration", "Workflow", "Results"}.contains(module)) {
+        std::fprintf(stderr, "vrcm-planner: --module: '%s' is not one of Devices, Planning, Calibration, Workflow, Results\n",
+                     qPrintable(module));
+        return 2;
+    }
+
     vrcm::MainWindow window;
     window.devicesPanel()->setUrls(parser.value(trackerOpt), parser.value(robotOpt));
     window.show();
@@ -135,6 +145,7 @@ int main(int argc, char** argv) {
         run.calibration = parser.value(calibrationOpt);
         run.screenshot = screenshot;
         run.speed = speed;
+        run.module = module;
         QObject::connect(&window, &vrcm::MainWindow::autorunFinished, &app, [&](int rc) {
             if (quit) {
                 window.close();
@@ -142,7 +153,10 @@ int main(int argc, char** argv) {
             }
         });
         QTimer::singleShot(200, &window, [&window, run] { window.autorun(run); });
-    } else if (!screenshot.isEmpty() || quit) {
+    } else {
+        if (!module.isEmpty()) window.showModule(module);
+    }
+    if (!parser.isSet(autorunOpt) && (!screenshot.isEmpty() || quit)) {
         QTimer::singleShot(300, &window, [&] {
             int rc = 0;
             if (!screenshot.isEmpty() && !window.saveScreenshot(screenshot)) {

@@ -38,7 +38,7 @@ namespace vrcm {
 namespace {
 
 constexpr double kSphereRadiusMm = 4.0;
-constexpr double kNeedleRadiusMm = 1.0;
+constexpr double kNeedleRadiusMm = 1.3;
 constexpr double kTipLengthMm = 8.0;
 constexpr double kStageArrowMmPerUnit = 40.0;
 constexpr double kPathColor[3] = {0.95, 0.85, 0.30};
@@ -398,12 +398,16 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     d->statusText->GetTextProperty()->SetVerticalJustificationToTop();
     d->statusText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
     d->statusText->SetPosition(0.015, 0.975);
+    d->statusText->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    d->statusText->GetTextProperty()->SetBackgroundOpacity(0.55);
     r->AddActor2D(d->statusText);
 
     styleLabel(d->insertionText->GetTextProperty(), kTipColor, 20);
     d->insertionText->GetTextProperty()->SetJustificationToCentered();
     d->insertionText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
     d->insertionText->SetPosition(0.5, 0.03);
+    d->insertionText->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    d->insertionText->GetTextProperty()->SetBackgroundOpacity(0.55);
     r->AddActor2D(d->insertionText);
 
     styleLabel(d->legendText->GetTextProperty(), kLegendColor, 13);
@@ -412,6 +416,8 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     d->legendText->GetTextProperty()->SetVerticalJustificationToBottom();
     d->legendText->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
     d->legendText->SetPosition(0.985, 0.10);
+    d->legendText->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
+    d->legendText->GetTextProperty()->SetBackgroundOpacity(0.45);
     r->AddActor2D(d->legendText);
 
     clearPlan();

@@ -60,11 +60,12 @@ CalibrationPanel::CalibrationPanel(QWidget* parent) : QWidget(parent), d(std::ma
 
     auto* mode = new QGroupBox("What the controller uses");
     auto* ml = new QVBoxLayout(mode);
-    d->calibrated = new QRadioButton("Calibrations run here (accept all three)");
+    d->calibrated = new QRadioButton("Calibrated here (accept all three)");
     d->calibrated->setObjectName("calibrationMeasured");
-    d->ideal = new QRadioButton("Ideal: the simulator's true tool and stage (simulation only)");
+    d->ideal = new QRadioButton("Ideal: the true tool and stage");
     d->ideal->setObjectName("calibrationIdeal");
-    d->ideal->setToolTip("Skips calibration error entirely; only possible with the simulated robot");
+    d->ideal->setToolTip("Simulation only: the controller gets the simulator's true tool transform and stage\n"
+                         "matrix, so the run shows the method without calibration error");
     auto* group = new QButtonGroup(this);
     group->addButton(d->calibrated);
     group->addButton(d->ideal);

@@ -95,7 +95,7 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     for (const char* n : kSpeedNames) d->speed->addItem(n);
     d->speed->setToolTip("How fast simulated time runs: real time shows the robot moving as it would");
     pf->addRow("Playback:", d->speed);
-    d->restart = new QCheckBox("Restart from the scenario's start for each run");
+    d->restart = new QCheckBox("Restart the simulation for each run");
     d->restart->setObjectName("restartEachRun");
     d->restart->setChecked(true);
     d->restart->setToolTip("Each run then starts from the same pose with the same seed, as 'vrcm run' does;\n"

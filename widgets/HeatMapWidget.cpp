@@ -179,14 +179,14 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
 
     // Axes ticks and labels.
     const QFontMetrics fm(small);
-    const double xs = niceStep(g.xMax - g.xMin, std::max(2, int(plot.width() / 60)));
+    const double xs = niceStep(g.xMax - g.xMin, std::max(4, int(plot.width() / 50)));
     for (double x = std::ceil(g.xMin / xs) * xs; x <= g.xMax + 1e-9; x += xs) {
         const QPointF w = dataToWidget({x, g.yMin});
         p.drawLine(QPointF(w.x(), plot.bottom()), QPointF(w.x(), plot.bottom() + 4));
         const QString t = QString::number(x, 'g', 4);
         p.drawText(QPointF(w.x() - fm.horizontalAdvance(t) / 2.0, plot.bottom() + 5 + fm.ascent()), t);
     }
-    const double ys = niceStep(g.yMax - g.yMin, std::max(2, int(plot.height() / 45)));
+    const double ys = niceStep(g.yMax - g.yMin, std::max(4, int(plot.height() / 40)));
     for (double y = std::ceil(g.yMin / ys) * ys; y <= g.yMax + 1e-9; y += ys) {
         const QPointF w = dataToWidget({g.xMin, y});
         p.drawLine(QPointF(plot.left() - 4, w.y()), QPointF(plot.left(), w.y()));

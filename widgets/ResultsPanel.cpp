@@ -75,7 +75,9 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     d->summary->setTextFormat(Qt::RichText);
     d->summary->setTextInteractionFlags(Qt::TextSelectableByMouse);
     d->summary->setFrameShape(QFrame::StyledPanel);
-    d->summary->setMargin(6);
+    d->summary->setMargin(4);
+    d->summary->setToolTip("angle: true angle error when alignment ended; entry: tip to entry then; "
+                           "target: tip to target after insertion (from: before the run)");
     layout->addWidget(d->summary);
 
     d->table = new QTableWidget(0, kColumns.size());
@@ -87,7 +89,7 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     d->table->setSelectionBehavior(QAbstractItemView::SelectRows);
     d->table->setAlternatingRowColors(true);
     d->table->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    d->table->setMinimumHeight(160);
+    d->table->setMinimumHeight(70);
     d->table->setToolTip("Every run of this session; true errors come from the simulator's ground truth");
     layout->addWidget(d->table, 1);
 
@@ -131,17 +133,16 @@ void ResultsPanel::addResult(const ResultRow& r) {
     d->table->scrollToBottom();
 
     const bool ok = r.status == "ok";
-    QString s = QString("<b>Run %1</b> &nbsp; %2 / %3 on <i>%4</i><br>"
-                        "<span style='font-size:14pt; color:%5'><b>%6</b></span>")
+    QString s = QString("<b>Run %1</b> · %2 / %3 · <i>%4</i><br>"
+                        "<span style='font-size:13pt; color:%5'><b>%6</b></span>")
                     .arg(i + 1)
                     .arg(r.workflow.toHtmlEscaped(), r.strategy.toHtmlEscaped(), r.scenario.toHtmlEscaped())
                     .arg(ok ? "#1e8232" : "#be2828", r.status.toHtmlEscaped());
     if (!r.message.isEmpty() && !ok) s += " &nbsp;" + r.message.toHtmlEscaped();
-    s += QString("<br>steps: %1 rotation (%2 coarse) · %3 translation · %4 insertion")
+    s += QString("<br>%1 rotation (%2 coarse) · %3 translation · %4 insertion")
              .arg(r.rotation).arg(r.coarseRotation).arg(r.translation).arg(r.insertion);
     if (r.haveTruth)
-        s += QString("<br>angle error <b>%1°</b> (from %2°) · entry error <b>%3 mm</b><br>"
-                     "target displacement <b>%4 mm</b> (from %5 mm)")
+        s += QString("<br>angle <b>%1°</b> (from %2°) · entry <b>%3 mm</b> · target <b>%4 mm</b> (from %5)")
                  .arg(num(r.angleErrorDeg, 2), num(r.initialAngleErrorDeg, 1), num(r.entryErrorMm, 2),
                       num(r.targetDisplacementMm, 2), num(r.initialTargetDisplacementMm, 1));
     s += QString("<br>simulated time %1 s · compute %2 ms").arg(num(r.simTimeS, 2), num(r.computeTimeMs, 2));

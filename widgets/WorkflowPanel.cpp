@@ -118,12 +118,14 @@ WorkflowPanel::WorkflowPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     layout->addLayout(prow);
     auto* scroll = new QScrollArea;
     scroll->setWidgetResizable(true);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     scroll->setFrameShape(QFrame::StyledPanel);
     scroll->setMinimumHeight(200);
     d->paramsBox = scroll;
     auto* inner = new QWidget;
     d->paramsForm = new QFormLayout(inner);
     d->paramsForm->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
+    d->paramsForm->setRowWrapPolicy(QFormLayout::WrapLongRows);
     scroll->setWidget(inner);
     scroll->setVisible(false);
     layout->addWidget(scroll, 1);
@@ -157,7 +159,7 @@ WorkflowPanel::WorkflowPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     d->blocked->setStyleSheet("QLabel { color: #b07000; }");
     d->blocked->setVisible(false);
     cl->addWidget(d->blocked);
-    layout->addWidget(controls);
+    layout->insertWidget(1, controls);  // right under the method: always in sight
     layout->addStretch(1);  // takes the room while the parameters are folded away
     connect(d->run, &QPushButton::clicked, this, &WorkflowPanel::runRequested);
     connect(d->pause, &QPushButton::clicked, this, [this] {
@@ -189,6 +191,7 @@ void WorkflowPanel::setParameterFields(const QVector<ParameterField>& fields) {
     for (const ParameterField& f : fields) {
         auto* box = new QDoubleSpinBox;
         box->setObjectName("param_" + f.key);
+        box->setMinimumWidth(90);
         box->setDecimals(decimalsFor(f));
         box->setRange(f.minValue, f.maxValue);
         box->setValue(f.defaultValue);
@@ -243,6 +246,9 @@ void WorkflowPanel::restoreDefaults() {
 }
 
 QDoubleSpinBox* WorkflowPanel::parameterEditor(const QString& key) const { return d->editors.value(key); }
+
+bool WorkflowPanel::parametersShown() const { return d->paramsToggle->isChecked(); }
+void WorkflowPanel::setParametersShown(bool shown) { d->paramsToggle->setChecked(shown); }
 
 bool WorkflowPanel::confirmInsertion() const { return d->confirm->isChecked(); }
 void WorkflowPanel::setConfirmInsertion(bool confirm) { d->confirm->setChecked(confirm); }

@@ -61,6 +61,10 @@ public:
     void restoreDefaults();
     QDoubleSpinBox* parameterEditor(const QString& key) const;
 
+    // The parameter list is folded away by default.
+    bool parametersShown() const;
+    void setParametersShown(bool shown);
+
     bool confirmInsertion() const;
     void setConfirmInsertion(bool confirm);
     bool insertAfterAlignment() const;
