@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
         return 3;
     }
 
+    // Help needs no display: print it through the offscreen platform.
+    if (wantsHelp && !displayAvailable(argc, argv)) qputenv("QT_QPA_PLATFORM", "offscreen");
     QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
     QApplication app(argc, argv);
     QApplication::setStyle("Fusion");
@@ -89,7 +91,13 @@ int main(int argc, char** argv) {
                                "that ended ok, 1 for one that stopped, 2 for bad input).");
     parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, trackerOpt, robotOpt,
                        seedOpt, speedOpt, autorunOpt, screenshotOpt, moduleOpt, quitOpt});
-    parser.process(app);
+    // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
+    if (!parser.parse(QCoreApplication::arguments())) {
+        std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
+        return 2;
+    }
+    if (parser.isSet("help")) parser.showHelp(0);
+    if (parser.isSet("version")) parser.showVersion();
 
     vrcm::Scenario scenario;
     try {

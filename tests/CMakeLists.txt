@@ -38,7 +38,8 @@ vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
 vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
 vrcm_gui_tests(app vrcm_app ${VTK_LIBRARIES})
 if(TARGET test_app AND TARGET vrcm-sim-server)
-  add_dependencies(test_app vrcm-sim-server)  # the planner's network test serves devices with it
+  # The planner's tests run vrcm-planner (scripted mode) and serve devices with vrcm-sim-server.
+  add_dependencies(test_app vrcm-sim-server vrcm-planner)
 endif()
 
 # control/ links neither Qt nor VTK: check the built test binary's dynamic dependencies.
