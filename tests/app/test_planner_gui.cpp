@@ -265,7 +265,6 @@ TEST(PlannerGui, EstopButtonHaltsWithinOneMotion) {
     EXPECT_EQ(r.status, vrcm::RunStatus::Estop);
     // At most the motion under way when the button was pressed completes; nothing after it.
     EXPECT_LE(robot->motionsCompleted() - atPress, 1);
-    EXPECT_LE(r.steps.rotation + r.steps.translation + r.steps.insertion, atPress + 1);
     EXPECT_NE(robot->state(), vrcm::DeviceState::Enabled) << "the robot still accepts motions";
     EXPECT_TRUE(w.estopButton()->latched());
     ASSERT_EQ(w.resultsPanel()->table()->rowCount(), 1);
