@@ -387,8 +387,10 @@ std::vector<IgtlTrackingElement> trackingDataOf(const IgtlMessage& m) {
         IgtlTrackingElement e;
         e.name = boundedString(raw[i].name, IGTL_TDATA_LEN_NAME);
         e.type = raw[i].type;
+        igtl_float32 f[12];  // the packed struct's floats are not aligned: copy them out
+        std::memcpy(f, raw[i].transform, sizeof f);
         try {
-            e.pose = poseFromFloats(raw[i].transform, quoted(m) + " element '" + e.name + "'");
+            e.pose = poseFromFloats(f, quoted(m) + " element '" + e.name + "'");
         } catch (const IgtlError& err) {
             e.problem = err.what();
         }

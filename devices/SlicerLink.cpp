@@ -68,7 +68,21 @@ void SlicerLink::start() {
 void SlicerLink::stop() {
     if (!running_.load()) return;
     {
-        std::lock_guard<std::mutex> lk(mu_);
+        // Deliver what was published last (a run's final status) before closing: wait, at
+        // most a second, until every connected client has been sent the latest of each item.
+        std::unique_lock<std::mutex> lk(mu_);
+        auto delivered = [&] {
+            for (const auto& c : clients_) {
+                if (c->done.load()) continue;
+                for (const auto& [key, item] : latest_) {
+                    auto it = c->sentVersion.find(key);
+                    if (it == c->sentVersion.end() || it->second < item.version) return false;
+                }
+            }
+            return true;
+        };
+        cv_.notify_all();
+        flushed_.wait_for(lk, std::chrono::seconds(1), delivered);
         stop_ = true;
         cv_.notify_all();
     }
@@ -214,15 +228,26 @@ void SlicerLink::readerLoop(Client* c) {
 void SlicerLink::senderLoop() {
     std::unique_lock<std::mutex> lk(mu_);
     while (!stop_.load()) {
-        // Reap clients whose reader has finished (only this thread touches clients outside mu_).
+        // Reap clients that have gone (only this thread touches clients outside mu_); their
+        // readers are joined outside the lock so that publishers never wait for them.
+        std::list<std::unique_ptr<Client>> gone;
         for (auto it = clients_.begin(); it != clients_.end();) {
             if ((*it)->done.load()) {
-                (*it)->conn.shutdown();
-                if ((*it)->reader.joinable()) (*it)->reader.join();
+                gone.push_back(std::move(*it));
                 it = clients_.erase(it);
             } else {
                 ++it;
             }
+        }
+        if (!gone.empty()) {
+            lk.unlock();
+            for (auto& c : gone) {
+                c->conn.shutdown();
+                if (c->reader.joinable()) c->reader.join();
+            }
+            gone.clear();
+            lk.lock();
+            continue;
         }
         std::vector<std::pair<Client*, std::vector<std::vector<std::uint8_t>>>> work;
         for (auto& c : clients_) {
@@ -237,6 +262,7 @@ void SlicerLink::senderLoop() {
             if (!msgs.empty()) work.emplace_back(c.get(), std::move(msgs));
         }
         if (work.empty()) {
+            flushed_.notify_all();
             cv_.wait_for(lk, std::chrono::milliseconds(100));
             continue;
         }

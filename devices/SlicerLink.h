@@ -54,7 +54,7 @@ public:
     SlicerLink& operator=(const SlicerLink&) = delete;
 
     void start();  // binds and serves in the background; throws NetError
-    void stop();
+    void stop();   // delivers the latest items to the clients (at most 1 s), then closes
     bool running() const { return running_.load(); }
     int port() const { return port_; }
     std::size_t clientCount() const;
@@ -104,6 +104,7 @@ private:
     std::thread senderThread_;
     mutable std::mutex mu_;
     std::condition_variable cv_;
+    std::condition_variable flushed_;  // the sender found nothing left to send
     std::map<std::string, Item> latest_;
     std::uint64_t version_ = 0;
     std::list<std::unique_ptr<Client>> clients_;
