@@ -20,7 +20,7 @@ DeviceUrl parseUrl(const std::string& url, const char* what, int defaultPort, bo
                    const std::vector<std::string>& optionNames) {
     DeviceUrl u;
     u.text = url;
-    if (url == "sim") {
+    if (url == "sim" || url == "sim://") {
         u.kind = DeviceUrl::Kind::Simulator;
         return u;
     }

@@ -1,7 +1,7 @@
 #pragma once
 // Choosing devices by URL, for `vrcm run --tracker URL --robot URL` and the planner's Devices
 // panel:
-//   sim                                  the in-process simulator (the scenario's own world)
+//   sim (or sim://)                      the in-process simulator (the scenario's own world)
 //   igtl://HOST[:PORT][/TOOL][?OPTIONS]  an OpenIGTLink tracker (PlusServer, vrcm-sim-server):
 //                                        port 18944 and tool NeedleToTracker by default
 //   igtl://HOST[:PORT][?OPTIONS]         a robot speaking the vrcm robot protocol

@@ -19,6 +19,7 @@ std::string refusal(const std::function<void()>& f) {
 TEST(DeviceUrl, DefaultsAndOptions) {
     const DeviceUrl sim = parseTrackerUrl("sim");
     EXPECT_EQ(sim.kind, DeviceUrl::Kind::Simulator);
+    EXPECT_EQ(parseRobotUrl("sim://").kind, DeviceUrl::Kind::Simulator);
 
     const DeviceUrl t = parseTrackerUrl("igtl://127.0.0.1");
     EXPECT_EQ(t.kind, DeviceUrl::Kind::Igtl);
