@@ -214,14 +214,9 @@ SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& para
                              "asked: add ?mode=poll");
     }
     sim->reset(seed.value_or(scenario.seed));
-    IgtlTrackerClient tracker(tcfg);
-    if (const DeviceAnswer a = tracker.request(DeviceRequest::Connect); !a.ok) {
-        throw DeviceUrlError("--tracker " + trackerUrl + ": " + a.reason);
-    }
     if (const DeviceAnswer a = robot.request(DeviceRequest::Enable); !a.ok) {
         throw DeviceUrlError("--robot " + robotUrl + ": " + a.reason);
     }
-
     Plan plan;
     plan.entryMm = scenario.plan.entryMm;
     plan.targetMm = scenario.plan.targetMm;
@@ -229,6 +224,12 @@ SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& para
     const SimulatorCalibration cal =
         sim->calibrate(calibration == CalibrationMode::Simulate ? "simulate" : "ideal");
     out.calibrationSimTimeS = cal.simTimeS;
+    // The tracker connects after the calibrations, so a streamed run starts with samples
+    // taken after them (in process, the calibrations consume the samples of their time).
+    IgtlTrackerClient tracker(tcfg);
+    if (const DeviceAnswer a = tracker.request(DeviceRequest::Connect); !a.ok) {
+        throw DeviceUrlError("--tracker " + trackerUrl + ": " + a.reason);
+    }
     if (!cal.ok) {
         // As runSimulated reports a refused calibration: metrics of the untouched needle.
         RunResult& r = out.result;

@@ -1,6 +1,7 @@
 #include "devices/IgtlSimulator.h"
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -221,19 +222,33 @@ SimulatorCalibration IgtlSimulatorLink::calibrate(const std::string& mode) {
 }
 
 const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
-    if (cache_ && cacheChange_ == robot_.changeCount()) return *cache_;
+    if (cache_ && (lost_ || cacheChange_ == robot_.changeCount())) return *cache_;
     const std::uint64_t change = robot_.changeCount();
-    const Result r = callOrThrow(Command{Verb::SimTruth, {}, {}});
-    if (r.outcome != Outcome::Completed) {
-        throw std::runtime_error("simulator link: SIM_TRUTH refused: " + r.reason);
-    }
-    if (!r.deviceTimeS) throw std::runtime_error("simulator link: SIM_TRUTH gave no time");
-    Snapshot s;
     std::string error;
-    if (!parseSnapshot(r.reason, s, error)) {
-        throw std::runtime_error("simulator link: malformed SIM_TRUTH reply: " + error);
+    Snapshot s;
+    const auto r = robot_.call(Command{Verb::SimTruth, {}, {}});
+    if (!r) {
+        error = robot_.lastError();
+    } else if (r->outcome != Outcome::Completed) {
+        error = "SIM_TRUTH refused: " + r->reason;
+    } else if (!r->deviceTimeS) {
+        error = "SIM_TRUTH gave no time";
+    } else if (!parseSnapshot(r->reason, s, error)) {
+        error = "malformed SIM_TRUTH reply: " + error;
     }
-    s.timeS = r.deviceTimeS.value_or(0.0);
+    if (!error.empty()) {
+        // The link is gone (the robot client is in fault, so the run is stopping): keep the
+        // last truth for the metrics and let the clock run on in wall-clock time, so that the
+        // session's device-clock timeouts still expire.
+        if (!cache_) throw std::runtime_error("simulator link: " + error);
+        if (!lost_) {
+            lost_ = true;
+            lostAt_ = SteadyClock::now();
+            lastError_ = "simulator link: " + error;
+        }
+        return *cache_;
+    }
+    s.timeS = *r->deviceTimeS;
     cache_ = s;
     cacheChange_ = change;
     return *cache_;
@@ -242,8 +257,9 @@ const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
 double IgtlSimulatorLink::nowS() const {
     // The clock moves with tracker samples too, so it is always fetched; the truth that comes
     // with it refreshes the cache.
-    cache_.reset();
+    if (!lost_) cacheChange_ = ~robot_.changeCount();  // force a fetch
     const Snapshot& s = snap();
+    if (lost_) return s.timeS + std::chrono::duration<double>(SteadyClock::now() - lostAt_).count();
     return s.timeS;
 }
 
@@ -351,6 +367,9 @@ Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
     CalibrationSet cal;
     if (c.text == "simulate") {
         const SimulatedCalibrationReport rep = runSimulatedCalibrations(*w);
+        // The calibrations took simulated time at once; played in real time, the world
+        // continues from their end now (they happened "before", as at a real station).
+        if (pacer) pacer->reanchor(w->clock().nowS());
         if (!rep.ok) return Result{Outcome::Refused, w->clock().nowS(), rep.reason};
         cal = rep.calibration;
     } else {

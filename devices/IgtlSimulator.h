@@ -5,8 +5,11 @@
 // simulator offers, so RunSession computes the contract's metrics from the served world),
 // world reset with a seed, and the simulated or ideal calibrations run in the served world.
 // Truth is fetched in one SIM_TRUTH round trip and cached until the next command that may
-// change the world; the clock is fetched on every nowS(). A failed exchange throws
-// std::runtime_error (GroundTruth has no error channel).
+// change the world; the clock is fetched on every nowS(). GroundTruth has no error channel:
+// once the link fails (the robot client then is in fault and the run stops), the last truth is
+// kept and the clock runs on in wall-clock time from the last simulated time, so a session's
+// timeouts still expire; lost() and lastError() tell. Failing before any truth was read, and
+// reset() / calibrate() failing, throw std::runtime_error.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -20,6 +23,7 @@
 #include "devices/IgtlPacer.h"
 #include "devices/IgtlRobot.h"
 #include "devices/IgtlRobotProtocol.h"
+#include "devices/IgtlSocket.h"
 #include "devices/Scenario.h"
 #include "devices/Tracker.h"
 
@@ -70,6 +74,8 @@ public:
     ToolCalibration trueTool() const override { return snap().tool; }
     // Clock: the served world's simulated time.
     double nowS() const override;
+    bool lost() const { return lost_; }
+    const std::string& lastError() const { return lastError_; }
 
     struct Snapshot {
         double timeS = 0.0;
@@ -94,6 +100,9 @@ private:
     SimulatorHello hello_;
     mutable std::optional<Snapshot> cache_;
     mutable std::uint64_t cacheChange_ = 0;
+    mutable bool lost_ = false;
+    mutable SteadyClock::time_point lostAt_{};
+    mutable std::string lastError_;
 };
 
 class SimulatedWorld;

@@ -108,6 +108,44 @@ expect_refusal "unreachable robot" "cannot connect to 127.0.0.1:$robot_port" --s
   --tracker "igtl://127.0.0.1:$tracker_port/NeedleToTracker?mode=poll" \
   --robot "igtl://127.0.0.1:$robot_port"
 
+# --- realtime pace: the tracker streams (PLUS style), motions take their time (8x here) -----
+# Not sample-for-sample (the stream runs on its own), but the transport must carry the run
+# to its end: any status but a lost tracker or a device fault. The sensing timeout is raised
+# so that a loaded machine's scheduling delays are not mistaken for a lost tool.
+start_server table1-set1 --speed 8
+out=$(timeout 60 "$vrcm" run --scenario table1-set1 --json --param sensing.timeoutS=5 \
+      --tracker "igtl://127.0.0.1:$tracker_port" --robot "igtl://127.0.0.1:$robot_port" 2>"$work/err")
+rc=$?
+if [[ $rc -gt 1 ]] || grep -q '"status":"\(tracker-lost\|fault\)"' <<<"$out"; then
+  fail "realtime run: exit $rc: $out $(cat "$work/err")"
+else
+  echo "ok   realtime run (exit $rc): $(strip_compute <<<"$out")"
+fi
+stop_server
+
+# --- the server dies in the middle of a run: the run stops (exit 1), it does not hang ------
+start_server table1-set1 --speed 1
+timeout 60 "$vrcm" run --scenario table1-set1 --json \
+  --tracker "igtl://127.0.0.1:$tracker_port" --robot "igtl://127.0.0.1:$robot_port" \
+  >"$work/out" 2>"$work/err" &
+run_pid=$!
+for _ in $(seq 1 200); do  # wait until the run's tracker is connected, then a little more
+  grep -q "tracker: client .* connected" "$work/server.err" && break
+  sleep 0.05
+done
+sleep 0.5
+kill "$server_pid"
+wait "$server_pid"
+server_pid=""
+wait "$run_pid"
+rc=$?
+out=$(cat "$work/out")
+if [[ $rc -ne 1 ]] || ! grep -q '"status":"\(tracker-lost\|fault\)"' <<<"$out"; then
+  fail "server killed mid-run: exit $rc: $out $(cat "$work/err")"
+else
+  echo "ok   server killed mid-run: exit $rc, $(grep -o '"status":"[a-z-]*"' <<<"$out")"
+fi
+
 # --- the server's own bad input -----------------------------------------------------------
 timeout 10 "$server_bin" --scenario no-such-scenario-xyz >/dev/null 2>"$work/err"
 rc=$?
