@@ -309,6 +309,20 @@ TEST(IgtlRobot, MalformedOrUnexpectedRepliesFaultTheClient) {
          "unknown outcome 'maybe'"},
         {"robot closes", [](ScriptedRobot& s, std::uint32_t, const std::string&) { s.conn.reset(); },
          "robot closed the connection"},
+        {"absurd body size",
+         [](ScriptedRobot& s, std::uint32_t id, const std::string& text) {
+             std::vector<std::uint8_t> b = encodeIgtl(makeString(deviceFor("ACK_", id), text));
+             b[42] = 0x01;  // 2^56 bytes
+             s.conn->sendAll(b.data(), b.size(), deadlineIn(1.0));
+         },
+         "exceeds the limit"},
+        {"truncated header",
+         [](ScriptedRobot& s, std::uint32_t id, const std::string& text) {
+             std::vector<std::uint8_t> b = encodeIgtl(makeString(deviceFor("ACK_", id), text));
+             s.conn->sendAll(b.data(), 40, deadlineIn(1.0));
+             s.conn.reset();
+         },
+         "truncated OpenIGTLink header"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
