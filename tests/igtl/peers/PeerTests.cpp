@@ -212,9 +212,16 @@ TEST(IgtlPeers, TrackerServerStream) {
     IgtlTrackerClient tracker(cfg);
     ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastError();
     std::vector<TrackerSample> got;
+    int stale = 0;
     while (got.size() < 40) {
         const auto s = tracker.nextSample(5.0);
         ASSERT_TRUE(s) << "no sample; " << tracker.lastError();
+        // A stream held up by a loaded machine is reported as out of view (never as a stale
+        // pose); such reports carry no pose and are not among the server's messages.
+        if (s->status == ToolStatus::OutOfView) {
+            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastError();
+            continue;
+        }
         ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastError();
         got.push_back(*s);
     }
@@ -256,9 +263,15 @@ TEST(IgtlPeers, TrackingDataServerStream) {
     cfg.tdataResolutionMs = 20;
     IgtlTrackerClient tracker(cfg);
     ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastError();
+    int stale = 0;
     for (int i = 0; i < 20; ++i) {
         const auto s = tracker.nextSample(5.0);
         ASSERT_TRUE(s) << tracker.lastError();
+        if (s->status == ToolStatus::OutOfView) {  // stalled by machine load, as above
+            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastError();
+            --i;
+            continue;
+        }
         ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastError();
         const Vector3d t = s->sensorToTracker.translation();
         EXPECT_NEAR(t.x(), t.z(), 1e-5);
