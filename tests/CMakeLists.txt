@@ -90,3 +90,12 @@ if(TARGET vrcm AND TARGET vrcm-sim-server)
   set_tests_properties(igtl.sim_server_e2e PROPERTIES TIMEOUT 300
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endif()
+
+# The refactoring guard (tests/golden/golden.py): run, calibrate, table1, montecarlo and
+# landscape outputs on the built-in scenarios and random robots stay bit-identical to the
+# recorded ones. A change that means to alter behaviour re-records them and says why.
+if(TARGET vrcm)
+  add_test(NAME golden.outputs_unchanged
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
+  set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT 900)
+endif()
