@@ -2,9 +2,9 @@
 # wiring so tests can drive it; vrcm-planner is the GUI, vrcm the headless command line.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/app/Version.h)
 
-file(GLOB VRCM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB_RECURSE VRCM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp)
 list(FILTER VRCM_APP_SOURCES EXCLUDE REGEX "planner_main\\.cpp$")
-file(GLOB VRCM_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+file(GLOB_RECURSE VRCM_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.h)
 add_library(vrcm_app STATIC ${VRCM_APP_SOURCES} ${VRCM_APP_HEADERS})
 set_target_properties(vrcm_app PROPERTIES AUTOMOC ON)
 target_include_directories(vrcm_app PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
@@ -14,7 +14,7 @@ target_link_libraries(vrcm_app
 target_compile_definitions(vrcm_app PUBLIC VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
 vtk_module_autoinit(TARGETS vrcm_app MODULES ${VTK_LIBRARIES})
 
-add_executable(vrcm-planner planner_main.cpp)
+add_executable(vrcm-planner planner/planner_main.cpp)
 target_link_libraries(vrcm-planner PRIVATE vrcm_app ${VTK_LIBRARIES} vrcm_warnings)
 vtk_module_autoinit(TARGETS vrcm-planner MODULES ${VTK_LIBRARIES})
 
@@ -32,5 +32,5 @@ target_compile_definitions(vrcm PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}"
 file(GLOB VRCM_SIM_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim_server/*.cpp)
 add_executable(vrcm-sim-server ${VRCM_SIM_SERVER_SOURCES})
 target_include_directories(vrcm-sim-server PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(vrcm-sim-server PRIVATE vrcm_devices vrcm_control Threads::Threads
+target_link_libraries(vrcm-sim-server PRIVATE vrcm_igtl_server vrcm_devices vrcm_control Threads::Threads
   vrcm_warnings)

@@ -9,11 +9,11 @@
 #include <chrono>
 #include <random>
 
-#include "control/Heuristic.h"
-#include "control/PlacementWorkflow.h"
-#include "devices/ScenarioFile.h"
-#include "devices/Study.h"
-#include "tests/control/test_workflow_model.h"
+#include "control/heuristic/Heuristic.h"
+#include "control/workflow/PlacementWorkflow.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/studies/Study.h"
+#include "tests/control/workflow/test_workflow_model.h"
 
 using namespace vrcm;
 

@@ -1,9 +1,21 @@
-# vrcm_devices: Tracker and Robot interfaces and their simulated, OpenIGTLink and replay
-# implementations, scenario files. Depends on vrcm_control only (plus JSON and OpenIGTLink).
-file(GLOB VRCM_DEVICES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# vrcm_devices: the Tracker and Robot interfaces (this folder) and their implementations, one
+# folder each: sim/ (the simulated world), igtl/ (OpenIGTLink clients), slicer/ (the 3D Slicer
+# link), files/ (scenario files), session/ (the run session and calibration procedures),
+# studies/ (Monte Carlo, Table I). Depends on vrcm_control only (plus JSON and OpenIGTLink).
+# igtl/server/ (the OpenIGTLink servers behind vrcm-sim-server) is its own library,
+# vrcm_igtl_server, linked only by the server program and the tests.
+file(GLOB_RECURSE VRCM_DEVICES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER VRCM_DEVICES_SOURCES EXCLUDE REGEX "/igtl/server/")
 add_library(vrcm_devices STATIC ${VRCM_DEVICES_SOURCES})
 target_include_directories(vrcm_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vrcm_devices
   PUBLIC vrcm_control
   PRIVATE nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads vrcm_warnings)
 target_compile_definitions(vrcm_devices PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
+
+file(GLOB_RECURSE VRCM_IGTL_SERVER_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/igtl/server/*.cpp)
+add_library(vrcm_igtl_server STATIC ${VRCM_IGTL_SERVER_SOURCES})
+target_link_libraries(vrcm_igtl_server
+  PUBLIC vrcm_devices
+  PRIVATE nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads vrcm_warnings)

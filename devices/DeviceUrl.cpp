@@ -3,10 +3,10 @@
 #include <cctype>
 #include <cstdlib>
 
-#include "devices/IgtlSimulator.h"
-#include "devices/IgtlWire.h"
-#include "devices/RunSession.h"
-#include "devices/ScenarioFile.h"
+#include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/IgtlWire.h"
+#include "devices/session/RunSession.h"
+#include "devices/files/ScenarioFile.h"
 
 namespace vrcm {
 

@@ -19,12 +19,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "control/RunTypes.h"
-#include "devices/IgtlRobot.h"
-#include "devices/IgtlTracker.h"
+#include "control/workflow/RunTypes.h"
+#include "devices/igtl/IgtlRobot.h"
+#include "devices/igtl/IgtlTracker.h"
 #include "devices/Robot.h"
-#include "devices/Scenario.h"
-#include "devices/Study.h"
+#include "devices/files/Scenario.h"
+#include "devices/studies/Study.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {

@@ -3,8 +3,8 @@
 // controller never sees this interface: it works from tracker readings and its calibrations.
 // Every point and direction here is in the tracker frame unless its name says otherwise; all
 // values are noise-free and current (at the clock's present time).
-#include "control/Calibration.h"
-#include "control/Geometry.h"
+#include "control/calibration/Calibration.h"
+#include "control/geometry/Geometry.h"
 
 namespace vrcm {
 

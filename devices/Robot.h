@@ -5,7 +5,7 @@
 // with a reason; the interface reports what was commanded, never a measured joint value.
 #include <string>
 
-#include "control/Geometry.h"
+#include "control/geometry/Geometry.h"
 #include "devices/DeviceState.h"
 
 namespace vrcm {

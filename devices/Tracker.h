@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "control/Geometry.h"
+#include "control/geometry/Geometry.h"
 #include "devices/DeviceState.h"
 
 namespace vrcm {

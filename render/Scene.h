@@ -17,7 +17,7 @@
 #include <optional>
 #include <string>
 
-#include "control/Geometry.h"
+#include "control/geometry/Geometry.h"
 
 class vtkRenderWindow;
 class vtkRenderer;

@@ -4,8 +4,13 @@ set(VRCM_XVFB bash ${CMAKE_CURRENT_SOURCE_DIR}/with-xvfb.sh)
 # One executable per layer, mirroring the source tree. Headless layers list their tests
 # individually in CTest; GUI layers run as one CTest entry each under Xvfb (Qt's xcb
 # platform is the only one that renders VTK here).
-function(vrcm_headless_tests name)
-  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+# name: the executable is test_NAME and its tests are NAME.*; dir: the folder whose sources
+# (recursively, without the folders listed in VRCM_TEST_EXCLUDE) it compiles.
+function(vrcm_headless_tests name dir)
+  file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  foreach(_x IN LISTS VRCM_TEST_EXCLUDE)
+    list(FILTER _src EXCLUDE REGEX "/${_x}/")
+  endforeach()
   if(NOT _src)
     return()
   endif()
@@ -18,7 +23,7 @@ function(vrcm_headless_tests name)
 endfunction()
 
 function(vrcm_gui_tests name)
-  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   if(NOT _src)
     return()
   endif()
@@ -32,8 +37,10 @@ function(vrcm_gui_tests name)
   set_tests_properties(${name}.gui PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=xcb")
 endfunction()
 
-vrcm_headless_tests(control vrcm_control)
-vrcm_headless_tests(devices vrcm_devices nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads)
+vrcm_headless_tests(control control vrcm_control)
+set(VRCM_TEST_EXCLUDE devices/igtl)
+vrcm_headless_tests(devices devices vrcm_devices nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads)
+unset(VRCM_TEST_EXCLUDE)
 vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
 vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
 vrcm_gui_tests(app vrcm_app ${VTK_LIBRARIES})
@@ -58,18 +65,20 @@ foreach(_t IN LISTS _cli_tests)
 endforeach()
 
 # ---- OpenIGTLink devices, Slicer link, network simulator (issue 6) ------------------------
-# tests/igtl/*.cpp: unit tests, every socket on 127.0.0.1 (port 0: no fixed port needed).
-# tests/igtl/peers/: against the upstream example programs, built from Debian's
+# tests/devices/igtl/*.cpp: unit tests, every socket on 127.0.0.1 (port 0: no fixed port needed).
+# tests/devices/igtl/peers/: against the upstream example programs, built from Debian's
 # openigtlink-examples into the build tree by a fixture; that executable moves itself into a
 # private network namespace with only loopback before it starts any example (their servers
 # listen on every address).
-vrcm_headless_tests(igtl vrcm_devices vrcm::OpenIGTLink Threads::Threads)
+set(VRCM_TEST_EXCLUDE peers)
+vrcm_headless_tests(igtl devices/igtl vrcm_igtl_server vrcm_devices vrcm::OpenIGTLink Threads::Threads)
+unset(VRCM_TEST_EXCLUDE)
 if(TARGET test_igtl)
   set(VRCM_IGTL_EXAMPLES_DIR ${PROJECT_BINARY_DIR}/igtl-examples)
   add_test(NAME igtl.build_examples
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/build-igtl-examples.sh ${VRCM_IGTL_EXAMPLES_DIR})
   set_tests_properties(igtl.build_examples PROPERTIES FIXTURES_SETUP igtl_examples TIMEOUT 300)
-  file(GLOB _peer_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/igtl/peers/*.cpp)
+  file(GLOB _peer_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/devices/igtl/peers/*.cpp)
   add_executable(test_igtl_peers ${_peer_src})
   target_link_libraries(test_igtl_peers PRIVATE vrcm_devices vrcm::OpenIGTLink Threads::Threads
     GTest::gtest vrcm_warnings)
@@ -85,7 +94,7 @@ endif()
 # A full run through vrcm-sim-server equals the in-process run (same scenario and seed).
 if(TARGET vrcm AND TARGET vrcm-sim-server)
   add_test(NAME igtl.sim_server_e2e
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/igtl/sim_server_e2e.sh
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/devices/igtl/sim_server_e2e.sh
             $<TARGET_FILE:vrcm> $<TARGET_FILE:vrcm-sim-server>)
   set_tests_properties(igtl.sim_server_e2e PROPERTIES TIMEOUT 300
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

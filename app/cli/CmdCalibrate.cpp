@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/Commands.h"
-#include "devices/CalibrationSimulated.h"
-#include "devices/ScenarioFile.h"
+#include "devices/sim/CalibrationSimulated.h"
+#include "devices/files/ScenarioFile.h"
 
 namespace vrcm::cli {
 

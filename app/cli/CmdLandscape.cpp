@@ -17,9 +17,9 @@
 
 #include "app/cli/Plot.h"
 #include "app/cli/PlotCommon.h"
-#include "control/Heuristic.h"
-#include "devices/ScenarioFile.h"
-#include "devices/SimulatedWorld.h"
+#include "control/heuristic/Heuristic.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm::cli {
 

@@ -16,8 +16,8 @@
 
 #include "app/cli/Plot.h"
 #include "app/cli/PlotCommon.h"
-#include "devices/ScenarioFile.h"
-#include "devices/Study.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 

@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/PlotCommon.h"
-#include "control/ErrorPropagation.h"
-#include "devices/ScenarioFile.h"
-#include "devices/SimulatedWorld.h"
+#include "control/heuristic/ErrorPropagation.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm::cli {
 

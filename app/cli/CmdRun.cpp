@@ -13,9 +13,9 @@
 
 #include "app/cli/PlotCommon.h"
 #include "devices/DeviceUrl.h"
-#include "devices/ScenarioFile.h"
-#include "devices/SlicerLink.h"
-#include "devices/Study.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/slicer/SlicerLink.h"
+#include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 

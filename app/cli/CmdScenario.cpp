@@ -6,8 +6,8 @@
 #include <string>
 
 #include "app/cli/Commands.h"
-#include "devices/ScenarioFile.h"
-#include "devices/SimulatedWorld.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm::cli {
 

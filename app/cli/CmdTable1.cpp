@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "app/cli/PlotCommon.h"
-#include "devices/Study.h"
+#include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "app/cli/Commands.h"
-#include "control/RunTypes.h"
-#include "devices/Study.h"
+#include "control/workflow/RunTypes.h"
+#include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 

@@ -21,13 +21,13 @@
 #include <thread>
 #include <vector>
 
-#include "devices/IgtlPacer.h"
-#include "devices/IgtlRobotServer.h"
-#include "devices/IgtlSimulator.h"
-#include "devices/IgtlTrackerServer.h"
-#include "devices/IgtlWire.h"
-#include "devices/ScenarioFile.h"
-#include "devices/SimulatedWorld.h"
+#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/server/IgtlRobotServer.h"
+#include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/server/IgtlTrackerServer.h"
+#include "devices/igtl/IgtlWire.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
 
 namespace {
 

@@ -22,14 +22,14 @@
 
 #include <cmath>
 
-#include "widgets/CalibrationPanel.h"
-#include "widgets/EStopButton.h"
-#include "widgets/HeatMapWidget.h"
-#include "widgets/PlanningPanel.h"
-#include "widgets/PlotsWidget.h"
-#include "widgets/ResultsPanel.h"
-#include "widgets/ViewWidget.h"
-#include "widgets/WorkflowPanel.h"
+#include "widgets/panels/CalibrationPanel.h"
+#include "widgets/common/EStopButton.h"
+#include "widgets/plots/HeatMapWidget.h"
+#include "widgets/panels/PlanningPanel.h"
+#include "widgets/plots/PlotsWidget.h"
+#include "widgets/panels/ResultsPanel.h"
+#include "widgets/view/ViewWidget.h"
+#include "widgets/panels/WorkflowPanel.h"
 
 Q_DECLARE_METATYPE(Eigen::Vector3d)
 

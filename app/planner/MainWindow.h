@@ -1,0 +1,105 @@
+#pragma once
+// The planning and control station's main window, in the 3D Slicer manner: the module panel
+// on the left (E-STOP on top; sections Devices, Planning, Calibration, Workflow, Results),
+// the 3D view in the centre, the alpha-beta search space on the right, the live plots and the
+// log at the bottom, the status bar (controller state, tracker status, step counts,
+// simulated time). It wires the widgets to the devices (DeviceHub) and to the controller on
+// its worker thread (RunController), and drains the run's events at the display rate.
+// Geometry, dock layout, choices and the last-used folder persist in QSettings.
+#include <QMainWindow>
+#include <memory>
+
+#include "control/geometry/Geometry.h"
+#include "control/workflow/RunTypes.h"
+
+namespace vrcm {
+class ViewWidget;
+class DevicesPanel;
+class PlanningPanel;
+class CalibrationPanel;
+class WorkflowPanel;
+class ResultsPanel;
+class PlotsWidget;
+class HeatMapWidget;
+class EStopButton;
+class LogWidget;
+class StatusIndicator;
+class DeviceHub;
+class RunController;
+struct Scenario;
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+public:
+    explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    // Loads a scenario: its plan, skin, search space; reconnects simulated devices.
+    void setScenario(const Scenario& scenario);
+    const Scenario& scenario() const;
+    ViewWidget* view() const;
+    // Grabs the whole window (VTK view included) to a PNG; false with a status message on error.
+    bool saveScreenshot(const QString& path);
+
+    // Connects the devices named in the Devices panel: the simulator at once ("" or the
+    // error, also logged); network devices off the GUI thread (devicesConnected() reports).
+    QString connectDevices();
+    // Starts the workflow chosen in the Workflow panel; "" or why it was refused.
+    QString startRun();
+    void emergencyStop();
+    bool running() const;
+    // Reads a calibration file (see CalibrationStore.h); its parts count as accepted.
+    // "" or the error naming the file and field.
+    QString loadCalibration(const QString& path);
+
+    // Scripted mode (vrcm-planner --autorun): choose, connect, calibrate (or ideal), run
+    // without insertion confirmation, then capture and report through autorunFinished().
+    struct Autorun {
+        QString workflow = "hybrid";
+        QString strategy = "jacobian";
+        QString heuristic = "cross";
+        QString calibration = "simulate";  // "ideal", or a calibration file
+        QString screenshot;                // empty: no capture
+        double speed = 0.0;                // playback: 0 as fast as possible, else x real time
+        QString module;                    // section shown in the capture (default: Results)
+    };
+    void autorun(const Autorun& options);
+
+    // For tests and the scripted mode.
+    DevicesPanel* devicesPanel() const;
+    PlanningPanel* planningPanel() const;
+    CalibrationPanel* calibrationPanel() const;
+    WorkflowPanel* workflowPanel() const;
+    ResultsPanel* resultsPanel() const;
+    PlotsWidget* plots() const;
+    HeatMapWidget* heatMap() const;
+    EStopButton* estopButton() const;
+    LogWidget* log() const;
+    StatusIndicator* trackerStatus() const;
+    DeviceHub& devices() const;
+    RunController& controller() const;
+    QString controllerStateText() const;
+    QString stepCountsText() const;
+    QString simTimeText() const;
+    // Robot motions completed when the E-STOP was last pressed (-1 before any).
+    long long motionsCompletedAtEstop() const;
+    // Step events drawn so far in the present or last run.
+    int eventsShown() const;
+    // Selects a module section by name ("Devices", "Planning", ...).
+    void showModule(const QString& name);
+
+signals:
+    void devicesConnected(bool ok, const QString& why);
+    void runFinished(const vrcm::RunResult& result);
+    void calibrationFinished(int kind, bool ok);
+    void autorunFinished(int exitCode);
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> d;
+};
+
+}  // namespace vrcm

@@ -1,0 +1,133 @@
+#include "app/planner/PlanGeometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "control/heuristic/Heuristic.h"
+#include "devices/sim/SimulatedWorld.h"
+
+namespace vrcm {
+
+namespace {
+
+double wrapDeg(double a) {
+    a = std::fmod(a + 180.0, 360.0);
+    if (a <= 0.0) a += 360.0;
+    return a - 180.0;
+}
+
+Matrix3d stageMatrixInBase(const RobotSpec& r) {
+    Matrix3d S;
+    for (int i = 0; i < 3; ++i) S.col(i) = r.stage.scale[i] * r.stage.axes[static_cast<std::size_t>(i)];
+    return S;
+}
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, f, a, b, c, d);
+    return buf;
+}
+
+}  // namespace
+
+std::vector<AlignmentSolution> alignmentSolutions(const RobotSpec& r, const Plan& plan) {
+    std::vector<AlignmentSolution> out;
+    const Vector3d w = plan.direction();
+    const Matrix3d toCarriage = (r.baseToTracker.linear() * r.rcmToCarriage.linear()).transpose();
+    const Vector3d wc = toCarriage * w;  // the direction in the RCM frame before alpha, beta
+    const Vector3d v = simAxisInRcm(r);
+    // x component survives Rx: v.x cos b + v.z sin b = wc.x.
+    const double rho = std::hypot(v.x(), v.z());
+    if (rho < 1e-12 || std::abs(wc.x()) > rho * (1 + 1e-12)) return out;
+    const double phi = std::atan2(v.z(), v.x());
+    const double delta = std::acos(std::clamp(wc.x() / rho, -1.0, 1.0));
+    const Matrix3d S = stageMatrixInBase(r);
+    for (double b : {phi + delta, phi - delta}) {
+        const double y1 = v.y();
+        const double z1 = -v.x() * std::sin(b) + v.z() * std::cos(b);
+        const double a = std::atan2(wc.z(), wc.y()) - std::atan2(z1, y1);
+        AlignmentSolution s;
+        s.alphaDeg = wrapDeg(radToDeg(a));
+        s.betaDeg = wrapDeg(radToDeg(b));
+        if (!out.empty() && std::abs(out[0].alphaDeg - s.alphaDeg) < 1e-9 &&
+            std::abs(out[0].betaDeg - s.betaDeg) < 1e-9)
+            continue;  // the two roots coincide
+        s.withinRotationLimits = r.rotationStage.alphaLimitsDeg.contains(s.alphaDeg) &&
+                                 r.rotationStage.betaLimitsDeg.contains(s.betaDeg);
+        // Tip on the entry: R_base (S q + t_arm + R_arm R_rot tip) + t_base = entry.
+        const Matrix3d rot = rotX(degToRad(s.alphaDeg)) * rotY(degToRad(s.betaDeg));
+        const Vector3d rhs = r.baseToTracker.linear().transpose() * (plan.entryMm - r.baseToTracker.translation()) -
+                             r.rcmToCarriage.translation() - r.rcmToCarriage.linear() * (rot * r.needle.tipMm);
+        s.stageMm = S.lu().solve(rhs);
+        s.withinStageLimits = true;
+        for (int i = 0; i < 3; ++i)
+            s.withinStageLimits = s.withinStageLimits && r.stage.limitsMm[static_cast<std::size_t>(i)].contains(s.stageMm[i]);
+        out.push_back(s);
+    }
+    return out;
+}
+
+std::string planReachProblem(const RobotSpec& r, const Plan& plan) {
+    const double depth = plan.depthMm();
+    const Range& ins = r.insertion.limitsMm;
+    if (depth > ins.max)
+        return fmt("Target too deep: %.1f mm from the entry, but the insertion stage reaches %.1f mm.", depth, ins.max);
+    const std::vector<AlignmentSolution> sols = alignmentSolutions(r, plan);
+    if (sols.empty())
+        return "No rotation of the rotation stage points the needle along this path.";
+    bool anyRotation = false;
+    double bestExcess = HUGE_VAL;
+    std::string best;
+    for (const AlignmentSolution& s : sols) {
+        if (!s.withinRotationLimits) continue;
+        anyRotation = true;
+        if (s.withinStageLimits) return {};
+        for (int i = 0; i < 3; ++i) {
+            const Range& lim = r.stage.limitsMm[static_cast<std::size_t>(i)];
+            const double excess = std::max(lim.min - s.stageMm[i], s.stageMm[i] - lim.max);
+            if (excess > 0 && excess < bestExcess) {
+                bestExcess = excess;
+                best = fmt("Entry out of the stage's reach: stage axis %.0f would have to go to %.1f mm "
+                           "(its range is %.0f to %.0f mm).",
+                           i + 1, s.stageMm[i], lim.min, lim.max);
+            }
+        }
+    }
+    if (!anyRotation)
+        return fmt("Path direction out of reach: aligning needs alpha %.1f / beta %.1f deg, outside the "
+                   "rotation stage's limits (alpha %.0f to %.0f deg).",
+                   sols[0].alphaDeg, sols[0].betaDeg, r.rotationStage.alphaLimitsDeg.min,
+                   r.rotationStage.alphaLimitsDeg.max);
+    return best;
+}
+
+HeuristicMap heuristicMap(const RobotSpec& r, const Plan& plan, HeuristicKind kind, int maxSamples) {
+    HeuristicMap m;
+    m.alphaMinDeg = r.rotationStage.alphaLimitsDeg.min;
+    m.alphaMaxDeg = r.rotationStage.alphaLimitsDeg.max;
+    m.betaMinDeg = r.rotationStage.betaLimitsDeg.min;
+    m.betaMaxDeg = r.rotationStage.betaLimitsDeg.max;
+    // About one sample per degree, capped.
+    m.nAlpha = std::clamp(int(std::ceil(m.alphaMaxDeg - m.alphaMinDeg)) + 1, 2, std::max(2, maxSamples));
+    m.nBeta = std::clamp(int(std::ceil(m.betaMaxDeg - m.betaMinDeg)) + 1, 2, std::max(2, maxSamples));
+    m.values.resize(static_cast<std::size_t>(m.nAlpha) * static_cast<std::size_t>(m.nBeta));
+    const Matrix3d frame = r.baseToTracker.linear() * r.rcmToCarriage.linear();
+    const Vector3d axis = simAxisInRcm(r);
+    const double length = (r.needle.tipMm - r.needle.baseMm).norm();
+    for (int j = 0; j < m.nBeta; ++j) {
+        const double b = m.betaMinDeg + (m.betaMaxDeg - m.betaMinDeg) * j / (m.nBeta - 1);
+        for (int i = 0; i < m.nAlpha; ++i) {
+            const double a = m.alphaMinDeg + (m.alphaMaxDeg - m.alphaMinDeg) * i / (m.nAlpha - 1);
+            const Vector3d u = frame * (rotX(degToRad(a)) * (rotY(degToRad(b)) * axis));
+            NeedleMeasurement n;
+            n.tipMm = plan.entryMm;  // position is irrelevant for cross, the VRCM condition for distance
+            n.baseMm = plan.entryMm - length * u;
+            m.values[static_cast<std::size_t>(j * m.nAlpha + i)] =
+                kind == HeuristicKind::Cross ? crossProductNormalised(n, plan) : needleLineToTargetDistance(n, plan);
+        }
+    }
+    return m;
+}
+
+}  // namespace vrcm

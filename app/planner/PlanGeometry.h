@@ -1,0 +1,49 @@
+#pragma once
+// What the station works out from the robot's description (the scenario's RobotSpec, the
+// contract's kinematics) for planning and display; none of it is given to the controller:
+//   - the rotation-stage angles that point the needle along a plan (the heuristic's two
+//     right-way minima) and the stage position that then puts the tip on the entry;
+//   - whether a plan is within reach: some alignment inside the rotation limits whose stage
+//     position is inside the stage limits, and the depth inside the insertion range;
+//   - the heuristic sampled over the alpha-beta grid (the heat map), from the true kinematics.
+// Units: mm and degrees; points in the tracker frame.
+#include <string>
+#include <vector>
+
+#include "control/workflow/RunTypes.h"
+#include "devices/GroundTruth.h"
+#include "devices/files/Scenario.h"
+
+namespace vrcm {
+
+struct AlignmentSolution {
+    double alphaDeg = 0.0;          // true rotation-stage angles, in (-180, 180]
+    double betaDeg = 0.0;
+    Vector3d stageMm = Vector3d::Zero();  // stage coordinates putting the tip on the entry
+    bool withinRotationLimits = false;
+    bool withinStageLimits = false;
+};
+
+// The (up to two) angle pairs with R_base R_arm Rx(alpha) Ry(beta) u = plan direction, u the
+// needle axis in the RCM frame, each with the stage position that puts the tip (depth 0) on
+// the entry. Empty when no rotation about x then y can do it.
+std::vector<AlignmentSolution> alignmentSolutions(const RobotSpec& robot, const Plan& plan);
+
+// "" when the plan is within reach, else one sentence saying what is out of reach and by how
+// much (naming the stage axis or the insertion range).
+std::string planReachProblem(const RobotSpec& robot, const Plan& plan);
+
+struct HeuristicMap {
+    double alphaMinDeg = -90, alphaMaxDeg = 90, betaMinDeg = -90, betaMaxDeg = 90;
+    int nAlpha = 0, nBeta = 0;
+    std::vector<double> values;  // values[j * nAlpha + i] at (alpha_i, beta_j)
+};
+
+// The heuristic over the rotation stage's whole range (its limits), evaluated with the true
+// needle: cross = sin of the angle between needle and path; distance = d_normal with the tip
+// held at the entry (the Virtual RCM condition), i.e. the target's distance from the needle
+// line through the entry. The stage position does not matter for either. At most
+// `maxSamples` per axis, at least 2.
+HeuristicMap heuristicMap(const RobotSpec& robot, const Plan& plan, HeuristicKind kind, int maxSamples = 181);
+
+}  // namespace vrcm

@@ -1,0 +1,181 @@
+// vrcm-planner: the planning and control station (GUI).
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QDir>
+#include <QFileInfo>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QVTKOpenGLNativeWidget.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "app/planner/MainWindow.h"
+#include "widgets/panels/DevicesPanel.h"
+#include "app/Version.h"
+#include "devices/files/ScenarioFile.h"
+
+namespace {
+
+// Qt's xcb platform (the only one that renders the VTK view) aborts without an X display;
+// say what to do instead.
+bool displayAvailable(int argc, char** argv) {
+    const char* platform = std::getenv("QT_QPA_PLATFORM");
+    for (int i = 1; i + 1 < argc; ++i)
+        if (std::string(argv[i]) == "-platform") platform = argv[i + 1];
+    if (platform && std::string(platform) != "xcb") return true;
+    const char* display = std::getenv("DISPLAY");
+    return display && *display;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--version" || a == "-v") {
+            std::printf("vrcm-planner %s\n", VRCM_VERSION);
+            return 0;
+        }
+    }
+    bool wantsHelp = false;
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") wantsHelp = true;
+    if (!wantsHelp && !displayAvailable(argc, argv)) {
+        std::fprintf(stderr,
+                     "vrcm-planner: no X display (DISPLAY is not set).\n"
+                     "  Run it under a virtual display:  xvfb-run -a -s '-screen 0 1280x1024x24' "
+                     "vrcm-planner\n"
+                     "  or capture a figure headless:    xvfb-run -a vrcm-planner --screenshot "
+                     "out.png --quit-when-done\n"
+                     "  The command line 'vrcm' needs no display.\n");
+        return 3;
+    }
+
+    // Help needs no display: print it through the offscreen platform.
+    if (wantsHelp && !displayAvailable(argc, argv)) qputenv("QT_QPA_PLATFORM", "offscreen");
+    QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+    QApplication app(argc, argv);
+    QApplication::setStyle("Fusion");
+    QApplication::setOrganizationName("vrcm");
+    QApplication::setApplicationName("vrcm-planner");
+    QApplication::setApplicationVersion(VRCM_VERSION);
+
+    QCommandLineParser parser;
+    parser.setApplicationDescription(
+        "Planning and control station for Virtual Remote Center of Motion needle placement.");
+    parser.addHelpOption();
+    parser.addVersionOption();
+    QCommandLineOption scenarioOpt("scenario", "Built-in scenario name or scenario file.", "NAME|FILE",
+                                   "default");
+    QCommandLineOption workflowOpt("workflow", "Workflow: align-move, virtual-rcm or hybrid.", "W", "hybrid");
+    QCommandLineOption strategyOpt("strategy", "Search strategy: fixed, adaptive or jacobian.", "S", "jacobian");
+    QCommandLineOption heuristicOpt("heuristic", "Heuristic: cross or distance.", "H", "cross");
+    QCommandLineOption calibrationOpt("calibration",
+                                      "simulate: run and accept the three calibrations first; ideal: the "
+                                      "simulator's true tool and stage; or a calibration file to load.",
+                                      "simulate|ideal|FILE", "simulate");
+    QCommandLineOption trackerOpt("tracker", "Tracker URL: sim, or igtl://HOST[:PORT][/TOOL][?options].", "URL",
+                                  "sim");
+    QCommandLineOption robotOpt("robot", "Robot URL: sim, or igtl://HOST[:PORT][?options].", "URL", "sim");
+    QCommandLineOption seedOpt("seed", "Seed of the simulated world (overrides the scenario's).", "N");
+    QCommandLineOption speedOpt("speed", "Playback speed of the simulation: 0 = as fast as possible (the "
+                                "default with --autorun), else a factor over real time.", "X");
+    QCommandLineOption autorunOpt("autorun", "Connect, calibrate and run the workflow without asking.");
+    QCommandLineOption screenshotOpt("screenshot", "Save a capture of the window to OUT.png (after the run "
+                                     "with --autorun).", "OUT.png");
+    QCommandLineOption moduleOpt("module", "Module section to show: Devices, Planning, Calibration, Workflow or "
+                                 "Results (with --autorun: in the capture after the run; default Results).",
+                                 "NAME");
+    QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
+                               "that ended ok, 1 for one that stopped, 2 for bad input).");
+    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, trackerOpt, robotOpt,
+                       seedOpt, speedOpt, autorunOpt, screenshotOpt, moduleOpt, quitOpt});
+    // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
+    if (!parser.parse(QCoreApplication::arguments())) {
+        std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
+        return 2;
+    }
+    if (parser.isSet("help")) parser.showHelp(0);
+    if (parser.isSet("version")) parser.showVersion();
+
+    vrcm::Scenario scenario;
+    try {
+        scenario = vrcm::loadScenario(parser.value(scenarioOpt).toStdString());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vrcm-planner: --scenario: %s\n", e.what());
+        return 2;
+    }
+    if (parser.isSet(seedOpt)) {
+        bool ok = false;
+        const qulonglong seed = parser.value(seedOpt).toULongLong(&ok);
+        if (!ok) {
+            std::fprintf(stderr, "vrcm-planner: --seed: '%s' is not a non-negative integer\n",
+                         qPrintable(parser.value(seedOpt)));
+            return 2;
+        }
+        scenario.seed = seed;
+    }
+    double speed = 0.0;
+    if (parser.isSet(speedOpt)) {
+        bool ok = false;
+        speed = parser.value(speedOpt).toDouble(&ok);
+        if (!ok || !(speed >= 0.0) || !std::isfinite(speed)) {
+            std::fprintf(stderr, "vrcm-planner: --speed: '%s' is not a number >= 0\n",
+                         qPrintable(parser.value(speedOpt)));
+            return 2;
+        }
+    }
+    const QString screenshot = parser.value(screenshotOpt);
+    if (!screenshot.isEmpty() && QFileInfo(screenshot).absoluteDir().exists() == false) {
+        std::fprintf(stderr, "vrcm-planner: --screenshot: folder of '%s' does not exist\n", qPrintable(screenshot));
+        return 2;
+    }
+
+    const QString module = parser.value(moduleOpt);
+    if (!module.isEmpty() && !QStringList{"Devices", "Planning", "Calibration", "Workflow", "Results"}.contains(module)) {
+        std::fprintf(stderr, "vrcm-planner: --module: '%s' is not one of Devices, Planning, Calibration, Workflow, Results\n",
+                     qPrintable(module));
+        return 2;
+    }
+
+    vrcm::MainWindow window;
+    window.devicesPanel()->setUrls(parser.value(trackerOpt), parser.value(robotOpt));
+    window.show();
+    window.setScenario(scenario);
+    const bool quit = parser.isSet(quitOpt);
+
+    if (parser.isSet(autorunOpt)) {
+        vrcm::MainWindow::Autorun run;
+        run.workflow = parser.value(workflowOpt);
+        run.strategy = parser.value(strategyOpt);
+        run.heuristic = parser.value(heuristicOpt);
+        run.calibration = parser.value(calibrationOpt);
+        run.screenshot = screenshot;
+        run.speed = speed;
+        run.module = module;
+        QObject::connect(&window, &vrcm::MainWindow::autorunFinished, &app, [&](int rc) {
+            if (quit) {
+                window.close();
+                QApplication::exit(rc);
+            }
+        });
+        QTimer::singleShot(200, &window, [&window, run] { window.autorun(run); });
+    } else {
+        if (!module.isEmpty()) window.showModule(module);
+    }
+    if (!parser.isSet(autorunOpt) && (!screenshot.isEmpty() || quit)) {
+        QTimer::singleShot(300, &window, [&] {
+            int rc = 0;
+            if (!screenshot.isEmpty() && !window.saveScreenshot(screenshot)) {
+                std::fprintf(stderr, "vrcm-planner: cannot write %s\n", qPrintable(screenshot));
+                rc = 1;
+            }
+            if (quit) {
+                window.close();
+                QApplication::exit(rc);
+            }
+        });
+    }
+    return app.exec();
+}

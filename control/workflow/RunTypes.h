@@ -1,0 +1,246 @@
+#pragma once
+// Value types shared by the controller (control/), the run session (devices/RunSession), the
+// command line and the GUI: the plan, the workflow / strategy / heuristic choices with their
+// string names, every tunable parameter with its default and documented range, the per-step
+// event a GUI draws from, and the run result with the contract's metrics
+// (../shared/contract.md, "vrcm run"). Plain data, copyable, no I/O. Units: mm and degrees.
+// Every point and direction is in the TRACKER frame unless its name says otherwise.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/geometry/Geometry.h"
+
+namespace vrcm {
+
+// ---- choices ------------------------------------------------------------------------------
+
+// Align/Move: align away from the patient, one Cartesian move to the entry, insert.
+// Virtual RCM: move to the entry, then align with a compensating Cartesian move after every
+// rotation increment, insert. Hybrid: coarse Align/Move alignment, move to the entry, fine
+// Virtual RCM alignment, insert.
+enum class WorkflowKind { AlignMove, VirtualRcm, Hybrid };
+// fixed: the article's fixed-increment alternating search. adaptive: the increment grows
+// while moves improve and shrinks when they do not. jacobian: Broyden-updated Jacobian with
+// damped Gauss-Newton steps in a trust region (uncalibrated visual servoing).
+enum class StrategyKind { Fixed, Adaptive, Jacobian };
+// cross: |(base - tip) x (entry - target)| (spatially invariant). distance: tip-to-entry
+// distance d, then needle-line-to-target distance d_normal with the tip held at the entry.
+enum class HeuristicKind { Cross, Distance };
+
+// Contract names: "align-move", "virtual-rcm", "hybrid"; "fixed", "adaptive", "jacobian";
+// "cross", "distance".
+const char* toString(WorkflowKind k);
+const char* toString(StrategyKind k);
+const char* toString(HeuristicKind k);
+std::optional<WorkflowKind> workflowFromString(const std::string& s);
+std::optional<StrategyKind> strategyFromString(const std::string& s);
+std::optional<HeuristicKind> heuristicFromString(const std::string& s);
+// All values, in display order (for combo boxes and help texts).
+const std::vector<WorkflowKind>& allWorkflows();
+const std::vector<StrategyKind>& allStrategies();
+const std::vector<HeuristicKind>& allHeuristics();
+
+// ---- plan and the controller's knowledge --------------------------------------------------
+
+struct Plan {
+    Vector3d entryMm = Vector3d::Zero();
+    Vector3d targetMm = Vector3d::Zero();
+    double depthMm() const { return (targetMm - entryMm).norm(); }
+    // Unit path direction entry -> target (the direction the needle must point, base to tip).
+    Vector3d direction() const { return (targetMm - entryMm).normalized(); }
+};
+
+// What the controller knows besides tracker readings: the tool calibration (tip and base in
+// the SENSOR frame, depth 0) and the stage calibration (dp_tracker = stageMatrix * dq, tracker
+// mm per commanded mm). Filled from control/Calibration.h's ToolCalibration and
+// StageCalibration (calibrated or ideal).
+struct ControllerKnowledge {
+    Vector3d tipInSensorMm = Vector3d::Zero();
+    Vector3d baseInSensorMm{0, 0, -100};
+    Matrix3d stageMatrix = Matrix3d::Identity();
+};
+
+// ---- parameters (defaults and ranges documented; docs/controller.md explains them) -------
+
+// Noise-aware sensing. A reading averages up to N samples (N depends on the phase), skipping
+// samples that are not OK; it ends early, after minSamples, once the standard errors of the
+// mean are below the phase's targets (so a noise-free tracker costs minSamples per reading and
+// a noisy one spends samples where they buy accuracy: few in free space, enough near the
+// patient to know the tip within a fraction of the excursion bound, many in the final check).
+struct SensingParameters {
+    int samples = 8;              // [1, 2000] search phases (Align/Move, Hybrid coarse)
+    int fineSamples = 200;        // [1, 5000] Virtual RCM phases (tip at the entry)
+    int finalSamples = 400;       // [1, 10000] final verification readings
+    int minSamples = 3;           // [1, 100] lower bound before early stopping
+    double fineStdErrDeg = 0.05;  // (0, 10] search and fine readings end at this orientation SE
+    double fineStdErrMm = 0.2;    // (0, 10] ... and this position SE
+    double targetStdErrDeg = 0.003;  // (0, 10] final readings end at this orientation SE
+    double targetStdErrMm = 0.01;    // (0, 10] ... and this position SE
+    double timeoutS = 0.5;        // (0, 60] device-clock time without an OK sample -> tracker-lost
+};
+
+struct FixedParameters {
+    // Table I's proportional growth (17, 35, 66 steps at 15.6, 28.7, 51.4 deg) is matched by
+    // this increment; see docs/controller.md.
+    double incrementDeg = 1.5;    // [0.01, 20]
+    int halvings = 0;             // [0, 30] halve the increment this many times after convergence
+};
+
+// The increment of joint j is  m_j * lambda(theta) * theta  (deg), theta the misalignment the
+// heuristic shows, lambda the adaptive gain of ViSP's vpAdaptiveGain,
+// lambda(theta) = (gainNear - gainFar) exp(-gainSlope theta / (gainNear - gainFar)) + gainFar,
+// and m_j a multiplier that grows after an improving move and shrinks after a worsening one.
+struct AdaptiveParameters {
+    double initialDeg = 20.0;     // [0.01, 90] cap on the very first increment of each joint
+    double growFactor = 1.5;      // [1, 10] multiplier m_j after an improving move
+    double shrinkFactor = 0.5;    // [0.05, 0.99] multiplier m_j after a worsening move
+    double maxDeg = 30.0;         // [0.01, 90] cap on one increment
+    double minDeg = 0.005;        // [1e-9, 10] smallest increment; converged below this angle
+    double gainNear = 0.8;        // [0.01, 2] lambda at theta = 0
+    double gainFar = 0.5;         // [0.01, 2] lambda far from the goal (<= gainNear)
+    double gainSlope = 0.05;      // [0, 10] d lambda / d theta at 0 (per degree)
+};
+
+struct JacobianParameters {
+    double probeDeg = 4.0;        // [0.01, 30] size of each probing motion (coarse / free space)
+    double trustRadiusDeg = 40.0; // [0.01, 90] initial and maximal trust radius of one step
+    double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
+    double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
+    double noiseFactor = 4.0;     // [0, 10] ... or below this many standard errors of the reading
+};
+
+struct RunParameters {
+    WorkflowKind workflow = WorkflowKind::Hybrid;
+    StrategyKind strategy = StrategyKind::Jacobian;
+    HeuristicKind heuristic = HeuristicKind::Cross;
+    SensingParameters sensing;
+    FixedParameters fixed;
+    AdaptiveParameters adaptive;
+    JacobianParameters jacobian;
+    // Safety near the patient: bound on the tip's excursion from the entry before the
+    // compensating move, estimated online from observed tip displacements.
+    double excursionBoundMm = 2.0;        // [0.05, 50]
+    // Prior upper bound on the tip's distance from either rotation axis: while a joint's lever
+    // is not yet observed, its step is limited to excursionBoundMm / (safety * maxLeverMm) rad.
+    double maxLeverMm = 200.0;            // [1, 2000]
+    double excursionSafetyFactor = 1.25;  // [1, 10] margin on the estimated lever
+    double maxStepDeg = 45.0;             // [0.01, 90] cap on one rotation command (free space)
+    // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.
+    double coarseToleranceDeg = 1.0;      // [1e-6, 20]
+    // The tip counts as at the entry within this distance (approach and final check).
+    double entryToleranceMm = 0.05;       // [1e-6, 10]
+    int maxEntryMoves = 4;                // [1, 20] Cartesian moves allowed to reach the entry
+    double depthToleranceMm = 0.5;        // [0, 20] depth check: correct only above this
+    int maxRotationSteps = 400;           // [1, 100000] alignment gives up: not-converged
+    // The needle is inserted only if the final reading shows at most this misalignment (deg);
+    // otherwise the run ends "not-converged" (or "limit" when the rotation stage refused).
+    double acceptAngleDeg = 3.0;          // [0.001, 180]
+    bool insert = true;                   // insert to the planned depth after alignment
+};
+
+// A parameter as a GUI or `--param key=value` edits it: dotted key (e.g. "sensing.samples",
+// "fixed.incrementDeg", "excursionBoundMm"), label, unit, range and default.
+struct ParameterInfo {
+    std::string key;
+    std::string label;
+    std::string unit;
+    double minValue = 0.0;
+    double maxValue = 0.0;
+    double defaultValue = 0.0;
+    bool integer = false;
+    std::string help;
+};
+// Every numeric parameter of RunParameters (the enums and `insert` are not in this list).
+const std::vector<ParameterInfo>& runParameterInfo();
+std::optional<double> getParameter(const RunParameters& p, const std::string& key);
+// Sets one parameter; returns an error message naming the key when it is unknown or out of
+// its range (p unchanged then), or an empty string.
+std::string setParameter(RunParameters& p, const std::string& key, double value);
+// Checks every parameter and the combination (e.g. Align/Move refuses the distance
+// heuristic, which needs the tip at the entry). Returns "" or one message naming the field.
+std::string validate(const RunParameters& p);
+
+// ---- run status ------------------------------------------------------------------------
+
+enum class RunStatus {
+    Running,       // not finished yet
+    Ok,            // aligned, inserted, depth checked
+    NotConverged,  // alignment gave up (maxRotationSteps) or ended on a wrong-way minimum
+    TrackerLost,   // no OK sample within sensing.timeoutS
+    Limit,         // a motion was refused at a stage, joint or insertion limit
+    NotEnabled,    // a motion was refused because the robot is not enabled
+    Fault,         // a device fault
+    Stopped,       // requestStop(): stopped by the user
+    Estop,         // emergencyStop()
+    BadInput,      // the plan, calibration or parameters are unusable
+    CalibrationFailed  // a calibration run before the workflow refused its data
+};
+// "running", "ok", "not-converged", "tracker-lost", "limit", "not-enabled", "fault",
+// "stopped", "estop", "bad-input", "calibration-failed".
+const char* toString(RunStatus s);
+
+// ---- counts, events, results -----------------------------------------------------------
+
+// Motion accounting exactly as the contract defines it: every commanded rotation-stage
+// motion (probes and rejected trial moves included, refused ones too), every Cartesian
+// motion of the workflow (calibration motions are not part of a run), every insertion.
+struct StepCounts {
+    int rotation = 0;
+    int translation = 0;
+    int insertion = 0;
+    int coarseRotation = 0;  // Hybrid: rotations in the coarse phase (the rest are fine)
+    int readings = 0;        // averaged tracker readings
+    int samples = 0;         // tracker samples drawn (OK or not)
+};
+
+// What a GUI shows after each step. Values that are not known yet are NaN (doubles) or
+// flagged by the have* booleans.
+struct StepEvent {
+    int index = 0;                    // 0-based step number within the run
+    std::string phase;                // e.g. "approach", "coarse", "fine", "insert", "done"
+    std::string action;               // what this step did: "read", "rotate", "translate",
+                                      // "insert", "finish"
+    StepCounts steps;                 // totals so far
+    HeuristicKind heuristic = HeuristicKind::Cross;
+    double heuristicValue = 0.0;      // normalised cross (sin of angle) or d_normal in mm; NaN if none
+    bool haveMeasurement = false;
+    Vector3d measuredTipMm = Vector3d::Zero();       // last reading, tracker frame
+    Vector3d measuredDirection = Vector3d::UnitZ();  // last reading, unit base -> tip
+    double alphaCommandedDeg = 0.0;   // sum of commanded alpha increments so far
+    double betaCommandedDeg = 0.0;    // sum of commanded beta increments so far
+    double depthCommandedMm = 0.0;    // sum of commanded insertion increments so far
+    double simTimeS = 0.0;            // device clock (simulated time for the simulator)
+    double computeTimeMs = 0.0;       // controller compute time so far
+    // Present only when the session has a GroundTruth (simulation):
+    bool haveTruth = false;
+    double trueAngleErrorDeg = 0.0;   // angle(true axis, entry -> target)
+    double trueTipToEntryMm = 0.0;    // |true tip - entry|
+    Vector3d trueTipMm = Vector3d::Zero();
+    Vector3d trueDirection = Vector3d::UnitZ();
+    bool finished = false;
+    RunStatus status = RunStatus::Running;
+    std::string message;              // human-readable detail (refusal reason, ...)
+};
+
+// The contract's run result. initial / final metrics exist only with a GroundTruth.
+struct RunResult {
+    std::string scenario;
+    WorkflowKind workflow = WorkflowKind::Hybrid;
+    StrategyKind strategy = StrategyKind::Jacobian;
+    HeuristicKind heuristic = HeuristicKind::Cross;
+    RunStatus status = RunStatus::Running;
+    bool converged = false;           // the alignment ended by its convergence criterion
+    std::string message;
+    StepCounts steps;
+    bool haveTruth = false;
+    double initialAngleErrorDeg = 0.0;
+    double initialTargetDisplacementMm = 0.0;  // |entry + D u0 - target|
+    double finalAngleErrorDeg = 0.0;           // when alignment ended (insertion keeps the axis)
+    double finalEntryErrorMm = 0.0;            // |true tip - entry| when alignment ended
+    double finalTargetDisplacementMm = 0.0;    // |true tip - target| after insertion
+    double simTimeS = 0.0;
+    double computeTimeMs = 0.0;
+};
+
+}  // namespace vrcm

@@ -1,0 +1,555 @@
+// Strict scenario reader/writer (../shared/contract.md, "Scenario file"; docs/scenario-format.md).
+// Every object is read through a Reader that knows its field path, so any message names the
+// exact field ("robot.stage.axes[2]: axes are coplanar"), and every key of every object is
+// checked against the set of known keys before any value is used.
+#include "devices/files/ScenarioFile.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace vrcm {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+struct TrackerPreset {
+    const char* name;
+    double positionRmsMm;
+    double orientationRmsDeg;
+    double rateHz;
+};
+
+// The contract's table "Tracker presets".
+constexpr TrackerPreset kPresets[] = {
+    {"ideal", 0.0, 0.0, 100.0},
+    {"fob-2004", 2.54, 0.5, 100.0},
+    {"aurora-6dof", 0.48, 0.30, 40.0},
+    {"polaris-vega", 0.12, 0.10, 60.0},
+};
+
+const TrackerPreset* findPreset(const std::string& name) {
+    for (const auto& p : kPresets)
+        if (name == p.name) return &p;
+    return nullptr;
+}
+
+std::string presetList() {
+    std::string s;
+    for (const auto& p : kPresets) {
+        if (!s.empty()) s += ", ";
+        s += p.name;
+    }
+    return s;
+}
+
+std::string fmt(double v) {
+    std::ostringstream os;
+    os.precision(10);
+    os << v;
+    return os.str();
+}
+
+// A view of one JSON value together with its path, for messages that name the field.
+class Reader {
+public:
+    Reader(const Json& j, std::string path, const std::string& origin)
+        : j_(j), path_(std::move(path)), origin_(origin) {}
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw ScenarioError(origin_ + ": " + (path_.empty() ? std::string("(top level)") : path_) +
+                            ": " + what);
+    }
+
+    const std::string& path() const { return path_; }
+    const Json& json() const { return j_; }
+
+    // Requires an object and refuses any key not in `known`.
+    void requireObject(std::initializer_list<const char*> known) const {
+        if (!j_.is_object()) fail("expected an object, got " + typeName());
+        for (auto it = j_.begin(); it != j_.end(); ++it) {
+            bool ok = false;
+            for (const char* k : known)
+                if (it.key() == k) ok = true;
+            if (!ok) {
+                std::string list;
+                for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+                child(it.key()).fail("unknown key (expected one of: " + list + ")");
+            }
+        }
+    }
+
+    bool has(const char* key) const { return j_.is_object() && j_.contains(key); }
+
+    Reader child(const std::string& key) const {
+        return Reader(j_.at(key), path_.empty() ? key : path_ + "." + key, origin_);
+    }
+    Reader element(std::size_t i) const {
+        return Reader(j_.at(i), path_ + "[" + std::to_string(i) + "]", origin_);
+    }
+
+    std::string typeName() const {
+        if (j_.is_null()) return "null";
+        if (j_.is_boolean()) return "a boolean";
+        if (j_.is_number()) return "a number";
+        if (j_.is_string()) return "a string";
+        if (j_.is_array()) return "an array";
+        if (j_.is_object()) return "an object";
+        return "an unsupported value";
+    }
+
+    double number() const {
+        if (!j_.is_number()) fail("expected a number, got " + typeName());
+        const double v = j_.get<double>();
+        if (!std::isfinite(v)) fail("not a finite number");
+        return v;
+    }
+
+    std::string string() const {
+        if (!j_.is_string()) fail("expected a string, got " + typeName());
+        return j_.get<std::string>();
+    }
+
+    unsigned long long unsignedInteger() const {
+        if (j_.is_number_unsigned()) return j_.get<unsigned long long>();
+        if (j_.is_number_integer()) fail("must not be negative");
+        if (j_.is_number_float()) {
+            const double v = j_.get<double>();
+            if (std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1.8e19)
+                return static_cast<unsigned long long>(v);
+            fail("expected a non-negative integer, got " + fmt(v));
+        }
+        fail("expected a non-negative integer, got " + typeName());
+    }
+
+    void requireArray(std::size_t n) const {
+        if (!j_.is_array()) fail("expected an array of " + std::to_string(n) + ", got " + typeName());
+        if (j_.size() != n)
+            fail("expected " + std::to_string(n) + " elements, got " + std::to_string(j_.size()));
+    }
+
+    Vector3d vec3() const {
+        requireArray(3);
+        return Vector3d(element(0).number(), element(1).number(), element(2).number());
+    }
+
+    Range range() const {
+        requireArray(2);
+        Range r{element(0).number(), element(1).number()};
+        if (!(r.min < r.max)) fail("the lower limit must be below the upper limit");
+        return r;
+    }
+
+private:
+    const Json& j_;
+    std::string path_;
+    const std::string& origin_;
+};
+
+Matrix3d readRotation(const Reader& r) {
+    r.requireObject({"axis", "angle_deg"});
+    Vector3d axis = Vector3d::UnitZ();
+    double angle = 0.0;
+    if (r.has("axis")) axis = r.child("axis").vec3();
+    if (r.has("angle_deg")) angle = r.child("angle_deg").number();
+    if (axis.norm() < 1e-12) {
+        if (angle != 0.0) r.child("axis").fail("zero rotation axis with a non-zero angle");
+        return Matrix3d::Identity();
+    }
+    return rotationFromAxisAngleDeg(axis, angle);
+}
+
+Pose readPose(const Reader& r) {
+    r.requireObject({"translation_mm", "rotation"});
+    Vector3d t = Vector3d::Zero();
+    Matrix3d R = Matrix3d::Identity();
+    if (r.has("translation_mm")) t = r.child("translation_mm").vec3();
+    if (r.has("rotation")) R = readRotation(r.child("rotation"));
+    return makePose(R, t);
+}
+
+double positive(const Reader& r) {
+    const double v = r.number();
+    if (!(v > 0)) r.fail("must be > 0, got " + fmt(v));
+    return v;
+}
+
+double nonNegative(const Reader& r) {
+    const double v = r.number();
+    if (!(v >= 0)) r.fail("must be >= 0, got " + fmt(v));
+    return v;
+}
+
+void readStage(const Reader& r, StageSpec& s) {
+    r.requireObject({"axes", "scale", "limits_mm", "execution_error", "start_mm"});
+    if (r.has("axes")) {
+        const Reader a = r.child("axes");
+        a.requireArray(3);
+        for (std::size_t i = 0; i < 3; ++i) {
+            const Reader ai = a.element(i);
+            const Vector3d v = ai.vec3();
+            if (v.norm() < 1e-9) ai.fail("zero axis");
+            s.axes[i] = v.normalized();
+        }
+        for (std::size_t i = 1; i < 3; ++i)
+            for (std::size_t k = 0; k < i; ++k)
+                if (s.axes[i].cross(s.axes[k]).norm() < 1e-6)
+                    a.element(i).fail("parallel to axes[" + std::to_string(k) + "]");
+        Matrix3d A;
+        A << s.axes[0], s.axes[1], s.axes[2];
+        if (std::abs(A.determinant()) < 1e-6) a.element(2).fail("axes are coplanar");
+    }
+    if (r.has("scale")) {
+        const Reader sc = r.child("scale");
+        sc.requireArray(3);
+        for (std::size_t i = 0; i < 3; ++i) s.scale[static_cast<int>(i)] = positive(sc.element(i));
+    }
+    if (r.has("limits_mm")) {
+        const Reader l = r.child("limits_mm");
+        l.requireArray(3);
+        for (std::size_t i = 0; i < 3; ++i) s.limitsMm[i] = l.element(i).range();
+    }
+    if (r.has("execution_error")) s.executionError = nonNegative(r.child("execution_error"));
+    if (r.has("start_mm")) s.startMm = r.child("start_mm").vec3();
+    for (int i = 0; i < 3; ++i) {
+        const Range& lim = s.limitsMm[static_cast<std::size_t>(i)];
+        if (!lim.contains(s.startMm[i])) {
+            const Reader where = r.has("start_mm") ? r.child("start_mm").element(static_cast<std::size_t>(i)) : r;
+            where.fail("start " + fmt(s.startMm[i]) + " outside the limits [" + fmt(lim.min) + ", " +
+                       fmt(lim.max) + "] of axis " + std::to_string(i + 1));
+        }
+    }
+}
+
+void readRotationStage(const Reader& r, RotationStageSpec& s) {
+    r.requireObject({"limits_deg", "scale", "execution_error", "start_deg"});
+    if (r.has("limits_deg")) {
+        const Reader l = r.child("limits_deg");
+        l.requireObject({"alpha", "beta"});
+        if (l.has("alpha")) s.alphaLimitsDeg = l.child("alpha").range();
+        if (l.has("beta")) s.betaLimitsDeg = l.child("beta").range();
+    }
+    if (r.has("scale")) {
+        const Reader sc = r.child("scale");
+        sc.requireArray(2);
+        s.scale[0] = positive(sc.element(0));
+        s.scale[1] = positive(sc.element(1));
+    }
+    if (r.has("execution_error")) s.executionError = nonNegative(r.child("execution_error"));
+    if (r.has("start_deg")) {
+        const Reader st = r.child("start_deg");
+        st.requireObject({"alpha", "beta"});
+        if (st.has("alpha")) s.startAlphaDeg = st.child("alpha").number();
+        if (st.has("beta")) s.startBetaDeg = st.child("beta").number();
+    }
+    auto check = [&](const char* name, double v, const Range& lim) {
+        if (lim.contains(v)) return;
+        const Reader where = r.has("start_deg") && r.child("start_deg").has(name)
+                                 ? r.child("start_deg").child(name)
+                                 : r;
+        where.fail(std::string("start ") + fmt(v) + " outside the " + name + " limits [" +
+                   fmt(lim.min) + ", " + fmt(lim.max) + "]");
+    };
+    check("alpha", s.startAlphaDeg, s.alphaLimitsDeg);
+    check("beta", s.startBetaDeg, s.betaLimitsDeg);
+}
+
+void readNeedle(const Reader& r, NeedleSpec& n) {
+    r.requireObject({"tip_mm", "base_mm"});
+    if (r.has("tip_mm")) n.tipMm = r.child("tip_mm").vec3();
+    if (r.has("base_mm")) n.baseMm = r.child("base_mm").vec3();
+    if ((n.tipMm - n.baseMm).norm() < 1e-6)
+        (r.has("base_mm") ? r.child("base_mm") : r).fail("needle tip and base coincide");
+}
+
+void readInsertion(const Reader& r, InsertionSpec& s) {
+    r.requireObject({"limits_mm", "scale"});
+    if (r.has("limits_mm")) {
+        s.limitsMm = r.child("limits_mm").range();
+        if (!s.limitsMm.contains(0.0))
+            r.child("limits_mm").fail("the depth starts at 0, outside [" + fmt(s.limitsMm.min) +
+                                      ", " + fmt(s.limitsMm.max) + "]");
+    }
+    if (r.has("scale")) s.scale = positive(r.child("scale"));
+}
+
+void readRobot(const Reader& r, RobotSpec& s) {
+    r.requireObject({"base", "stage", "passive_arm", "rotation_stage", "needle", "sensor",
+                     "insertion", "step_time_s"});
+    if (r.has("base")) s.baseToTracker = readPose(r.child("base"));
+    if (r.has("stage")) readStage(r.child("stage"), s.stage);
+    if (r.has("passive_arm")) s.rcmToCarriage = readPose(r.child("passive_arm"));
+    if (r.has("rotation_stage")) readRotationStage(r.child("rotation_stage"), s.rotationStage);
+    if (r.has("needle")) readNeedle(r.child("needle"), s.needle);
+    if (r.has("sensor")) s.sensorToRcm = readPose(r.child("sensor"));
+    if (r.has("insertion")) readInsertion(r.child("insertion"), s.insertion);
+    if (r.has("step_time_s")) s.stepTimeS = nonNegative(r.child("step_time_s"));
+}
+
+void readTracker(const Reader& r, TrackerSpec& t) {
+    r.requireObject({"preset", "position_rms_mm", "orientation_rms_deg", "rate_hz", "latency_ms",
+                     "dropout_probability"});
+    if (r.has("preset")) t.preset = r.child("preset").string();
+    const TrackerPreset* p = findPreset(t.preset);
+    if (!p) r.child("preset").fail("unknown preset '" + t.preset + "' (known: " + presetList() + ")");
+    t.positionRmsMm = p->positionRmsMm;
+    t.orientationRmsDeg = p->orientationRmsDeg;
+    t.rateHz = p->rateHz;
+    if (r.has("position_rms_mm")) t.positionRmsMm = nonNegative(r.child("position_rms_mm"));
+    if (r.has("orientation_rms_deg")) t.orientationRmsDeg = nonNegative(r.child("orientation_rms_deg"));
+    if (r.has("rate_hz")) t.rateHz = positive(r.child("rate_hz"));
+    if (r.has("latency_ms")) t.latencyMs = nonNegative(r.child("latency_ms"));
+    if (r.has("dropout_probability")) {
+        const Reader d = r.child("dropout_probability");
+        t.dropoutProbability = d.number();
+        if (!(t.dropoutProbability >= 0 && t.dropoutProbability <= 1))
+            d.fail("must be within [0, 1], got " + fmt(t.dropoutProbability));
+    }
+}
+
+void readPlan(const Reader& r, PlanSpec& p) {
+    r.requireObject({"entry_mm", "target_mm"});
+    if (!r.has("entry_mm")) r.fail("missing required key 'entry_mm'");
+    if (!r.has("target_mm")) r.fail("missing required key 'target_mm'");
+    p.entryMm = r.child("entry_mm").vec3();
+    p.targetMm = r.child("target_mm").vec3();
+    if ((p.entryMm - p.targetMm).norm() < 1e-6) r.child("target_mm").fail("target equals the entry point");
+}
+
+// Line and column of a byte offset, and the last key before it (to name the field even when
+// the JSON itself is malformed, e.g. a bare NaN).
+std::string locate(const std::string& text, std::size_t byte) {
+    byte = std::min(byte, text.size());
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < byte; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            col = 1;
+        } else {
+            ++col;
+        }
+    }
+    std::string near;
+    const std::size_t colon = text.rfind(':', byte > 0 ? byte - 1 : 0);
+    if (colon != std::string::npos) {
+        std::size_t e = text.rfind('"', colon);
+        if (e != std::string::npos && e > 0) {
+            std::size_t b = text.rfind('"', e - 1);
+            if (b != std::string::npos) near = text.substr(b + 1, e - b - 1);
+        }
+    }
+    std::string s = "line " + std::to_string(line) + ", column " + std::to_string(col);
+    if (!near.empty() && near.size() < 64) s += " (after key \"" + near + "\")";
+    return s;
+}
+
+Json rotationJson(const Matrix3d& R) {
+    const Eigen::AngleAxisd aa(R);
+    double angle = radToDeg(aa.angle());
+    Vector3d axis = aa.axis();
+    if (std::abs(angle) < 1e-12) {
+        angle = 0.0;
+        axis = Vector3d::UnitZ();
+    }
+    // The reader normalises the axis, so write it with its largest component at +-1: a
+    // hand-typed axis such as [0.1, -0.2, 1] comes back as typed.
+    Eigen::Index big = 0;
+    axis.cwiseAbs().maxCoeff(&big);
+    axis /= std::abs(axis[big]);
+    return Json{{"axis", {axis.x(), axis.y(), axis.z()}}, {"angle_deg", angle}};
+}
+
+Json vecJson(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+Json poseJson(const Pose& p) {
+    return Json{{"translation_mm", vecJson(p.translation())}, {"rotation", rotationJson(p.linear())}};
+}
+
+Json rangeJson(const Range& r) { return Json::array({r.min, r.max}); }
+
+// Pretty printing with arrays of scalars kept on one line, so files stay readable.
+void prettyPrint(const Json& j, int indent, std::string& out) {
+    const std::string pad(static_cast<std::size_t>(indent), ' ');
+    const std::string padIn(static_cast<std::size_t>(indent + 2), ' ');
+    if (j.is_object()) {
+        if (j.empty()) {
+            out += "{}";
+            return;
+        }
+        out += "{\n";
+        bool first = true;
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            if (!first) out += ",\n";
+            first = false;
+            out += padIn + Json(it.key()).dump() + ": ";
+            prettyPrint(it.value(), indent + 2, out);
+        }
+        out += "\n" + pad + "}";
+    } else if (j.is_array()) {
+        bool scalars = true;
+        for (const auto& e : j)
+            if (e.is_structured()) scalars = false;
+        bool shortArrays = !scalars;
+        for (const auto& e : j)
+            if (!(e.is_array() && e.size() <= 3)) shortArrays = false;
+        if (scalars || shortArrays) {
+            out += "[";
+            for (std::size_t i = 0; i < j.size(); ++i) {
+                if (i) out += ", ";
+                prettyPrint(j[i], indent, out);
+            }
+            out += "]";
+            return;
+        }
+        out += "[\n";
+        for (std::size_t i = 0; i < j.size(); ++i) {
+            if (i) out += ",\n";
+            out += padIn;
+            prettyPrint(j[i], indent + 2, out);
+        }
+        out += "\n" + pad + "]";
+    } else if (j.is_number_float()) {
+        // 12 significant digits: exact for every value typed by hand, and 1e-12 relative for
+        // computed ones (axis-angle from a matrix), which keeps exported files readable.
+        char buf[32];
+        const double v = j.get<double>();
+        std::snprintf(buf, sizeof buf, "%.12g", v == 0.0 ? 0.0 : v);
+        out += buf;
+    } else {
+        out += j.dump();
+    }
+}
+
+std::string resourceDir() {
+    if (const char* env = std::getenv("VRCM_RESOURCE_DIR"); env && *env) return env;
+    return VRCM_RESOURCE_DIR;
+}
+
+}  // namespace
+
+Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
+    Json j;
+    try {
+        j = Json::parse(jsonText);
+    } catch (const nlohmann::json::parse_error& e) {
+        std::string what = e.what();
+        const std::size_t pos = what.find("error while parsing");
+        if (pos != std::string::npos) what = what.substr(pos);
+        throw ScenarioError(origin + ": malformed JSON at " + locate(jsonText, e.byte) + ": " + what);
+    } catch (const nlohmann::json::exception& e) {
+        // e.g. out_of_range 406: a number too large for a double.
+        std::string what = e.what();
+        const std::size_t pos = what.find("] ");
+        if (pos != std::string::npos) what = what.substr(pos + 2);
+        throw ScenarioError(origin + ": malformed JSON: " + what);
+    }
+    Scenario s;
+    const Reader top(j, "", origin);
+    top.requireObject({"name", "seed", "robot", "tracker", "plan"});
+    if (!top.has("name")) top.fail("missing required key 'name'");
+    s.name = top.child("name").string();
+    if (s.name.empty()) top.child("name").fail("must not be empty");
+    if (top.has("seed")) s.seed = top.child("seed").unsignedInteger();
+    if (top.has("robot")) readRobot(top.child("robot"), s.robot);
+    {
+        // The tracker block is optional; its preset defaults still apply.
+        const Json empty = Json::object();
+        const Reader tr = top.has("tracker") ? top.child("tracker") : Reader(empty, "tracker", origin);
+        readTracker(tr, s.tracker);
+    }
+    if (!top.has("plan")) top.fail("missing required key 'plan'");
+    readPlan(top.child("plan"), s.plan);
+    return s;
+}
+
+Scenario loadScenario(const std::string& nameOrPath) {
+    namespace fs = std::filesystem;
+    fs::path path;
+    std::error_code ec;
+    const bool looksLikePath = nameOrPath.find('/') != std::string::npos ||
+                               (nameOrPath.size() > 5 &&
+                                nameOrPath.compare(nameOrPath.size() - 5, 5, ".json") == 0);
+    if (looksLikePath || fs::is_regular_file(nameOrPath, ec)) {
+        path = nameOrPath;
+    } else {
+        path = fs::path(resourceDir()) / "scenarios" / (nameOrPath + ".json");
+        if (!fs::is_regular_file(path, ec)) {
+            std::string list;
+            for (const auto& n : builtinScenarioNames()) list += (list.empty() ? "" : ", ") + n;
+            throw ScenarioError("scenario '" + nameOrPath +
+                                "': no such file and no built-in scenario of that name (built-in: " +
+                                list + ")");
+        }
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ScenarioError(path.string() + ": cannot open file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw ScenarioError(path.string() + ": read error");
+    return parseScenario(text.str(), path.string());
+}
+
+std::string scenarioToJson(const Scenario& s) {
+    const RobotSpec& r = s.robot;
+    Json axes = Json::array();
+    Json limits = Json::array();
+    for (std::size_t i = 0; i < 3; ++i) {
+        axes.push_back(vecJson(r.stage.axes[i]));
+        limits.push_back(rangeJson(r.stage.limitsMm[i]));
+    }
+    Json j;
+    j["name"] = s.name;
+    j["seed"] = s.seed;
+    j["robot"] = Json{
+        {"base", poseJson(r.baseToTracker)},
+        {"stage", Json{{"axes", axes},
+                       {"scale", vecJson(r.stage.scale)},
+                       {"limits_mm", limits},
+                       {"execution_error", r.stage.executionError},
+                       {"start_mm", vecJson(r.stage.startMm)}}},
+        {"passive_arm", poseJson(r.rcmToCarriage)},
+        {"rotation_stage",
+         Json{{"limits_deg", Json{{"alpha", rangeJson(r.rotationStage.alphaLimitsDeg)},
+                                  {"beta", rangeJson(r.rotationStage.betaLimitsDeg)}}},
+              {"scale", Json::array({r.rotationStage.scale[0], r.rotationStage.scale[1]})},
+              {"execution_error", r.rotationStage.executionError},
+              {"start_deg", Json{{"alpha", r.rotationStage.startAlphaDeg},
+                                 {"beta", r.rotationStage.startBetaDeg}}}}},
+        {"needle", Json{{"tip_mm", vecJson(r.needle.tipMm)}, {"base_mm", vecJson(r.needle.baseMm)}}},
+        {"sensor", poseJson(r.sensorToRcm)},
+        {"insertion", Json{{"limits_mm", rangeJson(r.insertion.limitsMm)}, {"scale", r.insertion.scale}}},
+        {"step_time_s", r.stepTimeS}};
+    j["tracker"] = Json{{"preset", s.tracker.preset},
+                        {"position_rms_mm", s.tracker.positionRmsMm},
+                        {"orientation_rms_deg", s.tracker.orientationRmsDeg},
+                        {"rate_hz", s.tracker.rateHz},
+                        {"latency_ms", s.tracker.latencyMs},
+                        {"dropout_probability", s.tracker.dropoutProbability}};
+    j["plan"] = Json{{"entry_mm", vecJson(s.plan.entryMm)}, {"target_mm", vecJson(s.plan.targetMm)}};
+    std::string out;
+    prettyPrint(j, 0, out);
+    return out + "\n";
+}
+
+std::vector<std::string> builtinScenarioNames() {
+    namespace fs = std::filesystem;
+    std::vector<std::string> names;
+    std::error_code ec;
+    for (fs::directory_iterator it(fs::path(resourceDir()) / "scenarios", ec), end; !ec && it != end;
+         it.increment(ec)) {
+        if (it->path().extension() == ".json") names.push_back(it->path().stem().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+}  // namespace vrcm

@@ -1,0 +1,385 @@
+#include "devices/igtl/IgtlSimulator.h"
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "devices/sim/CalibrationSimulated.h"
+#include "devices/igtl/IgtlWire.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
+
+namespace vrcm {
+
+using robotproto::Command;
+using robotproto::Outcome;
+using robotproto::Result;
+using robotproto::Verb;
+
+namespace {
+
+std::vector<std::string> words(const std::string& s) {
+    std::vector<std::string> out;
+    std::istringstream in(s);
+    std::string w;
+    while (in >> w) out.push_back(w);
+    return out;
+}
+
+// Reads "key n1 ... nk" groups in order; false with an error naming the key.
+class GroupReader {
+public:
+    explicit GroupReader(const std::string& text) : w_(words(text)) {}
+    bool read(const char* key, std::size_t n, std::vector<double>& out, std::string& error) {
+        if (i_ >= w_.size() || w_[i_] != key) {
+            error = std::string("expected '") + key + "'";
+            return false;
+        }
+        ++i_;
+        out.clear();
+        for (std::size_t k = 0; k < n; ++k, ++i_) {
+            double v = 0.0;
+            if (i_ >= w_.size() || !parseNumber(w_[i_], v)) {
+                error = std::string("'") + key + "' needs " + std::to_string(n) + " numbers";
+                return false;
+            }
+            out.push_back(v);
+        }
+        return true;
+    }
+    bool done() const { return i_ == w_.size(); }
+
+private:
+    std::vector<std::string> w_;
+    std::size_t i_ = 0;
+};
+
+Vector3d vec(const std::vector<double>& v, std::size_t at = 0) {
+    return Vector3d(v[at], v[at + 1], v[at + 2]);
+}
+
+std::vector<double> rowMajor(const Matrix3d& m) {
+    std::vector<double> v;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) v.push_back(m(r, c));
+    return v;
+}
+
+Matrix3d fromRowMajor(const std::vector<double>& v) {
+    Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m(r, c) = v[r * 3 + c];
+    return m;
+}
+
+std::vector<double> cat(std::initializer_list<Vector3d> vs) {
+    std::vector<double> out;
+    for (const Vector3d& v : vs) out.insert(out.end(), {v.x(), v.y(), v.z()});
+    return out;
+}
+
+}  // namespace
+
+std::optional<SimulatorHello> parseSimulatorHello(const std::string& helloText) {
+    const std::vector<std::string> w = words(helloText);
+    if (w.size() < 2 || w[0] != robotproto::kProtocol || w[1] != "vrcm-sim") return std::nullopt;
+    SimulatorHello h;
+    h.robotName = w[1];
+    bool haveSeed = false;
+    for (std::size_t i = 2; i < w.size(); ++i) {
+        const std::size_t eq = w[i].find('=');
+        if (eq == std::string::npos) continue;
+        const std::string k = w[i].substr(0, eq);
+        const std::string v = w[i].substr(eq + 1);
+        if (k == "scenario") h.scenario = v;
+        if (k == "scenario_hash") h.scenarioHash = v;
+        if (k == "pace") h.pace = v;
+        if (k == "seed") {
+            char* end = nullptr;
+            h.seed = std::strtoull(v.c_str(), &end, 10);
+            haveSeed = end && *end == '\0' && !v.empty();
+        }
+    }
+    if (!haveSeed || h.scenarioHash.empty()) return std::nullopt;
+    return h;
+}
+
+std::string scenarioHash(const std::string& scenarioJson) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (unsigned char c : scenarioJson) {
+        h ^= c;
+        h *= 1099511628211ULL;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+std::string IgtlSimulatorLink::formatSnapshot(const Snapshot& s) {
+    const JointValues& j = s.joints;
+    return "sensor " + formatNumbers(poseNumbers(s.sensorToTracker)) + " rcm " +
+           formatNumbers(poseNumbers(s.rcmToTracker)) + " tip " + formatNumbers(cat({s.tip})) +
+           " base " + formatNumbers(cat({s.base})) + " axis " + formatNumbers(cat({s.axis})) +
+           " joints " +
+           formatNumbers({j.stageMm.x(), j.stageMm.y(), j.stageMm.z(), j.alphaDeg, j.betaDeg,
+                          j.depthMm}) +
+           " stage " + formatNumbers(rowMajor(s.stage)) + " tool " +
+           formatNumbers(cat({s.tool.tipInSensorMm, s.tool.baseInSensorMm}));
+}
+
+bool IgtlSimulatorLink::parseSnapshot(const std::string& text, Snapshot& out,
+                                      std::string& error) {
+    GroupReader r(text);
+    std::vector<double> v;
+    Snapshot s;
+    auto pose = [&](const char* key, Pose& p) {
+        if (!r.read(key, 12, v, error)) return false;
+        if (!poseFromNumbers(v, p)) {
+            error = std::string("'") + key + "' is not a rigid transform";
+            return false;
+        }
+        return true;
+    };
+    if (!pose("sensor", s.sensorToTracker) || !pose("rcm", s.rcmToTracker)) return false;
+    if (!r.read("tip", 3, v, error)) return false;
+    s.tip = vec(v);
+    if (!r.read("base", 3, v, error)) return false;
+    s.base = vec(v);
+    if (!r.read("axis", 3, v, error)) return false;
+    s.axis = vec(v);
+    if (!r.read("joints", 6, v, error)) return false;
+    s.joints.stageMm = vec(v);
+    s.joints.alphaDeg = v[3];
+    s.joints.betaDeg = v[4];
+    s.joints.depthMm = v[5];
+    if (!r.read("stage", 9, v, error)) return false;
+    s.stage = fromRowMajor(v);
+    if (!r.read("tool", 6, v, error)) return false;
+    s.tool.tipInSensorMm = vec(v, 0);
+    s.tool.baseInSensorMm = vec(v, 3);
+    if (!r.done()) {
+        error = "trailing words";
+        return false;
+    }
+    out = s;
+    return true;
+}
+
+IgtlSimulatorLink::IgtlSimulatorLink(IgtlRobotClient& robot) : robot_(robot) {
+    const auto h = parseSimulatorHello(robot.robotHello());
+    if (!h) {
+        throw std::runtime_error("the robot at " + robot.config().host + ":" +
+                                 std::to_string(robot.config().port) +
+                                 " is not a vrcm-sim-server (it says '" + robot.robotHello() +
+                                 "')");
+    }
+    hello_ = *h;
+}
+
+Result IgtlSimulatorLink::callOrThrow(const Command& c) const {
+    const auto r = robot_.call(c);
+    if (!r) {
+        throw std::runtime_error("simulator link: " + robotproto::formatCommand(c) + ": " +
+                                 robot_.lastError());
+    }
+    return *r;
+}
+
+void IgtlSimulatorLink::reset(std::optional<unsigned long long> seed) {
+    const Result r =
+        callOrThrow(Command{Verb::SimReset, {}, seed ? std::to_string(*seed) : std::string()});
+    if (r.outcome != Outcome::Completed) {
+        throw std::runtime_error("simulator link: SIM_RESET refused: " + r.reason);
+    }
+    if (seed) hello_.seed = *seed;
+    cache_.reset();
+}
+
+SimulatorCalibration IgtlSimulatorLink::calibrate(const std::string& mode) {
+    const Result r = callOrThrow(Command{Verb::SimCalibrate, {}, mode});
+    cache_.reset();
+    SimulatorCalibration c;
+    if (r.outcome != Outcome::Completed) {
+        c.reason = r.reason;
+        return c;
+    }
+    GroupReader g(r.reason);
+    std::vector<double> v;
+    std::string error;
+    if (!g.read("tool", 6, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    c.tool.tipInSensorMm = vec(v, 0);
+    c.tool.baseInSensorMm = vec(v, 3);
+    if (!g.read("stage", 9, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    c.stage.matrix = fromRowMajor(v);
+    if (!g.read("simtime", 1, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    c.simTimeS = v[0];
+    c.ok = true;
+    return c;
+}
+
+const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
+    if (cache_ && (lost_ || cacheChange_ == robot_.changeCount())) return *cache_;
+    const std::uint64_t change = robot_.changeCount();
+    std::string error;
+    Snapshot s;
+    const auto r = robot_.call(Command{Verb::SimTruth, {}, {}});
+    if (!r) {
+        error = robot_.lastError();
+    } else if (r->outcome != Outcome::Completed) {
+        error = "SIM_TRUTH refused: " + r->reason;
+    } else if (!r->deviceTimeS) {
+        error = "SIM_TRUTH gave no time";
+    } else if (!parseSnapshot(r->reason, s, error)) {
+        error = "malformed SIM_TRUTH reply: " + error;
+    }
+    if (!error.empty()) {
+        // The link is gone (the robot client is in fault, so the run is stopping): keep the
+        // last truth for the metrics and let the clock run on in wall-clock time, so that the
+        // session's device-clock timeouts still expire.
+        if (!cache_) throw std::runtime_error("simulator link: " + error);
+        if (!lost_) {
+            lost_ = true;
+            lostAt_ = SteadyClock::now();
+            lastError_ = "simulator link: " + error;
+        }
+        return *cache_;
+    }
+    s.timeS = *r->deviceTimeS;
+    cache_ = s;
+    cacheChange_ = change;
+    return *cache_;
+}
+
+double IgtlSimulatorLink::nowS() const {
+    // The clock moves with tracker samples too, so it is always fetched; the truth that comes
+    // with it refreshes the cache.
+    if (!lost_) cacheChange_ = ~robot_.changeCount();  // force a fetch
+    const Snapshot& s = snap();
+    if (lost_) return s.timeS + std::chrono::duration<double>(SteadyClock::now() - lostAt_).count();
+    return s.timeS;
+}
+
+// ---- server side ----------------------------------------------------------------------------
+
+class ServedSimulation::ForwardingTracker : public Tracker {
+public:
+    explicit ForwardingTracker(ServedSimulation& s) : s_(s) {}
+    DeviceState state() const override { return s_.world()->tracker().state(); }
+    DeviceAnswer request(DeviceRequest r) override { return s_.world()->tracker().request(r); }
+    std::string toolName() const override { return s_.world()->tracker().toolName(); }
+    std::optional<TrackerSample> nextSample(double timeoutS) override {
+        return s_.world()->tracker().nextSample(timeoutS);
+    }
+
+private:
+    ServedSimulation& s_;
+};
+
+class ServedSimulation::ForwardingRobot : public Robot {
+public:
+    explicit ForwardingRobot(ServedSimulation& s) : s_(s) {}
+    DeviceState state() const override { return s_.world()->robot().state(); }
+    DeviceAnswer request(DeviceRequest r) override { return s_.world()->robot().request(r); }
+    MotionResult moveStage(const Vector3d& dq) override { return s_.world()->robot().moveStage(dq); }
+    MotionResult rotate(double a, double b) override { return s_.world()->robot().rotate(a, b); }
+    MotionResult insert(double d) override { return s_.world()->robot().insert(d); }
+    // The world is kept alive by the copy of its pointer even if a reset replaces it now.
+    void stop() override { s_.world()->robot().stop(); }
+
+private:
+    ServedSimulation& s_;
+};
+
+ServedSimulation::ServedSimulation(Scenario scenario, unsigned long long seed)
+    : scenario_(std::move(scenario)),
+      hash_(scenarioHash(scenarioToJson(scenario_))),
+      seed_(seed),
+      tracker_(std::make_unique<ForwardingTracker>(*this)),
+      robot_(std::make_unique<ForwardingRobot>(*this)) {
+    reset(seed);
+}
+
+ServedSimulation::~ServedSimulation() = default;
+
+Tracker& ServedSimulation::tracker() { return *tracker_; }
+Robot& ServedSimulation::robot() { return *robot_; }
+
+std::shared_ptr<SimulatedWorld> ServedSimulation::world() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return world_;
+}
+
+void ServedSimulation::reset(unsigned long long seed) {
+    auto w = std::make_shared<SimulatedWorld>(scenario_, seed);
+    w->connectAndEnable();
+    std::lock_guard<std::mutex> lk(mu_);
+    world_ = std::move(w);
+    seed_ = seed;
+}
+
+std::string ServedSimulation::helloDetails(const std::string& pace) const {
+    std::string name = scenario_.name.empty() ? "unnamed" : scenario_.name;
+    for (char& c : name)
+        if (c == ' ' || c == '\t' || c == '=') c = '_';
+    return "scenario=" + name + " scenario_hash=" + hash_ + " seed=" + std::to_string(seed_) +
+           " pace=" + pace;
+}
+
+Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
+    if (c.verb == Verb::SimReset) {
+        unsigned long long seed = seed_;
+        if (!c.text.empty()) {
+            errno = 0;
+            char* end = nullptr;
+            seed = std::strtoull(c.text.c_str(), &end, 10);
+            if (errno == ERANGE || !end || *end != '\0') {
+                return Result{Outcome::BadCommand, std::nullopt,
+                              "SIM_RESET: seed '" + c.text + "' is out of range"};
+            }
+        }
+        reset(seed);
+        const double now = world()->clock().nowS();
+        if (pacer) pacer->reanchor(now);
+        return Result{Outcome::Completed, now, "seed=" + std::to_string(seed)};
+    }
+    const std::shared_ptr<SimulatedWorld> w = world();
+    if (c.verb == Verb::SimTruth) {
+        IgtlSimulatorLink::Snapshot s;
+        s.sensorToTracker = w->sensorToTracker();
+        s.rcmToTracker = w->rcmToTracker();
+        s.tip = w->tipInTracker();
+        s.base = w->baseInTracker();
+        s.axis = w->axisInTracker();
+        s.joints = w->joints();
+        s.stage = w->stageMatrix();
+        s.tool = w->trueTool();
+        return Result{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
+    }
+    if (c.verb != Verb::SimCalibrate) {
+        return Result{Outcome::BadCommand, std::nullopt,
+                      std::string(robotproto::verbName(c.verb)) + " is not a simulator command"};
+    }
+    const double t0 = w->clock().nowS();
+    CalibrationSet cal;
+    if (c.text == "simulate") {
+        const SimulatedCalibrationReport rep = runSimulatedCalibrations(*w);
+        // The calibrations took simulated time at once; played in real time, the world
+        // continues from their end now (they happened "before", as at a real station).
+        if (pacer) pacer->reanchor(w->clock().nowS());
+        if (!rep.ok) return Result{Outcome::Refused, w->clock().nowS(), rep.reason};
+        cal = rep.calibration;
+    } else {
+        cal = idealCalibrations(*w);
+    }
+    const std::string text = "tool " +
+                             formatNumbers(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
+                             " stage " + formatNumbers(rowMajor(cal.stage.matrix)) + " simtime " +
+                             formatNumber(w->clock().nowS() - t0);
+    return Result{Outcome::Completed, w->clock().nowS(), text};
+}
+
+}  // namespace vrcm

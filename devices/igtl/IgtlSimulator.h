@@ -1,0 +1,143 @@
+#pragma once
+// The client side of vrcm-sim-server's simulator extension (docs/robot-protocol.md,
+// "Simulator extension"), over an IgtlRobotClient connected to it: the served world's ground
+// truth and simulated clock (the same GroundTruth and Clock interfaces the in-process
+// simulator offers, so RunSession computes the contract's metrics from the served world),
+// world reset with a seed, and the simulated or ideal calibrations run in the served world.
+// Truth is fetched in one SIM_TRUTH round trip and cached until the next command that may
+// change the world; the clock is fetched on every nowS(). GroundTruth has no error channel:
+// once the link fails (the robot client then is in fault and the run stops), the last truth is
+// kept and the clock runs on in wall-clock time from the last simulated time, so a session's
+// timeouts still expire; lost() and lastError() tell. Failing before any truth was read, and
+// reset() / calibrate() failing, throw std::runtime_error.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <memory>
+#include <mutex>
+
+#include "control/calibration/Calibration.h"
+#include "devices/Clock.h"
+#include "devices/GroundTruth.h"
+#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/IgtlRobot.h"
+#include "devices/igtl/IgtlRobotProtocol.h"
+#include "devices/igtl/IgtlSocket.h"
+#include "devices/files/Scenario.h"
+#include "devices/Tracker.h"
+
+namespace vrcm {
+
+// What a vrcm-sim-server says about itself in its HELLO answer:
+// "vrcm-robot/1 vrcm-sim scenario=NAME scenario_hash=HEX seed=N pace=lockstep|realtime".
+struct SimulatorHello {
+    std::string robotName;
+    std::string scenario;
+    std::string scenarioHash;
+    unsigned long long seed = 0;
+    std::string pace;
+};
+// nullopt unless the text is a simulator's HELLO answer.
+std::optional<SimulatorHello> parseSimulatorHello(const std::string& helloText);
+// The hash a server reports for its scenario (FNV-1a 64 of scenarioToJson, 16 hex digits).
+std::string scenarioHash(const std::string& scenarioJson);
+
+struct SimulatorCalibration {
+    bool ok = false;
+    std::string reason;
+    ToolCalibration tool;
+    StageCalibration stage;
+    double simTimeS = 0.0;  // simulated time the calibrations took
+};
+
+class IgtlSimulatorLink : public GroundTruth, public Clock {
+public:
+    // `robot` must be connected and outlive the link. Throws std::runtime_error when the
+    // robot is not a vrcm-sim-server.
+    explicit IgtlSimulatorLink(IgtlRobotClient& robot);
+
+    const SimulatorHello& hello() const { return hello_; }
+    // A fresh world from the server's scenario with this seed (its own when absent).
+    void reset(std::optional<unsigned long long> seed);
+    // "simulate" or "ideal", run in the served world as `vrcm run --calibration` does.
+    SimulatorCalibration calibrate(const std::string& mode);
+
+    // GroundTruth
+    Pose sensorToTracker() const override { return snap().sensorToTracker; }
+    Pose rcmToTracker() const override { return snap().rcmToTracker; }
+    Vector3d tipInTracker() const override { return snap().tip; }
+    Vector3d baseInTracker() const override { return snap().base; }
+    Vector3d axisInTracker() const override { return snap().axis; }
+    JointValues joints() const override { return snap().joints; }
+    Matrix3d stageMatrix() const override { return snap().stage; }
+    ToolCalibration trueTool() const override { return snap().tool; }
+    // Clock: the served world's simulated time.
+    double nowS() const override;
+    bool lost() const { return lost_; }
+    const std::string& lastError() const { return lastError_; }
+
+    struct Snapshot {
+        double timeS = 0.0;
+        Pose sensorToTracker = Pose::Identity();
+        Pose rcmToTracker = Pose::Identity();
+        Vector3d tip = Vector3d::Zero();
+        Vector3d base = Vector3d::Zero();
+        Vector3d axis = Vector3d::UnitZ();
+        JointValues joints;
+        Matrix3d stage = Matrix3d::Identity();
+        ToolCalibration tool;
+    };
+    // Text forms used on the wire (server and client share them).
+    static std::string formatSnapshot(const Snapshot& s);
+    static bool parseSnapshot(const std::string& text, Snapshot& out, std::string& error);
+
+private:
+    const Snapshot& snap() const;
+    robotproto::Result callOrThrow(const robotproto::Command& c) const;
+
+    IgtlRobotClient& robot_;
+    SimulatorHello hello_;
+    mutable std::optional<Snapshot> cache_;
+    mutable std::uint64_t cacheChange_ = 0;
+    mutable bool lost_ = false;
+    mutable SteadyClock::time_point lostAt_{};
+    mutable std::string lastError_;
+};
+
+class SimulatedWorld;
+
+// The server side (vrcm-sim-server): a scenario's world that SIM_RESET replaces, its Tracker
+// and Robot faces (they forward to the current world, so the servers keep one device each),
+// and the handler of the SIM_* verbs. Every call but Robot::stop() must be made with the
+// servers' world mutex held (IgtlTrackerServer / IgtlRobotServer do so); stop() is safe from
+// any thread. A new world is connected and enabled at once, as `vrcm run` does in process.
+class ServedSimulation {
+public:
+    ServedSimulation(Scenario scenario, unsigned long long seed);
+    ~ServedSimulation();
+    Tracker& tracker();
+    Robot& robot();
+    std::shared_ptr<SimulatedWorld> world() const;
+    const Scenario& scenario() const { return scenario_; }
+    unsigned long long seed() const { return seed_; }
+    // "scenario=... scenario_hash=... seed=... pace=..." for the HELLO answer.
+    std::string helloDetails(const std::string& pace) const;
+    // SIM_RESET, SIM_TRUTH, SIM_CALIBRATE. With a pacer, a reset re-anchors it.
+    robotproto::Result handle(const robotproto::Command& c, DevicePacer* pacer = nullptr);
+
+private:
+    class ForwardingTracker;
+    class ForwardingRobot;
+    void reset(unsigned long long seed);
+
+    Scenario scenario_;
+    std::string hash_;
+    unsigned long long seed_;
+    mutable std::mutex mu_;  // guards world_ (the pointer), for stop() from any thread
+    std::shared_ptr<SimulatedWorld> world_;
+    std::unique_ptr<ForwardingTracker> tracker_;
+    std::unique_ptr<ForwardingRobot> robot_;
+};
+
+}  // namespace vrcm

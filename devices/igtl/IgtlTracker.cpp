@@ -1,0 +1,440 @@
+#include "devices/igtl/IgtlTracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "devices/igtl/IgtlWire.h"
+
+namespace vrcm {
+
+namespace {
+
+double wallClockS() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+double secondsBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+SteadyClock::time_point plusSeconds(SteadyClock::time_point t, double s) {
+    return t + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
+}
+
+ToolStatus statusFromMetadata(const IgtlMetadata& md) {
+    auto it = md.find(kMetaTransformStatus);
+    if (it != md.end()) {
+        const std::string& v = it->second;
+        if (v == "OK") return ToolStatus::Ok;
+        if (v == "MISSING") return ToolStatus::Missing;
+        if (v == "OUT_OF_VIEW") return ToolStatus::OutOfView;
+        if (v == "OUT_OF_VOLUME") return ToolStatus::OutOfVolume;
+        return ToolStatus::Invalid;  // INVALID, REQ_TIMEOUT, UNKNOWN, switch states, ...
+    }
+    it = md.find(kMetaTransformValid);
+    if (it != md.end()) {
+        const std::string& v = it->second;
+        return (v == "true" || v == "TRUE" || v == "True" || v == "1") ? ToolStatus::Ok
+                                                                         : ToolStatus::Invalid;
+    }
+    return ToolStatus::Ok;  // as PLUS does: no status metadata means the transform is valid
+}
+
+bool isKnownIgtlType(const std::string& t) {
+    static const char* known[] = {"TRANSFORM", "POSITION", "QTRANS",   "IMAGE",   "STATUS",
+                                  "CAPABILITY", "IMGMETA", "LBMETA",   "COLORT",  "POINT",
+                                  "TRAJ",       "TDATA",   "QTDATA",   "SENSOR",  "STRING",
+                                  "NDARRAY",    "BIND",    "POLYDATA", "VIDEO",   "VIDEOMETA",
+                                  "COMMAND",    "CAPABIL", "TRAJECTORY"};
+    for (const char* k : known)
+        if (t == k) return true;
+    for (const char* prefix : {"GET_", "STT_", "STP_", "RTS_"})
+        if (t.rfind(prefix, 0) == 0 && t.size() > 4) return true;
+    return false;
+}
+
+}  // namespace
+
+IgtlTrackerClient::IgtlTrackerClient(IgtlTrackerConfig cfg) : cfg_(std::move(cfg)) {}
+
+IgtlTrackerClient::~IgtlTrackerClient() { stopReader(); }
+
+DeviceState IgtlTrackerClient::state() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return state_;
+}
+
+std::string IgtlTrackerClient::lastError() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return lastError_;
+}
+
+void IgtlTrackerClient::setError(const std::string& e) {
+    std::lock_guard<std::mutex> lk(mu_);
+    lastError_ = e;
+}
+
+double IgtlTrackerClient::measuredRateHz() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    if (arrivalIntervals_.size() < 3) return 0.0;
+    std::vector<double> v = arrivalIntervals_;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    const double median = v[v.size() / 2];
+    return median > 0.0 ? 1.0 / median : 0.0;
+}
+
+double IgtlTrackerClient::validityPeriodS() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return validityLocked();
+}
+
+double IgtlTrackerClient::validityLocked() const {
+    double interval = 0.0;
+    if (cfg_.nominalRateHz > 0.0) {
+        interval = 1.0 / cfg_.nominalRateHz;
+    } else if (arrivalIntervals_.size() >= 3) {
+        std::vector<double> v = arrivalIntervals_;
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        interval = v[v.size() / 2];
+    }
+    if (!(interval > 0.0)) return cfg_.initialValidityS;
+    return std::clamp(cfg_.validityFactor * interval, 0.02, 10.0);
+}
+
+// Called with mu_ held, for every update of our tool (OK or not).
+void IgtlTrackerClient::noteArrival() {
+    const auto now = SteadyClock::now();
+    if (lastArrival_ != SteadyClock::time_point{} && received_.load() > 0) {
+        const double dt = secondsBetween(lastArrival_, now);
+        arrivalIntervals_.push_back(dt);
+        if (arrivalIntervals_.size() > 15) arrivalIntervals_.erase(arrivalIntervals_.begin());
+    }
+    lastArrival_ = now;
+    nextStaleAt_ = plusSeconds(now, validityLocked());
+}
+
+DeviceAnswer IgtlTrackerClient::request(DeviceRequest r) {
+    DeviceState current;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        current = state_;
+    }
+    const auto next = nextState(current, r);
+    if (!next) {
+        return DeviceAnswer::refused(std::string("tracker: '") + toString(r) +
+                                     "' is not valid while " + toString(current));
+    }
+    switch (r) {
+        case DeviceRequest::Connect: {
+            TcpConnection c;
+            try {
+                c = TcpConnection::connect(cfg_.host, cfg_.port, cfg_.connectTimeoutS);
+                if (cfg_.mode == IgtlTrackerConfig::Mode::Stream && cfg_.startTdataStream) {
+                    sendIgtl(c,
+                             makeStartTrackingData(cfg_.toolName, cfg_.tdataResolutionMs, ""),
+                             cfg_.messageTimeoutS);
+                }
+            } catch (const std::exception& e) {
+                setError(std::string("tracker: ") + e.what());
+                return DeviceAnswer::refused(std::string("tracker: ") + e.what());
+            }
+            {
+                std::lock_guard<std::mutex> lk(mu_);
+                conn_ = std::make_unique<TcpConnection>(std::move(c));
+                queue_.clear();
+                arrivalIntervals_.clear();
+                received_ = 0;
+                haveDeviceTime_ = false;
+                lastArrival_ = SteadyClock::now();
+                nextStaleAt_ = plusSeconds(lastArrival_, validityLocked());
+                lastError_.clear();
+                state_ = DeviceState::Connected;
+            }
+            linkUp_ = true;
+            if (cfg_.mode == IgtlTrackerConfig::Mode::Stream) {
+                stopReader_ = false;
+                reader_ = std::thread([this] { readerLoop(); });
+            }
+            return DeviceAnswer::accepted();
+        }
+        case DeviceRequest::Enable:
+        case DeviceRequest::Disable: {
+            std::lock_guard<std::mutex> lk(mu_);
+            state_ = *next;
+            return DeviceAnswer::accepted();
+        }
+        case DeviceRequest::Disconnect:
+        case DeviceRequest::Fault:
+        case DeviceRequest::Reset: {
+            stopReader();
+            std::lock_guard<std::mutex> lk(mu_);
+            if (conn_) conn_->close();
+            conn_.reset();
+            linkUp_ = false;
+            queue_.clear();
+            state_ = *next;
+            cv_.notify_all();
+            return DeviceAnswer::accepted();
+        }
+    }
+    return DeviceAnswer::refused("tracker: unknown request");
+}
+
+void IgtlTrackerClient::stopReader() {
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        stopReader_ = true;
+        if (conn_) conn_->shutdown();
+        cv_.notify_all();
+    }
+    if (reader_.joinable()) reader_.join();
+}
+
+bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) {
+    if (!isKnownIgtlType(m.type)) {
+        throw IgtlError("unknown message type '" + m.type + "' (device '" + m.deviceName +
+                        "'): not OpenIGTLink, closing the connection");
+    }
+    bool ours = false;
+    ToolStatus status = statusFromMetadata(m.metadata);
+    Pose pose = Pose::Identity();
+    std::string contentError;
+    if (m.type == "TRANSFORM" && m.deviceName == cfg_.toolName) {
+        if (m.content.size() != 48) {
+            throw IgtlError("TRANSFORM '" + m.deviceName + "': content is " +
+                            std::to_string(m.content.size()) + " bytes, a TRANSFORM has 48");
+        }
+        ours = true;
+        if (status == ToolStatus::Ok) {
+            try {
+                pose = transformOf(m);
+            } catch (const IgtlError& e) {
+                contentError = e.what();
+                status = ToolStatus::Invalid;
+            }
+        }
+    } else if (m.type == "TDATA") {
+        // Framing errors in TDATA (size not a multiple of 70) close the connection.
+        if (m.content.size() % 70 != 0) {
+            throw IgtlError("TDATA '" + m.deviceName + "': content is not whole 70-byte elements");
+        }
+        for (const auto& e : trackingDataOf(m)) {
+            if (e.name != cfg_.toolName) continue;
+            ours = true;
+            if (!e.problem.empty()) {
+                contentError = e.problem;
+                if (status == ToolStatus::Ok) status = ToolStatus::Invalid;
+            } else {
+                pose = e.pose;
+            }
+        }
+    }
+    if (!ours) return false;
+
+    // vrcm's exact-value extension, used only when consistent with the standard content.
+    if (status == ToolStatus::Ok) {
+        auto it = m.metadata.find(kMetaVrcmPose);
+        if (it != m.metadata.end()) {
+            std::vector<double> v;
+            Pose exact;
+            if (parseNumbers(it->second, v) && poseFromNumbers(v, exact) &&
+                (exact.translation() - pose.translation()).cwiseAbs().maxCoeff() <=
+                    1e-3 + 1e-6 * pose.translation().cwiseAbs().maxCoeff() &&
+                (exact.linear() - pose.linear()).cwiseAbs().maxCoeff() <= 1e-5) {
+                pose = exact;
+            } else {
+                contentError = m.type + " '" + m.deviceName + "': " + kMetaVrcmPose +
+                               " is malformed or disagrees with the content; ignored";
+            }
+        }
+    }
+    // The message's timestamp is the acquisition time (an unset one, 0, means "now").
+    double t = m.hasTimestamp() ? m.timestampS() : wallClockS();
+    auto it = m.metadata.find(kMetaVrcmTime);
+    if (it != m.metadata.end()) {
+        // The exact device time, when it agrees with the header's (or the header has none).
+        double exactT = 0.0;
+        if (parseNumber(it->second, exactT) &&
+            (!m.hasTimestamp() ? exactT < 2.5e-10 : std::abs(exactT - t) < 1e-6)) {
+            t = exactT;
+        }
+    }
+    out.acquiredAtS = t;
+    out.status = status;
+    out.sensorToTracker = status == ToolStatus::Ok ? pose : Pose::Identity();
+    std::lock_guard<std::mutex> lk(mu_);
+    if (!contentError.empty()) lastError_ = contentError;
+    noteArrival();
+    lastDeviceTimeS_ = t;
+    haveDeviceTime_ = true;
+    ++received_;
+    return true;
+}
+
+void IgtlTrackerClient::readerLoop() {
+    double backoff = cfg_.reconnectMinS;
+    TcpConnection* c = nullptr;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        c = conn_.get();
+    }
+    while (!stopReader_.load()) {
+        if (c == nullptr) {
+            {
+                std::unique_lock<std::mutex> lk(mu_);
+                cv_.wait_for(lk, std::chrono::duration<double>(backoff),
+                             [this] { return stopReader_.load(); });
+            }
+            if (stopReader_.load()) break;
+            try {
+                TcpConnection fresh =
+                    TcpConnection::connect(cfg_.host, cfg_.port, cfg_.connectTimeoutS);
+                if (cfg_.startTdataStream) {
+                    sendIgtl(fresh,
+                             makeStartTrackingData(cfg_.toolName, cfg_.tdataResolutionMs, ""),
+                             cfg_.messageTimeoutS);
+                }
+                std::lock_guard<std::mutex> lk(mu_);
+                if (stopReader_.load()) break;
+                conn_ = std::make_unique<TcpConnection>(std::move(fresh));
+                c = conn_.get();
+                linkUp_ = true;
+                ++reconnects_;
+                backoff = cfg_.reconnectMinS;
+            } catch (const std::exception& e) {
+                setError(std::string("tracker: reconnecting: ") + e.what());
+                backoff = std::min(backoff * 2.0, cfg_.reconnectMaxS);
+            }
+            continue;
+        }
+        std::string failure;
+        try {
+            IgtlMessage m;
+            const IgtlRead r = readIgtl(*c, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
+            if (r == IgtlRead::Idle) continue;
+            if (r == IgtlRead::Closed) {
+                failure = "tracker: the server closed the connection";
+            } else {
+                TrackerSample s;
+                if (handleMessage(m, s)) {
+                    std::lock_guard<std::mutex> lk(mu_);
+                    queue_.push_back(s);
+                    if (queue_.size() > 10000) queue_.pop_front();
+                    cv_.notify_all();
+                }
+                continue;
+            }
+        } catch (const std::exception& e) {
+            failure = std::string("tracker: ") + e.what();
+        }
+        if (stopReader_.load()) break;
+        // Drop the connection; the samples already queued stay valid.
+        std::lock_guard<std::mutex> lk(mu_);
+        lastError_ = failure;
+        conn_->close();
+        conn_.reset();
+        c = nullptr;
+        linkUp_ = false;
+        cv_.notify_all();
+    }
+}
+
+std::optional<TrackerSample> IgtlTrackerClient::nextSample(double timeoutS) {
+    if (cfg_.mode == IgtlTrackerConfig::Mode::Poll) return pollSample(timeoutS);
+    std::unique_lock<std::mutex> lk(mu_);
+    const auto deadline = plusSeconds(SteadyClock::now(), std::max(0.0, timeoutS));
+    for (;;) {
+        if (state_ != DeviceState::Connected && state_ != DeviceState::Enabled) return std::nullopt;
+        if (!queue_.empty()) {
+            TrackerSample s = queue_.front();
+            queue_.pop_front();
+            return s;
+        }
+        const auto now = SteadyClock::now();
+        if (now >= nextStaleAt_) {
+            // No update within the validity period: the tool is out of view (or, with the link
+            // down, missing). Reported once per validity period, never with a pose.
+            TrackerSample s;
+            s.status = linkUp_.load() ? ToolStatus::OutOfView : ToolStatus::Missing;
+            s.acquiredAtS = haveDeviceTime_
+                                ? lastDeviceTimeS_ + secondsBetween(lastArrival_, now)
+                                : wallClockS();
+            nextStaleAt_ = plusSeconds(now, validityLocked());
+            return s;
+        }
+        if (now >= deadline) return std::nullopt;
+        cv_.wait_until(lk, std::min(deadline, nextStaleAt_));
+    }
+}
+
+std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
+    TcpConnection* c = nullptr;
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        if (state_ != DeviceState::Connected && state_ != DeviceState::Enabled) return std::nullopt;
+        c = conn_.get();
+    }
+    if (c == nullptr) {
+        try {
+            TcpConnection fresh =
+                TcpConnection::connect(cfg_.host, cfg_.port, cfg_.connectTimeoutS);
+            std::lock_guard<std::mutex> lk(mu_);
+            conn_ = std::make_unique<TcpConnection>(std::move(fresh));
+            c = conn_.get();
+            linkUp_ = true;
+            ++reconnects_;
+        } catch (const std::exception& e) {
+            setError(std::string("tracker: reconnecting: ") + e.what());
+            return std::nullopt;
+        }
+    }
+    std::string failure;
+    try {
+        IgtlMessage req = makeGetTransform(cfg_.toolName);
+        req.headerVersion = 2;
+        req.metadata[kMetaVrcmTimeout] = formatNumber(std::max(0.0, timeoutS));
+        sendIgtl(*c, req, cfg_.messageTimeoutS);
+        const Deadline deadline = deadlineIn(cfg_.pollReplyTimeoutS);
+        for (;;) {
+            const double left = secondsUntil(deadline);
+            if (left <= 0.0) {
+                failure = "tracker: no reply to GET_TRANS '" + cfg_.toolName + "' within " +
+                          formatNumber(cfg_.pollReplyTimeoutS) + " s";
+                break;
+            }
+            IgtlMessage m;
+            const IgtlRead r = readIgtl(*c, left, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
+            if (r == IgtlRead::Idle) continue;
+            if (r == IgtlRead::Closed) {
+                failure = "tracker: the server closed the connection";
+                break;
+            }
+            if (m.type == "STATUS" && m.deviceName == cfg_.toolName) {
+                const IgtlStatus st = statusOf(m);
+                if (st.code == 7) return std::nullopt;  // STATUS_TIME_OUT: no sample in time
+                TrackerSample s;
+                s.status = st.code == 4 ? ToolStatus::Missing : ToolStatus::Invalid;
+                s.acquiredAtS = m.hasTimestamp() ? m.timestampS() : wallClockS();
+                return s;
+            }
+            TrackerSample s;
+            if (handleMessage(m, s)) {
+                std::lock_guard<std::mutex> lk(mu_);
+                nextStaleAt_ = plusSeconds(SteadyClock::now(), 1e6);  // poll mode: never stale
+                return s;
+            }
+        }
+    } catch (const std::exception& e) {
+        failure = std::string("tracker: ") + e.what();
+    }
+    std::lock_guard<std::mutex> lk(mu_);
+    lastError_ = failure;
+    if (conn_) conn_->close();
+    conn_.reset();
+    linkUp_ = false;
+    return std::nullopt;
+}
+
+}  // namespace vrcm

@@ -1,0 +1,289 @@
+#include "devices/igtl/server/IgtlRobotServer.h"
+
+#include <optional>
+
+#include "devices/igtl/IgtlWire.h"
+
+namespace vrcm {
+
+using robotproto::Command;
+using robotproto::Outcome;
+using robotproto::Result;
+using robotproto::Verb;
+
+IgtlRobotServer::IgtlRobotServer(Robot& robot, IgtlRobotServerConfig cfg, std::mutex* worldMutex,
+                                 DevicePacer* pacer)
+    : robot_(robot), cfg_(std::move(cfg)), worldMutex_(worldMutex), pacer_(pacer) {}
+
+IgtlRobotServer::~IgtlRobotServer() { stop(); }
+
+void IgtlRobotServer::emit(const std::string& line) {
+    std::lock_guard<std::mutex> lk(logMu_);
+    if (log) log(line);
+}
+
+void IgtlRobotServer::start() {
+    listener_ = TcpListener::bind(cfg_.host, cfg_.port);
+    port_ = listener_.port();
+    {
+        std::optional<std::lock_guard<std::mutex>> lk;
+        if (worldMutex_) lk.emplace(*worldMutex_);
+        if (robot_.state() == DeviceState::Disconnected) {
+            const DeviceAnswer a = robot_.request(DeviceRequest::Connect);
+            if (!a.ok) throw NetError("robot server: the robot refused to connect: " + a.reason);
+        }
+    }
+    stop_ = false;
+    acceptThread_ = std::thread([this] { acceptLoop(); });
+    emit("robot: listening on " + listener_.host() + ":" + std::to_string(port_));
+}
+
+void IgtlRobotServer::stop() {
+    stop_ = true;
+    if (acceptThread_.joinable()) acceptThread_.join();
+    if (sessionThread_.joinable()) sessionThread_.join();
+    listener_.close();
+}
+
+void IgtlRobotServer::acceptLoop() {
+    while (!stop_.load()) {
+        std::optional<TcpConnection> c = listener_.accept(0.1);
+        if (!c) continue;
+        if (busy_.load()) {
+            // One controller at a time: answer the newcomer's first command with a refusal.
+            emit("robot: refusing " + c->peer() + ": another controller is connected");
+            try {
+                IgtlMessage m;
+                if (readIgtl(*c, 1.0, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m) ==
+                        IgtlRead::Message &&
+                    m.type == "STRING") {
+                    if (const auto id = robotproto::idFrom(m.deviceName, "CMD_")) {
+                        sendIgtl(*c, makeString(robotproto::deviceFor("ACK_", *id), stringOf(m)),
+                                 1.0);
+                        Result r{Outcome::Refused, std::nullopt,
+                                 "busy: another controller is connected"};
+                        sendIgtl(*c,
+                                 makeStatus(robotproto::deviceFor("RES_", *id),
+                                            robotproto::encodeResult(r)),
+                                 1.0);
+                    }
+                }
+            } catch (const std::exception&) {
+                // The newcomer is dropped either way.
+            }
+            continue;
+        }
+        if (sessionThread_.joinable()) sessionThread_.join();
+        busy_ = true;
+        ++sessions_;
+        sessionThread_ = std::thread([this, conn = std::move(*c)]() mutable {
+            serve(std::move(conn));
+            busy_ = false;
+        });
+    }
+}
+
+void IgtlRobotServer::serve(TcpConnection conn) {
+    const std::string peer = conn.peer();
+    emit("robot: controller " + peer + " connected");
+    std::thread motionThread;
+    std::atomic<bool> motionBusy{false};
+    std::atomic<bool> cancelPace{false};
+    std::atomic<bool> sendFailed{false};
+    std::mutex sendMu;
+    auto send = [&](const IgtlMessage& m) {
+        std::lock_guard<std::mutex> lk(sendMu);
+        sendIgtl(conn, m, cfg_.messageTimeoutS);
+    };
+    auto stateNow = [&] {
+        std::optional<std::lock_guard<std::mutex>> lk;
+        if (worldMutex_) lk.emplace(*worldMutex_);
+        return robot_.state();
+    };
+    std::atomic<int> reported{-1};  // the DeviceState last sent in a STATE message
+    auto sendState = [&](const std::string& reason) {
+        const DeviceState st = stateNow();
+        reported = static_cast<int>(st);
+        send(makeStatus(robotproto::kStateDevice,
+                        robotproto::encodeState(robotproto::StateReport{st, reason})));
+    };
+    // The robot may change state on its own (a fault, a stop from elsewhere): report it. The
+    // world is not waited for; a busy world is looked at again on the next idle turn.
+    auto reportChanges = [&] {
+        if (reported.load() < 0 || motionBusy.load()) return;
+        std::unique_lock<std::mutex> lk;
+        if (worldMutex_) {
+            lk = std::unique_lock<std::mutex>(*worldMutex_, std::try_to_lock);
+            if (!lk.owns_lock()) return;
+        }
+        const DeviceState st = robot_.state();
+        if (static_cast<int>(st) == reported.load()) return;
+        lk = {};
+        reported = static_cast<int>(st);
+        send(makeStatus(robotproto::kStateDevice,
+                        robotproto::encodeState(robotproto::StateReport{st, "changed"})));
+    };
+    auto sendResult = [&](std::uint32_t id, const Result& r) {
+        send(makeStatus(robotproto::deviceFor("RES_", id), robotproto::encodeResult(r)));
+    };
+
+    std::string endReason = "server stopping";
+
+    try {
+        while (!stop_.load() && !sendFailed.load()) {
+            IgtlMessage m;
+            const IgtlRead rd = readIgtl(conn, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
+            if (rd == IgtlRead::Idle) {
+                reportChanges();
+                continue;
+            }
+            if (rd == IgtlRead::Closed) {
+                endReason = "the controller closed the connection";
+                break;
+            }
+            if (m.type != "STRING") {
+                throw IgtlError("unexpected " + m.type + " '" + m.deviceName +
+                                "': the robot accepts only STRING CMD_<id> commands");
+            }
+            const auto id = robotproto::idFrom(m.deviceName, "CMD_");
+            if (!id) {
+                throw IgtlError("STRING '" + m.deviceName + "' is not a command (CMD_<id>)");
+            }
+            const std::string text = stringOf(m);
+            send(makeString(robotproto::deviceFor("ACK_", *id), text));
+            std::string error;
+            const std::optional<Command> cmd = robotproto::parseCommand(text, error);
+            if (!cmd) {
+                sendResult(*id, Result{Outcome::BadCommand, std::nullopt, error});
+                continue;
+            }
+            switch (cmd->verb) {
+                case Verb::Hello: {
+                    std::string hello = std::string(robotproto::kProtocol) + " " + cfg_.robotName;
+                    if (helloDetails) {
+                        std::optional<std::lock_guard<std::mutex>> lk;
+                        if (worldMutex_) lk.emplace(*worldMutex_);
+                        const std::string more = helloDetails();
+                        if (!more.empty()) hello += " " + more;
+                    }
+                    sendResult(*id, Result{Outcome::Completed, std::nullopt, hello});
+                    sendState("hello " + cmd->text);
+                    break;
+                }
+                case Verb::SimReset:
+                case Verb::SimTruth:
+                case Verb::SimCalibrate: {
+                    if (!simulator) {
+                        sendResult(*id, Result{Outcome::Refused, std::nullopt,
+                                               "this robot is not a simulator"});
+                        break;
+                    }
+                    if (motionBusy.load()) {
+                        sendResult(*id, Result{Outcome::Busy, std::nullopt,
+                                               "a motion is under way"});
+                        break;
+                    }
+                    Result res;
+                    {
+                        std::optional<std::lock_guard<std::mutex>> lk;
+                        if (worldMutex_) lk.emplace(*worldMutex_);
+                        res = simulator(*cmd);
+                    }
+                    sendResult(*id, res);
+                    if (cmd->verb != Verb::SimTruth) sendState(robotproto::verbName(cmd->verb));
+                    break;
+                }
+                case Verb::Status:
+                    sendResult(*id, Result{Outcome::Completed, std::nullopt,
+                                           std::string("state=") + toString(stateNow())});
+                    sendState("status");
+                    break;
+                case Verb::Enable:
+                case Verb::Disable: {
+                    const bool enable = cmd->verb == Verb::Enable;
+                    DeviceAnswer a;
+                    {
+                        std::optional<std::lock_guard<std::mutex>> lk;
+                        if (worldMutex_) lk.emplace(*worldMutex_);
+                        const DeviceState s = robot_.state();
+                        if (enable && s == DeviceState::Enabled) {
+                            a = DeviceAnswer::accepted();
+                        } else if (!enable && s == DeviceState::Connected) {
+                            a = DeviceAnswer::accepted();
+                        } else {
+                            a = robot_.request(enable ? DeviceRequest::Enable
+                                                      : DeviceRequest::Disable);
+                        }
+                    }
+                    sendResult(*id, a.ok ? Result{Outcome::Completed, std::nullopt, {}}
+                                         : Result{Outcome::Refused, std::nullopt, a.reason});
+                    sendState(enable ? "enable" : "disable");
+                    break;
+                }
+                case Verb::Stop:
+                    robot_.stop();  // safe from any thread; never waits behind a motion
+                    cancelPace = true;
+                    sendResult(*id, Result{Outcome::Completed, std::nullopt, {}});
+                    sendState("stop");
+                    break;
+                case Verb::MoveStage:
+                case Verb::Rotate:
+                case Verb::Insert: {
+                    if (motionBusy.load()) {
+                        sendResult(*id, Result{Outcome::Busy, std::nullopt,
+                                               "a motion is under way"});
+                        break;
+                    }
+                    if (motionThread.joinable()) motionThread.join();
+                    motionBusy = true;
+                    cancelPace = false;
+                    const Command c = *cmd;
+                    const std::uint32_t cid = *id;
+                    motionThread = std::thread([&, c, cid] {
+                        MotionResult r;
+                        {
+                            std::optional<std::lock_guard<std::mutex>> lk;
+                            if (worldMutex_) lk.emplace(*worldMutex_);
+                            if (c.verb == Verb::MoveStage) {
+                                r = robot_.moveStage(Vector3d(c.args[0], c.args[1], c.args[2]));
+                            } else if (c.verb == Verb::Rotate) {
+                                r = robot_.rotate(c.args[0], c.args[1]);
+                            } else {
+                                r = robot_.insert(c.args[0]);
+                            }
+                        }
+                        ++motions_;
+                        if (pacer_ && r.ok()) pacer_->waitUntil(r.completedAtS, &cancelPace);
+                        // Free before the result goes out: the controller may answer it with
+                        // its next motion at once.
+                        motionBusy = false;
+                        try {
+                            sendResult(cid, Result{robotproto::outcomeFor(r.outcome),
+                                                   r.completedAtS, r.reason});
+                            if (!r.ok()) sendState(std::string("motion ") + toString(r.outcome));
+                        } catch (const std::exception&) {
+                            sendFailed = true;
+                        }
+                    });
+                    break;
+                }
+            }
+        }
+    } catch (const std::exception& e) {
+        endReason = e.what();
+    }
+    if (sendFailed.load()) endReason = "sending to the controller failed";
+    // Whatever ended the session: halt, wait for the motion under way, and disable.
+    robot_.stop();
+    cancelPace = true;
+    if (motionThread.joinable()) motionThread.join();
+    {
+        std::optional<std::lock_guard<std::mutex>> lk;
+        if (worldMutex_) lk.emplace(*worldMutex_);
+        if (robot_.state() == DeviceState::Enabled) robot_.request(DeviceRequest::Disable);
+    }
+    conn.close();
+    emit("robot: controller " + peer + " disconnected: " + endReason);
+}
+
+}  // namespace vrcm

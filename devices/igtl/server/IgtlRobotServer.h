@@ -1,0 +1,76 @@
+#pragma once
+// Serves any Robot (the simulator in vrcm-sim-server) over the vrcm robot protocol
+// (docs/robot-protocol.md), to one controller at a time; a second controller is told the
+// robot is busy and disconnected. Safety: a command is executed only after its message passed
+// every check (CRC, sizes, device name, syntax); anything malformed ends the session; when a
+// session ends for any reason the robot is stopped and disabled, so a lost controller never
+// leaves it moving or enabled.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/IgtlRobotProtocol.h"
+#include "devices/igtl/IgtlSocket.h"
+#include "devices/Robot.h"
+
+namespace vrcm {
+
+struct IgtlRobotServerConfig {
+    std::string host = "127.0.0.1";
+    int port = robotproto::kDefaultPort;  // 0: any free port (see port())
+    std::string robotName = "vrcm-sim";   // announced in the HELLO answer
+    double messageTimeoutS = 2.0;
+    std::uint64_t maxBodyBytes = 1u << 20;
+};
+
+class IgtlRobotServer {
+public:
+    // `robot` must outlive the server. `worldMutex` (may be null) serialises calls into the
+    // robot with other users of the same world; `pacer` (may be null) holds each result until
+    // its device time is due in wall-clock time.
+    IgtlRobotServer(Robot& robot, IgtlRobotServerConfig cfg, std::mutex* worldMutex = nullptr,
+                    DevicePacer* pacer = nullptr);
+    ~IgtlRobotServer();
+    IgtlRobotServer(const IgtlRobotServer&) = delete;
+    IgtlRobotServer& operator=(const IgtlRobotServer&) = delete;
+
+    void start();  // binds and serves in the background; throws NetError
+    void stop();
+    int port() const { return port_; }
+    std::uint64_t motionsExecuted() const { return motions_.load(); }
+    std::uint64_t sessions() const { return sessions_.load(); }
+    // One line per event (connections, protocol errors); called from server threads.
+    std::function<void(const std::string&)> log;
+    // The simulator extension (SIM_RESET, SIM_TRUTH, SIM_CALIBRATE): set by a server whose
+    // robot is simulated, called with the world mutex held. Unset: those verbs are refused.
+    std::function<robotproto::Result(const robotproto::Command&)> simulator;
+    // Extra words for the HELLO answer (after the protocol and robot name).
+    std::function<std::string()> helloDetails;
+
+private:
+    struct Session;
+    void acceptLoop();
+    void serve(TcpConnection conn);
+    void emit(const std::string& line);
+
+    Robot& robot_;
+    IgtlRobotServerConfig cfg_;
+    std::mutex* worldMutex_;
+    DevicePacer* pacer_;
+    TcpListener listener_;
+    int port_ = 0;
+    std::thread acceptThread_;
+    std::thread sessionThread_;
+    std::atomic<bool> stop_{false};
+    std::atomic<bool> busy_{false};
+    std::atomic<std::uint64_t> motions_{0};
+    std::atomic<std::uint64_t> sessions_{0};
+    std::mutex logMu_;
+};
+
+}  // namespace vrcm

@@ -1,0 +1,148 @@
+#include "devices/session/CalibrationProcedures.h"
+
+#include <cmath>
+
+namespace vrcm {
+
+PoseCollection collectPoses(Tracker& tracker, int count, const PoseCollectionOptions& opt) {
+    PoseCollection c;
+    c.poses.reserve(static_cast<std::size_t>(std::max(count, 0)));
+    while (static_cast<int>(c.poses.size()) < count) {
+        const std::optional<TrackerSample> s = tracker.nextSample(opt.sampleTimeoutS);
+        if (!s) {
+            c.reason = "no tracker sample within " + std::to_string(opt.sampleTimeoutS) + " s";
+            return c;
+        }
+        if (s->acquiredAtS < opt.notBeforeS) continue;
+        if (s->status != ToolStatus::Ok) {
+            if (++c.skipped > opt.maxSkipped) {
+                c.reason = "tool not seen: " + std::to_string(c.skipped) + " samples not OK (last " +
+                           toString(s->status) + ")";
+                return c;
+            }
+            continue;
+        }
+        if (c.poses.empty()) c.firstAcquiredAtS = s->acquiredAtS;
+        c.lastAcquiredAtS = s->acquiredAtS;
+        c.poses.push_back(s->sensorToTracker);
+    }
+    c.ok = true;
+    return c;
+}
+
+PivotProcedureResult runPivotCalibration(Tracker& tracker, int poses, const PivotCalibrationOptions& fitOptions,
+                                         const PoseCollectionOptions& collect) {
+    PivotProcedureResult r;
+    const PoseCollection c = collectPoses(tracker, poses, collect);
+    r.samplesSkipped = c.skipped;
+    if (!c.ok) {
+        r.fit.reason = "pivot: " + c.reason;
+        return r;
+    }
+    r.fit = calibratePivot(c.poses, fitOptions);
+    return r;
+}
+
+SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSensorMm, int poses,
+                                       const SpinCalibrationOptions& fitOptions, const PoseCollectionOptions& collect) {
+    SpinProcedureResult r;
+    const PoseCollection c = collectPoses(tracker, poses, collect);
+    r.samplesSkipped = c.skipped;
+    if (!c.ok) {
+        r.fit.reason = "spin: " + c.reason;
+        return r;
+    }
+    r.fit = calibrateSpin(c.poses, tipInSensorMm, fitOptions);
+    return r;
+}
+
+namespace {
+
+// Averages OK readings acquired after `notBeforeS`.
+bool measureStation(Tracker& tracker, const StageProcedureOptions& opt, double notBeforeS, Vector3d& mean,
+                    int& skipped, std::string& reason) {
+    PoseCollectionOptions co = opt.collect;
+    co.notBeforeS = notBeforeS;
+    const PoseCollection c = collectPoses(tracker, opt.samplesPerStation, co);
+    skipped += c.skipped;
+    if (!c.ok) {
+        reason = c.reason;
+        return false;
+    }
+    mean = Vector3d::Zero();
+    for (const Pose& p : c.poses) mean += p.translation();
+    mean /= static_cast<double>(c.poses.size());
+    return true;
+}
+
+}  // namespace
+
+StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, const StageProcedureOptions& opt) {
+    StageProcedureResult r;
+    Vector3d offset = Vector3d::Zero();  // commanded position relative to the start
+    std::string failure;
+    double notBefore = -1e300;
+    auto returnToStart = [&] {
+        if (offset.isZero(0.0)) {
+            r.returnedToStart = true;
+            return;
+        }
+        ++r.motions;
+        const MotionResult m = robot.moveStage(-offset);
+        if (m.ok()) {
+            offset.setZero();
+            r.returnedToStart = true;
+            notBefore = m.completedAtS + opt.settleS;
+        }
+    };
+    auto finish = [&](const std::string& why) {
+        returnToStart();
+        r.fit = StageAxisCalibrationResult{};
+        r.fit.stations = static_cast<int>(r.stations.size());
+        r.fit.reason = why + (r.returnedToStart ? "" : "; the stage could not be returned to its start");
+        return r;
+    };
+    if (robot.state() != DeviceState::Enabled)
+        return finish(std::string("stage: robot is not enabled (") + toString(robot.state()) + ")");
+
+    Vector3d p;
+    if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure)) return finish("stage: " + failure);
+    r.stations.push_back({Vector3d::Zero(), p, opt.samplesPerStation});
+
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int sign : {+1, -1}) {
+            for (double amp = opt.stepMm; amp >= opt.minStepMm; amp *= 0.5) {
+                Vector3d station = Vector3d::Zero();
+                station[axis] = sign * amp;
+                ++r.motions;
+                const MotionResult m = robot.moveStage(station - offset);
+                if (m.outcome == MotionOutcome::RefusedLimit) continue;
+                if (!m.ok()) return finish(std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
+                offset = station;
+                notBefore = m.completedAtS + opt.settleS;
+                if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure))
+                    return finish("stage: " + failure);
+                r.stations.push_back({station, p, opt.samplesPerStation});
+                break;
+            }
+        }
+    }
+    // Back to the start, measured again (execution errors and drift show in the residual).
+    returnToStart();
+    if (!r.returnedToStart) return finish("stage: the return to the start was refused");
+    if (r.motions > 0) {
+        if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure))
+            return finish("stage: " + failure);
+        r.stations.push_back({Vector3d::Zero(), p, opt.samplesPerStation});
+    }
+    r.fit = calibrateStageAxes(r.stations, opt.fit);
+    return r;
+}
+
+StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit) {
+    StageCalibration s;
+    s.matrix = fit.matrix;
+    return s;
+}
+
+}  // namespace vrcm

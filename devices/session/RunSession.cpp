@@ -1,0 +1,317 @@
+#include "devices/session/RunSession.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace vrcm {
+
+ControllerKnowledge knowledgeFrom(const ToolCalibration& tool, const StageCalibration& stage) {
+    ControllerKnowledge k;
+    k.tipInSensorMm = tool.tipInSensorMm;
+    k.baseInSensorMm = tool.baseInSensorMm;
+    k.stageMatrix = stage.matrix;
+    return k;
+}
+
+double angleErrorDeg(const Vector3d& axis, const Plan& plan) {
+    return angleBetweenDeg(axis, plan.targetMm - plan.entryMm);
+}
+
+double predictedTargetDisplacementMm(const Vector3d& axis, const Plan& plan) {
+    const double D = (plan.targetMm - plan.entryMm).norm();
+    return (plan.entryMm + D * axis.normalized() - plan.targetMm).norm();
+}
+
+namespace {
+
+enum StopKind : int { kNoStop = 0, kUserStop = 1, kEmergency = 2 };
+
+MotionStatus statusOf(const MotionResult& m) {
+    switch (m.outcome) {
+        case MotionOutcome::Completed: return MotionStatus::Completed;
+        case MotionOutcome::RefusedLimit: return MotionStatus::RefusedLimit;
+        case MotionOutcome::RefusedNotEnabled: return MotionStatus::RefusedNotEnabled;
+        case MotionOutcome::RefusedFault: return MotionStatus::RefusedFault;
+        case MotionOutcome::Stopped: return MotionStatus::Stopped;
+    }
+    return MotionStatus::RefusedFault;
+}
+
+// Running mean of poses: translation by Welford, rotation in the tangent space of the first
+// sample (rotation vectors of R0^T R_i), which is exact to first order for tracker noise.
+struct PoseAverager {
+    int n = 0;
+    Matrix3d R0 = Matrix3d::Identity();
+    Vector3d meanT = Vector3d::Zero(), m2T = Vector3d::Zero();
+    Vector3d meanV = Vector3d::Zero(), m2V = Vector3d::Zero();
+
+    void add(const Pose& p) {
+        if (n == 0) R0 = p.linear();
+        const Eigen::AngleAxisd aa(R0.transpose() * p.linear());
+        const Vector3d v = aa.angle() * aa.axis();
+        ++n;
+        const Vector3d dT = p.translation() - meanT;
+        meanT += dT / n;
+        m2T += dT.cwiseProduct(p.translation() - meanT);
+        const Vector3d dV = v - meanV;
+        meanV += dV / n;
+        m2V += dV.cwiseProduct(v - meanV);
+    }
+    double positionStdErr() const { return n > 1 ? std::sqrt(m2T.sum() / (n - 1) / n) : 0.0; }
+    double rotationStdErrDeg() const {
+        return n > 1 ? radToDeg(std::sqrt(m2V.sum() / (n - 1) / n)) : 0.0;
+    }
+    Pose mean() const {
+        Pose p = Pose::Identity();
+        const double a = meanV.norm();
+        p.linear() = a > 0.0 ? Matrix3d(R0 * Eigen::AngleAxisd(a, meanV / a).toRotationMatrix()) : R0;
+        p.translation() = meanT;
+        return p;
+    }
+};
+
+}  // namespace
+
+struct RunSession::Impl {
+    Tracker& tracker;
+    Robot& robot;
+    Plan plan;
+    RunParameters params;
+    const GroundTruth* truth;
+    const Clock* clock;
+    std::unique_ptr<Workflow> workflow;
+    RunResult result;
+    StepEvent last;
+    std::atomic<int> stop{kNoStop};
+    bool started = false;
+    bool finished = false;
+    bool snapped = false;
+    WorkflowRequest request;
+    double t0 = 0.0;
+    double deviceTime = 0.0;  // latest device timestamp seen (when there is no clock)
+    // Samples acquired before the last motion completed show the pose from before it (tracker
+    // latency); they are skipped.
+    double freshAfter = -std::numeric_limits<double>::infinity();
+    double computeS = 0.0;
+    int samples = 0;
+    int index = 0;
+
+    Impl(Tracker& t, Robot& r, const Plan& p, const RunParameters& prm, const GroundTruth* g,
+         const Clock* c)
+        : tracker(t), robot(r), plan(p), params(prm), truth(g), clock(c) {}
+
+    double now() const { return clock ? clock->nowS() : deviceTime; }
+
+    WorkflowRequest timedStep(const WorkflowOutcome& o) {
+        const auto a = std::chrono::steady_clock::now();
+        WorkflowRequest q = workflow->step(o);
+        computeS += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+        if (!snapped && workflow->progress().alignmentEnded) snapEntry();
+        return q;
+    }
+
+    void snapEntry() {
+        snapped = true;
+        if (truth) result.finalEntryErrorMm = (truth->tipInTracker() - plan.entryMm).norm();
+    }
+
+    TrackerReading read(const WorkflowRequest& q) {
+        TrackerReading r;
+        PoseAverager avg;
+        double lastOk = now();
+        while (avg.n < q.samples) {
+            if (stop.load() != kNoStop) break;
+            const double remaining = q.timeoutS - (now() - lastOk);
+            if (remaining <= 0.0) break;
+            std::optional<TrackerSample> s = tracker.nextSample(remaining);
+            if (!s) break;
+            ++samples;
+            if (!clock) deviceTime = std::max(deviceTime, s->acquiredAtS);
+            if (s->status != ToolStatus::Ok || s->acquiredAtS <= freshAfter) continue;
+            if (!s->sensorToTracker.matrix().allFinite()) continue;
+            avg.add(s->sensorToTracker);
+            lastOk = now();
+            if (avg.n >= std::max(2, q.minSamples) && avg.positionStdErr() <= q.targetStdErrMm &&
+                avg.rotationStdErrDeg() <= q.targetStdErrDeg)
+                break;
+        }
+        // Partial averages are not used: a reading that could not collect its samples within
+        // the timeout means the tool is not reliably visible.
+        if (avg.n == 0 || (avg.n < q.samples && !(avg.n >= std::max(2, q.minSamples) &&
+                                                  avg.positionStdErr() <= q.targetStdErrMm &&
+                                                  avg.rotationStdErrDeg() <= q.targetStdErrDeg))) {
+            r.ok = false;
+            return r;
+        }
+        r.ok = true;
+        r.sensorToTracker = avg.mean();
+        r.samplesUsed = avg.n;
+        r.positionStdErrMm = avg.positionStdErr();
+        r.rotationStdErrDeg = avg.rotationStdErrDeg();
+        return r;
+    }
+
+    WorkflowOutcome execute(const WorkflowRequest& q) {
+        MotionResult m;
+        switch (q.kind) {
+            case RequestKind::ReadTracker: return WorkflowOutcome::of(read(q));
+            case RequestKind::MoveStage: m = robot.moveStage(q.dqMm); break;
+            case RequestKind::Rotate: m = robot.rotate(q.dAlphaDeg, q.dBetaDeg); break;
+            case RequestKind::Insert: m = robot.insert(q.dDepthMm); break;
+            case RequestKind::Finished: return WorkflowOutcome::start();
+        }
+        if (!clock) deviceTime = std::max(deviceTime, m.completedAtS);
+        if (m.ok()) freshAfter = m.completedAtS;
+        return WorkflowOutcome::of(statusOf(m), m.reason);
+    }
+
+    void fillTruth(StepEvent& e) const {
+        if (!truth) return;
+        e.haveTruth = true;
+        e.trueTipMm = truth->tipInTracker();
+        e.trueDirection = truth->axisInTracker();
+        e.trueAngleErrorDeg = angleErrorDeg(e.trueDirection, plan);
+        e.trueTipToEntryMm = (e.trueTipMm - plan.entryMm).norm();
+    }
+
+    StepEvent makeEvent(const std::string& action) {
+        const WorkflowProgress g = workflow->progress();
+        StepEvent e;
+        e.index = index++;
+        e.phase = g.phase;
+        e.action = action;
+        e.steps = g.steps;
+        e.steps.samples = samples;
+        e.heuristic = g.heuristic;
+        e.heuristicValue = g.heuristicValue;
+        e.haveMeasurement = g.haveMeasurement;
+        e.measuredTipMm = g.measuredTipMm;
+        e.measuredDirection = g.measuredDirection;
+        e.alphaCommandedDeg = g.alphaCommandedDeg;
+        e.betaCommandedDeg = g.betaCommandedDeg;
+        e.depthCommandedMm = g.depthCommandedMm;
+        e.simTimeS = now() - t0;
+        e.computeTimeMs = computeS * 1e3;
+        fillTruth(e);
+        e.finished = finished;
+        e.status = finished ? result.status : RunStatus::Running;
+        e.message = finished ? result.message : std::string();
+        return e;
+    }
+
+    void finish(RunStatus s, bool converged, const std::string& why) {
+        finished = true;
+        const int k = stop.load();
+        if (k == kEmergency) {
+            s = RunStatus::Estop;
+        } else if (k == kUserStop) {
+            s = RunStatus::Stopped;
+        }
+        result.status = s;
+        result.converged = converged;
+        result.message = why;
+        if (!snapped) snapEntry();
+        const WorkflowProgress g = workflow->progress();
+        result.steps = g.steps;
+        result.steps.samples = samples;
+        result.simTimeS = now() - t0;
+        result.computeTimeMs = computeS * 1e3;
+        if (truth) {
+            result.finalAngleErrorDeg = angleErrorDeg(truth->axisInTracker(), plan);
+            result.finalTargetDisplacementMm = (truth->tipInTracker() - plan.targetMm).norm();
+        }
+    }
+};
+
+RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
+                       const StageCalibration& stage, const RunParameters& params,
+                       const GroundTruth* truth, const Clock* clock, std::string scenarioName)
+    : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
+    d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);  // throws on bad input
+    RunResult& r = d_->result;
+    r.scenario = std::move(scenarioName);
+    r.workflow = params.workflow;
+    r.strategy = params.strategy;
+    r.heuristic = params.heuristic;
+    r.status = RunStatus::Running;
+    r.haveTruth = truth != nullptr;
+    if (truth) {
+        const Vector3d u0 = truth->axisInTracker();
+        r.initialAngleErrorDeg = angleErrorDeg(u0, plan);
+        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, plan);
+    }
+    d_->t0 = d_->now();
+    d_->last = d_->makeEvent("start");
+    d_->index = 0;
+}
+
+RunSession::~RunSession() = default;
+
+bool RunSession::finished() const { return d_->finished; }
+const RunParameters& RunSession::parameters() const { return d_->params; }
+RunResult RunSession::result() const {
+    RunResult r = d_->result;
+    if (!d_->finished) {
+        const WorkflowProgress g = d_->workflow->progress();
+        r.steps = g.steps;
+        r.steps.samples = d_->samples;
+        r.simTimeS = d_->now() - d_->t0;
+        r.computeTimeMs = d_->computeS * 1e3;
+    }
+    return r;
+}
+
+void RunSession::requestStop() {
+    int expected = kNoStop;
+    d_->stop.compare_exchange_strong(expected, kUserStop);
+    d_->robot.stop();
+}
+
+void RunSession::emergencyStop() {
+    d_->stop.store(kEmergency);
+    d_->robot.stop();
+}
+
+StepEvent RunSession::step() {
+    Impl& d = *d_;
+    if (d.finished) return d.last;
+    if (d.stop.load() != kNoStop) {
+        d.finish(RunStatus::Stopped, d.request.converged, "stopped before the next step");
+        d.last = d.makeEvent("finish");
+        return d.last;
+    }
+    if (!d.started) {
+        d.started = true;
+        d.request = d.timedStep(WorkflowOutcome::start());
+    }
+    const WorkflowRequest q = d.request;
+    if (q.kind == RequestKind::Finished) {
+        d.finish(q.status, q.converged, q.message);
+        d.last = d.makeEvent("finish");
+        return d.last;
+    }
+    const WorkflowOutcome o = d.execute(q);
+    if (d.stop.load() != kNoStop) {
+        d.finish(RunStatus::Stopped, false, "stopped by request");
+        d.last = d.makeEvent(toString(q.kind));
+        return d.last;
+    }
+    d.request = d.timedStep(o);
+    if (d.request.kind == RequestKind::Finished)
+        d.finish(d.request.status, d.request.converged, d.request.message);
+    d.last = d.makeEvent(toString(q.kind));
+    return d.last;
+}
+
+RunResult RunSession::run(const std::function<void(const StepEvent&)>& onEvent) {
+    while (!finished()) {
+        const StepEvent e = step();
+        if (onEvent) onEvent(e);
+    }
+    return result();
+}
+
+}  // namespace vrcm

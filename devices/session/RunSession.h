@@ -1,0 +1,75 @@
+#pragma once
+// RunSession drives a control/ workflow stepper (control/Workflow.h) against a Tracker and a
+// Robot: it averages tracker samples into readings (skipping samples that are not OK; status
+// tracker-lost after sensing.timeoutS of device-clock time without an OK one), executes
+// motions (a refusal is fed back to the workflow, which ends the run with its reason), counts
+// motions, measures the controller's compute time, and, when a GroundTruth is given
+// (simulation), computes the contract's metrics from it. The controller never sees the truth.
+//
+// Threading: one thread (the CLI's main thread, the GUI's worker) calls step() / run() /
+// result() / finished(). requestStop() and emergencyStop() may be called from any thread at
+// any time: they set a flag and call Robot::stop() at once, so a motion under way ends as
+// Stopped without waiting for the step; the next (or current) step then finishes the run with
+// status "stopped" or "estop". The session never sleeps and owns no thread; real-time pacing,
+// if any, is the devices' business (SimClock).
+//
+// Device state: the caller connects and enables the devices; the session does not change
+// their lifecycle (a robot that is not enabled refuses motions: status "not-enabled").
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "control/calibration/Calibration.h"
+#include "control/workflow/RunTypes.h"
+#include "control/workflow/Workflow.h"
+#include "devices/Clock.h"
+#include "devices/GroundTruth.h"
+#include "devices/Robot.h"
+#include "devices/Tracker.h"
+
+namespace vrcm {
+
+// The controller's knowledge from calibration results.
+ControllerKnowledge knowledgeFrom(const ToolCalibration& tool, const StageCalibration& stage);
+
+// Angle (deg) between a needle axis and the plan's direction, and the contract's
+// initial target displacement |entry + D u0 - target|, D = |target - entry|.
+double angleErrorDeg(const Vector3d& axis, const Plan& plan);
+double predictedTargetDisplacementMm(const Vector3d& axis, const Plan& plan);
+
+class RunSession {
+public:
+    // All references must outlive the session. `truth` and `clock` may be null (real devices).
+    // `clock` gives simulated time; without it time is taken from device timestamps.
+    // Throws std::invalid_argument (message naming the field) for unusable parameters.
+    RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
+               const StageCalibration& stage, const RunParameters& params,
+               const GroundTruth* truth = nullptr, const Clock* clock = nullptr,
+               std::string scenarioName = {});
+    ~RunSession();
+    RunSession(const RunSession&) = delete;
+    RunSession& operator=(const RunSession&) = delete;
+
+    // Executes the workflow's next request (one averaged reading, one motion, or the finish)
+    // and returns the event describing the state after it. Once finished() is true, returns
+    // the final event again.
+    StepEvent step();
+    bool finished() const;
+    // Steps until finished, calling onEvent after each step; returns result().
+    RunResult run(const std::function<void(const StepEvent&)>& onEvent = {});
+    // The result so far; complete once finished().
+    RunResult result() const;
+    const RunParameters& parameters() const;
+
+    // Any thread: stop now (Robot::stop() is called immediately). Status "stopped".
+    void requestStop();
+    // Any thread: emergency stop (Robot::stop() immediately). Status "estop".
+    void emergencyStop();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> d_;
+};
+
+}  // namespace vrcm

@@ -1,0 +1,451 @@
+#include "devices/sim/SimulatedWorld.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace vrcm {
+
+// ---- kinematics --------------------------------------------------------------------------
+
+Matrix3d simStageMatrix(const RobotSpec& r) {
+    Matrix3d S;
+    for (int i = 0; i < 3; ++i) S.col(i) = r.stage.scale[i] * r.stage.axes[static_cast<std::size_t>(i)];
+    return r.baseToTracker.linear() * S;
+}
+
+Pose simRcmToTracker(const RobotSpec& r, const JointValues& j) {
+    Matrix3d S;
+    for (int i = 0; i < 3; ++i) S.col(i) = r.stage.scale[i] * r.stage.axes[static_cast<std::size_t>(i)];
+    Pose stage = Pose::Identity();
+    stage.translation() = S * j.stageMm;
+    Pose rot = Pose::Identity();
+    rot.linear() = rotX(degToRad(j.alphaDeg)) * rotY(degToRad(j.betaDeg));
+    return r.baseToTracker * stage * r.rcmToCarriage * rot;
+}
+
+Pose simSensorToTracker(const RobotSpec& r, const JointValues& j) {
+    return simRcmToTracker(r, j) * r.sensorToRcm;
+}
+
+Vector3d simAxisInRcm(const RobotSpec& r) { return (r.needle.tipMm - r.needle.baseMm).normalized(); }
+
+Vector3d simTipInRcm(const RobotSpec& r, double depthMm) {
+    return r.needle.tipMm + depthMm * simAxisInRcm(r);
+}
+
+Vector3d simBaseInRcm(const RobotSpec& r, double depthMm) {
+    return r.needle.baseMm + depthMm * simAxisInRcm(r);
+}
+
+JointValues simStartJoints(const RobotSpec& r) {
+    JointValues j;
+    j.stageMm = r.stage.startMm;
+    j.alphaDeg = r.rotationStage.startAlphaDeg;
+    j.betaDeg = r.rotationStage.startBetaDeg;
+    j.depthMm = 0.0;
+    return j;
+}
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+// Independent stream for (seed, stream id).
+std::mt19937_64 makeStream(unsigned long long seed, std::uint64_t stream) {
+    std::seed_seq seq{static_cast<std::uint32_t>(splitmix64(seed) & 0xffffffffu),
+                      static_cast<std::uint32_t>(splitmix64(seed) >> 32),
+                      static_cast<std::uint32_t>(splitmix64(stream ^ 0x5EEDull)),
+                      static_cast<std::uint32_t>(stream)};
+    return std::mt19937_64(seq);
+}
+
+Matrix3d expRotation(const Vector3d& w) {
+    const double a = w.norm();
+    if (a == 0.0) return Matrix3d::Identity();
+    return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+std::string fmtNum(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+}  // namespace
+
+// ---- world -------------------------------------------------------------------------------
+
+SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned long long> seed)
+    : scenario_(scenario),
+      seed_(seed ? *seed : scenario.seed),
+      tracker_(*this),
+      robot_(*this),
+      noiseRng_(makeStream(seed_, 1)),
+      dropoutRng_(makeStream(seed_, 2)),
+      executionRng_(makeStream(seed_, 3)),
+      handRng_(makeStream(seed_, 4)) {
+    Epoch e;
+    e.tS = 0.0;
+    e.joints = simStartJoints(scenario_.robot);
+    history_.push_back(e);
+}
+
+SimulatedWorld::~SimulatedWorld() = default;
+
+void SimulatedWorld::connectAndEnable() {
+    tracker_.request(DeviceRequest::Connect);
+    tracker_.request(DeviceRequest::Enable);
+    robot_.request(DeviceRequest::Connect);
+    robot_.request(DeviceRequest::Enable);
+}
+
+const SimulatedWorld::Epoch& SimulatedWorld::epochAt(double tS) const {
+    for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+        if (it->tS <= tS) return *it;
+    return history_.front();
+}
+
+void SimulatedWorld::pushEpoch(const Epoch& e) {
+    // Several changes at the same instant: the last one wins.
+    if (!history_.empty() && history_.back().tS == e.tS) history_.pop_back();
+    history_.push_back(e);
+    prune();
+}
+
+void SimulatedWorld::prune() {
+    // The next sample returned is acquired at or after max(nextDraw_ / rate, now - latency)
+    // (skipped samples only draw their random numbers): keep the last epoch in effect then
+    // and everything after it, so the history stays short however long nobody reads.
+    const double tOldest = std::max(static_cast<double>(nextDraw_) / scenario_.tracker.rateHz,
+                                    clock_.nowS() - scenario_.tracker.latencyMs / 1000.0 - 1e-6);
+    while (history_.size() > 1 && history_[1].tS <= tOldest) history_.pop_front();
+}
+
+void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Epoch e = history_.back();
+    e.tS = clock_.nowS();
+    const ToolCalibration tool = [&] {
+        ToolCalibration t;
+        const RobotSpec& r = scenario_.robot;
+        const Pose rcmToSensor = r.sensorToRcm.inverse();
+        t.tipInSensorMm = rcmToSensor * simTipInRcm(r, e.joints.depthMm);
+        t.baseInSensorMm = rcmToSensor * simBaseInRcm(r, e.joints.depthMm);
+        return t;
+    }();
+    // A hand motion that follows another one starts from the tool's mounted pose.
+    e.handCenter = simSensorToTracker(scenario_.robot, e.joints);
+    e.tipInSensor = tool.tipInSensorMm;
+    e.axisInSensor = tool.axisInSensor();
+    e.mode = mode;
+    e.handRangeDeg = rangeDeg;
+    if (mode == Mode::Pivot) divot_ = e.handCenter * e.tipInSensor;
+    pushEpoch(e);
+}
+
+void SimulatedWorld::beginHandHeldPivot(const HandHeldPivotMotion& m) { beginHandHeld(Mode::Pivot, m.maxTiltDeg); }
+void SimulatedWorld::beginHandHeldSpin(const HandHeldSpinMotion& m) { beginHandHeld(Mode::Spin, m.maxSpinDeg); }
+
+void SimulatedWorld::endHandHeld() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Epoch e = history_.back();
+    e.tS = clock_.nowS();
+    e.mode = Mode::Robot;
+    pushEpoch(e);
+}
+
+bool SimulatedWorld::handHeld() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return history_.back().mode != Mode::Robot;
+}
+
+Vector3d SimulatedWorld::divotPointMm() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return divot_;
+}
+
+long long SimulatedWorld::samplesDrawn() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return nextDraw_;
+}
+
+// ---- ground truth ------------------------------------------------------------------------
+
+Pose SimulatedWorld::sensorToTracker() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return simSensorToTracker(scenario_.robot, history_.back().joints);
+}
+
+Pose SimulatedWorld::rcmToTracker() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return simRcmToTracker(scenario_.robot, history_.back().joints);
+}
+
+Vector3d SimulatedWorld::tipInTracker() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const JointValues& j = history_.back().joints;
+    return simRcmToTracker(scenario_.robot, j) * simTipInRcm(scenario_.robot, j.depthMm);
+}
+
+Vector3d SimulatedWorld::baseInTracker() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const JointValues& j = history_.back().joints;
+    return simRcmToTracker(scenario_.robot, j) * simBaseInRcm(scenario_.robot, j.depthMm);
+}
+
+Vector3d SimulatedWorld::axisInTracker() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const JointValues& j = history_.back().joints;
+    return simRcmToTracker(scenario_.robot, j).linear() * simAxisInRcm(scenario_.robot);
+}
+
+JointValues SimulatedWorld::joints() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return history_.back().joints;
+}
+
+Matrix3d SimulatedWorld::stageMatrix() const { return simStageMatrix(scenario_.robot); }
+
+ToolCalibration SimulatedWorld::trueTool() const {
+    const RobotSpec& r = scenario_.robot;
+    const Pose rcmToSensor = r.sensorToRcm.inverse();
+    ToolCalibration t;
+    t.tipInSensorMm = rcmToSensor * r.needle.tipMm;
+    t.baseInSensorMm = rcmToSensor * r.needle.baseMm;
+    return t;
+}
+
+// ---- tracker -----------------------------------------------------------------------------
+
+std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const TrackerSpec& ts = scenario_.tracker;
+    const double rate = ts.rateHz;
+    const double latency = ts.latencyMs / 1000.0;
+    const double now = clock_.nowS();
+    // The first sample delivered at or after now that was not returned yet.
+    long long k = static_cast<long long>(std::ceil((now - latency) * rate - 1e-9));
+    if (k < 0) k = 0;
+    if (k <= lastReturned_) k = lastReturned_ + 1;
+    const double tAcquired = static_cast<double>(k) / rate;
+    const double tDelivered = tAcquired + latency;
+    if (tDelivered > now + std::max(0.0, timeoutS) + 1e-12) {
+        lock.unlock();
+        clock_.advanceTo(now + std::max(0.0, timeoutS));
+        return std::nullopt;
+    }
+
+    const double sigmaT = ts.positionRmsMm / std::sqrt(3.0);
+    const double sigmaR = degToRad(ts.orientationRmsDeg) / std::sqrt(3.0);
+    TrackerSample sample;
+    for (long long j = nextDraw_; j <= k; ++j) {
+        // Fixed draws per sample index, whether the sample is returned or skipped.
+        const bool dropped = dropoutUniform_(dropoutRng_) < ts.dropoutProbability;
+        Vector3d nt, nr;
+        for (int a = 0; a < 3; ++a) nt[a] = noiseNormal_(noiseRng_);
+        for (int a = 0; a < 3; ++a) nr[a] = noiseNormal_(noiseRng_);
+        Vector3d hw;
+        for (int a = 0; a < 3; ++a) hw[a] = handNormal_(handRng_);
+        const double hu = handUniform_(handRng_);
+        if (j != k) continue;
+        const Epoch& e = epochAt(tAcquired);
+
+        Pose truth;
+        if (e.mode == Mode::Robot) {
+            truth = simSensorToTracker(scenario_.robot, e.joints);
+        } else if (e.mode == Mode::Pivot) {
+            // Orientation: random axis, angle uniform in volume up to the maximum tilt; the tip
+            // stays in the divot.
+            const double angle = degToRad(e.handRangeDeg) * std::cbrt(hu);
+            const Vector3d axis = hw.norm() > 0 ? Vector3d(hw.normalized()) : Vector3d::UnitZ();
+            const Matrix3d R = expRotation(angle * axis) * e.handCenter.linear();
+            const Vector3d divot = e.handCenter * e.tipInSensor;
+            truth = makePose(R, divot - R * e.tipInSensor);
+        } else {
+            const double phi = degToRad(e.handRangeDeg) * (2.0 * hu - 1.0);
+            Pose spin = Pose::Identity();
+            spin.linear() = Eigen::AngleAxisd(phi, e.axisInSensor).toRotationMatrix();
+            spin.translation() = e.tipInSensor - spin.linear() * e.tipInSensor;
+            truth = e.handCenter * spin;
+        }
+        sample.acquiredAtS = tAcquired;
+        if (dropped) {
+            sample.status = ToolStatus::OutOfView;
+            sample.sensorToTracker = Pose::Identity();
+        } else {
+            sample.status = ToolStatus::Ok;
+            sample.sensorToTracker =
+                makePose(truth.linear() * expRotation(sigmaR * nr), truth.translation() + sigmaT * nt);
+        }
+    }
+    nextDraw_ = k + 1;
+    lastReturned_ = k;
+    prune();
+    lock.unlock();
+    clock_.advanceTo(tDelivered);
+    return sample;
+}
+
+DeviceAnswer SimulatedTracker::request(DeviceRequest r) {
+    DeviceState s = state_.load();
+    for (;;) {
+        const std::optional<DeviceState> next = nextState(s, r);
+        if (!next)
+            return DeviceAnswer::refused(std::string("tracker: '") + toString(r) + "' is invalid when " +
+                                         toString(s));
+        if (state_.compare_exchange_weak(s, *next)) return DeviceAnswer::accepted();
+    }
+}
+
+std::optional<TrackerSample> SimulatedTracker::nextSample(double timeoutS) {
+    const DeviceState s = state_.load();
+    if (s != DeviceState::Connected && s != DeviceState::Enabled) return std::nullopt;
+    return world_.nextSample(timeoutS);
+}
+
+// ---- robot -------------------------------------------------------------------------------
+
+DeviceAnswer SimulatedRobot::request(DeviceRequest r) {
+    DeviceState s = state_.load();
+    for (;;) {
+        const std::optional<DeviceState> next = nextState(s, r);
+        if (!next)
+            return DeviceAnswer::refused(std::string("robot: '") + toString(r) + "' is invalid when " +
+                                         toString(s));
+        if (state_.compare_exchange_weak(s, *next)) {
+            // Leaving Enabled ends any motion under way.
+            if (s == DeviceState::Enabled && *next != DeviceState::Enabled) stopGeneration_.fetch_add(1);
+            return DeviceAnswer::accepted();
+        }
+    }
+}
+
+void SimulatedRobot::stop() {
+    stopGeneration_.fetch_add(1);
+    DeviceState s = DeviceState::Enabled;
+    state_.compare_exchange_strong(s, DeviceState::Connected);
+}
+
+MotionResult SimulatedRobot::refusalForState() const {
+    MotionResult m;
+    const DeviceState s = state_.load();
+    m.completedAtS = world_.clock_.nowS();
+    if (s == DeviceState::Fault) {
+        m.outcome = MotionOutcome::RefusedFault;
+        m.reason = "robot is in fault";
+    } else {
+        m.outcome = MotionOutcome::RefusedNotEnabled;
+        m.reason = std::string("robot is not enabled (") + toString(s) + ")";
+    }
+    return m;
+}
+
+namespace {
+MotionResult limitRefusal(const std::string& what, const Range& r, const char* unit, double now) {
+    MotionResult m;
+    m.outcome = MotionOutcome::RefusedLimit;
+    m.reason = what + ": motion would leave the range [" + fmtNum(r.min) + ", " + fmtNum(r.max) + "] " + unit;
+    m.completedAtS = now;
+    return m;
+}
+MotionResult invalidCommand(double now) {
+    MotionResult m;
+    m.outcome = MotionOutcome::RefusedLimit;
+    m.reason = "command is not a finite number";
+    m.completedAtS = now;
+    return m;
+}
+}  // namespace
+
+MotionResult SimulatedRobot::moveStage(const Vector3d& dqMm) {
+    const unsigned gen = stopGeneration_.load();
+    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (!dqMm.allFinite()) return invalidCommand(world_.clock_.nowS());
+    std::unique_lock<std::mutex> lock(world_.mutex_);
+    const StageSpec& st = world_.scenario_.robot.stage;
+    JointValues target = world_.history_.back().joints;
+    for (int i = 0; i < 3; ++i) {
+        const double e = st.executionError * world_.executionNormal_(world_.executionRng_);
+        target.stageMm[i] += dqMm[i] * (1.0 + e);
+    }
+    for (std::size_t i = 0; i < 3; ++i)
+        if (!st.limitsMm[i].contains(target.stageMm[static_cast<int>(i)]))
+            return limitRefusal("stage axis " + std::to_string(i + 1), st.limitsMm[i], "mm",
+                                world_.clock_.nowS());
+    return world_.executeMotion(lock, target, gen);
+}
+
+MotionResult SimulatedRobot::rotate(double dAlphaDeg, double dBetaDeg) {
+    const unsigned gen = stopGeneration_.load();
+    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (!std::isfinite(dAlphaDeg) || !std::isfinite(dBetaDeg)) return invalidCommand(world_.clock_.nowS());
+    std::unique_lock<std::mutex> lock(world_.mutex_);
+    const RotationStageSpec& rs = world_.scenario_.robot.rotationStage;
+    JointValues target = world_.history_.back().joints;
+    const double ea = rs.executionError * world_.executionNormal_(world_.executionRng_);
+    const double eb = rs.executionError * world_.executionNormal_(world_.executionRng_);
+    target.alphaDeg += dAlphaDeg * rs.scale[0] * (1.0 + ea);
+    target.betaDeg += dBetaDeg * rs.scale[1] * (1.0 + eb);
+    if (!rs.alphaLimitsDeg.contains(target.alphaDeg))
+        return limitRefusal("alpha", rs.alphaLimitsDeg, "deg", world_.clock_.nowS());
+    if (!rs.betaLimitsDeg.contains(target.betaDeg))
+        return limitRefusal("beta", rs.betaLimitsDeg, "deg", world_.clock_.nowS());
+    return world_.executeMotion(lock, target, gen);
+}
+
+MotionResult SimulatedRobot::insert(double dDepthMm) {
+    const unsigned gen = stopGeneration_.load();
+    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (!std::isfinite(dDepthMm)) return invalidCommand(world_.clock_.nowS());
+    std::unique_lock<std::mutex> lock(world_.mutex_);
+    const InsertionSpec& ins = world_.scenario_.robot.insertion;
+    JointValues target = world_.history_.back().joints;
+    target.depthMm += dDepthMm * ins.scale;
+    if (!ins.limitsMm.contains(target.depthMm))
+        return limitRefusal("insertion depth", ins.limitsMm, "mm", world_.clock_.nowS());
+    return world_.executeMotion(lock, target, gen);
+}
+
+MotionResult SimulatedWorld::executeMotion(std::unique_lock<std::mutex>& lock, const JointValues& target,
+                                           unsigned stopGeneration) {
+    MotionResult m;
+    const JointValues from = history_.back().joints;
+    const double t0 = clock_.nowS();
+    const double tEnd = t0 + scenario_.robot.stepTimeS;
+    auto stopped = [&] { return robot_.stopGeneration_.load() != stopGeneration; };
+    if (stopped()) {
+        m.outcome = MotionOutcome::Stopped;
+        m.reason = "stopped";
+        m.completedAtS = t0;
+        return m;
+    }
+    lock.unlock();
+    const double reached = clock_.advanceTo(tEnd, stopped);
+    lock.lock();
+    Epoch e = history_.back();
+    e.tS = reached;
+    if (reached < tEnd) {
+        // Stopped part-way (only possible with real-time pacing): the fraction of the motion
+        // done by then.
+        const double f = (reached - t0) / (tEnd - t0);
+        e.joints.stageMm = from.stageMm + f * (target.stageMm - from.stageMm);
+        e.joints.alphaDeg = from.alphaDeg + f * (target.alphaDeg - from.alphaDeg);
+        e.joints.betaDeg = from.betaDeg + f * (target.betaDeg - from.betaDeg);
+        e.joints.depthMm = from.depthMm + f * (target.depthMm - from.depthMm);
+        m.outcome = MotionOutcome::Stopped;
+        m.reason = "stopped";
+    } else {
+        e.joints = target;
+    }
+    pushEpoch(e);
+    m.completedAtS = reached;
+    return m;
+}
+
+}  // namespace vrcm

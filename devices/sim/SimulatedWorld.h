@@ -1,0 +1,200 @@
+#pragma once
+// The simulated world of ../shared/contract.md: a robot with exactly the contract's kinematics,
+//
+//   T_tracker_sensor = T_base * Trans(S q) * T_arm * Rx(alpha) * Ry(beta) * T_rcm_sensor,
+//
+// a tracker with the scenario's noise, rate, latency and dropouts, a simulated clock, and the
+// ground truth. SimulatedWorld owns everything; SimulatedTracker and SimulatedRobot are its
+// two device faces (the same Tracker and Robot interfaces as real devices), GroundTruth its
+// hidden face for metrics and tests.
+//
+// Frames: every pose and point reported is in the tracker frame unless named otherwise.
+// Joints (GroundTruth::joints()) are TRUE values: q in nominal mm (commanded increments
+// accumulated with their execution errors), alpha/beta in true degrees, depth in true mm.
+// Limits are checked against the true value a motion would reach; a motion that would leave a
+// range is refused and nothing moves (not clipped).
+//
+// Time: a motion takes robot.step_time_s of simulated time and its effect is instantaneous at
+// its completion time (the joints are piecewise constant in time). The tracker acquires sample
+// k at t_k = k / rate_hz and delivers it at t_k + latency, reporting the pose in effect at t_k.
+// nextSample() returns the first sample not yet returned whose delivery time is at or after
+// the present, advancing the clock to that delivery time. A dropped sample is reported as
+// OUT_OF_VIEW with no pose.
+//
+// Randomness: one seed drives everything through separate std::mt19937_64 streams (tracker
+// noise, dropouts, execution errors, hand-held motions). Every sample index draws the same
+// numbers (1 dropout, 6 noise, 4 hand-motion) whether it is returned or skipped, so sample k's
+// noise depends only on the seed and k; the same scenario, seed and sequence of calls give
+// bit-identical results.
+//
+// Threads: one controlling thread drives the devices; stop(), lifecycle requests, clock reads
+// and GroundTruth reads are safe from any other thread.
+#include <atomic>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+
+#include "devices/Clock.h"
+#include "devices/GroundTruth.h"
+#include "devices/Robot.h"
+#include "devices/files/Scenario.h"
+#include "devices/Tracker.h"
+
+namespace vrcm {
+
+// ---- the contract's forward kinematics (pure functions of the robot spec) -------------------
+// R_base * S: tracker mm per commanded mm.
+Matrix3d simStageMatrix(const RobotSpec& r);
+// T_base * Trans(S q) * T_arm * Rx(alpha) * Ry(beta).
+Pose simRcmToTracker(const RobotSpec& r, const JointValues& j);
+// T_tracker_sensor.
+Pose simSensorToTracker(const RobotSpec& r, const JointValues& j);
+// Needle tip / base in the RCM frame at depth d: tip + d u, base + d u.
+Vector3d simTipInRcm(const RobotSpec& r, double depthMm);
+Vector3d simBaseInRcm(const RobotSpec& r, double depthMm);
+// Unit needle axis u = (tip - base) / |tip - base| in the RCM frame.
+Vector3d simAxisInRcm(const RobotSpec& r);
+// Scenario start joints (start_mm, start_deg, depth 0).
+JointValues simStartJoints(const RobotSpec& r);
+
+// Hand-held motions for calibration (the tool taken off the robot and moved by a person, as
+// PLUS's fake tracker does in its pivot-calibration mode). Each tracker sample acquired while a
+// hand-held motion is under way sees a new, random pose of the tool.
+struct HandHeldPivotMotion {
+    // The needle tip stays in a divot at the tip's present true position; the tool's
+    // orientation is the present one rotated by a random rotation whose angle is uniform in
+    // volume up to maxTiltDeg (random axis).
+    double maxTiltDeg = 30.0;
+};
+struct HandHeldSpinMotion {
+    // The tool spins about the needle's present line (through the tip, along the axis) by a
+    // random angle uniform in [-maxSpinDeg, maxSpinDeg].
+    double maxSpinDeg = 180.0;
+};
+
+class SimulatedWorld;
+
+// The tracker face: reports the sensor on the tool holder (tool "NeedleToTracker").
+// Readable when Connected or Enabled; nextSample() returns nullopt when Disconnected/Fault.
+class SimulatedTracker : public Tracker {
+public:
+    DeviceState state() const override { return state_.load(); }
+    DeviceAnswer request(DeviceRequest r) override;
+    std::string toolName() const override { return "NeedleToTracker"; }
+    std::optional<TrackerSample> nextSample(double timeoutS) override;
+
+private:
+    friend class SimulatedWorld;
+    explicit SimulatedTracker(SimulatedWorld& w) : world_(w) {}
+    SimulatedWorld& world_;
+    std::atomic<DeviceState> state_{DeviceState::Disconnected};
+};
+
+// The robot face: relative motions, refused unless Enabled, refused at the limits.
+class SimulatedRobot : public Robot {
+public:
+    DeviceState state() const override { return state_.load(); }
+    DeviceAnswer request(DeviceRequest r) override;
+    MotionResult moveStage(const Vector3d& dqMm) override;
+    MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
+    MotionResult insert(double dDepthMm) override;
+    void stop() override;
+
+private:
+    friend class SimulatedWorld;
+    explicit SimulatedRobot(SimulatedWorld& w) : world_(w) {}
+    MotionResult refusalForState() const;
+    SimulatedWorld& world_;
+    std::atomic<DeviceState> state_{DeviceState::Disconnected};
+    std::atomic<unsigned> stopGeneration_{0};
+};
+
+class SimulatedWorld : public GroundTruth {
+public:
+    // seed overrides scenario.seed when given.
+    explicit SimulatedWorld(const Scenario& scenario,
+                            std::optional<unsigned long long> seed = std::nullopt);
+    SimulatedWorld(const SimulatedWorld&) = delete;
+    SimulatedWorld& operator=(const SimulatedWorld&) = delete;
+    ~SimulatedWorld() override;
+
+    const Scenario& scenario() const { return scenario_; }
+    unsigned long long seed() const { return seed_; }
+    SimClock& clock() { return clock_; }
+    const SimClock& clock() const { return clock_; }
+    SimulatedTracker& tracker() { return tracker_; }
+    SimulatedRobot& robot() { return robot_; }
+
+    // Convenience: connect both devices and enable the robot (and the tracker).
+    void connectAndEnable();
+
+    // Hand-held calibration motions start now and last until endHandHeld(), which puts the
+    // tool back on the robot exactly as it was mounted. The robot is not seen meanwhile.
+    void beginHandHeldPivot(const HandHeldPivotMotion& m = {});
+    void beginHandHeldSpin(const HandHeldSpinMotion& m = {});
+    void endHandHeld();
+    bool handHeld() const;
+    // The divot point of the present (or last) hand-held pivot motion, tracker frame.
+    Vector3d divotPointMm() const;
+
+    // Number of tracker samples drawn so far (returned or skipped).
+    long long samplesDrawn() const;
+
+    // GroundTruth
+    Pose sensorToTracker() const override;
+    Pose rcmToTracker() const override;
+    Vector3d tipInTracker() const override;
+    Vector3d baseInTracker() const override;
+    Vector3d axisInTracker() const override;
+    JointValues joints() const override;
+    Matrix3d stageMatrix() const override;
+    ToolCalibration trueTool() const override;
+
+private:
+    friend class SimulatedTracker;
+    friend class SimulatedRobot;
+
+    enum class Mode { Robot, Pivot, Spin };
+    struct Epoch {
+        double tS = 0.0;         // effective from this simulated time
+        JointValues joints;
+        Mode mode = Mode::Robot;
+        Pose handCenter = Pose::Identity();  // sensorToTracker when the hand motion began
+        Vector3d tipInSensor = Vector3d::Zero();
+        Vector3d axisInSensor = Vector3d::UnitZ();
+        double handRangeDeg = 0.0;
+    };
+
+    const Epoch& epochAt(double tS) const;       // requires mutex_
+    void pushEpoch(const Epoch& e);               // requires mutex_
+    void prune();                                 // requires mutex_
+    void beginHandHeld(Mode mode, double rangeDeg);
+    std::optional<TrackerSample> nextSample(double timeoutS);
+    // Executes a motion to `target` (already checked) over step_time_s; handles stop().
+    MotionResult executeMotion(std::unique_lock<std::mutex>& lock, const JointValues& target,
+                               unsigned stopGeneration);
+
+    Scenario scenario_;
+    unsigned long long seed_;
+    SimClock clock_;
+    SimulatedTracker tracker_;
+    SimulatedRobot robot_;
+
+    mutable std::mutex mutex_;
+    std::deque<Epoch> history_;  // increasing tS; back() is the present state
+    Vector3d divot_ = Vector3d::Zero();
+
+    std::mt19937_64 noiseRng_, dropoutRng_, executionRng_, handRng_;
+    std::normal_distribution<double> noiseNormal_{0.0, 1.0};
+    std::normal_distribution<double> executionNormal_{0.0, 1.0};
+    std::normal_distribution<double> handNormal_{0.0, 1.0};
+    std::uniform_real_distribution<double> dropoutUniform_{0.0, 1.0};
+    std::uniform_real_distribution<double> handUniform_{0.0, 1.0};
+
+    long long nextDraw_ = 0;       // index of the next sample whose random numbers are drawn
+    long long lastReturned_ = -1;  // index of the last sample returned
+};
+
+}  // namespace vrcm

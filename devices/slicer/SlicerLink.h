@@ -1,0 +1,115 @@
+#pragma once
+// A live link to 3D Slicer (OpenIGTLinkIF module, connector in client mode to this host and
+// port): an OpenIGTLink server that streams
+//   TRANSFORM "NeedleToTracker"  the needle pose (needle to tracker frame, mm),
+//   POINT     "Entry", "Target"  the plan's points (green / red, tracker frame, mm),
+//   STRING    "RunStatus"        the run status as one line of text,
+//   STATUS    "RunStatus"        the same as a STATUS (error name = phase, text = detail).
+// publish*() never blocks the caller: it stores the latest value of each item and a sender
+// thread delivers it to every client, coalescing updates a slow client could not take; a
+// client that connects later receives the latest of each item at once. A client that stops
+// reading is dropped; anything malformed a client sends drops that client only. Binds
+// 127.0.0.1 unless told otherwise. Header version 1 by default (every OpenIGTLink peer reads
+// it); version 2 adds PLUS's TransformStatus metadata to the needle pose.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <list>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control/geometry/Geometry.h"
+#include "control/workflow/RunTypes.h"
+#include "devices/igtl/IgtlSocket.h"
+#include "devices/Tracker.h"
+
+namespace vrcm {
+
+struct SlicerLinkConfig {
+    std::string host = "127.0.0.1";
+    int port = 18945;  // 0: any free port (see port()); 18944 is left to the tracker
+    std::string needleName = "NeedleToTracker";
+    std::string entryName = "Entry";
+    std::string targetName = "Target";
+    std::string statusName = "RunStatus";
+    std::uint16_t headerVersion = 1;
+    double sendTimeoutS = 1.0;  // a client that takes no data for this long is dropped
+    std::size_t maxClients = 8;
+};
+
+// "[HOST:]PORT" (host 127.0.0.1 when absent; port 0 picks a free one) as given to
+// --slicer-link; throws std::invalid_argument naming the text.
+SlicerLinkConfig slicerLinkConfig(const std::string& hostPort);
+
+class SlicerLink {
+public:
+    explicit SlicerLink(SlicerLinkConfig cfg = {});
+    ~SlicerLink();
+    SlicerLink(const SlicerLink&) = delete;
+    SlicerLink& operator=(const SlicerLink&) = delete;
+
+    void start();  // binds and serves in the background; throws NetError
+    void stop();   // delivers the latest items to the clients (at most 1 s), then closes
+    bool running() const { return running_.load(); }
+    int port() const { return port_; }
+    std::size_t clientCount() const;
+    std::uint64_t messagesSent() const { return sent_.load(); }
+
+    // The needle pose at device time timeS; a pose whose status is not OK is sent only with
+    // header version 2 (as status metadata), never as if it were valid.
+    void publishNeedle(const Pose& needleToTracker, ToolStatus status, double timeS);
+    void publishPlan(const Vector3d& entryMm, const Vector3d& targetMm);
+    // phase: a short word such as "calibrating", "aligning", "inserting", "done", "stopped"
+    // (the STATUS error name, at most 20 characters); ok = false sends an error status code.
+    void publishStatus(const std::string& phase, const std::string& detail, bool ok = true);
+
+    // A run's progress as the controller sees it: the needle pose from the last reading
+    // (needle frame: origin at the measured tip, +z along the needle from base to tip), and
+    // the status (phase, step counts, heuristic; the end status and message when finished).
+    void publishStep(const StepEvent& e);
+    // The needle frame used by publishStep: origin at the tip, +z = direction (unit), x and y
+    // completing a right-handed frame by the smallest rotation from the tracker's z axis.
+    static Pose needleFrame(const Vector3d& tipMm, const Vector3d& direction);
+
+    std::function<void(const std::string&)> log;
+
+private:
+    struct Client {
+        TcpConnection conn;
+        std::thread reader;
+        std::atomic<bool> done{false};
+        std::map<std::string, std::uint64_t> sentVersion;
+    };
+    struct Item {
+        std::vector<std::uint8_t> bytes;
+        std::uint64_t version = 0;
+    };
+    void put(const std::string& key, std::vector<std::uint8_t> bytes);
+    void acceptLoop();
+    void senderLoop();
+    void readerLoop(Client* c);
+    void emit(const std::string& line);
+
+    SlicerLinkConfig cfg_;
+    TcpListener listener_;
+    int port_ = 0;
+    std::atomic<bool> running_{false};
+    std::atomic<bool> stop_{false};
+    std::thread acceptThread_;
+    std::thread senderThread_;
+    mutable std::mutex mu_;
+    std::condition_variable cv_;
+    std::condition_variable flushed_;  // the sender found nothing left to send
+    std::map<std::string, Item> latest_;
+    std::uint64_t version_ = 0;
+    std::list<std::unique_ptr<Client>> clients_;
+    std::atomic<std::uint64_t> sent_{0};
+    std::mutex logMu_;
+};
+
+}  // namespace vrcm

@@ -1,0 +1,85 @@
+#pragma once
+// Study engines shared by the command line (`vrcm run`, `table1`, `montecarlo`) and the GUI:
+// one simulated run of a scenario end to end (simulated world, calibrations, RunSession), many
+// seeded runs spread over threads with summary statistics, and the article's Table I with our
+// figures beside it. All metrics come from the simulator's ground truth.
+#include <array>
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/workflow/RunTypes.h"
+#include "devices/files/Scenario.h"
+
+namespace vrcm {
+
+// --calibration simulate (pivot, spin and stage calibrations in the simulated world with the
+// scenario's tracker noise) or ideal (the true tool transform and stage matrix).
+enum class CalibrationMode { Simulate, Ideal };
+const char* toString(CalibrationMode m);
+std::optional<CalibrationMode> calibrationFromString(const std::string& s);
+
+struct SimulatedRun {
+    RunResult result;
+    double calibrationSimTimeS = 0.0;  // simulated time the calibrations took (not in the run's)
+};
+
+// Runs `params` on the scenario in a fresh SimulatedWorld seeded with `seed` (the scenario's
+// own seed when absent). Throws std::invalid_argument for unusable parameters. A refused
+// calibration gives status calibration-failed with its reason.
+SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
+                          CalibrationMode calibration, std::optional<unsigned long long> seed,
+                          const std::function<void(const StepEvent&)>& onEvent = {});
+
+// ---- Monte Carlo ---------------------------------------------------------------------------
+
+struct Statistic {
+    double mean = 0.0, sd = 0.0, median = 0.0, p95 = 0.0, min = 0.0, max = 0.0;
+    int n = 0;
+};
+Statistic summarize(std::vector<double> values);
+
+struct MonteCarloResult {
+    std::vector<RunResult> runs;     // in trial order (trial i used seed baseSeed + i)
+    int ok = 0;                      // runs with status ok
+    Statistic angleErrorDeg, entryErrorMm, targetDisplacementMm, rotationSteps,
+        translationSteps, simTimeS, computeTimeMs;
+    double wallTimeS = 0.0;
+    int threads = 1;
+};
+// `threads` <= 0: std::thread::hardware_concurrency(). progress(done, total) is called from
+// worker threads (serialised) as trials finish. Statistics are over the runs with status ok.
+MonteCarloResult runMonteCarlo(const Scenario& scenario, const RunParameters& params,
+                               CalibrationMode calibration, int trials,
+                               unsigned long long baseSeed, int threads,
+                               const std::function<void(int, int)>& progress = {});
+
+// ---- Table I -------------------------------------------------------------------------------
+
+// The article's published figures (Boctor et al. 2004, Table I) for one set and workflow.
+struct ArticleFigures {
+    double initialAngleDeg = 0.0;
+    double initialDisplacementMm = 0.0;
+    int rotation = 0;         // Align/Move, Virtual RCM; Hybrid: coarse
+    int fineRotation = 0;     // Hybrid only
+    int translation = 0;
+    double angleErrorDeg = 0.0;
+    double targetDisplacementMm = 0.0;
+};
+ArticleFigures articleTable1(int set /* 1..3 */, WorkflowKind workflow);
+
+struct Table1Cell {
+    int set = 1;
+    WorkflowKind workflow = WorkflowKind::AlignMove;
+    ArticleFigures article;
+    MonteCarloResult ours;
+    Statistic coarseRotation, fineRotation, initialAngleDeg, initialDisplacementMm;
+};
+// The three sets (scenarios table1-set1..3) x the three workflows, N seeded trials each.
+std::vector<Table1Cell> runTable1(const RunParameters& params, CalibrationMode calibration,
+                                  int trials, unsigned long long baseSeed, int threads,
+                                  const std::function<void(int, int)>& progress = {});
+
+}  // namespace vrcm

@@ -1,0 +1,121 @@
+// The planner on OpenIGTLink devices chosen by URL in the Devices panel: vrcm-sim-server
+// serves the default scenario's tracker and robot on 127.0.0.1 (ports it picks), the planner
+// connects with typed URLs, loads a calibration file, runs Hybrid and shows the result. No
+// truth crosses the wire, so the results show the run's status and steps, not true errors.
+#include <gtest/gtest.h>
+
+#include <QComboBox>
+#include <QFile>
+#include <QLineEdit>
+#include <QProcess>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include "app/planner/CalibrationStore.h"
+#include "app/planner/DeviceHub.h"
+#include "app/planner/MainWindow.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
+#include "widgets/panels/CalibrationPanel.h"
+#include "widgets/panels/DevicesPanel.h"
+#include "widgets/panels/ResultsPanel.h"
+#include "widgets/panels/WorkflowPanel.h"
+
+Q_DECLARE_METATYPE(vrcm::RunResult)
+
+namespace {
+constexpr int kTimeoutMs = 120000;  // safety net only
+}
+
+TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
+    QTemporaryDir dir;
+    const QString portFile = dir.filePath("ports");
+    QProcess server;
+    server.setProgram(QString(VRCM_BINARY_DIR) + "/app/vrcm-sim-server");
+    server.setArguments({"--scenario", "default", "--tracker-port", "0", "--robot-port", "0", "--port-file", portFile,
+                         "--pace", "lockstep", "--quiet"});
+    server.start();
+    ASSERT_TRUE(server.waitForStarted(10000)) << server.errorString().toStdString();
+    QString trackerPort, robotPort;
+    ASSERT_TRUE(QTest::qWaitFor([&] {
+        QFile f(portFile);
+        if (!f.open(QIODevice::ReadOnly)) return false;
+        for (const QString& line : QString::fromUtf8(f.readAll()).split('\n')) {
+            if (line.startsWith("tracker=")) trackerPort = line.mid(8).trimmed();
+            if (line.startsWith("robot=")) robotPort = line.mid(6).trimmed();
+        }
+        return !trackerPort.isEmpty() && !robotPort.isEmpty();
+    }, kTimeoutMs));
+
+    // The true tool and stage of the scenario, as a calibration file.
+    const vrcm::Scenario scenario = vrcm::loadScenario("default");
+    vrcm::CalibrationStore truth;
+    {
+        vrcm::SimulatedWorld world(scenario);
+        const vrcm::ToolCalibration tool = world.trueTool();
+        truth.tip = tool.tipInSensorMm;
+        truth.axis = tool.axisInSensor();
+        truth.stage = vrcm::StageCalibration{world.stageMatrix()};
+    }
+    const QString calPath = dir.filePath("calibration.json");
+    {
+        QFile f(calPath);
+        ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+        f.write(truth.toJson());
+    }
+
+    vrcm::MainWindow w;
+    w.resize(1280, 900);
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+    w.setScenario(scenario);
+    qRegisterMetaType<vrcm::RunResult>();
+    QSignalSpy connected(&w, &vrcm::MainWindow::devicesConnected);
+    QSignalSpy finished(&w, &vrcm::MainWindow::runFinished);
+
+    w.showModule("Devices");
+    QTest::mouseClick(w.findChild<QPushButton*>("disconnectDevices"), Qt::LeftButton);
+    auto* trackerUrl = w.findChild<QLineEdit*>("trackerUrl");
+    auto* robotUrl = w.findChild<QLineEdit*>("robotUrl");
+    // A bad URL first: refused with a message naming it, nothing connected.
+    trackerUrl->setText("igtl://127.0.0.1:notaport");
+    robotUrl->setText("igtl://127.0.0.1:" + robotPort);
+    QTest::mouseClick(w.findChild<QPushButton*>("connectDevices"), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return connected.count() == 1; }, kTimeoutMs));
+    EXPECT_FALSE(connected.last().at(0).toBool());
+    EXPECT_TRUE(connected.last().at(1).toString().contains("notaport")) << connected.last().at(1).toString().toStdString();
+    EXPECT_FALSE(w.devices().connected());
+
+    trackerUrl->setText("igtl://127.0.0.1:" + trackerPort + "?mode=poll");
+    QTest::mouseClick(w.findChild<QPushButton*>("connectDevices"), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return connected.count() == 2; }, kTimeoutMs));
+    ASSERT_TRUE(connected.last().at(0).toBool()) << connected.last().at(1).toString().toStdString();
+    EXPECT_FALSE(w.devices().simulated());
+
+    // No ideal calibration without the simulator; a calibration file instead.
+    EXPECT_FALSE(w.findChild<QWidget*>("calibrationIdeal")->isEnabled());
+    EXPECT_FALSE(w.calibrationPanel()->isReady());
+    ASSERT_EQ(w.loadCalibration(calPath), "");
+    EXPECT_TRUE(w.calibrationPanel()->isReady());
+
+    w.workflowPanel()->setWorkflow("hybrid");
+    w.workflowPanel()->setStrategy("jacobian");
+    w.workflowPanel()->setConfirmInsertion(false);
+    QTest::mouseClick(w.workflowPanel()->runButton(), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
+    const auto r = finished.first().at(0).value<vrcm::RunResult>();
+    EXPECT_EQ(r.status, vrcm::RunStatus::Ok) << r.message;
+    EXPECT_FALSE(r.haveTruth);
+    EXPECT_EQ(r.steps.insertion, 1);
+    QTableWidget* table = w.resultsPanel()->table();
+    ASSERT_EQ(table->rowCount(), 1);
+    EXPECT_EQ(table->item(0, 4)->text(), "ok");
+    EXPECT_EQ(table->item(0, 8)->text(), QString::fromUtf8("–")) << "no true error without the truth";
+
+    w.close();
+    server.terminate();
+    EXPECT_TRUE(server.waitForFinished(10000));
+}

@@ -1,0 +1,171 @@
+// Noise-free convergence of every workflow x strategy (x heuristic where it applies) on many
+// seeded random geometries: non-orthogonal scaled stage axes, a passive arm offset, the needle
+// off the fulcrum, rotation-stage scale errors. With exact readings and exact calibrations
+// the only error left is the strategies' termination tolerance, so the tolerances here are
+// tight and derived from it.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "control/workflow/PlacementWorkflow.h"
+#include "tests/control/workflow/test_workflow_model.h"
+
+using namespace vrcm;
+using namespace vrcm::test;
+
+namespace {
+
+RunParameters tightParameters(WorkflowKind wk, StrategyKind sk, HeuristicKind hk) {
+    RunParameters p;
+    p.workflow = wk;
+    p.strategy = sk;
+    p.heuristic = hk;
+    p.fixed.halvings = 20;           // final increment 1 deg / 2^20 ~ 1e-6 deg
+    p.adaptive.minDeg = 1e-7;
+    p.jacobian.toleranceDeg = 1e-8;
+    p.entryToleranceMm = 1e-6;
+    p.maxRotationSteps = 5000;
+    return p;
+}
+
+struct Case {
+    WorkflowKind w;
+    StrategyKind s;
+    HeuristicKind h;
+};
+
+std::string name(const Case& c) {
+    return std::string(toString(c.w)) + "/" + toString(c.s) + "/" + toString(c.h);
+}
+
+std::vector<Case> allCases() {
+    std::vector<Case> v;
+    for (WorkflowKind w : allWorkflows())
+        for (StrategyKind s : allStrategies())
+            for (HeuristicKind h : allHeuristics()) {
+                if (w == WorkflowKind::AlignMove && h == HeuristicKind::Distance) continue;
+                v.push_back({w, s, h});
+            }
+    return v;
+}
+
+}  // namespace
+
+TEST(WorkflowConvergence, EveryWorkflowAndStrategyConvergesNoiseFree) {
+    for (const Case& c : allCases()) {
+        std::mt19937_64 rng(2024);
+        for (int trial = 0; trial < 12; ++trial) {
+            ModelRobot w;
+            Plan plan;
+            const double initial = randomGeometry(rng, w, plan, 5.0, 60.0);
+            const RunParameters p = tightParameters(c.w, c.s, c.h);
+            std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
+            const DriveLog log = drive(*wf, w, plan);
+            SCOPED_TRACE(name(c) + " trial " + std::to_string(trial) + " initial " +
+                         std::to_string(initial) + " deg");
+            ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+            EXPECT_TRUE(log.finished.converged);
+            // Strategy tolerances are ~1e-6 deg; allow the coupling of the two joints a
+            // factor of 100 (the error left is a few final increments at most).
+            EXPECT_LT(log.angleAtEndDeg, 1e-4);
+            // Exact stage calibration and exact readings: the tip lands on the entry.
+            if (c.w != WorkflowKind::AlignMove) {
+                EXPECT_LT(log.entryErrorAtAlignmentEndMm, 1e-6);
+            } else {
+                EXPECT_LT(log.entryErrorAtAlignmentEndMm, 1e-9);
+            }
+            // Insertion along the (nearly exact) axis by the measured depth.
+            EXPECT_LT(log.targetDisplacementMm, 1e-6 + 1e-4 * kPi / 180.0 * plan.depthMm());
+        }
+    }
+}
+
+TEST(WorkflowConvergence, MotionAccountingMatchesTheRequestsIssued) {
+    for (const Case& c : allCases()) {
+        std::mt19937_64 rng(77);
+        ModelRobot w;
+        Plan plan;
+        randomGeometry(rng, w, plan, 10.0, 40.0);
+        RunParameters p;
+        p.workflow = c.w;
+        p.strategy = c.s;
+        p.heuristic = c.h;
+        std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
+        const DriveLog log = drive(*wf, w, plan);
+        SCOPED_TRACE(name(c));
+        ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+        const StepCounts s = wf->progress().steps;
+        EXPECT_EQ(s.rotation, log.rotations);
+        EXPECT_EQ(s.translation, log.translations);
+        EXPECT_EQ(s.insertion, log.insertions);
+        EXPECT_EQ(s.readings, log.readings);
+        EXPECT_GE(s.insertion, 1);
+        EXPECT_LE(s.insertion, 2);  // one insertion, at most one correction
+        if (c.w == WorkflowKind::AlignMove) {
+            EXPECT_EQ(s.translation, 1);  // the single move to the entry
+            EXPECT_EQ(s.coarseRotation, s.rotation);
+        }
+        if (c.w == WorkflowKind::VirtualRcm) {
+            // One compensation per rotation at most, plus the approach and final checks.
+            EXPECT_LE(s.translation, s.rotation + p.maxEntryMoves + 2 + 3);
+            EXPECT_EQ(s.coarseRotation, 0);
+        }
+        if (c.w == WorkflowKind::Hybrid) {
+            EXPECT_GT(s.coarseRotation, 0);
+        }
+    }
+}
+
+TEST(WorkflowConvergence, ExcursionBoundHoldsAtEveryStepNearTheEntry) {
+    // Ground truth checked after every motion of the Virtual RCM phases, on geometries whose
+    // lever (tip distance from the rotation axes) varies, with the default 2 mm bound and a
+    // tighter 0.5 mm one.
+    for (double bound : {2.0, 0.5}) {
+        for (WorkflowKind wk : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
+            for (StrategyKind sk : allStrategies()) {
+                std::mt19937_64 rng(99);
+                for (int trial = 0; trial < 8; ++trial) {
+                    ModelRobot w;
+                    Plan plan;
+                    randomGeometry(rng, w, plan, 5.0, 45.0);
+                    RunParameters p;
+                    p.workflow = wk;
+                    p.strategy = sk;
+                    p.excursionBoundMm = bound;
+                    p.maxRotationSteps = 5000;  // a tight bound means many small steps
+                    std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
+                    double worst = 0.0;
+                    bool started = false;
+                    const DriveLog log = drive(*wf, w, plan, [&](const std::string& phase, const ModelRobot& m) {
+                        if (phase == "fine" || phase == "final") started = true;
+                        if (started && phase != "insert" && phase != "done")
+                            worst = std::max(worst, (m.tip() - plan.entryMm).norm());
+                    });
+                    SCOPED_TRACE(std::string(toString(wk)) + "/" + toString(sk) + " bound " +
+                                 std::to_string(bound) + " trial " + std::to_string(trial));
+                    ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+                    EXPECT_LE(worst, bound);
+                    EXPECT_GT(worst, 0.0);
+                }
+            }
+        }
+    }
+}
+
+TEST(WorkflowConvergence, JacobianHybridNeedsFewRotationsUpTo60Degrees) {
+    std::mt19937_64 rng(5);
+    int worst = 0;
+    for (int trial = 0; trial < 30; ++trial) {
+        ModelRobot w;
+        Plan plan;
+        randomGeometry(rng, w, plan, 40.0, 60.0);
+        RunParameters p;  // defaults: hybrid + jacobian + cross
+        std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
+        const DriveLog log = drive(*wf, w, plan);
+        ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+        worst = std::max(worst, log.rotations);
+        EXPECT_LT(log.angleAtEndDeg, p.jacobian.toleranceDeg * 10);
+    }
+    EXPECT_LE(worst, 10);
+}

@@ -1,0 +1,290 @@
+// RunSession against the simulated world: motion accounting checked at the Robot interface,
+// the excursion bound checked against ground truth at every step near the patient (with
+// tracker noise), dropouts and occlusion ending as tracker-lost, refused motions ending with
+// their reason, stop and E-stop from another thread, determinism per seed.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "devices/sim/CalibrationSimulated.h"
+#include "devices/session/RunSession.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
+#include "devices/studies/Study.h"
+
+using namespace vrcm;
+
+namespace {
+
+// Forwards to a robot and counts what reaches it.
+class CountingRobot : public Robot {
+public:
+    explicit CountingRobot(Robot& r) : r_(r) {}
+    DeviceState state() const override { return r_.state(); }
+    DeviceAnswer request(DeviceRequest q) override { return r_.request(q); }
+    MotionResult moveStage(const Vector3d& dq) override {
+        ++stage;
+        return r_.moveStage(dq);
+    }
+    MotionResult rotate(double a, double b) override {
+        ++rotations;
+        return r_.rotate(a, b);
+    }
+    MotionResult insert(double d) override {
+        ++insertions;
+        return r_.insert(d);
+    }
+    void stop() override { r_.stop(); }
+    std::atomic<int> stage{0}, rotations{0}, insertions{0};
+
+private:
+    Robot& r_;
+};
+
+// A tracker that goes out of view for good after `okSamples` samples (an occlusion).
+class OccludedTracker : public Tracker {
+public:
+    OccludedTracker(Tracker& t, int okSamples) : t_(t), left_(okSamples) {}
+    DeviceState state() const override { return t_.state(); }
+    DeviceAnswer request(DeviceRequest r) override { return t_.request(r); }
+    std::string toolName() const override { return t_.toolName(); }
+    std::optional<TrackerSample> nextSample(double timeoutS) override {
+        std::optional<TrackerSample> s = t_.nextSample(timeoutS);
+        if (s && left_-- <= 0) {
+            s->status = ToolStatus::OutOfView;
+            s->sensorToTracker = Pose::Identity();
+        }
+        return s;
+    }
+
+private:
+    Tracker& t_;
+    int left_;
+};
+
+Plan planOf(const Scenario& s) {
+    Plan p;
+    p.entryMm = s.plan.entryMm;
+    p.targetMm = s.plan.targetMm;
+    return p;
+}
+
+}  // namespace
+
+TEST(RunSession, HybridRunIsOkAndEveryMotionIsCounted) {
+    const Scenario sc = loadScenario("default");
+    for (unsigned long long seed : {1ull, 2ull, 3ull}) {
+        SimulatedWorld world(sc, seed);
+        world.connectAndEnable();
+        const CalibrationSet cal = idealCalibrations(world);
+        CountingRobot robot(world.robot());
+        RunParameters p;
+        RunSession s(world.tracker(), robot, planOf(sc), cal.tool, cal.stage, p, &world, &world.clock(), sc.name);
+        int events = 0, lastRot = 0;
+        const RunResult r = s.run([&](const StepEvent& e) {
+            EXPECT_EQ(e.index, events++);
+            EXPECT_GE(e.steps.rotation, lastRot);
+            lastRot = e.steps.rotation;
+            EXPECT_TRUE(e.haveTruth);
+        });
+        ASSERT_EQ(r.status, RunStatus::Ok) << r.message;
+        EXPECT_TRUE(r.converged);
+        EXPECT_EQ(r.steps.rotation, robot.rotations.load());
+        EXPECT_EQ(r.steps.translation, robot.stage.load());
+        EXPECT_EQ(r.steps.insertion, robot.insertions.load());
+        EXPECT_GE(r.steps.insertion, 1);
+        // Metrics are the ground truth's.
+        EXPECT_NEAR(r.finalAngleErrorDeg, angleErrorDeg(world.axisInTracker(), planOf(sc)), 1e-12);
+        EXPECT_NEAR(r.finalTargetDisplacementMm, (world.tipInTracker() - sc.plan.targetMm).norm(), 1e-12);
+        EXPECT_NEAR(r.initialAngleErrorDeg, 20.0, 0.01);  // the default scenario's design
+        EXPECT_GT(r.simTimeS, 0.0);
+        EXPECT_TRUE(s.finished());
+        const StepEvent again = s.step();
+        EXPECT_TRUE(again.finished);
+        EXPECT_EQ(again.status, RunStatus::Ok);
+    }
+}
+
+TEST(RunSession, SameSeedSameRun) {
+    const Scenario sc = loadScenario("table1-set2");
+    RunParameters p;
+    const RunResult a = runSimulated(sc, p, CalibrationMode::Simulate, 5).result;
+    const RunResult b = runSimulated(sc, p, CalibrationMode::Simulate, 5).result;
+    const RunResult c = runSimulated(sc, p, CalibrationMode::Simulate, 6).result;
+    EXPECT_EQ(a.status, RunStatus::Ok);
+    EXPECT_EQ(a.steps.rotation, b.steps.rotation);
+    EXPECT_EQ(a.steps.samples, b.steps.samples);
+    EXPECT_EQ(a.finalAngleErrorDeg, b.finalAngleErrorDeg);
+    EXPECT_EQ(a.finalTargetDisplacementMm, b.finalTargetDisplacementMm);
+    EXPECT_EQ(a.simTimeS, b.simTimeS);
+    EXPECT_NE(a.finalTargetDisplacementMm, c.finalTargetDisplacementMm);
+}
+
+TEST(RunSession, ExcursionBoundHoldsAtEveryStepWithTrackerNoise) {
+    // Ground truth after every step of the phases near the patient. The controller estimates
+    // the tip's offset and lever from noisy readings with a 2-standard-error margin and a 1.25
+    // safety factor, so with these seeds the bound must hold at every step.
+    for (const char* name : {"default", "skewed"}) {
+        const Scenario sc = loadScenario(name);
+        for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
+            for (StrategyKind st : allStrategies()) {
+                for (unsigned long long seed : {1ull, 2ull}) {
+                    RunParameters p;
+                    p.workflow = w;
+                    p.strategy = st;
+                    double worst = 0.0;
+                    bool near = false;
+                    const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, seed, [&](const StepEvent& e) {
+                        if (e.phase == "fine" || e.phase == "final") near = true;
+                        if (near && e.steps.insertion == 0) worst = std::max(worst, e.trueTipToEntryMm);
+                    }).result;
+                    SCOPED_TRACE(std::string(name) + " " + toString(w) + " " + toString(st) + " seed " +
+                                 std::to_string(seed));
+                    ASSERT_EQ(r.status, RunStatus::Ok) << r.message;
+                    EXPECT_TRUE(near);
+                    EXPECT_LE(worst, p.excursionBoundMm);
+                }
+            }
+        }
+    }
+}
+
+TEST(RunSession, DropoutsAreSkippedAndPermanentLossEndsTheRun) {
+    Scenario sc = loadScenario("default");
+    RunParameters p;
+    sc.tracker.dropoutProbability = 0.3;  // samples out of view are skipped
+    EXPECT_EQ(runSimulated(sc, p, CalibrationMode::Ideal, 1).result.status, RunStatus::Ok);
+
+    sc.tracker.dropoutProbability = 1.0;  // never visible
+    const RunResult lost = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
+    EXPECT_EQ(lost.status, RunStatus::TrackerLost);
+    EXPECT_EQ(lost.steps.rotation, 0);
+    EXPECT_GE(lost.simTimeS, p.sensing.timeoutS);  // it waited for the timeout first
+
+    // Occlusion in the middle of the run.
+    sc.tracker.dropoutProbability = 0.0;
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    const CalibrationSet cal = idealCalibrations(world);
+    OccludedTracker tracker(world.tracker(), 40);
+    RunSession s(tracker, world.robot(), planOf(sc), cal.tool, cal.stage, p, &world, &world.clock());
+    const RunResult r = s.run();
+    EXPECT_EQ(r.status, RunStatus::TrackerLost);
+    EXPECT_GT(r.steps.rotation, 0);
+    EXPECT_EQ(r.steps.insertion, 0);
+}
+
+TEST(RunSession, RefusedMotionsEndWithTheirReason) {
+    Scenario sc = loadScenario("default");
+    RunParameters p;
+    // A stage that cannot reach the entry: the approach move is refused.
+    for (int i = 0; i < 3; ++i) sc.robot.stage.limitsMm[static_cast<size_t>(i)] = Range{sc.robot.stage.startMm(i) - 2.0, sc.robot.stage.startMm(i) + 2.0};
+    const RunResult limit = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
+    EXPECT_EQ(limit.status, RunStatus::Limit);
+    EXPECT_FALSE(limit.message.empty());
+    EXPECT_EQ(limit.steps.insertion, 0);
+
+    // A robot that is connected but not enabled refuses every motion.
+    const Scenario good = loadScenario("default");
+    SimulatedWorld world(good, 1);
+    world.tracker().request(DeviceRequest::Connect);
+    world.tracker().request(DeviceRequest::Enable);
+    world.robot().request(DeviceRequest::Connect);
+    const CalibrationSet cal = idealCalibrations(world);
+    RunSession s(world.tracker(), world.robot(), planOf(good), cal.tool, cal.stage, p, &world, &world.clock());
+    const RunResult r = s.run();
+    EXPECT_EQ(r.status, RunStatus::NotEnabled);
+    EXPECT_EQ(r.steps.rotation, 1);  // the refused command is counted, nothing else follows
+}
+
+TEST(RunSession, EmergencyStopFromAnotherThreadEndsTheRun) {
+    const Scenario sc = loadScenario("default");
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    const CalibrationSet cal = idealCalibrations(world);
+    CountingRobot robot(world.robot());
+    RunSession s(world.tracker(), robot, planOf(sc), cal.tool, cal.stage, RunParameters{}, &world, &world.clock());
+    int rotationsAtStop = -1;
+    const RunResult r = s.run([&](const StepEvent& e) {
+        if (rotationsAtStop < 0 && e.steps.rotation >= 2) {
+            rotationsAtStop = robot.rotations.load();
+            std::thread t([&] { s.emergencyStop(); });
+            t.join();
+        }
+    });
+    EXPECT_EQ(r.status, RunStatus::Estop);
+    EXPECT_EQ(robot.rotations.load(), rotationsAtStop);  // no motion after the E-stop
+    EXPECT_NE(world.robot().state(), DeviceState::Enabled);  // Robot::stop() was called
+}
+
+TEST(RunSession, EmergencyStopDuringARealTimeRunDoesNotWaitForTheRun) {
+    // Real-time pacing: the run would take many seconds; the E-stop from the main thread
+    // reaches Robot::stop() at once and the worker's run ends with status estop.
+    const Scenario sc = loadScenario("default");
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    world.clock().setRealTimePacing(true, 1.0);
+    const CalibrationSet cal = idealCalibrations(world);
+    RunSession s(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, RunParameters{}, &world, &world.clock());
+    std::atomic<int> steps{0};
+    RunResult r;
+    std::thread worker([&] { r = s.run([&](const StepEvent&) { ++steps; }); });
+    while (steps.load() < 3) std::this_thread::yield();
+    s.emergencyStop();
+    worker.join();
+    EXPECT_EQ(r.status, RunStatus::Estop);
+    EXPECT_EQ(r.steps.insertion, 0);
+    EXPECT_NE(world.robot().state(), DeviceState::Enabled);
+}
+
+TEST(RunSession, RequestStopEndsAsStopped) {
+    const Scenario sc = loadScenario("default");
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    const CalibrationSet cal = idealCalibrations(world);
+    RunSession s(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, RunParameters{}, &world, &world.clock());
+    s.step();
+    s.requestStop();
+    const StepEvent e = s.step();
+    EXPECT_TRUE(e.finished);
+    EXPECT_EQ(e.status, RunStatus::Stopped);
+    EXPECT_EQ(s.result().status, RunStatus::Stopped);
+}
+
+TEST(RunSession, BadParametersAreRefusedBeforeAnythingMoves) {
+    const Scenario sc = loadScenario("default");
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    const CalibrationSet cal = idealCalibrations(world);
+    RunParameters p;
+    p.workflow = WorkflowKind::AlignMove;
+    p.heuristic = HeuristicKind::Distance;
+    EXPECT_THROW(RunSession(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, p, &world),
+                 std::invalid_argument);
+    Plan same = planOf(sc);
+    same.targetMm = same.entryMm;
+    EXPECT_THROW(RunSession(world.tracker(), world.robot(), same, cal.tool, cal.stage, RunParameters{}, &world),
+                 std::invalid_argument);
+    EXPECT_EQ(world.joints().alphaDeg, simStartJoints(sc.robot).alphaDeg);
+}
+
+TEST(Study, MonteCarloStatisticsAndTable1Layout) {
+    const Scenario sc = loadScenario("table1-set1");
+    RunParameters p;
+    const MonteCarloResult m = runMonteCarlo(sc, p, CalibrationMode::Ideal, 8, 1, 2);
+    EXPECT_EQ(m.runs.size(), 8u);
+    EXPECT_EQ(m.ok, 8);
+    EXPECT_EQ(m.angleErrorDeg.n, 8);
+    EXPECT_LE(m.angleErrorDeg.median, m.angleErrorDeg.p95);
+    // Trial i uses seed 1 + i: the same as a single run with that seed.
+    const RunResult third = runSimulated(sc, p, CalibrationMode::Ideal, 3).result;
+    EXPECT_EQ(m.runs[2].finalTargetDisplacementMm, third.finalTargetDisplacementMm);
+    const Statistic s = summarize({4, 1, 3, 2});
+    EXPECT_DOUBLE_EQ(s.mean, 2.5);
+    EXPECT_DOUBLE_EQ(s.median, 2.5);
+    EXPECT_NEAR(s.sd, std::sqrt(5.0 / 3.0), 1e-12);
+    EXPECT_DOUBLE_EQ(s.p95, 3.85);
+    EXPECT_EQ(articleTable1(3, WorkflowKind::Hybrid).fineRotation, 3);
+    EXPECT_EQ(articleTable1(2, WorkflowKind::AlignMove).rotation, 35);
+}

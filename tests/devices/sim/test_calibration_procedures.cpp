@@ -1,0 +1,251 @@
+// Calibration procedures against the simulator: noise-free recovery of the ground truth on the
+// built-in and random geometries, noisy accuracy against the noise model over many seeds, and
+// the procedures' behaviour at limits, with dropouts, latency and refused motions.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <Eigen/Dense>
+
+#include "devices/sim/CalibrationSimulated.h"
+#include "devices/files/ScenarioFile.h"
+
+using namespace vrcm;
+
+namespace {
+
+Scenario noiseFree(Scenario s) {
+    s.tracker.positionRmsMm = 0;
+    s.tracker.orientationRmsDeg = 0;
+    s.robot.stage.executionError = 0;
+    s.robot.rotationStage.executionError = 0;
+    return s;
+}
+
+// A random robot of the contract's kind: skewed scaled axes, arm and base anywhere, the needle
+// off the fulcrum, the sensor on the holder on the base side of the tip.
+Scenario randomGeometry(unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto vec = [&](double s) { return Vector3d(s * u(rng), s * u(rng), s * u(rng)); };
+    auto rot = [&](double maxDeg) { return rotationFromAxisAngleDeg(vec(1) + Vector3d(1e-3, 0, 0), maxDeg * u(rng)); };
+    Scenario s = loadScenario("default");
+    s.name = "random";
+    s.robot.baseToTracker = makePose(rot(180), vec(200));
+    for (std::size_t i = 0; i < 3; ++i) {
+        Vector3d a = Vector3d::Unit(static_cast<int>(i)) + vec(0.3);
+        s.robot.stage.axes[i] = a.normalized();
+    }
+    s.robot.stage.scale = Vector3d::Ones() + vec(0.2);
+    s.robot.stage.startMm = vec(50);
+    s.robot.rcmToCarriage = makePose(rot(90), vec(150));
+    s.robot.rotationStage.startAlphaDeg = 30 * u(rng);
+    s.robot.rotationStage.startBetaDeg = 30 * u(rng);
+    s.robot.rotationStage.scale = Eigen::Vector2d(1 + 0.1 * u(rng), 1 + 0.1 * u(rng));
+    const Vector3d off = vec(10);
+    s.robot.needle.tipMm = off + Vector3d(0, 0, -30 - 30 * std::abs(u(rng)));
+    s.robot.needle.baseMm = s.robot.needle.tipMm + Vector3d(0, 0, 100);
+    s.robot.sensorToRcm = makePose(rot(180), vec(30));
+    return s;
+}
+
+}  // namespace
+
+TEST(CalibrationProcedures, NoiseFreeRecoverTheTruthOnBuiltinAndRandomGeometries) {
+    std::vector<Scenario> all;
+    for (const std::string& n : builtinScenarioNames()) all.push_back(loadScenario(n));
+    for (unsigned k = 1; k <= 10; ++k) all.push_back(randomGeometry(k));
+    for (const Scenario& raw : all) {
+        const Scenario s = noiseFree(raw);
+        SimulatedWorld w(s);
+        w.connectAndEnable();
+        const JointValues start = w.joints();
+        const SimulatedCalibrationReport rep = runSimulatedCalibrations(w);
+        ASSERT_TRUE(rep.ok) << s.name << ": " << rep.reason;
+        const ToolCalibration truth = w.trueTool();
+        EXPECT_LT((rep.pivot.fit.tipInSensorMm - truth.tipInSensorMm).norm(), 1e-6) << s.name;
+        EXPECT_LT((rep.pivot.fit.pivotPointMm - w.divotPointMm()).norm(), 1e-6) << s.name;
+        EXPECT_LT(angleBetweenDeg(rep.spin.fit.axisInSensor, truth.axisInSensor()), 1e-6) << s.name;
+        EXPECT_LT((rep.stage.fit.matrix - w.stageMatrix()).norm(), 1e-6) << s.name;
+        EXPECT_LT(rep.stage.fit.residualRmsMm, 1e-6) << s.name;
+        // The controller's calibration: tip and axis true, base on the axis at the nominal length.
+        const ToolCalibration& tool = rep.calibration.tool;
+        EXPECT_LT((tool.tipInSensorMm - truth.tipInSensorMm).norm(), 1e-6);
+        EXPECT_LT(angleBetweenDeg(tool.axisInSensor(), truth.axisInSensor()), 1e-6);
+        EXPECT_NEAR((tool.tipInSensorMm - tool.baseInSensorMm).norm(), kNominalNeedleLengthMm, 1e-9);
+        EXPECT_TRUE(rep.calibration.stage.matrix.isApprox(rep.stage.fit.matrix));
+        // The stage is back where it started and the tool back on the holder.
+        EXPECT_TRUE(rep.stage.returnedToStart);
+        EXPECT_LT((w.joints().stageMm - start.stageMm).norm(), 1e-9) << s.name;
+        EXPECT_FALSE(w.handHeld());
+        EXPECT_GT(rep.simTimeS, 0.0);
+    }
+}
+
+TEST(CalibrationProcedures, IdealCalibrationsAreTheGroundTruth) {
+    SimulatedWorld w(loadScenario("skewed"));
+    const CalibrationSet c = idealCalibrations(w);
+    EXPECT_TRUE(c.stage.matrix.isApprox(w.stageMatrix()));
+    EXPECT_LT((c.tool.tipInTracker(w.sensorToTracker()) - w.tipInTracker()).norm(), 1e-9);
+    EXPECT_LT((c.tool.baseInTracker(w.sensorToTracker()) - w.baseInTracker()).norm(), 1e-9);
+}
+
+TEST(CalibrationProcedures, NoisyPivotMatchesTheNoiseModel) {
+    // fob-2004 over 100 seeds. (1) Residuals: E|e|^2 = rms_pos^2 + (2/3) rms_rot^2 |tip|^2 (a
+    // small isotropic rotation w moves the tip by w x tip); the fit and the 3-sigma trimming
+    // lower it by a few percent at most. (2) The tip error against the reported first-order
+    // standard error: mean of |err|^2 / se^2 is 1 (chi-square, 3 dof, 100 trials: sd 0.08),
+    // about 7 % more because trimming the tails shrinks the residuals (measured over 2000 seeds:
+    // 1.07); bound 4 sd.
+    const Scenario s = loadScenario("table1-set1");
+    const double rot = degToRad(s.tracker.orientationRmsDeg);
+    double resRatio = 0, errRatio = 0;
+    const int trials = 100;
+    for (int t = 0; t < trials; ++t) {
+        SimulatedWorld w(s, 1000 + static_cast<unsigned>(t));
+        w.connectAndEnable();
+        const PivotProcedureResult p = simulatePivotCalibration(w);
+        ASSERT_TRUE(p.fit.ok) << p.fit.reason;
+        const double tip = w.trueTool().tipInSensorMm.norm();
+        const double expected = s.tracker.positionRmsMm * s.tracker.positionRmsMm + 2.0 / 3.0 * rot * rot * tip * tip;
+        resRatio += p.fit.rmsErrorMm * p.fit.rmsErrorMm / expected;
+        errRatio += (p.fit.tipInSensorMm - w.trueTool().tipInSensorMm).squaredNorm() /
+                    (p.fit.tipStandardErrorMm * p.fit.tipStandardErrorMm);
+    }
+    EXPECT_NEAR(resRatio / trials, 0.98, 0.05);
+    EXPECT_NEAR(errRatio / trials, 1.07, 0.33);
+}
+
+TEST(CalibrationProcedures, NoisySpinMatchesItsReportedError) {
+    // Axis error^2 / reported error^2: chi-square with 2 dof per trial, 60 trials: sd 0.13.
+    const Scenario s = loadScenario("table1-set2");
+    double ratio = 0;
+    const int trials = 60;
+    for (int t = 0; t < trials; ++t) {
+        SimulatedWorld w(s, 2000 + static_cast<unsigned>(t));
+        w.connectAndEnable();
+        const PivotProcedureResult p = simulatePivotCalibration(w);
+        ASSERT_TRUE(p.fit.ok) << p.fit.reason;
+        const SpinProcedureResult sp = simulateSpinCalibration(w, p.fit.tipInSensorMm);
+        ASSERT_TRUE(sp.fit.ok) << sp.fit.reason;
+        const double e = angleBetweenDeg(sp.fit.axisInSensor, w.trueTool().axisInSensor());
+        ratio += e * e / (sp.fit.errorDeg * sp.fit.errorDeg);
+    }
+    EXPECT_NEAR(ratio / trials, 1.0, 0.45);
+}
+
+TEST(CalibrationProcedures, NoisyStageMatchesTheLeastSquaresPrediction) {
+    // Without execution errors every station's mean position has per-axis variance
+    // sigma^2 / K (sigma = rms / sqrt(3), K samples), so E|dM|_F^2 = 3 sigma^2 / K tr((X^T X)^-1)_qq
+    // for the pattern X actually used. chi-square with 9 dof per trial, 40 trials: sd 0.075.
+    Scenario s = loadScenario("skewed");
+    s.robot.stage.executionError = 0;
+    const StageProcedureOptions opt;
+    double ratio = 0;
+    const int trials = 40;
+    for (int t = 0; t < trials; ++t) {
+        SimulatedWorld w(s, 3000 + static_cast<unsigned>(t));
+        w.connectAndEnable();
+        const StageProcedureResult r = simulateStageCalibration(w);
+        ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+        Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+        for (const StageStation& st : r.stations) {
+            const Eigen::Vector4d x(st.commandedMm.x(), st.commandedMm.y(), st.commandedMm.z(), 1.0);
+            N += x * x.transpose();
+        }
+        const double sigma2 = s.tracker.positionRmsMm * s.tracker.positionRmsMm / 3.0 / opt.samplesPerStation;
+        ratio += (r.fit.matrix - w.stageMatrix()).squaredNorm() / (3 * sigma2 * N.inverse().topLeftCorner<3, 3>().trace());
+    }
+    EXPECT_NEAR(ratio / trials, 1.0, 0.35);
+}
+
+TEST(CalibrationProcedures, PivotWithoutPivotingIsRefused) {
+    SimulatedWorld w(loadScenario("table1-set1"));
+    w.connectAndEnable();
+    // The tool stays on the robot: the sensor does not rotate.
+    const PivotProcedureResult p = runPivotCalibration(w.tracker(), 100);
+    EXPECT_FALSE(p.fit.ok);
+    EXPECT_NE(p.fit.reason.find("not enough rotation"), std::string::npos) << p.fit.reason;
+}
+
+TEST(CalibrationProcedures, DropoutsAreSkippedNotUsed) {
+    Scenario s = noiseFree(loadScenario("table1-set3"));
+    s.tracker.dropoutProbability = 0.3;
+    SimulatedWorld w(s);
+    w.connectAndEnable();
+    const SimulatedCalibrationReport rep = runSimulatedCalibrations(w);
+    ASSERT_TRUE(rep.ok) << rep.reason;
+    EXPECT_GT(rep.pivot.samplesSkipped, 30);
+    EXPECT_EQ(rep.pivot.fit.posesUsed, 200);
+    EXPECT_LT((rep.pivot.fit.tipInSensorMm - w.trueTool().tipInSensorMm).norm(), 1e-6);
+    EXPECT_LT((rep.stage.fit.matrix - w.stageMatrix()).norm(), 1e-6);
+}
+
+TEST(CalibrationProcedures, StageUsesOnlySamplesAcquiredAfterEachMotion) {
+    // With 80 ms latency, samples delivered right after a motion show the old position; using
+    // them would bias M. The fit is exact, so none was used.
+    Scenario s = noiseFree(loadScenario("table1-set1"));
+    s.tracker.latencyMs = 80;
+    SimulatedWorld w(s);
+    w.connectAndEnable();
+    const StageProcedureResult r = simulateStageCalibration(w);
+    ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+    EXPECT_LT((r.fit.matrix - w.stageMatrix()).norm(), 1e-6);
+}
+
+TEST(CalibrationProcedures, TrackerLostEndsTheCollectionWithAReason) {
+    SimulatedWorld w(loadScenario("table1-set1"));
+    const PivotProcedureResult p = runPivotCalibration(w.tracker(), 50);  // never connected
+    EXPECT_FALSE(p.fit.ok);
+    EXPECT_NE(p.fit.reason.find("no tracker sample"), std::string::npos) << p.fit.reason;
+    Scenario s = loadScenario("table1-set1");
+    s.tracker.dropoutProbability = 1.0;
+    SimulatedWorld blind(s);
+    blind.connectAndEnable();
+    const PivotProcedureResult q = runPivotCalibration(blind.tracker(), 50);
+    EXPECT_FALSE(q.fit.ok);
+    EXPECT_NE(q.fit.reason.find("tool not seen"), std::string::npos) << q.fit.reason;
+}
+
+TEST(CalibrationProcedures, StageRefusedWhenTheRobotIsNotEnabled) {
+    SimulatedWorld w(loadScenario("table1-set1"));
+    w.tracker().request(DeviceRequest::Connect);
+    w.robot().request(DeviceRequest::Connect);
+    const StageProcedureResult r = simulateStageCalibration(w);
+    EXPECT_FALSE(r.fit.ok);
+    EXPECT_NE(r.fit.reason.find("not enabled"), std::string::npos) << r.fit.reason;
+    EXPECT_EQ(r.motions, 0);
+}
+
+TEST(CalibrationProcedures, StageRespectsLimitsAndReturnsToItsStart) {
+    // Start 5 mm below the upper limit of axis 1 and 2 mm above the lower limit of axis 3:
+    // +x is retried at 20, 10 and 5 mm; -z cannot be done at 2 mm or more and is dropped.
+    Scenario s = noiseFree(loadScenario("default"));
+    s.robot.stage.startMm = Vector3d(145, 0, -148);
+    SimulatedWorld w(s);
+    w.connectAndEnable();
+    const StageProcedureResult r = simulateStageCalibration(w);
+    ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+    EXPECT_LT((r.fit.matrix - w.stageMatrix()).norm(), 1e-6);
+    bool plusX5 = false, minusZ = false;
+    for (const StageStation& st : r.stations) {
+        if (std::abs(st.commandedMm.x() - 5.0) < 1e-12) plusX5 = true;
+        if (st.commandedMm.z() < 0) minusZ = true;
+    }
+    EXPECT_TRUE(plusX5);
+    EXPECT_FALSE(minusZ);
+    EXPECT_TRUE(r.returnedToStart);
+    EXPECT_LT((w.joints().stageMm - s.robot.stage.startMm).norm(), 1e-12);
+}
+
+TEST(CalibrationProcedures, StageBlockedEverywhereIsRankDeficientAndStillReturns) {
+    Scenario s = noiseFree(loadScenario("default"));
+    for (Range& l : s.robot.stage.limitsMm) l = Range{-1, 1};
+    SimulatedWorld w(s);
+    w.connectAndEnable();
+    const StageProcedureResult r = simulateStageCalibration(w);
+    EXPECT_FALSE(r.fit.ok);
+    EXPECT_NE(r.fit.reason.find("too few stations"), std::string::npos) << r.fit.reason;
+    EXPECT_TRUE(r.returnedToStart);
+    EXPECT_EQ(w.joints().stageMm, Vector3d::Zero());
+}
