@@ -42,13 +42,13 @@ void BM_ControllerStep(benchmark::State& state) {
             if (q.kind == RequestKind::Finished) break;
             switch (q.kind) {
                 case RequestKind::ReadTracker: o = WorkflowOutcome::of(test::averagedReading(w, 1)); break;
-                case RequestKind::MoveStage: w.q += q.dqMm; o = WorkflowOutcome::of(MotionStatus::Completed); break;
+                case RequestKind::MoveStage: w.q += q.dqMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
                 case RequestKind::Rotate:
                     w.alpha += q.dAlphaDeg * w.rotScale(0);
                     w.beta += q.dBetaDeg * w.rotScale(1);
-                    o = WorkflowOutcome::of(MotionStatus::Completed);
+                    o = WorkflowOutcome::of(MotionOutcome::Completed);
                     break;
-                case RequestKind::Insert: w.depth += q.dDepthMm; o = WorkflowOutcome::of(MotionStatus::Completed); break;
+                case RequestKind::Insert: w.depth += q.dDepthMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
                 case RequestKind::Finished: break;
             }
         }

@@ -65,15 +65,4 @@ const char* toString(ToolStatus s) {
     return "?";
 }
 
-const char* toString(MotionOutcome o) {
-    switch (o) {
-        case MotionOutcome::Completed: return "completed";
-        case MotionOutcome::RefusedLimit: return "limit";
-        case MotionOutcome::RefusedNotEnabled: return "not-enabled";
-        case MotionOutcome::RefusedFault: return "fault";
-        case MotionOutcome::Stopped: return "stopped";
-    }
-    return "?";
-}
-
 }  // namespace vrcm

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cstdlib>
 
+#include "control/core/Text.h"
 #include "devices/igtl/IgtlSimulator.h"
 #include "devices/igtl/IgtlWire.h"
 #include "devices/session/RunSession.h"
@@ -157,7 +158,7 @@ std::string trackerUrlFor(const IgtlTrackerConfig& c) {
     std::string q;
     auto add = [&](const std::string& kv) { q += (q.empty() ? "?" : "&") + kv; };
     if (c.mode == IgtlTrackerConfig::Mode::Poll) add("mode=poll");
-    if (c.nominalRateHz > 0) add("rate=" + formatNumber(c.nominalRateHz));
+    if (c.nominalRateHz > 0) add("rate=" + shortest(c.nominalRateHz));
     if (c.startTdataStream) add("tdata=1");
     return s + q;
 }

@@ -5,20 +5,11 @@
 // with a reason; the interface reports what was commanded, never a measured joint value.
 #include <string>
 
+#include "control/core/Motion.h"
 #include "control/geometry/Geometry.h"
 #include "devices/DeviceState.h"
 
 namespace vrcm {
-
-enum class MotionOutcome { Completed, RefusedLimit, RefusedNotEnabled, RefusedFault, Stopped };
-const char* toString(MotionOutcome o);
-
-struct MotionResult {
-    MotionOutcome outcome = MotionOutcome::Completed;
-    std::string reason;           // human-readable, empty when completed
-    double completedAtS = 0.0;    // device clock time at which the motion ended
-    bool ok() const { return outcome == MotionOutcome::Completed; }
-};
 
 class Robot {
 public:

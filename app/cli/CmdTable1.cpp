@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/cli/PlotCommon.h"
+#include "control/core/Text.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
@@ -33,12 +34,6 @@ void help() {
         "                     always uses cross)\n"
         "  --calibration C    simulate (default) | ideal\n"
         "  --param KEY=VALUE  controller parameter (see docs/controller.md)\n");
-}
-
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
 }
 
 std::string pm(const Statistic& s, int decimals) {
@@ -161,9 +156,9 @@ int cmdTable1(const Args& args) {
     Row ia{"initial angle deviation (deg)", {}}, id{"initial target displacement (mm)", {}};
     for (int s = 1; s <= 3; ++s) {
         const Table1Cell& c = cell(s, WorkflowKind::AlignMove);
-        ia.cells[2 * (s - 1)] = fmt("%.1f", c.article.initialAngleDeg);
+        ia.cells[2 * (s - 1)] = format("%.1f", c.article.initialAngleDeg);
         ia.cells[2 * (s - 1) + 1] = pm(c.initialAngleDeg, 1);
-        id.cells[2 * (s - 1)] = fmt("%.1f", c.article.initialDisplacementMm);
+        id.cells[2 * (s - 1)] = format("%.1f", c.article.initialDisplacementMm);
         id.cells[2 * (s - 1) + 1] = pm(c.initialDisplacementMm, 1);
     }
     rows.push_back(hdr);
@@ -183,15 +178,15 @@ int cmdTable1(const Args& args) {
             if (hybrid) {
                 steps.cells[a] = std::to_string(c.article.rotation) + "+" + std::to_string(c.article.fineRotation) +
                                  " / " + std::to_string(c.article.translation);
-                steps.cells[o] = fmt("%.1f", c.coarseRotation.mean) + "+" + fmt("%.1f", c.fineRotation.mean) +
-                                 " / " + fmt("%.1f", m.translationSteps.mean);
+                steps.cells[o] = format("%.1f", c.coarseRotation.mean) + "+" + format("%.1f", c.fineRotation.mean) +
+                                 " / " + format("%.1f", m.translationSteps.mean);
             } else {
                 steps.cells[a] = std::to_string(c.article.rotation) + " / " + std::to_string(c.article.translation);
-                steps.cells[o] = pm(m.rotationSteps, 1) + " / " + fmt("%.1f", m.translationSteps.mean);
+                steps.cells[o] = pm(m.rotationSteps, 1) + " / " + format("%.1f", m.translationSteps.mean);
             }
-            ang.cells[a] = fmt("%.1f", c.article.angleErrorDeg);
+            ang.cells[a] = format("%.1f", c.article.angleErrorDeg);
             ang.cells[o] = pm(m.angleErrorDeg, 2);
-            disp.cells[a] = fmt("%.2f", c.article.targetDisplacementMm);
+            disp.cells[a] = format("%.2f", c.article.targetDisplacementMm);
             disp.cells[o] = pm(m.targetDisplacementMm, 2);
             ok.cells[a] = "";
             ok.cells[o] = std::to_string(m.ok) + "/" + std::to_string(m.runs.size());

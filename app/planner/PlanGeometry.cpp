@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "control/core/Text.h"
 #include "control/heuristic/Heuristic.h"
 #include "devices/sim/SimulatedWorld.h"
 
@@ -21,12 +22,6 @@ Matrix3d stageMatrixInBase(const RobotSpec& r) {
     Matrix3d S;
     for (int i = 0; i < 3; ++i) S.col(i) = r.stage.scale[i] * r.stage.axes[static_cast<std::size_t>(i)];
     return S;
-}
-
-std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, f, a, b, c, d);
-    return buf;
 }
 
 }  // namespace
@@ -72,7 +67,7 @@ std::string planReachProblem(const RobotSpec& r, const Plan& plan) {
     const double depth = plan.depthMm();
     const Range& ins = r.insertion.limitsMm;
     if (depth > ins.max)
-        return fmt("Target too deep: %.1f mm from the entry, but the insertion stage reaches %.1f mm.", depth, ins.max);
+        return format("Target too deep: %.1f mm from the entry, but the insertion stage reaches %.1f mm.", depth, ins.max);
     const std::vector<AlignmentSolution> sols = alignmentSolutions(r, plan);
     if (sols.empty())
         return "No rotation of the rotation stage points the needle along this path.";
@@ -88,14 +83,14 @@ std::string planReachProblem(const RobotSpec& r, const Plan& plan) {
             const double excess = std::max(lim.min - s.stageMm[i], s.stageMm[i] - lim.max);
             if (excess > 0 && excess < bestExcess) {
                 bestExcess = excess;
-                best = fmt("Entry out of the stage's reach: stage axis %.0f would have to go to %.1f mm "
+                best = format("Entry out of the stage's reach: stage axis %d would have to go to %.1f mm "
                            "(its range is %.0f to %.0f mm).",
                            i + 1, s.stageMm[i], lim.min, lim.max);
             }
         }
     }
     if (!anyRotation)
-        return fmt("Path direction out of reach: aligning needs alpha %.1f / beta %.1f deg, outside the "
+        return format("Path direction out of reach: aligning needs alpha %.1f / beta %.1f deg, outside the "
                    "rotation stage's limits (alpha %.0f to %.0f deg).",
                    sols[0].alphaDeg, sols[0].betaDeg, r.rotationStage.alphaLimitsDeg.min,
                    r.rotationStage.alphaLimitsDeg.max);

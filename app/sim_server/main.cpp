@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "devices/igtl/IgtlPacer.h"
+#include "control/core/Text.h"
 #include "devices/igtl/server/IgtlRobotServer.h"
 #include "devices/igtl/IgtlSimulator.h"
 #include "devices/igtl/server/IgtlTrackerServer.h"

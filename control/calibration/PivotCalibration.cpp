@@ -6,16 +6,11 @@
 
 #include <Eigen/Dense>
 
+#include "control/core/Text.h"
+
 namespace vrcm {
 
 namespace {
-
-std::string fmt(double v) {
-    std::ostringstream os;
-    os.precision(3);
-    os << std::fixed << v;
-    return os.str();
-}
 
 double rotationAngleDeg(const Matrix3d& a, const Matrix3d& b) {
     return radToDeg(Eigen::AngleAxisd(a.transpose() * b).angle());
@@ -90,9 +85,9 @@ PivotCalibrationResult calibratePivot(const std::vector<Pose>& poses, const Pivo
         if (!p.matrix().allFinite()) return refused("a pose is not finite");
     const double span = rotationSpanDeg(poses);
     if (span < opt.minRotationDeg) {
-        PivotCalibrationResult r = refused("not enough rotation: " + fmt(span) +
+        PivotCalibrationResult r = refused("not enough rotation: " + fixed(span, 3) +
                                            " deg between poses (at least " +
-                                           fmt(opt.minRotationDeg) + " deg needed)");
+                                           fixed(opt.minRotationDeg, 3) + " deg needed)");
         r.rotationSpanDeg = span;
         return r;
     }
@@ -161,8 +156,8 @@ PivotCalibrationResult calibratePivot(const std::vector<Pose>& poses, const Pivo
     r.tipStandardErrorMm = dof > 0 ? std::sqrt(std::max(0.0, cov.topLeftCorner<3, 3>().trace() * 3.0 * m / dof)) : 0.0;
     if (r.rmsErrorMm > opt.maxRmsErrorMm) {
         r.ok = false;
-        r.reason = "pivot error too high: RMS " + fmt(r.rmsErrorMm) + " mm (at most " +
-                   fmt(opt.maxRmsErrorMm) + " mm accepted)";
+        r.reason = "pivot error too high: RMS " + fixed(r.rmsErrorMm, 3) + " mm (at most " +
+                   fixed(opt.maxRmsErrorMm, 3) + " mm accepted)";
         return r;
     }
     r.ok = true;

@@ -6,15 +6,11 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "control/core/Text.h"
+
 namespace vrcm {
 
 namespace {
-std::string fmt(double v) {
-    std::ostringstream os;
-    os.precision(3);
-    os << std::fixed << v;
-    return os.str();
-}
 SpinCalibrationResult refused(std::string why) {
     SpinCalibrationResult r;
     r.reason = std::move(why);
@@ -49,7 +45,7 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     r.spinRangeDeg = range;
     r.posesUsed = 2 * static_cast<int>(B.size());
     if (range < opt.minSpinDeg) {
-        r.reason = "not enough spin: " + fmt(range) + " deg (at least " + fmt(opt.minSpinDeg) + " deg needed)";
+        r.reason = "not enough spin: " + fixed(range, 3) + " deg (at least " + fixed(opt.minSpinDeg, 3) + " deg needed)";
         return r;
     }
     const Eigen::SelfAdjointEigenSolver<Matrix3d> es(A);
@@ -61,7 +57,7 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     const double along = u.dot(tip);
     if (std::abs(along) < opt.minTipAlongAxisMm)
         return refused("cannot orient the axis: the sensor is level with the tip along the shaft (" +
-                       fmt(along) + " mm)");
+                       fixed(along, 3) + " mm)");
     if (along < 0) u = -u;
 
     const int m = static_cast<int>(B.size());
@@ -71,7 +67,7 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     r.axisInSensor = u;
     r.errorDeg = radToDeg(std::sqrt(sigma2 * (1.0 / l2 + 1.0 / l3)));
     if (r.errorDeg > opt.maxErrorDeg) {
-        r.reason = "spin axis too uncertain: " + fmt(r.errorDeg) + " deg (at most " + fmt(opt.maxErrorDeg) +
+        r.reason = "spin axis too uncertain: " + fixed(r.errorDeg, 3) + " deg (at most " + fixed(opt.maxErrorDeg, 3) +
                    " deg accepted); were the rotations about the shaft?";
         return r;
     }

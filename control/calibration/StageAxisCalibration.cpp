@@ -6,15 +6,11 @@
 
 #include <Eigen/Dense>
 
+#include "control/core/Text.h"
+
 namespace vrcm {
 
 namespace {
-std::string fmt(double v) {
-    std::ostringstream os;
-    os.precision(3);
-    os << v;
-    return os.str();
-}
 }  // namespace
 
 StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& st,
@@ -79,8 +75,8 @@ StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& s
                                     angleBetweenDeg(r.matrix.col(0), r.matrix.col(2)),
                                     angleBetweenDeg(r.matrix.col(1), r.matrix.col(2)));
     if (!(r.conditionNumber <= opt.maxConditionNumber)) {
-        r.reason = "the measured stage motion is degenerate: condition number " + fmt(r.conditionNumber) +
-                   " (at most " + fmt(opt.maxConditionNumber) + " accepted)";
+        r.reason = "the measured stage motion is degenerate: condition number " + significant(r.conditionNumber, 3) +
+                   " (at most " + significant(opt.maxConditionNumber, 3) + " accepted)";
         return r;
     }
     r.ok = true;

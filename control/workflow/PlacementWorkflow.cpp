@@ -249,9 +249,9 @@ WorkflowRequest PlacementWorkflow::onReading(const TrackerReading& r) {
     return finish(RunStatus::BadInput, "unexpected tracker reading");
 }
 
-WorkflowRequest PlacementWorkflow::onMotion(MotionStatus s, const std::string& why) {
-    if (s != MotionStatus::Completed) {
-        if (pending_ == Pending::RotateMotion && s == MotionStatus::RefusedLimit) {
+WorkflowRequest PlacementWorkflow::onMotion(MotionOutcome s, const std::string& why) {
+    if (s != MotionOutcome::Completed) {
+        if (pending_ == Pending::RotateMotion && s == MotionOutcome::RefusedLimit) {
             // The rotation stage refused (joint limit): the strategy may try another way.
             anyRefusal_ = true;
             if (++refusals_ >= 3) return finish(RunStatus::Limit, why);
@@ -259,11 +259,11 @@ WorkflowRequest PlacementWorkflow::onMotion(MotionStatus s, const std::string& w
             return decideAlign();
         }
         switch (s) {
-            case MotionStatus::RefusedLimit: return finish(RunStatus::Limit, why);
-            case MotionStatus::RefusedNotEnabled: return finish(RunStatus::NotEnabled, why);
-            case MotionStatus::RefusedFault: return finish(RunStatus::Fault, why);
-            case MotionStatus::Stopped: return finish(RunStatus::Stopped, why);
-            case MotionStatus::Completed: break;
+            case MotionOutcome::RefusedLimit: return finish(RunStatus::Limit, why);
+            case MotionOutcome::RefusedNotEnabled: return finish(RunStatus::NotEnabled, why);
+            case MotionOutcome::RefusedFault: return finish(RunStatus::Fault, why);
+            case MotionOutcome::Stopped: return finish(RunStatus::Stopped, why);
+            case MotionOutcome::Completed: break;
         }
     }
     refusals_ = 0;

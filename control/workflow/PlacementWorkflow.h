@@ -46,7 +46,7 @@ private:
     };
 
     WorkflowRequest onReading(const TrackerReading& r);
-    WorkflowRequest onMotion(MotionStatus s, const std::string& why);
+    WorkflowRequest onMotion(MotionOutcome s, const std::string& why);
     WorkflowRequest decideAlign();
     WorkflowRequest alignDone();
     WorkflowRequest decideApproach();

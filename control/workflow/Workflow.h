@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "control/core/Motion.h"
 #include "control/workflow/RunTypes.h"
 
 namespace vrcm {
@@ -48,13 +49,11 @@ struct TrackerReading {
     double rotationStdErrDeg = 0.0;  // RMS-angle standard error of the mean rotation
 };
 
-enum class MotionStatus { Completed, RefusedLimit, RefusedNotEnabled, RefusedFault, Stopped };
-
 struct WorkflowOutcome {
     enum class Kind { Start, Reading, Motion };
     Kind kind = Kind::Start;
     TrackerReading reading;                         // Kind::Reading
-    MotionStatus motion = MotionStatus::Completed;  // Kind::Motion
+    MotionOutcome motion = MotionOutcome::Completed;  // Kind::Motion
     std::string motionMessage;                      // refusal reason
     static WorkflowOutcome start() { return {}; }
     static WorkflowOutcome of(const TrackerReading& r) {
@@ -63,7 +62,7 @@ struct WorkflowOutcome {
         o.reading = r;
         return o;
     }
-    static WorkflowOutcome of(MotionStatus m, std::string why = {}) {
+    static WorkflowOutcome of(MotionOutcome m, std::string why = {}) {
         WorkflowOutcome o;
         o.kind = Kind::Motion;
         o.motion = m;

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "control/core/Text.h"
+
 namespace vrcm {
 
 namespace {
@@ -50,13 +52,6 @@ std::string presetList() {
         s += p.name;
     }
     return s;
-}
-
-std::string fmt(double v) {
-    std::ostringstream os;
-    os.precision(10);
-    os << v;
-    return os.str();
 }
 
 // A view of one JSON value together with its path, for messages that name the field.
@@ -126,7 +121,7 @@ public:
             const double v = j_.get<double>();
             if (std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1.8e19)
                 return static_cast<unsigned long long>(v);
-            fail("expected a non-negative integer, got " + fmt(v));
+            fail("expected a non-negative integer, got " + significant(v, 10));
         }
         fail("expected a non-negative integer, got " + typeName());
     }
@@ -179,13 +174,13 @@ Pose readPose(const Reader& r) {
 
 double positive(const Reader& r) {
     const double v = r.number();
-    if (!(v > 0)) r.fail("must be > 0, got " + fmt(v));
+    if (!(v > 0)) r.fail("must be > 0, got " + significant(v, 10));
     return v;
 }
 
 double nonNegative(const Reader& r) {
     const double v = r.number();
-    if (!(v >= 0)) r.fail("must be >= 0, got " + fmt(v));
+    if (!(v >= 0)) r.fail("must be >= 0, got " + significant(v, 10));
     return v;
 }
 
@@ -224,8 +219,8 @@ void readStage(const Reader& r, StageSpec& s) {
         const Range& lim = s.limitsMm[static_cast<std::size_t>(i)];
         if (!lim.contains(s.startMm[i])) {
             const Reader where = r.has("start_mm") ? r.child("start_mm").element(static_cast<std::size_t>(i)) : r;
-            where.fail("start " + fmt(s.startMm[i]) + " outside the limits [" + fmt(lim.min) + ", " +
-                       fmt(lim.max) + "] of axis " + std::to_string(i + 1));
+            where.fail("start " + significant(s.startMm[i], 10) + " outside the limits [" + significant(lim.min, 10) + ", " +
+                       significant(lim.max, 10) + "] of axis " + std::to_string(i + 1));
         }
     }
 }
@@ -256,8 +251,8 @@ void readRotationStage(const Reader& r, RotationStageSpec& s) {
         const Reader where = r.has("start_deg") && r.child("start_deg").has(name)
                                  ? r.child("start_deg").child(name)
                                  : r;
-        where.fail(std::string("start ") + fmt(v) + " outside the " + name + " limits [" +
-                   fmt(lim.min) + ", " + fmt(lim.max) + "]");
+        where.fail(std::string("start ") + significant(v, 10) + " outside the " + name + " limits [" +
+                   significant(lim.min, 10) + ", " + significant(lim.max, 10) + "]");
     };
     check("alpha", s.startAlphaDeg, s.alphaLimitsDeg);
     check("beta", s.startBetaDeg, s.betaLimitsDeg);
@@ -276,8 +271,8 @@ void readInsertion(const Reader& r, InsertionSpec& s) {
     if (r.has("limits_mm")) {
         s.limitsMm = r.child("limits_mm").range();
         if (!s.limitsMm.contains(0.0))
-            r.child("limits_mm").fail("the depth starts at 0, outside [" + fmt(s.limitsMm.min) +
-                                      ", " + fmt(s.limitsMm.max) + "]");
+            r.child("limits_mm").fail("the depth starts at 0, outside [" + significant(s.limitsMm.min, 10) +
+                                      ", " + significant(s.limitsMm.max, 10) + "]");
     }
     if (r.has("scale")) s.scale = positive(r.child("scale"));
 }
@@ -312,7 +307,7 @@ void readTracker(const Reader& r, TrackerSpec& t) {
         const Reader d = r.child("dropout_probability");
         t.dropoutProbability = d.number();
         if (!(t.dropoutProbability >= 0 && t.dropoutProbability <= 1))
-            d.fail("must be within [0, 1], got " + fmt(t.dropoutProbability));
+            d.fail("must be within [0, 1], got " + significant(t.dropoutProbability, 10));
     }
 }
 

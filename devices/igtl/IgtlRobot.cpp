@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "control/core/Text.h"
 #include "devices/igtl/IgtlWire.h"
 
 namespace vrcm {
@@ -113,11 +114,11 @@ std::optional<Result> IgtlRobotClient::transact(const Command& c) {
     if (!cv_.wait_for(lk, std::chrono::duration<double>(cfg_.ackTimeoutS),
                       [&] { return ready(false); })) {
         timeout = "robot did not acknowledge " + what + " within " +
-                  formatNumber(cfg_.ackTimeoutS) + " s";
+                  shortest(cfg_.ackTimeoutS) + " s";
     } else if (!cv_.wait_for(lk, std::chrono::duration<double>(cfg_.resultTimeoutS),
                              [&] { return ready(true); })) {
         timeout = "robot did not report the end of " + what + " within " +
-                  formatNumber(cfg_.resultTimeoutS) + " s";
+                  shortest(cfg_.resultTimeoutS) + " s";
     }
     if (!timeout.empty()) {
         pending_.erase(*id);

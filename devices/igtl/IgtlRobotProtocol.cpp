@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "control/core/Text.h"
 #include "devices/igtl/IgtlWire.h"
 
 namespace vrcm::robotproto {
@@ -68,7 +69,7 @@ std::string formatCommand(const Command& c) {
         !c.text.empty()) {
         s += " " + c.text;
     }
-    if (!c.args.empty()) s += " " + formatNumbers(c.args);
+    if (!c.args.empty()) s += " " + shortest(c.args);
     return s;
 }
 
@@ -218,7 +219,7 @@ IgtlStatus encodeResult(const Result& r) {
     s.code = statusCodeFor(r.outcome);
     s.errorName = outcomeName(r.outcome);
     if (r.deviceTimeS) {
-        s.text = "t=" + formatNumber(*r.deviceTimeS);
+        s.text = "t=" + shortest(*r.deviceTimeS);
         if (!r.reason.empty()) s.text += " " + r.reason;
     } else {
         s.text = r.reason;

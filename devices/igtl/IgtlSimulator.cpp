@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "control/core/Text.h"
 #include "devices/sim/CalibrationSimulated.h"
 #include "devices/igtl/IgtlWire.h"
 #include "devices/files/ScenarioFile.h"
@@ -121,14 +122,14 @@ std::string scenarioHash(const std::string& scenarioJson) {
 
 std::string IgtlSimulatorLink::formatSnapshot(const Snapshot& s) {
     const JointValues& j = s.joints;
-    return "sensor " + formatNumbers(poseNumbers(s.sensorToTracker)) + " rcm " +
-           formatNumbers(poseNumbers(s.rcmToTracker)) + " tip " + formatNumbers(cat({s.tip})) +
-           " base " + formatNumbers(cat({s.base})) + " axis " + formatNumbers(cat({s.axis})) +
+    return "sensor " + shortest(poseNumbers(s.sensorToTracker)) + " rcm " +
+           shortest(poseNumbers(s.rcmToTracker)) + " tip " + shortest(cat({s.tip})) +
+           " base " + shortest(cat({s.base})) + " axis " + shortest(cat({s.axis})) +
            " joints " +
-           formatNumbers({j.stageMm.x(), j.stageMm.y(), j.stageMm.z(), j.alphaDeg, j.betaDeg,
+           shortest({j.stageMm.x(), j.stageMm.y(), j.stageMm.z(), j.alphaDeg, j.betaDeg,
                           j.depthMm}) +
-           " stage " + formatNumbers(rowMajor(s.stage)) + " tool " +
-           formatNumbers(cat({s.tool.tipInSensorMm, s.tool.baseInSensorMm}));
+           " stage " + shortest(rowMajor(s.stage)) + " tool " +
+           shortest(cat({s.tool.tipInSensorMm, s.tool.baseInSensorMm}));
 }
 
 bool IgtlSimulatorLink::parseSnapshot(const std::string& text, Snapshot& out,
@@ -376,9 +377,9 @@ Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
         cal = idealCalibrations(*w);
     }
     const std::string text = "tool " +
-                             formatNumbers(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
-                             " stage " + formatNumbers(rowMajor(cal.stage.matrix)) + " simtime " +
-                             formatNumber(w->clock().nowS() - t0);
+                             shortest(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
+                             " stage " + shortest(rowMajor(cal.stage.matrix)) + " simtime " +
+                             shortest(w->clock().nowS() - t0);
     return Result{Outcome::Completed, w->clock().nowS(), text};
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "control/core/Text.h"
 #include "devices/igtl/IgtlWire.h"
 
 namespace vrcm {
@@ -394,14 +395,14 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
     try {
         IgtlMessage req = makeGetTransform(cfg_.toolName);
         req.headerVersion = 2;
-        req.metadata[kMetaVrcmTimeout] = formatNumber(std::max(0.0, timeoutS));
+        req.metadata[kMetaVrcmTimeout] = shortest(std::max(0.0, timeoutS));
         sendIgtl(*c, req, cfg_.messageTimeoutS);
         const Deadline deadline = deadlineIn(cfg_.pollReplyTimeoutS);
         for (;;) {
             const double left = secondsUntil(deadline);
             if (left <= 0.0) {
                 failure = "tracker: no reply to GET_TRANS '" + cfg_.toolName + "' within " +
-                          formatNumber(cfg_.pollReplyTimeoutS) + " s";
+                          shortest(cfg_.pollReplyTimeoutS) + " s";
                 break;
             }
             IgtlMessage m;

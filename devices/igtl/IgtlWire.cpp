@@ -19,6 +19,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "control/core/Text.h"
+
 namespace vrcm {
 
 namespace {
@@ -543,46 +545,6 @@ std::vector<IgtlPoint> pointsOf(const IgtlMessage& m) {
 // ---- numbers as text ----------------------------------------------------------------------
 
 namespace vrcm {
-
-std::string formatNumber(double v) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, r.ptr);
-}
-
-std::string formatNumbers(const std::vector<double>& v) {
-    std::string s;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-        if (i) s += ' ';
-        s += formatNumber(v[i]);
-    }
-    return s;
-}
-
-bool parseNumber(const std::string& text, double& out) {
-    const char* b = text.data();
-    const char* e = b + text.size();
-    if (b != e && *b == '+') ++b;  // from_chars refuses a leading '+'
-    const auto r = std::from_chars(b, e, out);
-    return r.ec == std::errc() && r.ptr == e && b != e && std::isfinite(out);
-}
-
-bool parseNumbers(const std::string& text, std::vector<double>& out) {
-    out.clear();
-    std::size_t i = 0;
-    const std::size_t n = text.size();
-    while (i < n) {
-        while (i < n && (text[i] == ' ' || text[i] == '\t')) ++i;
-        if (i >= n) break;
-        std::size_t j = i;
-        while (j < n && text[j] != ' ' && text[j] != '\t') ++j;
-        double v = 0.0;
-        if (!parseNumber(text.substr(i, j - i), v)) return false;
-        out.push_back(v);
-        i = j;
-    }
-    return true;
-}
 
 std::vector<double> poseNumbers(const Pose& p) {
     std::vector<double> v;

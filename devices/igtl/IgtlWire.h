@@ -137,12 +137,6 @@ constexpr const char* kMetaVrcmPose = "vrcm.PoseF64";
 constexpr const char* kMetaVrcmTime = "vrcm.TimeS";
 constexpr const char* kMetaVrcmTimeout = "vrcm.TimeoutS";
 
-// Locale-independent, round-trip-exact number text (std::to_chars / from_chars).
-std::string formatNumber(double v);
-std::string formatNumbers(const std::vector<double>& v);
-// Parses whitespace-separated numbers; false on any malformed or non-finite token.
-bool parseNumbers(const std::string& text, std::vector<double>& out);
-bool parseNumber(const std::string& text, double& out);
 // The 12 TRANSFORM-order numbers of a pose, and back (false unless 12 finite numbers that
 // form a rotation to 1e-9).
 std::vector<double> poseNumbers(const Pose& p);

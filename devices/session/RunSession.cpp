@@ -29,15 +29,15 @@ namespace {
 
 enum StopKind : int { kNoStop = 0, kUserStop = 1, kEmergency = 2 };
 
-MotionStatus statusOf(const MotionResult& m) {
+MotionOutcome statusOf(const MotionResult& m) {
     switch (m.outcome) {
-        case MotionOutcome::Completed: return MotionStatus::Completed;
-        case MotionOutcome::RefusedLimit: return MotionStatus::RefusedLimit;
-        case MotionOutcome::RefusedNotEnabled: return MotionStatus::RefusedNotEnabled;
-        case MotionOutcome::RefusedFault: return MotionStatus::RefusedFault;
-        case MotionOutcome::Stopped: return MotionStatus::Stopped;
+        case MotionOutcome::Completed: return MotionOutcome::Completed;
+        case MotionOutcome::RefusedLimit: return MotionOutcome::RefusedLimit;
+        case MotionOutcome::RefusedNotEnabled: return MotionOutcome::RefusedNotEnabled;
+        case MotionOutcome::RefusedFault: return MotionOutcome::RefusedFault;
+        case MotionOutcome::Stopped: return MotionOutcome::Stopped;
     }
-    return MotionStatus::RefusedFault;
+    return MotionOutcome::RefusedFault;
 }
 
 // Running mean of poses: translation by Welford, rotation in the tangent space of the first

@@ -23,7 +23,6 @@ namespace {
 const char* kAxisNames[3] = {"x", "y", "z"};
 const char* kPointNames[2] = {"Entry", "Target"};
 
-QString fmt(double v) { return QString::number(v, 'f', 2); }
 }  // namespace
 
 class PlanCommand : public QUndoCommand {
@@ -246,8 +245,8 @@ void PlanningPanel::apply(const Vector3d& entryMm, const Vector3d& targetMm) {
     d->entry = entryMm;
     d->target = targetMm;
     for (int a = 0; a < 3; ++a) {
-        d->fields[0][a]->setText(fmt(entryMm[a]));
-        d->fields[1][a]->setText(fmt(targetMm[a]));
+        d->fields[0][a]->setText(QString::number(entryMm[a], 'f', 2));
+        d->fields[1][a]->setText(QString::number(targetMm[a], 'f', 2));
         d->fields[0][a]->setStyleSheet({});
         d->fields[1][a]->setStyleSheet({});
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "control/core/Text.h"
 #include "devices/igtl/IgtlWire.h"
 
 namespace vrcm {
@@ -75,8 +76,8 @@ IgtlMessage IgtlTrackerServer::messageFor(const TrackerSample& s) const {
         m.metadata[kMetaTransformStatus] = toString(s.status);
         m.metadata[kMetaTransformValid] = ok ? "true" : "false";
         if (cfg_.exactValues) {
-            m.metadata[kMetaVrcmTime] = formatNumber(s.acquiredAtS);
-            if (ok) m.metadata[kMetaVrcmPose] = formatNumbers(poseNumbers(s.sensorToTracker));
+            m.metadata[kMetaVrcmTime] = shortest(s.acquiredAtS);
+            if (ok) m.metadata[kMetaVrcmPose] = shortest(poseNumbers(s.sensorToTracker));
         }
     }
     return m;

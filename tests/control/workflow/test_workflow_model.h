@@ -154,7 +154,7 @@ inline DriveLog drive(Workflow& wf, ModelRobot& w, const Plan& plan,
             case RequestKind::MoveStage:
                 ++log.translations;
                 for (int a = 0; a < 3; ++a) w.q(a) += q.dqMm(a) * w.err();
-                o = WorkflowOutcome::of(MotionStatus::Completed);
+                o = WorkflowOutcome::of(MotionOutcome::Completed);
                 break;
             case RequestKind::Rotate: {
                 ++log.rotations;
@@ -162,18 +162,18 @@ inline DriveLog drive(Workflow& wf, ModelRobot& w, const Plan& plan,
                 const double nb = w.beta + q.dBetaDeg * w.rotScale(1) * w.err();
                 if (na < w.alphaMin || na > w.alphaMax || nb < w.betaMin || nb > w.betaMax) {
                     ++log.refusals;
-                    o = WorkflowOutcome::of(MotionStatus::RefusedLimit, "joint limit");
+                    o = WorkflowOutcome::of(MotionOutcome::RefusedLimit, "joint limit");
                 } else {
                     w.alpha = na;
                     w.beta = nb;
-                    o = WorkflowOutcome::of(MotionStatus::Completed);
+                    o = WorkflowOutcome::of(MotionOutcome::Completed);
                 }
                 break;
             }
             case RequestKind::Insert:
                 ++log.insertions;
                 w.depth += q.dDepthMm;
-                o = WorkflowOutcome::of(MotionStatus::Completed);
+                o = WorkflowOutcome::of(MotionOutcome::Completed);
                 break;
             case RequestKind::Finished: break;
         }

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "devices/igtl/IgtlTracker.h"
+#include "control/core/Text.h"
 #include "devices/igtl/server/IgtlTrackerServer.h"
 #include "devices/igtl/IgtlWire.h"
 #include "devices/files/ScenarioFile.h"
@@ -91,8 +92,8 @@ TEST(IgtlTrackerClient, ReadsPosesTimestampsAndPlusStatus) {
     IgtlMessage exact = transformAt(poseA(), 100.9);
     exact.headerVersion = 2;
     exact.metadata["TransformStatus"] = "OK";
-    exact.metadata[kMetaVrcmPose] = formatNumbers(poseNumbers(poseA()));
-    exact.metadata[kMetaVrcmTime] = formatNumber(100.9);
+    exact.metadata[kMetaVrcmPose] = shortest(poseNumbers(poseA()));
+    exact.metadata[kMetaVrcmTime] = shortest(100.9);
     srv.send(exact);
     srv.send(makeTrackingData("Tracker", {IgtlTrackingElement{"Stylus", 2, Pose::Identity(), {}},
                                           IgtlTrackingElement{"NeedleToTracker", 2, poseA(), {}}}));

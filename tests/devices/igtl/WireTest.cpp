@@ -7,6 +7,8 @@
 
 #include "devices/igtl/IgtlWire.h"
 
+#include "control/core/Text.h"
+
 using namespace vrcm;
 
 namespace {
@@ -215,7 +217,7 @@ TEST(IgtlWire, NumbersRoundTripExactlyAndRejectJunk) {
     const std::vector<double> v = {0.1, -1e-300, 1.0 / 3.0, 123456789.123456789,
                                    std::numeric_limits<double>::denorm_min()};
     std::vector<double> back;
-    ASSERT_TRUE(parseNumbers(formatNumbers(v), back));
+    ASSERT_TRUE(parseNumbers(shortest(v), back));
     EXPECT_EQ(back, v);
     double x = 0;
     EXPECT_TRUE(parseNumber("+2.5", x));
