@@ -21,11 +21,14 @@ vtk_module_autoinit(TARGETS vrcm-planner MODULES ${VTK_LIBRARIES})
 # The headless command line: control + devices, plus QtGui/Charts only to write PNG plots
 # on Qt's offscreen platform (no X display needed).
 file(GLOB VRCM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(vrcm ${VRCM_CLI_SOURCES})
-target_include_directories(vrcm PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(vrcm PRIVATE vrcm_devices vrcm_control Qt5::Gui Qt5::Charts Qt5::Widgets
-  nlohmann_json::nlohmann_json Threads::Threads vrcm_warnings)
-target_compile_definitions(vrcm PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
+list(FILTER VRCM_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.cpp$")
+add_library(vrcm_cli STATIC ${VRCM_CLI_SOURCES})
+target_include_directories(vrcm_cli PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(vrcm_cli PUBLIC vrcm_devices vrcm_control
+  PRIVATE Qt5::Gui Qt5::Charts Qt5::Widgets nlohmann_json::nlohmann_json Threads::Threads vrcm_warnings)
+target_compile_definitions(vrcm_cli PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
+add_executable(vrcm cli/main.cpp)
+target_link_libraries(vrcm PRIVATE vrcm_cli vrcm_warnings)
 
 # vrcm-sim-server: a scenario's simulated world served over OpenIGTLink (tracker stream and
 # robot protocol), so the planner and `vrcm run` can drive it across processes.

@@ -56,6 +56,11 @@ if(TARGET test_control)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui_deps.cmake)
 endif()
 
+# The command line's option table (app/cli/Options.h), headless.
+if(TARGET vrcm_cli)
+  vrcm_headless_tests(cli cli vrcm_cli)
+endif()
+
 # The command line's behaviour as a user sees it (exit codes, JSON, errors).
 file(GLOB _cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(_t IN LISTS _cli_tests)

@@ -7,13 +7,15 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/Commands.h"
+#include "app/cli/Options.h"
 #include "devices/sim/CalibrationSimulated.h"
+#include "devices/studies/Study.h"
 #include "devices/files/ScenarioFile.h"
 
 namespace vrcm::cli {
@@ -22,21 +24,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-void usage(FILE* f) {
-    std::fprintf(f,
-                 "Usage: vrcm calibrate pivot|spin|stage --scenario NAME|FILE [--seed N] [--json] [--trials N]\n\n"
-                 "  pivot   tip in a divot, tool pivoted by hand: tip offset (sensor frame), pivot point\n"
-                 "  spin    tool spun about its shaft: needle axis (sensor frame, base to tip); runs\n"
-                 "          the pivot calibration first to orient the axis\n"
-                 "  stage   the robot moves the stage +-40 mm per axis: the matrix M (tracker mm per\n"
-                 "          commanded mm), axis directions, scales, inter-axis angles\n\n"
-                 "  --seed N    seed (default: the scenario's)\n"
-                 "  --json      one JSON object on stdout\n"
-                 "  --trials N  N seeded runs (seeds N0, N0+1, ...): mean, sd, min and max of each\n"
-                 "              estimate's error against the ground truth\n"
-                 "Exit codes: 0 ok, 1 calibration refused, 2 bad input.\n");
-}
-
 int bad(const std::string& msg) {
     std::fprintf(stderr, "vrcm calibrate: %s\n", msg.c_str());
     return 2;
@@ -44,27 +31,13 @@ int bad(const std::string& msg) {
 
 Json vec(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
-bool parseUnsigned(const std::string& s, unsigned long long& out) {
-    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 19) return false;
-    out = std::stoull(s);
-    return true;
-}
-
 struct Stats {
     std::vector<double> v;
     void add(double x) { v.push_back(x); }
     Json json() const {
         if (v.empty()) return Json{{"mean", nullptr}, {"sd", nullptr}, {"min", nullptr}, {"max", nullptr}};
-        double m = 0;
-        for (double x : v) m += x;
-        m /= static_cast<double>(v.size());
-        double ss = 0;
-        for (double x : v) ss += (x - m) * (x - m);
-        const double sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-        return Json{{"mean", m},
-                    {"sd", sd},
-                    {"min", *std::min_element(v.begin(), v.end())},
-                    {"max", *std::max_element(v.begin(), v.end())}};
+        const Statistic st = summarize(v);
+        return Json{{"mean", st.mean}, {"sd", st.sd}, {"min", st.min}, {"max", st.max}};
     }
 };
 
@@ -162,53 +135,37 @@ void printText(const std::string& kind, const Scenario& s, unsigned long long se
 }  // namespace
 
 int cmdCalibrate(const Args& args) {
-    if (args.empty()) {
-        usage(stderr);
-        return 2;
-    }
-    if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-        usage(stdout);
-        return 0;
-    }
-    const std::string kind = args[0];
-    if (kind != "pivot" && kind != "spin" && kind != "stage")
-        return bad("unknown calibration '" + kind + "' (pivot, spin, stage)");
-    std::string scenarioArg;
+    std::string kind, scenarioArg;
     bool json = false;
-    bool haveSeed = false;
-    unsigned long long seed = 0, trials = 0;
-    for (std::size_t i = 1; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&](std::string& out) {
-            if (i + 1 >= args.size()) return false;
-            out = args[++i];
-            return true;
-        };
-        std::string v;
-        if (a == "--help" || a == "-h") {
-            usage(stdout);
-            return 0;
-        } else if (a == "--scenario") {
-            if (!value(scenarioArg)) return bad("--scenario needs a NAME or FILE");
-        } else if (a == "--seed") {
-            if (!value(v) || !parseUnsigned(v, seed)) return bad("--seed needs a non-negative integer");
-            haveSeed = true;
-        } else if (a == "--trials") {
-            if (!value(v) || !parseUnsigned(v, trials) || trials < 1 || trials > 100000)
-                return bad("--trials needs an integer from 1 to 100000");
-        } else if (a == "--json") {
-            json = true;
-        } else {
-            return bad("unknown option '" + a + "'");
-        }
-    }
-    if (scenarioArg.empty()) return bad("--scenario is required");
+    std::optional<unsigned long long> seedArg;
+    long trialsArg = 0;
     Scenario s;
     try {
+        Options o("calibrate", "Usage: vrcm calibrate pivot|spin|stage --scenario NAME|FILE [--seed N] [--json] [--trials N]");
+        o.positional("calibration",
+                     "pivot   tip in a divot, tool pivoted by hand: tip offset (sensor frame), pivot point\n"
+                     "spin    tool spun about its shaft: needle axis (sensor frame, base to tip); runs\n"
+                     "        the pivot calibration first to orient the axis\n"
+                     "stage   the robot moves the stage +-40 mm per axis: the matrix M (tracker mm per\n"
+                     "        commanded mm), axis directions, scales, inter-axis angles",
+                     kind, {"pivot", "spin", "stage"})
+            .required();
+        o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
+        o.seed("--seed", "N", "seed (default: the scenario's)", seedArg);
+        o.flag("--json", "one JSON object on stdout", json);
+        o.integer("--trials", "N",
+                  "N seeded runs (seeds N0, N0+1, ...): mean, sd, min and max of each\n"
+                  "estimate's error against the ground truth",
+                  trialsArg, 1, 100000);
+        o.footer("Exit codes: 0 ok, 1 calibration refused, 2 bad input.");
+        if (!o.parse(args)) return 0;
         s = loadScenario(scenarioArg);
-    } catch (const ScenarioError& e) {
+    } catch (const std::exception& e) {
         return bad(e.what());
     }
+    const bool haveSeed = seedArg.has_value();
+    unsigned long long seed = seedArg.value_or(0);
+    const unsigned long long trials = static_cast<unsigned long long>(trialsArg);
     if (!haveSeed) seed = s.seed;
 
     if (trials == 0) {

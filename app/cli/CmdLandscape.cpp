@@ -16,7 +16,8 @@
 #include <vector>
 
 #include "app/cli/Plot.h"
-#include "app/cli/PlotCommon.h"
+#include "app/cli/Options.h"
+#include "devices/files/AtomicFile.h"
 #include "control/heuristic/Heuristic.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
@@ -24,23 +25,6 @@
 namespace vrcm::cli {
 
 namespace {
-
-void help() {
-    std::printf(
-        "Usage: vrcm landscape --scenario NAME|FILE [options]\n\n"
-        "The heuristic over the whole alpha-beta grid as CSV and a heat map PNG (Figure 6), and\n"
-        "its alpha sweeps at beta = 5 and 50 deg as a line plot PNG (Figure 5). Noise-free, from\n"
-        "the scenario's kinematics.\n\n"
-        "Options:\n"
-        "  --scenario S     built-in scenario name or scenario file (required)\n"
-        "  --heuristic H    cross (default: normalised cross product, sin of the angle) |\n"
-        "                   distance (d_normal with the stage fixed, tip on the entry at start)\n"
-        "  --raw            cross: the article's raw |(base - tip) x (entry - target)| in mm^2\n"
-        "  --step DEG       grid step (default 2, 0.1..30)\n"
-        "  --csv FILE       default landscape-SCENARIO-HEURISTIC.csv\n"
-        "  --png FILE       heat map, default landscape-SCENARIO-HEURISTIC.png\n"
-        "  --sweep-png FILE alpha sweeps, default landscape-SCENARIO-HEURISTIC-sweep.png\n");
-}
 
 struct Model {
     const Scenario& s;
@@ -77,36 +61,26 @@ int cmdLandscape(const Args& args) {
     double step = 2.0;
     Scenario scenario;
     try {
-        ArgReader r(args);
-        std::string flag;
-        while (r.next(flag)) {
-            if (flag == "--help" || flag == "-h") {
-                help();
-                return 0;
-            } else if (flag == "--scenario") {
-                scenarioArg = r.value(flag);
-            } else if (flag == "--heuristic") {
-                const std::string v = r.value(flag);
-                const auto h = heuristicFromString(v);
-                if (!h) throw BadArgs("--heuristic: '" + v + "' is not cross or distance");
-                kind = *h;
-            } else if (flag == "--raw") {
-                raw = true;
-            } else if (flag == "--step") {
-                step = parseNumber(flag, r.value(flag));
-                if (step < 0.1 || step > 30) throw BadArgs("--step: must be within [0.1, 30] deg");
-            } else if (flag == "--csv") {
-                csv = r.value(flag);
-            } else if (flag == "--png") {
-                png = r.value(flag);
-            } else if (flag == "--sweep-png") {
-                sweepPng = r.value(flag);
-            } else {
-                throw BadArgs("unknown option '" + flag + "' (see 'vrcm landscape --help')");
-            }
-        }
-        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
-        if (raw && kind != HeuristicKind::Cross) throw BadArgs("--raw applies to the cross heuristic only");
+        Options o("landscape", "Usage: vrcm landscape --scenario NAME|FILE [options]",
+                  "The heuristic over the whole alpha-beta grid as CSV and a heat map PNG (Figure 6), and\n"
+                  "its alpha sweeps at beta = 5 and 50 deg as a line plot PNG (Figure 5). Noise-free, from\n"
+                  "the scenario's kinematics.");
+        o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
+        o.custom("--heuristic", "H",
+                 "cross (default: normalised cross product, sin of the angle) |\n"
+                 "distance (d_normal with the stage fixed, tip on the entry at start)",
+                 [&kind](const std::string& v) {
+                     const auto h = heuristicFromString(v);
+                     if (!h) badArgs("--heuristic: '" + v + "' is not cross or distance");
+                     kind = *h;
+                 });
+        o.flag("--raw", "cross: the article's raw |(base - tip) x (entry - target)| in mm^2", raw);
+        o.number("--step", "DEG", "grid step (default 2, 0.1..30)", step, 0.1, 30, "deg");
+        o.text("--csv", "FILE", "default landscape-SCENARIO-HEURISTIC.csv", csv);
+        o.text("--png", "FILE", "heat map, default landscape-SCENARIO-HEURISTIC.png", png);
+        o.text("--sweep-png", "FILE", "alpha sweeps, default landscape-SCENARIO-HEURISTIC-sweep.png", sweepPng);
+        if (!o.parse(args)) return 0;
+        if (raw && kind != HeuristicKind::Cross) badArgs("--raw applies to the cross heuristic only");
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm landscape: %s\n", e.what());
@@ -200,7 +174,7 @@ int cmdLandscape(const Args& args) {
     std::vector<std::pair<double, double>> marks, wrongMarks;
     for (const Minimum& x : minima) (x.wrong ? wrongMarks : marks).emplace_back(x.a, x.b);
     try {
-        writeFileAtomically(csv, os.str());
+        writeFileAtomically(csv, os.str()).orThrow();
         writeHeatMapPng(png, axis, axis, grid, scenario.name + ": " + what + " over alpha and beta",
                         "alpha (deg)", "beta (deg)", what, marks, wrongMarks);
         writeLinePlotPng(sweepPng, sweeps, scenario.name + ": " + what + " versus alpha",

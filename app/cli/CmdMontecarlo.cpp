@@ -15,43 +15,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/Plot.h"
-#include "app/cli/PlotCommon.h"
+#include "app/cli/Options.h"
+#include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 
-void printProgress(const char* what, int done, int total) {
-    static std::mutex mu;
-    static int lastPct = -1;
-    std::lock_guard<std::mutex> lock(mu);
-    const int pct = total > 0 ? done * 100 / total : 100;
-    if (pct == lastPct && done != total) return;
-    lastPct = done == total ? -1 : pct;
-    const int width = 40, fill = width * pct / 100;
-    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% (%d/%d)", what, fill,
-                 "########################################", width - fill, "", pct, done, total);
-    std::fflush(stderr);
-}
-
 namespace {
-
-void help() {
-    std::printf(
-        "Usage: vrcm montecarlo --scenario NAME|FILE --trials N [options]\n\n"
-        "N seeded runs (seeds SEED .. SEED+N-1) of one scenario, spread over all cores;\n"
-        "mean, sd, median and 95th percentile of the metrics over the runs that ended ok.\n\n"
-        "Options:\n"
-        "  --scenario S       built-in scenario name or scenario file (required)\n"
-        "  --trials N         number of runs (required, 1..1000000)\n"
-        "%s"
-        "  --seed N           first seed (default: the scenario's)\n"
-        "  --threads N        worker threads (default: all cores)\n"
-        "  --png FILE         histogram PNG (default montecarlo-SCENARIO.png)\n"
-        "  --csv FILE         one row per trial\n"
-        "  --json             print the summary as one JSON object instead of the table\n",
-        controllerOptionsHelp());
-}
 
 nlohmann::ordered_json statJson(const Statistic& s) {
     return {{"mean", s.mean}, {"sd", s.sd}, {"median", s.median}, {"p95", s.p95},
@@ -69,36 +40,20 @@ int cmdMontecarlo(const Args& args) {
     bool json = false;
     Scenario scenario;
     try {
-        ArgReader r(args);
-        std::string flag;
-        while (r.next(flag)) {
-            if (flag == "--help" || flag == "-h") {
-                help();
-                return 0;
-            } else if (flag == "--scenario") {
-                scenarioArg = r.value(flag);
-            } else if (flag == "--trials") {
-                trials = parseInteger(flag, r.value(flag), 1, 1000000);
-            } else if (flag == "--seed") {
-                seed = parseUnsigned(flag, r.value(flag));
-            } else if (flag == "--threads") {
-                threads = parseInteger(flag, r.value(flag), 1, 1024);
-            } else if (flag == "--png") {
-                png = r.value(flag);
-                if (png.empty()) throw BadArgs("--png needs a file name");
-            } else if (flag == "--csv") {
-                csv = r.value(flag);
-                if (csv.empty()) throw BadArgs("--csv needs a file name");
-            } else if (flag == "--json") {
-                json = true;
-            } else if (!controllerOption(flag, r, params, calibration)) {
-                throw BadArgs("unknown option '" + flag + "' (see 'vrcm montecarlo --help')");
-            }
-        }
-        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
-        if (trials == 0) throw BadArgs("--trials is required");
+        Options o("montecarlo", "Usage: vrcm montecarlo --scenario NAME|FILE --trials N [options]",
+                  "N seeded runs (seeds SEED .. SEED+N-1) of one scenario, spread over all cores;\n"
+                  "mean, sd, median and 95th percentile of the metrics over the runs that ended ok.");
+        o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
+        o.integer("--trials", "N", "number of runs (1..1000000)", trials, 1, 1000000).required();
+        o.controller(params, calibration);
+        o.seed("--seed", "N", "first seed (default: the scenario's)", seed);
+        o.integer("--threads", "N", "worker threads (default: all cores)", threads, 1, 1024);
+        o.text("--png", "FILE", "histogram PNG (default montecarlo-SCENARIO.png)", png).nonEmpty();
+        o.text("--csv", "FILE", "one row per trial", csv).nonEmpty();
+        o.flag("--json", "print the summary as one JSON object instead of the table", json);
+        if (!o.parse(args)) return 0;
         const std::string bad = validate(params);
-        if (!bad.empty()) throw BadArgs(bad);
+        if (!bad.empty()) badArgs(bad);
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());
@@ -155,7 +110,7 @@ int cmdMontecarlo(const Args& args) {
                    << r.finalEntryErrorMm << ',' << r.finalTargetDisplacementMm << ',' << r.simTimeS << ','
                    << r.computeTimeMs << '\n';
             }
-            writeFileAtomically(csv, os.str());
+            writeFileAtomically(csv, os.str()).orThrow();
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());

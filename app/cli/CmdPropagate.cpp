@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/PlotCommon.h"
+#include "app/cli/Options.h"
 #include "control/heuristic/ErrorPropagation.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
@@ -17,22 +17,6 @@
 namespace vrcm::cli {
 
 namespace {
-
-void help() {
-    std::printf(
-        "Usage: vrcm propagate --scenario NAME|FILE [options]\n\n"
-        "First-order error propagation sigma_f^2 = sum_i (df/dx_i)^2 sigma_i^2 of the cross product\n"
-        "and the distance metric at a pose, for the scenario's tracker noise, beside a Monte Carlo\n"
-        "estimate. Readings x_i: the sensor pose's translation and rotation noise (tip and base\n"
-        "move together), and, as the article writes it, independent noise on each coordinate of\n"
-        "tip and base (sigma = position_rms / sqrt(3)).\n\n"
-        "Options:\n"
-        "  --scenario S        built-in scenario name or scenario file (required)\n"
-        "  --alpha A --beta B  joint angles in degrees (default: the scenario's start)\n"
-        "  --trials N          Monte Carlo samples (default 20000)\n"
-        "  --seed N            Monte Carlo seed (default 1)\n"
-        "  --json              one JSON object\n");
-}
 
 }  // namespace
 
@@ -44,30 +28,22 @@ int cmdPropagate(const Args& args) {
     bool json = false;
     Scenario s;
     try {
-        ArgReader r(args);
-        std::string flag;
-        while (r.next(flag)) {
-            if (flag == "--help" || flag == "-h") {
-                help();
-                return 0;
-            } else if (flag == "--scenario") {
-                scenarioArg = r.value(flag);
-            } else if (flag == "--alpha") {
-                alpha = parseNumber(flag, r.value(flag));
-            } else if (flag == "--beta") {
-                beta = parseNumber(flag, r.value(flag));
-            } else if (flag == "--trials") {
-                trials = parseInteger(flag, r.value(flag), 2, 10000000);
-            } else if (flag == "--seed") {
-                seed = parseUnsigned(flag, r.value(flag));
-            } else if (flag == "--json") {
-                json = true;
-            } else {
-                throw BadArgs("unknown option '" + flag + "' (see 'vrcm propagate --help')");
-            }
-        }
-        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
-        if (alpha.has_value() != beta.has_value()) throw BadArgs("--alpha and --beta go together");
+        std::optional<unsigned long long> mcSeed;
+        Options o("propagate", "Usage: vrcm propagate --scenario NAME|FILE [options]",
+                  "First-order error propagation sigma_f^2 = sum_i (df/dx_i)^2 sigma_i^2 of the cross product\n"
+                  "and the distance metric at a pose, for the scenario's tracker noise, beside a Monte Carlo\n"
+                  "estimate. Readings x_i: the sensor pose's translation and rotation noise (tip and base\n"
+                  "move together), and, as the article writes it, independent noise on each coordinate of\n"
+                  "tip and base (sigma = position_rms / sqrt(3)).");
+        o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
+        o.number("--alpha", "A", "joint angle alpha in degrees (default: the scenario's start)", alpha);
+        o.number("--beta", "B", "joint angle beta in degrees (with --alpha)", beta);
+        o.integer("--trials", "N", "Monte Carlo samples (default 20000)", trials, 2, 10000000);
+        o.seed("--seed", "N", "Monte Carlo seed (default 1)", mcSeed);
+        o.flag("--json", "one JSON object", json);
+        if (!o.parse(args)) return 0;
+        if (mcSeed) seed = *mcSeed;
+        if (alpha.has_value() != beta.has_value()) badArgs("--alpha and --beta go together");
         s = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm propagate: %s\n", e.what());

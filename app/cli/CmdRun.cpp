@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/PlotCommon.h"
+#include "app/cli/Options.h"
 #include "devices/DeviceUrl.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/slicer/SlicerLink.h"
@@ -20,24 +20,6 @@
 namespace vrcm::cli {
 
 namespace {
-
-void help() {
-    std::printf(
-        "Usage: vrcm run --scenario NAME|FILE [options]\n\n"
-        "Runs one needle placement in the simulated world and reports the contract's metrics\n"
-        "(from the simulator's ground truth).\n\n"
-        "Options:\n"
-        "  --scenario S       built-in scenario name or scenario file (required)\n"
-        "%s"
-        "  --seed N           seed of the simulated world (default: the scenario's)\n"
-        "  --json             print exactly one JSON object on stdout\n"
-        "  --tracker URL      sim (default) or igtl://HOST[:PORT][/TOOL][?mode=poll...]\n"
-        "  --robot URL        sim (default) or igtl://HOST[:PORT]: a vrcm-sim-server\n"
-        "  --slicer-link [HOST:]PORT\n"
-        "                     stream the needle, entry/target and status to 3D Slicer\n\n"
-        "Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.\n",
-        controllerOptionsHelp());
-}
 
 double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
 
@@ -52,32 +34,26 @@ int cmdRun(const Args& args) {
     std::string trackerUrl = "sim", robotUrl = "sim", slicerLink;
     Scenario scenario;
     try {
-        ArgReader r(args);
-        std::string flag;
-        while (r.next(flag)) {
-            if (flag == "--help" || flag == "-h") {
-                help();
-                return 0;
-            } else if (flag == "--scenario") {
-                scenarioArg = r.value(flag);
-            } else if (flag == "--seed") {
-                seed = parseUnsigned(flag, r.value(flag));
-            } else if (flag == "--json") {
-                json = true;
-            } else if (flag == "--tracker") {
-                trackerUrl = parseTrackerUrl(r.value(flag)).text;
-            } else if (flag == "--robot") {
-                robotUrl = parseRobotUrl(r.value(flag)).text;
-            } else if (flag == "--slicer-link") {
-                slicerLink = r.value(flag);
-                slicerLinkConfig(slicerLink);  // refuse a malformed [HOST:]PORT now
-            } else if (!controllerOption(flag, r, params, calibration)) {
-                throw BadArgs("unknown option '" + flag + "' (see 'vrcm run --help')");
-            }
-        }
-        if (scenarioArg.empty()) throw BadArgs("--scenario is required");
+        Options o("run", "Usage: vrcm run --scenario NAME|FILE [options]",
+                  "Runs one needle placement in the simulated world and reports the contract's metrics\n"
+                  "(from the simulator's ground truth).");
+        o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
+        o.controller(params, calibration);
+        o.seed("--seed", "N", "seed of the simulated world (default: the scenario's)", seed);
+        o.flag("--json", "print exactly one JSON object on stdout", json);
+        o.custom("--tracker", "URL", "sim (default) or igtl://HOST[:PORT][/TOOL][?mode=poll...]",
+                 [&](const std::string& v) { trackerUrl = parseTrackerUrl(v).text; });
+        o.custom("--robot", "URL", "sim (default) or igtl://HOST[:PORT]: a vrcm-sim-server",
+                 [&](const std::string& v) { robotUrl = parseRobotUrl(v).text; });
+        o.custom("--slicer-link", "[HOST:]PORT", "stream the needle, entry/target and status to 3D Slicer",
+                 [&](const std::string& v) {
+                     slicerLinkConfig(v);  // refuse a malformed [HOST:]PORT now
+                     slicerLink = v;
+                 });
+        o.footer("Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.");
+        if (!o.parse(args)) return 0;
         const std::string bad = validate(params);
-        if (!bad.empty()) throw BadArgs(bad);
+        if (!bad.empty()) badArgs(bad);
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm run: %s\n", e.what());

@@ -1,27 +1,16 @@
 // `vrcm scenario show NAME|FILE`, `vrcm scenario export NAME|FILE [--output FILE]`,
 // `vrcm scenario list`.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <string>
 
-#include "app/cli/Commands.h"
+#include "app/cli/Options.h"
+#include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm::cli {
 
 namespace {
-
-void usage(FILE* f) {
-    std::fprintf(f,
-                 "Usage: vrcm scenario show NAME|FILE\n"
-                 "       vrcm scenario export NAME|FILE [--output FILE]\n"
-                 "       vrcm scenario list\n\n"
-                 "NAME is a built-in scenario (see 'list'); FILE a scenario JSON file\n"
-                 "(format: docs/scenario-format.md). 'export' writes every field, defaults\n"
-                 "included, to stdout or FILE, ready for editing.\n");
-}
 
 int bad(const std::string& msg) {
     std::fprintf(stderr, "vrcm scenario: %s\n", msg.c_str());
@@ -97,50 +86,29 @@ void show(const Scenario& s, const std::string& source) {
                 in.angleDeg, in.displacementMm, in.tipToEntryMm);
 }
 
-// Writes through a temporary file and renames it, so a failure leaves no partial file.
-bool writeFileAtomically(const std::string& path, const std::string& text, std::string& error) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path tmp = target.string() + ".tmp-vrcm";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            error = "cannot write '" + path + "'";
-            return false;
-        }
-        out << text;
-        out.flush();
-        if (!out) {
-            error = "error writing '" + path + "'";
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            return false;
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        error = "cannot write '" + path + "'";
-        return false;
-    }
-    return true;
-}
-
 }  // namespace
 
 int cmdScenario(const Args& args) {
-    if (args.empty()) {
-        usage(stderr);
-        return 2;
-    }
-    const std::string& sub = args[0];
-    if (sub == "--help" || sub == "-h" || sub == "help") {
-        usage(stdout);
-        return 0;
+    std::string sub, which, output;
+    try {
+        Options o("scenario",
+                  "Usage: vrcm scenario show NAME|FILE\n"
+                  "       vrcm scenario export NAME|FILE [--output FILE]\n"
+                  "       vrcm scenario list",
+                  "NAME is a built-in scenario (see 'list'); FILE a scenario JSON file\n"
+                  "(format: docs/scenario-format.md). 'export' writes every field, defaults\n"
+                  "included, to stdout or FILE, ready for editing.");
+        o.positional("subcommand", "", sub, {"show", "export", "list"}).required();
+        o.positional("scenario", "", which);
+        o.text("--output", "FILE", "export: write to FILE instead of stdout", output).nonEmpty().alias("-o");
+        if (!o.parse(args)) return 0;
+        if (sub == "list" && !which.empty()) badArgs("list takes no arguments (got '" + which + "')");
+        if (sub != "export" && o.given("--output")) badArgs("--output applies to export only");
+        if (sub != "list" && which.empty()) badArgs(sub + " needs a scenario NAME or FILE");
+    } catch (const std::exception& e) {
+        return bad(e.what());
     }
     if (sub == "list") {
-        if (args.size() > 1) return bad("list takes no arguments (got '" + args[1] + "')");
         for (const std::string& n : builtinScenarioNames()) {
             try {
                 const Scenario s = loadScenario(n);
@@ -153,27 +121,6 @@ int cmdScenario(const Args& args) {
         }
         return 0;
     }
-    if (sub != "show" && sub != "export") return bad("unknown subcommand '" + sub + "' (show, export, list)");
-
-    std::string which, output;
-    for (std::size_t i = 1; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a == "--help" || a == "-h") {
-            usage(stdout);
-            return 0;
-        }
-        if (sub == "export" && (a == "--output" || a == "-o")) {
-            if (i + 1 >= args.size()) return bad("--output needs a file name");
-            output = args[++i];
-        } else if (!a.empty() && a[0] == '-') {
-            return bad("unknown option '" + a + "'");
-        } else if (which.empty()) {
-            which = a;
-        } else {
-            return bad("unexpected argument '" + a + "'");
-        }
-    }
-    if (which.empty()) return bad(sub + " needs a scenario NAME or FILE");
     Scenario s;
     try {
         s = loadScenario(which);
@@ -189,8 +136,7 @@ int cmdScenario(const Args& args) {
         std::fputs(text.c_str(), stdout);
         return 0;
     }
-    std::string error;
-    if (!writeFileAtomically(output, text, error)) return bad("--output: " + error);
+    if (const Status w = writeFileAtomically(output, text); !w) return bad("--output: " + w.message());
     return 0;
 }
 

@@ -8,33 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "app/cli/PlotCommon.h"
+#include "app/cli/Options.h"
+#include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
 
-void printProgress(const char* what, int done, int total);  // CmdMontecarlo.cpp
-
 namespace {
-
-void help() {
-    std::printf(
-        "Usage: vrcm table1 [options]\n\n"
-        "Runs the article's three sets (scenarios table1-set1..3: 15.6, 28.7 and 51.4 deg initial\n"
-        "deviation, FOB-2004 tracker) with the three workflows, N seeded trials per cell, and\n"
-        "prints the article's published figures beside ours (mean +- sd of the trials).\n\n"
-        "Options:\n"
-        "  --strategy S       fixed (default: the article's search) | adaptive | jacobian\n"
-        "  --trials N         trials per cell (default 20; seeds SEED .. SEED+N-1)\n"
-        "  --seed N           first seed (default 1)\n"
-        "  --csv FILE         CSV output (default table1-STRATEGY.csv in the current folder)\n"
-        "  --threads N        worker threads (default: all cores)\n"
-        "  --heuristic H      cross (default) | distance (Virtual RCM and Hybrid only; Align/Move\n"
-        "                     always uses cross)\n"
-        "  --calibration C    simulate (default) | ideal\n"
-        "  --param KEY=VALUE  controller parameter (see docs/controller.md)\n");
-}
 
 std::string pm(const Statistic& s, int decimals) {
     if (s.n == 0) return "n/a";
@@ -67,31 +48,31 @@ int cmdTable1(const Args& args) {
     unsigned long long seed = 1;
     std::string csv;
     try {
-        ArgReader r(args);
-        std::string flag;
-        while (r.next(flag)) {
-            if (flag == "--help" || flag == "-h") {
-                help();
-                return 0;
-            } else if (flag == "--trials") {
-                trials = parseInteger(flag, r.value(flag), 1, 100000);
-            } else if (flag == "--seed") {
-                seed = parseUnsigned(flag, r.value(flag));
-            } else if (flag == "--csv") {
-                csv = r.value(flag);
-                if (csv.empty()) throw BadArgs("--csv needs a file name");
-            } else if (flag == "--threads") {
-                threads = parseInteger(flag, r.value(flag), 1, 1024);
-            } else if (flag == "--workflow") {
-                throw BadArgs("--workflow: table1 always runs all three workflows");
-            } else if (!controllerOption(flag, r, params, calibration)) {
-                throw BadArgs("unknown option '" + flag + "' (see 'vrcm table1 --help')");
-            }
-        }
+        std::optional<unsigned long long> firstSeed;
+        Options o("table1", "Usage: vrcm table1 [options]",
+                  "Runs the article's three sets (scenarios table1-set1..3: 15.6, 28.7 and 51.4 deg initial\n"
+                  "deviation, FOB-2004 tracker) with the three workflows, N seeded trials per cell, and\n"
+                  "prints the article's published figures beside ours (mean +- sd of the trials).");
+        o.controller(params, calibration);
+        o.custom("--strategy", "S", "fixed (default: the article's search) | adaptive | jacobian",
+                 [&params](const std::string& v) {
+                     const auto st = strategyFromString(v);
+                     if (!st) badArgs("--strategy: '" + v + "' is not fixed, adaptive or jacobian");
+                     params.strategy = *st;
+                 });
+        o.custom("--workflow", "", "", [](const std::string&) {
+            badArgs("--workflow: table1 always runs all three workflows");
+        });
+        o.integer("--trials", "N", "trials per cell (default 20; seeds SEED .. SEED+N-1)", trials, 1, 100000);
+        o.seed("--seed", "N", "first seed (default 1)", firstSeed);
+        o.text("--csv", "FILE", "CSV output (default table1-STRATEGY.csv in the current folder)", csv).nonEmpty();
+        o.integer("--threads", "N", "worker threads (default: all cores)", threads, 1, 1024);
+        if (!o.parse(args)) return 0;
+        if (firstSeed) seed = *firstSeed;
         RunParameters check = params;
         check.workflow = WorkflowKind::Hybrid;
         const std::string bad = validate(check);
-        if (!bad.empty()) throw BadArgs(bad);
+        if (!bad.empty()) badArgs(bad);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm table1: %s\n", e.what());
         return 2;
@@ -144,7 +125,7 @@ int cmdTable1(const Args& args) {
            << m.targetDisplacementMm.median << ',' << m.simTimeS.mean << ',' << m.simTimeS.sd << '\n';
     }
     try {
-        writeFileAtomically(csv, os.str());
+        writeFileAtomically(csv, os.str()).orThrow();
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm table1: --csv %s\n", e.what());
         return 2;

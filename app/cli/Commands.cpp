@@ -1,5 +1,8 @@
 #include "app/cli/Commands.h"
 
+#include <cstdio>
+#include <mutex>
+
 namespace vrcm::cli {
 
 // Each subcommand lives in its own file (Cmd<Name>.cpp).
@@ -24,6 +27,19 @@ const std::vector<Command>& commands() {
         {"propagate", "error propagation of the heuristics at a pose", cmdPropagate},
     };
     return all;
+}
+
+void printProgress(const char* what, int done, int total) {
+    static std::mutex mu;
+    static int lastPct = -1;
+    std::lock_guard<std::mutex> lock(mu);
+    const int pct = total > 0 ? done * 100 / total : 100;
+    if (pct == lastPct && done != total) return;
+    lastPct = done == total ? -1 : pct;
+    const int width = 40, fill = width * pct / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% (%d/%d)", what, fill,
+                 "########################################", width - fill, "", pct, done, total);
+    std::fflush(stderr);
 }
 
 }  // namespace vrcm::cli

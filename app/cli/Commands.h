@@ -17,4 +17,8 @@ struct Command {
 // All subcommands, in the order `vrcm --help` lists them.
 const std::vector<Command>& commands();
 
+// A progress bar on stderr ("what [####    ]  40% (4/10)"), redrawn when the percentage
+// changes; safe from several threads.
+void printProgress(const char* what, int done, int total);
+
 }  // namespace vrcm::cli

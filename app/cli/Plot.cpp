@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <QBuffer>
+#include <QByteArray>
 #include <QFont>
 #include <QGuiApplication>
 #include <QImage>
@@ -12,7 +14,8 @@
 #include <QPainterPath>
 #include <QString>
 
-#include "app/cli/PlotCommon.h"
+#include "control/core/Error.h"
+#include "devices/files/AtomicFile.h"
 
 namespace vrcm::cli {
 
@@ -38,15 +41,11 @@ void ensureGui() {
 QString q(const std::string& s) { return QString::fromStdString(s); }
 
 void save(const QImage& img, const std::string& path) {
-    const std::string tmp = path + ".tmp.png";
-    if (!img.save(q(tmp), "PNG")) {
-        std::remove(tmp.c_str());
-        throw BadArgs(path + ": cannot write PNG");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw BadArgs(path + ": cannot write PNG");
-    }
+    QByteArray png;
+    QBuffer buffer(&png);
+    buffer.open(QIODevice::WriteOnly);
+    if (!img.save(&buffer, "PNG")) throw Failure(ErrorKind::Io, "cannot write PNG '" + path + "'");
+    writeFileAtomically(path, std::string(png.constData(), static_cast<std::size_t>(png.size()))).orThrow();
 }
 
 // 1, 2 or 5 times a power of ten, about range / n.
@@ -156,7 +155,7 @@ void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
     ensureGui();
     const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
     if (nx < 2 || ny < 2 || values.size() != static_cast<size_t>(nx) * ny)
-        throw BadArgs(path + ": heat map needs at least a 2 x 2 grid");
+        throw Failure(ErrorKind::BadInput, path + ": heat map needs at least a 2 x 2 grid");
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     for (double v : values)
         if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);

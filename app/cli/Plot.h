@@ -2,7 +2,7 @@
 // PNG plots for the study commands, drawn with QPainter on a QImage on Qt's offscreen platform
 // (QT_QPA_PLATFORM=offscreen is set when unset, so no X display is needed). Every writer
 // draws a title, labelled axes with ticks and, where it applies, a legend or colour bar, and
-// writes the file atomically (no partial file on failure: BadArgs naming the path).
+// writes the file atomically (no partial file on failure: a Failure naming the path).
 #include <string>
 #include <utility>
 #include <vector>
