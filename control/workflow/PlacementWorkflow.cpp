@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 #include <Eigen/LU>
+
+#include "control/core/Text.h"
 
 namespace vrcm {
 
@@ -22,6 +23,12 @@ const char* toString(RequestKind k) {
 }
 
 namespace {
+
+// Budgets of the retries the workflow allows itself.
+constexpr int kMaxVerifications = 3;  // final-size readings confirming one alignment
+constexpr int kMaxRecentrings = 3;    // moves back onto the entry in a row when out of room
+constexpr int kMaxRefusals = 3;       // refused rotations in a row before the run ends: limit
+constexpr int kMaxDepthCorrections = 1;
 
 double tolFor(const RunParameters& p) {
     return p.strategy == StrategyKind::Jacobian ? p.jacobian.toleranceDeg : p.adaptive.minDeg;
@@ -42,17 +49,70 @@ double combinedStdErr(double a, double b) {
     return 1.0 / std::sqrt(1.0 / (a * a) + 1.0 / (b * b));
 }
 
+// A translation leaves the orientation alone: the readings before and after it see the same
+// needle direction, so their rotations are averaged; the position is the new one.
+TrackerReading mergedAfterTranslation(const TrackerReading& before, const TrackerReading& r) {
+    TrackerReading c = r;
+    c.sensorToTracker.linear() =
+        meanRotation(before.sensorToTracker.linear(), std::max(1, before.samplesUsed),
+                     r.sensorToTracker.linear(), std::max(1, r.samplesUsed));
+    c.rotationStdErrDeg = combinedStdErr(before.rotationStdErrDeg, r.rotationStdErrDeg);
+    c.samplesUsed = before.samplesUsed + r.samplesUsed;
+    return c;
+}
+
+WorkflowInput beginVerdict(const WorkflowPhase& phase) {
+    switch (phase.kind) {
+        case WorkflowPhase::Kind::Align: return WorkflowInput::BeginAlign;
+        case WorkflowPhase::Kind::Entry: return WorkflowInput::BeginEntry;
+        case WorkflowPhase::Kind::Insert: return WorkflowInput::BeginInsert;
+    }
+    return WorkflowInput::BeginInsert;
+}
+
 }  // namespace
 
-PlacementWorkflow::PlacementWorkflow(WorkflowKind kind, const Plan& plan,
-                                     const ControllerKnowledge& knowledge,
+void PlacementWorkflow::perform(WorkflowAction action) {
+    using A = WorkflowAction;
+    switch (action) {
+        case A::RequestFirstReading: return requestFirstReading();
+        case A::TakeFirstReading: return takeFirstReading();
+        case A::BeginAlignment: return beginAlignment();
+        case A::CommandRotation: return commandRotation();
+        case A::ReadAfterRotation: return readAfterRotation();
+        case A::TakeRotationReading: return takeRotationReading();
+        case A::TakeRotationRefusal: return takeRotationRefusal();
+        case A::CommandCompensation: return commandCompensation();
+        case A::ReadAfterCompensation: return readAfterCompensation();
+        case A::TakeCompensationReading: return takeCompensationReading();
+        case A::CommandRecentring: return commandRecentring();
+        case A::ReadAfterRecentring: return readAfterRecentring();
+        case A::TakeRecentringReading: return takeRecentringReading();
+        case A::RequestVerification: return requestVerification();
+        case A::TakeVerification: return takeVerification();
+        case A::AdvancePhase: return advancePhase();
+        case A::CheckEntry: return checkEntry();
+        case A::CommandEntryMove: return commandEntryMove();
+        case A::ReadAfterEntryMove: return readAfterEntryMove();
+        case A::TakeEntryReading: return takeEntryReading();
+        case A::CheckPath: return checkPath();
+        case A::CommandInsertion: return commandInsertion();
+        case A::ReadAfterInsertion: return readAfterInsertion();
+        case A::CheckDepth: return checkDepth();
+        case A::CommandDepthCorrection: return commandDepthCorrection();
+        case A::FinishAfterCorrection: return finishAfterCorrection();
+        case A::FinishAsDecided: return finishAsDecided();
+        case A::FinishTrackerLost: return finishTrackerLost();
+        case A::FinishOnMotion: return finishOnMotion();
+    }
+}
+
+PlacementWorkflow::PlacementWorkflow(const Plan& plan, const ControllerKnowledge& knowledge,
                                      const RunParameters& params)
-    : kind_(kind),
-      plan_(plan),
+    : plan_(plan),
       k_(knowledge),
       p_(params),
       excursion_(params.excursionBoundMm, params.maxLeverMm, params.excursionSafetyFactor) {
-    p_.workflow = kind;
     const std::string bad = validate(p_);
     if (!bad.empty()) throw std::invalid_argument(bad);
     if (!((plan.targetMm - plan.entryMm).norm() > 0.0) || !plan.entryMm.allFinite() ||
@@ -62,27 +122,102 @@ PlacementWorkflow::PlacementWorkflow(WorkflowKind kind, const Plan& plan,
         throw std::invalid_argument("calibration: needle tip and base coincide");
     if (!(std::abs(k_.stageMatrix.determinant()) > 1e-12) || !k_.stageMatrix.allFinite())
         throw std::invalid_argument("calibration: the stage matrix is singular");
-    fineTolerance_ = tolFor(p_);
-    const double first = kind == WorkflowKind::Hybrid ? p_.coarseToleranceDeg : fineTolerance_;
+    phases_ = workflowPhases(p_.workflow, p_, tolFor(p_));
+    // The strategy starts with the tolerance of the first alignment phase.
+    double first = tolFor(p_);
+    for (const WorkflowPhase& ph : phases_) {
+        if (ph.kind == WorkflowPhase::Kind::Align) {
+            first = ph.toleranceDeg;
+            break;
+        }
+    }
     strategy_ = makeStrategy(p_, first);
-    phase_ = kind == WorkflowKind::VirtualRcm ? Phase::Approach : Phase::Coarse;
     lastEval_.value = std::numeric_limits<double>::quiet_NaN();
 }
 
-// ---- small helpers ------------------------------------------------------------------------
+// ---- the machine --------------------------------------------------------------------------
+
+WorkflowRequest PlacementWorkflow::step(const WorkflowOutcome& o) {
+    if (state_ == WorkflowState::Done) return finished_;
+    WorkflowInput in = WorkflowInput::Start;
+    switch (o.kind) {
+        case WorkflowOutcome::Kind::Start: in = WorkflowInput::Start; break;
+        case WorkflowOutcome::Kind::Reading:
+            in = o.reading.ok ? WorkflowInput::Reading : WorkflowInput::ReadingLost;
+            break;
+        case WorkflowOutcome::Kind::Motion:
+            in = o.motion == MotionOutcome::Completed      ? WorkflowInput::MotionDone
+                 : o.motion == MotionOutcome::RefusedLimit ? WorkflowInput::MotionRefused
+                                                           : WorkflowInput::MotionHalted;
+            break;
+    }
+    const WorkflowAnswer a = answer(state_, in);
+    if (!a.accepted) {
+        finish(RunStatus::BadInput, a.refusal);
+        return finished_;
+    }
+    // Take what the input carries.
+    if (in == WorkflowInput::Reading) {
+        ++counts_.readings;
+        reading_ = o.reading;
+    }
+    if (o.kind == WorkflowOutcome::Kind::Motion) {
+        motion_ = o.motion;
+        motionMessage_ = o.motionMessage;
+        if (in == WorkflowInput::MotionDone) refusals_ = 0;
+    }
+    run(in);
+    return state_ == WorkflowState::Done ? finished_ : request_;
+}
+
+void PlacementWorkflow::run(WorkflowInput input) {
+    issued_ = false;
+    verdicts_.clear();
+    for (;;) {
+        const WorkflowAnswer a = answer(state_, input);
+        if (!a.accepted) {
+            finish(RunStatus::BadInput, "internal: " + a.refusal);
+            return;
+        }
+        state_ = a.transition.next;
+        perform(a.transition.action);
+        if (state_ == WorkflowState::Done) return;
+        if (verdicts_.empty()) break;
+        input = verdicts_.front();
+        verdicts_.erase(verdicts_.begin());
+    }
+    if (!issued_ || isDecision(state_))
+        finish(RunStatus::BadInput, std::string("internal: state '") + toString(state_) +
+                                        "' was entered without a request or a verdict");
+}
+
+void PlacementWorkflow::push(WorkflowInput verdict) { verdicts_.push_back(verdict); }
+
+void PlacementWorkflow::end(RunStatus status, std::string why) {
+    endStatus_ = status;
+    endMessage_ = std::move(why);
+    push(WorkflowInput::End);
+}
+
+// ---- helpers ------------------------------------------------------------------------------
 
 int PlacementWorkflow::phaseSamples() const {
-    if (finalMode_) return p_.sensing.finalSamples;
-    return phase_ == Phase::Coarse ? p_.sensing.samples : p_.sensing.fineSamples;
+    if (verifying_) return p_.sensing.finalSamples;
+    return phase().freeSpace ? p_.sensing.samples : p_.sensing.fineSamples;
 }
 
 HeuristicKind PlacementWorkflow::phaseHeuristic() const {
     // Away from the patient only the spatially invariant cross product is usable.
-    return phase_ == Phase::Coarse ? HeuristicKind::Cross : p_.heuristic;
+    if (state_ != WorkflowState::Done && phase().freeSpace) return HeuristicKind::Cross;
+    return p_.heuristic;
 }
 
 Vector3d PlacementWorkflow::tipOf(const TrackerReading& r) const {
     return r.sensorToTracker * k_.tipInSensorMm;
+}
+
+Vector3d PlacementWorkflow::axisOf(const TrackerReading& r) const {
+    return (r.sensorToTracker.linear() * (k_.tipInSensorMm - k_.baseInSensorMm)).normalized();
 }
 
 double PlacementWorkflow::tipStdErrMm(const TrackerReading& r) const {
@@ -102,8 +237,7 @@ Evaluation PlacementWorkflow::evaluate(const TrackerReading& r) {
     return lastEval_;
 }
 
-WorkflowRequest PlacementWorkflow::read(int samples, Pending then) {
-    pending_ = then;
+void PlacementWorkflow::read(int samples) {
     requestedSamples_ = samples;
     WorkflowRequest q;
     q.kind = RequestKind::ReadTracker;
@@ -113,195 +247,71 @@ WorkflowRequest PlacementWorkflow::read(int samples, Pending then) {
     q.targetStdErrDeg = fin ? p_.sensing.targetStdErrDeg : p_.sensing.fineStdErrDeg;
     q.targetStdErrMm = fin ? p_.sensing.targetStdErrMm : p_.sensing.fineStdErrMm;
     q.timeoutS = p_.sensing.timeoutS;
-    return q;
+    request_ = q;
+    issued_ = true;
 }
 
-WorkflowRequest PlacementWorkflow::move(const Vector3d& dp, Pending then) {
-    pending_ = then;
+void PlacementWorkflow::move(const Vector3d& dp) {
     ++counts_.translation;
     WorkflowRequest q;
     q.kind = RequestKind::MoveStage;
     q.dqMm = k_.stageMatrix.lu().solve(dp);
-    return q;
+    request_ = q;
+    issued_ = true;
 }
 
-WorkflowRequest PlacementWorkflow::rotate(const Joint2& d) {
-    pending_ = Pending::RotateMotion;
-    pendingRotation_ = d;
-    tipBeforeRotation_ = tipOf(last_);
-    tipStdErrBeforeRotation_ = tipStdErrMm(last_);
-    ++counts_.rotation;
-    if (phase_ == Phase::Coarse) ++counts_.coarseRotation;
-    WorkflowRequest q;
-    q.kind = RequestKind::Rotate;
-    q.dAlphaDeg = d(0);
-    q.dBetaDeg = d(1);
-    return q;
-}
-
-WorkflowRequest PlacementWorkflow::insert(double dDepthMm, Pending then) {
-    pending_ = then;
-    pendingDepth_ = dDepthMm;
-    ++counts_.insertion;
-    WorkflowRequest q;
-    q.kind = RequestKind::Insert;
-    q.dDepthMm = dDepthMm;
-    return q;
-}
-
-WorkflowRequest PlacementWorkflow::finish(RunStatus s, std::string why) {
-    done_ = true;
-    phase_ = Phase::Done;
-    pending_ = Pending::None;
+void PlacementWorkflow::finish(RunStatus s, std::string why) {
+    state_ = WorkflowState::Done;
+    verdicts_.clear();
     finished_ = WorkflowRequest{};
     finished_.kind = RequestKind::Finished;
     finished_.status = s;
     finished_.converged = converged_;
     finished_.message = std::move(why);
-    return finished_;
 }
 
-// ---- the stepper --------------------------------------------------------------------------
+// ---- actions: start and alignment ---------------------------------------------------------
 
-WorkflowRequest PlacementWorkflow::step(const WorkflowOutcome& o) {
-    if (done_) return finished_;
-    switch (o.kind) {
-        case WorkflowOutcome::Kind::Start:
-            if (pending_ != Pending::None) return finish(RunStatus::BadInput, "workflow started twice");
-            return read(phaseSamples(), Pending::StartRead);
-        case WorkflowOutcome::Kind::Reading: return onReading(o.reading);
-        case WorkflowOutcome::Kind::Motion: return onMotion(o.motion, o.motionMessage);
-    }
-    return finish(RunStatus::BadInput, "unknown outcome");
+void PlacementWorkflow::requestFirstReading() { read(phaseSamples()); }
+
+void PlacementWorkflow::takeFirstReading() {
+    last_ = reading_;
+    haveReading_ = true;
+    lastFinal_ = readingIsFinal();
+    push(beginVerdict(phase()));
 }
 
-WorkflowRequest PlacementWorkflow::onReading(const TrackerReading& r) {
-    if (!r.ok) return finish(RunStatus::TrackerLost, "no OK tracker sample within the timeout");
-    ++counts_.readings;
-    const bool isFinal = requestedSamples_ >= p_.sensing.finalSamples;
-    switch (pending_) {
-        case Pending::StartRead:
-            last_ = r;
-            haveReading_ = true;
-            lastReadingFinal_ = isFinal;
-            if (phase_ == Phase::Coarse) {
-                strategy_->start(x_, evaluate(r));
-                return decideAlign();
-            }
-            return decideApproach();
-        case Pending::ReadAfterRotate: {
-            const Vector3d tip = tipOf(r);
-            excursion_.observe(pendingRotation_, tip - tipBeforeRotation_,
-                               std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_));
-            last_ = r;
-            lastReadingFinal_ = isFinal;
-            if (phase_ == Phase::Coarse) {
-                strategy_->observe(x_, evaluate(r));
-                return decideAlign();
-            }
-            if ((tip - plan_.entryMm).norm() > entryTolerance(r)) {
-                afterRotate_ = r;
-                return move(plan_.entryMm - tip, Pending::CompensateMotion);
-            }
-            strategy_->observe(x_, evaluate(r));
-            return decideAlign();
-        }
-        case Pending::ReadAfterCompensate:
-        case Pending::ReadAfterPreCompensate: {
-            // Translation leaves the orientation alone: both readings see the same needle
-            // direction, so their rotations are averaged; the position is the new one.
-            TrackerReading c = r;
-            const TrackerReading& a = pending_ == Pending::ReadAfterCompensate ? afterRotate_ : last_;
-            c.sensorToTracker.linear() =
-                meanRotation(a.sensorToTracker.linear(), std::max(1, a.samplesUsed),
-                             r.sensorToTracker.linear(), std::max(1, r.samplesUsed));
-            c.rotationStdErrDeg = combinedStdErr(a.rotationStdErrDeg, r.rotationStdErrDeg);
-            c.samplesUsed = a.samplesUsed + r.samplesUsed;
-            const bool pre = pending_ == Pending::ReadAfterPreCompensate;
-            last_ = c;
-            lastReadingFinal_ = isFinal;
-            if (pre) {
-                strategy_->reevaluate(evaluate(c));
-            } else {
-                strategy_->observe(x_, evaluate(c));
-            }
-            return decideAlign();
-        }
-        case Pending::VerifyRead:
-            last_ = r;
-            lastReadingFinal_ = true;
-            finalMode_ = true;
-            strategy_->reevaluate(evaluate(r));
-            return decideAlign();
-        case Pending::ReadAfterApproach:
-            last_ = r;
-            lastReadingFinal_ = isFinal;
-            if (phase_ != Phase::Coarse) evaluate(r);
-            return decideApproach();
-        case Pending::ReadAfterFinalMove:
-            last_ = r;
-            lastReadingFinal_ = isFinal;
-            evaluate(r);
-            return finalEntryCheck();
-        case Pending::ReadAfterInsert: return depthCheck(r);
-        default: break;
-    }
-    return finish(RunStatus::BadInput, "unexpected tracker reading");
+void PlacementWorkflow::beginAlignment() {
+    const Evaluation e = evaluate(last_);
+    if (searchStarted_)
+        strategy_->beginPhase(x_, e, phase().toleranceDeg, phaseHeuristic() == searchHeuristic_);
+    else
+        strategy_->start(x_, e);
+    searchStarted_ = true;
+    searchHeuristic_ = phaseHeuristic();
+    decideAlignment();
 }
 
-WorkflowRequest PlacementWorkflow::onMotion(MotionOutcome s, const std::string& why) {
-    if (s != MotionOutcome::Completed) {
-        if (pending_ == Pending::RotateMotion && s == MotionOutcome::RefusedLimit) {
-            // The rotation stage refused (joint limit): the strategy may try another way.
-            anyRefusal_ = true;
-            if (++refusals_ >= 3) return finish(RunStatus::Limit, why);
-            strategy_->refused();
-            return decideAlign();
-        }
-        switch (s) {
-            case MotionOutcome::RefusedLimit: return finish(RunStatus::Limit, why);
-            case MotionOutcome::RefusedNotEnabled: return finish(RunStatus::NotEnabled, why);
-            case MotionOutcome::RefusedFault: return finish(RunStatus::Fault, why);
-            case MotionOutcome::Stopped: return finish(RunStatus::Stopped, why);
-            case MotionOutcome::Completed: break;
-        }
-    }
-    refusals_ = 0;
-    switch (pending_) {
-        case Pending::RotateMotion:
-            x_ += pendingRotation_;
-            return read(phaseSamples(), Pending::ReadAfterRotate);
-        case Pending::CompensateMotion: return read(phaseSamples(), Pending::ReadAfterCompensate);
-        case Pending::PreCompensateMotion:
-            return read(phaseSamples(), Pending::ReadAfterPreCompensate);
-        case Pending::ApproachMotion:
-            return read(kind_ == WorkflowKind::AlignMove ? p_.sensing.finalSamples : phaseSamples(),
-                        Pending::ReadAfterApproach);
-        case Pending::FinalMoveMotion:
-            return read(p_.sensing.finalSamples, Pending::ReadAfterFinalMove);
-        case Pending::InsertMotion:
-            depthMm_ += pendingDepth_;
-            return read(p_.sensing.fineSamples, Pending::ReadAfterInsert);
-        case Pending::CorrectionMotion:
-            depthMm_ += pendingDepth_;
-            return finish(converged_ ? RunStatus::Ok : RunStatus::NotConverged);
-        default: break;
-    }
-    return finish(RunStatus::BadInput, "unexpected motion outcome");
-}
-
-WorkflowRequest PlacementWorkflow::decideAlign() {
+void PlacementWorkflow::decideAlignment() {
     if (counts_.rotation >= p_.maxRotationSteps)
-        return finish(RunStatus::NotConverged,
-                      "no convergence within " + std::to_string(p_.maxRotationSteps) +
-                          " rotation steps");
+        return end(RunStatus::NotConverged, "no convergence within " +
+                                                std::to_string(p_.maxRotationSteps) +
+                                                " rotation steps");
     const StrategyDecision d = strategy_->decide();
-    if (d.done) return alignDone();
+    if (d.done) {
+        if (!phase().verified) return push(WorkflowInput::PhaseDone);
+        if (!lastFinal_ && verifications_ < kMaxVerifications) {
+            ++verifications_;
+            return push(WorkflowInput::Verify);
+        }
+        converged_ = true;
+        return push(WorkflowInput::PhaseDone);
+    }
     Joint2 delta = d.targetDeg - x_;
     const double len = delta.norm();
-    if (!std::isfinite(len)) return finish(RunStatus::NotConverged, "the search diverged");
+    if (!std::isfinite(len)) return end(RunStatus::NotConverged, "the search diverged");
     if (len > p_.maxStepDeg) delta *= p_.maxStepDeg / len;
-    if (phase_ != Phase::Coarse) {
+    if (!phase().freeSpace) {
         // Near the patient: the tip's excursion before compensation stays under the bound.
         const double offset = (tipOf(last_) - plan_.entryMm).norm() + 2.0 * tipStdErrMm(last_);
         const Joint2 safe = excursion_.clip(delta, offset);
@@ -310,128 +320,223 @@ WorkflowRequest PlacementWorkflow::decideAlign() {
         if (starved) {
             // No room left: bring the tip back onto the entry first.
             const Vector3d err = plan_.entryMm - tipOf(last_);
-            if (err.norm() > entryTolerance(last_) && preCompensations_ < 3) {
-                ++preCompensations_;
-                return move(err, Pending::PreCompensateMotion);
+            if (err.norm() > entryTolerance(last_) && recentrings_ < kMaxRecentrings) {
+                ++recentrings_;
+                pendingMove_ = err;
+                return push(WorkflowInput::Recentre);
             }
             if (safe.norm() <= 0.0)
-                return finish(RunStatus::NotConverged,
-                              "the excursion bound leaves no room to rotate at this noise level");
+                return end(RunStatus::NotConverged,
+                           "the excursion bound leaves no room to rotate at this noise level");
         }
-        preCompensations_ = 0;
+        recentrings_ = 0;
         delta = safe;
     }
-    return rotate(delta);
+    pendingRotation_ = delta;
+    push(WorkflowInput::Rotate);
 }
 
-WorkflowRequest PlacementWorkflow::alignDone() {
-    if (phase_ == Phase::Coarse && kind_ == WorkflowKind::Hybrid) {
-        phase_ = Phase::Approach;
-        return decideApproach();
-    }
-    if (!lastReadingFinal_ && verifyCount_ < 3) {
-        ++verifyCount_;
-        return read(p_.sensing.finalSamples, Pending::VerifyRead);
-    }
-    converged_ = true;
-    if (phase_ == Phase::Coarse) {  // Align/Move: one Cartesian move to the entry
-        phase_ = Phase::Approach;
-        return decideApproach();
-    }
-    phase_ = Phase::Final;
-    return finalEntryCheck();
+void PlacementWorkflow::commandRotation() {
+    tipBeforeRotation_ = tipOf(last_);
+    tipStdErrBeforeRotation_ = tipStdErrMm(last_);
+    ++counts_.rotation;
+    if (phase().freeSpace) ++counts_.coarseRotation;
+    WorkflowRequest q;
+    q.kind = RequestKind::Rotate;
+    q.dAlphaDeg = pendingRotation_(0);
+    q.dBetaDeg = pendingRotation_(1);
+    request_ = q;
+    issued_ = true;
 }
 
-WorkflowRequest PlacementWorkflow::decideApproach() {
+void PlacementWorkflow::readAfterRotation() {
+    x_ += pendingRotation_;
+    read(phaseSamples());
+}
+
+void PlacementWorkflow::takeRotationReading() {
+    const TrackerReading& r = reading_;
+    const Vector3d tip = tipOf(r);
+    excursion_.observe(pendingRotation_, tip - tipBeforeRotation_,
+                       std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_));
+    last_ = r;
+    lastFinal_ = readingIsFinal();
+    if (!phase().freeSpace && (tip - plan_.entryMm).norm() > entryTolerance(r)) {
+        afterRotation_ = r;
+        return push(WorkflowInput::Compensate);
+    }
+    strategy_->observe(x_, evaluate(r));
+    decideAlignment();
+}
+
+void PlacementWorkflow::takeRotationRefusal() {
+    // The rotation stage refused (joint limit): the strategy may try another way.
+    anyRefusal_ = true;
+    if (++refusals_ >= kMaxRefusals) return end(RunStatus::Limit, motionMessage_);
+    strategy_->refused();
+    decideAlignment();
+}
+
+void PlacementWorkflow::commandCompensation() { move(plan_.entryMm - tipOf(afterRotation_)); }
+
+void PlacementWorkflow::readAfterCompensation() { read(phaseSamples()); }
+
+void PlacementWorkflow::takeCompensationReading() {
+    last_ = mergedAfterTranslation(afterRotation_, reading_);
+    lastFinal_ = readingIsFinal();
+    strategy_->observe(x_, evaluate(last_));
+    decideAlignment();
+}
+
+void PlacementWorkflow::commandRecentring() { move(pendingMove_); }
+
+void PlacementWorkflow::readAfterRecentring() { read(phaseSamples()); }
+
+void PlacementWorkflow::takeRecentringReading() {
+    last_ = mergedAfterTranslation(last_, reading_);
+    lastFinal_ = readingIsFinal();
+    strategy_->reevaluate(evaluate(last_));
+    decideAlignment();
+}
+
+void PlacementWorkflow::requestVerification() { read(p_.sensing.finalSamples); }
+
+void PlacementWorkflow::takeVerification() {
+    last_ = reading_;
+    lastFinal_ = true;
+    verifying_ = true;
+    strategy_->reevaluate(evaluate(last_));
+    decideAlignment();
+}
+
+// ---- actions: phases and the entry --------------------------------------------------------
+
+void PlacementWorkflow::advancePhase() {
+    ++phaseIndex_;
+    verifying_ = false;
+    lastFinal_ = false;
+    verifications_ = 0;
+    entryMoves_ = 0;
+    push(beginVerdict(phase()));
+}
+
+void PlacementWorkflow::checkEntry() {
     const Vector3d err = plan_.entryMm - tipOf(last_);
-    if (kind_ == WorkflowKind::AlignMove) {
-        if (approachMoves_ == 0) {
-            ++approachMoves_;
-            return move(err, Pending::ApproachMotion);
-        }
-        return startInsert();
+    if (entryMoves_ < phase().maxMoves &&
+        (phase().alwaysMove || err.norm() > entryTolerance(last_))) {
+        pendingMove_ = err;
+        return push(WorkflowInput::MoveToEntry);
     }
-    if (err.norm() <= entryTolerance(last_) || approachMoves_ >= p_.maxEntryMoves)
-        return beginFine();
-    ++approachMoves_;
-    return move(err, Pending::ApproachMotion);
+    push(WorkflowInput::PhaseDone);
 }
 
-WorkflowRequest PlacementWorkflow::beginFine() {
-    const bool hadCoarse = kind_ == WorkflowKind::Hybrid;
-    phase_ = Phase::Fine;
-    verifyCount_ = 0;
-    lastReadingFinal_ = false;
-    const Evaluation e = evaluate(last_);
-    if (hadCoarse)
-        strategy_->beginPhase(x_, e, fineTolerance_, p_.heuristic == HeuristicKind::Cross);
-    else
-        strategy_->start(x_, e);
-    return decideAlign();
+void PlacementWorkflow::commandEntryMove() {
+    ++entryMoves_;
+    move(pendingMove_);
 }
 
-WorkflowRequest PlacementWorkflow::finalEntryCheck() {
-    const Vector3d err = plan_.entryMm - tipOf(last_);
-    if (err.norm() > entryTolerance(last_) && finalMoves_ < 2) {
-        ++finalMoves_;
-        return move(err, Pending::FinalMoveMotion);
-    }
-    return startInsert();
+void PlacementWorkflow::readAfterEntryMove() {
+    read(phase().finalReadings ? p_.sensing.finalSamples : phaseSamples());
 }
 
-WorkflowRequest PlacementWorkflow::startInsert() {
+void PlacementWorkflow::takeEntryReading() {
+    last_ = reading_;
+    lastFinal_ = readingIsFinal();
+    evaluate(last_);
+    checkEntry();
+}
+
+// ---- actions: insertion and the end -------------------------------------------------------
+
+void PlacementWorkflow::checkPath() {
     alignmentEnded_ = true;
-    phase_ = Phase::Insert;
-    if (!converged_) return finish(RunStatus::NotConverged, "alignment did not converge");
-    const Vector3d u = (last_.sensorToTracker.linear() * (k_.tipInSensorMm - k_.baseInSensorMm)).normalized();
+    if (!converged_) return end(RunStatus::NotConverged, "alignment did not converge");
+    const Vector3d u = axisOf(last_);
     const double measured = angleBetweenDeg(u, plan_.direction());
     if (measured > p_.acceptAngleDeg) {
         converged_ = false;
-        char why[160];
-        std::snprintf(why, sizeof why, "the needle is %.2f deg off the path (acceptAngleDeg %.2f)%s",
-                      measured, p_.acceptAngleDeg, anyRefusal_ ? " after rotation-stage refusals" : "");
-        return finish(anyRefusal_ ? RunStatus::Limit : RunStatus::NotConverged, why);
+        return end(anyRefusal_ ? RunStatus::Limit : RunStatus::NotConverged,
+                   format("the needle is %.2f deg off the path (acceptAngleDeg %.2f)%s", measured,
+                          p_.acceptAngleDeg, anyRefusal_ ? " after rotation-stage refusals" : ""));
     }
-    if (!p_.insert) return finish(RunStatus::Ok);
+    if (!p_.insert) return end(RunStatus::Ok);
     const double depth = (plan_.targetMm - tipOf(last_)).dot(u);
-    if (!(depth > 0.0)) return finish(RunStatus::NotConverged, "the target is not ahead of the needle tip");
-    return insert(depth, Pending::InsertMotion);
+    if (!(depth > 0.0))
+        return end(RunStatus::NotConverged, "the target is not ahead of the needle tip");
+    pendingDepth_ = depth;
+    push(WorkflowInput::Insert);
 }
 
-WorkflowRequest PlacementWorkflow::depthCheck(const TrackerReading& r) {
+void PlacementWorkflow::commandInsertion() {
+    ++counts_.insertion;
+    WorkflowRequest q;
+    q.kind = RequestKind::Insert;
+    q.dDepthMm = pendingDepth_;
+    request_ = q;
+    issued_ = true;
+}
+
+void PlacementWorkflow::readAfterInsertion() {
+    depthMm_ += pendingDepth_;
+    read(p_.sensing.fineSamples);
+}
+
+void PlacementWorkflow::checkDepth() {
     // The sensor rides on the tool holder, not on the needle: the reading shows where the
     // needle's depth-0 tip and axis are now; the commanded depth puts the tip along that axis.
-    const Vector3d u = (r.sensorToTracker.linear() * (k_.tipInSensorMm - k_.baseInSensorMm)).normalized();
+    const TrackerReading& r = reading_;
+    const Vector3d u = axisOf(r);
     const Vector3d expected = tipOf(r) + depthMm_ * u;
     const double remaining = (plan_.targetMm - expected).dot(u);
     const double sigma = std::sqrt(tipStdErrMm(r) * tipStdErrMm(r) + tipStdErrMm(last_) * tipStdErrMm(last_)) /
                          std::sqrt(3.0);
     const double tol = std::max(p_.depthToleranceMm, 3.0 * sigma);
-    if (std::abs(remaining) > tol && corrections_ == 0) {
+    if (std::abs(remaining) > tol && corrections_ < kMaxDepthCorrections) {
         ++corrections_;
-        return insert(remaining, Pending::CorrectionMotion);
+        pendingDepth_ = remaining;
+        return push(WorkflowInput::CorrectDepth);
     }
-    return finish(RunStatus::Ok);
+    end(RunStatus::Ok);
 }
+
+void PlacementWorkflow::commandDepthCorrection() { commandInsertion(); }
+
+void PlacementWorkflow::finishAfterCorrection() {
+    depthMm_ += pendingDepth_;
+    finish(converged_ ? RunStatus::Ok : RunStatus::NotConverged);
+}
+
+void PlacementWorkflow::finishAsDecided() { finish(endStatus_, endMessage_); }
+
+void PlacementWorkflow::finishTrackerLost() {
+    finish(RunStatus::TrackerLost, "no OK tracker sample within the timeout");
+}
+
+void PlacementWorkflow::finishOnMotion() {
+    switch (motion_) {
+        case MotionOutcome::RefusedLimit: return finish(RunStatus::Limit, motionMessage_);
+        case MotionOutcome::RefusedNotEnabled: return finish(RunStatus::NotEnabled, motionMessage_);
+        case MotionOutcome::RefusedFault: return finish(RunStatus::Fault, motionMessage_);
+        case MotionOutcome::Stopped: return finish(RunStatus::Stopped, motionMessage_);
+        case MotionOutcome::Completed: break;
+    }
+    finish(RunStatus::BadInput, "internal: a completed motion ended the run");
+}
+
+// ---- progress -----------------------------------------------------------------------------
 
 WorkflowProgress PlacementWorkflow::progress() const {
     WorkflowProgress g;
-    switch (phase_) {
-        case Phase::Coarse: g.phase = kind_ == WorkflowKind::AlignMove ? "align" : "coarse"; break;
-        case Phase::Approach: g.phase = "approach"; break;
-        case Phase::Fine: g.phase = finalMode_ ? "final" : "fine"; break;
-        case Phase::Final: g.phase = "final"; break;
-        case Phase::Insert: g.phase = "insert"; break;
-        case Phase::Done: g.phase = "done"; break;
-    }
+    g.phase = state_ == WorkflowState::Done ? "done"
+              : verifying_                  ? phase().verifyingName
+                                            : phase().name;
     g.heuristic = phaseHeuristic();
     g.steps = counts_;
     g.heuristicValue = haveEval_ ? lastEval_.value : std::numeric_limits<double>::quiet_NaN();
     g.haveMeasurement = haveReading_;
     if (haveReading_) {
         g.measuredTipMm = tipOf(last_);
-        g.measuredDirection =
-            (last_.sensorToTracker.linear() * (k_.tipInSensorMm - k_.baseInSensorMm)).normalized();
+        g.measuredDirection = axisOf(last_);
     }
     g.alphaCommandedDeg = x_(0);
     g.betaCommandedDeg = x_(1);
@@ -442,14 +547,7 @@ WorkflowProgress PlacementWorkflow::progress() const {
 
 std::unique_ptr<Workflow> makeWorkflow(const Plan& plan, const ControllerKnowledge& knowledge,
                                        const RunParameters& params) {
-    switch (params.workflow) {
-        case WorkflowKind::AlignMove:
-            return std::make_unique<AlignMoveWorkflow>(plan, knowledge, params);
-        case WorkflowKind::VirtualRcm:
-            return std::make_unique<VirtualRcmWorkflow>(plan, knowledge, params);
-        case WorkflowKind::Hybrid: return std::make_unique<HybridWorkflow>(plan, knowledge, params);
-    }
-    throw std::invalid_argument("workflow: unknown");
+    return std::make_unique<PlacementWorkflow>(plan, knowledge, params);
 }
 
 }  // namespace vrcm

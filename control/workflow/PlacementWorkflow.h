@@ -1,92 +1,134 @@
 #pragma once
-// The three workflows of ../shared/method.md as steppers (control/Workflow.h), built from
-// the same phases:
-//   coarse  : alignment where the robot is (away from the patient), no compensation, cross
-//             product heuristic (spatially invariant), no excursion limit (maxStepDeg only);
-//   approach: Cartesian moves of the measured tip to the entry (dq = M^-1 (entry - tip));
-//   fine    : Virtual RCM alignment: every rotation increment (shortened so the estimated tip
-//             excursion stays under excursionBoundMm) is followed by a compensating Cartesian
-//             move back onto the entry; the heuristic is params.heuristic;
-//   final   : a verification reading with finalSamples (and, if it shows a correction is
-//             still worth making, more steps with finalSamples), then a last entry check;
-//   insert  : insertion along the measured needle axis by (target - tip).u, a depth check
-//             from the tracker, at most one correction.
-// AlignMoveWorkflow   = coarse (+ final verification), ONE approach move, insert.
-// VirtualRcmWorkflow  = approach, fine, final, insert.
-// HybridWorkflow      = coarse (to coarseToleranceDeg), approach, fine, final, insert.
-// A refused motion ends the run with its reason (a refused rotation is first handed to the
-// strategy, which may try another way; three refusals in a row end the run: "limit").
+// The three workflows of ../shared/method.md as ONE stepper (control/workflow/Workflow.h):
+// the state machine of control/workflow/WorkflowStateMachine.h walking the workflow's phase
+// sequence of control/workflow/WorkflowPhases.h (Align/Move, Virtual RCM and Hybrid differ
+// only by that sequence). step() turns the outcome into an input and runs what the table
+// says; each action either issues the next request or pushes the verdict of a decision,
+// which the table resolves in turn.
+//
+// A refused rotation is first handed to the search strategy, which may try another way;
+// three refusals in a row end the run ("limit"). Any other refused motion ends the run with
+// its reason. An input the table refuses ends the run as bad-input with the refusal's text.
 #include <memory>
+#include <vector>
 
 #include "control/heuristic/Heuristic.h"
 #include "control/search/SearchSafety.h"
 #include "control/search/SearchStrategy.h"
 #include "control/workflow/Workflow.h"
+#include "control/workflow/WorkflowPhases.h"
+#include "control/workflow/WorkflowStateMachine.h"
 
 namespace vrcm {
 
 class PlacementWorkflow : public Workflow {
 public:
+    // Throws std::invalid_argument when the plan, the knowledge or the parameters are unusable.
+    PlacementWorkflow(const Plan& plan, const ControllerKnowledge& knowledge,
+                      const RunParameters& params);
+
     WorkflowRequest step(const WorkflowOutcome& outcome) override;
     WorkflowProgress progress() const override;
+
+    WorkflowState state() const { return state_; }
+    const std::vector<WorkflowPhase>& phases() const { return phases_; }
     const SearchStrategy& strategy() const { return *strategy_; }
     const ExcursionEstimator& excursion() const { return excursion_; }
 
-protected:
-    PlacementWorkflow(WorkflowKind kind, const Plan& plan, const ControllerKnowledge& knowledge,
-                      const RunParameters& params);
-
 private:
-    enum class Phase { Coarse, Approach, Fine, Final, Insert, Done };
-    enum class Pending {
-        None, StartRead, RotateMotion, ReadAfterRotate, CompensateMotion, ReadAfterCompensate,
-        PreCompensateMotion, ReadAfterPreCompensate, VerifyRead, ApproachMotion,
-        ReadAfterApproach, FinalMoveMotion, ReadAfterFinalMove, InsertMotion, ReadAfterInsert,
-        CorrectionMotion
-    };
+    // The machine.
+    void run(WorkflowInput input);
+    void push(WorkflowInput verdict);
+    void end(RunStatus status, std::string why = {});
+    void perform(WorkflowAction action);
 
-    WorkflowRequest onReading(const TrackerReading& r);
-    WorkflowRequest onMotion(MotionOutcome s, const std::string& why);
-    WorkflowRequest decideAlign();
-    WorkflowRequest alignDone();
-    WorkflowRequest decideApproach();
-    WorkflowRequest beginFine();
-    WorkflowRequest finalEntryCheck();
-    WorkflowRequest startInsert();
-    WorkflowRequest depthCheck(const TrackerReading& r);
-    WorkflowRequest finish(RunStatus s, std::string why = {});
-    WorkflowRequest read(int samples, Pending then);
-    WorkflowRequest move(const Vector3d& dpTrackerMm, Pending then);
-    WorkflowRequest rotate(const Joint2& d);
-    WorkflowRequest insert(double dDepthMm, Pending then);
+    // The actions of the table (WorkflowAction).
+    void requestFirstReading();
+    void takeFirstReading();
+    void beginAlignment();
+    void commandRotation();
+    void readAfterRotation();
+    void takeRotationReading();
+    void takeRotationRefusal();
+    void commandCompensation();
+    void readAfterCompensation();
+    void takeCompensationReading();
+    void commandRecentring();
+    void readAfterRecentring();
+    void takeRecentringReading();
+    void requestVerification();
+    void takeVerification();
+    void advancePhase();
+    void checkEntry();
+    void commandEntryMove();
+    void readAfterEntryMove();
+    void takeEntryReading();
+    void checkPath();
+    void commandInsertion();
+    void readAfterInsertion();
+    void checkDepth();
+    void commandDepthCorrection();
+    void finishAfterCorrection();
+    void finishAsDecided();
+    void finishTrackerLost();
+    void finishOnMotion();
 
+    // The alignment decision (the verdict of the aligning state).
+    void decideAlignment();
+
+    // Requests.
+    void read(int samples);
+    void move(const Vector3d& dpTrackerMm);
+    void finish(RunStatus s, std::string why = {});
+
+    const WorkflowPhase& phase() const { return phases_[phaseIndex_]; }
+    bool readingIsFinal() const { return requestedSamples_ >= p_.sensing.finalSamples; }
     int phaseSamples() const;
     HeuristicKind phaseHeuristic() const;
     Evaluation evaluate(const TrackerReading& r);
     Vector3d tipOf(const TrackerReading& r) const;
+    Vector3d axisOf(const TrackerReading& r) const;
     double tipStdErrMm(const TrackerReading& r) const;
     double entryTolerance(const TrackerReading& r) const;
 
-    WorkflowKind kind_;
+    // Set up once.
     Plan plan_;
     ControllerKnowledge k_;
     RunParameters p_;
+    std::vector<WorkflowPhase> phases_;
     std::unique_ptr<SearchStrategy> strategy_;
     ExcursionEstimator excursion_;
-    double fineTolerance_ = 0.0;
 
-    Phase phase_ = Phase::Coarse;
-    Pending pending_ = Pending::None;
+    // The machine's state and what the current input carries.
+    WorkflowState state_ = WorkflowState::Idle;
+    std::vector<WorkflowInput> verdicts_;  // pushed by the running action, run next
+    bool issued_ = false;                  // the running action issued the request below
+    WorkflowRequest request_;
+    TrackerReading reading_;               // input reading
+    MotionOutcome motion_ = MotionOutcome::Completed;  // input motion outcome
+    std::string motionMessage_;
+    RunStatus endStatus_ = RunStatus::Running;  // the End verdict's status and reason
+    std::string endMessage_;
+
+    // The phase sequence.
+    std::size_t phaseIndex_ = 0;
+    bool verifying_ = false;        // the phase's final verification readings have begun
+    bool lastFinal_ = false;        // the last reading of this phase was final-size
+    int verifications_ = 0;
+    int entryMoves_ = 0;
+    bool searchStarted_ = false;
+    HeuristicKind searchHeuristic_ = HeuristicKind::Cross;  // what the search's values meant
+
+    // Measurements and motions.
     int requestedSamples_ = 0;
-    bool lastReadingFinal_ = false;
-    bool finalMode_ = false;
     TrackerReading last_;
     bool haveReading_ = false;
-    TrackerReading afterRotate_;
+    TrackerReading afterRotation_;
     Evaluation lastEval_;
     bool haveEval_ = false;
     Joint2 x_ = Joint2::Zero();
     Joint2 pendingRotation_ = Joint2::Zero();
+    Vector3d pendingMove_ = Vector3d::Zero();
     Vector3d tipBeforeRotation_ = Vector3d::Zero();
     double tipStdErrBeforeRotation_ = 0.0;
     double depthMm_ = 0.0;
@@ -94,33 +136,11 @@ private:
     StepCounts counts_;
     int refusals_ = 0;
     bool anyRefusal_ = false;
-    int verifyCount_ = 0;
-    int approachMoves_ = 0;
-    int finalMoves_ = 0;
+    int recentrings_ = 0;
     int corrections_ = 0;
-    int preCompensations_ = 0;
     bool converged_ = false;
     bool alignmentEnded_ = false;
-    bool done_ = false;
     WorkflowRequest finished_;
-};
-
-class AlignMoveWorkflow : public PlacementWorkflow {
-public:
-    AlignMoveWorkflow(const Plan& plan, const ControllerKnowledge& k, const RunParameters& p)
-        : PlacementWorkflow(WorkflowKind::AlignMove, plan, k, p) {}
-};
-
-class VirtualRcmWorkflow : public PlacementWorkflow {
-public:
-    VirtualRcmWorkflow(const Plan& plan, const ControllerKnowledge& k, const RunParameters& p)
-        : PlacementWorkflow(WorkflowKind::VirtualRcm, plan, k, p) {}
-};
-
-class HybridWorkflow : public PlacementWorkflow {
-public:
-    HybridWorkflow(const Plan& plan, const ControllerKnowledge& k, const RunParameters& p)
-        : PlacementWorkflow(WorkflowKind::Hybrid, plan, k, p) {}
 };
 
 }  // namespace vrcm

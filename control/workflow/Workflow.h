@@ -90,7 +90,10 @@ class Workflow {
 public:
     virtual ~Workflow() = default;
     // Feeds the outcome of the previous request (start() the first time) and returns the
-    // next request. After a Finished request, further calls return it again.
+    // next request. After a Finished request, further calls return it again. An outcome
+    // that does not fit the request that is out (a reading while a motion is out, a second
+    // start) is refused, never acted upon: Finished with status bad-input and a message
+    // naming the outcome and the workflow's state (control/workflow/WorkflowStateMachine.h).
     virtual WorkflowRequest step(const WorkflowOutcome& outcome) = 0;
     virtual WorkflowProgress progress() const = 0;
 };

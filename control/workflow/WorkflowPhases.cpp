@@ -1,0 +1,63 @@
+#include "control/workflow/WorkflowPhases.h"
+
+#include <stdexcept>
+
+namespace vrcm {
+
+namespace {
+
+WorkflowPhase align(std::string name, std::string verifyingName, bool freeSpace, bool verified,
+                    double toleranceDeg) {
+    WorkflowPhase p;
+    p.kind = WorkflowPhase::Kind::Align;
+    p.name = std::move(name);
+    p.verifyingName = std::move(verifyingName);
+    p.freeSpace = freeSpace;
+    p.verified = verified;
+    p.toleranceDeg = toleranceDeg;
+    return p;
+}
+
+WorkflowPhase entry(std::string name, int maxMoves, bool alwaysMove, bool finalReadings) {
+    WorkflowPhase p;
+    p.kind = WorkflowPhase::Kind::Entry;
+    p.name = p.verifyingName = std::move(name);
+    p.maxMoves = maxMoves;
+    p.alwaysMove = alwaysMove;
+    p.finalReadings = finalReadings;
+    return p;
+}
+
+WorkflowPhase insert() {
+    WorkflowPhase p;
+    p.kind = WorkflowPhase::Kind::Insert;
+    p.name = p.verifyingName = "insert";
+    return p;
+}
+
+// The last entry check after a Virtual RCM alignment: the compensations leave the tip within
+// the tolerance almost always; two moves cover a last rotation's displacement.
+constexpr int kFinalEntryMoves = 2;
+
+}  // namespace
+
+std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters& p,
+                                          double strategyToleranceDeg) {
+    const WorkflowPhase approach = entry("approach", p.maxEntryMoves, false, false);
+    const WorkflowPhase fine = align("fine", "final", false, true, strategyToleranceDeg);
+    const WorkflowPhase finalCheck = entry("final", kFinalEntryMoves, false, true);
+    switch (kind) {
+        case WorkflowKind::AlignMove:
+            // The single move comes after the alignment, far from the entry: no check first;
+            // it is read with a final-size reading, the one the insertion depth comes from.
+            return {align("align", "align", true, true, strategyToleranceDeg),
+                    entry("approach", 1, true, true), insert()};
+        case WorkflowKind::VirtualRcm: return {approach, fine, finalCheck, insert()};
+        case WorkflowKind::Hybrid:
+            return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), approach, fine,
+                    finalCheck, insert()};
+    }
+    throw std::invalid_argument("workflow: unknown");
+}
+
+}  // namespace vrcm
