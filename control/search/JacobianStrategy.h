@@ -28,7 +28,6 @@ namespace vrcm {
 class JacobianStrategy : public SearchStrategy {
 public:
     JacobianStrategy(const JacobianParameters& p, double toleranceDeg);
-    StrategyKind kind() const override { return StrategyKind::Jacobian; }
     void start(const Joint2& x, const Evaluation& e) override;
     StrategyDecision decide() override;
     void observe(const Joint2& x, const Evaluation& e) override;

@@ -5,7 +5,7 @@
 // robot has no encoders; a commanded increment executes with the stage's unknown scale and
 // execution error, which the strategies must tolerate).
 //
-// Protocol (driven by a workflow, control/PlacementWorkflow.h):
+// Protocol (driven by a workflow, control/workflow/PlacementWorkflow.h):
 //   s.start(x0, e0);
 //   loop { d = s.decide(); if (d.done) break;
 //          the workflow commands d.targetDeg - x (possibly shortened for safety) and
@@ -33,7 +33,6 @@ struct StrategyDecision {
 class SearchStrategy {
 public:
     virtual ~SearchStrategy() = default;
-    virtual StrategyKind kind() const = 0;
     virtual void start(const Joint2& x, const Evaluation& e) = 0;
     virtual StrategyDecision decide() = 0;
     virtual void observe(const Joint2& x, const Evaluation& e) = 0;

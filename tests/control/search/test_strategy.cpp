@@ -1,15 +1,16 @@
 // Search strategies: the fixed strategy's step count grows in proportion to the initial
 // misalignment (about |d alpha| + |d beta| over the increment, plus a bounded number of
 // trials), the adaptive and Jacobian strategies need far fewer steps, refused motions are
-// handled, and the Jacobian strategy's Broyden model converges on an analytic problem.
+// handled, the Jacobian strategy's Broyden model converges on an analytic problem, and fixed
+// and adaptive are one coordinate search whose step laws are values of one type.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "control/search/AdaptiveStrategy.h"
-#include "control/search/FixedStrategy.h"
+#include "control/search/CoordinateSearch.h"
 #include "control/search/JacobianStrategy.h"
+#include "control/search/StepLaw.h"
 #include "control/workflow/PlacementWorkflow.h"
 #include "tests/control/workflow/test_workflow_model.h"
 
@@ -169,7 +170,7 @@ TEST(JacobianStrategy, BroydenConvergesOnALinearResidual) {
     EXPECT_NEAR((s.jacobian() - A).norm(), 0.0, 1e-12);
 }
 
-TEST(AdaptiveStrategy, IncrementGrowsWhileImprovingAndShrinksOtherwise) {
+TEST(CoordinateSearch, AdaptiveIncrementGrowsWhileImprovingAndShrinksOtherwise) {
     // A 1-D valley along alpha: f = |alpha - 40|; beta has no effect.
     auto eval = [](const Joint2& x) {
         Evaluation e;
@@ -178,23 +179,23 @@ TEST(AdaptiveStrategy, IncrementGrowsWhileImprovingAndShrinksOtherwise) {
         return e;
     };
     AdaptiveParameters ap;
-    AdaptiveStrategy s(ap, 0.0);
+    CoordinateSearch s(StepLaw::adaptive(ap), 0.0);
     Joint2 x(0, 0);
     s.start(x, eval(x));
     // vpAdaptiveGain's law: lambda(0) = gainNear, lambda(inf) = gainFar, slope at 0 = -gainSlope.
-    EXPECT_NEAR(s.gain(0.0), ap.gainNear, 1e-12);
-    EXPECT_NEAR(s.gain(1e6), ap.gainFar, 1e-12);
-    EXPECT_NEAR((s.gain(1e-6) - s.gain(0.0)) / 1e-6, -ap.gainSlope, 1e-5);
+    EXPECT_NEAR(s.law().gain(0.0), ap.gainNear, 1e-12);
+    EXPECT_NEAR(s.law().gain(1e6), ap.gainFar, 1e-12);
+    EXPECT_NEAR((s.law().gain(1e-6) - s.law().gain(0.0)) / 1e-6, -ap.gainSlope, 1e-5);
     // The first increment: gain times the misalignment (40 deg), capped at initialDeg.
-    EXPECT_NEAR(s.incrementDeg(0), std::min(ap.initialDeg, s.gain(40.0) * 40.0), 1e-12);
+    EXPECT_NEAR(s.incrementDeg(0), std::min(ap.initialDeg, s.law().gain(40.0) * 40.0), 1e-12);
     StrategyDecision d = s.decide();  // alpha +: improves
     x = d.targetDeg;
     s.observe(x, eval(x));
-    EXPECT_NEAR(s.multiplier(0), ap.growFactor, 1e-12);
+    EXPECT_NEAR(s.law().multiplier(0), ap.growFactor, 1e-12);
     d = s.decide();  // beta +: worse
     x = d.targetDeg;
     s.observe(x, eval(x));
-    EXPECT_NEAR(s.multiplier(1), ap.shrinkFactor, 1e-12);
+    EXPECT_NEAR(s.law().multiplier(1), ap.shrinkFactor, 1e-12);
     int steps = 2;
     for (; steps < 200; ++steps) {
         d = s.decide();
@@ -204,4 +205,147 @@ TEST(AdaptiveStrategy, IncrementGrowsWhileImprovingAndShrinksOtherwise) {
     }
     EXPECT_LT(std::abs(x(0) - 40.0) + std::abs(x(1)), 2.0 * ap.minDeg + 1e-12);
     EXPECT_LT(steps, 60);
+}
+
+namespace {
+
+// A 2-D bowl f = |x - x*| (deg as the misalignment) for driving a search directly; the
+// misalignment shown may be offset (a reading that never shows the goal reached).
+Evaluation bowl(const Joint2& x, const Joint2& xs, double shownOffsetDeg = 0.0) {
+    Evaluation e;
+    e.angleDeg = (x - xs).norm();
+    e.objective = e.value = degToRad(e.angleDeg);
+    e.angleDeg += shownOffsetDeg;
+    return e;
+}
+
+// Drives a search on the bowl; returns the number of trials and leaves x where it ended.
+int driveBowl(SearchStrategy& s, Joint2& x, const Joint2& xs, int limit = 1000) {
+    s.start(x, bowl(x, xs));
+    int n = 0;
+    for (; n < limit; ++n) {
+        const StrategyDecision d = s.decide();
+        if (d.done) break;
+        x = d.targetDeg;
+        s.observe(x, bowl(x, xs));
+    }
+    return n;
+}
+
+}  // namespace
+
+TEST(StepLaw, TheConstantStepIsTheSpecialCaseFloorEqualsCeiling) {
+    const StepLaw c = StepLaw::constant(1.5, 2);
+    for (double theta : {0.0, 0.01, 3.0, 80.0})
+        for (double noise : {0.0, 0.5, 5.0}) EXPECT_EQ(c.incrementDeg(0, theta, noise), 1.5);
+    // The adaptive shape with its floor raised to its ceiling is the same constant step,
+    // whatever the gains, the multipliers and the first-step cap say.
+    StepLaw::Spec spec = StepLaw::adaptive(AdaptiveParameters{}).spec();
+    spec.floorDeg = spec.ceilingDeg = 1.5;
+    spec.noiseFloor = false;
+    StepLaw a(spec);
+    a.improved(0);
+    a.improved(0);
+    a.worsened(1);
+    for (double theta : {0.0, 0.01, 3.0, 80.0}) {
+        EXPECT_EQ(a.incrementDeg(0, theta, 0.2), 1.5);
+        EXPECT_EQ(a.incrementDeg(1, theta, 0.2), 1.5);
+    }
+    // With distinct floor and ceiling the same type adapts: large far away, floored near.
+    const StepLaw adaptive = StepLaw::adaptive(AdaptiveParameters{});
+    EXPECT_GT(adaptive.incrementDeg(0, 30.0, 0.0), adaptive.incrementDeg(0, 3.0, 0.0));
+    EXPECT_EQ(adaptive.incrementDeg(0, 1e-9, 0.0), AdaptiveParameters{}.minDeg);
+    EXPECT_EQ(adaptive.incrementDeg(0, 1e-9, 0.3), 0.3);  // the noise floor
+}
+
+TEST(StepLaw, RefinementsHalveAndANewPhaseResumesAsTheLawSays) {
+    StepLaw c = StepLaw::constant(2.0, 2);
+    EXPECT_TRUE(c.refine());
+    EXPECT_EQ(c.incrementDeg(0, 10.0, 0.0), 1.0);
+    EXPECT_TRUE(c.refine());
+    EXPECT_EQ(c.incrementDeg(0, 10.0, 0.0), 0.5);
+    EXPECT_FALSE(c.refine());
+    EXPECT_EQ(c.incrementDeg(0, 10.0, 0.0), 0.5);
+    // Hybrid's fine phase: the constant law resumes at half of where it was.
+    StepLaw fine = StepLaw::constant(2.0, 2);
+    fine.resumeFrom(c);
+    EXPECT_EQ(fine.incrementDeg(0, 10.0, 0.0), 0.25);
+    EXPECT_FALSE(fine.refine());
+    EXPECT_FALSE(fine.keepsDirections());
+    // The adaptive law resumes at full scale without the first-step cap.
+    AdaptiveParameters ap;
+    ap.initialDeg = 1.0;
+    StepLaw a = StepLaw::adaptive(ap);
+    EXPECT_EQ(a.incrementDeg(0, 40.0, 0.0), 1.0);
+    StepLaw b = StepLaw::adaptive(ap);
+    b.resumeFrom(a);
+    EXPECT_GT(b.incrementDeg(0, 40.0, 0.0), 1.0);
+    EXPECT_TRUE(b.keepsDirections());
+}
+
+TEST(CoordinateSearch, FixedAndAdaptiveAreOneSearchWithTwoLaws) {
+    ModelRobot w;
+    Plan plan;
+    simpleGeometry(w, plan, -12.0, 8.0);
+    for (StrategyKind k : {StrategyKind::Fixed, StrategyKind::Adaptive}) {
+        RunParameters p;
+        p.workflow = WorkflowKind::AlignMove;
+        p.strategy = k;
+        PlacementWorkflow wf(plan, w.idealKnowledge(), p);
+        const auto* search = dynamic_cast<const CoordinateSearch*>(&wf.strategy());
+        ASSERT_NE(search, nullptr) << toString(k);
+        EXPECT_EQ(search->law().stop(), k == StrategyKind::Fixed ? StepLaw::Stop::NoJointImproves
+                                                                : StepLaw::Stop::AtTolerance);
+    }
+    // The constant law on a bowl: every trial is one increment from the best, and the search
+    // ends within one increment per joint of the minimum, back at the best point.
+    const Joint2 xs(-27.3, 19.1);
+    Joint2 x(0, 0);
+    CoordinateSearch fixed(StepLaw::constant(1.0, 0));
+    const int n = driveBowl(fixed, x, xs);
+    EXPECT_LT(n, 1000);
+    EXPECT_LE(std::abs(x(0) - xs(0)), 0.5 + 1e-9);
+    EXPECT_LE(std::abs(x(1) - xs(1)), 0.5 + 1e-9);
+    // ... and with halvings it refines by 2^-h.
+    Joint2 y(0, 0);
+    CoordinateSearch refined(StepLaw::constant(1.0, 4));
+    driveBowl(refined, y, xs);
+    EXPECT_LE((y - xs).norm(), std::sqrt(2.0) * 0.5 / 16.0 + 1e-9);
+    // The adaptive law needs fewer trials for the same problem and a finer result.
+    Joint2 z(0, 0);
+    CoordinateSearch adaptive(StepLaw::adaptive(AdaptiveParameters{}), 0.0);
+    const int m = driveBowl(adaptive, z, xs);
+    EXPECT_LT(m, n);
+    EXPECT_LT((z - xs).norm(), (x - xs).norm());
+}
+
+TEST(CoordinateSearch, RefusedReturnEndsWhereTheRobotIs) {
+    // Both laws: when the command back to the best point is refused, the search ends at once
+    // where the robot is (no further trial, no refinement left). The misalignment shown is
+    // offset so that the adaptive law ends by failing trials, away from its best point.
+    for (const StepLaw& law : {StepLaw::constant(1.0, 5), StepLaw::adaptive(AdaptiveParameters{})}) {
+        CoordinateSearch s(law, 0.0);
+        const Joint2 xs(2.2, -1.7);
+        Joint2 x(0, 0), best = x;
+        s.start(x, bowl(x, xs, 10.0));
+        bool refusedReturn = false;
+        for (int n = 0; n < 1000 && !refusedReturn; ++n) {
+            const StrategyDecision d = s.decide();
+            ASSERT_FALSE(d.done) << "the search ends away from its best point: it returns first";
+            if (d.targetDeg == best && x != best) {
+                // A trial never goes to the best point itself: this is the return. Refuse it.
+                s.refused();
+                refusedReturn = true;
+                break;
+            }
+            x = d.targetDeg;
+            const Evaluation e = bowl(x, xs, 10.0);
+            if (e.objective < bowl(best, xs).objective) best = x;
+            s.observe(x, e);
+        }
+        ASSERT_TRUE(refusedReturn);
+        const StrategyDecision end = s.decide();
+        EXPECT_TRUE(end.done);
+        EXPECT_EQ(end.targetDeg, x);
+    }
 }
