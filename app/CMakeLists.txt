@@ -1,16 +1,30 @@
-# app/: the only layer that knows all the others. vrcm_app holds the main window and the
-# wiring so tests can drive it; vrcm-planner is the GUI, vrcm the headless command line.
+# app/: the only layer that knows all the others.
+#   vrcm_planner_logic  the planner's logic (planner/logic, plus PlanGeometry): QtCore at most,
+#                       no widgets, no VTK; tests/app/planner/logic drive it without a display
+#   vrcm_app            the main window and one controller per panel (planner/controllers)
+#   vrcm-planner        the GUI; vrcm the headless command line; vrcm-sim-server
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/app/Version.h)
 
-file(GLOB_RECURSE VRCM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp)
-list(FILTER VRCM_APP_SOURCES EXCLUDE REGEX "planner_main\\.cpp$")
-file(GLOB_RECURSE VRCM_APP_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.h)
-add_library(vrcm_app STATIC ${VRCM_APP_SOURCES} ${VRCM_APP_HEADERS})
+file(GLOB VRCM_PLANNER_LOGIC_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/planner/logic/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/logic/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/planner/PlanGeometry*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/PlanGeometry*.h)
+add_library(vrcm_planner_logic STATIC ${VRCM_PLANNER_LOGIC_SOURCES})
+set_target_properties(vrcm_planner_logic PROPERTIES AUTOMOC ON)
+target_include_directories(vrcm_planner_logic PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vrcm_planner_logic
+  PUBLIC vrcm_devices vrcm_control Qt5::Core
+  PRIVATE nlohmann_json::nlohmann_json vrcm_warnings)
+
+file(GLOB VRCM_APP_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/planner/controllers/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/controllers/*.h)
+list(FILTER VRCM_APP_SOURCES EXCLUDE REGEX "(planner_main\\.cpp|PlanGeometry[^/]*)$")
+add_library(vrcm_app STATIC ${VRCM_APP_SOURCES})
 set_target_properties(vrcm_app PROPERTIES AUTOMOC ON)
 target_include_directories(vrcm_app PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(vrcm_app
-  PUBLIC vrcm_widgets vrcm_devices vrcm_control Qt5::Widgets Qt5::Charts
-  PRIVATE ${VTK_LIBRARIES} nlohmann_json::nlohmann_json vrcm_warnings)
+  PUBLIC vrcm_planner_logic vrcm_widgets vrcm_devices vrcm_control Qt5::Widgets Qt5::Charts
+  PRIVATE ${VTK_LIBRARIES} vrcm_warnings)
 target_compile_definitions(vrcm_app PUBLIC VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
 vtk_module_autoinit(TARGETS vrcm_app MODULES ${VTK_LIBRARIES})
 

@@ -24,6 +24,9 @@ endfunction()
 
 function(vrcm_gui_tests name)
   file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  foreach(_x IN LISTS VRCM_TEST_EXCLUDE)
+    list(FILTER _src EXCLUDE REGEX "/${_x}/")
+  endforeach()
   if(NOT _src)
     return()
   endif()
@@ -43,7 +46,24 @@ vrcm_headless_tests(devices devices vrcm_devices nlohmann_json::nlohmann_json vr
 unset(VRCM_TEST_EXCLUDE)
 vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
 vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
+set(VRCM_TEST_EXCLUDE logic)
 vrcm_gui_tests(app vrcm_app ${VTK_LIBRARIES})
+unset(VRCM_TEST_EXCLUDE)
+# The planner's logic without a display (tests/app/planner/logic): QtCore's event loop only,
+# no Xvfb; its own main() makes the QCoreApplication.
+file(GLOB_RECURSE _logic_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/planner/logic/*.cpp)
+if(_logic_src)
+  add_executable(test_planner_logic ${_logic_src})
+  target_link_libraries(test_planner_logic PRIVATE vrcm_planner_logic Qt5::Test GTest::gtest
+    nlohmann_json::nlohmann_json vrcm_warnings)
+  target_compile_definitions(test_planner_logic PRIVATE
+    VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(test_planner_logic TEST_PREFIX "planner_logic." DISCOVERY_MODE PRE_TEST
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "DISPLAY=;QT_QPA_PLATFORM=")
+  add_test(NAME planner_logic.links_without_widgets_or_vtk
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_planner_logic> -DFORBID=libQt5Gui|libQt5Widgets|libvtk
+            -DWHAT=vrcm_planner_logic -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui_deps.cmake)
+endif()
 if(TARGET test_app AND TARGET vrcm-sim-server)
   # The planner's tests run vrcm-planner (scripted mode) and serve devices with vrcm-sim-server.
   add_dependencies(test_app vrcm-sim-server vrcm-planner)

@@ -1,9 +1,16 @@
-# Fails when BINARY depends on a Qt or VTK shared library.
+# Fails when BINARY depends on a shared library matching FORBID (default: any Qt or VTK
+# library). WHAT names the library under test in the messages (default: vrcm_control).
+if(NOT DEFINED FORBID)
+  set(FORBID "libQt5|libvtk")
+endif()
+if(NOT DEFINED WHAT)
+  set(WHAT vrcm_control)
+endif()
 execute_process(COMMAND ldd ${BINARY} OUTPUT_VARIABLE deps RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "ldd failed on ${BINARY}")
 endif()
-if(deps MATCHES "libQt5|libvtk")
-  message(FATAL_ERROR "vrcm_control pulled in Qt or VTK:\n${deps}")
+if(deps MATCHES "${FORBID}")
+  message(FATAL_ERROR "${WHAT} pulled in a library matching ${FORBID}:\n${deps}")
 endif()
-message(STATUS "vrcm_control test binary is free of Qt and VTK")
+message(STATUS "${WHAT} test binary is free of ${FORBID}")

@@ -32,10 +32,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "app/planner/CalibrationStore.h"
-#include "app/planner/DeviceHub.h"
 #include "app/planner/PlanGeometry.h"
-#include "app/planner/RunController.h"
+#include "app/planner/logic/CalibrationStore.h"
+#include "app/planner/logic/DeviceHub.h"
+#include "app/planner/logic/RunController.h"
 #include "devices/sim/CalibrationSimulated.h"
 #include "devices/session/RunSession.h"
 #include "devices/files/ScenarioFile.h"
@@ -1175,14 +1175,14 @@ void MainWindow::Impl::runCalibration(CalibrationPanel::Kind kind) {
         [=]() -> std::function<void()> {
             if (kind == CalibrationPanel::Pivot) {
                 const PivotProcedureResult r = world ? simulatePivotCalibration(*world, opts) : runPivotCalibration(*tracker, opts.pivotPoses);
-                return finish(pivotReportHtml(r, truth), r.fit.ok, [this, r] { cal.pendingTip = r.fit.tipInSensorMm; });
+                return finish(q(pivotReportHtml(r, truth)), r.fit.ok, [this, r] { cal.pendingTip = r.fit.tipInSensorMm; });
             }
             if (kind == CalibrationPanel::Spin) {
                 const SpinProcedureResult r = world ? simulateSpinCalibration(*world, tip, opts) : runSpinCalibration(*tracker, tip, opts.spinPoses);
-                return finish(spinReportHtml(r, truth), r.fit.ok, [this, r] { cal.pendingAxis = r.fit.axisInSensor; });
+                return finish(q(spinReportHtml(r, truth)), r.fit.ok, [this, r] { cal.pendingAxis = r.fit.axisInSensor; });
             }
             const StageProcedureResult r = world ? simulateStageCalibration(*world, opts) : runStageAxisCalibration(*tracker, *robot, opts.stage);
-            return finish(stageReportHtml(r, truth), r.fit.ok, [this, r] { cal.pendingStage = makeStageCalibration(r.fit); });
+            return finish(q(stageReportHtml(r, truth)), r.fit.ok, [this, r] { cal.pendingStage = makeStageCalibration(r.fit); });
         },
         robot);
 }
@@ -1385,16 +1385,16 @@ QString MainWindow::loadCalibration(const QString& path) {
         return err;
     }
     CalibrationStore loaded = d->cal;
-    const QString bad = loaded.loadJson(f.readAll());
-    if (!bad.isEmpty()) {
-        const QString err = QFileInfo(path).fileName() + ": " + bad;
+    const Status bad = loaded.loadJson(f.readAll().toStdString());
+    if (!bad) {
+        const QString err = QFileInfo(path).fileName() + ": " + q(bad.message());
         d->logError(err);
         return err;
     }
     d->cal = loaded;
-    if (d->cal.tip) d->calibration->setAccepted(CalibrationPanel::Pivot, acceptedToolHtml(d->cal));
-    if (d->cal.axis) d->calibration->setAccepted(CalibrationPanel::Spin, acceptedToolHtml(d->cal));
-    if (d->cal.stage) d->calibration->setAccepted(CalibrationPanel::Stage, acceptedStageHtml(*d->cal.stage, d->hub.truth()));
+    if (d->cal.tip) d->calibration->setAccepted(CalibrationPanel::Pivot, q(acceptedToolHtml(d->cal)));
+    if (d->cal.axis) d->calibration->setAccepted(CalibrationPanel::Spin, q(acceptedToolHtml(d->cal)));
+    if (d->cal.stage) d->calibration->setAccepted(CalibrationPanel::Stage, q(acceptedStageHtml(*d->cal.stage, d->hub.truth())));
     d->calibration->setIdealSelected(false);
     d->logInfo("Calibration loaded from " + path);
     d->refreshTrueAxes();
@@ -1410,7 +1410,7 @@ void MainWindow::Impl::saveCalibrationFile() {
     const QString path = askSavePath("Save calibration", "calibration.json", "Calibration files (*.json)");
     if (path.isEmpty()) return;
     QString err;
-    if (!writeFile(path, cal.toJson(), &err)) logError(err);
+    if (!writeFile(path, QByteArray::fromStdString(cal.toJson()), &err)) logError(err);
     else logInfo("Calibration saved to " + path);
 }
 

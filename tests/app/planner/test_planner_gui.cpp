@@ -23,10 +23,10 @@
 
 #include <cmath>
 
-#include "app/planner/DeviceHub.h"
+#include "app/planner/logic/DeviceHub.h"
 #include "app/planner/MainWindow.h"
 #include "app/planner/PlanGeometry.h"
-#include "app/planner/RunController.h"
+#include "app/planner/logic/RunController.h"
 #include "devices/files/ScenarioFile.h"
 #include "render/Scene.h"
 #include "widgets/panels/CalibrationPanel.h"

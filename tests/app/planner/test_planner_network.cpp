@@ -14,8 +14,8 @@
 #include <QTemporaryDir>
 #include <QTest>
 
-#include "app/planner/CalibrationStore.h"
-#include "app/planner/DeviceHub.h"
+#include "app/planner/logic/CalibrationStore.h"
+#include "app/planner/logic/DeviceHub.h"
 #include "app/planner/MainWindow.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
@@ -64,7 +64,7 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
     {
         QFile f(calPath);
         ASSERT_TRUE(f.open(QIODevice::WriteOnly));
-        f.write(truth.toJson());
+        f.write(QByteArray::fromStdString(truth.toJson()));
     }
 
     vrcm::MainWindow w;

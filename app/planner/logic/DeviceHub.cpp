@@ -1,4 +1,4 @@
-#include "app/planner/DeviceHub.h"
+#include "app/planner/logic/DeviceHub.h"
 
 #include "devices/DeviceUrl.h"
 #include "devices/sim/SimulatedWorld.h"

@@ -1,4 +1,4 @@
-#include "app/planner/RunController.h"
+#include "app/planner/logic/RunController.h"
 
 #include <QMetaObject>
 #include <atomic>
@@ -46,6 +46,7 @@ bool RunController::startRun(const RunSetup& setup) {
         d->session = nullptr;
     }
     d->job = Job::Run;
+    emit jobChanged(Job::Run);
     d->worker = std::thread([this, setup] {
         try {
             RunSession session(*setup.tracker, *setup.robot, setup.plan, setup.tool, setup.stage, setup.params,
@@ -105,6 +106,7 @@ bool RunController::startBackground(std::function<std::function<void()>()> work,
         d->session = nullptr;
     }
     d->job = Job::Background;
+    emit jobChanged(Job::Background);
     d->worker = std::thread([this, work] {
         std::function<void()> then;
         try {
@@ -132,6 +134,7 @@ void RunController::finishJob() {
         if (wasPaused) QMetaObject::invokeMethod(this, [this] { emit pausedChanged(false); }, Qt::QueuedConnection);
     }
     d->job = Job::None;
+    emit jobChanged(Job::None);
 }
 
 void RunController::pause() {

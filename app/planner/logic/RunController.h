@@ -9,6 +9,9 @@
 // Pause takes effect between steps. Stop and E-STOP act at once from the GUI thread: they go
 // straight to RunSession::requestStop()/emergencyStop() (which call Robot::stop()), never
 // through the worker's queue, so they do not wait behind a running step.
+//
+// QtCore only: the planner's logic (app/planner/logic) and its headless tests use it as the
+// main window does.
 #include <QObject>
 #include <QString>
 #include <functional>
@@ -71,6 +74,9 @@ signals:
     void backgroundFinished();
     void backgroundFailed(const QString& why);
     void pausedChanged(bool paused);
+    // A job started (Run or Background) or ended (None); emitted on the GUI thread, before the
+    // job's own finished or failed signal.
+    void jobChanged(vrcm::RunController::Job job);
 
 private:
     void finishJob();
