@@ -3,13 +3,12 @@
 // on the left (E-STOP on top; sections Devices, Planning, Calibration, Workflow, Results),
 // the 3D view in the centre, the alpha-beta search space on the right, the live plots and the
 // log at the bottom, the status bar (controller state, tracker status, step counts,
-// simulated time). It wires the widgets to the devices (DeviceHub) and to the controller on
-// its worker thread (RunController), and drains the run's events at the display rate.
-// Geometry, dock layout, choices and the last-used folder persist in QSettings.
+// simulated time). It lays these out, builds the menus and the toolbar, and keeps the layout
+// and the choices in QSettings. What the station does is its logic's (logic/PlannerLogic.h);
+// one controller per panel binds the panel to it (controllers/).
 #include <QMainWindow>
 #include <memory>
 
-#include "control/geometry/Geometry.h"
 #include "control/workflow/RunTypes.h"
 
 namespace vrcm {
@@ -26,6 +25,7 @@ class LogWidget;
 class StatusIndicator;
 class DeviceHub;
 class RunController;
+class PlannerLogic;
 struct Scenario;
 
 class MainWindow : public QMainWindow {
@@ -48,12 +48,13 @@ public:
     QString startRun();
     void emergencyStop();
     bool running() const;
-    // Reads a calibration file (see CalibrationStore.h); its parts count as accepted.
+    // Reads a calibration file (see logic/CalibrationStore.h); its parts count as accepted.
     // "" or the error naming the file and field.
     QString loadCalibration(const QString& path);
 
-    // Scripted mode (vrcm-planner --autorun): choose, connect, calibrate (or ideal), run
-    // without insertion confirmation, then capture and report through autorunFinished().
+    // Scripted mode (vrcm-planner --autorun, logic/ScriptedMode.h): choose, connect,
+    // calibrate (or ideal), run without insertion confirmation, then capture and report
+    // through autorunFinished().
     struct Autorun {
         QString workflow = "hybrid";
         QString strategy = "jacobian";
@@ -66,6 +67,7 @@ public:
     void autorun(const Autorun& options);
 
     // For tests and the scripted mode.
+    PlannerLogic& logic() const;
     DevicesPanel* devicesPanel() const;
     PlanningPanel* planningPanel() const;
     CalibrationPanel* calibrationPanel() const;

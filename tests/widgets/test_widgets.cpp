@@ -1,20 +1,17 @@
 // The widgets alone, fed values through their setters as the application does: validation
 // and undo in the Planning panel, readiness in the Calibration panel, parameter visibility in
 // the Workflow panel, the results' CSV/JSON, the plots' and the view's coalescing to the
-// display rate, the heat map's data checks.
+// display rate, the heat map's data checks. (The results' CSV and JSON are the planner
+// logic's: tests/app/planner/logic.)
 #include <gtest/gtest.h>
 
 #include <QApplication>
-#include <QDir>
 #include <QDoubleSpinBox>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QLineEdit>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QSurfaceFormat>
 #include <QTableWidget>
-#include <QTemporaryDir>
 #include <QTest>
 #include <QToolButton>
 #include <QUndoStack>
@@ -149,44 +146,42 @@ TEST(WorkflowPanel, ShowsTheChosenStrategysParametersAndChecksRanges) {
     EXPECT_FALSE(w.parameterEditor("adaptive.maxDeg")->isEnabled());
 }
 
-TEST(ResultsPanel, HistoryExportsAsCsvAndJson) {
+TEST(ResultsPanel, ShowsEachRunsResult) {
     ResultsPanel r;
-    ResultRow a;
+    RunResult a;
     a.scenario = "s, with comma";
-    a.workflow = "hybrid";
-    a.strategy = "jacobian";
-    a.status = "ok";
+    a.workflow = WorkflowKind::Hybrid;
+    a.strategy = StrategyKind::Jacobian;
+    a.status = RunStatus::Ok;
     a.converged = true;
-    a.rotation = 7;
-    a.translation = 3;
-    a.insertion = 1;
+    a.steps.rotation = 7;
+    a.steps.translation = 3;
+    a.steps.insertion = 1;
     a.haveTruth = true;
-    a.angleErrorDeg = 0.25;
-    a.targetDisplacementMm = 0.5;
-    ResultRow b = a;
-    b.status = "estop";
+    a.finalAngleErrorDeg = 0.25;
+    a.finalTargetDisplacementMm = 0.5;
+    RunResult b = a;
+    b.status = RunStatus::Estop;
     b.haveTruth = false;
-    r.addResult(a);
-    r.addResult(b);
+    r.addResult(a, "10:00:00");
+    r.addResult(b, "10:01:00");
     EXPECT_EQ(r.table()->rowCount(), 2);
-    const QStringList lines = ResultsPanel::toCsv(r.rows()).split('\n', Qt::SkipEmptyParts);
-    ASSERT_EQ(lines.size(), 3);
-    EXPECT_TRUE(lines[1].contains("\"s, with comma\""));
-    EXPECT_TRUE(lines[1].contains(",ok,true,7,"));
-    const QJsonObject root = QJsonDocument::fromJson(ResultsPanel::toJson(r.rows())).object();
-    const QJsonArray runs = root["runs"].toArray();
-    ASSERT_EQ(runs.size(), 2);
-    EXPECT_EQ(runs[0].toObject()["steps"].toObject()["rotation"].toInt(), 7);
-    EXPECT_DOUBLE_EQ(runs[0].toObject()["final"].toObject()["angle_error_deg"].toDouble(), 0.25);
-    EXPECT_FALSE(runs[1].toObject().contains("final")) << "no truth, no final metrics";
-    EXPECT_EQ(runs[1].toObject()["status"].toString(), "estop");
+    EXPECT_EQ(r.runCount(), 2);
+    EXPECT_EQ(r.table()->item(0, 1)->text(), "s, with comma");
+    EXPECT_EQ(r.table()->item(0, 2)->text(), "hybrid");
+    EXPECT_EQ(r.table()->item(0, 5)->text(), "7");
+    EXPECT_EQ(r.table()->item(0, 8)->text(), "0.25");
+    EXPECT_EQ(r.table()->item(1, 0)->text(), "2");
+    EXPECT_EQ(r.table()->item(1, 4)->text(), "estop");
+    EXPECT_EQ(r.table()->item(1, 8)->text(), QString::fromUtf8("–")) << "no truth, no true error";
+    EXPECT_EQ(r.table()->item(1, 12)->text(), "10:01:00");
+    EXPECT_TRUE(r.summaryText().contains(">estop<")) << r.summaryText().toStdString();
 
-    QTemporaryDir dir;
-    QString err;
-    EXPECT_TRUE(r.writeJson(dir.filePath("r.json"), &err));
-    EXPECT_FALSE(r.writeCsv(dir.filePath("missing/r.csv"), &err));
-    EXPECT_FALSE(err.isEmpty());
-    EXPECT_FALSE(QFileInfo::exists(dir.filePath("missing/r.csv")));
+    QSignalSpy cleared(&r, &ResultsPanel::historyCleared);
+    for (QPushButton* b : r.findChildren<QPushButton*>())
+        if (b->text() == "Clear") QTest::mouseClick(b, Qt::LeftButton);
+    EXPECT_EQ(cleared.count(), 1);
+    EXPECT_EQ(r.runCount(), 0);
 }
 
 TEST(PlotsWidget, SamplesAreDrawnAtTheDisplayRate) {

@@ -87,6 +87,8 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     connect(d->connect, &QPushButton::clicked, this,
             [this] { emit connectRequested(d->trackerUrl->text().trimmed(), d->robotUrl->text().trimmed()); });
     connect(d->disconnect, &QPushButton::clicked, this, &DevicesPanel::disconnectRequested);
+    for (QLineEdit* e : {d->trackerUrl, d->robotUrl})
+        connect(e, &QLineEdit::textChanged, this, [this] { emit urlsChanged(trackerUrl(), robotUrl()); });
 
     auto* pg = new QGroupBox("Simulation");
     auto* pf = new QFormLayout(pg);
@@ -104,6 +106,7 @@ DevicesPanel::DevicesPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     layout->addWidget(pg);
     connect(d->speed, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
             [this](int i) { emit speedChanged(kSpeeds[std::max(0, i)]); });
+    connect(d->restart, &QCheckBox::toggled, this, &DevicesPanel::restartEachRunChanged);
 
     d->editors << d->scenario << open << exportBtn << d->trackerUrl << d->robotUrl;
     layout->addStretch(1);

@@ -47,6 +47,9 @@ signals:
     void openScenarioRequested();
     void exportScenarioRequested();
     void connectRequested(const QString& trackerUrl, const QString& robotUrl);
+    // Either URL field changed (typed or set).
+    void urlsChanged(const QString& trackerUrl, const QString& robotUrl);
+    void restartEachRunChanged(bool on);
     void disconnectRequested();
     void speedChanged(double factor);
 

@@ -2,12 +2,8 @@
 
 #include <QHBoxLayout>
 #include <QHeaderView>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QLabel>
 #include <QPushButton>
-#include <QSaveFile>
 #include <QTableWidget>
 #include <QVBoxLayout>
 
@@ -35,33 +31,9 @@ const QStringList kColumnTips = {"run number",
 
 QString num(double v, int prec) { return QString::number(v, 'f', prec); }
 
-QString csvField(const QString& s) {
-    if (s.contains(',') || s.contains('"') || s.contains('\n')) {
-        QString q = s;
-        q.replace('"', "\"\"");
-        return '"' + q + '"';
-    }
-    return s;
-}
-
-bool writeAtomically(const QString& path, const QByteArray& bytes, QString* error) {
-    QSaveFile f(path);
-    if (!f.open(QIODevice::WriteOnly)) {
-        if (error) *error = QString("cannot write %1: %2").arg(path, f.errorString());
-        return false;
-    }
-    f.write(bytes);
-    if (!f.commit()) {
-        if (error) *error = QString("cannot write %1: %2").arg(path, f.errorString());
-        return false;
-    }
-    return true;
-}
-
 }  // namespace
 
 struct ResultsPanel::Impl {
-    QVector<ResultRow> rows;
     QLabel* summary = nullptr;
     QTableWidget* table = nullptr;
 };
@@ -107,114 +79,59 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     layout->addLayout(row);
     connect(csv, &QPushButton::clicked, this, &ResultsPanel::exportCsvRequested);
     connect(json, &QPushButton::clicked, this, &ResultsPanel::exportJsonRequested);
-    connect(clear, &QPushButton::clicked, this, &ResultsPanel::clearHistory);
+    connect(clear, &QPushButton::clicked, this, [this] {
+        clearHistory();
+        emit historyCleared();
+    });
 }
 
 ResultsPanel::~ResultsPanel() = default;
 
-void ResultsPanel::addResult(const ResultRow& r) {
-    d->rows.append(r);
+void ResultsPanel::addResult(const RunResult& r, const QString& when) {
     const int i = d->table->rowCount();
     d->table->insertRow(i);
     const QString na = QStringLiteral("–");
-    const QStringList cells = {QString::number(i + 1), r.scenario, r.workflow, r.strategy, r.status,
-                               QString::number(r.rotation), QString::number(r.translation),
-                               QString::number(r.insertion),
-                               r.haveTruth ? num(r.angleErrorDeg, 2) : na,
-                               r.haveTruth ? num(r.targetDisplacementMm, 2) : na,
-                               r.haveTruth ? num(r.entryErrorMm, 2) : na, num(r.simTimeS, 2), r.when};
+    const QString scenario = QString::fromStdString(r.scenario), message = QString::fromStdString(r.message);
+    const QString workflow = toString(r.workflow), strategy = toString(r.strategy), status = toString(r.status);
+    const bool ok = r.status == RunStatus::Ok;
+    const QStringList cells = {QString::number(i + 1), scenario, workflow, strategy, status,
+                               QString::number(r.steps.rotation), QString::number(r.steps.translation),
+                               QString::number(r.steps.insertion),
+                               r.haveTruth ? num(r.finalAngleErrorDeg, 2) : na,
+                               r.haveTruth ? num(r.finalTargetDisplacementMm, 2) : na,
+                               r.haveTruth ? num(r.finalEntryErrorMm, 2) : na, num(r.simTimeS, 2), when};
     for (int c = 0; c < cells.size(); ++c) {
         auto* item = new QTableWidgetItem(cells[c]);
         if (c >= 5 || c == 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
-        if (c == 4) item->setForeground(r.status == "ok" ? QColor(30, 130, 50) : QColor(190, 40, 40));
-        if (!r.message.isEmpty()) item->setToolTip(r.message);
+        if (c == 4) item->setForeground(ok ? QColor(30, 130, 50) : QColor(190, 40, 40));
+        if (!message.isEmpty()) item->setToolTip(message);
         d->table->setItem(i, c, item);
     }
     d->table->scrollToBottom();
 
-    const bool ok = r.status == "ok";
     QString s = QString("<b>Run %1</b> · %2 / %3 · <i>%4</i><br>"
                         "<span style='font-size:13pt; color:%5'><b>%6</b></span>")
                     .arg(i + 1)
-                    .arg(r.workflow.toHtmlEscaped(), r.strategy.toHtmlEscaped(), r.scenario.toHtmlEscaped())
-                    .arg(ok ? "#1e8232" : "#be2828", r.status.toHtmlEscaped());
-    if (!r.message.isEmpty() && !ok) s += " &nbsp;" + r.message.toHtmlEscaped();
+                    .arg(workflow.toHtmlEscaped(), strategy.toHtmlEscaped(), scenario.toHtmlEscaped())
+                    .arg(ok ? "#1e8232" : "#be2828", status.toHtmlEscaped());
+    if (!message.isEmpty() && !ok) s += " &nbsp;" + message.toHtmlEscaped();
     s += QString("<br>%1 rotation (%2 coarse) · %3 translation · %4 insertion")
-             .arg(r.rotation).arg(r.coarseRotation).arg(r.translation).arg(r.insertion);
+             .arg(r.steps.rotation).arg(r.steps.coarseRotation).arg(r.steps.translation).arg(r.steps.insertion);
     if (r.haveTruth)
         s += QString("<br>angle <b>%1°</b> (from %2°) · entry <b>%3 mm</b> · target <b>%4 mm</b> (from %5)")
-                 .arg(num(r.angleErrorDeg, 2), num(r.initialAngleErrorDeg, 1), num(r.entryErrorMm, 2),
-                      num(r.targetDisplacementMm, 2), num(r.initialTargetDisplacementMm, 1));
+                 .arg(num(r.finalAngleErrorDeg, 2), num(r.initialAngleErrorDeg, 1), num(r.finalEntryErrorMm, 2),
+                      num(r.finalTargetDisplacementMm, 2), num(r.initialTargetDisplacementMm, 1));
     s += QString("<br>simulated time %1 s · compute %2 ms").arg(num(r.simTimeS, 2), num(r.computeTimeMs, 2));
     d->summary->setText(s);
 }
 
 void ResultsPanel::clearHistory() {
-    d->rows.clear();
     d->table->setRowCount(0);
     d->summary->setText("<i>No run yet.</i>");
 }
 
-const QVector<ResultRow>& ResultsPanel::rows() const { return d->rows; }
+int ResultsPanel::runCount() const { return d->table->rowCount(); }
 QTableWidget* ResultsPanel::table() const { return d->table; }
 QString ResultsPanel::summaryText() const { return d->summary->text(); }
-
-QString ResultsPanel::toCsv(const QVector<ResultRow>& rows) {
-    QString out =
-        "run,time,scenario,workflow,strategy,heuristic,calibration,status,converged,rotation_steps,"
-        "coarse_rotation_steps,translation_steps,insertion_steps,initial_angle_error_deg,"
-        "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,sim_time_s,"
-        "compute_time_ms,message\n";
-    for (int i = 0; i < rows.size(); ++i) {
-        const ResultRow& r = rows[i];
-        const auto truth = [&](double v) { return r.haveTruth ? QString::number(v, 'g', 8) : QString(); };
-        QStringList f = {QString::number(i + 1), r.when, csvField(r.scenario), r.workflow, r.strategy,
-                         r.heuristic, csvField(r.calibration), r.status, r.converged ? "true" : "false",
-                         QString::number(r.rotation), QString::number(r.coarseRotation),
-                         QString::number(r.translation), QString::number(r.insertion),
-                         truth(r.initialAngleErrorDeg), truth(r.initialTargetDisplacementMm),
-                         truth(r.angleErrorDeg), truth(r.entryErrorMm), truth(r.targetDisplacementMm),
-                         QString::number(r.simTimeS, 'g', 8), QString::number(r.computeTimeMs, 'g', 6),
-                         csvField(r.message)};
-        out += f.join(',') + '\n';
-    }
-    return out;
-}
-
-QByteArray ResultsPanel::toJson(const QVector<ResultRow>& rows) {
-    QJsonArray runs;
-    for (const ResultRow& r : rows) {
-        QJsonObject o;
-        o["scenario"] = r.scenario;
-        o["workflow"] = r.workflow;
-        o["strategy"] = r.strategy;
-        o["heuristic"] = r.heuristic;
-        o["calibration"] = r.calibration;
-        o["status"] = r.status;
-        o["converged"] = r.converged;
-        o["time"] = r.when;
-        if (!r.message.isEmpty()) o["message"] = r.message;
-        if (r.haveTruth) {
-            o["initial"] = QJsonObject{{"angle_error_deg", r.initialAngleErrorDeg},
-                                       {"target_displacement_mm", r.initialTargetDisplacementMm}};
-            o["final"] = QJsonObject{{"angle_error_deg", r.angleErrorDeg},
-                                     {"entry_error_mm", r.entryErrorMm},
-                                     {"target_displacement_mm", r.targetDisplacementMm}};
-        }
-        o["steps"] = QJsonObject{{"rotation", r.rotation}, {"translation", r.translation}, {"insertion", r.insertion}};
-        o["sim_time_s"] = r.simTimeS;
-        o["compute_time_ms"] = r.computeTimeMs;
-        runs.append(o);
-    }
-    return QJsonDocument(QJsonObject{{"runs", runs}}).toJson(QJsonDocument::Indented);
-}
-
-bool ResultsPanel::writeCsv(const QString& path, QString* error) const {
-    return writeAtomically(path, toCsv(d->rows).toUtf8(), error);
-}
-
-bool ResultsPanel::writeJson(const QString& path, QString* error) const {
-    return writeAtomically(path, toJson(d->rows), error);
-}
 
 }  // namespace vrcm

@@ -1,32 +1,17 @@
 #pragma once
-// The Results section: a summary of the last run and the history of every run of the
-// session in a table, exportable as CSV and as JSON (each run in the shape of
-// `vrcm run --json`, see ../shared/contract.md). Rows come in through addResult().
+// The Results section: a summary of the last run and the history of the session's runs in a
+// table, each shown from the run's own RunResult (control/workflow/RunTypes.h) plus the local
+// time it ended. Export buttons and Clear are left to the owner (signals); the history itself
+// (and its CSV and JSON) is the owner's.
 #include <QString>
-#include <QVector>
 #include <QWidget>
 #include <memory>
+
+#include "control/workflow/RunTypes.h"
 
 class QTableWidget;
 
 namespace vrcm {
-
-struct ResultRow {
-    QString when;          // local time the run ended, e.g. "14:03:27"
-    QString scenario;
-    QString workflow;      // contract names: "hybrid", ...
-    QString strategy;
-    QString heuristic;
-    QString calibration;   // "calibrated", "ideal", or a file name
-    QString status;        // "ok", "estop", ...
-    QString message;
-    bool converged = false;
-    int rotation = 0, translation = 0, insertion = 0, coarseRotation = 0;
-    bool haveTruth = false;
-    double initialAngleErrorDeg = 0, initialTargetDisplacementMm = 0;
-    double angleErrorDeg = 0, entryErrorMm = 0, targetDisplacementMm = 0;
-    double simTimeS = 0, computeTimeMs = 0;
-};
 
 class ResultsPanel : public QWidget {
     Q_OBJECT
@@ -34,21 +19,18 @@ public:
     explicit ResultsPanel(QWidget* parent = nullptr);
     ~ResultsPanel() override;
 
-    void addResult(const ResultRow& row);
+    // Appends a run (numbered in order) and shows it as the last run.
+    void addResult(const RunResult& result, const QString& when);
     void clearHistory();
-    const QVector<ResultRow>& rows() const;
+    int runCount() const;
     QTableWidget* table() const;
     QString summaryText() const;
-
-    static QString toCsv(const QVector<ResultRow>& rows);
-    static QByteArray toJson(const QVector<ResultRow>& rows);
-    // Writes the history; on failure returns false with `error` set and leaves no file.
-    bool writeCsv(const QString& path, QString* error) const;
-    bool writeJson(const QString& path, QString* error) const;
 
 signals:
     void exportCsvRequested();
     void exportJsonRequested();
+    // Clear was pressed: the table is empty.
+    void historyCleared();
 
 private:
     struct Impl;

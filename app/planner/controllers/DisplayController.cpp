@@ -1,0 +1,202 @@
+#include "app/planner/controllers/DisplayController.h"
+
+#include <QAction>
+#include <QImage>
+#include <QLabel>
+#include <QPixmap>
+
+#include <cmath>
+
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlanningLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "app/planner/logic/RunLogic.h"
+#include "widgets/common/EStopButton.h"
+#include "widgets/plots/HeatMapWidget.h"
+#include "widgets/plots/PlotsWidget.h"
+#include "widgets/view/ViewWidget.h"
+
+namespace vrcm {
+
+DisplayController::DisplayController(ControllerContext ctx, Views views)
+    : QObject(&ctx.window), ctx_(ctx), v_(views) {
+    PlannerLogic& logic = ctx_.logic;
+    RunLogic& run = logic.run();
+    CalibrationLogic& cal = logic.calibration();
+    DevicesLogic& dev = logic.devices();
+
+    connect(&logic, &PlannerLogic::scenarioChanged, this, [this] {
+        Scene& scene = v_.view.scene();
+        const PlanningLogic& planning = ctx_.logic.planning();
+        // The phantom: a skin patch through the scenario's entry, at right angles to its path.
+        if (planning.haveSkin()) scene.setSkin(planning.skinPointMm(), planning.skinNormal());
+        scene.clearTrail();
+        scene.clearInsertion();
+        v_.plots.clear();
+        v_.heatMap.clearPath();
+        v_.scenario.setText(QString("Scenario: %1").arg(qstr(ctx_.logic.scenario().name)));
+        drawPlan();
+        refreshStageAxes();
+        drawNeedle();  // the needle at its start, so the camera takes it in
+        scene.resetCamera();
+        v_.view.renderNow();
+    });
+    connect(&logic, &PlannerLogic::planChanged, this, [this] { drawPlan(); });
+    connect(&run, &RunLogic::choiceChanged, this, [this] { updateSearchSpace(); });
+
+    connect(&dev, &DevicesLogic::connected, this, [this] {
+        drawnTip_ = Vector3d::Constant(NAN);
+        refreshStageAxes();
+    });
+    connect(&dev, &DevicesLogic::disconnected, this, [this] { refreshStageAxes(); });
+    connect(&cal, &CalibrationLogic::changed, this, [this] { refreshStageAxes(); });
+    connect(&cal, &CalibrationLogic::started, this,
+            [this](CalibrationKind k) { showState(QString("Calibrating: %1").arg(toString(k))); });
+    connect(&cal, &CalibrationLogic::finished, this, [this] { showState("Idle"); });
+    connect(&v_.trueAxes, &QAction::toggled, this, [this](bool on) {
+        v_.view.scene().setTrueStageAxesVisible(on);
+        v_.view.requestRender();
+    });
+
+    connect(&run, &RunLogic::started, this, [this] {
+        const Eigen::Vector2d start = ctx_.logic.run().progress().startDeg();
+        v_.plots.clear();
+        v_.heatMap.clearPath();
+        v_.heatMap.appendPathPoint({start.x(), start.y()});
+        v_.view.scene().clearTrail();
+        v_.view.scene().clearInsertion();
+        v_.estop.setLatched(false);
+        showState("Running");
+    });
+    connect(&run, &RunLogic::pausedChanged, this, [this](bool p) {
+        if (ctx_.logic.run().running()) showState(p ? "Paused" : "Running");
+    });
+    connect(&run, &RunLogic::insertionRequested, this, [this] { showState("Waiting: confirm insertion"); });
+    connect(&run, &RunLogic::finished, this, [this](const RunRecord& r) {
+        drainRun();
+        v_.plots.flush();
+        showState(QString("Idle (last run: %1)").arg(toString(r.result.status)));
+        ctx_.message(QString("Run %1: %2").arg(r.number).arg(toString(r.result.status)), 10000);
+        v_.view.requestRender();
+    });
+    connect(&run, &RunLogic::failed, this, [this] {
+        drainRun();
+        showState("Idle (run refused)");
+    });
+    connect(&run, &RunLogic::emergencyStopped, this, [this] {
+        v_.estop.setLatched(true);
+        showState("E-STOP");
+        ctx_.message("E-STOP: the robot is halted. Run again to re-enable it.", 10000);
+    });
+}
+
+void DisplayController::saveViewImage() {
+    const QString path = ctx_.files.savePath("Save 3D view", "view.png", "PNG (*.png)");
+    if (path.isEmpty()) return;
+    const bool ok = v_.view.captureScene().save(path, "PNG");
+    ctx_.logic.log(ok ? LogLevel::Info : LogLevel::Error, (ok ? "3D view saved to " : "Cannot write ") + path.toStdString());
+}
+
+void DisplayController::savePlotsImage() {
+    const QString path = ctx_.files.savePath("Save plots", "plots.png", "PNG (*.png)");
+    if (path.isEmpty()) return;
+    v_.plots.flush();
+    const bool ok = v_.plots.grab().save(path, "PNG");
+    ctx_.logic.log(ok ? LogLevel::Info : LogLevel::Error, (ok ? "Plots saved to " : "Cannot write ") + path.toStdString());
+}
+
+void DisplayController::showState(const QString& text) { v_.state.setText(text); }
+
+void DisplayController::tick() {
+    if (ctx_.logic.run().running()) drainRun();
+    drawNeedle();
+    if (ctx_.logic.calibration().running())
+        if (const Clock* c = ctx_.logic.devices().hub().clock())
+            v_.time.setText(QString("t = %1 s").arg(c->nowS(), 0, 'f', 2));
+}
+
+void DisplayController::drainRun() {
+    const std::vector<ProgressUpdate> updates = ctx_.logic.run().takeUpdates();
+    if (updates.empty()) return;
+    for (const ProgressUpdate& u : updates) apply(u);
+    const RunProgress& p = ctx_.logic.run().progress();
+    showState(qstr(p.stateText(ctx_.logic.run().paused())));
+    v_.steps.setText(qstr(p.stepsText()));
+    v_.time.setText(qstr(p.timeText()));
+    v_.view.scene().setStatusText(p.captionText());
+    v_.view.requestRender();
+}
+
+void DisplayController::apply(const ProgressUpdate& u) {
+    if (u.sample) v_.plots.addSample(u.sample->motions, u.sample->heuristic, u.sample->angleErrorDeg, u.sample->tipToEntryMm);
+    if (u.pathPointDeg) v_.heatMap.appendPathPoint({u.pathPointDeg->x(), u.pathPointDeg->y()});
+    if (u.trailPointMm) v_.view.scene().appendTrailPoint(*u.trailPointMm);
+    if (u.insertionDepthMm) v_.view.scene().setInsertion(*u.insertionDepthMm, ctx_.logic.run().progress().plannedDepthMm());
+}
+
+void DisplayController::drawNeedle() {
+    Scene& scene = v_.view.scene();
+    const std::optional<NeedleDrawing> n = ctx_.logic.needle();
+    if (!n) {
+        if (!ctx_.logic.devices().isConnected()) {
+            scene.clearNeedle();
+            scene.clearSensor();
+            scene.clearRcmPoint();
+        }
+        return;
+    }
+    scene.setSensorPose(n->sensorToTracker);
+    if (n->rcmPointMm) scene.setRcmPoint(*n->rcmPointMm);
+    if (n->tipMm != drawnTip_ || n->baseMm != drawnBase_) {
+        scene.setNeedle(n->tipMm, n->baseMm);
+        drawnTip_ = n->tipMm;
+        drawnBase_ = n->baseMm;
+        v_.view.requestRender();
+    }
+}
+
+void DisplayController::refreshStageAxes() {
+    Scene& scene = v_.view.scene();
+    const StageAxesDrawing a = ctx_.logic.stageAxes();
+    if (a.trueMatrix) scene.setTrueStageAxes(*a.trueMatrix, a.originMm);
+    else scene.clearTrueStageAxes();
+    if (a.calibratedMatrix) scene.setCalibratedStageAxes(*a.calibratedMatrix, a.originMm);
+    else scene.clearCalibratedStageAxes();
+    scene.setTrueStageAxesVisible(v_.trueAxes.isChecked());
+    v_.view.requestRender();
+}
+
+void DisplayController::drawPlan() {
+    const PlanningLogic& planning = ctx_.logic.planning();
+    const Plan& p = planning.plan();
+    v_.view.scene().setPlan(p.entryMm, p.targetMm);
+    // The target plane: through the target, parallel to the skin at the entry.
+    v_.view.setTargetPlane(p.targetMm, planning.skinNormal());
+    updateSearchSpace();
+    v_.view.requestRender();
+}
+
+void DisplayController::updateSearchSpace() {
+    const PlanningLogic& planning = ctx_.logic.planning();
+    if (!planning.haveScenario()) return;
+    const HeuristicKind kind =
+        heuristicFromString(ctx_.logic.run().choice().heuristic).value_or(HeuristicKind::Cross);
+    const SearchSpace s = planning.searchSpace(kind);
+    HeatMapData data;
+    data.xMin = s.map.alphaMinDeg;
+    data.xMax = s.map.alphaMaxDeg;
+    data.yMin = s.map.betaMinDeg;
+    data.yMax = s.map.betaMaxDeg;
+    data.nx = s.map.nAlpha;
+    data.ny = s.map.nBeta;
+    data.values = QVector<double>(s.map.values.begin(), s.map.values.end());
+    data.title = qstr(s.title);
+    v_.heatMap.setData(data);
+    QVector<QPointF> sols;
+    for (const AlignmentSolution& a : s.solutions) sols.push_back({a.alphaDeg, a.betaDeg});
+    v_.heatMap.setMarkers(sols, "solutions");
+    v_.plots.setTitle(PlotsWidget::Heuristic, qstr(s.plotTitle));
+}
+
+}  // namespace vrcm

@@ -1,0 +1,96 @@
+#include "app/planner/controllers/PlanningController.h"
+
+#include "app/planner/logic/PlanningLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "widgets/panels/PlanningPanel.h"
+#include "widgets/view/ViewWidget.h"
+
+namespace vrcm {
+
+namespace {
+ViewWidget::PickMode pickMode(int mode) {
+    return mode == 1 ? ViewWidget::PickMode::Entry : mode == 2 ? ViewWidget::PickMode::Target : ViewWidget::PickMode::None;
+}
+int pickIndex(ViewWidget::PickMode m) {
+    return m == ViewWidget::PickMode::Entry ? 1 : m == ViewWidget::PickMode::Target ? 2 : 0;
+}
+}  // namespace
+
+PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& panel, ViewWidget& view)
+    : QObject(&ctx.window), ctx_(ctx), panel_(panel), view_(view) {
+    panel_.setReachCheck([this](const Vector3d& e, const Vector3d& t) -> QString {
+        Plan p;
+        p.entryMm = e;
+        p.targetMm = t;
+        return qstr(ctx_.logic.planning().reachProblem(p));
+    });
+
+    // The panel accepted a plan: the logic's now (the display draws it).
+    connect(&panel_, &PlanningPanel::planChanged, this, [this](const Eigen::Vector3d& e, const Eigen::Vector3d& t) {
+        Plan p;
+        p.entryMm = e;
+        p.targetMm = t;
+        ctx_.logic.setPlan(p);
+    });
+    connect(&ctx_.logic, &PlannerLogic::scenarioChanged, this, [this] {
+        const Plan& p = ctx_.logic.planning().plan();
+        panel_.resetPlan(p.entryMm, p.targetMm);
+    });
+
+    connect(&panel_, &PlanningPanel::pickRequested, this, [this](int mode) { view_.setPickMode(pickMode(mode)); });
+    connect(&view_, &ViewWidget::pickModeChanged, this, [this](ViewWidget::PickMode m) {
+        panel_.showPickMode(pickIndex(m));
+        if (m == ViewWidget::PickMode::Entry) ctx_.message("Click on the skin to place the entry", 6000);
+        if (m == ViewWidget::PickMode::Target) ctx_.message("Click on the blue target plane to place the target", 6000);
+    });
+    connect(&view_, &ViewWidget::pointPicked, this, [this](ViewWidget::PickMode m, const Eigen::Vector3d& p) {
+        if (m == ViewWidget::PickMode::Entry) panel_.requestPlan(p, panel_.target(), "Pick entry");
+        else panel_.requestPlan(panel_.entry(), p, "Pick target");
+        view_.setPickMode(ViewWidget::PickMode::None);
+    });
+    connect(&view_, &ViewWidget::pickMissed, this, [this](const QString& why) {
+        panel_.showMessage(why, true);
+        ctx_.message(why, 5000);
+    });
+    connect(&view_, &ViewWidget::handleDropped, this,
+            [this](Scene::Handle h, const Eigen::Vector3d&, const Eigen::Vector3d& to) {
+                if (h == Scene::Handle::Entry) panel_.requestPlan(to, panel_.target(), "Drag entry");
+                else panel_.requestPlan(panel_.entry(), to, "Drag target");
+                ctx_.showModule("Planning");
+            });
+    connect(&panel_, &PlanningPanel::loadPlanRequested, this, [this] { loadPlanFile(); });
+    connect(&panel_, &PlanningPanel::savePlanRequested, this, [this] { savePlanFile(); });
+    connect(&ctx_.logic.jobs(), &RunController::jobChanged, this, [this](RunController::Job job) {
+        panel_.setEditingEnabled(job == RunController::Job::None);
+        view_.setEditingEnabled(job == RunController::Job::None);
+    });
+}
+
+void PlanningController::loadPlanFile() {
+    const QString path = ctx_.files.openPath("Load plan", "Plan or scenario files (*.json);;All files (*)");
+    if (path.isEmpty()) return;
+    const Result<Plan> plan = PlanningLogic::readPlanFile(path.toStdString());
+    if (!plan) {
+        panel_.showMessage(plan.error().kind == ErrorKind::Io ? "Cannot read " + path : qstr(plan.message()), true);
+        return;
+    }
+    if (panel_.requestPlan(plan->entryMm, plan->targetMm, "Load plan"))
+        ctx_.logic.log(LogLevel::Info, "Plan loaded from " + path.toStdString());
+}
+
+void PlanningController::savePlanFile() {
+    if (!panel_.hasPlan()) return;
+    const QString path = ctx_.files.savePath("Save plan", "plan.json", "Plan files (*.json)");
+    if (path.isEmpty()) return;
+    Plan p;
+    p.entryMm = panel_.entry();
+    p.targetMm = panel_.target();
+    const Status s = PlanningLogic::writePlanFile(path.toStdString(), p);
+    ctx_.logic.log(s ? LogLevel::Info : LogLevel::Error, s ? "Plan saved to " + path.toStdString() : s.message());
+}
+
+void PlanningController::togglePick(int mode) {
+    view_.setPickMode(view_.pickMode() == pickMode(mode) ? ViewWidget::PickMode::None : pickMode(mode));
+}
+
+}  // namespace vrcm

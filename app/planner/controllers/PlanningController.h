@@ -1,0 +1,31 @@
+#pragma once
+// Binds the Planning panel and the 3D view's plan editing (pick modes, dragging the spheres)
+// to the plan: every change the panel accepts (after the logic's reach check) becomes the
+// logic's plan (which the display then draws); plan files are read and written through the
+// logic.
+#include <QObject>
+
+#include "app/planner/controllers/ControllerContext.h"
+
+namespace vrcm {
+
+class PlanningPanel;
+class ViewWidget;
+
+class PlanningController : public QObject {
+    Q_OBJECT
+public:
+    PlanningController(ControllerContext ctx, PlanningPanel& panel, ViewWidget& view);
+
+    void loadPlanFile();
+    void savePlanFile();
+    // Toggles a pick mode of the view (E and T keys): 1 entry, 2 target.
+    void togglePick(int mode);
+
+private:
+    ControllerContext ctx_;
+    PlanningPanel& panel_;
+    ViewWidget& view_;
+};
+
+}  // namespace vrcm

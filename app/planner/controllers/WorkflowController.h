@@ -1,0 +1,38 @@
+#pragma once
+// Binds the Workflow panel to RunLogic: the choices and parameter fields come from the
+// logic's tables (RunChoices.h); the panel's choice goes to the logic, the logic's (e.g. the
+// scripted mode's) comes back; Run, Pause/Resume and Stop; why a run cannot start; the run
+// state; and the insertion question, asked in a dialog that is not modal (the E-STOP stays in
+// reach).
+#include <QObject>
+#include <QPointer>
+
+#include "app/planner/controllers/ControllerContext.h"
+
+class QMessageBox;
+
+namespace vrcm {
+
+class WorkflowPanel;
+
+class WorkflowController : public QObject {
+    Q_OBJECT
+public:
+    WorkflowController(ControllerContext ctx, WorkflowPanel& panel);
+
+    // Starts a run with the panel's choice; "" or why it was refused (also shown in the panel).
+    QString startRun();
+    void togglePause();
+
+private:
+    void pushChoice();
+    void updateBlockedReason();
+    void askInsertion(double depthMm);
+    void closeInsertionQuestion();
+
+    ControllerContext ctx_;
+    WorkflowPanel& panel_;
+    QPointer<QMessageBox> insertionBox_;
+};
+
+}  // namespace vrcm

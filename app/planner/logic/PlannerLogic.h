@@ -1,0 +1,101 @@
+#pragma once
+// The planner's logic, in the manner of 3D Slicer's module logic: everything the station does
+// besides drawing, in classes that tests drive without a display (QtCore at most). One object
+// per module of the module panel, plus the loaded scenario they share and the worker that runs
+// the controller and the calibrations:
+//   DevicesLogic      which tracker and robot, connecting them, their status
+//   PlanningLogic     the plan, its reach, the search space, plan files
+//   CalibrationLogic  pivot, spin and stage calibrations, their review, calibration files
+//   RunLogic          starting, pausing, stopping a run, the insertion question, its progress
+//   ResultsLogic      the session's runs, CSV and JSON export
+// The main window lays the panels out; one small controller per panel binds it to its logic
+// (app/planner/controllers). Every logic object reports through one log (logged()).
+#include <QObject>
+#include <QString>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/planner/logic/PlannerLog.h"
+#include "control/core/Error.h"
+#include "control/workflow/RunTypes.h"
+#include "devices/files/Scenario.h"
+
+namespace vrcm {
+
+class RunController;
+class DevicesLogic;
+class PlanningLogic;
+class CalibrationLogic;
+class RunLogic;
+class ResultsLogic;
+
+// The needle as the view draws it: from the simulator's truth (with the sensor and the RCM
+// point), or from the last OK tracker sample and the accepted tool calibration. Tracker frame.
+struct NeedleDrawing {
+    Vector3d tipMm = Vector3d::Zero();
+    Vector3d baseMm = Vector3d::Zero();
+    Pose sensorToTracker = Pose::Identity();
+    std::optional<Vector3d> rcmPointMm;  // truth only
+};
+
+// The Cartesian stage axes as the view draws them (directions only, beside the entry): the
+// simulator's true ones, and those the controller would use (accepted or ideal).
+struct StageAxesDrawing {
+    Vector3d originMm = Vector3d::Zero();
+    std::optional<Matrix3d> trueMatrix;
+    std::optional<Matrix3d> calibratedMatrix;
+};
+
+class PlannerLogic : public QObject {
+    Q_OBJECT
+public:
+    explicit PlannerLogic(QObject* parent = nullptr);
+    ~PlannerLogic() override;
+
+    RunController& jobs() const { return *jobs_; }
+    DevicesLogic& devices() const { return *devices_; }
+    PlanningLogic& planning() const { return *planning_; }
+    CalibrationLogic& calibration() const { return *calibration_; }
+    RunLogic& run() const { return *run_; }
+    ResultsLogic& results() const { return *results_; }
+
+    // Loads a scenario: its plan, its robot, the simulated devices rebuilt from it (when the
+    // Devices URLs name the simulator), nothing calibrated. Refused while a job is under way.
+    Status setScenario(const Scenario& scenario);
+    // A built-in scenario by name or a scenario file (BadInput naming the field on error).
+    Status openScenario(const std::string& nameOrPath);
+    Status saveScenario(const std::string& path);
+    const Scenario& scenario() const { return scenario_; }
+    bool haveScenario() const { return haveScenario_; }
+    // The Devices panel's description of the loaded scenario (rich text).
+    std::string scenarioDescriptionHtml() const;
+
+    // A plan the Planning panel accepted: it becomes the scenario's plan.
+    void setPlan(const Plan& plan);
+
+    std::optional<NeedleDrawing> needle() const;
+    StageAxesDrawing stageAxes() const;
+
+    // The one log of the station (what the logic objects report goes here too).
+    void log(LogLevel level, const std::string& text) { emit logged(level, QString::fromStdString(text)); }
+
+signals:
+    void logged(vrcm::LogLevel level, const QString& text);
+    void scenarioChanged();
+    void planChanged();
+
+private:
+    Scenario scenario_;
+    bool haveScenario_ = false;
+    std::unique_ptr<RunController> jobs_;
+    std::unique_ptr<ResultsLogic> results_;
+    std::unique_ptr<PlanningLogic> planning_;
+    std::unique_ptr<DevicesLogic> devices_;
+    std::unique_ptr<CalibrationLogic> calibration_;
+    std::unique_ptr<RunLogic> run_;
+};
+
+}  // namespace vrcm
+
+Q_DECLARE_METATYPE(vrcm::LogLevel)

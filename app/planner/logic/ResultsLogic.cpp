@@ -1,0 +1,96 @@
+#include "app/planner/logic/ResultsLogic.h"
+
+#include <nlohmann/json.hpp>
+
+#include <ctime>
+
+#include "app/planner/logic/TextFiles.h"
+#include "devices/files/AtomicFile.h"
+#include "control/core/Text.h"
+
+namespace vrcm {
+
+namespace {
+
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + '"';
+}
+
+nlohmann::json point(const Vector3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
+
+}  // namespace
+
+std::string localTimeOfDay() {
+    const std::time_t now = std::time(nullptr);
+    std::tm local{};
+    localtime_r(&now, &local);
+    char text[16];
+    std::strftime(text, sizeof text, "%H:%M:%S", &local);
+    return text;
+}
+
+void ResultsLogic::add(RunRecord record) { records_.push_back(std::move(record)); }
+void ResultsLogic::clear() { records_.clear(); }
+
+std::string ResultsLogic::toCsv(const std::vector<RunRecord>& records) {
+    std::string out =
+        "run,time,scenario,workflow,strategy,heuristic,calibration,status,converged,rotation_steps,"
+        "coarse_rotation_steps,translation_steps,insertion_steps,initial_angle_error_deg,"
+        "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,sim_time_s,"
+        "compute_time_ms,message\n";
+    for (const RunRecord& rec : records) {
+        const RunResult& r = rec.result;
+        const auto truth = [&](double v) { return r.haveTruth ? format("%.8g", v) : std::string(); };
+        const std::vector<std::string> f = {
+            std::to_string(rec.number), rec.when, csvField(r.scenario), toString(r.workflow), toString(r.strategy),
+            toString(r.heuristic), csvField(rec.calibration), toString(r.status), r.converged ? "true" : "false",
+            std::to_string(r.steps.rotation), std::to_string(r.steps.coarseRotation),
+            std::to_string(r.steps.translation), std::to_string(r.steps.insertion), truth(r.initialAngleErrorDeg),
+            truth(r.initialTargetDisplacementMm), truth(r.finalAngleErrorDeg), truth(r.finalEntryErrorMm),
+            truth(r.finalTargetDisplacementMm), format("%.8g", r.simTimeS), format("%.6g", r.computeTimeMs),
+            csvField(r.message)};
+        for (std::size_t i = 0; i < f.size(); ++i) out += (i ? "," : "") + f[i];
+        out += '\n';
+    }
+    return out;
+}
+
+std::string ResultsLogic::toJson(const std::vector<RunRecord>& records) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (const RunRecord& rec : records) {
+        const RunResult& r = rec.result;
+        nlohmann::json o;
+        o["run"] = rec.number;
+        o["scenario"] = r.scenario;
+        o["workflow"] = toString(r.workflow);
+        o["strategy"] = toString(r.strategy);
+        o["heuristic"] = toString(r.heuristic);
+        o["calibration"] = rec.calibration;
+        o["status"] = toString(r.status);
+        o["converged"] = r.converged;
+        o["time"] = rec.when;
+        if (!r.message.empty()) o["message"] = r.message;
+        if (r.haveTruth) {
+            o["initial"] = {{"angle_error_deg", r.initialAngleErrorDeg},
+                            {"target_displacement_mm", r.initialTargetDisplacementMm}};
+            o["final"] = {{"angle_error_deg", r.finalAngleErrorDeg},
+                          {"entry_error_mm", r.finalEntryErrorMm},
+                          {"target_displacement_mm", r.finalTargetDisplacementMm}};
+        }
+        o["steps"] = {{"rotation", r.steps.rotation}, {"translation", r.steps.translation},
+                      {"insertion", r.steps.insertion}};
+        o["plan"] = {{"entry_mm", point(rec.plan.entryMm)}, {"target_mm", point(rec.plan.targetMm)}};
+        o["sim_time_s"] = r.simTimeS;
+        o["compute_time_ms"] = r.computeTimeMs;
+        runs.push_back(o);
+    }
+    return nlohmann::json{{"runs", runs}}.dump(4) + "\n";
+}
+
+Status ResultsLogic::writeCsv(const std::string& path) const { return writeFileAtomically(path, toCsv(records_)); }
+Status ResultsLogic::writeJson(const std::string& path) const { return writeFileAtomically(path, toJson(records_)); }
+
+}  // namespace vrcm

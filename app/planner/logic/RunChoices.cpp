@@ -1,0 +1,92 @@
+#include "app/planner/logic/RunChoices.h"
+
+namespace vrcm {
+
+namespace {
+
+std::string strategyLabel(StrategyKind k) {
+    switch (k) {
+        case StrategyKind::Fixed: return "Fixed increment (article)";
+        case StrategyKind::Adaptive: return "Adaptive increment";
+        case StrategyKind::Jacobian: return "Jacobian (Broyden)";
+    }
+    return {};
+}
+
+std::string workflowTooltip(WorkflowKind k) {
+    switch (k) {
+        case WorkflowKind::AlignMove: return "Align away from the patient, one move to the entry, insert: fastest";
+        case WorkflowKind::VirtualRcm:
+            return "Move to the entry, align with a compensating move after every rotation: tip stays on the entry";
+        case WorkflowKind::Hybrid:
+            return "Coarse Align/Move, move to the entry, a few fine Virtual RCM steps: most accurate";
+    }
+    return {};
+}
+
+std::string strategyTooltip(StrategyKind k) {
+    switch (k) {
+        case StrategyKind::Fixed: return "Alternate alpha and beta by a fixed increment, as in the article";
+        case StrategyKind::Adaptive: return "The increment grows while moves improve and shrinks when they do not";
+        case StrategyKind::Jacobian:
+            return "Uncalibrated visual servoing: Broyden-updated Jacobian, damped Gauss-Newton steps";
+    }
+    return {};
+}
+
+}  // namespace
+
+std::string workflowLabel(WorkflowKind k) {
+    switch (k) {
+        case WorkflowKind::AlignMove: return "Align/Move";
+        case WorkflowKind::VirtualRcm: return "Virtual RCM";
+        case WorkflowKind::Hybrid: return "Hybrid";
+    }
+    return {};
+}
+
+std::vector<ChoiceInfo> workflowChoices() {
+    std::vector<ChoiceInfo> out;
+    for (WorkflowKind k : allWorkflows()) out.push_back({toString(k), workflowLabel(k), workflowTooltip(k)});
+    return out;
+}
+
+std::vector<ChoiceInfo> strategyChoices() {
+    std::vector<ChoiceInfo> out;
+    for (StrategyKind k : allStrategies()) out.push_back({toString(k), strategyLabel(k), strategyTooltip(k)});
+    return out;
+}
+
+std::vector<ChoiceInfo> heuristicChoices() {
+    std::vector<ChoiceInfo> out;
+    for (HeuristicKind k : allHeuristics())
+        out.push_back({toString(k), k == HeuristicKind::Cross ? "Cross product (sin θ)" : "Distance metric (d, d_normal)", {}});
+    return out;
+}
+
+std::string unknownChoice(const std::vector<ChoiceInfo>& choices, const std::string& what, const std::string& key) {
+    std::string names;
+    for (const ChoiceInfo& c : choices) {
+        if (c.key == key) return {};
+        names += (names.empty() ? "" : ", ") + c.key;
+    }
+    return "unknown " + what + " '" + key + "' (" + names + ")";
+}
+
+Result<RunParameters> runParametersFor(const RunChoice& c) {
+    RunParameters p;
+    const auto wf = workflowFromString(c.workflow);
+    const auto st = strategyFromString(c.strategy);
+    const auto he = heuristicFromString(c.heuristic);
+    if (!wf || !st || !he) return Error{ErrorKind::BadInput, "choose a workflow, a strategy and a heuristic"};
+    p.workflow = *wf;
+    p.strategy = *st;
+    p.heuristic = *he;
+    for (const auto& [key, value] : c.parameters)
+        if (const std::string err = setParameter(p, key, value); !err.empty()) return Error{ErrorKind::BadInput, err};
+    p.insert = c.insert;
+    if (const std::string err = validate(p); !err.empty()) return Error{ErrorKind::BadInput, err};
+    return p;
+}
+
+}  // namespace vrcm

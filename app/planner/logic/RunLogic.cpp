@@ -1,0 +1,168 @@
+#include "app/planner/logic/RunLogic.h"
+
+#include <QMetaObject>
+
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlanningLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "control/core/Text.h"
+
+namespace vrcm {
+
+RunLogic::RunLogic(RunController& jobs, DevicesLogic& devices, CalibrationLogic& calibration, PlanningLogic& planning,
+                   ResultsLogic& results, const Scenario& scenario, LogSink log, QObject* parent)
+    : QObject(parent),
+      jobs_(jobs),
+      devices_(devices),
+      calibration_(calibration),
+      planning_(planning),
+      results_(results),
+      scenario_(scenario),
+      log_(std::move(log)) {
+    qRegisterMetaType<vrcm::RunRecord>();
+    connect(&jobs_, &RunController::runFinished, this, [this](const RunResult& r) { onFinished(r); });
+    connect(&jobs_, &RunController::runFailed, this, [this](const QString& why) {
+        if (log_) log_(LogLevel::Error, "Run refused: " + why.toStdString());
+        emit failed(why);
+    });
+    connect(&jobs_, &RunController::pausedChanged, this, [this](bool p) {
+        if (jobs_.job() == RunController::Job::Run && log_)
+            log_(LogLevel::Info, p ? "Paused (after the present step)." : "Resumed.");
+        emit pausedChanged(p);
+    });
+}
+
+RunLogic::~RunLogic() = default;
+
+void RunLogic::setChoice(const RunChoice& choice) {
+    const bool same = choice.workflow == choice_.workflow && choice.strategy == choice_.strategy &&
+                      choice.heuristic == choice_.heuristic && choice.parameters == choice_.parameters &&
+                      choice.insert == choice_.insert && choice.confirmInsertion == choice_.confirmInsertion;
+    choice_ = choice;
+    if (!same) emit choiceChanged();
+}
+
+Status RunLogic::refuse(const std::string& why) {
+    if (log_) log_(LogLevel::Warning, "Run refused: " + why);
+    emit refused(QString::fromStdString(why));
+    return Status::refused(why);
+}
+
+std::string RunLogic::blockedReason() const {
+    if (!devices_.isConnected()) return "Devices not connected (Devices: Connect).";
+    return calibration_.missingText();
+}
+
+Status RunLogic::start() {
+    if (jobs_.busy()) return refuse("a run or calibration is already under way");
+    if (!planning_.haveScenario()) return refuse("no plan: set an entry and a target first");
+    if (!devices_.isConnected()) return refuse("devices not connected (Devices: Connect)");
+    if (!calibration_.ready()) return refuse(calibration_.missingText());
+    const Plan plan = planning_.plan();
+    if (const std::string reach = planning_.reachProblem(plan); !reach.empty()) return refuse(reach);
+    const Result<RunParameters> params = runParametersFor(choice_);
+    if (!params) return refuse(params.message());
+    if (const Status s = devices_.prepareRun(scenario_); !s) return refuse(s.message());
+
+    DeviceHub& hub = devices_.hub();
+    if (choice_.confirmInsertion) {
+        // Runs on the controlling thread: asks the GUI, waits for the answer (or a stop).
+        hub.setInsertionGate([this] {
+            return devices_.hub().robot()->waitForAnswer(
+                [this] { QMetaObject::invokeMethod(this, [this] { askInsertion(); }, Qt::QueuedConnection); });
+        });
+    } else {
+        hub.setInsertionGate({});
+    }
+
+    RunController::RunSetup setup;
+    setup.tracker = hub.tracker();
+    setup.robot = hub.robot();
+    setup.plan = plan;
+    setup.params = *params;
+    setup.truth = hub.truth();
+    setup.clock = hub.clock();
+    setup.scenario = scenario_.name;
+    const CalibrationSet known = calibration_.forRun();
+    setup.tool = known.tool;
+    setup.stage = known.stage;
+    runCalibration_ = calibration_.nameForRun();
+
+    double alpha = scenario_.robot.rotationStage.startAlphaDeg, beta = scenario_.robot.rotationStage.startBetaDeg;
+    if (const GroundTruth* t = hub.truth()) {
+        alpha = t->joints().alphaDeg;
+        beta = t->joints().betaDeg;
+    }
+    progress_.begin(plan, *params, alpha, beta);
+    if (!jobs_.startRun(setup)) return refuse("the controller is busy");
+    ++runIndex_;
+    if (log_)
+        log_(LogLevel::Info, "Run " + std::to_string(runIndex_) + ": " + workflowLabel(params->workflow) + " / " +
+                                 toString(params->strategy) + " / " + toString(params->heuristic) + " on '" +
+                                 scenario_.name + "' (" + runCalibration_ + " calibration).");
+    emit started();
+    return {};
+}
+
+bool RunLogic::running() const { return jobs_.job() == RunController::Job::Run; }
+bool RunLogic::paused() const { return jobs_.paused(); }
+
+void RunLogic::pause() {
+    if (running()) jobs_.pause();
+}
+
+void RunLogic::resume() { jobs_.resume(); }
+void RunLogic::stop() { jobs_.stop(); }
+
+void RunLogic::emergencyStop() {
+    GuardedRobot* robot = devices_.hub().robot();
+    estopMotions_ = robot ? robot->motionsCompleted() : 0;
+    jobs_.emergencyStop();
+    if (robot) robot->stop();
+    if (log_) log_(LogLevel::Error, "E-STOP pressed: robot halted.");
+    emit emergencyStopped();
+}
+
+void RunLogic::askInsertion() {
+    if (!running() || !waitingForInsertion()) return;
+    emit insertionRequested(progress_.plannedDepthMm());
+}
+
+bool RunLogic::waitingForInsertion() const {
+    const GuardedRobot* r = devices_.hub().robot();
+    return r && r->waitingForInsertion();
+}
+
+void RunLogic::answerInsertion(bool insert) {
+    if (GuardedRobot* r = devices_.hub().robot()) r->answerInsertion(insert);
+    if (log_) log_(LogLevel::Info, insert ? "Insertion confirmed." : "Insertion declined.");
+}
+
+std::vector<ProgressUpdate> RunLogic::takeUpdates() {
+    std::vector<ProgressUpdate> out;
+    for (const StepEvent& e : jobs_.takeEvents()) out.push_back(progress_.apply(e));
+    return out;
+}
+
+void RunLogic::onFinished(const RunResult& r) {
+    RunRecord record;
+    record.number = runIndex_;
+    record.result = r;
+    record.when = localTimeOfDay();
+    record.calibration = runCalibration_;
+    record.plan = progress_.plan();
+    results_.add(record);
+    const bool ok = r.status == RunStatus::Ok;
+    std::string summary = "Run " + std::to_string(runIndex_) + " " + toString(r.status) + ": " +
+                          std::to_string(r.steps.rotation) + " rotation, " + std::to_string(r.steps.translation) +
+                          " translation, " + std::to_string(r.steps.insertion) + " insertion steps";
+    if (r.haveTruth)
+        summary += "; angle error " + fixed(r.finalAngleErrorDeg, 2) + "°, target displacement " +
+                   fixed(r.finalTargetDisplacementMm, 2) + " mm";
+    if (!r.message.empty() && !ok) summary += " (" + r.message + ")";
+    if (log_) log_(ok ? LogLevel::Info : LogLevel::Warning, summary);
+    emit finished(record);
+}
+
+}  // namespace vrcm

@@ -1,0 +1,98 @@
+#pragma once
+// The Workflow module's logic: starting a run (the checks that may refuse it, the devices
+// prepared, the controller's knowledge from the Calibration module, the session started on
+// the worker), pause, resume, stop and E-STOP, the operator's insertion question, the run's
+// progress as the display shows it (RunProgress.h) and, when it ends, its record in the
+// results (ResultsLogic.h). QtCore only: the signals come on the GUI thread.
+#include <QObject>
+#include <QString>
+#include <string>
+#include <vector>
+
+#include "app/planner/logic/PlannerLog.h"
+#include "app/planner/logic/ResultsLogic.h"
+#include "app/planner/logic/RunChoices.h"
+#include "app/planner/logic/RunProgress.h"
+#include "control/core/Error.h"
+#include "devices/files/Scenario.h"
+
+namespace vrcm {
+
+class RunController;
+class DevicesLogic;
+class CalibrationLogic;
+class PlanningLogic;
+
+class RunLogic : public QObject {
+    Q_OBJECT
+public:
+    // `scenario` is the loaded scenario (with the present plan), owned by the caller.
+    RunLogic(RunController& jobs, DevicesLogic& devices, CalibrationLogic& calibration, PlanningLogic& planning,
+             ResultsLogic& results, const Scenario& scenario, LogSink log, QObject* parent = nullptr);
+    ~RunLogic() override;
+
+    // The choice the next run uses (the Workflow panel's, or the scripted mode's).
+    void setChoice(const RunChoice& choice);
+    const RunChoice& choice() const { return choice_; }
+
+    // Starts the chosen run. Refused (and refused() emitted, the reason logged) while a job is
+    // under way, without a plan, devices or calibrations, for a plan out of reach and for
+    // unusable choices or parameters; the reason names what is missing.
+    Status start();
+    // Why a run is not possible now (devices, calibrations), or "".
+    std::string blockedReason() const;
+    bool running() const;
+    bool paused() const;
+    void pause();
+    void resume();
+    void stop();
+    // Halts the robot at once (any time, also without a run).
+    void emergencyStop();
+    // Robot motions completed when the E-STOP was last pressed (-1 before any).
+    long long motionsAtEmergencyStop() const { return estopMotions_; }
+
+    // The operator's answer to insertionRequested().
+    void answerInsertion(bool insert);
+    bool waitingForInsertion() const;
+
+    // The present (or last) run's progress, and the updates of the events since the last call.
+    const RunProgress& progress() const { return progress_; }
+    // Forgets the last run's progress (a new scenario).
+    void clearProgress() { progress_ = RunProgress{}; }
+    std::vector<ProgressUpdate> takeUpdates();
+    int runsStarted() const { return runIndex_; }
+
+signals:
+    void choiceChanged();
+    void started();
+    void refused(const QString& why);
+    // The session could not be built on the worker (e.g. unusable parameters).
+    void failed(const QString& why);
+    void finished(const vrcm::RunRecord& record);
+    void pausedChanged(bool paused);
+    // The needle is aligned at the entry: insert `depthMm`? Answer with answerInsertion().
+    void insertionRequested(double depthMm);
+    void emergencyStopped();
+
+private:
+    Status refuse(const std::string& why);
+    void askInsertion();
+    void onFinished(const RunResult& r);
+
+    RunController& jobs_;
+    DevicesLogic& devices_;
+    CalibrationLogic& calibration_;
+    PlanningLogic& planning_;
+    ResultsLogic& results_;
+    const Scenario& scenario_;
+    LogSink log_;
+    RunChoice choice_;
+    RunProgress progress_;
+    int runIndex_ = 0;
+    std::string runCalibration_;
+    long long estopMotions_ = -1;
+};
+
+}  // namespace vrcm
+
+Q_DECLARE_METATYPE(vrcm::RunRecord)

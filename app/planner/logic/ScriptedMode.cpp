@@ -1,0 +1,144 @@
+#include "app/planner/logic/ScriptedMode.h"
+
+#include <QMetaObject>
+
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "app/planner/logic/RunLogic.h"
+
+namespace vrcm {
+
+using Input = ScriptedRun::Input;
+using State = ScriptedRun::State;
+using Action = ScriptedRun::Action;
+
+namespace {
+
+std::optional<CalibrationKind> kindOf(State s) {
+    switch (s) {
+        case State::CalibratingPivot: return CalibrationKind::Pivot;
+        case State::CalibratingSpin: return CalibrationKind::Spin;
+        case State::CalibratingStage: return CalibrationKind::Stage;
+        default: return std::nullopt;
+    }
+}
+
+}  // namespace
+
+ScriptedMode::ScriptedMode(PlannerLogic& logic, QObject* parent) : QObject(parent), logic_(logic) {
+    connect(&logic_.devices(), &DevicesLogic::connected, this, [this] { push(Input::DevicesConnected); });
+    connect(&logic_.devices(), &DevicesLogic::connectFailed, this,
+            [this](const QString& why) { push(Input::DevicesFailed, "cannot connect: " + why.toStdString()); });
+    connect(&logic_.calibration(), &CalibrationLogic::finished, this, [this](CalibrationKind kind, bool ok) {
+        push(ok ? Input::CalibrationSucceeded : Input::CalibrationRefused,
+             std::string(toString(kind)) + " calibration refused");
+    });
+    connect(&logic_.jobs(), &RunController::backgroundFailed, this,
+            [this](const QString& why) { push(Input::JobFailed, why.toStdString()); });
+    connect(&logic_.run(), &RunLogic::refused, this, [this](const QString& why) { push(Input::Refused, why.toStdString()); });
+    connect(&logic_.run(), &RunLogic::failed, this, [this](const QString& why) { push(Input::Refused, why.toStdString()); });
+    connect(&logic_.run(), &RunLogic::finished, this, [this](const RunRecord& r) {
+        const RunStatus s = r.result.status;
+        push(Input::RunFinished, {}, s == RunStatus::Ok ? 0 : s == RunStatus::BadInput ? 2 : 1);
+    });
+}
+
+ScriptedMode::~ScriptedMode() = default;
+
+bool ScriptedMode::active() const { return state() != State::Idle && state() != State::Done; }
+
+void ScriptedMode::start(const ScriptedOptions& options) {
+    options_ = options;
+    std::string bad;
+    if (std::string e = unknownChoice(workflowChoices(), "workflow", options.workflow); !e.empty()) bad = "--workflow: " + e;
+    else if (e = unknownChoice(strategyChoices(), "strategy", options.strategy); !e.empty()) bad = "--strategy: " + e;
+    else if (e = unknownChoice(heuristicChoices(), "heuristic", options.heuristic); !e.empty()) bad = "--heuristic: " + e;
+    push(bad.empty() ? Input::Start : Input::Refused, bad);
+}
+
+void ScriptedMode::push(Input input, const std::string& why, int runExitCode) {
+    QMetaObject::invokeMethod(this, [this, input, why, runExitCode] { take(input, why, runExitCode); },
+                              Qt::QueuedConnection);
+}
+
+void ScriptedMode::take(Input input, const std::string& why, int runExitCode) {
+    const State from = machine_.state();
+    const std::optional<ScriptedRun::Transition> t = machine_.apply(input);
+    if (!t) {
+        if (from != State::Idle && from != State::Done)
+            logic_.log(LogLevel::Warning, std::string("Scripted run: ") + ScriptedRun::toString(input) + " ignored while " +
+                                              ScriptedRun::toString(from) + ".");
+        return;
+    }
+    switch (t->action) {
+        case Action::Connect: {
+            RunChoice c = logic_.run().choice();
+            c.workflow = options_.workflow;
+            c.strategy = options_.strategy;
+            c.heuristic = options_.heuristic;
+            c.confirmInsertion = false;  // a script does not ask
+            logic_.run().setChoice(c);
+            logic_.devices().setPlaybackSpeed(options_.speed);
+            if (logic_.devices().isConnected()) {
+                push(Input::DevicesConnected);
+                break;
+            }
+            // Failures other than "busy" come back through connectFailed().
+            if (const Status s = logic_.devices().connectDevices(); !s && s.kind() == ErrorKind::Refused)
+                push(Input::DevicesFailed, "cannot connect: " + s.message());
+            break;
+        }
+        case Action::PrepareCalibrations: {
+            const std::string& c = options_.calibration;
+            const bool sim = logic_.devices().isSimulated();
+            if (c == "ideal") {
+                if (!sim) push(Input::Refused, "--calibration ideal: only with the simulator (sim devices)");
+                else if (const Status s = logic_.calibration().setIdealSelected(true); !s)
+                    push(Input::Refused, "--calibration ideal: " + s.message());
+                else push(Input::CalibrationsReady);
+            } else if (c == "simulate") {
+                if (!sim) push(Input::Refused, "--calibration simulate: only with the simulator; give a calibration file");
+                else push(Input::CalibrationsToRun);
+            } else if (const Status s = logic_.calibration().load(c); !s) {
+                push(Input::Refused, "--calibration: " + s.message());
+            } else {
+                push(Input::CalibrationsReady);
+            }
+            break;
+        }
+        case Action::Calibrate: calibrate(t->to); break;
+        case Action::AcceptAndCalibrate:
+            logic_.calibration().accept(*kindOf(t->from));
+            calibrate(t->to);
+            break;
+        case Action::AcceptAndRun:
+            logic_.calibration().accept(*kindOf(t->from));
+            startRun();
+            break;
+        case Action::StartRun: startRun(); break;
+        case Action::Finish:
+            emit showModuleRequested(QString::fromStdString(options_.module.empty() ? "Results" : options_.module));
+            emit finished(runExitCode, true, {});
+            break;
+        case Action::Fail:
+            logic_.log(LogLevel::Error, "Scripted run failed: " + why);
+            emit finished(t->exitCode, false, QString::fromStdString(why));
+            break;
+    }
+}
+
+void ScriptedMode::calibrate(State state) {
+    const CalibrationKind kind = *kindOf(state);
+    emit showModuleRequested("Calibration");
+    if (const Status s = logic_.calibration().run(kind); !s)
+        push(Input::Refused, std::string(toString(kind)) + " calibration: " + s.message());
+}
+
+void ScriptedMode::startRun() {
+    emit showModuleRequested("Workflow");
+    (void)logic_.run().start();  // a refusal comes back through RunLogic::refused()
+}
+
+}  // namespace vrcm

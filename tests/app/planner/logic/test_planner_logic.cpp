@@ -1,0 +1,263 @@
+// The planner's logic driven as the panels drive it, without a display: a scenario loaded
+// (the simulated devices connect), the three calibrations run on the worker, reviewed and
+// accepted, a run refused until it may start, then run to its end with its progress and its
+// record; the insertion question; E-STOP; devices by URL refused with reasons.
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <fstream>
+
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/PlanningLogic.h"
+#include "app/planner/logic/ResultsLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "app/planner/logic/RunLogic.h"
+#include "devices/files/ScenarioFile.h"
+#include "tests/app/planner/logic/LogicTestSupport.h"
+
+using namespace vrcm;
+using vrcm::testing::waitFor;
+
+namespace {
+
+// A planner on a built-in scenario, simulated devices, as fast as possible.
+struct Station {
+    PlannerLogic logic;
+    vrcm::testing::LogLines log{logic};
+    explicit Station(const char* scenario = "default") {
+        logic.devices().setPlaybackSpeed(0.0);
+        EXPECT_TRUE(logic.openScenario(scenario).ok());
+    }
+    void calibrate(CalibrationKind kind) {
+        QSignalSpy done(&logic.calibration(), &CalibrationLogic::finished);
+        ASSERT_TRUE(logic.calibration().run(kind).ok());
+        ASSERT_TRUE(waitFor([&] { return done.count() == 1; }));
+        ASSERT_TRUE(done.first().at(1).toBool()) << toString(kind) << ": " << done.first().at(2).toString().toStdString();
+        logic.calibration().accept(kind);
+    }
+    RunRecord runToEnd() {
+        QSignalSpy finished(&logic.run(), &RunLogic::finished);
+        const Status s = logic.run().start();
+        EXPECT_TRUE(s.ok()) << s.message();
+        EXPECT_TRUE(waitFor([&] { return finished.count() == 1; }));
+        return finished.isEmpty() ? RunRecord{} : finished.first().at(0).value<RunRecord>();
+    }
+};
+
+}  // namespace
+
+TEST(PlannerLogic, ScenarioConnectsTheSimulatorAndSetsThePlan) {
+    Station st("table1-set1");
+    EXPECT_TRUE(st.logic.devices().isConnected());
+    EXPECT_TRUE(st.logic.devices().isSimulated());
+    EXPECT_EQ(st.logic.planning().plan().entryMm, st.logic.scenario().plan.entryMm);
+    EXPECT_TRUE(st.log.contains("Scenario 'table1-set1' loaded."));
+    EXPECT_NE(st.logic.scenarioDescriptionHtml().find("<b>table1-set1</b>"), std::string::npos);
+    ASSERT_TRUE(st.logic.needle().has_value()) << "the simulator's needle is always known";
+    EXPECT_TRUE(st.logic.needle()->rcmPointMm.has_value());
+    EXPECT_TRUE(st.logic.stageAxes().trueMatrix.has_value());
+    EXPECT_FALSE(st.logic.stageAxes().calibratedMatrix.has_value());
+
+    QSignalSpy planChanged(&st.logic, &PlannerLogic::planChanged);
+    Plan p = st.logic.planning().plan();
+    p.targetMm += Vector3d(3, 0, 0);
+    st.logic.setPlan(p);
+    EXPECT_EQ(planChanged.count(), 1);
+    EXPECT_EQ(st.logic.scenario().plan.targetMm, p.targetMm);
+
+    EXPECT_FALSE(st.logic.openScenario("no-such-scenario").ok());
+    EXPECT_EQ(st.logic.scenario().name, "table1-set1") << "a refused scenario changed the station";
+}
+
+TEST(PlannerLogic, CalibrateAcceptAndRunToTheEnd) {
+    Station st;
+    RunLogic& run = st.logic.run();
+    CalibrationLogic& cal = st.logic.calibration();
+
+    // Refused with the reason named until calibrated.
+    QSignalSpy refused(&run, &RunLogic::refused);
+    Status s = run.start();
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("pivot, spin, stage"), std::string::npos) << s.message();
+    EXPECT_EQ(refused.count(), 1);
+    EXPECT_EQ(run.blockedReason(), cal.missingText());
+    EXPECT_TRUE(st.log.contains("Run refused: Not calibrated"));
+
+    // Spin needs a pivot result first.
+    s = cal.run(CalibrationKind::Spin);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("pivot calibration first"), std::string::npos);
+
+    QSignalSpy started(&cal, &CalibrationLogic::started);
+    st.calibrate(CalibrationKind::Pivot);
+    EXPECT_EQ(started.count(), 1);
+    EXPECT_TRUE(cal.store().tip.has_value());
+    st.calibrate(CalibrationKind::Spin);
+    st.calibrate(CalibrationKind::Stage);
+    EXPECT_TRUE(cal.ready());
+    EXPECT_EQ(run.blockedReason(), "");
+    EXPECT_TRUE(st.logic.stageAxes().calibratedMatrix.has_value());
+
+    RunChoice c = run.choice();
+    c.confirmInsertion = false;
+    run.setChoice(c);
+    const RunRecord r = st.runToEnd();
+    EXPECT_EQ(r.result.status, RunStatus::Ok) << r.result.message;
+    EXPECT_EQ(r.number, 1);
+    EXPECT_EQ(r.calibration, "calibrated");
+    EXPECT_EQ(r.result.workflow, WorkflowKind::Hybrid);
+    EXPECT_EQ(r.result.steps.insertion, 1);
+    EXPECT_TRUE(r.result.haveTruth);
+    EXPECT_EQ(r.plan.targetMm, st.logic.planning().plan().targetMm);
+    ASSERT_EQ(st.logic.results().records().size(), 1u);
+
+    // The progress the display draws: every event, a sample per reading, the search path.
+    const std::vector<ProgressUpdate> updates = run.takeUpdates();
+    ASSERT_FALSE(updates.empty());
+    int samples = 0, path = 0, trail = 0;
+    for (const ProgressUpdate& u : updates) {
+        samples += u.sample.has_value();
+        path += u.pathPointDeg.has_value();
+        trail += u.trailPointMm.has_value();
+    }
+    EXPECT_EQ(run.progress().eventsShown(), int(updates.size()));
+    EXPECT_GT(samples, 1);
+    EXPECT_EQ(path, r.result.steps.rotation) << "one path point per rotation";
+    EXPECT_GT(trail, 1);
+    EXPECT_EQ(run.progress().stateText(false), "Finished: ok");
+    EXPECT_EQ(run.progress().stepsText(), "steps: " + std::to_string(r.result.steps.rotation) + " rotation · " +
+                                              std::to_string(r.result.steps.translation) + " translation · 1 insertion");
+    EXPECT_NE(run.progress().captionText().find("Hybrid · jacobian"), std::string::npos);
+    EXPECT_TRUE(st.log.contains("Run 1 ok:"));
+}
+
+TEST(PlannerLogic, CalibrationFilesAndTheIdealChoice) {
+    Station st;
+    CalibrationLogic& cal = st.logic.calibration();
+    QTemporaryDir dir;
+    const std::string path = dir.filePath("cal.json").toStdString();
+    EXPECT_FALSE(cal.save(path).ok()) << "nothing accepted to save";
+
+    ASSERT_TRUE(cal.setIdealSelected(true).ok());
+    EXPECT_TRUE(cal.ready());
+    EXPECT_EQ(cal.nameForRun(), "ideal");
+    EXPECT_TRUE(st.logic.stageAxes().calibratedMatrix.has_value());
+    const CalibrationSet ideal = cal.forRun();
+    EXPECT_EQ(ideal.stage.matrix, st.logic.devices().hub().truth()->stageMatrix());
+
+    st.calibrate(CalibrationKind::Pivot);
+    st.calibrate(CalibrationKind::Spin);
+    st.calibrate(CalibrationKind::Stage);
+    ASSERT_TRUE(cal.save(path).ok());
+
+    // A fresh scenario forgets the calibrations; the file brings them back, deselecting ideal.
+    ASSERT_TRUE(st.logic.openScenario("default").ok());
+    EXPECT_FALSE(cal.store().anyAccepted());
+    EXPECT_TRUE(cal.idealSelected()) << "the choice of the ideal calibration stays";
+    QSignalSpy loaded(&cal, &CalibrationLogic::loaded);
+    ASSERT_TRUE(cal.load(path).ok());
+    EXPECT_EQ(loaded.count(), 1);
+    EXPECT_FALSE(cal.idealSelected());
+    EXPECT_TRUE(cal.ready());
+    EXPECT_NE(cal.acceptedHtml(CalibrationKind::Stage).find("(loaded)"), std::string::npos);
+
+    const std::string bad = dir.filePath("bad.json").toStdString();
+    std::ofstream(bad) << R"({"tool": {"axis_in_sensor": [0, 0, 0]}})";
+    const Status s = cal.load(bad);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.message(), "bad.json: tool.axis_in_sensor: zero vector");
+    EXPECT_TRUE(cal.ready()) << "a refused file changed the calibration";
+    EXPECT_FALSE(cal.load(dir.filePath("none.json").toStdString()).ok());
+
+    // Without a truth (devices disconnected) there is no ideal calibration.
+    ASSERT_TRUE(st.logic.devices().disconnectDevices().ok());
+    EXPECT_FALSE(cal.setIdealSelected(true).ok());
+    EXPECT_FALSE(st.logic.calibration().run(CalibrationKind::Pivot).ok());
+}
+
+TEST(PlannerLogic, InsertionWaitsForTheOperator) {
+    Station st;
+    RunLogic& run = st.logic.run();
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    QSignalSpy asked(&run, &RunLogic::insertionRequested);
+    QSignalSpy finished(&run, &RunLogic::finished);
+    ASSERT_TRUE(run.choice().confirmInsertion) << "asking is the default";
+    ASSERT_TRUE(run.start().ok());
+    ASSERT_TRUE(waitFor([&] { return asked.count() == 1 || finished.count() > 0; }));
+    ASSERT_EQ(finished.count(), 0) << "the run went on without asking";
+    EXPECT_NEAR(asked.first().at(0).toDouble(), st.logic.planning().plan().depthMm(), 1e-9);
+    EXPECT_TRUE(run.waitingForInsertion());
+    run.answerInsertion(false);
+    ASSERT_TRUE(waitFor([&] { return finished.count() == 1; }));
+    const RunRecord r = finished.first().at(0).value<RunRecord>();
+    EXPECT_NE(r.result.status, RunStatus::Ok);
+    EXPECT_NE(r.result.message.find("declined"), std::string::npos) << r.result.message;
+    EXPECT_LT(st.logic.devices().hub().truth()->joints().depthMm, 1e-9) << "the needle went in";
+    EXPECT_TRUE(st.log.contains("Insertion declined."));
+}
+
+TEST(PlannerLogic, EmergencyStopHaltsTheRun) {
+    Station st("table1-set3");
+    st.logic.devices().setPlaybackSpeed(1.0);  // real time: the run is still going when the E-STOP comes
+    RunLogic& run = st.logic.run();
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    RunChoice c = run.choice();
+    c.strategy = "fixed";
+    run.setChoice(c);
+    QSignalSpy finished(&run, &RunLogic::finished);
+    ASSERT_TRUE(run.start().ok());
+    EXPECT_TRUE(run.running());
+    EXPECT_FALSE(run.start().ok()) << "a second run while one goes on";
+    GuardedRobot* robot = st.logic.devices().hub().robot();
+    ASSERT_TRUE(waitFor([&] { return robot->motionsCompleted() >= 3 || finished.count() > 0; }));
+    ASSERT_EQ(finished.count(), 0);
+    EXPECT_FALSE(st.logic.setScenario(loadScenario("default")).ok()) << "a new scenario during a run";
+    run.emergencyStop();
+    const long long atPress = run.motionsAtEmergencyStop();
+    ASSERT_TRUE(waitFor([&] { return finished.count() == 1; }));
+    EXPECT_EQ(finished.first().at(0).value<RunRecord>().result.status, RunStatus::Estop);
+    EXPECT_LE(robot->motionsCompleted() - atPress, 1);
+    EXPECT_TRUE(st.log.contains("E-STOP pressed"));
+}
+
+TEST(PlannerLogic, DevicesByUrlAreCheckedAndReported) {
+    Station st;
+    DevicesLogic& dev = st.logic.devices();
+    QSignalSpy failed(&dev, &DevicesLogic::connectFailed);
+    QSignalSpy disconnected(&dev, &DevicesLogic::disconnected);
+    ASSERT_TRUE(dev.disconnectDevices().ok());
+    EXPECT_EQ(disconnected.count(), 1);
+    EXPECT_FALSE(dev.isConnected());
+    EXPECT_FALSE(dev.trackerStatus().has_value());
+
+    dev.setUrls("sim", "igtl://127.0.0.1:18946");
+    EXPECT_FALSE(dev.connectDevices().ok());
+    ASSERT_EQ(failed.count(), 1);
+    EXPECT_TRUE(failed.last().at(0).toString().contains("both be sim"));
+
+    // A malformed URL is refused by the worker, naming it.
+    dev.setUrls("igtl://127.0.0.1:notaport", "igtl://127.0.0.1:18946");
+    QSignalSpy connecting(&dev, &DevicesLogic::connecting);
+    ASSERT_TRUE(dev.connectDevices().ok());
+    EXPECT_EQ(connecting.count(), 1);
+    EXPECT_TRUE(st.logic.jobs().busy());
+    EXPECT_EQ(dev.connectDevices().kind(), ErrorKind::Refused) << "busy";
+    ASSERT_TRUE(waitFor([&] { return failed.count() == 2; }));
+    EXPECT_TRUE(failed.last().at(0).toString().contains("notaport")) << failed.last().at(0).toString().toStdString();
+    EXPECT_FALSE(dev.isConnected());
+
+    dev.setUrls("sim", "sim");
+    QSignalSpy connected(&dev, &DevicesLogic::connected);
+    ASSERT_TRUE(dev.connectDevices().ok());
+    EXPECT_EQ(connected.count(), 1) << "the simulator connects at once";
+    EXPECT_EQ(dev.robotStatus()->text, "enabled");
+    EXPECT_EQ(dev.robotStatus()->level, DeviceStatus::Level::Ok);
+
+    QSignalSpy speed(&dev, &DevicesLogic::speedChanged);
+    dev.setPlaybackSpeed(5.0);
+    dev.setPlaybackSpeed(5.0);
+    EXPECT_EQ(speed.count(), 1);
+}

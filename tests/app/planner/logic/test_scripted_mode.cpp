@@ -1,0 +1,189 @@
+// The scripted mode: its state machine's table (every listed pair taken, everything else
+// ignored, Done final) and whole scripts on the simulator without a display: calibrate and
+// run, ideal, a calibration file, and the refusals with their exit codes.
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <fstream>
+#include <set>
+
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/ResultsLogic.h"
+#include "app/planner/logic/RunController.h"
+#include "app/planner/logic/RunLogic.h"
+#include "app/planner/logic/ScriptedMode.h"
+#include "tests/app/planner/logic/LogicTestSupport.h"
+
+using namespace vrcm;
+using vrcm::testing::waitFor;
+using S = ScriptedRun::State;
+using I = ScriptedRun::Input;
+
+namespace {
+
+const S kStates[] = {S::Idle, S::Connecting, S::Preparing, S::CalibratingPivot, S::CalibratingSpin,
+                     S::CalibratingStage, S::Running, S::Done};
+const I kInputs[] = {I::Start, I::Refused, I::DevicesConnected, I::DevicesFailed, I::CalibrationsToRun,
+                     I::CalibrationsReady, I::CalibrationSucceeded, I::CalibrationRefused, I::JobFailed,
+                     I::RunFinished};
+
+// Drives a fresh machine to `s` along the table's happy path.
+ScriptedRun machineIn(S s) {
+    ScriptedRun m;
+    const std::pair<S, I> path[] = {{S::Connecting, I::Start},
+                                    {S::Preparing, I::DevicesConnected},
+                                    {S::CalibratingPivot, I::CalibrationsToRun},
+                                    {S::CalibratingSpin, I::CalibrationSucceeded},
+                                    {S::CalibratingStage, I::CalibrationSucceeded},
+                                    {S::Running, I::CalibrationSucceeded},
+                                    {S::Done, I::RunFinished}};
+    for (const auto& [next, input] : path) {
+        if (m.state() == s) break;
+        EXPECT_TRUE(m.apply(input).has_value());
+        EXPECT_EQ(m.state(), next);
+    }
+    EXPECT_EQ(m.state(), s);
+    return m;
+}
+
+struct Script {
+    PlannerLogic logic;
+    ScriptedMode mode{logic};
+    QSignalSpy finished{&mode, &ScriptedMode::finished};
+    std::vector<QString> modules;
+    explicit Script(bool loadScenario = true) {
+        QObject::connect(&mode, &ScriptedMode::showModuleRequested, [this](const QString& m) { modules.push_back(m); });
+        if (loadScenario) {
+            EXPECT_TRUE(logic.openScenario("table1-set1").ok());
+        }
+    }
+    int run(const ScriptedOptions& o) {
+        mode.start(o);
+        EXPECT_TRUE(waitFor([&] { return finished.count() == 1; }));
+        return finished.isEmpty() ? -1 : finished.first().at(0).toInt();
+    }
+    QString why() const { return finished.isEmpty() ? QString() : finished.first().at(2).toString(); }
+};
+
+}  // namespace
+
+TEST(ScriptedRun, TheTableIsTheWholeBehaviour) {
+    std::set<std::pair<S, I>> listed;
+    for (const ScriptedRun::Transition& t : ScriptedRun::table()) {
+        EXPECT_TRUE(listed.insert({t.from, t.input}).second)
+            << "two rows for " << ScriptedRun::toString(t.from) << " + " << ScriptedRun::toString(t.input);
+        EXPECT_NE(t.from, S::Done) << "Done is final";
+        if (t.action == ScriptedRun::Action::Fail) {
+            EXPECT_EQ(t.to, S::Done);
+            EXPECT_TRUE(t.exitCode == 1 || t.exitCode == 2);
+        }
+    }
+    for (S s : kStates)
+        for (I i : kInputs) {
+            ScriptedRun m = machineIn(s);
+            const std::optional<ScriptedRun::Transition> t = m.apply(i);
+            EXPECT_EQ(t.has_value(), listed.count({s, i}) == 1) << ScriptedRun::toString(s) << " + " << ScriptedRun::toString(i);
+            EXPECT_EQ(m.state(), t ? t->to : s) << "an ignored input changed the state";
+        }
+    // Every state but Done can end the script on a failure or a finished run.
+    for (S s : kStates) {
+        if (s == S::Done) continue;
+        bool ends = false;
+        for (const ScriptedRun::Transition& t : ScriptedRun::table()) ends = ends || (t.from == s && t.to == S::Done);
+        EXPECT_TRUE(ends) << ScriptedRun::toString(s) << " has no way to the end";
+    }
+}
+
+TEST(ScriptedMode, CalibratesAcceptsAndRuns) {
+    Script sc;
+    ScriptedOptions o;
+    o.workflow = "align-move";
+    o.strategy = "fixed";
+    EXPECT_EQ(sc.run(o), 0) << sc.why().toStdString();
+    EXPECT_TRUE(sc.finished.first().at(1).toBool()) << "the run went to its end";
+    EXPECT_EQ(sc.mode.state(), S::Done);
+    const std::vector<QString> expected = {"Calibration", "Calibration", "Calibration", "Workflow", "Results"};
+    EXPECT_EQ(sc.modules, expected);
+    ASSERT_EQ(sc.logic.results().records().size(), 1u);
+    const RunRecord& r = sc.logic.results().records()[0];
+    EXPECT_EQ(r.result.workflow, WorkflowKind::AlignMove);
+    EXPECT_EQ(r.result.strategy, StrategyKind::Fixed);
+    EXPECT_EQ(r.calibration, "calibrated");
+    EXPECT_EQ(r.result.steps.insertion, 1) << "a script does not ask before inserting";
+    const CalibrationStore& cal = sc.logic.calibration().store();
+    EXPECT_TRUE(cal.tip && cal.axis && cal.stage) << "all three accepted";
+    EXPECT_EQ(sc.logic.run().choice().workflow, "align-move");
+    EXPECT_FALSE(sc.logic.run().choice().confirmInsertion);
+    EXPECT_EQ(sc.logic.devices().playbackSpeed(), 0.0);
+
+    // Later inputs change nothing.
+    sc.logic.run().emergencyStop();
+    vrcm::testing::spin();
+    EXPECT_EQ(sc.finished.count(), 1);
+}
+
+TEST(ScriptedMode, IdealAndCalibrationFile) {
+    {
+        Script sc;
+        ScriptedOptions o;
+        o.calibration = "ideal";
+        o.module = "Workflow";
+        EXPECT_EQ(sc.run(o), 0) << sc.why().toStdString();
+        EXPECT_EQ(sc.modules, (std::vector<QString>{"Workflow", "Workflow"}));
+        EXPECT_EQ(sc.logic.results().records()[0].calibration, "ideal");
+    }
+    QTemporaryDir dir;
+    const std::string path = dir.filePath("cal.json").toStdString();
+    {
+        CalibrationStore truth;
+        PlannerLogic probe;
+        ASSERT_TRUE(probe.openScenario("table1-set1").ok());
+        const GroundTruth* t = probe.devices().hub().truth();
+        truth.tip = t->trueTool().tipInSensorMm;
+        truth.axis = t->trueTool().axisInSensor();
+        truth.stage = StageCalibration{t->stageMatrix()};
+        std::ofstream(path) << truth.toJson();
+    }
+    Script sc;
+    ScriptedOptions o;
+    o.calibration = path;
+    EXPECT_EQ(sc.run(o), 0) << sc.why().toStdString();
+    EXPECT_EQ(sc.logic.results().records()[0].calibration, "calibrated");
+    EXPECT_EQ(sc.logic.results().records()[0].result.status, RunStatus::Ok);
+}
+
+TEST(ScriptedMode, RefusalsEndWithTheirExitCodes) {
+    {
+        Script sc;
+        ScriptedOptions o;
+        o.strategy = "sideways";
+        EXPECT_EQ(sc.run(o), 2);
+        EXPECT_EQ(sc.why().toStdString(), "--strategy: unknown strategy 'sideways' (fixed, adaptive, jacobian)");
+        EXPECT_FALSE(sc.finished.first().at(1).toBool());
+        EXPECT_TRUE(sc.modules.empty());
+        EXPECT_FALSE(sc.logic.jobs().busy()) << "nothing started";
+    }
+    {
+        Script sc;
+        ScriptedOptions o;
+        o.workflow = "align-move";
+        o.heuristic = "distance";  // Align/Move refuses the distance heuristic: the run is refused
+        EXPECT_EQ(sc.run(o), 2);
+        EXPECT_TRUE(sc.why().contains("distance")) << sc.why().toStdString();
+    }
+    {
+        Script sc;
+        ScriptedOptions o;
+        o.calibration = "/no/such/calibration.json";
+        EXPECT_EQ(sc.run(o), 2);
+        EXPECT_TRUE(sc.why().startsWith("--calibration: cannot read /no/such/calibration.json")) << sc.why().toStdString();
+    }
+    {
+        Script sc(false);  // no scenario: nothing to connect
+        EXPECT_EQ(sc.run(ScriptedOptions{}), 2);
+        EXPECT_TRUE(sc.why().contains("no scenario loaded")) << sc.why().toStdString();
+    }
+}
