@@ -56,6 +56,32 @@ const char* ScriptedRun::toString(State s) {
     return "?";
 }
 
+const char* ScriptedRun::toString(Action a) {
+    switch (a) {
+        case Action::Connect: return "connect";
+        case Action::PrepareCalibrations: return "prepareCalibrations";
+        case Action::Calibrate: return "calibrate";
+        case Action::AcceptAndCalibrate: return "acceptAndCalibrate";
+        case Action::AcceptAndRun: return "acceptAndRun";
+        case Action::StartRun: return "startRun";
+        case Action::Finish: return "finish";
+        case Action::Fail: return "fail";
+    }
+    return "?";
+}
+
+std::string ScriptedRun::markdown() {
+    std::string out = "| state | input | next state | action | exit code |\n|---|---|---|---|---|\n";
+    for (const Transition& t : table()) {
+        const std::string code = t.action == Action::Fail     ? std::to_string(t.exitCode)
+                                 : t.action == Action::Finish ? "the run's"
+                                                              : "";
+        out += std::string("| ") + toString(t.from) + " | " + toString(t.input) + " | " + toString(t.to) + " | " +
+               toString(t.action) + " | " + code + " |\n";
+    }
+    return out;
+}
+
 const char* ScriptedRun::toString(Input i) {
     switch (i) {
         case Input::Start: return "start";

@@ -1,28 +1,16 @@
 #pragma once
 // The scripted mode's state machine (vrcm-planner --autorun), in the manner of IGSTK: every
-// state, every input and the action of each (state, input) pair in one table. Inputs are all
-// the machine knows of the world; an input the table does not list for the present state is
-// answered "ignored" and changes nothing. Plain C++; ScriptedMode.h executes the actions.
-//
-//   state             input                 next              action
-//   Idle              Start                 Connecting        Connect
-//   Idle              Refused               Done              Fail (2: bad options)
-//   Connecting        DevicesConnected      Preparing         PrepareCalibrations
-//   Connecting        DevicesFailed         Done              Fail (2)
-//   Connecting        JobFailed             Done              Fail (1)
-//   Preparing         CalibrationsToRun     CalibratingPivot  Calibrate (pivot)
-//   Preparing         CalibrationsReady     Running           StartRun
-//   Preparing         Refused               Done              Fail (2: unusable --calibration)
-//   CalibratingPivot  CalibrationSucceeded  CalibratingSpin   AcceptAndCalibrate (pivot; spin)
-//   CalibratingSpin   CalibrationSucceeded  CalibratingStage  AcceptAndCalibrate (spin; stage)
-//   CalibratingStage  CalibrationSucceeded  Running           AcceptAndRun (stage)
-//   Calibrating*      CalibrationRefused    Done              Fail (1)
-//   Calibrating*      Refused               Done              Fail (1: could not start)
-//   Calibrating*      JobFailed             Done              Fail (1)
-//   Running           RunFinished           Done              Finish (0 ok, 2 bad input, else 1)
-//   Running           Refused               Done              Fail (2: the run was refused)
-//   Done              (any)                 Done              (ignored)
+// state, every input and the action of each (state, input) pair in one table (table() in
+// ScriptedRun.cpp; docs/state-machines.md shows it, generated and checked by a test). Inputs
+// are all the machine knows of the world; an input the table does not list for the present
+// state is answered "ignored" and changes nothing. The happy path:
+//   Idle -Start-> Connecting -DevicesConnected-> Preparing -CalibrationsToRun-> Calibrating
+//   pivot, spin, stage (each accepted as the next starts) -> Running -RunFinished-> Done;
+// Preparing goes straight to Running for the ideal calibration or a calibration file; every
+// refusal and failure goes to Done with its exit code (2 bad input, 1 a stopped script). Plain
+// C++; ScriptedMode.h executes the actions.
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace vrcm {
@@ -59,6 +47,9 @@ public:
 
     static const char* toString(State s);
     static const char* toString(Input i);
+    static const char* toString(Action a);
+    // The table as docs/state-machines.md shows it (Markdown).
+    static std::string markdown();
 
 private:
     State state_ = State::Idle;

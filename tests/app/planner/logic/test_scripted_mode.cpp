@@ -5,7 +5,9 @@
 
 #include <QSignalSpy>
 #include <QTemporaryDir>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <set>
 
 #include "app/planner/logic/CalibrationLogic.h"
@@ -95,6 +97,31 @@ TEST(ScriptedRun, TheTableIsTheWholeBehaviour) {
         for (const ScriptedRun::Transition& t : ScriptedRun::table()) ends = ends || (t.from == s && t.to == S::Done);
         EXPECT_TRUE(ends) << ScriptedRun::toString(s) << " has no way to the end";
     }
+}
+
+TEST(ScriptedRun, DocsShowTheTableAsTheCodeHasIt) {
+    // docs/state-machines.md holds the generated table between markers; VRCM_UPDATE_DOCS=1
+    // rewrites it.
+    const std::string path = std::string(VRCM_RESOURCE_DIR) + "/../docs/state-machines.md";
+    std::ifstream in(path);
+    std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(doc.empty()) << path;
+    const std::string begin =
+        "<!-- generated: scripted mode table (tests/app/planner/logic/test_scripted_mode.cpp) -->\n";
+    const std::string end = "<!-- end of generated: scripted mode table -->\n";
+    const std::size_t a = doc.find(begin), b = doc.find(end);
+    ASSERT_TRUE(a != std::string::npos && b != std::string::npos && b > a) << path << ": markers missing";
+    const std::string now = doc.substr(a + begin.size(), b - a - begin.size());
+    const std::string table = ScriptedRun::markdown();
+    if (std::getenv("VRCM_UPDATE_DOCS")) {
+        doc.replace(a + begin.size(), now.size(), table);
+        std::ofstream(path) << doc;
+        return;
+    }
+    EXPECT_EQ(now, table) << path << " is out of date: run test_planner_logic with VRCM_UPDATE_DOCS=1";
+    for (const ScriptedRun::Transition& t : ScriptedRun::table())
+        EXPECT_NE(table.find(std::string("| ") + ScriptedRun::toString(t.from) + " | " + ScriptedRun::toString(t.input)),
+                  std::string::npos);
 }
 
 TEST(ScriptedMode, CalibratesAcceptsAndRuns) {
