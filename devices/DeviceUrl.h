@@ -1,73 +1,55 @@
 #pragma once
-// Choosing devices by URL, for `vrcm run --tracker URL --robot URL` and the planner's Devices
-// panel:
-//   sim (or sim://)                      the in-process simulator (the scenario's own world)
-//   igtl://HOST[:PORT][/TOOL][?OPTIONS]  an OpenIGTLink tracker (PlusServer, vrcm-sim-server):
-//                                        port 18944 and tool NeedleToTracker by default
-//   igtl://HOST[:PORT][?OPTIONS]         a robot speaking the vrcm robot protocol
-//                                        (docs/robot-protocol.md): port 18946 by default
-// Tracker options: mode=stream|poll, rate=HZ (nominal update rate; measured when absent),
-//   validity=N (out of view after N missed updates), tdata=0|1 (send STT_TDATA on connecting),
-//   timeout=S (connect timeout).
-// Robot options: ack_timeout=S, result_timeout=S, timeout=S (connect timeout).
-// Unknown options, malformed values, ports outside 1..65535 and empty hosts are refused with a
-// DeviceUrlError naming the URL and the problem.
-#include <functional>
+// Device URLs, the way a station names its tracker and robot (`vrcm run --tracker URL --robot
+// URL`, the planner's Devices panel):
+//   SCHEME                              e.g. "sim" (also "sim://")
+//   SCHEME://HOST[:PORT][/PATH][?K=V&...]  e.g. igtl://127.0.0.1:18944/NeedleToTracker?mode=poll
+// This header splits a URL into those parts and checks what every scheme shares (a port in
+// 1..65535, a host of letters, digits, '.', '-', '_', options with values); what a scheme
+// accepts beyond that (its options, whether it needs a host) is its transport's business
+// (devices/DeviceFactory.h). Every refusal is a BadInput Error naming the role and the URL:
+// "tracker URL 'igtl://x:0': port '0' is not in 1..65535".
 #include <map>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
+#include <vector>
 
-#include "control/workflow/RunTypes.h"
-#include "devices/igtl/IgtlRobot.h"
-#include "devices/igtl/IgtlTracker.h"
-#include "devices/Robot.h"
-#include "devices/files/Scenario.h"
-#include "devices/studies/Study.h"
-#include "devices/Tracker.h"
+#include "control/core/Error.h"
 
 namespace vrcm {
 
-class DeviceUrlError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
+enum class DeviceRole { Tracker, Robot };
+const char* toString(DeviceRole r);  // "tracker", "robot"
 
 struct DeviceUrl {
-    enum class Kind { Simulator, Igtl };
-    Kind kind = Kind::Simulator;
-    std::string host;
-    int port = 0;
-    std::string name;                           // tracker tool (TRANSFORM device name)
-    std::map<std::string, std::string> options;
     std::string text;                           // as given
+    std::string scheme;                         // "sim", "igtl", ...
+    bool hasAuthority = false;                  // "SCHEME://..." rather than "SCHEME"
+    std::string host;                           // empty when none
+    std::optional<int> port;                    // when given
+    std::string path;                           // after the first '/' of the authority
+    std::map<std::string, std::string> options; // ?K=V&...
 };
 
+// The syntax every scheme shares (see above); no transport is consulted.
+Result<DeviceUrl> splitDeviceUrl(const std::string& text, DeviceRole role);
+
+// For transports: the refusal of a URL, "ROLE URL 'TEXT': WHY".
+Error deviceUrlError(DeviceRole role, const std::string& url, const std::string& why);
+// The options not in `known`: a BadInput naming the first unknown one and listing the known.
+Status checkOptions(const DeviceUrl& u, DeviceRole role, const std::vector<std::string>& known);
+// Option `key` as a positive number, `fallback` when absent.
+Result<double> positiveOption(const DeviceUrl& u, DeviceRole role, const std::string& key,
+                              double fallback);
+
+// ---- Transitional (issue 9): the planner's and `vrcm run`'s present calls, kept until they
+// use devices/DeviceFactory.h (parseDeviceUrl, makeTracker(url, context), makeDevices) and
+// devices/session/Station.h. Each throws the Failure the Result-returning call would carry.
+class Tracker;
+class Robot;
 DeviceUrl parseTrackerUrl(const std::string& url);
 DeviceUrl parseRobotUrl(const std::string& url);
-// The URL of a configuration (round trip with the parsers).
-std::string trackerUrlFor(const IgtlTrackerConfig& c);
-std::string robotUrlFor(const IgtlRobotConfig& c);
-
-IgtlTrackerConfig trackerConfigFor(const DeviceUrl& u);  // throws DeviceUrlError unless Igtl
-IgtlRobotConfig robotConfigFor(const DeviceUrl& u);
-
-// OpenIGTLink devices (not yet connected). "sim" cannot be made here (it needs the scenario's
-// SimulatedWorld, which the caller owns): DeviceUrlError.
 std::unique_ptr<Tracker> makeTracker(const DeviceUrl& u);
 std::unique_ptr<Robot> makeRobot(const DeviceUrl& u);
-
-// `vrcm run` on devices chosen by URL. Both "sim": exactly runSimulated(). Both igtl: the
-// devices must be a vrcm-sim-server serving the same scenario (its ground truth gives the
-// metrics, its world runs the calibrations); the world is reset with the seed (the scenario's
-// when absent), so the run is the in-process run when the server's pace is lockstep and the
-// tracker URL has mode=poll. Throws DeviceUrlError for bad URLs and devices that cannot be
-// used (unreachable, not a simulator, another scenario); std::invalid_argument for unusable
-// parameters, as runSimulated does.
-SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& params,
-                             CalibrationMode calibration, std::optional<unsigned long long> seed,
-                             const std::string& trackerUrl, const std::string& robotUrl,
-                             const std::function<void(const StepEvent&)>& onEvent = {});
 
 }  // namespace vrcm

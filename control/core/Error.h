@@ -103,7 +103,9 @@ public:
         return std::get<T>(std::move(v_));
     }
     const T& operator*() const& { return value(); }
+    T& operator*() & { return value(); }
     const T* operator->() const { return &value(); }
+    T* operator->() { return &value(); }
     const Error& error() const { return std::get<Error>(v_); }
     const std::string& message() const { return error().message; }
     Status status() const { return ok() ? Status::success() : Status::failure(error()); }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -545,6 +546,17 @@ std::vector<std::string> builtinScenarioNames() {
     }
     std::sort(names.begin(), names.end());
     return names;
+}
+
+std::string scenarioHash(const std::string& scenarioJson) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (unsigned char c : scenarioJson) {
+        h ^= c;
+        h *= 1099511628211ULL;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
 }
 
 }  // namespace vrcm

@@ -21,6 +21,9 @@ Scenario parseScenario(const std::string& jsonText, const std::string& origin = 
 Scenario loadScenario(const std::string& nameOrPath);
 // Serialises every field (defaults included) so the file can be edited and read back.
 std::string scenarioToJson(const Scenario& s);
+// A scenario's identity as a simulator reports it (vrcm-sim-server's HELLO, SimulatorInfo):
+// FNV-1a 64 of scenarioToJson's text, 16 hex digits.
+std::string scenarioHash(const std::string& scenarioJson);
 // Names of the built-in scenarios.
 std::vector<std::string> builtinScenarioNames();
 

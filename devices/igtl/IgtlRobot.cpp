@@ -9,7 +9,7 @@ namespace vrcm {
 
 using robotproto::Command;
 using robotproto::Outcome;
-using robotproto::Result;
+using robotproto::Reply;
 using robotproto::Verb;
 
 namespace {
@@ -100,7 +100,7 @@ std::optional<std::uint32_t> IgtlRobotClient::sendCommand(const Command& c, bool
     return id;
 }
 
-std::optional<Result> IgtlRobotClient::transact(const Command& c) {
+std::optional<Reply> IgtlRobotClient::transact(const Command& c) {
     const auto id = sendCommand(c, false);
     if (!id) return std::nullopt;
     const std::string what = "CMD_" + std::to_string(*id) + " (" + describe(c) + ")";
@@ -136,7 +136,7 @@ std::optional<Result> IgtlRobotClient::transact(const Command& c) {
         if (state_ != DeviceState::Fault) faultLocked("robot: connection lost during " + what);
         return std::nullopt;
     }
-    Result r = it->second.result;
+    Reply r = it->second.result;
     pending_.erase(it);
     return r;
 }
@@ -180,7 +180,7 @@ void IgtlRobotClient::handle(const IgtlMessage& m) {
         }
         const auto id = robotproto::idFrom(m.deviceName, "RES_");
         if (!id) throw IgtlError("unexpected STATUS '" + m.deviceName + "' from the robot");
-        const Result r = robotproto::decodeResult(st);
+        const Reply r = robotproto::decodeReply(st);
         std::lock_guard<std::mutex> lk(mu_);
         auto it = pending_.find(*id);
         if (it == pending_.end() || !it->second.acked || it->second.done) {
@@ -370,7 +370,7 @@ MotionResult IgtlRobotClient::insert(double dDepthMm) {
     return motion(Command{Verb::Insert, {dDepthMm}, {}});
 }
 
-std::optional<Result> IgtlRobotClient::call(const Command& c) {
+std::optional<Reply> IgtlRobotClient::call(const Command& c) {
     {
         std::lock_guard<std::mutex> lk(mu_);
         if (state_ == DeviceState::Fault) return std::nullopt;  // lastError_ says why

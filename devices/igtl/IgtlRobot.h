@@ -54,7 +54,7 @@ public:
     std::string robotHello() const;
     // Any protocol command (e.g. the simulator extension, IgtlSimulatorLink), whatever the
     // lifecycle state while connected. nullopt: the client faulted (reason in lastError()).
-    std::optional<robotproto::Result> call(const robotproto::Command& c);
+    std::optional<robotproto::Reply> call(const robotproto::Command& c);
     // Counts every command sent except SIM_TRUTH and STATUS: when it changes, the robot (or
     // the simulated world behind it) may have changed.
     std::uint64_t changeCount() const;
@@ -65,13 +65,13 @@ private:
         bool acked = false;
         bool done = false;
         bool detached = false;  // nobody waits (STOP): dropped when done
-        robotproto::Result result;
+        robotproto::Reply result;
     };
 
     MotionResult motion(const robotproto::Command& c);
     // Sends a command and waits for its acknowledgement and result. On a timeout or a broken
     // link the client goes to Fault and nullopt is returned (reason in lastError()).
-    std::optional<robotproto::Result> transact(const robotproto::Command& c);
+    std::optional<robotproto::Reply> transact(const robotproto::Command& c);
     std::optional<std::uint32_t> sendCommand(const robotproto::Command& c, bool detached);
     void readerLoop();
     void handle(const IgtlMessage& m);

@@ -214,7 +214,7 @@ Outcome outcomeFor(MotionOutcome o) {
     return Outcome::Fault;
 }
 
-IgtlStatus encodeResult(const Result& r) {
+IgtlStatus encodeReply(const Reply& r) {
     IgtlStatus s;
     s.code = statusCodeFor(r.outcome);
     s.errorName = outcomeName(r.outcome);
@@ -227,8 +227,8 @@ IgtlStatus encodeResult(const Result& r) {
     return s;
 }
 
-Result decodeResult(const IgtlStatus& s) {
-    Result r;
+Reply decodeReply(const IgtlStatus& s) {
+    Reply r;
     const auto o = outcomeFromName(s.errorName);
     if (!o) throw IgtlError("robot reply with unknown outcome '" + s.errorName + "'");
     if (statusCodeFor(*o) != s.code) {

@@ -55,14 +55,14 @@ int statusCodeFor(Outcome o);  // the OpenIGTLink STATUS code sent with it
 MotionOutcome motionOutcomeFor(Outcome o);
 Outcome outcomeFor(MotionOutcome o);
 
-struct Result {
+struct Reply {
     Outcome outcome = Outcome::Completed;
     std::optional<double> deviceTimeS;  // when the command ended on the robot's clock
     std::string reason;                 // human-readable; empty when completed
 };
-IgtlStatus encodeResult(const Result& r);
+IgtlStatus encodeReply(const Reply& r);
 // Throws IgtlError when the STATUS is not a well-formed result.
-Result decodeResult(const IgtlStatus& s);
+Reply decodeReply(const IgtlStatus& s);
 
 struct StateReport {
     DeviceState state = DeviceState::Disconnected;

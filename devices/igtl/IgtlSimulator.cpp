@@ -18,7 +18,7 @@ namespace vrcm {
 
 using robotproto::Command;
 using robotproto::Outcome;
-using robotproto::Result;
+using robotproto::Reply;
 using robotproto::Verb;
 
 namespace {
@@ -109,17 +109,6 @@ std::optional<SimulatorHello> parseSimulatorHello(const std::string& helloText) 
     return h;
 }
 
-std::string scenarioHash(const std::string& scenarioJson) {
-    std::uint64_t h = 1469598103934665603ULL;
-    for (unsigned char c : scenarioJson) {
-        h ^= c;
-        h *= 1099511628211ULL;
-    }
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return buf;
-}
-
 std::string IgtlSimulatorLink::formatSnapshot(const Snapshot& s) {
     const JointValues& j = s.joints;
     return "sensor " + shortest(poseNumbers(s.sensorToTracker)) + " rcm " +
@@ -173,52 +162,71 @@ bool IgtlSimulatorLink::parseSnapshot(const std::string& text, Snapshot& out,
 IgtlSimulatorLink::IgtlSimulatorLink(IgtlRobotClient& robot) : robot_(robot) {
     const auto h = parseSimulatorHello(robot.robotHello());
     if (!h) {
-        throw std::runtime_error("the robot at " + robot.config().host + ":" +
-                                 std::to_string(robot.config().port) +
-                                 " is not a vrcm-sim-server (it says '" + robot.robotHello() +
-                                 "')");
+        throw Failure(ErrorKind::BadInput,
+                      "the robot at " + robot.config().host + ":" + std::to_string(robot.config().port) +
+                          " is not a vrcm-sim-server (it says '" + robot.robotHello() + "')");
     }
     hello_ = *h;
 }
 
-Result IgtlSimulatorLink::callOrThrow(const Command& c) const {
+Reply IgtlSimulatorLink::callOrThrow(const Command& c) const {
     const auto r = robot_.call(c);
     if (!r) {
-        throw std::runtime_error("simulator link: " + robotproto::formatCommand(c) + ": " +
-                                 robot_.lastError());
+        throw Failure(ErrorKind::Fault,
+                      "simulator link: " + robotproto::formatCommand(c) + ": " + robot_.lastError());
     }
     return *r;
 }
 
-void IgtlSimulatorLink::reset(std::optional<unsigned long long> seed) {
-    const Result r =
-        callOrThrow(Command{Verb::SimReset, {}, seed ? std::to_string(*seed) : std::string()});
-    if (r.outcome != Outcome::Completed) {
-        throw std::runtime_error("simulator link: SIM_RESET refused: " + r.reason);
+SimulatorInfo IgtlSimulatorLink::info() const {
+    SimulatorInfo i;
+    i.scenario = hello_.scenario;
+    i.scenarioHash = hello_.scenarioHash;
+    i.seed = hello_.seed;
+    return i;
+}
+
+Status IgtlSimulatorLink::reset(std::optional<unsigned long long> seed) {
+    try {
+        const Reply r =
+            callOrThrow(Command{Verb::SimReset, {}, seed ? std::to_string(*seed) : std::string()});
+        if (r.outcome != Outcome::Completed) {
+            return Status::refused("simulator link: SIM_RESET refused: " + r.reason);
+        }
+    } catch (const Failure& f) {
+        return Status::failure(f.error());
     }
     if (seed) hello_.seed = *seed;
     cache_.reset();
+    return {};
 }
 
-SimulatorCalibration IgtlSimulatorLink::calibrate(const std::string& mode) {
-    const Result r = callOrThrow(Command{Verb::SimCalibrate, {}, mode});
-    cache_.reset();
-    SimulatorCalibration c;
-    if (r.outcome != Outcome::Completed) {
-        c.reason = r.reason;
-        return c;
+Status IgtlSimulatorLink::setPlaybackSpeed(double) {
+    return Status::refused("the served simulator's pace is its own (vrcm-sim-server --pace, --speed)");
+}
+
+Result<WorldCalibration> IgtlSimulatorLink::calibrate(const std::string& mode) {
+    Reply r;
+    try {
+        r = callOrThrow(Command{Verb::SimCalibrate, {}, mode});
+    } catch (const Failure& f) {
+        return f.error();
     }
+    cache_.reset();
+    if (r.outcome == Outcome::BadCommand) return Error{ErrorKind::BadInput, "SIM_CALIBRATE: " + r.reason};
+    if (r.outcome != Outcome::Completed) return Error{ErrorKind::Refused, r.reason};
     GroupReader g(r.reason);
     std::vector<double> v;
     std::string error;
-    if (!g.read("tool", 6, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    WorldCalibration c;
+    auto malformed = [&] { return Error{ErrorKind::Fault, "SIM_CALIBRATE reply: " + error}; };
+    if (!g.read("tool", 6, v, error)) return malformed();
     c.tool.tipInSensorMm = vec(v, 0);
     c.tool.baseInSensorMm = vec(v, 3);
-    if (!g.read("stage", 9, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    if (!g.read("stage", 9, v, error)) return malformed();
     c.stage.matrix = fromRowMajor(v);
-    if (!g.read("simtime", 1, v, error)) throw std::runtime_error("SIM_CALIBRATE reply: " + error);
+    if (!g.read("simtime", 1, v, error)) return malformed();
     c.simTimeS = v[0];
-    c.ok = true;
     return c;
 }
 
@@ -241,7 +249,7 @@ const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
         // The link is gone (the robot client is in fault, so the run is stopping): keep the
         // last truth for the metrics and let the clock run on in wall-clock time, so that the
         // session's device-clock timeouts still expire.
-        if (!cache_) throw std::runtime_error("simulator link: " + error);
+        if (!cache_) throw Failure(ErrorKind::Fault, "simulator link: " + error);
         if (!lost_) {
             lost_ = true;
             lostAt_ = SteadyClock::now();
@@ -330,7 +338,7 @@ std::string ServedSimulation::helloDetails(const std::string& pace) const {
            " pace=" + pace;
 }
 
-Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
+Reply ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
     if (c.verb == Verb::SimReset) {
         unsigned long long seed = seed_;
         if (!c.text.empty()) {
@@ -338,14 +346,14 @@ Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
             char* end = nullptr;
             seed = std::strtoull(c.text.c_str(), &end, 10);
             if (errno == ERANGE || !end || *end != '\0') {
-                return Result{Outcome::BadCommand, std::nullopt,
+                return Reply{Outcome::BadCommand, std::nullopt,
                               "SIM_RESET: seed '" + c.text + "' is out of range"};
             }
         }
         reset(seed);
         const double now = world()->clock().nowS();
         if (pacer) pacer->reanchor(now);
-        return Result{Outcome::Completed, now, "seed=" + std::to_string(seed)};
+        return Reply{Outcome::Completed, now, "seed=" + std::to_string(seed)};
     }
     const std::shared_ptr<SimulatedWorld> w = world();
     if (c.verb == Verb::SimTruth) {
@@ -358,20 +366,20 @@ Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
         s.joints = w->joints();
         s.stage = w->stageMatrix();
         s.tool = w->trueTool();
-        return Result{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
+        return Reply{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
     }
     if (c.verb != Verb::SimCalibrate) {
-        return Result{Outcome::BadCommand, std::nullopt,
+        return Reply{Outcome::BadCommand, std::nullopt,
                       std::string(robotproto::verbName(c.verb)) + " is not a simulator command"};
     }
     const double t0 = w->clock().nowS();
     CalibrationSet cal;
     if (c.text == "simulate") {
-        const SimulatedCalibrationReport rep = runSimulatedCalibrations(*w);
+        const CalibrationRun rep = runSimulatedCalibrations(*w);
         // The calibrations took simulated time at once; played in real time, the world
         // continues from their end now (they happened "before", as at a real station).
         if (pacer) pacer->reanchor(w->clock().nowS());
-        if (!rep.ok) return Result{Outcome::Refused, w->clock().nowS(), rep.reason};
+        if (!rep.ok()) return Reply{Outcome::Refused, w->clock().nowS(), rep.status.message()};
         cal = rep.calibration;
     } else {
         cal = idealCalibrations(*w);
@@ -380,7 +388,7 @@ Result ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
                              shortest(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
                              " stage " + shortest(rowMajor(cal.stage.matrix)) + " simtime " +
                              shortest(w->clock().nowS() - t0);
-    return Result{Outcome::Completed, w->clock().nowS(), text};
+    return Reply{Outcome::Completed, w->clock().nowS(), text};
 }
 
 }  // namespace vrcm

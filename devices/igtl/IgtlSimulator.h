@@ -19,12 +19,14 @@
 
 #include "control/calibration/Calibration.h"
 #include "devices/Clock.h"
+#include "devices/DeviceSet.h"
 #include "devices/GroundTruth.h"
 #include "devices/igtl/IgtlPacer.h"
 #include "devices/igtl/IgtlRobot.h"
 #include "devices/igtl/IgtlRobotProtocol.h"
 #include "devices/igtl/IgtlSocket.h"
 #include "devices/files/Scenario.h"
+#include "devices/files/ScenarioFile.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {
@@ -40,28 +42,26 @@ struct SimulatorHello {
 };
 // nullopt unless the text is a simulator's HELLO answer.
 std::optional<SimulatorHello> parseSimulatorHello(const std::string& helloText);
-// The hash a server reports for its scenario (FNV-1a 64 of scenarioToJson, 16 hex digits).
-std::string scenarioHash(const std::string& scenarioJson);
 
-struct SimulatorCalibration {
-    bool ok = false;
-    std::string reason;
-    ToolCalibration tool;
-    StageCalibration stage;
-    double simTimeS = 0.0;  // simulated time the calibrations took
-};
-
-class IgtlSimulatorLink : public GroundTruth, public Clock {
+class IgtlSimulatorLink : public GroundTruth, public Clock, public SimulatorControl {
 public:
-    // `robot` must be connected and outlive the link. Throws std::runtime_error when the
+    // `robot` must be connected and outlive the link. Throws a BadInput Failure when the
     // robot is not a vrcm-sim-server.
     explicit IgtlSimulatorLink(IgtlRobotClient& robot);
 
     const SimulatorHello& hello() const { return hello_; }
-    // A fresh world from the server's scenario with this seed (its own when absent).
-    void reset(std::optional<unsigned long long> seed);
-    // "simulate" or "ideal", run in the served world as `vrcm run --calibration` does.
-    SimulatorCalibration calibrate(const std::string& mode);
+    // SimulatorControl. reset: SIM_RESET, a fresh world from the server's scenario with this
+    // seed (its own when absent); the server's devices stay connected and enabled.
+    SimulatorInfo info() const override;
+    Status reset(std::optional<unsigned long long> seed) override;
+    // The served world calibrates itself (SIM_CALIBRATE simulate).
+    bool calibratesInWorld() const override { return true; }
+    Result<WorldCalibration> calibrateInWorld() override { return calibrate("simulate"); }
+    // The pace is the server's (vrcm-sim-server --pace, --speed): refused.
+    Status setPlaybackSpeed(double factor) override;
+    // SIM_CALIBRATE "simulate" or "ideal": Refused with the reason when a calibration refused
+    // its data; Fault when the link failed or the reply is malformed.
+    Result<WorldCalibration> calibrate(const std::string& mode);
 
     // GroundTruth
     Pose sensorToTracker() const override { return snap().sensorToTracker; }
@@ -94,7 +94,7 @@ public:
 
 private:
     const Snapshot& snap() const;
-    robotproto::Result callOrThrow(const robotproto::Command& c) const;
+    robotproto::Reply callOrThrow(const robotproto::Command& c) const;
 
     IgtlRobotClient& robot_;
     SimulatorHello hello_;
@@ -124,7 +124,7 @@ public:
     // "scenario=... scenario_hash=... seed=... pace=..." for the HELLO answer.
     std::string helloDetails(const std::string& pace) const;
     // SIM_RESET, SIM_TRUTH, SIM_CALIBRATE. With a pacer, a reset re-anchors it.
-    robotproto::Result handle(const robotproto::Command& c, DevicePacer* pacer = nullptr);
+    robotproto::Reply handle(const robotproto::Command& c, DevicePacer* pacer = nullptr);
 
 private:
     class ForwardingTracker;

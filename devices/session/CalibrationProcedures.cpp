@@ -145,4 +145,61 @@ StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit) {
     return s;
 }
 
+// ---- the station's calibrations ----------------------------------------------------------
+
+double pivotThresholdMm(const TrackerSpec& t) {
+    const double rot = degToRad(t.orientationRmsDeg) * 150.0;
+    return 3.0 * std::sqrt(t.positionRmsMm * t.positionRmsMm + rot * rot) + 0.5;
+}
+
+PivotProcedureResult pivotCalibration(Tracker& tracker, HandHeldMotion* hand, const CalibrationOptions& o,
+                                      const TrackerSpec* model) {
+    PivotCalibrationOptions fit = o.pivot;
+    if (o.autoThresholds && model) fit.maxRmsErrorMm = pivotThresholdMm(*model);
+    if (hand) hand->beginHandHeldPivot(o.pivotMotion);
+    PivotProcedureResult r = runPivotCalibration(tracker, o.pivotPoses, fit);
+    if (hand) hand->endHandHeld();
+    return r;
+}
+
+SpinProcedureResult spinCalibration(Tracker& tracker, HandHeldMotion* hand, const Vector3d& tipInSensorMm,
+                                    const CalibrationOptions& o) {
+    if (hand) hand->beginHandHeldSpin(o.spinMotion);
+    SpinProcedureResult r = runSpinCalibration(tracker, tipInSensorMm, o.spinPoses, o.spin);
+    if (hand) hand->endHandHeld();
+    return r;
+}
+
+StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o) {
+    return runStageAxisCalibration(tracker, robot, o.stage);
+}
+
+CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* hand, const CalibrationOptions& o,
+                               const TrackerSpec* model, const Clock* clock) {
+    CalibrationRun run;
+    const double t0 = clock ? clock->nowS() : 0.0;
+    auto done = [&](const std::string& refusal) {
+        if (!refusal.empty()) run.status = Status::refused(refusal);
+        run.simTimeS = clock ? clock->nowS() - t0 : 0.0;
+        return run;
+    };
+    run.pivot = pivotCalibration(tracker, hand, o, model);
+    if (!run.pivot.fit.ok) return done("pivot calibration refused: " + run.pivot.fit.reason);
+    run.spin = spinCalibration(tracker, hand, run.pivot.fit.tipInSensorMm, o);
+    if (!run.spin.fit.ok) return done("spin calibration refused: " + run.spin.fit.reason);
+    run.stage = stageCalibration(tracker, robot, o);
+    if (!run.stage.fit.ok) return done("stage calibration refused: " + run.stage.fit.reason);
+    run.calibration.tool =
+        makeToolCalibration(run.pivot.fit.tipInSensorMm, run.spin.fit.axisInSensor, o.nominalNeedleLengthMm);
+    run.calibration.stage = makeStageCalibration(run.stage.fit);
+    return done("");
+}
+
+CalibrationSet idealCalibrations(const GroundTruth& truth) {
+    CalibrationSet c;
+    c.tool = truth.trueTool();
+    c.stage.matrix = truth.stageMatrix();
+    return c;
+}
+
 }  // namespace vrcm

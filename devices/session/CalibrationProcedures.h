@@ -1,9 +1,16 @@
 #pragma once
 // Calibration procedures run against any Tracker (and Robot, for the stage): they collect the
 // readings the maths in control/ needs. With real devices the person holding the tool makes
-// the pivot and spin motions while these record; in the simulator SimulatedWorld's hand-held
-// motions play that part (devices/CalibrationSimulated.h). Samples whose status is not OK are
-// skipped and counted, never used.
+// the pivot and spin motions while these record; a simulator's simulated person
+// (devices/HandHeldMotion.h, offered by DeviceSet::handHeld()) plays that part when one is
+// given. Samples whose status is not OK are skipped and counted, never used.
+//
+// Two levels: the raw procedures (runPivotCalibration, runSpinCalibration,
+// runStageAxisCalibration: pose counts and fit options) and the station's calibrations
+// (pivotCalibration, spinCalibration, stageCalibration, runCalibrations: one CalibrationOptions,
+// the simulated person when there is one, the pivot threshold from the tracker's model when it
+// is known), which the planner's Calibration panel, `vrcm calibrate`, `vrcm run --calibration
+// simulate` and vrcm-sim-server all use.
 #include <string>
 #include <vector>
 
@@ -11,7 +18,12 @@
 #include "control/calibration/PivotCalibration.h"
 #include "control/calibration/SpinCalibration.h"
 #include "control/calibration/StageAxisCalibration.h"
+#include "control/core/Error.h"
+#include "devices/Clock.h"
+#include "devices/GroundTruth.h"
+#include "devices/HandHeldMotion.h"
 #include "devices/Robot.h"
+#include "devices/files/Scenario.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {
@@ -80,5 +92,58 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot,
                                              const StageProcedureOptions& options = {});
 
 StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit);
+
+// ---- the station's calibrations ----------------------------------------------------------
+
+struct CalibrationOptions {
+    int pivotPoses = 200;
+    int spinPoses = 100;
+    HandHeldPivotMotion pivotMotion;  // what a simulated person does (ignored without one)
+    HandHeldSpinMotion spinMotion;
+    PivotCalibrationOptions pivot;    // maxRmsErrorMm is replaced when autoThresholds applies
+    SpinCalibrationOptions spin;
+    StageProcedureOptions stage;
+    // With a known tracker model, derive the pivot acceptance threshold from its nominal
+    // accuracy (what a user reads on the data sheet): pivotThresholdMm().
+    bool autoThresholds = true;
+    double nominalNeedleLengthMm = kNominalNeedleLengthMm;
+};
+
+// Pivot acceptance threshold for a tracker's nominal accuracy:
+// 3 * sqrt(rms_pos^2 + (rms_rot_rad * 150 mm)^2) + 0.5 mm.
+double pivotThresholdMm(const TrackerSpec& tracker);
+
+// The calibration results the controller uses.
+struct CalibrationSet {
+    ToolCalibration tool;
+    StageCalibration stage;
+};
+
+// Each calibration alone. `hand` (may be null: a person does it) plays the pivot and spin
+// motions and puts the tool back after them; `model` (may be null) is the tracker's nominal
+// accuracy for the pivot threshold. The tracker must be Connected or Enabled; the stage step
+// needs the robot Enabled.
+PivotProcedureResult pivotCalibration(Tracker& tracker, HandHeldMotion* hand, const CalibrationOptions& o = {},
+                                      const TrackerSpec* model = nullptr);
+SpinProcedureResult spinCalibration(Tracker& tracker, HandHeldMotion* hand, const Vector3d& tipInSensorMm,
+                                    const CalibrationOptions& o = {});
+StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o = {});
+
+// Pivot, spin and stage in that order, stopping at the first refusal.
+struct CalibrationRun {
+    Status status;                 // Refused with the first refusal ("pivot calibration refused: ...")
+    PivotProcedureResult pivot;
+    SpinProcedureResult spin;
+    StageProcedureResult stage;
+    CalibrationSet calibration;    // meaningful when ok()
+    double simTimeS = 0.0;         // clock time the calibrations took (0 without a clock)
+    bool ok() const { return status.ok(); }
+};
+CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* hand,
+                               const CalibrationOptions& o = {}, const TrackerSpec* model = nullptr,
+                               const Clock* clock = nullptr);
+
+// The true tool transform and stage matrix (`--calibration ideal`).
+CalibrationSet idealCalibrations(const GroundTruth& truth);
 
 }  // namespace vrcm

@@ -38,6 +38,7 @@
 
 #include "devices/Clock.h"
 #include "devices/GroundTruth.h"
+#include "devices/HandHeldMotion.h"
 #include "devices/Robot.h"
 #include "devices/files/Scenario.h"
 #include "devices/Tracker.h"
@@ -58,21 +59,6 @@ Vector3d simBaseInRcm(const RobotSpec& r, double depthMm);
 Vector3d simAxisInRcm(const RobotSpec& r);
 // Scenario start joints (start_mm, start_deg, depth 0).
 JointValues simStartJoints(const RobotSpec& r);
-
-// Hand-held motions for calibration (the tool taken off the robot and moved by a person, as
-// PLUS's fake tracker does in its pivot-calibration mode). Each tracker sample acquired while a
-// hand-held motion is under way sees a new, random pose of the tool.
-struct HandHeldPivotMotion {
-    // The needle tip stays in a divot at the tip's present true position; the tool's
-    // orientation is the present one rotated by a random rotation whose angle is uniform in
-    // volume up to maxTiltDeg (random axis).
-    double maxTiltDeg = 30.0;
-};
-struct HandHeldSpinMotion {
-    // The tool spins about the needle's present line (through the tip, along the axis) by a
-    // random angle uniform in [-maxSpinDeg, maxSpinDeg].
-    double maxSpinDeg = 180.0;
-};
 
 class SimulatedWorld;
 
@@ -111,7 +97,7 @@ private:
     std::atomic<unsigned> stopGeneration_{0};
 };
 
-class SimulatedWorld : public GroundTruth {
+class SimulatedWorld : public GroundTruth, public HandHeldMotion {
 public:
     // seed overrides scenario.seed when given.
     explicit SimulatedWorld(const Scenario& scenario,
@@ -130,11 +116,12 @@ public:
     // Convenience: connect both devices and enable the robot (and the tracker).
     void connectAndEnable();
 
-    // Hand-held calibration motions start now and last until endHandHeld(), which puts the
-    // tool back on the robot exactly as it was mounted. The robot is not seen meanwhile.
-    void beginHandHeldPivot(const HandHeldPivotMotion& m = {});
-    void beginHandHeldSpin(const HandHeldSpinMotion& m = {});
-    void endHandHeld();
+    // HandHeldMotion (devices/HandHeldMotion.h): the simulated person. A motion starts now and
+    // lasts until endHandHeld(), which puts the tool back on the robot exactly as it was
+    // mounted; each tracker sample acquired meanwhile sees a new random pose of the tool.
+    void beginHandHeldPivot(const HandHeldPivotMotion& m = {}) override;
+    void beginHandHeldSpin(const HandHeldSpinMotion& m = {}) override;
+    void endHandHeld() override;
     bool handHeld() const;
     // The divot point of the present (or last) hand-held pivot motion, tracker frame.
     Vector3d divotPointMm() const;

@@ -7,10 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "devices/sim/CalibrationSimulated.h"
-#include "devices/session/RunSession.h"
+#include "devices/DeviceFactory.h"
 #include "devices/files/ScenarioFile.h"
-#include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm {
 
@@ -24,44 +22,47 @@ std::optional<CalibrationMode> calibrationFromString(const std::string& s) {
     return std::nullopt;
 }
 
+CalibrationSource calibrationSourceFor(CalibrationMode m) {
+    return m == CalibrationMode::Simulate ? CalibrationSource::simulate() : CalibrationSource::ideal();
+}
+
+namespace {
+
+SimulatedRun runOn(const Scenario& scenario, const RunParameters& params, CalibrationMode calibration,
+                   std::optional<unsigned long long> seed, const std::string& trackerUrl,
+                   const std::string& robotUrl, const std::function<void(const StepEvent&)>& onEvent,
+                   bool checkScenario) {
+    DeviceContext context;
+    context.scenario = scenario;
+    context.seed = seed;
+    std::unique_ptr<DeviceSet> devices = makeDevices(trackerUrl, robotUrl, context).value();
+    StationSetup setup = StationSetup::forScenario(scenario, params);
+    setup.calibration = calibrationSourceFor(calibration);
+    // A simulator in another process must serve this very scenario (in process it is built from it).
+    if (checkScenario) setup.requireScenario = &scenario;
+    setup.requireTruth = true;
+    setup.seed = seed;
+    const StationRun run = runStation(*devices, setup, onEvent).value();
+    devices->disconnect();
+    SimulatedRun out;
+    out.result = run.result;
+    out.calibrationSimTimeS = run.calibration.simTimeS;
+    return out;
+}
+
+}  // namespace
+
 SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
                           CalibrationMode calibration, std::optional<unsigned long long> seed,
                           const std::function<void(const StepEvent&)>& onEvent) {
-    SimulatedRun out;
-    SimulatedWorld world(scenario, seed);
-    world.connectAndEnable();
-    Plan plan;
-    plan.entryMm = scenario.plan.entryMm;
-    plan.targetMm = scenario.plan.targetMm;
-    CalibrationSet cal;
-    if (calibration == CalibrationMode::Simulate) {
-        const double t0 = world.clock().nowS();
-        const SimulatedCalibrationReport rep = runSimulatedCalibrations(world);
-        out.calibrationSimTimeS = world.clock().nowS() - t0;
-        if (!rep.ok) {
-            RunResult& r = out.result;
-            r.scenario = scenario.name;
-            r.workflow = params.workflow;
-            r.strategy = params.strategy;
-            r.heuristic = params.heuristic;
-            r.status = RunStatus::CalibrationFailed;
-            r.message = rep.reason;
-            r.haveTruth = true;
-            r.initialAngleErrorDeg = angleErrorDeg(world.axisInTracker(), plan);
-            r.initialTargetDisplacementMm = predictedTargetDisplacementMm(world.axisInTracker(), plan);
-            r.finalAngleErrorDeg = r.initialAngleErrorDeg;
-            r.finalEntryErrorMm = (world.tipInTracker() - plan.entryMm).norm();
-            r.finalTargetDisplacementMm = (world.tipInTracker() - plan.targetMm).norm();
-            return out;
-        }
-        cal = rep.calibration;
-    } else {
-        cal = idealCalibrations(world);
-    }
-    RunSession session(world.tracker(), world.robot(), plan, cal.tool, cal.stage, params, &world,
-                       &world.clock(), scenario.name);
-    out.result = session.run(onEvent);
-    return out;
+    return runOn(scenario, params, calibration, seed, "sim", "sim", onEvent, false);
+}
+
+SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& params,
+                             CalibrationMode calibration, std::optional<unsigned long long> seed,
+                             const std::string& trackerUrl, const std::string& robotUrl,
+                             const std::function<void(const StepEvent&)>& onEvent) {
+    return runOn(scenario, params, calibration, seed, trackerUrl, robotUrl, onEvent, true);
 }
 
 // ---- statistics ----------------------------------------------------------------------------

@@ -12,6 +12,7 @@
 
 #include "control/workflow/RunTypes.h"
 #include "devices/files/Scenario.h"
+#include "devices/session/Station.h"
 
 namespace vrcm {
 
@@ -26,12 +27,26 @@ struct SimulatedRun {
     double calibrationSimTimeS = 0.0;  // simulated time the calibrations took (not in the run's)
 };
 
-// Runs `params` on the scenario in a fresh SimulatedWorld seeded with `seed` (the scenario's
-// own seed when absent). Throws std::invalid_argument for unusable parameters. A refused
-// calibration gives status calibration-failed with its reason.
+// The station source of a mode (devices/session/Station.h).
+CalibrationSource calibrationSourceFor(CalibrationMode m);
+
+// Runs `params` on the scenario in a fresh in-process simulated world seeded with `seed` (the
+// scenario's own seed when absent), assembled by the station builder
+// (devices/session/Station.h) from the "sim" devices. Throws a BadInput Failure for unusable
+// parameters. A refused calibration gives status calibration-failed with its reason.
 SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
                           CalibrationMode calibration, std::optional<unsigned long long> seed,
                           const std::function<void(const StepEvent&)>& onEvent = {});
+
+// Transitional (issue 9), for `vrcm run` until it builds its devices with
+// devices/DeviceFactory.h and its run with devices/session/Station.h itself: the run on the
+// devices of two URLs ("sim" for both: exactly runSimulated), which must offer ground truth and
+// serve this scenario when they are a simulator (vrcm-sim-server: its world is reset with the
+// seed, the scenario's when absent). Throws the Failure naming the URL or the problem.
+SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& params,
+                             CalibrationMode calibration, std::optional<unsigned long long> seed,
+                             const std::string& trackerUrl, const std::string& robotUrl,
+                             const std::function<void(const StepEvent&)>& onEvent = {});
 
 // ---- Monte Carlo ---------------------------------------------------------------------------
 

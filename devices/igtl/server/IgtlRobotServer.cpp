@@ -8,7 +8,7 @@ namespace vrcm {
 
 using robotproto::Command;
 using robotproto::Outcome;
-using robotproto::Result;
+using robotproto::Reply;
 using robotproto::Verb;
 
 IgtlRobotServer::IgtlRobotServer(Robot& robot, IgtlRobotServerConfig cfg, std::mutex* worldMutex,
@@ -60,11 +60,11 @@ void IgtlRobotServer::acceptLoop() {
                     if (const auto id = robotproto::idFrom(m.deviceName, "CMD_")) {
                         sendIgtl(*c, makeString(robotproto::deviceFor("ACK_", *id), stringOf(m)),
                                  1.0);
-                        Result r{Outcome::Refused, std::nullopt,
+                        Reply r{Outcome::Refused, std::nullopt,
                                  "busy: another controller is connected"};
                         sendIgtl(*c,
                                  makeStatus(robotproto::deviceFor("RES_", *id),
-                                            robotproto::encodeResult(r)),
+                                            robotproto::encodeReply(r)),
                                  1.0);
                     }
                 }
@@ -123,8 +123,8 @@ void IgtlRobotServer::serve(TcpConnection conn) {
         send(makeStatus(robotproto::kStateDevice,
                         robotproto::encodeState(robotproto::StateReport{st, "changed"})));
     };
-    auto sendResult = [&](std::uint32_t id, const Result& r) {
-        send(makeStatus(robotproto::deviceFor("RES_", id), robotproto::encodeResult(r)));
+    auto sendResult = [&](std::uint32_t id, const Reply& r) {
+        send(makeStatus(robotproto::deviceFor("RES_", id), robotproto::encodeReply(r)));
     };
 
     std::string endReason = "server stopping";
@@ -154,7 +154,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
             std::string error;
             const std::optional<Command> cmd = robotproto::parseCommand(text, error);
             if (!cmd) {
-                sendResult(*id, Result{Outcome::BadCommand, std::nullopt, error});
+                sendResult(*id, Reply{Outcome::BadCommand, std::nullopt, error});
                 continue;
             }
             switch (cmd->verb) {
@@ -166,7 +166,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                         const std::string more = helloDetails();
                         if (!more.empty()) hello += " " + more;
                     }
-                    sendResult(*id, Result{Outcome::Completed, std::nullopt, hello});
+                    sendResult(*id, Reply{Outcome::Completed, std::nullopt, hello});
                     sendState("hello " + cmd->text);
                     break;
                 }
@@ -174,16 +174,16 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                 case Verb::SimTruth:
                 case Verb::SimCalibrate: {
                     if (!simulator) {
-                        sendResult(*id, Result{Outcome::Refused, std::nullopt,
+                        sendResult(*id, Reply{Outcome::Refused, std::nullopt,
                                                "this robot is not a simulator"});
                         break;
                     }
                     if (motionBusy.load()) {
-                        sendResult(*id, Result{Outcome::Busy, std::nullopt,
+                        sendResult(*id, Reply{Outcome::Busy, std::nullopt,
                                                "a motion is under way"});
                         break;
                     }
-                    Result res;
+                    Reply res;
                     {
                         std::optional<std::lock_guard<std::mutex>> lk;
                         if (worldMutex_) lk.emplace(*worldMutex_);
@@ -194,7 +194,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                     break;
                 }
                 case Verb::Status:
-                    sendResult(*id, Result{Outcome::Completed, std::nullopt,
+                    sendResult(*id, Reply{Outcome::Completed, std::nullopt,
                                            std::string("state=") + toString(stateNow())});
                     sendState("status");
                     break;
@@ -215,22 +215,22 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                                                       : DeviceRequest::Disable);
                         }
                     }
-                    sendResult(*id, a.ok ? Result{Outcome::Completed, std::nullopt, {}}
-                                         : Result{Outcome::Refused, std::nullopt, a.reason});
+                    sendResult(*id, a.ok ? Reply{Outcome::Completed, std::nullopt, {}}
+                                         : Reply{Outcome::Refused, std::nullopt, a.reason});
                     sendState(enable ? "enable" : "disable");
                     break;
                 }
                 case Verb::Stop:
                     robot_.stop();  // safe from any thread; never waits behind a motion
                     cancelPace = true;
-                    sendResult(*id, Result{Outcome::Completed, std::nullopt, {}});
+                    sendResult(*id, Reply{Outcome::Completed, std::nullopt, {}});
                     sendState("stop");
                     break;
                 case Verb::MoveStage:
                 case Verb::Rotate:
                 case Verb::Insert: {
                     if (motionBusy.load()) {
-                        sendResult(*id, Result{Outcome::Busy, std::nullopt,
+                        sendResult(*id, Reply{Outcome::Busy, std::nullopt,
                                                "a motion is under way"});
                         break;
                     }
@@ -258,7 +258,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                         // its next motion at once.
                         motionBusy = false;
                         try {
-                            sendResult(cid, Result{robotproto::outcomeFor(r.outcome),
+                            sendResult(cid, Reply{robotproto::outcomeFor(r.outcome),
                                                    r.completedAtS, r.reason});
                             if (!r.ok()) sendState(std::string("motion ") + toString(r.outcome));
                         } catch (const std::exception&) {

@@ -44,11 +44,13 @@ public:
     int port() const { return port_; }
     std::uint64_t motionsExecuted() const { return motions_.load(); }
     std::uint64_t sessions() const { return sessions_.load(); }
+    // A controller is being served (a newcomer is refused "busy" meanwhile).
+    bool controllerConnected() const { return busy_.load(); }
     // One line per event (connections, protocol errors); called from server threads.
     std::function<void(const std::string&)> log;
     // The simulator extension (SIM_RESET, SIM_TRUTH, SIM_CALIBRATE): set by a server whose
     // robot is simulated, called with the world mutex held. Unset: those verbs are refused.
-    std::function<robotproto::Result(const robotproto::Command&)> simulator;
+    std::function<robotproto::Reply(const robotproto::Command&)> simulator;
     // Extra words for the HELLO answer (after the protocol and robot name).
     std::function<std::string()> helloDetails;
 

@@ -57,8 +57,8 @@ struct ScriptedRobot {
     void ack(std::uint32_t id, const std::string& text) {
         sendIgtl(*conn, makeString(deviceFor("ACK_", id), text), 1.0);
     }
-    void result(std::uint32_t id, const Result& r) {
-        sendIgtl(*conn, makeStatus(deviceFor("RES_", id), encodeResult(r)), 1.0);
+    void result(std::uint32_t id, const Reply& r) {
+        sendIgtl(*conn, makeStatus(deviceFor("RES_", id), encodeReply(r)), 1.0);
     }
     // Answers HELLO and ENABLE properly.
     void handshakeAndEnable() {
@@ -66,7 +66,7 @@ struct ScriptedRobot {
             auto c = nextCommand();
             ASSERT_TRUE(c);
             ack(c->first, c->second);
-            result(c->first, Result{Outcome::Completed, std::nullopt,
+            result(c->first, Reply{Outcome::Completed, std::nullopt,
                                     i == 0 ? std::string(kProtocol) + " scripted" : ""});
         }
     }
@@ -81,7 +81,7 @@ struct RawController {
         sendIgtl(c, makeString(deviceFor("CMD_", id++), text), 1.0);
     }
     // Reads until RES_<id-1>; returns it (throws on timeout).
-    Result resultOfLast() {
+    Reply resultOfLast() {
         const std::uint32_t want = id - 1;
         for (;;) {
             IgtlMessage m;
@@ -89,7 +89,7 @@ struct RawController {
                 throw std::runtime_error("no reply");
             }
             if (m.type == "STATUS" && m.deviceName == deviceFor("RES_", want)) {
-                return decodeResult(statusOf(m));
+                return decodeReply(statusOf(m));
             }
         }
     }
@@ -130,14 +130,14 @@ TEST(RobotProtocol, CommandTextRoundTripsAndBadTextIsNamed) {
     EXPECT_FALSE(idFrom("CMD_1x", "CMD_"));
     EXPECT_FALSE(idFrom("CMD_0", "CMD_"));
     EXPECT_FALSE(idFrom("CMD_99999999999", "CMD_"));
-    const Result r{Outcome::Limit, 1.25, "alpha out of range"};
-    const Result r2 = decodeResult(encodeResult(r));
+    const Reply r{Outcome::Limit, 1.25, "alpha out of range"};
+    const Reply r2 = decodeReply(encodeReply(r));
     EXPECT_EQ(r2.outcome, Outcome::Limit);
     EXPECT_EQ(r2.deviceTimeS, 1.25);
     EXPECT_EQ(r2.reason, "alpha out of range");
-    IgtlStatus wrongCode = encodeResult(r);
+    IgtlStatus wrongCode = encodeReply(r);
     wrongCode.code = 1;
-    EXPECT_THROW(decodeResult(wrongCode), IgtlError);
+    EXPECT_THROW(decodeReply(wrongCode), IgtlError);
 }
 
 // The client drives the served simulator; the same motions on an in-process twin give the

@@ -68,19 +68,30 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     EXPECT_EQ(link.nowS(), twin.clock().nowS());
 
     // Calibrations run in the served world give what they give in process.
-    const SimulatedCalibrationReport rep = runSimulatedCalibrations(twin);
-    ASSERT_TRUE(rep.ok) << rep.reason;
-    const SimulatorCalibration cal = link.calibrate("simulate");
-    ASSERT_TRUE(cal.ok) << cal.reason;
-    EXPECT_EQ(cal.tool.tipInSensorMm, rep.calibration.tool.tipInSensorMm);
-    EXPECT_EQ(cal.tool.baseInSensorMm, rep.calibration.tool.baseInSensorMm);
-    EXPECT_EQ(cal.stage.matrix, rep.calibration.stage.matrix);
+    const CalibrationRun rep = runSimulatedCalibrations(twin);
+    ASSERT_TRUE(rep.ok()) << rep.status.message();
+    ASSERT_TRUE(link.calibratesInWorld());
+    const Result<WorldCalibration> cal = link.calibrateInWorld();
+    ASSERT_TRUE(cal) << cal.message();
+    EXPECT_EQ(cal->tool.tipInSensorMm, rep.calibration.tool.tipInSensorMm);
+    EXPECT_EQ(cal->tool.baseInSensorMm, rep.calibration.tool.baseInSensorMm);
+    EXPECT_EQ(cal->stage.matrix, rep.calibration.stage.matrix);
     EXPECT_EQ(link.nowS(), twin.clock().nowS());
-    EXPECT_GT(cal.simTimeS, 0.0);
+    EXPECT_EQ(cal->simTimeS, rep.simTimeS);
+    EXPECT_GT(cal->simTimeS, 0.0);
     const CalibrationSet ideal = idealCalibrations(twin);
-    const SimulatorCalibration ic = link.calibrate("ideal");
-    EXPECT_EQ(ic.tool.tipInSensorMm, ideal.tool.tipInSensorMm);
-    EXPECT_EQ(ic.stage.matrix, ideal.stage.matrix);
+    const Result<WorldCalibration> ic = link.calibrate("ideal");
+    ASSERT_TRUE(ic) << ic.message();
+    EXPECT_EQ(ic->tool.tipInSensorMm, ideal.tool.tipInSensorMm);
+    EXPECT_EQ(ic->stage.matrix, ideal.stage.matrix);
+    // The truth the link reads gives the same ideal calibration (what the station uses).
+    const CalibrationSet viaTruth = idealCalibrations(link);
+    EXPECT_EQ(viaTruth.tool.tipInSensorMm, ideal.tool.tipInSensorMm);
+    EXPECT_EQ(viaTruth.tool.baseInSensorMm, ideal.tool.baseInSensorMm);
+    EXPECT_EQ(viaTruth.stage.matrix, ideal.stage.matrix);
+    const Result<WorldCalibration> unknown = link.calibrate("guess");
+    ASSERT_FALSE(unknown);
+    EXPECT_EQ(unknown.error().kind, ErrorKind::BadInput);
 
     // A motion changes the truth; the link sees it (its cache follows the robot's commands).
     ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok);
@@ -89,8 +100,11 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     expectSameTruth(twin, link);
 
     // A reset with another seed gives a fresh world: the clock restarts.
-    link.reset(12);
+    ASSERT_TRUE(link.reset(12));
     EXPECT_EQ(link.hello().seed, 12u);
+    EXPECT_EQ(link.info().seed, 12u);
+    EXPECT_EQ(link.info().scenario, "table1-set2");
+    EXPECT_FALSE(link.setPlaybackSpeed(2.0));
     SimulatedWorld fresh(s.scenario, 12);
     fresh.connectAndEnable();
     expectSameTruth(fresh, link);

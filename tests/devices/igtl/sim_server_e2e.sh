@@ -91,7 +91,7 @@ expect_refusal() {
     echo "ok   refused: $what: $(cat "$work/err")"
   fi
 }
-expect_refusal "another scenario" "not the --scenario given" --scenario skewed \
+expect_refusal "another scenario" "not the scenario given" --scenario skewed \
   --tracker "igtl://127.0.0.1:$tracker_port/NeedleToTracker?mode=poll" \
   --robot "igtl://127.0.0.1:$robot_port"
 expect_refusal "stream tracker on a lockstep server" "add ?mode=poll" --scenario table1-set1 \

@@ -60,8 +60,8 @@ TEST(CalibrationProcedures, NoiseFreeRecoverTheTruthOnBuiltinAndRandomGeometries
         SimulatedWorld w(s);
         w.connectAndEnable();
         const JointValues start = w.joints();
-        const SimulatedCalibrationReport rep = runSimulatedCalibrations(w);
-        ASSERT_TRUE(rep.ok) << s.name << ": " << rep.reason;
+        const CalibrationRun rep = runSimulatedCalibrations(w);
+        ASSERT_TRUE(rep.ok()) << s.name << ": " << rep.status.message();
         const ToolCalibration truth = w.trueTool();
         EXPECT_LT((rep.pivot.fit.tipInSensorMm - truth.tipInSensorMm).norm(), 1e-6) << s.name;
         EXPECT_LT((rep.pivot.fit.pivotPointMm - w.divotPointMm()).norm(), 1e-6) << s.name;
@@ -173,8 +173,8 @@ TEST(CalibrationProcedures, DropoutsAreSkippedNotUsed) {
     s.tracker.dropoutProbability = 0.3;
     SimulatedWorld w(s);
     w.connectAndEnable();
-    const SimulatedCalibrationReport rep = runSimulatedCalibrations(w);
-    ASSERT_TRUE(rep.ok) << rep.reason;
+    const CalibrationRun rep = runSimulatedCalibrations(w);
+    ASSERT_TRUE(rep.ok()) << rep.status.message();
     EXPECT_GT(rep.pivot.samplesSkipped, 30);
     EXPECT_EQ(rep.pivot.fit.posesUsed, 200);
     EXPECT_LT((rep.pivot.fit.tipInSensorMm - w.trueTool().tipInSensorMm).norm(), 1e-6);

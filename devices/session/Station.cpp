@@ -1,0 +1,204 @@
+#include "devices/session/Station.h"
+
+#include <stdexcept>
+
+#include "devices/files/ScenarioFile.h"
+
+namespace vrcm {
+
+CalibrationSource CalibrationSource::ideal() {
+    CalibrationSource s;
+    s.kind = Kind::Ideal;
+    return s;
+}
+
+CalibrationSource CalibrationSource::file(std::string path) {
+    CalibrationSource s;
+    s.kind = Kind::File;
+    s.path = std::move(path);
+    return s;
+}
+
+CalibrationSource CalibrationSource::givenSet(const CalibrationSet& calibration) {
+    CalibrationSource s;
+    s.kind = Kind::Given;
+    s.given = calibration;
+    return s;
+}
+
+CalibrationSource CalibrationSource::fromText(const std::string& text) {
+    if (text == "simulate") return simulate();
+    if (text == "ideal") return ideal();
+    return file(text);
+}
+
+std::string CalibrationSource::name() const {
+    switch (kind) {
+        case Kind::Simulate: return "simulate";
+        case Kind::Ideal: return "ideal";
+        case Kind::File: return path;
+        case Kind::Given: return "given";
+    }
+    return "?";
+}
+
+StationSetup StationSetup::forScenario(const Scenario& scenario, const RunParameters& params) {
+    StationSetup s;
+    s.plan.entryMm = scenario.plan.entryMm;
+    s.plan.targetMm = scenario.plan.targetMm;
+    s.params = params;
+    s.scenarioName = scenario.name;
+    return s;
+}
+
+namespace {
+
+// "WHAT, which these devices (DESCRIPTION) WHY"
+Error lacking(const DeviceSet& devices, const std::string& what, const std::string& why) {
+    return Error{ErrorKind::BadInput, what + ", which these devices (" + devices.description() + ") " + why};
+}
+
+// The result of a run that never started because a calibration refused its data: the
+// metrics of the untouched needle when the devices know the truth.
+RunResult calibrationRefusedResult(const StationSetup& setup, const std::string& reason, const GroundTruth* truth) {
+    RunResult r;
+    r.scenario = setup.scenarioName;
+    r.workflow = setup.params.workflow;
+    r.strategy = setup.params.strategy;
+    r.heuristic = setup.params.heuristic;
+    r.status = RunStatus::CalibrationFailed;
+    r.message = reason;
+    if (truth) {
+        const Plan& plan = setup.plan;
+        const Vector3d axis = truth->axisInTracker();
+        const Vector3d tip = truth->tipInTracker();
+        r.haveTruth = true;
+        r.initialAngleErrorDeg = angleErrorDeg(axis, plan);
+        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(axis, plan);
+        r.finalAngleErrorDeg = r.initialAngleErrorDeg;
+        r.finalEntryErrorMm = (tip - plan.entryMm).norm();
+        r.finalTargetDisplacementMm = (tip - plan.targetMm).norm();
+    }
+    return r;
+}
+
+}  // namespace
+
+Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource& source,
+                                    const CalibrationOptions& options, Tracker* tracker, Robot* robot) {
+    CalibrationReport rep;
+    rep.source = source;
+    switch (source.kind) {
+        case CalibrationSource::Kind::Given:
+            rep.calibration = source.given;
+            return rep;
+        case CalibrationSource::Kind::File: {
+            Result<CalibrationFile> f = loadCalibrationFile(source.path);
+            if (!f) return f.error();
+            Result<CalibrationSet> set = f->calibrationSet(options.nominalNeedleLengthMm);
+            if (!set) return Error{set.error().kind, source.path + ": " + set.message()};
+            rep.calibration = *set;
+            rep.file = *f;
+            return rep;
+        }
+        case CalibrationSource::Kind::Ideal: {
+            if (Status s = devices.connectRobot(); !s) return s;
+            const GroundTruth* truth = devices.truth();
+            if (!truth) return lacking(devices, "the ideal calibration is the simulator's ground truth", "do not offer");
+            rep.calibration = idealCalibrations(*truth);
+            return rep;
+        }
+        case CalibrationSource::Kind::Simulate: break;
+    }
+    if (Status s = devices.enableRobot(); !s) return s;
+    SimulatorControl* sim = devices.simulator();
+    if (sim && sim->calibratesInWorld()) {
+        Result<WorldCalibration> w = sim->calibrateInWorld();
+        if (!w) {
+            if (w.error().kind != ErrorKind::Refused) return w.error();
+            rep.status = w.status();
+            return rep;
+        }
+        rep.calibration.tool = w->tool;
+        rep.calibration.stage = w->stage;
+        rep.simTimeS = w->simTimeS;
+        return rep;
+    }
+    HandHeldMotion* hand = devices.handHeld();
+    if (!hand) return lacking(devices, "simulated calibrations need a simulator", "are not: give a calibration file");
+    if (Status s = devices.connectTracker(); !s) return s;
+    CalibrationRun run = runCalibrations(tracker ? *tracker : devices.tracker(), robot ? *robot : devices.robot(),
+                                         hand, options, devices.trackerModel(), devices.clock());
+    rep.status = run.status;
+    rep.calibration = run.calibration;
+    rep.simTimeS = run.simTimeS;
+    rep.procedures = std::move(run);
+    return rep;
+}
+
+Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
+    if (const std::string bad = validate(setup.params); !bad.empty()) return Error{ErrorKind::BadInput, bad};
+    Tracker& tracker = setup.tracker ? *setup.tracker : devices.tracker();
+    Robot& robot = setup.robot ? *setup.robot : devices.robot();
+    if (Status s = devices.connectRobot(); !s) return s;
+    if (setup.requireTruth && !devices.truth()) {
+        return lacking(devices, "the run's metrics come from a simulator's ground truth", "do not offer");
+    }
+    if (SimulatorControl* sim = devices.simulator()) {
+        if (setup.requireScenario) {
+            const SimulatorInfo info = sim->info();
+            const std::string want = scenarioHash(scenarioToJson(*setup.requireScenario));
+            if (info.scenarioHash != want) {
+                return Error{ErrorKind::BadInput, "robot " + devices.robotUrl() + ": the simulator serves scenario '" +
+                                                      info.scenario + "' (hash " + info.scenarioHash +
+                                                      "), not the scenario given (hash " + want + ")"};
+            }
+        }
+        if (setup.resetSimulator) {
+            if (Status s = sim->reset(setup.seed); !s) return s;
+        }
+    }
+    if (Status s = devices.enableRobot(); !s) return s;
+    Result<CalibrationReport> cal = calibrate(devices, setup.calibration, setup.calibrationOptions, &tracker, &robot);
+    if (!cal) return cal.error();
+    if (Status s = devices.connectTracker(); !s) return s;
+    PreparedRun run;
+    run.calibration_ = std::move(cal).value();
+    if (!run.calibration_.ok()) {
+        run.refused_ = calibrationRefusedResult(setup, run.calibration_.status.message(), devices.truth());
+        return run;
+    }
+    const CalibrationSet& c = run.calibration_.calibration;
+    try {
+        run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, setup.params,
+                                                    devices.truth(), devices.clock(), setup.scenarioName);
+    } catch (const std::invalid_argument& e) {
+        return Error{ErrorKind::BadInput, e.what()};
+    }
+    return run;
+}
+
+RunResult PreparedRun::run(const std::function<void(const StepEvent&)>& onEvent) {
+    return session_ ? session_->run(onEvent) : refused_;
+}
+
+void PreparedRun::requestStop() {
+    if (session_) session_->requestStop();
+}
+
+void PreparedRun::emergencyStop() {
+    if (session_) session_->emergencyStop();
+}
+
+Result<StationRun> runStation(DeviceSet& devices, const StationSetup& setup,
+                              const std::function<void(const StepEvent&)>& onEvent) {
+    Result<PreparedRun> prepared = prepareRun(devices, setup);
+    if (!prepared) return prepared.error();
+    PreparedRun run = std::move(prepared).value();
+    StationRun out;
+    out.result = run.run(onEvent);
+    out.calibration = run.calibration();
+    return out;
+}
+
+}  // namespace vrcm

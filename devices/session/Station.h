@@ -1,0 +1,146 @@
+#pragma once
+// The station builder: ONE way to assemble a run, used by the planner, `vrcm run` (in process
+// and against vrcm-sim-server), the study engines (devices/studies/Study.h) and the tests.
+// It takes a device set (devices/DeviceSet.h, made by devices/DeviceFactory.h: a tracker, a
+// robot and whatever else they offer) and a calibration source, and returns the run session
+// with the calibration report:
+//
+//   DeviceContext ctx;  ctx.scenario = scenario;  ctx.seed = seed;
+//   std::unique_ptr<DeviceSet> devices = makeDevices(trackerUrl, robotUrl, ctx).value();
+//   StationSetup setup = StationSetup::forScenario(scenario, params);
+//   setup.calibration = CalibrationSource::fromText("simulate");   // or "ideal", or a file
+//   setup.seed = seed;
+//   Result<PreparedRun> run = prepareRun(*devices, setup);
+//   if (!run) return report(run.error());          // bad input, unreachable devices, ...
+//   RunResult r = run->run(onEvent);               // calibration-failed if it was refused
+//
+// prepareRun, in order: validates the parameters; connects the robot (learning what the
+// devices offer); refuses devices without ground truth when setup.requireTruth; checks a
+// simulator against setup.requireScenario and gives it a fresh world with setup.seed when
+// setup.resetSimulator; enables the robot; calibrates from the source; connects the tracker
+// (after calibrations a simulator ran in its own world, so a streamed tracker starts with
+// samples taken after them); builds the RunSession on the devices' truth and clock (when they
+// offer them). Devices already connected (the planner's) stay as they are.
+//
+// Calibration sources:
+//   simulate  pivot, spin and stage calibrations by the simulator: vrcm-sim-server runs them in
+//             its world (SimulatorControl::calibrateInWorld); the in-process simulator lends
+//             its simulated person (DeviceSet::handHeld()) and the station runs them through
+//             its tracker and robot (devices/session/CalibrationProcedures.h)
+//   ideal     the true tool transform and stage matrix (needs DeviceSet::truth())
+//   file      a calibration file (devices/files/CalibrationFile.h), tool and stage both
+//   given     calibrations the caller holds (the planner's accepted ones)
+// A calibration that refuses its data is not an error: the report's status is Refused, no
+// session is built, and run() returns the calibration-failed result (with ground-truth
+// metrics of the untouched needle when the devices offer truth). That result is built here
+// and nowhere else.
+//
+// Threads: everything here runs on the controlling thread (the CLI's, the planner's worker);
+// PreparedRun::requestStop()/emergencyStop() may be called from any thread once prepared.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "control/core/Error.h"
+#include "control/workflow/RunTypes.h"
+#include "devices/DeviceSet.h"
+#include "devices/files/CalibrationFile.h"
+#include "devices/files/Scenario.h"
+#include "devices/session/CalibrationProcedures.h"
+#include "devices/session/RunSession.h"
+
+namespace vrcm {
+
+struct CalibrationSource {
+    enum class Kind { Simulate, Ideal, File, Given };
+    Kind kind = Kind::Simulate;
+    std::string path;      // File
+    CalibrationSet given;  // Given
+
+    static CalibrationSource simulate() { return {}; }
+    static CalibrationSource ideal();
+    static CalibrationSource file(std::string path);
+    static CalibrationSource givenSet(const CalibrationSet& calibration);
+    // As `vrcm run --calibration` takes it: "simulate", "ideal", or else a file path.
+    static CalibrationSource fromText(const std::string& text);
+    // "simulate", "ideal", the file's path, "given".
+    std::string name() const;
+};
+
+struct CalibrationReport {
+    CalibrationSource source;
+    Status status;                 // Refused: a calibration refused its data (reason)
+    CalibrationSet calibration;    // meaningful when ok()
+    double simTimeS = 0.0;         // simulate: the simulated time the calibrations took
+    // simulate through our devices: the pivot, spin and stage results (their reports).
+    std::optional<CalibrationRun> procedures;
+    // file: what the file held, provenance included.
+    std::optional<CalibrationFile> file;
+    bool ok() const { return status.ok(); }
+};
+
+// The calibrations of a source, on their own (prepareRun calls it). What it needs is
+// connected on the way: the robot for ideal (truth) and simulate, the robot enabled and the
+// tracker connected for simulate through our devices. `tracker` / `robot`: what to record
+// and drive through instead of the set's own (wrappers around them); null: the set's.
+// Errors: BadInput (ideal without truth, simulate without a simulator, a bad file), Io (an
+// unreadable file), Network/Fault (devices unreachable or failing).
+Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource& source,
+                                    const CalibrationOptions& options = {}, Tracker* tracker = nullptr,
+                                    Robot* robot = nullptr);
+
+struct StationSetup {
+    Plan plan;
+    RunParameters params;
+    CalibrationSource calibration;
+    CalibrationOptions calibrationOptions;
+    std::string scenarioName;          // reported in the result
+    // When set, a simulator must serve exactly this scenario (its SimulatorInfo::scenarioHash
+    // is scenarioHash(scenarioToJson(*requireScenario))): metrics come from the world asked for.
+    const Scenario* requireScenario = nullptr;
+    // Refuse devices that offer no ground truth (`vrcm run` reports metrics from it).
+    bool requireTruth = false;
+    // A fresh simulated world before the run (the scenario's start) with this seed (the
+    // scenario's own when absent); false keeps the world as it is. No effect without a simulator.
+    bool resetSimulator = true;
+    std::optional<unsigned long long> seed;
+    // What the session drives instead of the set's own devices: wrappers around them (the
+    // planner's monitors, its insertion gate). Null: the set's tracker and robot.
+    Tracker* tracker = nullptr;
+    Robot* robot = nullptr;
+
+    // The plan and name of a scenario, with these parameters.
+    static StationSetup forScenario(const Scenario& scenario, const RunParameters& params);
+};
+
+class PreparedRun {
+public:
+    const CalibrationReport& calibration() const { return calibration_; }
+    // The session; null when the calibration was refused.
+    RunSession* session() const { return session_.get(); }
+    // Steps the session to its end, calling onEvent after each step; without a session, the
+    // calibration-failed result at once.
+    RunResult run(const std::function<void(const StepEvent&)>& onEvent = {});
+    // Any thread; no-ops without a session.
+    void requestStop();
+    void emergencyStop();
+
+private:
+    friend Result<PreparedRun> prepareRun(DeviceSet&, const StationSetup&);
+    CalibrationReport calibration_;
+    std::unique_ptr<RunSession> session_;
+    RunResult refused_;
+};
+
+Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
+
+// prepareRun and run(), for one-shot callers (the CLI, the study engines).
+struct StationRun {
+    RunResult result;
+    CalibrationReport calibration;
+};
+Result<StationRun> runStation(DeviceSet& devices, const StationSetup& setup,
+                              const std::function<void(const StepEvent&)>& onEvent = {});
+
+}  // namespace vrcm
