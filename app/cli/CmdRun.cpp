@@ -1,9 +1,11 @@
-// `vrcm run`: one simulated needle placement (../shared/contract.md, "The command line").
+// `vrcm run`: one needle placement (../shared/contract.md, "The command line").
 //   vrcm run --scenario FILE [--workflow W] [--strategy S] [--heuristic H]
-//            [--calibration simulate|ideal] [--seed N] [--param KEY=VALUE ...] [--json]
-// With --json stdout is exactly one JSON object with the contract's fields. Exit codes:
-// 0 ok, 1 a run that stopped (any other status), 2 bad input (one message on stderr, nothing
-// on stdout).
+//            [--calibration simulate|ideal|FILE] [--seed N] [--param KEY=VALUE ...] [--json]
+//            [--tracker URL] [--robot URL] [--slicer-link [HOST:]PORT]
+// The devices come from the device factory (devices/DeviceFactory.h), the run from the
+// station builder (devices/session/Station.h), as in the planner. With --json stdout is
+// exactly one JSON object with the contract's fields. Exit codes: 0 ok, 1 a run that stopped
+// (any other status), 2 bad input (one message on stderr, nothing on stdout).
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -12,8 +14,10 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/Options.h"
-#include "devices/DeviceUrl.h"
+#include "devices/DeviceFactory.h"
+#include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/session/Station.h"
 #include "devices/slicer/SlicerLink.h"
 #include "devices/studies/Study.h"
 
@@ -28,7 +32,8 @@ double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
 int cmdRun(const Args& args) {
     std::string scenarioArg;
     RunParameters params;
-    CalibrationMode calibration = CalibrationMode::Simulate;
+    CalibrationMode studyCalibration = CalibrationMode::Simulate;  // replaced below
+    CalibrationSource calibration = CalibrationSource::simulate();
     std::optional<unsigned long long> seed;
     bool json = false;
     std::string trackerUrl = "sim", robotUrl = "sim", slicerLink;
@@ -38,13 +43,28 @@ int cmdRun(const Args& args) {
                   "Runs one needle placement in the simulated world and reports the contract's metrics\n"
                   "(from the simulator's ground truth).");
         o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
-        o.controller(params, calibration);
+        o.controller(params, studyCalibration);
+        o.custom("--calibration", "C",
+                 "simulate (default: pivot, spin and stage calibration in the\n"
+                 "simulated world first) | ideal (true tool and stage matrix) |\n"
+                 "FILE (a calibration file: docs/calibration-format.md)",
+                 [&calibration](const std::string& v) {
+                     calibration = CalibrationSource::fromText(v);
+                     if (calibration.kind != CalibrationSource::Kind::File) return;
+                     // Read now: a bad file is bad input, refused before anything runs.
+                     Result<CalibrationFile> f = loadCalibrationFile(v);
+                     Result<CalibrationSet> set = f ? f->calibrationSet() : Result<CalibrationSet>(f.error());
+                     if (!set) {
+                         badArgs("--calibration: '" + v + "' is not simulate, ideal or a usable calibration file (" +
+                                 (f ? v + ": " : "") + set.message() + ")");
+                     }
+                 });
         o.seed("--seed", "N", "seed of the simulated world (default: the scenario's)", seed);
         o.flag("--json", "print exactly one JSON object on stdout", json);
         o.custom("--tracker", "URL", "sim (default) or igtl://HOST[:PORT][/TOOL][?mode=poll...]",
-                 [&](const std::string& v) { trackerUrl = parseTrackerUrl(v).text; });
+                 [&](const std::string& v) { trackerUrl = parseDeviceUrl(v, DeviceRole::Tracker).value().text; });
         o.custom("--robot", "URL", "sim (default) or igtl://HOST[:PORT]: a vrcm-sim-server",
-                 [&](const std::string& v) { robotUrl = parseRobotUrl(v).text; });
+                 [&](const std::string& v) { robotUrl = parseDeviceUrl(v, DeviceRole::Robot).value().text; });
         o.custom("--slicer-link", "[HOST:]PORT", "stream the needle, entry/target and status to 3D Slicer",
                  [&](const std::string& v) {
                      slicerLinkConfig(v);  // refuse a malformed [HOST:]PORT now
@@ -60,7 +80,7 @@ int cmdRun(const Args& args) {
         return 2;
     }
 
-    SimulatedRun run;
+    StationRun run;
     try {
         std::unique_ptr<SlicerLink> link;
         std::function<void(const StepEvent&)> onEvent;
@@ -71,8 +91,18 @@ int cmdRun(const Args& args) {
             link->publishPlan(scenario.plan.entryMm, scenario.plan.targetMm);
             onEvent = [&link](const StepEvent& e) { link->publishStep(e); };
         }
-        run = runOnDeviceUrls(scenario, params, calibration, seed, trackerUrl, robotUrl, onEvent);
-    } catch (const std::exception& e) {  // unusable parameters, devices or Slicer port
+        DeviceContext context;
+        context.scenario = scenario;
+        context.seed = seed;
+        std::unique_ptr<DeviceSet> devices = makeDevices(trackerUrl, robotUrl, context).value();
+        StationSetup setup = StationSetup::forScenario(scenario, params);
+        setup.calibration = calibration;
+        setup.seed = seed;
+        setup.requireScenario = &scenario;  // a served simulator must serve this very scenario
+        setup.requireTruth = true;          // the metrics are the simulator's ground truth
+        run = runStation(*devices, setup, onEvent).value();
+        devices->disconnect();
+    } catch (const std::exception& e) {  // unusable parameters, devices, files or Slicer port
         std::fprintf(stderr, "vrcm run: %s\n", e.what());
         return 2;
     }
@@ -98,7 +128,7 @@ int cmdRun(const Args& args) {
     } else {
         std::printf("scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
                     scenario.name.c_str(), toString(r.workflow), toString(r.strategy),
-                    toString(r.heuristic), toString(calibration));
+                    toString(r.heuristic), calibration.name().c_str());
         std::printf("status      %s%s%s\n", toString(r.status), r.message.empty() ? "" : ": ",
                     r.message.c_str());
         std::printf("converged   %s\n", r.converged ? "yes" : "no");
@@ -111,7 +141,7 @@ int cmdRun(const Args& args) {
         std::printf("final       angle error %.3f deg, entry error %.3f mm, target displacement %.3f mm\n",
                     r.finalAngleErrorDeg, r.finalEntryErrorMm, r.finalTargetDisplacementMm);
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
-                    r.simTimeS, run.calibrationSimTimeS, r.computeTimeMs);
+                    r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
     }
     if (r.status != RunStatus::Ok && !r.message.empty() && json)
         std::fprintf(stderr, "vrcm run: %s: %s\n", toString(r.status), r.message.c_str());

@@ -26,43 +26,22 @@ CalibrationSource calibrationSourceFor(CalibrationMode m) {
     return m == CalibrationMode::Simulate ? CalibrationSource::simulate() : CalibrationSource::ideal();
 }
 
-namespace {
-
-SimulatedRun runOn(const Scenario& scenario, const RunParameters& params, CalibrationMode calibration,
-                   std::optional<unsigned long long> seed, const std::string& trackerUrl,
-                   const std::string& robotUrl, const std::function<void(const StepEvent&)>& onEvent,
-                   bool checkScenario) {
+SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
+                          CalibrationMode calibration, std::optional<unsigned long long> seed,
+                          const std::function<void(const StepEvent&)>& onEvent) {
     DeviceContext context;
     context.scenario = scenario;
     context.seed = seed;
-    std::unique_ptr<DeviceSet> devices = makeDevices(trackerUrl, robotUrl, context).value();
+    std::unique_ptr<DeviceSet> devices = makeDevices("sim", "sim", context).value();
     StationSetup setup = StationSetup::forScenario(scenario, params);
     setup.calibration = calibrationSourceFor(calibration);
-    // A simulator in another process must serve this very scenario (in process it is built from it).
-    if (checkScenario) setup.requireScenario = &scenario;
     setup.requireTruth = true;
     setup.seed = seed;
     const StationRun run = runStation(*devices, setup, onEvent).value();
-    devices->disconnect();
     SimulatedRun out;
     out.result = run.result;
     out.calibrationSimTimeS = run.calibration.simTimeS;
     return out;
-}
-
-}  // namespace
-
-SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
-                          CalibrationMode calibration, std::optional<unsigned long long> seed,
-                          const std::function<void(const StepEvent&)>& onEvent) {
-    return runOn(scenario, params, calibration, seed, "sim", "sim", onEvent, false);
-}
-
-SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& params,
-                             CalibrationMode calibration, std::optional<unsigned long long> seed,
-                             const std::string& trackerUrl, const std::string& robotUrl,
-                             const std::function<void(const StepEvent&)>& onEvent) {
-    return runOn(scenario, params, calibration, seed, trackerUrl, robotUrl, onEvent, true);
 }
 
 // ---- statistics ----------------------------------------------------------------------------

@@ -38,16 +38,6 @@ SimulatedRun runSimulated(const Scenario& scenario, const RunParameters& params,
                           CalibrationMode calibration, std::optional<unsigned long long> seed,
                           const std::function<void(const StepEvent&)>& onEvent = {});
 
-// Transitional (issue 9), for `vrcm run` until it builds its devices with
-// devices/DeviceFactory.h and its run with devices/session/Station.h itself: the run on the
-// devices of two URLs ("sim" for both: exactly runSimulated), which must offer ground truth and
-// serve this scenario when they are a simulator (vrcm-sim-server: its world is reset with the
-// seed, the scenario's when absent). Throws the Failure naming the URL or the problem.
-SimulatedRun runOnDeviceUrls(const Scenario& scenario, const RunParameters& params,
-                             CalibrationMode calibration, std::optional<unsigned long long> seed,
-                             const std::string& trackerUrl, const std::string& robotUrl,
-                             const std::function<void(const StepEvent&)>& onEvent = {});
-
 // ---- Monte Carlo ---------------------------------------------------------------------------
 
 struct Statistic {
