@@ -81,6 +81,15 @@ if(TARGET vrcm_cli)
   vrcm_headless_tests(cli cli vrcm_cli)
 endif()
 
+# The client programs do not link the OpenIGTLink servers (devices/igtl/server/).
+foreach(_client vrcm vrcm-planner)
+  if(TARGET ${_client})
+    add_test(NAME devices.${_client}_links_no_server_code
+      COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${_client}>
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_server_code.cmake)
+  endif()
+endforeach()
+
 # The command line's behaviour as a user sees it (exit codes, JSON, errors).
 file(GLOB _cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(_t IN LISTS _cli_tests)

@@ -21,10 +21,11 @@
 #include <thread>
 #include <vector>
 
-#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/server/IgtlPacer.h"
 #include "control/core/Text.h"
 #include "devices/igtl/server/IgtlRobotServer.h"
 #include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/server/ServedSimulation.h"
 #include "devices/igtl/server/IgtlTrackerServer.h"
 #include "devices/igtl/IgtlWire.h"
 #include "devices/files/ScenarioFile.h"

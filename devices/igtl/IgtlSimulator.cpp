@@ -9,10 +9,7 @@
 #include <vector>
 
 #include "control/core/Text.h"
-#include "devices/sim/CalibrationSimulated.h"
 #include "devices/igtl/IgtlWire.h"
-#include "devices/files/ScenarioFile.h"
-#include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm {
 
@@ -215,19 +212,34 @@ Result<WorldCalibration> IgtlSimulatorLink::calibrate(const std::string& mode) {
     cache_.reset();
     if (r.outcome == Outcome::BadCommand) return Error{ErrorKind::BadInput, "SIM_CALIBRATE: " + r.reason};
     if (r.outcome != Outcome::Completed) return Error{ErrorKind::Refused, r.reason};
-    GroupReader g(r.reason);
-    std::vector<double> v;
-    std::string error;
     WorldCalibration c;
-    auto malformed = [&] { return Error{ErrorKind::Fault, "SIM_CALIBRATE reply: " + error}; };
-    if (!g.read("tool", 6, v, error)) return malformed();
+    std::string error;
+    if (!parseCalibration(r.reason, c, error)) return Error{ErrorKind::Fault, "SIM_CALIBRATE reply: " + error};
+    return c;
+}
+
+std::string IgtlSimulatorLink::formatCalibration(const WorldCalibration& c) {
+    return "tool " + shortest(cat({c.tool.tipInSensorMm, c.tool.baseInSensorMm})) + " stage " +
+           shortest(rowMajor(c.stage.matrix)) + " simtime " + shortest(c.simTimeS);
+}
+
+bool IgtlSimulatorLink::parseCalibration(const std::string& text, WorldCalibration& out, std::string& error) {
+    GroupReader g(text);
+    std::vector<double> v;
+    WorldCalibration c;
+    if (!g.read("tool", 6, v, error)) return false;
     c.tool.tipInSensorMm = vec(v, 0);
     c.tool.baseInSensorMm = vec(v, 3);
-    if (!g.read("stage", 9, v, error)) return malformed();
+    if (!g.read("stage", 9, v, error)) return false;
     c.stage.matrix = fromRowMajor(v);
-    if (!g.read("simtime", 1, v, error)) return malformed();
+    if (!g.read("simtime", 1, v, error)) return false;
     c.simTimeS = v[0];
-    return c;
+    if (!g.done()) {
+        error = "trailing words";
+        return false;
+    }
+    out = c;
+    return true;
 }
 
 const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
@@ -270,125 +282,6 @@ double IgtlSimulatorLink::nowS() const {
     const Snapshot& s = snap();
     if (lost_) return s.timeS + std::chrono::duration<double>(SteadyClock::now() - lostAt_).count();
     return s.timeS;
-}
-
-// ---- server side ----------------------------------------------------------------------------
-
-class ServedSimulation::ForwardingTracker : public Tracker {
-public:
-    explicit ForwardingTracker(ServedSimulation& s) : s_(s) {}
-    DeviceState state() const override { return s_.world()->tracker().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return s_.world()->tracker().request(r); }
-    std::string toolName() const override { return s_.world()->tracker().toolName(); }
-    std::optional<TrackerSample> nextSample(double timeoutS) override {
-        return s_.world()->tracker().nextSample(timeoutS);
-    }
-
-private:
-    ServedSimulation& s_;
-};
-
-class ServedSimulation::ForwardingRobot : public Robot {
-public:
-    explicit ForwardingRobot(ServedSimulation& s) : s_(s) {}
-    DeviceState state() const override { return s_.world()->robot().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return s_.world()->robot().request(r); }
-    MotionResult moveStage(const Vector3d& dq) override { return s_.world()->robot().moveStage(dq); }
-    MotionResult rotate(double a, double b) override { return s_.world()->robot().rotate(a, b); }
-    MotionResult insert(double d) override { return s_.world()->robot().insert(d); }
-    // The world is kept alive by the copy of its pointer even if a reset replaces it now.
-    void stop() override { s_.world()->robot().stop(); }
-
-private:
-    ServedSimulation& s_;
-};
-
-ServedSimulation::ServedSimulation(Scenario scenario, unsigned long long seed)
-    : scenario_(std::move(scenario)),
-      hash_(scenarioHash(scenarioToJson(scenario_))),
-      seed_(seed),
-      tracker_(std::make_unique<ForwardingTracker>(*this)),
-      robot_(std::make_unique<ForwardingRobot>(*this)) {
-    reset(seed);
-}
-
-ServedSimulation::~ServedSimulation() = default;
-
-Tracker& ServedSimulation::tracker() { return *tracker_; }
-Robot& ServedSimulation::robot() { return *robot_; }
-
-std::shared_ptr<SimulatedWorld> ServedSimulation::world() const {
-    std::lock_guard<std::mutex> lk(mu_);
-    return world_;
-}
-
-void ServedSimulation::reset(unsigned long long seed) {
-    auto w = std::make_shared<SimulatedWorld>(scenario_, seed);
-    w->connectAndEnable();
-    std::lock_guard<std::mutex> lk(mu_);
-    world_ = std::move(w);
-    seed_ = seed;
-}
-
-std::string ServedSimulation::helloDetails(const std::string& pace) const {
-    std::string name = scenario_.name.empty() ? "unnamed" : scenario_.name;
-    for (char& c : name)
-        if (c == ' ' || c == '\t' || c == '=') c = '_';
-    return "scenario=" + name + " scenario_hash=" + hash_ + " seed=" + std::to_string(seed_) +
-           " pace=" + pace;
-}
-
-Reply ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
-    if (c.verb == Verb::SimReset) {
-        unsigned long long seed = seed_;
-        if (!c.text.empty()) {
-            errno = 0;
-            char* end = nullptr;
-            seed = std::strtoull(c.text.c_str(), &end, 10);
-            if (errno == ERANGE || !end || *end != '\0') {
-                return Reply{Outcome::BadCommand, std::nullopt,
-                              "SIM_RESET: seed '" + c.text + "' is out of range"};
-            }
-        }
-        reset(seed);
-        const double now = world()->clock().nowS();
-        if (pacer) pacer->reanchor(now);
-        return Reply{Outcome::Completed, now, "seed=" + std::to_string(seed)};
-    }
-    const std::shared_ptr<SimulatedWorld> w = world();
-    if (c.verb == Verb::SimTruth) {
-        IgtlSimulatorLink::Snapshot s;
-        s.sensorToTracker = w->sensorToTracker();
-        s.rcmToTracker = w->rcmToTracker();
-        s.tip = w->tipInTracker();
-        s.base = w->baseInTracker();
-        s.axis = w->axisInTracker();
-        s.joints = w->joints();
-        s.stage = w->stageMatrix();
-        s.tool = w->trueTool();
-        return Reply{Outcome::Completed, w->clock().nowS(), IgtlSimulatorLink::formatSnapshot(s)};
-    }
-    if (c.verb != Verb::SimCalibrate) {
-        return Reply{Outcome::BadCommand, std::nullopt,
-                      std::string(robotproto::verbName(c.verb)) + " is not a simulator command"};
-    }
-    const double t0 = w->clock().nowS();
-    CalibrationSet cal;
-    if (c.text == "simulate") {
-        const CalibrationRun rep = runSimulatedCalibrations(*w);
-        // The calibrations took simulated time at once; played in real time, the world
-        // continues from their end now (they happened "before", as at a real station).
-        if (pacer) pacer->reanchor(w->clock().nowS());
-        if (!rep.ok()) return Reply{Outcome::Refused, w->clock().nowS(), rep.status.message()};
-        cal = rep.calibration;
-    } else {
-        cal = idealCalibrations(*w);
-    }
-    const std::string text = "tool " +
-                             shortest(cat({cal.tool.tipInSensorMm, cal.tool.baseInSensorMm})) +
-                             " stage " + shortest(rowMajor(cal.stage.matrix)) + " simtime " +
-                             shortest(w->clock().nowS() - t0);
-    return Reply{Outcome::Completed, w->clock().nowS(), text};
 }
 
 }  // namespace vrcm

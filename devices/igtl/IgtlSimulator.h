@@ -21,7 +21,6 @@
 #include "devices/Clock.h"
 #include "devices/DeviceSet.h"
 #include "devices/GroundTruth.h"
-#include "devices/igtl/IgtlPacer.h"
 #include "devices/igtl/IgtlRobot.h"
 #include "devices/igtl/IgtlRobotProtocol.h"
 #include "devices/igtl/IgtlSocket.h"
@@ -88,9 +87,12 @@ public:
         Matrix3d stage = Matrix3d::Identity();
         ToolCalibration tool;
     };
-    // Text forms used on the wire (server and client share them).
+    // Text forms used on the wire (server and client share them): SIM_TRUTH's snapshot and
+    // SIM_CALIBRATE's "tool 6 stage 9 simtime 1".
     static std::string formatSnapshot(const Snapshot& s);
     static bool parseSnapshot(const std::string& text, Snapshot& out, std::string& error);
+    static std::string formatCalibration(const WorldCalibration& c);
+    static bool parseCalibration(const std::string& text, WorldCalibration& out, std::string& error);
 
 private:
     const Snapshot& snap() const;
@@ -103,41 +105,6 @@ private:
     mutable bool lost_ = false;
     mutable SteadyClock::time_point lostAt_{};
     mutable std::string lastError_;
-};
-
-class SimulatedWorld;
-
-// The server side (vrcm-sim-server): a scenario's world that SIM_RESET replaces, its Tracker
-// and Robot faces (they forward to the current world, so the servers keep one device each),
-// and the handler of the SIM_* verbs. Every call but Robot::stop() must be made with the
-// servers' world mutex held (IgtlTrackerServer / IgtlRobotServer do so); stop() is safe from
-// any thread. A new world is connected and enabled at once, as `vrcm run` does in process.
-class ServedSimulation {
-public:
-    ServedSimulation(Scenario scenario, unsigned long long seed);
-    ~ServedSimulation();
-    Tracker& tracker();
-    Robot& robot();
-    std::shared_ptr<SimulatedWorld> world() const;
-    const Scenario& scenario() const { return scenario_; }
-    unsigned long long seed() const { return seed_; }
-    // "scenario=... scenario_hash=... seed=... pace=..." for the HELLO answer.
-    std::string helloDetails(const std::string& pace) const;
-    // SIM_RESET, SIM_TRUTH, SIM_CALIBRATE. With a pacer, a reset re-anchors it.
-    robotproto::Reply handle(const robotproto::Command& c, DevicePacer* pacer = nullptr);
-
-private:
-    class ForwardingTracker;
-    class ForwardingRobot;
-    void reset(unsigned long long seed);
-
-    Scenario scenario_;
-    std::string hash_;
-    unsigned long long seed_;
-    mutable std::mutex mu_;  // guards world_ (the pointer), for stop() from any thread
-    std::shared_ptr<SimulatedWorld> world_;
-    std::unique_ptr<ForwardingTracker> tracker_;
-    std::unique_ptr<ForwardingRobot> robot_;
 };
 
 }  // namespace vrcm

@@ -78,6 +78,11 @@ std::shared_ptr<SimulatedWorld> Simulation::world() const {
     return world_;
 }
 
+unsigned long long Simulation::seed() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return seed_;
+}
+
 SimulatorInfo Simulation::info() const {
     SimulatorInfo i;
     i.scenario = scenario_.name;

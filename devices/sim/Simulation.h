@@ -35,6 +35,8 @@ public:
     Tracker& tracker();
     Robot& robot();
     const Scenario& scenario() const { return scenario_; }
+    // The present world's seed.
+    unsigned long long seed() const;
     // The present world (for tests and tools that need the simulator's own calls, e.g. the
     // divot point of a pivot motion).
     std::shared_ptr<SimulatedWorld> world() const;

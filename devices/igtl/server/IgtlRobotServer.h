@@ -13,7 +13,7 @@
 #include <string>
 #include <thread>
 
-#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/server/IgtlPacer.h"
 #include "devices/igtl/IgtlRobotProtocol.h"
 #include "devices/igtl/IgtlSocket.h"
 #include "devices/Robot.h"

@@ -22,7 +22,7 @@
 #include <string>
 #include <thread>
 
-#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/server/IgtlPacer.h"
 #include "devices/igtl/IgtlSocket.h"
 #include "devices/Tracker.h"
 

@@ -7,6 +7,7 @@
 #include "devices/sim/CalibrationSimulated.h"
 #include "devices/igtl/server/IgtlRobotServer.h"
 #include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/server/ServedSimulation.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 
@@ -173,4 +174,29 @@ TEST(IgtlSimulatorLink, HelloAndSnapshotTextAreStrict) {
     EXPECT_EQ(snap.tip, good.tip);
     EXPECT_FALSE(IgtlSimulatorLink::parseSnapshot(text + " extra", snap, err));
     EXPECT_EQ(err, "trailing words");
+}
+
+// SIM_RESET gives a world ready to move, whatever the last one came to (stopped, faulted).
+TEST(ServedSimulation, AResetWorldIsConnectedAndEnabledAndKeepsItsFaces) {
+    ServedSimulation sim(loadScenario("default"), 5);
+    Robot& robot = sim.robot();
+    EXPECT_EQ(robot.state(), DeviceState::Enabled);
+    EXPECT_EQ(sim.tracker().state(), DeviceState::Enabled);
+    robot.request(DeviceRequest::Fault);
+    const auto before = sim.world();
+    const robotproto::Reply r = sim.handle(robotproto::Command{robotproto::Verb::SimReset, {}, "6"});
+    EXPECT_EQ(r.outcome, robotproto::Outcome::Completed);
+    EXPECT_EQ(r.reason, "seed=6");
+    EXPECT_NE(sim.world(), before);
+    EXPECT_EQ(&sim.robot(), &robot);
+    EXPECT_EQ(robot.state(), DeviceState::Enabled);
+    EXPECT_EQ(sim.seed(), 6u);
+    EXPECT_NE(sim.helloDetails("lockstep").find("seed=6 pace=lockstep"), std::string::npos);
+    EXPECT_TRUE(robot.rotate(1.0, 0.0).ok());
+    robot.stop();
+    sim.handle(robotproto::Command{robotproto::Verb::SimReset, {}, ""});
+    EXPECT_EQ(sim.seed(), 6u);  // the last seed again
+    EXPECT_EQ(robot.state(), DeviceState::Enabled);
+    const robotproto::Reply bad = sim.handle(robotproto::Command{robotproto::Verb::SimReset, {}, "99999999999999999999"});
+    EXPECT_EQ(bad.outcome, robotproto::Outcome::BadCommand);
 }

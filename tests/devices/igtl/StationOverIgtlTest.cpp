@@ -9,6 +9,7 @@
 #include "devices/DeviceFactory.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/server/ServedSimulation.h"
 #include "devices/igtl/server/IgtlRobotServer.h"
 #include "devices/igtl/server/IgtlTrackerServer.h"
 #include "devices/session/Station.h"

@@ -1,4 +1,4 @@
-#include "devices/igtl/IgtlPacer.h"
+#include "devices/igtl/server/IgtlPacer.h"
 
 #include <chrono>
 
