@@ -115,7 +115,7 @@ int cmdScenario(const Args& args) {
                 const Initial in = initialFigures(s);
                 std::printf("%-14s tracker %-12s initial angle %5.1f deg, target displacement %6.1f mm\n",
                             n.c_str(), s.tracker.preset.c_str(), in.angleDeg, in.displacementMm);
-            } catch (const ScenarioError& e) {
+            } catch (const Failure& e) {
                 std::printf("%-14s (invalid: %s)\n", n.c_str(), e.what());
             }
         }
@@ -124,7 +124,7 @@ int cmdScenario(const Args& args) {
     Scenario s;
     try {
         s = loadScenario(which);
-    } catch (const ScenarioError& e) {
+    } catch (const Failure& e) {
         return bad(e.what());
     }
     if (sub == "show") {

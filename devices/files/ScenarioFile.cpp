@@ -62,7 +62,7 @@ public:
         : j_(j), path_(std::move(path)), origin_(origin) {}
 
     [[noreturn]] void fail(const std::string& what) const {
-        throw ScenarioError(origin_ + ": " + (path_.empty() ? std::string("(top level)") : path_) +
+        throw Failure(ErrorKind::BadInput, origin_ + ": " + (path_.empty() ? std::string("(top level)") : path_) +
                             ": " + what);
     }
 
@@ -440,13 +440,13 @@ Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
         std::string what = e.what();
         const std::size_t pos = what.find("error while parsing");
         if (pos != std::string::npos) what = what.substr(pos);
-        throw ScenarioError(origin + ": malformed JSON at " + locate(jsonText, e.byte) + ": " + what);
+        throw Failure(ErrorKind::BadInput, origin + ": malformed JSON at " + locate(jsonText, e.byte) + ": " + what);
     } catch (const nlohmann::json::exception& e) {
         // e.g. out_of_range 406: a number too large for a double.
         std::string what = e.what();
         const std::size_t pos = what.find("] ");
         if (pos != std::string::npos) what = what.substr(pos + 2);
-        throw ScenarioError(origin + ": malformed JSON: " + what);
+        throw Failure(ErrorKind::BadInput, origin + ": malformed JSON: " + what);
     }
     Scenario s;
     const Reader top(j, "", origin);
@@ -481,16 +481,16 @@ Scenario loadScenario(const std::string& nameOrPath) {
         if (!fs::is_regular_file(path, ec)) {
             std::string list;
             for (const auto& n : builtinScenarioNames()) list += (list.empty() ? "" : ", ") + n;
-            throw ScenarioError("scenario '" + nameOrPath +
+            throw Failure(ErrorKind::BadInput, "scenario '" + nameOrPath +
                                 "': no such file and no built-in scenario of that name (built-in: " +
                                 list + ")");
         }
     }
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw ScenarioError(path.string() + ": cannot open file");
+    if (!in) throw Failure(ErrorKind::Io, path.string() + ": cannot open file");
     std::ostringstream text;
     text << in.rdbuf();
-    if (in.bad()) throw ScenarioError(path.string() + ": read error");
+    if (in.bad()) throw Failure(ErrorKind::Io, path.string() + ": read error");
     return parseScenario(text.str(), path.string());
 }
 

@@ -1,19 +1,15 @@
 #pragma once
 // Reading and writing scenario files (../shared/contract.md, "Scenario file"). Strict: unknown
 // keys, wrong types, NaN, degenerate geometry and out-of-range starts are refused with a
-// ScenarioError whose message names the field, e.g. "robot.stage.axes[2]: axes are coplanar".
-#include <stdexcept>
+// Failure (control/core/Error.h) of kind BadInput whose message names the field, e.g.
+// "robot.stage.axes[2]: axes are coplanar"; a file that cannot be read is an Io Failure.
 #include <string>
 #include <vector>
 
+#include "control/core/Error.h"
 #include "devices/files/Scenario.h"
 
 namespace vrcm {
-
-class ScenarioError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
 
 // Parses scenario JSON text. `origin` (a file name) prefixes messages.
 Scenario parseScenario(const std::string& jsonText, const std::string& origin = "scenario");

@@ -142,19 +142,19 @@ std::optional<Reply> IgtlRobotClient::transact(const Command& c) {
 }
 
 void IgtlRobotClient::handle(const IgtlMessage& m) {
-    // Called by the reader with mu_ NOT held. Throws IgtlError for anything unexpected.
+    // Called by the reader with mu_ NOT held. Throws a Protocol Failure for anything unexpected.
     if (m.type == "STRING") {
         const auto id = robotproto::idFrom(m.deviceName, "ACK_");
-        if (!id) throw IgtlError("unexpected STRING '" + m.deviceName + "' from the robot");
+        if (!id) throw Failure(ErrorKind::Protocol, "unexpected STRING '" + m.deviceName + "' from the robot");
         const std::string text = stringOf(m);
         std::lock_guard<std::mutex> lk(mu_);
         auto it = pending_.find(*id);
         if (it == pending_.end() || it->second.acked) {
-            throw IgtlError("robot acknowledged CMD_" + std::to_string(*id) +
+            throw Failure(ErrorKind::Protocol, "robot acknowledged CMD_" + std::to_string(*id) +
                             ", which is not pending");
         }
         if (text != it->second.text) {
-            throw IgtlError("robot acknowledged CMD_" + std::to_string(*id) + " as '" + text +
+            throw Failure(ErrorKind::Protocol, "robot acknowledged CMD_" + std::to_string(*id) + " as '" + text +
                             "' but it was '" + it->second.text + "'");
         }
         it->second.acked = true;
@@ -179,12 +179,12 @@ void IgtlRobotClient::handle(const IgtlMessage& m) {
             return;
         }
         const auto id = robotproto::idFrom(m.deviceName, "RES_");
-        if (!id) throw IgtlError("unexpected STATUS '" + m.deviceName + "' from the robot");
+        if (!id) throw Failure(ErrorKind::Protocol, "unexpected STATUS '" + m.deviceName + "' from the robot");
         const Reply r = robotproto::decodeReply(st);
         std::lock_guard<std::mutex> lk(mu_);
         auto it = pending_.find(*id);
         if (it == pending_.end() || !it->second.acked || it->second.done) {
-            throw IgtlError("robot reported the end of CMD_" + std::to_string(*id) +
+            throw Failure(ErrorKind::Protocol, "robot reported the end of CMD_" + std::to_string(*id) +
                             ", which is not awaiting a result");
         }
         if (it->second.detached) {
@@ -196,7 +196,7 @@ void IgtlRobotClient::handle(const IgtlMessage& m) {
         cv_.notify_all();
         return;
     }
-    throw IgtlError("unexpected " + m.type + " '" + m.deviceName + "' from the robot");
+    throw Failure(ErrorKind::Protocol, "unexpected " + m.type + " '" + m.deviceName + "' from the robot");
 }
 
 void IgtlRobotClient::readerLoop() {

@@ -39,7 +39,7 @@ void splitTimeAndReason(const std::string& text, std::optional<double>& t, std::
     const std::size_t sp = text.find(' ');
     const std::string num = text.substr(2, sp == std::string::npos ? std::string::npos : sp - 2);
     double v = 0.0;
-    if (!parseNumber(num, v)) throw IgtlError("malformed time '" + num + "' in robot reply");
+    if (!parseNumber(num, v)) throw Failure(ErrorKind::Protocol, "malformed time '" + num + "' in robot reply");
     t = v;
     reason = sp == std::string::npos ? std::string() : text.substr(sp + 1);
 }
@@ -230,9 +230,9 @@ IgtlStatus encodeReply(const Reply& r) {
 Reply decodeReply(const IgtlStatus& s) {
     Reply r;
     const auto o = outcomeFromName(s.errorName);
-    if (!o) throw IgtlError("robot reply with unknown outcome '" + s.errorName + "'");
+    if (!o) throw Failure(ErrorKind::Protocol, "robot reply with unknown outcome '" + s.errorName + "'");
     if (statusCodeFor(*o) != s.code) {
-        throw IgtlError("robot reply '" + s.errorName + "' with inconsistent status code " +
+        throw Failure(ErrorKind::Protocol, "robot reply '" + s.errorName + "' with inconsistent status code " +
                         std::to_string(s.code));
     }
     r.outcome = *o;
@@ -258,7 +258,7 @@ IgtlStatus encodeState(const StateReport& s) {
 
 StateReport decodeState(const IgtlStatus& s) {
     const auto d = stateFromName(s.errorName);
-    if (!d) throw IgtlError("robot STATE report with unknown state '" + s.errorName + "'");
+    if (!d) throw Failure(ErrorKind::Protocol, "robot STATE report with unknown state '" + s.errorName + "'");
     return StateReport{*d, s.text};
 }
 

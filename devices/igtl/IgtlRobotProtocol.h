@@ -61,7 +61,7 @@ struct Reply {
     std::string reason;                 // human-readable; empty when completed
 };
 IgtlStatus encodeReply(const Reply& r);
-// Throws IgtlError when the STATUS is not a well-formed result.
+// Throws a Protocol Failure when the STATUS is not a well-formed reply.
 Reply decodeReply(const IgtlStatus& s);
 
 struct StateReport {
@@ -69,7 +69,7 @@ struct StateReport {
     std::string reason;
 };
 IgtlStatus encodeState(const StateReport& s);
-StateReport decodeState(const IgtlStatus& s);  // throws IgtlError
+StateReport decodeState(const IgtlStatus& s);  // throws a Protocol Failure
 std::optional<DeviceState> stateFromName(const std::string& s);
 
 }  // namespace robotproto

@@ -38,7 +38,7 @@ short pollUntil(int fd, short events, Deadline deadline) {
 }
 
 sockaddr_in resolveIpv4(const std::string& host, int port) {
-    if (port < 0 || port > 65535) throw NetError("port " + std::to_string(port) + " is out of range");
+    if (port < 0 || port > 65535) throw Failure(ErrorKind::Network, "port " + std::to_string(port) + " is out of range");
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_port = htons(static_cast<uint16_t>(port));
@@ -49,7 +49,7 @@ sockaddr_in resolveIpv4(const std::string& host, int port) {
     addrinfo* res = nullptr;
     const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &res);
     if (rc != 0 || res == nullptr) {
-        throw NetError("cannot resolve host '" + host + "': " + ::gai_strerror(rc));
+        throw Failure(ErrorKind::Network, "cannot resolve host '" + host + "': " + ::gai_strerror(rc));
     }
     addr.sin_addr = reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr;
     ::freeaddrinfo(res);
@@ -111,24 +111,24 @@ TcpConnection TcpConnection::connect(const std::string& host, int port, double t
     sockaddr_in addr{};
     try {
         addr = resolveIpv4(host, port);
-    } catch (const NetError& e) {
-        throw NetError("cannot connect to " + where + ": " + e.what());
+    } catch (const Failure& e) {
+        throw Failure(ErrorKind::Network, "cannot connect to " + where + ": " + e.what());
     }
     const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) throw NetError("cannot create a socket: " + errnoText(errno));
+    if (fd < 0) throw Failure(ErrorKind::Network, "cannot create a socket: " + errnoText(errno));
     setNonBlocking(fd);
     const Deadline deadline = deadlineIn(timeoutS);
     int rc = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
     if (rc != 0 && errno != EINPROGRESS) {
         const int e = errno;
         ::close(fd);
-        throw NetError("cannot connect to " + where + ": " + errnoText(e));
+        throw Failure(ErrorKind::Network, "cannot connect to " + where + ": " + errnoText(e));
     }
     if (rc != 0) {
         const short ev = pollUntil(fd, POLLOUT, deadline);
         if (ev == 0) {
             ::close(fd);
-            throw NetError("cannot connect to " + where + ": no answer within " +
+            throw Failure(ErrorKind::Network, "cannot connect to " + where + ": no answer within " +
                            std::to_string(timeoutS) + " s");
         }
         int err = 0;
@@ -136,14 +136,14 @@ TcpConnection TcpConnection::connect(const std::string& host, int port, double t
         ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len);
         if (err != 0) {
             ::close(fd);
-            throw NetError("cannot connect to " + where + ": " + errnoText(err));
+            throw Failure(ErrorKind::Network, "cannot connect to " + where + ": " + errnoText(err));
         }
     }
     return TcpConnection(fd, endpointText(addr));
 }
 
 void TcpConnection::sendAll(const void* data, std::size_t n, Deadline deadline) {
-    if (fd_ < 0) throw NetError("send on a closed connection");
+    if (fd_ < 0) throw Failure(ErrorKind::Network, "send on a closed connection");
     const auto* p = static_cast<const unsigned char*>(data);
     std::size_t sent = 0;
     while (sent < n) {
@@ -155,11 +155,11 @@ void TcpConnection::sendAll(const void* data, std::size_t n, Deadline deadline) 
         if (r < 0 && errno == EINTR) continue;
         if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
             const short ev = pollUntil(fd_, POLLOUT, deadline);
-            if (ev == 0) throw NetError("send to " + peer_ + " timed out (peer not reading)");
-            if (ev & (POLLERR | POLLNVAL)) throw NetError("send to " + peer_ + " failed");
+            if (ev == 0) throw Failure(ErrorKind::Network, "send to " + peer_ + " timed out (peer not reading)");
+            if (ev & (POLLERR | POLLNVAL)) throw Failure(ErrorKind::Network, "send to " + peer_ + " failed");
             continue;
         }
-        throw NetError("send to " + peer_ + " failed: " + errnoText(errno));
+        throw Failure(ErrorKind::Network, "send to " + peer_ + " failed: " + errnoText(errno));
     }
 }
 
@@ -229,22 +229,22 @@ TcpListener TcpListener::bind(const std::string& host, int port) {
     sockaddr_in addr{};
     try {
         addr = resolveIpv4(host, port);
-    } catch (const NetError& e) {
-        throw NetError("cannot listen on " + where + ": " + e.what());
+    } catch (const Failure& e) {
+        throw Failure(ErrorKind::Network, "cannot listen on " + where + ": " + e.what());
     }
     const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) throw NetError("cannot create a socket: " + errnoText(errno));
+    if (fd < 0) throw Failure(ErrorKind::Network, "cannot create a socket: " + errnoText(errno));
     int one = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
     if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
         const int e = errno;
         ::close(fd);
-        throw NetError("cannot listen on " + where + ": " + errnoText(e));
+        throw Failure(ErrorKind::Network, "cannot listen on " + where + ": " + errnoText(e));
     }
     if (::listen(fd, 8) != 0) {
         const int e = errno;
         ::close(fd);
-        throw NetError("cannot listen on " + where + ": " + errnoText(e));
+        throw Failure(ErrorKind::Network, "cannot listen on " + where + ": " + errnoText(e));
     }
     setNonBlocking(fd);
     sockaddr_in bound{};

@@ -3,19 +3,16 @@
 // deadline (poll-based), and a listener bound to ONE address (127.0.0.1 unless told
 // otherwise; port 0 picks a free port). The OpenIGTLink library's own sockets bind every
 // address and block without bound, so the library does the message codec and this does the
-// bytes. Nothing here throws on a peer's behaviour except NetError with a readable message.
+// bytes. Nothing here throws on a peer's behaviour except a Failure of kind Network
+// (control/core/Error.h) with a readable message.
 #include <chrono>
 #include <cstddef>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
-namespace vrcm {
+#include "control/core/Error.h"
 
-class NetError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
+namespace vrcm {
 
 using SteadyClock = std::chrono::steady_clock;
 using Deadline = SteadyClock::time_point;
@@ -40,7 +37,7 @@ public:
     bool isOpen() const { return fd_ >= 0; }
     const std::string& peer() const { return peer_; }
 
-    // Sends every byte before the deadline or throws NetError (peer gone, timeout).
+    // Sends every byte before the deadline or throws a Network Failure (peer gone, timeout).
     void sendAll(const void* data, std::size_t n, Deadline deadline);
     // Reads exactly n bytes. Ok: all read. Timeout: deadline passed (got says how many came).
     // Closed: the peer closed the stream (got says how many came before).

@@ -195,7 +195,7 @@ void IgtlTrackerClient::stopReader() {
 
 bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) {
     if (!isKnownIgtlType(m.type)) {
-        throw IgtlError("unknown message type '" + m.type + "' (device '" + m.deviceName +
+        throw Failure(ErrorKind::Protocol, "unknown message type '" + m.type + "' (device '" + m.deviceName +
                         "'): not OpenIGTLink, closing the connection");
     }
     bool ours = false;
@@ -204,14 +204,14 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
     std::string contentError;
     if (m.type == "TRANSFORM" && m.deviceName == cfg_.toolName) {
         if (m.content.size() != 48) {
-            throw IgtlError("TRANSFORM '" + m.deviceName + "': content is " +
+            throw Failure(ErrorKind::Protocol, "TRANSFORM '" + m.deviceName + "': content is " +
                             std::to_string(m.content.size()) + " bytes, a TRANSFORM has 48");
         }
         ours = true;
         if (status == ToolStatus::Ok) {
             try {
                 pose = transformOf(m);
-            } catch (const IgtlError& e) {
+            } catch (const Failure& e) {
                 contentError = e.what();
                 status = ToolStatus::Invalid;
             }
@@ -219,7 +219,7 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
     } else if (m.type == "TDATA") {
         // Framing errors in TDATA (size not a multiple of 70) close the connection.
         if (m.content.size() % 70 != 0) {
-            throw IgtlError("TDATA '" + m.deviceName + "': content is not whole 70-byte elements");
+            throw Failure(ErrorKind::Protocol, "TDATA '" + m.deviceName + "': content is not whole 70-byte elements");
         }
         for (const auto& e : trackingDataOf(m)) {
             if (e.name != cfg_.toolName) continue;

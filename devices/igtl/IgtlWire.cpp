@@ -36,18 +36,18 @@ std::string nameField(const char* p, std::size_t n, const char* what, bool mustB
     for (std::size_t i = 0; i < len; ++i) {
         const unsigned char c = static_cast<unsigned char>(p[i]);
         if (c < 0x20 || c > 0x7e) {
-            throw IgtlError(std::string("malformed OpenIGTLink header: ") + what +
+            throw Failure(ErrorKind::Protocol, std::string("malformed OpenIGTLink header: ") + what +
                             " contains a non-printable byte");
         }
     }
     for (std::size_t i = len; i < n; ++i) {
         if (p[i] != '\0') {
-            throw IgtlError(std::string("malformed OpenIGTLink header: ") + what +
+            throw Failure(ErrorKind::Protocol, std::string("malformed OpenIGTLink header: ") + what +
                             " has bytes after its terminating NUL");
         }
     }
     if (mustBeNonEmpty && len == 0) {
-        throw IgtlError(std::string("malformed OpenIGTLink header: empty ") + what);
+        throw Failure(ErrorKind::Protocol, std::string("malformed OpenIGTLink header: empty ") + what);
     }
     return std::string(p, len);
 }
@@ -89,7 +89,7 @@ std::vector<std::uint8_t> packedContent(igtl::MessageBase* msg) {
 IgtlMessage withContent(const char* type, const std::string& device,
                         std::vector<std::uint8_t> content) {
     if (device.size() > 20) {
-        throw IgtlError("device name '" + device + "' is longer than 20 characters");
+        throw Failure(ErrorKind::Protocol, "device name '" + device + "' is longer than 20 characters");
     }
     IgtlMessage m;
     m.type = type;
@@ -99,7 +99,7 @@ IgtlMessage withContent(const char* type, const std::string& device,
 }
 
 void requireType(const IgtlMessage& m, const char* type) {
-    if (m.type != type) throw IgtlError("expected a " + std::string(type) + ", got " + quoted(m));
+    if (m.type != type) throw Failure(ErrorKind::Protocol, "expected a " + std::string(type) + ", got " + quoted(m));
 }
 
 // Converts 12 wire floats (rotation column-major, then translation) into a rigid pose.
@@ -107,14 +107,14 @@ void requireType(const IgtlMessage& m, const char* type) {
 // rotation within float tolerance (or not finite) is refused.
 Pose poseFromFloats(const igtl_float32 f[12], const std::string& what) {
     for (int i = 0; i < 12; ++i) {
-        if (!std::isfinite(f[i])) throw IgtlError(what + ": non-finite matrix element");
+        if (!std::isfinite(f[i])) throw Failure(ErrorKind::Protocol, what + ": non-finite matrix element");
     }
     Matrix3d r;
     for (int c = 0; c < 3; ++c)
         for (int row = 0; row < 3; ++row) r(row, c) = f[c * 3 + row];
     const Matrix3d gram = r.transpose() * r - Matrix3d::Identity();
     if (gram.cwiseAbs().maxCoeff() > 1e-3 || r.determinant() < 0.0) {
-        throw IgtlError(what + ": the rotation part is not a rotation matrix");
+        throw Failure(ErrorKind::Protocol, what + ": the rotation part is not a rotation matrix");
     }
     Eigen::JacobiSVD<Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Matrix3d proper = svd.matrixU() * svd.matrixV().transpose();
@@ -163,7 +163,7 @@ IgtlHeaderInfo decodeIgtlHeader(const std::uint8_t* bytes, std::uint64_t maxBody
     IgtlHeaderInfo info;
     info.version = h.version;
     if (h.version != 1 && h.version != 2) {
-        throw IgtlError("malformed OpenIGTLink header: unsupported header version " +
+        throw Failure(ErrorKind::Protocol, "malformed OpenIGTLink header: unsupported header version " +
                         std::to_string(h.version) + " (1 or 2 expected)");
     }
     info.type = nameField(h.name, IGTL_HEADER_TYPE_SIZE, "message type", true);
@@ -173,7 +173,7 @@ IgtlHeaderInfo decodeIgtlHeader(const std::uint8_t* bytes, std::uint64_t maxBody
     info.bodySize = h.body_size;
     info.crc = h.crc;
     if (info.bodySize > maxBody) {
-        throw IgtlError(info.type + " '" + info.deviceName + "': body size " +
+        throw Failure(ErrorKind::Protocol, info.type + " '" + info.deviceName + "': body size " +
                         std::to_string(info.bodySize) + " bytes exceeds the limit of " +
                         std::to_string(maxBody) + " bytes");
     }
@@ -188,7 +188,7 @@ IgtlMessage decodeIgtlBody(const IgtlHeaderInfo& h, std::vector<std::uint8_t> bo
     m.timeSec = h.timeSec;
     m.timeFrac = h.timeFrac;
     if (crcOf(body.data(), body.size()) != h.crc) {
-        throw IgtlError(quoted(m) + ": CRC mismatch (the body is corrupt)");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": CRC mismatch (the body is corrupt)");
     }
     if (h.version == 1) {
         m.content = std::move(body);
@@ -197,7 +197,7 @@ IgtlMessage decodeIgtlBody(const IgtlHeaderInfo& h, std::vector<std::uint8_t> bo
     // Header version 2: extended header, content, metadata header, metadata.
     const std::size_t n = body.size();
     if (n < kIgtlExtendedHeaderSize) {
-        throw IgtlError(quoted(m) + ": body too short for the version-2 extended header");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": body too short for the version-2 extended header");
     }
     const std::uint8_t* b = body.data();
     const std::size_t extSize = getU16(b);
@@ -205,23 +205,23 @@ IgtlMessage decodeIgtlBody(const IgtlHeaderInfo& h, std::vector<std::uint8_t> bo
     const std::size_t mdSize = getU32(b + 4);
     m.messageId = getU32(b + 8);
     if (extSize < kIgtlExtendedHeaderSize || extSize > n) {
-        throw IgtlError(quoted(m) + ": extended header size " + std::to_string(extSize) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": extended header size " + std::to_string(extSize) +
                         " is invalid");
     }
     if (mdHeaderSize + mdSize > n - extSize) {
-        throw IgtlError(quoted(m) + ": metadata sizes exceed the body");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata sizes exceed the body");
     }
     const std::size_t contentSize = n - extSize - mdHeaderSize - mdSize;
     m.content.assign(b + extSize, b + extSize + contentSize);
     if (mdHeaderSize == 0) {
-        if (mdSize != 0) throw IgtlError(quoted(m) + ": metadata without a metadata header");
+        if (mdSize != 0) throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata without a metadata header");
         return m;
     }
     const std::uint8_t* mh = b + extSize + contentSize;
-    if (mdHeaderSize < 2) throw IgtlError(quoted(m) + ": metadata header too short");
+    if (mdHeaderSize < 2) throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata header too short");
     const std::size_t count = getU16(mh);
     if (2 + 8 * count != mdHeaderSize) {
-        throw IgtlError(quoted(m) + ": metadata index count " + std::to_string(count) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata index count " + std::to_string(count) +
                         " does not match the metadata header size");
     }
     const std::uint8_t* md = mh + mdHeaderSize;
@@ -231,7 +231,7 @@ IgtlMessage decodeIgtlBody(const IgtlHeaderInfo& h, std::vector<std::uint8_t> bo
         const std::size_t keySize = getU16(e);
         const std::size_t valueSize = getU32(e + 4);
         if (keySize + valueSize > mdSize - used) {
-            throw IgtlError(quoted(m) + ": metadata entry " + std::to_string(i) +
+            throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata entry " + std::to_string(i) +
                             " exceeds the metadata size");
         }
         std::string key(reinterpret_cast<const char*>(md + used), keySize);
@@ -240,16 +240,16 @@ IgtlMessage decodeIgtlBody(const IgtlHeaderInfo& h, std::vector<std::uint8_t> bo
         used += valueSize;
         m.metadata[key] = value;
     }
-    if (used != mdSize) throw IgtlError(quoted(m) + ": metadata size does not match its entries");
+    if (used != mdSize) throw Failure(ErrorKind::Protocol, quoted(m) + ": metadata size does not match its entries");
     return m;
 }
 
 std::vector<std::uint8_t> encodeIgtl(const IgtlMessage& m) {
     if (m.type.empty() || m.type.size() > IGTL_HEADER_TYPE_SIZE) {
-        throw IgtlError("message type '" + m.type + "' must have 1 to 12 characters");
+        throw Failure(ErrorKind::Protocol, "message type '" + m.type + "' must have 1 to 12 characters");
     }
     if (m.deviceName.size() > IGTL_HEADER_NAME_SIZE) {
-        throw IgtlError("device name '" + m.deviceName + "' is longer than 20 characters");
+        throw Failure(ErrorKind::Protocol, "device name '" + m.deviceName + "' is longer than 20 characters");
     }
     std::vector<std::uint8_t> body;
     if (m.headerVersion == 1) {
@@ -257,7 +257,7 @@ std::vector<std::uint8_t> encodeIgtl(const IgtlMessage& m) {
     } else if (m.headerVersion == 2) {
         std::uint32_t mdSize = 0;
         for (const auto& [k, v] : m.metadata) {
-            if (k.size() > 0xffff) throw IgtlError("metadata key longer than 65535 bytes");
+            if (k.size() > 0xffff) throw Failure(ErrorKind::Protocol, "metadata key longer than 65535 bytes");
             mdSize += static_cast<std::uint32_t>(k.size() + v.size());
         }
         const std::size_t mdHeaderSize = 2 + 8 * m.metadata.size();
@@ -278,7 +278,7 @@ std::vector<std::uint8_t> encodeIgtl(const IgtlMessage& m) {
             body.insert(body.end(), v.begin(), v.end());
         }
     } else {
-        throw IgtlError("cannot send header version " + std::to_string(m.headerVersion));
+        throw Failure(ErrorKind::Protocol, "cannot send header version " + std::to_string(m.headerVersion));
     }
     igtl_header h;
     std::memset(&h, 0, sizeof h);
@@ -305,7 +305,7 @@ IgtlRead readIgtl(TcpConnection& c, double idleTimeoutS, double messageTimeoutS,
     if (st == ReadStatus::Closed && got == 0) return IgtlRead::Closed;
     if (st == ReadStatus::Timeout && got == 0) return IgtlRead::Idle;
     if (st != ReadStatus::Ok) {
-        throw IgtlError("truncated OpenIGTLink header from " + c.peer() + ": " +
+        throw Failure(ErrorKind::Protocol, "truncated OpenIGTLink header from " + c.peer() + ": " +
                         std::to_string(got) + " of 58 bytes, then " +
                         (st == ReadStatus::Closed ? "the connection closed" : "nothing more"));
     }
@@ -314,7 +314,7 @@ IgtlRead readIgtl(TcpConnection& c, double idleTimeoutS, double messageTimeoutS,
     if (!body.empty()) {
         st = c.readExact(body.data(), body.size(), deadline, got);
         if (st != ReadStatus::Ok) {
-            throw IgtlError("truncated " + h.type + " '" + h.deviceName + "' from " + c.peer() +
+            throw Failure(ErrorKind::Protocol, "truncated " + h.type + " '" + h.deviceName + "' from " + c.peer() +
                             ": " + std::to_string(got) + " of " + std::to_string(h.bodySize) +
                             " body bytes, then " +
                             (st == ReadStatus::Closed ? "the connection closed" : "nothing more"));
@@ -343,7 +343,7 @@ IgtlMessage makeTransform(const std::string& device, const Pose& childToParent) 
 Pose transformOf(const IgtlMessage& m) {
     requireType(m, "TRANSFORM");
     if (m.content.size() != IGTL_TRANSFORM_SIZE) {
-        throw IgtlError(quoted(m) + ": content is " + std::to_string(m.content.size()) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": content is " + std::to_string(m.content.size()) +
                         " bytes, a TRANSFORM has 48");
     }
     igtl_float32 f[12];
@@ -360,7 +360,7 @@ IgtlMessage makeTrackingData(const std::string& device,
     msg->SetDeviceName(device.c_str());
     for (const auto& e : elements) {
         if (e.name.size() > IGTL_TDATA_LEN_NAME) {
-            throw IgtlError("TDATA element name '" + e.name + "' is longer than 20 characters");
+            throw Failure(ErrorKind::Protocol, "TDATA element name '" + e.name + "' is longer than 20 characters");
         }
         igtl::TrackingDataElement::Pointer el = igtl::TrackingDataElement::New();
         el->SetName(e.name.c_str());
@@ -376,7 +376,7 @@ IgtlMessage makeTrackingData(const std::string& device,
 std::vector<IgtlTrackingElement> trackingDataOf(const IgtlMessage& m) {
     requireType(m, "TDATA");
     if (m.content.size() % IGTL_TDATA_ELEMENT_SIZE != 0) {
-        throw IgtlError(quoted(m) + ": content of " + std::to_string(m.content.size()) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": content of " + std::to_string(m.content.size()) +
                         " bytes is not a whole number of 70-byte elements");
     }
     const std::size_t n = m.content.size() / IGTL_TDATA_ELEMENT_SIZE;
@@ -393,7 +393,7 @@ std::vector<IgtlTrackingElement> trackingDataOf(const IgtlMessage& m) {
         std::memcpy(f, raw[i].transform, sizeof f);
         try {
             e.pose = poseFromFloats(f, quoted(m) + " element '" + e.name + "'");
-        } catch (const IgtlError& err) {
+        } catch (const Failure& err) {
             e.problem = err.what();
         }
         out.push_back(e);
@@ -425,7 +425,7 @@ IgtlMessage makeGetTransform(const std::string& device) {
 // ---- STRING -------------------------------------------------------------------------------
 
 IgtlMessage makeString(const std::string& device, const std::string& text) {
-    if (text.size() > 0xffff) throw IgtlError("STRING longer than 65535 bytes");
+    if (text.size() > 0xffff) throw Failure(ErrorKind::Protocol, "STRING longer than 65535 bytes");
     igtl::StringMessage::Pointer msg = igtl::StringMessage::New();
     msg->SetDeviceName(device.c_str());
     msg->SetEncoding(3);
@@ -436,13 +436,13 @@ IgtlMessage makeString(const std::string& device, const std::string& text) {
 std::string stringOf(const IgtlMessage& m) {
     requireType(m, "STRING");
     if (m.content.size() < IGTL_STRING_HEADER_SIZE) {
-        throw IgtlError(quoted(m) + ": content shorter than the 4-byte STRING header");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": content shorter than the 4-byte STRING header");
     }
     igtl_string_header h;
     std::memcpy(&h, m.content.data(), IGTL_STRING_HEADER_SIZE);
     igtl_string_convert_byte_order(&h);
     if (IGTL_STRING_HEADER_SIZE + static_cast<std::size_t>(h.length) > m.content.size()) {
-        throw IgtlError(quoted(m) + ": string length " + std::to_string(h.length) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": string length " + std::to_string(h.length) +
                         " exceeds the content");
     }
     return std::string(reinterpret_cast<const char*>(m.content.data()) + IGTL_STRING_HEADER_SIZE,
@@ -466,11 +466,11 @@ IgtlStatus statusOf(const IgtlMessage& m) {
     requireType(m, "STATUS");
     const std::size_t n = m.content.size();
     if (n <= kStatusHeaderSize) {
-        throw IgtlError(quoted(m) + ": content of " + std::to_string(n) +
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": content of " + std::to_string(n) +
                         " bytes is too short for a STATUS (at least 31)");
     }
     if (m.content.back() != 0) {
-        throw IgtlError(quoted(m) + ": status string is not NUL-terminated");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": status string is not NUL-terminated");
     }
     // The content is complete and terminated: the library's unpacker reads within it.
     igtl::MessageHeader::Pointer hdr = igtl::MessageHeader::New();
@@ -490,7 +490,7 @@ IgtlStatus statusOf(const IgtlMessage& m) {
     msg->AllocatePack();
     std::memcpy(msg->GetPackBodyPointer(), m.content.data(), n);
     if (!(msg->Unpack(1) & igtl::MessageHeader::UNPACK_BODY)) {
-        throw IgtlError(quoted(m) + ": the library could not unpack the STATUS");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": the library could not unpack the STATUS");
     }
     IgtlStatus s;
     s.code = msg->GetCode();
@@ -522,7 +522,7 @@ IgtlMessage makePoints(const std::string& device, const std::vector<IgtlPoint>& 
 std::vector<IgtlPoint> pointsOf(const IgtlMessage& m) {
     requireType(m, "POINT");
     if (m.content.size() % IGTL_POINT_ELEMENT_SIZE != 0) {
-        throw IgtlError(quoted(m) + ": content is not a whole number of 136-byte elements");
+        throw Failure(ErrorKind::Protocol, quoted(m) + ": content is not a whole number of 136-byte elements");
     }
     const std::size_t n = m.content.size() / IGTL_POINT_ELEMENT_SIZE;
     std::vector<igtl_point_element> raw(n);

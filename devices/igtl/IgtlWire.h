@@ -8,7 +8,7 @@
 // Every check a hostile or broken peer needs is made before the library sees a byte:
 // header version, printable type and device names, a body-size limit (no allocation of an
 // absurd size), the CRC, the extended header's sizes, and each content type's exact size.
-// Violations throw IgtlError with a message that names the message and the problem.
+// Violations throw a Failure of kind Protocol (control/core/Error.h) with a message that names the message and the problem.
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -19,11 +19,6 @@
 #include "devices/igtl/IgtlSocket.h"
 
 namespace vrcm {
-
-class IgtlError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
 
 using IgtlMetadata = std::map<std::string, std::string>;
 
@@ -58,7 +53,7 @@ struct IgtlHeaderInfo {
     std::uint64_t crc = 0;
 };
 
-// Validates and decodes a header. Throws IgtlError (bad version, unprintable names, body
+// Validates and decodes a header. Throws a Protocol Failure (bad version, unprintable names, body
 // larger than maxBody).
 IgtlHeaderInfo decodeIgtlHeader(const std::uint8_t* bytes, std::uint64_t maxBody);
 // Checks the CRC, splits a version-2 body into extended header, content and metadata.
@@ -70,7 +65,7 @@ enum class IgtlRead { Message, Idle, Closed };
 
 // Waits up to idleTimeoutS for a message to begin; once begun, the whole message must arrive
 // within messageTimeoutS. Idle: nothing arrived. Closed: the peer closed between messages.
-// Throws IgtlError on malformed input, a truncated message or a peer closing mid-message.
+// Throws a Protocol Failure on malformed input, a truncated message or a peer closing mid-message.
 IgtlRead readIgtl(TcpConnection& c, double idleTimeoutS, double messageTimeoutS,
                   std::uint64_t maxBody, IgtlMessage& out);
 void sendIgtl(TcpConnection& c, const IgtlMessage& m, double timeoutS);

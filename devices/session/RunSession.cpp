@@ -230,7 +230,11 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
                        const StageCalibration& stage, const RunParameters& params,
                        const GroundTruth* truth, const Clock* clock, std::string scenarioName)
     : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
-    d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);  // throws on bad input
+    try {
+        d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);
+    } catch (const std::invalid_argument& e) {  // control/'s refusal of the plan or parameters
+        throw Failure(ErrorKind::BadInput, e.what());
+    }
     RunResult& r = d_->result;
     r.scenario = std::move(scenarioName);
     r.workflow = params.workflow;

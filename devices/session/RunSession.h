@@ -21,6 +21,7 @@
 #include <string>
 
 #include "control/calibration/Calibration.h"
+#include "control/core/Error.h"
 #include "control/workflow/RunTypes.h"
 #include "control/workflow/Workflow.h"
 #include "devices/Clock.h"
@@ -42,7 +43,7 @@ class RunSession {
 public:
     // All references must outlive the session. `truth` and `clock` may be null (real devices).
     // `clock` gives simulated time; without it time is taken from device timestamps.
-    // Throws std::invalid_argument (message naming the field) for unusable parameters.
+    // Throws a BadInput Failure (message naming the field) for an unusable plan or parameters.
     RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
                const StageCalibration& stage, const RunParameters& params,
                const GroundTruth* truth = nullptr, const Clock* clock = nullptr,

@@ -172,8 +172,8 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
     try {
         run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, setup.params,
                                                     devices.truth(), devices.clock(), setup.scenarioName);
-    } catch (const std::invalid_argument& e) {
-        return Error{ErrorKind::BadInput, e.what()};
+    } catch (const Failure& f) {
+        return f.error();
     }
     return run;
 }

@@ -15,13 +15,13 @@ SlicerLinkConfig slicerLinkConfig(const std::string& hostPort) {
     if (const std::size_t colon = hostPort.rfind(':'); colon != std::string::npos) {
         c.host = hostPort.substr(0, colon);
         port = hostPort.substr(colon + 1);
-        if (c.host.empty()) throw std::invalid_argument("--slicer-link '" + hostPort + "': no host");
+        if (c.host.empty()) throw Failure(ErrorKind::BadInput, "--slicer-link '" + hostPort + "': no host");
     }
     bool digits = !port.empty() && port.size() <= 5;
     for (char ch : port) digits = digits && ch >= '0' && ch <= '9';
     const int p = digits ? std::stoi(port) : -1;
     if (p < 0 || p > 65535) {
-        throw std::invalid_argument("--slicer-link '" + hostPort + "': port '" + port +
+        throw Failure(ErrorKind::BadInput, "--slicer-link '" + hostPort + "': port '" + port +
                                     "' is not in 0..65535");
     }
     c.port = p;
@@ -48,12 +48,12 @@ std::size_t SlicerLink::clientCount() const {
 void SlicerLink::start() {
     if (running_.load()) return;
     if (cfg_.headerVersion != 1 && cfg_.headerVersion != 2) {
-        throw NetError("Slicer link: header version must be 1 or 2");
+        throw Failure(ErrorKind::BadInput, "Slicer link: header version must be 1 or 2");
     }
     for (const std::string* n : {&cfg_.needleName, &cfg_.entryName, &cfg_.targetName,
                                  &cfg_.statusName}) {
         if (n->empty() || n->size() > 20) {
-            throw NetError("Slicer link: device name '" + *n + "' must have 1 to 20 characters");
+            throw Failure(ErrorKind::BadInput, "Slicer link: device name '" + *n + "' must have 1 to 20 characters");
         }
     }
     listener_ = TcpListener::bind(cfg_.host, cfg_.port);

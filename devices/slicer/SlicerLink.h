@@ -43,7 +43,7 @@ struct SlicerLinkConfig {
 };
 
 // "[HOST:]PORT" (host 127.0.0.1 when absent; port 0 picks a free one) as given to
-// --slicer-link; throws std::invalid_argument naming the text.
+// --slicer-link; throws a BadInput Failure naming the text.
 SlicerLinkConfig slicerLinkConfig(const std::string& hostPort);
 
 class SlicerLink {
@@ -53,7 +53,7 @@ public:
     SlicerLink(const SlicerLink&) = delete;
     SlicerLink& operator=(const SlicerLink&) = delete;
 
-    void start();  // binds and serves in the background; throws NetError
+    void start();  // binds and serves in the background; throws a Network Failure
     void stop();   // delivers the latest items to the clients (at most 1 s), then closes
     bool running() const { return running_.load(); }
     int port() const { return port_; }

@@ -123,8 +123,8 @@ MonteCarloResult runMonteCarlo(const Scenario& scenario, const RunParameters& pa
                                unsigned long long baseSeed, int threads,
                                const std::function<void(int, int)>& progress) {
     const std::string bad = validate(params);
-    if (!bad.empty()) throw std::invalid_argument(bad);
-    if (trials < 1) throw std::invalid_argument("trials: must be at least 1");
+    if (!bad.empty()) throw Failure(ErrorKind::BadInput, bad);
+    if (trials < 1) throw Failure(ErrorKind::BadInput, "trials: must be at least 1");
     MonteCarloResult m;
     m.runs.resize(static_cast<size_t>(trials));
     if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -155,7 +155,7 @@ ArticleFigures articleTable1(int set, WorkflowKind w) {
     static const double amAngle[3] = {2.2, 2.8, 2.1}, amDisp[3] = {1.05, 2.81, 3.40};
     static const double vrAngle[3] = {2.8, 2.2, 2.8}, vrDisp[3] = {1.68, 3.02, 5.15};
     static const double hyAngle[3] = {1.4, 1.7, 1.9}, hyDisp[3] = {0.78, 2.44, 3.99};
-    if (set < 1 || set > 3) throw std::invalid_argument("set: must be 1, 2 or 3");
+    if (set < 1 || set > 3) throw Failure(ErrorKind::BadInput, "set: must be 1, 2 or 3");
     const int i = set - 1;
     ArticleFigures f;
     f.initialAngleDeg = angle[i];

@@ -30,7 +30,7 @@ void IgtlRobotServer::start() {
         if (worldMutex_) lk.emplace(*worldMutex_);
         if (robot_.state() == DeviceState::Disconnected) {
             const DeviceAnswer a = robot_.request(DeviceRequest::Connect);
-            if (!a.ok) throw NetError("robot server: the robot refused to connect: " + a.reason);
+            if (!a.ok) throw Failure(ErrorKind::Network, "robot server: the robot refused to connect: " + a.reason);
         }
     }
     stop_ = false;
@@ -142,12 +142,12 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                 break;
             }
             if (m.type != "STRING") {
-                throw IgtlError("unexpected " + m.type + " '" + m.deviceName +
+                throw Failure(ErrorKind::Protocol, "unexpected " + m.type + " '" + m.deviceName +
                                 "': the robot accepts only STRING CMD_<id> commands");
             }
             const auto id = robotproto::idFrom(m.deviceName, "CMD_");
             if (!id) {
-                throw IgtlError("STRING '" + m.deviceName + "' is not a command (CMD_<id>)");
+                throw Failure(ErrorKind::Protocol, "STRING '" + m.deviceName + "' is not a command (CMD_<id>)");
             }
             const std::string text = stringOf(m);
             send(makeString(robotproto::deviceFor("ACK_", *id), text));

@@ -39,7 +39,7 @@ public:
     IgtlRobotServer(const IgtlRobotServer&) = delete;
     IgtlRobotServer& operator=(const IgtlRobotServer&) = delete;
 
-    void start();  // binds and serves in the background; throws NetError
+    void start();  // binds and serves in the background; throws a Network Failure
     void stop();
     int port() const { return port_; }
     std::uint64_t motionsExecuted() const { return motions_.load(); }

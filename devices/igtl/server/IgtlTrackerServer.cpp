@@ -29,7 +29,7 @@ std::size_t IgtlTrackerServer::clientCount() const {
 
 void IgtlTrackerServer::start() {
     if (cfg_.headerVersion != 1 && cfg_.headerVersion != 2) {
-        throw NetError("tracker server: header version must be 1 or 2");
+        throw Failure(ErrorKind::Network, "tracker server: header version must be 1 or 2");
     }
     listener_ = TcpListener::bind(cfg_.host, cfg_.port);
     port_ = listener_.port();
@@ -38,7 +38,7 @@ void IgtlTrackerServer::start() {
         if (worldMutex_) lk.emplace(*worldMutex_);
         if (tracker_.state() == DeviceState::Disconnected) {
             const DeviceAnswer a = tracker_.request(DeviceRequest::Connect);
-            if (!a.ok) throw NetError("tracker server: the tracker refused to connect: " + a.reason);
+            if (!a.ok) throw Failure(ErrorKind::Network, "tracker server: the tracker refused to connect: " + a.reason);
         }
     }
     stop_ = false;
@@ -184,7 +184,7 @@ void IgtlTrackerServer::clientLoop(Client* c) {
             if (it != m.metadata.end()) {
                 double t = 0.0;
                 if (!parseNumber(it->second, t) || t < 0.0) {
-                    throw IgtlError("GET_TRANS: malformed " + std::string(kMetaVrcmTimeout) +
+                    throw Failure(ErrorKind::Protocol, "GET_TRANS: malformed " + std::string(kMetaVrcmTimeout) +
                                     " '" + it->second + "'");
                 }
                 timeout = t;

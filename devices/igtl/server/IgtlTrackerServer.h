@@ -53,7 +53,7 @@ public:
     IgtlTrackerServer(const IgtlTrackerServer&) = delete;
     IgtlTrackerServer& operator=(const IgtlTrackerServer&) = delete;
 
-    void start();  // throws NetError
+    void start();  // throws a Network Failure
     void stop();
     int port() const { return port_; }
     std::uint64_t samplesSent() const { return sent_.load(); }

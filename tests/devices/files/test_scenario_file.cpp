@@ -24,7 +24,8 @@ std::string withTop(const std::string& member) {
 std::string refusal(const std::string& json) {
     try {
         parseScenario(json, "t.json");
-    } catch (const ScenarioError& e) {
+    } catch (const Failure& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
         return e.what();
     }
     return "(accepted)";
@@ -131,11 +132,16 @@ TEST(ScenarioFile, BuiltinNamesAndUnknownName) {
     try {
         loadScenario("no-such-scenario");
         FAIL() << "accepted";
-    } catch (const ScenarioError& e) {
+    } catch (const Failure& e) {
         EXPECT_NE(std::string(e.what()).find("no-such-scenario"), std::string::npos);
         EXPECT_NE(std::string(e.what()).find("table1-set1"), std::string::npos);
     }
-    EXPECT_THROW(loadScenario("/nonexistent/dir/x.json"), ScenarioError);
+    try {
+        loadScenario("/nonexistent/dir/x.json");
+        FAIL() << "accepted";
+    } catch (const Failure& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Io);
+    }
 }
 
 // ---- one test per kind of bad input -------------------------------------------------------

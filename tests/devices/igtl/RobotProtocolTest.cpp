@@ -47,7 +47,7 @@ struct ScriptedRobot {
             if (readIgtl(*conn, timeoutS, 1.0, 1u << 20, m) != IgtlRead::Message) {
                 return std::nullopt;
             }
-        } catch (const IgtlError&) {
+        } catch (const Failure&) {
             return std::nullopt;
         }
         const auto id = idFrom(m.deviceName, "CMD_");
@@ -101,7 +101,7 @@ struct RawController {
                 const IgtlRead r = readIgtl(c, secondsUntil(d), 1.0, 1u << 20, m);
                 if (r == IgtlRead::Closed) return true;
                 if (r == IgtlRead::Idle) return false;
-            } catch (const IgtlError&) {
+            } catch (const Failure&) {
                 return true;
             }
         }
@@ -137,7 +137,7 @@ TEST(RobotProtocol, CommandTextRoundTripsAndBadTextIsNamed) {
     EXPECT_EQ(r2.reason, "alpha out of range");
     IgtlStatus wrongCode = encodeReply(r);
     wrongCode.code = 1;
-    EXPECT_THROW(decodeReply(wrongCode), IgtlError);
+    EXPECT_THROW(decodeReply(wrongCode), Failure);
 }
 
 // The client drives the served simulator; the same motions on an in-process twin give the

@@ -174,7 +174,7 @@ TEST(SlicerLink, AClientThatSendsGarbageOrStopsReadingIsDroppedAlone) {
                 if (r == IgtlRead::Message && m.type == "STRING" && stringOf(m) == "done: final") {
                     sawFinal = true;
                 }
-            } catch (const IgtlError&) {
+            } catch (const Failure&) {
                 break;
             }
         }
@@ -199,17 +199,22 @@ TEST(SlicerLink, ConfigurationAndPortErrors) {
     EXPECT_EQ(slicerLinkConfig("18945").port, 18945);
     EXPECT_EQ(slicerLinkConfig("18945").host, "127.0.0.1");
     EXPECT_EQ(slicerLinkConfig("0.0.0.0:0").host, "0.0.0.0");
-    EXPECT_THROW(slicerLinkConfig("70000"), std::invalid_argument);
-    EXPECT_THROW(slicerLinkConfig(":5"), std::invalid_argument);
-    EXPECT_THROW(slicerLinkConfig("abc"), std::invalid_argument);
+    EXPECT_THROW(slicerLinkConfig("70000"), Failure);
+    EXPECT_THROW(slicerLinkConfig(":5"), Failure);
+    EXPECT_THROW(slicerLinkConfig("abc"), Failure);
     SlicerLink a(anyPort());
     a.start();
     SlicerLinkConfig same = anyPort();
     same.port = a.port();
     SlicerLink b(same);
-    EXPECT_THROW(b.start(), NetError);
+    EXPECT_THROW(b.start(), Failure);  // port in use: Network
     SlicerLinkConfig badName = anyPort();
     badName.needleName = "ANeedleNameLongerThan20";
     SlicerLink c(badName);
-    EXPECT_THROW(c.start(), NetError);
+    try {
+        c.start();
+        FAIL() << "a device name longer than 20 characters was accepted";
+    } catch (const Failure& f) {
+        EXPECT_EQ(f.kind(), ErrorKind::BadInput);
+    }
 }

@@ -28,7 +28,8 @@ IgtlMessage roundTrip(const IgtlMessage& m, std::uint64_t maxBody = kIgtlDefault
 std::string errorOf(const std::function<void()>& f) {
     try {
         f();
-    } catch (const IgtlError& e) {
+    } catch (const Failure& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Protocol) << e.what();
         return e.what();
     }
     return "";
@@ -257,12 +258,13 @@ TEST(IgtlWire, ListenerBindsLoopbackOnlyAndRefusesBadHosts) {
     TcpListener l = TcpListener::bind("127.0.0.1", 0);
     EXPECT_EQ(l.host(), "127.0.0.1");
     EXPECT_GT(l.port(), 0);
-    EXPECT_THROW(TcpListener::bind("127.0.0.1", 70000), NetError);
-    EXPECT_THROW(TcpListener::bind("127.0.0.1", l.port()), NetError);  // in use
+    EXPECT_THROW(TcpListener::bind("127.0.0.1", 70000), Failure);
+    EXPECT_THROW(TcpListener::bind("127.0.0.1", l.port()), Failure);  // in use
     try {
         TcpConnection::connect("127.0.0.1", 1, 1.0);  // nothing listens on port 1 here
         FAIL() << "connected to port 1";
-    } catch (const NetError& e) {
+    } catch (const Failure& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Network);
         EXPECT_NE(std::string(e.what()).find("cannot connect to 127.0.0.1:1"), std::string::npos);
     }
 }

@@ -261,11 +261,11 @@ TEST(RunSession, BadParametersAreRefusedBeforeAnythingMoves) {
     p.workflow = WorkflowKind::AlignMove;
     p.heuristic = HeuristicKind::Distance;
     EXPECT_THROW(RunSession(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, p, &world),
-                 std::invalid_argument);
+                 Failure);
     Plan same = planOf(sc);
     same.targetMm = same.entryMm;
     EXPECT_THROW(RunSession(world.tracker(), world.robot(), same, cal.tool, cal.stage, RunParameters{}, &world),
-                 std::invalid_argument);
+                 Failure);
     EXPECT_EQ(world.joints().alphaDeg, simStartJoints(sc.robot).alphaDeg);
 }
 
