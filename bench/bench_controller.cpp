@@ -21,7 +21,7 @@ namespace {
 
 void BM_ControllerStep(benchmark::State& state) {
     const WorkflowKind wk = state.range(0) == 0 ? WorkflowKind::Hybrid : WorkflowKind::VirtualRcm;
-    const StrategyKind sk = state.range(0) == 0 ? StrategyKind::Jacobian : StrategyKind::Fixed;
+    const StrategyName sk(state.range(0) == 0 ? "jacobian" : "fixed");
     std::mt19937_64 rng(3);
     long steps = 0;
     for (auto _ : state) {

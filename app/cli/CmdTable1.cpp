@@ -42,7 +42,7 @@ struct Row {
 
 int cmdTable1(const Args& args) {
     RunParameters params;
-    params.strategy = StrategyKind::Fixed;
+    params.strategy = StrategyName("fixed");  // the article's search
     CalibrationMode calibration = CalibrationMode::Simulate;
     long trials = 20, threads = 0;
     unsigned long long seed = 1;
@@ -54,12 +54,8 @@ int cmdTable1(const Args& args) {
                   "deviation, FOB-2004 tracker) with the three workflows, N seeded trials per cell, and\n"
                   "prints the article's published figures beside ours (mean +- sd of the trials).");
         o.controller(params, calibration);
-        o.custom("--strategy", "S", "fixed (default: the article's search) | adaptive | jacobian",
-                 [&params](const std::string& v) {
-                     const auto st = strategyFromString(v);
-                     if (!st) badArgs("--strategy: '" + v + "' is not fixed, adaptive or jacobian");
-                     params.strategy = *st;
-                 });
+        o.custom("--strategy", "S", strategyHelp(params.strategy.str() + ", the article's search").c_str(),
+                 [&params](const std::string& v) { params.strategy = parseStrategy(v); });
         o.custom("--workflow", "", "", [](const std::string&) {
             badArgs("--workflow: table1 always runs all three workflows");
         });

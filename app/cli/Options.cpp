@@ -8,6 +8,7 @@
 
 #include "control/core/Error.h"
 #include "control/core/Text.h"
+#include "control/search/StrategyRegistry.h"
 
 namespace vrcm::cli {
 
@@ -144,17 +145,30 @@ Options& Options::positional(const char* value, const char* help, std::string& t
     return *this;
 }
 
+std::string strategyHelp(const std::string& defaultName) {
+    std::string s = strategyNameList("|") + " (default " + defaultName + "):";
+    for (const StrategyInfo& i : registeredStrategies()) {
+        std::string name = i.name;
+        name.resize(std::max<std::size_t>(name.size() + 1, 10), ' ');
+        s += "\n  " + name + i.label;
+    }
+    return s;
+}
+
+StrategyName parseStrategy(const std::string& value) {
+    const std::optional<StrategyName> s = strategyFromString(value);
+    if (!s) badArgs("--strategy: '" + value + "' is not " + strategyNameList("or"));
+    return *s;
+}
+
 Options& Options::controller(RunParameters& p, CalibrationMode& calibration) {
     custom("--workflow", "W", "align-move | virtual-rcm | hybrid (default hybrid)", [&p](const std::string& v) {
         const auto w = workflowFromString(v);
         if (!w) badArgs("--workflow: '" + v + "' is not " + joinChoices(namesOf(allWorkflows()), "or"));
         p.workflow = *w;
     });
-    custom("--strategy", "S", "fixed | adaptive | jacobian (default jacobian)", [&p](const std::string& v) {
-        const auto s = strategyFromString(v);
-        if (!s) badArgs("--strategy: '" + v + "' is not " + joinChoices(namesOf(allStrategies()), "or"));
-        p.strategy = *s;
-    });
+    custom("--strategy", "S", strategyHelp(RunParameters{}.strategy.str()).c_str(),
+           [&p](const std::string& v) { p.strategy = parseStrategy(v); });
     custom("--heuristic", "H", "cross | distance (default cross; align-move needs cross)", [&p](const std::string& v) {
         const auto h = heuristicFromString(v);
         if (!h) badArgs("--heuristic: '" + v + "' is not " + joinChoices(namesOf(allHeuristics()), "or"));

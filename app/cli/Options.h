@@ -31,6 +31,12 @@ unsigned long long parseUnsigned(const std::string& option, const std::string& t
 long parseInteger(const std::string& option, const std::string& text, long lo, long hi);
 double parseNumber(const std::string& option, const std::string& text);
 
+// --strategy from the strategy registry (control/search/StrategyRegistry.h): the help text
+// listing every registered strategy with its label, naming `defaultName` as the default, and
+// the parser (a registered name, or a BadInput naming --strategy and the choices).
+std::string strategyHelp(const std::string& defaultName);
+StrategyName parseStrategy(const std::string& value);
+
 class Options {
 public:
     Options(std::string command, std::string usage, std::string about = {});

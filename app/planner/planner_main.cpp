@@ -13,6 +13,7 @@
 #include "app/planner/MainWindow.h"
 #include "widgets/panels/DevicesPanel.h"
 #include "app/Version.h"
+#include "control/search/StrategyRegistry.h"
 #include "devices/files/ScenarioFile.h"
 
 namespace {
@@ -69,7 +70,9 @@ int main(int argc, char** argv) {
     QCommandLineOption scenarioOpt("scenario", "Built-in scenario name or scenario file.", "NAME|FILE",
                                    "default");
     QCommandLineOption workflowOpt("workflow", "Workflow: align-move, virtual-rcm or hybrid.", "W", "hybrid");
-    QCommandLineOption strategyOpt("strategy", "Search strategy: fixed, adaptive or jacobian.", "S", "jacobian");
+    QCommandLineOption strategyOpt("strategy",
+                                   QString::fromStdString("Search strategy: " + vrcm::strategyNameList("or") + "."), "S",
+                                   QString::fromStdString(vrcm::RunParameters{}.strategy.str()));
     QCommandLineOption heuristicOpt("heuristic", "Heuristic: cross or distance.", "H", "cross");
     QCommandLineOption calibrationOpt("calibration",
                                       "simulate: run and accept the three calibrations first; ideal: the "

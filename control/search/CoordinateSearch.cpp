@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/search/StrategyRegistry.h"
+
 namespace vrcm {
 
 namespace {
@@ -191,6 +193,80 @@ void CoordinateSearch::refused() {
         return;
     }
     failTrial();
+}
+
+// ---- registrations ------------------------------------------------------------------------
+
+namespace {
+
+const ParameterBinding<FixedParameters>& fixedParameters() {
+    static const ParameterBinding<FixedParameters> b =
+        ParameterBinding<FixedParameters>("fixed")
+            .real(&FixedParameters::incrementDeg, "incrementDeg", "Fixed increment", "deg", 0.01, 20,
+                  "the fixed strategy's joint increment")
+            .integer(&FixedParameters::halvings, "halvings", "Fixed halvings", "", 0, 30,
+                     "halve the increment this many times after convergence");
+    return b;
+}
+
+const ParameterBinding<AdaptiveParameters>& adaptiveParameters() {
+    static const ParameterBinding<AdaptiveParameters> b =
+        ParameterBinding<AdaptiveParameters>("adaptive")
+            .real(&AdaptiveParameters::initialDeg, "initialDeg", "Adaptive first increment cap",
+                  "deg", 0.01, 90, "cap on the very first increment of each joint")
+            .real(&AdaptiveParameters::growFactor, "growFactor", "Adaptive growth", "", 1, 10,
+                  "increment multiplier after an improving move")
+            .real(&AdaptiveParameters::shrinkFactor, "shrinkFactor", "Adaptive shrink", "", 0.05,
+                  0.99, "increment multiplier after a worsening move")
+            .real(&AdaptiveParameters::maxDeg, "maxDeg", "Adaptive maximum increment", "deg", 0.01,
+                  90, "cap on one increment")
+            .real(&AdaptiveParameters::minDeg, "minDeg", "Adaptive minimum increment", "deg", 1e-9,
+                  10, "smallest increment; the search ends below this misalignment")
+            .real(&AdaptiveParameters::gainNear, "gainNear", "Adaptive gain near the goal", "", 0.01,
+                  2, "increment per degree of misalignment close to the solution")
+            .real(&AdaptiveParameters::gainFar, "gainFar", "Adaptive gain far from the goal", "",
+                  0.01, 2, "increment per degree of misalignment far from the solution")
+            .real(&AdaptiveParameters::gainSlope, "gainSlope", "Adaptive gain slope", "1/deg", 0, 10,
+                  "slope of the gain at zero misalignment (vpAdaptiveGain)");
+    return b;
+}
+
+}  // namespace
+
+StrategyInfo fixedStrategyInfo() {
+    StrategyInfo s;
+    s.name = "fixed";
+    s.label = "Fixed increment (article)";
+    s.help = "Alternate alpha and beta by a fixed increment, as in the article";
+    s.parameters = fixedParameters().infos();
+    // No tolerance: the constant law ends when no joint improves at the increment.
+    s.make = [](const RunParameters& p, double toleranceDeg) -> std::unique_ptr<SearchStrategy> {
+        const FixedParameters f = fixedParameters().read(p);
+        return std::make_unique<CoordinateSearch>(StepLaw::constant(f.incrementDeg, f.halvings),
+                                                  toleranceDeg);
+    };
+    return s;
+}
+
+StrategyInfo adaptiveStrategyInfo() {
+    StrategyInfo s;
+    s.name = "adaptive";
+    s.label = "Adaptive increment";
+    s.help = "The increment grows while moves improve and shrinks when they do not";
+    s.parameters = adaptiveParameters().infos();
+    s.toleranceDeg = [](const RunParameters& p) { return adaptiveParameters().read(p).minDeg; };
+    s.check = [](const RunParameters& p) -> std::string {
+        const AdaptiveParameters a = adaptiveParameters().read(p);
+        if (a.gainFar > a.gainNear)
+            return "adaptive.gainFar: must not exceed adaptive.gainNear (the gain decreases with "
+                   "the error)";
+        return {};
+    };
+    s.make = [](const RunParameters& p, double toleranceDeg) -> std::unique_ptr<SearchStrategy> {
+        return std::make_unique<CoordinateSearch>(StepLaw::adaptive(adaptiveParameters().read(p)),
+                                                  toleranceDeg);
+    };
+    return s;
 }
 
 }  // namespace vrcm

@@ -21,6 +21,12 @@
 
 namespace vrcm {
 
+// The registrations of the strategies "fixed" (constant law) and "adaptive" (adaptive law)
+// (control/search/StrategyRegistry.h).
+struct StrategyInfo;
+StrategyInfo fixedStrategyInfo();
+StrategyInfo adaptiveStrategyInfo();
+
 class CoordinateSearch : public SearchStrategy {
 public:
     // toleranceDeg: the first phase's convergence tolerance (used by the atTolerance rule).

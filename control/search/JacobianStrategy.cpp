@@ -6,6 +6,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "control/search/StrategyRegistry.h"
+
 namespace vrcm {
 
 JacobianStrategy::JacobianStrategy(const JacobianParameters& p, double toleranceDeg)
@@ -166,6 +168,41 @@ void JacobianStrategy::refused() {
             ++failures_;
             break;
     }
+}
+
+// ---- registration -------------------------------------------------------------------------
+
+namespace {
+
+const ParameterBinding<JacobianParameters>& jacobianParameters() {
+    static const ParameterBinding<JacobianParameters> b =
+        ParameterBinding<JacobianParameters>("jacobian")
+            .real(&JacobianParameters::probeDeg, "probeDeg", "Probe size", "deg", 0.01, 30,
+                  "size of each probing motion that estimates the Jacobian")
+            .real(&JacobianParameters::trustRadiusDeg, "trustRadiusDeg", "Trust radius", "deg",
+                  0.01, 90, "initial and maximal length of one Gauss-Newton step")
+            .real(&JacobianParameters::damping, "damping", "Damping", "", 0, 1,
+                  "Levenberg damping relative to trace(J^T J)/2")
+            .real(&JacobianParameters::toleranceDeg, "toleranceDeg", "Tolerance", "deg", 1e-9, 10,
+                  "converged when the next step is shorter than this")
+            .real(&JacobianParameters::noiseFactor, "noiseFactor", "Noise factor", "", 0, 10,
+                  "... or shorter than this many standard errors of the reading");
+    return b;
+}
+
+}  // namespace
+
+StrategyInfo jacobianStrategyInfo() {
+    StrategyInfo s;
+    s.name = "jacobian";
+    s.label = "Jacobian (Broyden)";
+    s.help = "Uncalibrated visual servoing: Broyden-updated Jacobian, damped Gauss-Newton steps";
+    s.parameters = jacobianParameters().infos();
+    s.toleranceDeg = [](const RunParameters& p) { return jacobianParameters().read(p).toleranceDeg; };
+    s.make = [](const RunParameters& p, double toleranceDeg) -> std::unique_ptr<SearchStrategy> {
+        return std::make_unique<JacobianStrategy>(jacobianParameters().read(p), toleranceDeg);
+    };
+    return s;
 }
 
 }  // namespace vrcm

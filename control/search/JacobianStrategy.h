@@ -25,6 +25,18 @@
 
 namespace vrcm {
 
+struct JacobianParameters {
+    double probeDeg = 4.0;        // [0.01, 30] size of each probing motion (coarse / free space)
+    double trustRadiusDeg = 40.0; // [0.01, 90] initial and maximal trust radius of one step
+    double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
+    double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
+    double noiseFactor = 4.0;     // [0, 10] ... or below this many standard errors of the reading
+};
+
+// The registration of the strategy "jacobian" (control/search/StrategyRegistry.h).
+struct StrategyInfo;
+StrategyInfo jacobianStrategyInfo();
+
 class JacobianStrategy : public SearchStrategy {
 public:
     JacobianStrategy(const JacobianParameters& p, double toleranceDeg);

@@ -44,8 +44,9 @@ public:
                             bool sameHeuristic) = 0;
 };
 
-// The strategy params.strategy with its parameters; toleranceDeg is the first phase's
-// convergence tolerance (the jacobian and adaptive strategies use it; fixed ends by its rule).
+// The registered strategy params.strategy (control/search/StrategyRegistry.h) with its
+// parameters; toleranceDeg is the first phase's convergence tolerance. Throws a BadInput
+// Failure for a strategy that is not registered (validate() refuses it first).
 std::unique_ptr<SearchStrategy> makeStrategy(const RunParameters& params, double toleranceDeg);
 
 }  // namespace vrcm

@@ -25,9 +25,28 @@
 // Either way the search commands a return to the best point before it reports done.
 #include <string>
 
-#include "control/workflow/RunTypes.h"
-
 namespace vrcm {
+
+// The strategy "fixed": the article's search with a constant step law.
+struct FixedParameters {
+    // Table I's proportional growth (17, 35, 66 steps at 15.6, 28.7, 51.4 deg) is matched by
+    // this increment; see docs/controller.md.
+    double incrementDeg = 1.5;    // [0.01, 20]
+    int halvings = 0;             // [0, 30] halve the increment this many times after convergence
+};
+
+// The strategy "adaptive": the same search with the adaptive law below (gainNear, gainFar,
+// gainSlope are vpAdaptiveGain's lambda(0), lambda(infinity) and -lambda'(0)).
+struct AdaptiveParameters {
+    double initialDeg = 20.0;     // [0.01, 90] cap on the very first increment of each joint
+    double growFactor = 1.5;      // [1, 10] multiplier m_j after an improving move
+    double shrinkFactor = 0.5;    // [0.05, 0.99] multiplier m_j after a worsening move
+    double maxDeg = 30.0;         // [0.01, 90] cap on one increment
+    double minDeg = 0.005;        // [1e-9, 10] smallest increment; converged below this angle
+    double gainNear = 0.8;        // [0.01, 2] lambda at theta = 0
+    double gainFar = 0.5;         // [0.01, 2] lambda far from the goal (<= gainNear)
+    double gainSlope = 0.05;      // [0, 10] d lambda / d theta at 0 (per degree)
+};
 
 class StepLaw {
 public:
@@ -52,8 +71,8 @@ public:
     // The article's fixed increment delta (deg), halved `halvings` times after convergence;
     // a new phase (Hybrid's fine phase) resumes at half the step, directions reset.
     static StepLaw constant(double incrementDeg, int halvings);
-    // The article's suggested "large initial step, adapted as the solution is approached"
-    // (AdaptiveParameters in control/workflow/RunTypes.h); a new phase keeps the directions.
+    // The article's suggested "large initial step, adapted as the solution is approached";
+    // a new phase keeps the directions.
     static StepLaw adaptive(const AdaptiveParameters& p);
 
     explicit StepLaw(const Spec& spec);

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "control/core/Text.h"
+#include "control/search/StrategyRegistry.h"
 
 namespace vrcm {
 
@@ -29,10 +30,6 @@ constexpr int kMaxVerifications = 3;  // final-size readings confirming one alig
 constexpr int kMaxRecentrings = 3;    // moves back onto the entry in a row when out of room
 constexpr int kMaxRefusals = 3;       // refused rotations in a row before the run ends: limit
 constexpr int kMaxDepthCorrections = 1;
-
-double tolFor(const RunParameters& p) {
-    return p.strategy == StrategyKind::Jacobian ? p.jacobian.toleranceDeg : p.adaptive.minDeg;
-}
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -122,9 +119,11 @@ PlacementWorkflow::PlacementWorkflow(const Plan& plan, const ControllerKnowledge
         throw std::invalid_argument("calibration: needle tip and base coincide");
     if (!(std::abs(k_.stageMatrix.determinant()) > 1e-12) || !k_.stageMatrix.allFinite())
         throw std::invalid_argument("calibration: the stage matrix is singular");
-    phases_ = workflowPhases(p_.workflow, p_, tolFor(p_));
+    // The strategy's own tolerance rule (its registration) sets the verified alignment's.
+    const double tolerance = strategyToleranceDeg(p_);
+    phases_ = workflowPhases(p_.workflow, p_, tolerance);
     // The strategy starts with the tolerance of the first alignment phase.
-    double first = tolFor(p_);
+    double first = tolerance;
     for (const WorkflowPhase& ph : phases_) {
         if (ph.kind == WorkflowPhase::Kind::Align) {
             first = ph.toleranceDeg;

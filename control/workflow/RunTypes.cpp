@@ -1,5 +1,7 @@
 #include "control/workflow/RunTypes.h"
 
+#include "control/search/StrategyRegistry.h"
+
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -15,14 +17,7 @@ const char* toString(WorkflowKind k) {
     return "?";
 }
 
-const char* toString(StrategyKind k) {
-    switch (k) {
-        case StrategyKind::Fixed: return "fixed";
-        case StrategyKind::Adaptive: return "adaptive";
-        case StrategyKind::Jacobian: return "jacobian";
-    }
-    return "?";
-}
+const char* toString(const StrategyName& s) { return s.str().c_str(); }
 
 const char* toString(HeuristicKind k) {
     switch (k) {
@@ -37,9 +32,9 @@ const std::vector<WorkflowKind>& allWorkflows() {
                                              WorkflowKind::Hybrid};
     return v;
 }
-const std::vector<StrategyKind>& allStrategies() {
-    static const std::vector<StrategyKind> v{StrategyKind::Fixed, StrategyKind::Adaptive,
-                                             StrategyKind::Jacobian};
+std::vector<StrategyName> allStrategies() {
+    std::vector<StrategyName> v;
+    for (const StrategyInfo& s : registeredStrategies()) v.emplace_back(s.name);
     return v;
 }
 const std::vector<HeuristicKind>& allHeuristics() {
@@ -59,8 +54,9 @@ std::optional<E> fromString(const std::string& s, const std::vector<E>& all) {
 std::optional<WorkflowKind> workflowFromString(const std::string& s) {
     return fromString(s, allWorkflows());
 }
-std::optional<StrategyKind> strategyFromString(const std::string& s) {
-    return fromString(s, allStrategies());
+std::optional<StrategyName> strategyFromString(const std::string& s) {
+    if (!findStrategy(s)) return std::nullopt;
+    return StrategyName(s);
 }
 std::optional<HeuristicKind> heuristicFromString(const std::string& s) {
     return fromString(s, allHeuristics());
@@ -107,7 +103,8 @@ struct Entry {
             [](RunParameters& p, double v) { p.MEMBER = static_cast<int>(std::lround(v)); }     \
     }
 
-const std::vector<Entry>& entries() {
+// Before the strategies' parameters.
+const std::vector<Entry>& sensingEntries() {
     static const std::vector<Entry> all = {
         VRCM_INT("sensing.samples", sensing.samples, "Samples per reading", "", 1, 2000,
                  "tracker samples averaged per reading in free-space search phases"),
@@ -131,36 +128,13 @@ const std::vector<Entry>& entries() {
                     "final readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.timeoutS", sensing.timeoutS, "Tracker timeout", "s", 1e-3, 60,
                     "no OK sample for this long ends the run as tracker-lost"),
-        VRCM_DOUBLE("fixed.incrementDeg", fixed.incrementDeg, "Fixed increment", "deg", 0.01, 20,
-                    "the fixed strategy's joint increment"),
-        VRCM_INT("fixed.halvings", fixed.halvings, "Fixed halvings", "", 0, 30,
-                 "halve the increment this many times after convergence"),
-        VRCM_DOUBLE("adaptive.initialDeg", adaptive.initialDeg, "Adaptive first increment cap",
-                    "deg", 0.01, 90, "cap on the very first increment of each joint"),
-        VRCM_DOUBLE("adaptive.growFactor", adaptive.growFactor, "Adaptive growth", "", 1, 10,
-                    "increment multiplier after an improving move"),
-        VRCM_DOUBLE("adaptive.shrinkFactor", adaptive.shrinkFactor, "Adaptive shrink", "", 0.05,
-                    0.99, "increment multiplier after a worsening move"),
-        VRCM_DOUBLE("adaptive.maxDeg", adaptive.maxDeg, "Adaptive maximum increment", "deg",
-                    0.01, 90, "cap on one increment"),
-        VRCM_DOUBLE("adaptive.minDeg", adaptive.minDeg, "Adaptive minimum increment", "deg",
-                    1e-9, 10, "smallest increment; the search ends below this misalignment"),
-        VRCM_DOUBLE("adaptive.gainNear", adaptive.gainNear, "Adaptive gain near the goal", "",
-                    0.01, 2, "increment per degree of misalignment close to the solution"),
-        VRCM_DOUBLE("adaptive.gainFar", adaptive.gainFar, "Adaptive gain far from the goal", "",
-                    0.01, 2, "increment per degree of misalignment far from the solution"),
-        VRCM_DOUBLE("adaptive.gainSlope", adaptive.gainSlope, "Adaptive gain slope", "1/deg", 0,
-                    10, "slope of the gain at zero misalignment (vpAdaptiveGain)"),
-        VRCM_DOUBLE("jacobian.probeDeg", jacobian.probeDeg, "Probe size", "deg", 0.01, 30,
-                    "size of each probing motion that estimates the Jacobian"),
-        VRCM_DOUBLE("jacobian.trustRadiusDeg", jacobian.trustRadiusDeg, "Trust radius", "deg",
-                    0.01, 90, "initial and maximal length of one Gauss-Newton step"),
-        VRCM_DOUBLE("jacobian.damping", jacobian.damping, "Damping", "", 0, 1,
-                    "Levenberg damping relative to trace(J^T J)/2"),
-        VRCM_DOUBLE("jacobian.toleranceDeg", jacobian.toleranceDeg, "Tolerance", "deg", 1e-9, 10,
-                    "converged when the next step is shorter than this"),
-        VRCM_DOUBLE("jacobian.noiseFactor", jacobian.noiseFactor, "Noise factor", "", 0, 10,
-                    "... or shorter than this many standard errors of the reading"),
+    };
+    return all;
+}
+
+// After them.
+const std::vector<Entry>& workflowEntries() {
+    static const std::vector<Entry> all = {
         VRCM_DOUBLE("excursionBoundMm", excursionBoundMm, "Excursion bound", "mm", 0.05, 50,
                     "bound on the tip's excursion from the entry before compensation"),
         VRCM_DOUBLE("maxLeverMm", maxLeverMm, "Maximum tip lever", "mm", 1, 2000,
@@ -188,9 +162,26 @@ const std::vector<Entry>& entries() {
 #undef VRCM_INT
 
 const Entry* findEntry(const std::string& key) {
-    for (const Entry& e : entries())
-        if (e.info.key == key) return &e;
+    for (const auto* list : {&sensingEntries(), &workflowEntries()})
+        for (const Entry& e : *list)
+            if (e.info.key == key) return &e;
     return nullptr;
+}
+
+// A registered strategy's parameter: the strategy is the key's prefix.
+const ParameterInfo* findStrategyParameter(const std::string& key) {
+    const std::size_t dot = key.find('.');
+    if (dot == std::string::npos) return nullptr;
+    const StrategyInfo* s = findStrategy(key.substr(0, dot));
+    if (!s) return nullptr;
+    for (const ParameterInfo& i : s->parameters)
+        if (i.key == key) return &i;
+    return nullptr;
+}
+
+double strategyValue(const RunParameters& p, const ParameterInfo& i) {
+    const auto it = p.strategyParameters.find(i.key);
+    return it == p.strategyParameters.end() ? i.defaultValue : it->second;
 }
 
 std::string rangeMessage(const ParameterInfo& i, double v) {
@@ -199,42 +190,58 @@ std::string rangeMessage(const ParameterInfo& i, double v) {
     return os.str();
 }
 
+std::string checkValue(const ParameterInfo& i, double v) {
+    if (!std::isfinite(v) || v < i.minValue || v > i.maxValue) return rangeMessage(i, v);
+    return {};
+}
+
 }  // namespace
 
-const std::vector<ParameterInfo>& runParameterInfo() {
-    static const std::vector<ParameterInfo> infos = [] {
-        std::vector<ParameterInfo> v;
-        for (const Entry& e : entries()) v.push_back(e.info);
-        return v;
-    }();
-    return infos;
+std::vector<ParameterInfo> runParameterInfo() {
+    std::vector<ParameterInfo> v;
+    for (const Entry& e : sensingEntries()) v.push_back(e.info);
+    for (const StrategyInfo& s : registeredStrategies())
+        v.insert(v.end(), s.parameters.begin(), s.parameters.end());
+    for (const Entry& e : workflowEntries()) v.push_back(e.info);
+    return v;
 }
 
 std::optional<double> getParameter(const RunParameters& p, const std::string& key) {
-    const Entry* e = findEntry(key);
-    if (!e) return std::nullopt;
-    return e->get(p);
+    if (const Entry* e = findEntry(key)) return e->get(p);
+    if (const ParameterInfo* i = findStrategyParameter(key)) return strategyValue(p, *i);
+    return std::nullopt;
 }
 
 std::string setParameter(RunParameters& p, const std::string& key, double value) {
     const Entry* e = findEntry(key);
-    if (!e) return key + ": unknown parameter";
-    if (!std::isfinite(value) || value < e->info.minValue || value > e->info.maxValue)
-        return rangeMessage(e->info, value);
-    if (e->info.integer && std::abs(value - std::round(value)) > 1e-9)
-        return e->info.key + ": must be an integer";
-    e->set(p, value);
+    const ParameterInfo* i = e ? &e->info : findStrategyParameter(key);
+    if (!i) return key + ": unknown parameter";
+    if (!std::isfinite(value) || value < i->minValue || value > i->maxValue)
+        return rangeMessage(*i, value);
+    if (i->integer && std::abs(value - std::round(value)) > 1e-9) return i->key + ": must be an integer";
+    if (e)
+        e->set(p, value);
+    else
+        p.strategyParameters[key] = i->integer ? static_cast<double>(std::lround(value)) : value;
     return {};
 }
 
 std::string validate(const RunParameters& p) {
-    for (const Entry& e : entries()) {
-        const double v = e.get(p);
-        if (!std::isfinite(v) || v < e.info.minValue || v > e.info.maxValue)
-            return rangeMessage(e.info, v);
-    }
-    if (p.adaptive.gainFar > p.adaptive.gainNear)
-        return "adaptive.gainFar: must not exceed adaptive.gainNear (the gain decreases with the error)";
+    const std::vector<StrategyInfo> strategies = registeredStrategies();
+    if (!findStrategy(p.strategy.str()))
+        return "strategy: '" + p.strategy.str() + "' is not " + strategyNameList("or");
+    for (const Entry& e : sensingEntries())
+        if (const std::string bad = checkValue(e.info, e.get(p)); !bad.empty()) return bad;
+    for (const StrategyInfo& s : strategies)
+        for (const ParameterInfo& i : s.parameters)
+            if (const std::string bad = checkValue(i, strategyValue(p, i)); !bad.empty()) return bad;
+    for (const Entry& e : workflowEntries())
+        if (const std::string bad = checkValue(e.info, e.get(p)); !bad.empty()) return bad;
+    for (const auto& kv : p.strategyParameters)
+        if (!findStrategyParameter(kv.first)) return kv.first + ": unknown parameter";
+    for (const StrategyInfo& s : strategies)
+        if (s.check)
+            if (const std::string bad = s.check(p); !bad.empty()) return bad;
     if (p.workflow == WorkflowKind::AlignMove && p.heuristic == HeuristicKind::Distance)
         return "heuristic: the distance metric needs the tip at the entry; align-move aligns "
                "away from the patient (use cross, or the virtual-rcm / hybrid workflow)";

@@ -5,8 +5,10 @@
 // event a GUI draws from, and the run result with the contract's metrics
 // (../shared/contract.md, "vrcm run"). Plain data, copyable, no I/O. Units: mm and degrees.
 // Every point and direction is in the TRACKER frame unless its name says otherwise.
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/geometry/Geometry.h"
@@ -20,25 +22,37 @@ namespace vrcm {
 // rotation increment, insert. Hybrid: coarse Align/Move alignment, move to the entry, fine
 // Virtual RCM alignment, insert.
 enum class WorkflowKind { AlignMove, VirtualRcm, Hybrid };
-// fixed: the article's fixed-increment alternating search. adaptive: the increment grows
-// while moves improve and shrinks when they do not. jacobian: Broyden-updated Jacobian with
-// damped Gauss-Newton steps in a trust region (uncalibrated visual servoing).
-enum class StrategyKind { Fixed, Adaptive, Jacobian };
+// A search strategy by its registered name (control/search/StrategyRegistry.h: name, label,
+// parameters and tolerance rule of each). Built in: "fixed" (the article's fixed-increment
+// alternating search), "adaptive" (the same search whose increment adapts to the
+// misalignment), "jacobian" (Broyden-updated Jacobian with damped Gauss-Newton steps in a
+// trust region: uncalibrated visual servoing).
+class StrategyName {
+public:
+    explicit StrategyName(std::string name) : name_(std::move(name)) {}
+    const std::string& str() const { return name_; }
+    bool operator==(const StrategyName& o) const { return name_ == o.name_; }
+    bool operator!=(const StrategyName& o) const { return name_ != o.name_; }
+
+private:
+    std::string name_;
+};
 // cross: |(base - tip) x (entry - target)| (spatially invariant). distance: tip-to-entry
 // distance d, then needle-line-to-target distance d_normal with the tip held at the entry.
 enum class HeuristicKind { Cross, Distance };
 
-// Contract names: "align-move", "virtual-rcm", "hybrid"; "fixed", "adaptive", "jacobian";
-// "cross", "distance".
+// Contract names: "align-move", "virtual-rcm", "hybrid"; "fixed", "adaptive", "jacobian"
+// (and any other registered strategy); "cross", "distance".
 const char* toString(WorkflowKind k);
-const char* toString(StrategyKind k);
+const char* toString(const StrategyName& s);
 const char* toString(HeuristicKind k);
 std::optional<WorkflowKind> workflowFromString(const std::string& s);
-std::optional<StrategyKind> strategyFromString(const std::string& s);
+std::optional<StrategyName> strategyFromString(const std::string& s);  // registered names only
 std::optional<HeuristicKind> heuristicFromString(const std::string& s);
-// All values, in display order (for combo boxes and help texts).
+// All values, in display order (for combo boxes and help texts); the strategies are the
+// registered ones, in registration order.
 const std::vector<WorkflowKind>& allWorkflows();
-const std::vector<StrategyKind>& allStrategies();
+std::vector<StrategyName> allStrategies();
 const std::vector<HeuristicKind>& allHeuristics();
 
 // ---- plan and the controller's knowledge --------------------------------------------------
@@ -80,44 +94,15 @@ struct SensingParameters {
     double timeoutS = 0.5;        // (0, 60] device-clock time without an OK sample -> tracker-lost
 };
 
-struct FixedParameters {
-    // Table I's proportional growth (17, 35, 66 steps at 15.6, 28.7, 51.4 deg) is matched by
-    // this increment; see docs/controller.md.
-    double incrementDeg = 1.5;    // [0.01, 20]
-    int halvings = 0;             // [0, 30] halve the increment this many times after convergence
-};
-
-// The increment of joint j is  m_j * lambda(theta) * theta  (deg), theta the misalignment the
-// heuristic shows, lambda the adaptive gain of ViSP's vpAdaptiveGain,
-// lambda(theta) = (gainNear - gainFar) exp(-gainSlope theta / (gainNear - gainFar)) + gainFar,
-// and m_j a multiplier that grows after an improving move and shrinks after a worsening one.
-struct AdaptiveParameters {
-    double initialDeg = 20.0;     // [0.01, 90] cap on the very first increment of each joint
-    double growFactor = 1.5;      // [1, 10] multiplier m_j after an improving move
-    double shrinkFactor = 0.5;    // [0.05, 0.99] multiplier m_j after a worsening move
-    double maxDeg = 30.0;         // [0.01, 90] cap on one increment
-    double minDeg = 0.005;        // [1e-9, 10] smallest increment; converged below this angle
-    double gainNear = 0.8;        // [0.01, 2] lambda at theta = 0
-    double gainFar = 0.5;         // [0.01, 2] lambda far from the goal (<= gainNear)
-    double gainSlope = 0.05;      // [0, 10] d lambda / d theta at 0 (per degree)
-};
-
-struct JacobianParameters {
-    double probeDeg = 4.0;        // [0.01, 30] size of each probing motion (coarse / free space)
-    double trustRadiusDeg = 40.0; // [0.01, 90] initial and maximal trust radius of one step
-    double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
-    double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
-    double noiseFactor = 4.0;     // [0, 10] ... or below this many standard errors of the reading
-};
-
 struct RunParameters {
     WorkflowKind workflow = WorkflowKind::Hybrid;
-    StrategyKind strategy = StrategyKind::Jacobian;
+    StrategyName strategy{"jacobian"};
     HeuristicKind heuristic = HeuristicKind::Cross;
     SensingParameters sensing;
-    FixedParameters fixed;
-    AdaptiveParameters adaptive;
-    JacobianParameters jacobian;
+    // The registered strategies' parameters that were set (key "<strategy>.<name>", e.g.
+    // "fixed.incrementDeg" -> value); a key not here has its registered default. Read and
+    // write them with getParameter / setParameter.
+    std::map<std::string, double> strategyParameters;
     // Safety near the patient: bound on the tip's excursion from the entry before the
     // compensating move, estimated online from observed tip displacements.
     double excursionBoundMm = 2.0;        // [0.05, 50]
@@ -140,7 +125,8 @@ struct RunParameters {
 };
 
 // A parameter as a GUI or `--param key=value` edits it: dotted key (e.g. "sensing.samples",
-// "fixed.incrementDeg", "excursionBoundMm"), label, unit, range and default.
+// "fixed.incrementDeg", "excursionBoundMm"), label, unit, range and default. A key whose
+// prefix is a strategy's name belongs to that strategy (its registration declares it).
 struct ParameterInfo {
     std::string key;
     std::string label;
@@ -151,14 +137,16 @@ struct ParameterInfo {
     bool integer = false;
     std::string help;
 };
-// Every numeric parameter of RunParameters (the enums and `insert` are not in this list).
-const std::vector<ParameterInfo>& runParameterInfo();
+// Every numeric parameter: sensing, then each registered strategy's, then the workflow's
+// (the choices and `insert` are not in this list).
+std::vector<ParameterInfo> runParameterInfo();
 std::optional<double> getParameter(const RunParameters& p, const std::string& key);
 // Sets one parameter; returns an error message naming the key when it is unknown or out of
 // its range (p unchanged then), or an empty string.
 std::string setParameter(RunParameters& p, const std::string& key, double value);
-// Checks every parameter and the combination (e.g. Align/Move refuses the distance
-// heuristic, which needs the tip at the entry). Returns "" or one message naming the field.
+// Checks the strategy name, every parameter, each strategy's own checks and the combination
+// (e.g. Align/Move refuses the distance heuristic, which needs the tip at the entry).
+// Returns "" or one message naming the field.
 std::string validate(const RunParameters& p);
 
 // ---- run status ------------------------------------------------------------------------
@@ -227,7 +215,7 @@ struct StepEvent {
 struct RunResult {
     std::string scenario;
     WorkflowKind workflow = WorkflowKind::Hybrid;
-    StrategyKind strategy = StrategyKind::Jacobian;
+    StrategyName strategy{"jacobian"};
     HeuristicKind heuristic = HeuristicKind::Cross;
     RunStatus status = RunStatus::Running;
     bool converged = false;           // the alignment ended by its convergence criterion

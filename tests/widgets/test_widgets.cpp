@@ -151,7 +151,7 @@ TEST(ResultsPanel, ShowsEachRunsResult) {
     RunResult a;
     a.scenario = "s, with comma";
     a.workflow = WorkflowKind::Hybrid;
-    a.strategy = StrategyKind::Jacobian;
+    a.strategy = StrategyName("jacobian");
     a.status = RunStatus::Ok;
     a.converged = true;
     a.steps.rotation = 7;

@@ -1,17 +1,10 @@
 #include "app/planner/logic/RunChoices.h"
 
+#include "control/search/StrategyRegistry.h"
+
 namespace vrcm {
 
 namespace {
-
-std::string strategyLabel(StrategyKind k) {
-    switch (k) {
-        case StrategyKind::Fixed: return "Fixed increment (article)";
-        case StrategyKind::Adaptive: return "Adaptive increment";
-        case StrategyKind::Jacobian: return "Jacobian (Broyden)";
-    }
-    return {};
-}
 
 std::string workflowTooltip(WorkflowKind k) {
     switch (k) {
@@ -20,16 +13,6 @@ std::string workflowTooltip(WorkflowKind k) {
             return "Move to the entry, align with a compensating move after every rotation: tip stays on the entry";
         case WorkflowKind::Hybrid:
             return "Coarse Align/Move, move to the entry, a few fine Virtual RCM steps: most accurate";
-    }
-    return {};
-}
-
-std::string strategyTooltip(StrategyKind k) {
-    switch (k) {
-        case StrategyKind::Fixed: return "Alternate alpha and beta by a fixed increment, as in the article";
-        case StrategyKind::Adaptive: return "The increment grows while moves improve and shrinks when they do not";
-        case StrategyKind::Jacobian:
-            return "Uncalibrated visual servoing: Broyden-updated Jacobian, damped Gauss-Newton steps";
     }
     return {};
 }
@@ -53,7 +36,7 @@ std::vector<ChoiceInfo> workflowChoices() {
 
 std::vector<ChoiceInfo> strategyChoices() {
     std::vector<ChoiceInfo> out;
-    for (StrategyKind k : allStrategies()) out.push_back({toString(k), strategyLabel(k), strategyTooltip(k)});
+    for (const StrategyInfo& s : registeredStrategies()) out.push_back({s.name, s.label, s.help});
     return out;
 }
 

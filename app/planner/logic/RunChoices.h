@@ -1,7 +1,8 @@
 #pragma once
 // What a run is asked to be: the workflow, the search strategy and the heuristic by their
 // contract names, the parameters the user changed, and the two insertion switches; and the
-// choices as the Workflow panel offers them (key, label, tooltip), from control/'s tables.
+// choices as the Workflow panel offers them (key, label, tooltip), from control/'s tables
+// (the strategies from the strategy registry, control/search/StrategyRegistry.h).
 // Plain C++.
 #include <map>
 #include <string>

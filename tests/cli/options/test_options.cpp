@@ -4,6 +4,7 @@
 
 #include "app/cli/Options.h"
 #include "control/core/Error.h"
+#include "control/search/StrategyRegistry.h"
 
 namespace vrcm::cli {
 namespace {
@@ -52,8 +53,8 @@ TEST(Options, ParsesEveryKindOfOption) {
     EXPECT_DOUBLE_EQ(t.step, 0.5);
     EXPECT_EQ(t.csv, "x.csv");
     EXPECT_TRUE(t.json);
-    EXPECT_EQ(t.params.strategy, StrategyKind::Fixed);
-    EXPECT_DOUBLE_EQ(t.params.fixed.incrementDeg, 2.0);
+    EXPECT_EQ(t.params.strategy, StrategyName("fixed"));
+    EXPECT_DOUBLE_EQ(*getParameter(t.params, "fixed.incrementDeg"), 2.0);
     EXPECT_TRUE(t.o.given("--trials"));
     EXPECT_FALSE(Table().o.given("--trials"));
 }
@@ -107,6 +108,28 @@ TEST(Options, ACommandsOwnVariantReplacesTheSharedOption) {
     o.custom("--workflow", "", "", [](const std::string&) { badArgs("--workflow: always all three"); });
     EXPECT_EQ(refusal(o, {"--workflow"}), "--workflow: always all three");
     EXPECT_EQ(o.helpText().find("--workflow"), std::string::npos) << "an empty help hides the option";
+}
+
+TEST(Options, StrategyChoicesComeFromTheRegistry) {
+    // A strategy registered at run time is listed in --strategy's help, parsed, and its
+    // parameters are accepted by --param: the CLI names no strategy itself.
+    StrategyInfo s = *findStrategy("fixed");
+    s.name = "test-only";
+    s.label = "A test-only strategy";
+    for (ParameterInfo& i : s.parameters) i.key = "test-only." + i.key.substr(i.key.find('.') + 1);
+    ASSERT_TRUE(registerStrategy(s)) << registerStrategy(s).message();
+    {
+        Table t;
+        const std::string h = t.o.helpText();
+        EXPECT_NE(h.find("fixed | adaptive | jacobian | test-only (default jacobian)"), std::string::npos) << h;
+        EXPECT_NE(h.find("test-only A test-only strategy"), std::string::npos) << h;
+        ASSERT_TRUE(t.o.parse({"--scenario", "s", "--strategy", "test-only", "--param", "test-only.incrementDeg=3"}));
+        EXPECT_EQ(t.params.strategy, StrategyName("test-only"));
+        EXPECT_EQ(*getParameter(t.params, "test-only.incrementDeg"), 3.0);
+    }
+    ASSERT_TRUE(unregisterStrategy("test-only"));
+    EXPECT_EQ(refusal(Table().o, {"--scenario", "s", "--strategy", "test-only"}),
+              "--strategy: 'test-only' is not fixed, adaptive or jacobian");
 }
 
 }  // namespace

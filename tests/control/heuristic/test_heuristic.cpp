@@ -121,26 +121,3 @@ TEST(Heuristic, EvaluationResidualsMatchTheirHeuristics) {
     EXPECT_GT(cn.objectiveSigma, 0.0);
     EXPECT_NEAR(cn.residualSigma, degToRad(0.2) / std::sqrt(3.0), 1e-15);
 }
-
-TEST(RunTypes, NamesRoundTripAndParametersAreValidated) {
-    for (WorkflowKind w : allWorkflows()) EXPECT_EQ(*workflowFromString(toString(w)), w);
-    for (StrategyKind s : allStrategies()) EXPECT_EQ(*strategyFromString(toString(s)), s);
-    for (HeuristicKind h : allHeuristics()) EXPECT_EQ(*heuristicFromString(toString(h)), h);
-    EXPECT_FALSE(workflowFromString("hybird"));
-    RunParameters p;
-    EXPECT_EQ(validate(p), "");
-    for (const ParameterInfo& i : runParameterInfo()) {
-        EXPECT_EQ(*getParameter(p, i.key), i.defaultValue) << i.key;
-        EXPECT_GE(i.defaultValue, i.minValue) << i.key;
-        EXPECT_LE(i.defaultValue, i.maxValue) << i.key;
-    }
-    EXPECT_EQ(setParameter(p, "fixed.incrementDeg", 2.0), "");
-    EXPECT_EQ(p.fixed.incrementDeg, 2.0);
-    EXPECT_NE(setParameter(p, "fixed.incrementDeg", 100.0).find("fixed.incrementDeg"), std::string::npos);
-    EXPECT_EQ(p.fixed.incrementDeg, 2.0);
-    EXPECT_NE(setParameter(p, "no.such", 1.0).find("unknown"), std::string::npos);
-    EXPECT_NE(setParameter(p, "sensing.samples", 2.5).find("integer"), std::string::npos);
-    p.workflow = WorkflowKind::AlignMove;
-    p.heuristic = HeuristicKind::Distance;
-    EXPECT_NE(validate(p).find("heuristic"), std::string::npos);
-}

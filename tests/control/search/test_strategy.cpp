@@ -35,8 +35,8 @@ void simpleGeometry(ModelRobot& w, Plan& plan, double as, double bs) {
 TEST(FixedStrategy, StepsGrowInProportionToTheMisalignment) {
     RunParameters p;
     p.workflow = WorkflowKind::AlignMove;
-    p.strategy = StrategyKind::Fixed;
-    const double delta = p.fixed.incrementDeg;
+    p.strategy = StrategyName("fixed");
+    const double delta = *getParameter(p, "fixed.incrementDeg");
     int previous = 0;
     for (double scale : {0.25, 0.5, 1.0, 1.5, 2.0}) {
         const double as = -14.0 * scale, bs = 9.0 * scale;  // same direction, growing distance
@@ -69,15 +69,15 @@ TEST(FixedStrategy, HalvingRefinesTheSolution) {
     simpleGeometry(w, plan, -10.3, 7.7);
     RunParameters p;
     p.workflow = WorkflowKind::AlignMove;
-    p.strategy = StrategyKind::Fixed;
+    p.strategy = StrategyName("fixed");
     double last = 1e9;
     for (int h : {0, 3, 6}) {
         ModelRobot m = w;
-        p.fixed.halvings = h;
+        ASSERT_EQ(setParameter(p, "fixed.halvings", h), "");
         std::unique_ptr<Workflow> wf = makeWorkflow(plan, m.idealKnowledge(), p);
         const DriveLog log = drive(*wf, m, plan);
         ASSERT_EQ(log.finished.status, RunStatus::Ok);
-        EXPECT_LT(log.angleAtEndDeg, std::sqrt(2.0) * p.fixed.incrementDeg / std::pow(2.0, h));
+        EXPECT_LT(log.angleAtEndDeg, std::sqrt(2.0) * *getParameter(p, "fixed.incrementDeg") / std::pow(2.0, h));
         EXPECT_LE(log.angleAtEndDeg, last);
         last = log.angleAtEndDeg;
     }
@@ -91,11 +91,11 @@ TEST(Strategies, AdaptiveAndJacobianNeedFarFewerStepsThanFixed) {
         Plan plan;
         randomGeometry(rng, w0, plan, 30.0, 60.0);
         int k = 0;
-        for (StrategyKind s : allStrategies()) {
+        for (const char* s : {"fixed", "adaptive", "jacobian"}) {
             ModelRobot w = w0;
             RunParameters p;
             p.workflow = WorkflowKind::AlignMove;
-            p.strategy = s;
+            p.strategy = StrategyName(s);
             std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
             const DriveLog log = drive(*wf, w, plan);
             ASSERT_EQ(log.finished.status, RunStatus::Ok);
@@ -109,7 +109,7 @@ TEST(Strategies, AdaptiveAndJacobianNeedFarFewerStepsThanFixed) {
 TEST(Strategies, RefusedRotationsAreHandled) {
     // The start sits on the alpha limit: the first alpha move in + is refused. Every strategy
     // must turn back and still converge (the solution is inside the limits).
-    for (StrategyKind s : allStrategies()) {
+    for (const StrategyName& s : allStrategies()) {
         ModelRobot w;
         Plan plan;
         simpleGeometry(w, plan, -12.0, 8.0);
@@ -126,7 +126,7 @@ TEST(Strategies, RefusedRotationsAreHandled) {
 }
 
 TEST(Strategies, UnreachableSolutionEndsWithLimitAndNoInsertion) {
-    for (StrategyKind s : allStrategies()) {
+    for (const StrategyName& s : allStrategies()) {
         ModelRobot w;
         Plan plan;
         simpleGeometry(w, plan, -30.0, 10.0);
@@ -287,15 +287,15 @@ TEST(CoordinateSearch, FixedAndAdaptiveAreOneSearchWithTwoLaws) {
     ModelRobot w;
     Plan plan;
     simpleGeometry(w, plan, -12.0, 8.0);
-    for (StrategyKind k : {StrategyKind::Fixed, StrategyKind::Adaptive}) {
+    for (const StrategyName& k : {StrategyName("fixed"), StrategyName("adaptive")}) {
         RunParameters p;
         p.workflow = WorkflowKind::AlignMove;
         p.strategy = k;
         PlacementWorkflow wf(plan, w.idealKnowledge(), p);
         const auto* search = dynamic_cast<const CoordinateSearch*>(&wf.strategy());
         ASSERT_NE(search, nullptr) << toString(k);
-        EXPECT_EQ(search->law().stop(), k == StrategyKind::Fixed ? StepLaw::Stop::NoJointImproves
-                                                                : StepLaw::Stop::AtTolerance);
+        EXPECT_EQ(search->law().stop(), k == StrategyName("fixed") ? StepLaw::Stop::NoJointImproves
+                                                                  : StepLaw::Stop::AtTolerance);
     }
     // The constant law on a bowl: every trial is one increment from the best, and the search
     // ends within one increment per joint of the minimum, back at the best point.

@@ -16,14 +16,19 @@ using namespace vrcm::test;
 
 namespace {
 
-RunParameters tightParameters(WorkflowKind wk, StrategyKind sk, HeuristicKind hk) {
+void set(RunParameters& p, const char* key, double value) {
+    const std::string bad = setParameter(p, key, value);
+    if (!bad.empty()) ADD_FAILURE() << bad;
+}
+
+RunParameters tightParameters(WorkflowKind wk, const StrategyName& sk, HeuristicKind hk) {
     RunParameters p;
     p.workflow = wk;
     p.strategy = sk;
     p.heuristic = hk;
-    p.fixed.halvings = 20;           // final increment 1 deg / 2^20 ~ 1e-6 deg
-    p.adaptive.minDeg = 1e-7;
-    p.jacobian.toleranceDeg = 1e-8;
+    set(p, "fixed.halvings", 20);          // final increment 1 deg / 2^20 ~ 1e-6 deg
+    set(p, "adaptive.minDeg", 1e-7);
+    set(p, "jacobian.toleranceDeg", 1e-8);
     p.entryToleranceMm = 1e-6;
     p.maxRotationSteps = 5000;
     return p;
@@ -31,7 +36,7 @@ RunParameters tightParameters(WorkflowKind wk, StrategyKind sk, HeuristicKind hk
 
 struct Case {
     WorkflowKind w;
-    StrategyKind s;
+    StrategyName s;
     HeuristicKind h;
 };
 
@@ -42,7 +47,7 @@ std::string name(const Case& c) {
 std::vector<Case> allCases() {
     std::vector<Case> v;
     for (WorkflowKind w : allWorkflows())
-        for (StrategyKind s : allStrategies())
+        for (const StrategyName& s : allStrategies())
             for (HeuristicKind h : allHeuristics()) {
                 if (w == WorkflowKind::AlignMove && h == HeuristicKind::Distance) continue;
                 v.push_back({w, s, h});
@@ -123,7 +128,7 @@ TEST(WorkflowConvergence, ExcursionBoundHoldsAtEveryStepNearTheEntry) {
     // tighter 0.5 mm one.
     for (double bound : {2.0, 0.5}) {
         for (WorkflowKind wk : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
-            for (StrategyKind sk : allStrategies()) {
+            for (const StrategyName& sk : allStrategies()) {
                 std::mt19937_64 rng(99);
                 for (int trial = 0; trial < 8; ++trial) {
                     ModelRobot w;
@@ -165,7 +170,7 @@ TEST(WorkflowConvergence, JacobianHybridNeedsFewRotationsUpTo60Degrees) {
         const DriveLog log = drive(*wf, w, plan);
         ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
         worst = std::max(worst, log.rotations);
-        EXPECT_LT(log.angleAtEndDeg, p.jacobian.toleranceDeg * 10);
+        EXPECT_LT(log.angleAtEndDeg, *getParameter(p, "jacobian.toleranceDeg") * 10);
     }
     EXPECT_LE(worst, 10);
 }

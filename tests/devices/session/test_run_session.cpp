@@ -128,7 +128,7 @@ TEST(RunSession, ExcursionBoundHoldsAtEveryStepWithTrackerNoise) {
     for (const char* name : {"default", "skewed"}) {
         const Scenario sc = loadScenario(name);
         for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
-            for (StrategyKind st : allStrategies()) {
+            for (const StrategyName& st : allStrategies()) {
                 for (unsigned long long seed : {1ull, 2ull}) {
                     RunParameters p;
                     p.workflow = w;

@@ -29,7 +29,7 @@ TEST(ResultsLogic, HistoryExportsAsCsvAndJson) {
     a.number = 1;
     a.result.scenario = "s, with comma";
     a.result.workflow = WorkflowKind::Hybrid;
-    a.result.strategy = StrategyKind::Jacobian;
+    a.result.strategy = StrategyName("jacobian");
     a.result.status = RunStatus::Ok;
     a.result.converged = true;
     a.result.steps.rotation = 7;

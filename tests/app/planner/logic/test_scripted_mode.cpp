@@ -137,7 +137,7 @@ TEST(ScriptedMode, CalibratesAcceptsAndRuns) {
     ASSERT_EQ(sc.logic.results().records().size(), 1u);
     const RunRecord& r = sc.logic.results().records()[0];
     EXPECT_EQ(r.result.workflow, WorkflowKind::AlignMove);
-    EXPECT_EQ(r.result.strategy, StrategyKind::Fixed);
+    EXPECT_EQ(r.result.strategy, StrategyName("fixed"));
     EXPECT_EQ(r.calibration, "calibrated");
     EXPECT_EQ(r.result.steps.insertion, 1) << "a script does not ask before inserting";
     const CalibrationStore& cal = sc.logic.calibration().store();
