@@ -18,41 +18,11 @@
 #include "app/cli/Plot.h"
 #include "app/cli/Options.h"
 #include "devices/files/AtomicFile.h"
-#include "control/heuristic/Heuristic.h"
+#include "control/heuristic/HeuristicMap.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 
 namespace vrcm::cli {
-
-namespace {
-
-struct Model {
-    const Scenario& s;
-    HeuristicKind kind;
-    bool raw;
-    Plan plan;
-    Vector3d shift = Vector3d::Zero();  // distance: stage offset putting the tip on the entry
-
-    NeedleMeasurement needle(double a, double b) const {
-        JointValues j = simStartJoints(s.robot);
-        j.alphaDeg = a;
-        j.betaDeg = b;
-        const Pose rcm = simRcmToTracker(s.robot, j);
-        NeedleMeasurement n;
-        n.tipMm = rcm * simTipInRcm(s.robot, 0.0) + shift;
-        n.baseMm = rcm * simBaseInRcm(s.robot, 0.0) + shift;
-        return n;
-    }
-    double value(double a, double b, bool* wrong = nullptr, double* d = nullptr) const {
-        const NeedleMeasurement n = needle(a, b);
-        if (wrong) *wrong = isWrongWay(kind, n, plan);
-        if (d) *d = tipToEntryDistance(n, plan);
-        if (kind == HeuristicKind::Distance) return needleLineToTargetDistance(n, plan);
-        return raw ? crossProductRaw(n, plan) : crossProductNormalised(n, plan);
-    }
-};
-
-}  // namespace
 
 int cmdLandscape(const Args& args) {
     std::string scenarioArg, csv, png, sweepPng;
@@ -91,75 +61,51 @@ int cmdLandscape(const Args& args) {
     if (png.empty()) png = stem + ".png";
     if (sweepPng.empty()) sweepPng = stem + "-sweep.png";
 
-    Model m{scenario, kind, raw, {}, Vector3d::Zero()};
-    m.plan.entryMm = scenario.plan.entryMm;
-    m.plan.targetMm = scenario.plan.targetMm;
+    // Figure 6's meaning (control/heuristic/HeuristicMap.h): the distance metric with the
+    // stage fixed where it puts the tip on the entry at the start angles, no compensation.
+    Plan plan;
+    plan.entryMm = scenario.plan.entryMm;
+    plan.targetMm = scenario.plan.targetMm;
     const JointValues j0 = simStartJoints(scenario.robot);
-    if (kind == HeuristicKind::Distance) m.shift = m.plan.entryMm - m.needle(j0.alphaDeg, j0.betaDeg).tipMm;
+    HeuristicMapSpec spec;
+    spec.kind = kind;
+    spec.raw = raw;
+    spec.tip = TipHeld::StageFixed;
+    spec.startAlphaDeg = j0.alphaDeg;
+    spec.startBetaDeg = j0.betaDeg;
+    const NeedleAtAngles needle = [&scenario](double a, double b) { return simNeedleAt(scenario.robot, a, b); };
 
     const int n = static_cast<int>(std::floor(360.0 / step + 1e-9)) + 1;
-    std::vector<double> axis(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) axis[static_cast<size_t>(i)] = -180.0 + i * step;
-    std::vector<double> grid(static_cast<size_t>(n) * n);
-    std::vector<char> wrong(grid.size());
+    const std::vector<double> axis = axisByStep(-180.0, step, n);
+    const HeuristicMap map = heuristicMap(needle, plan, spec, axis, axis);
     std::ostringstream os;
     os.precision(12);
     os << "alpha_deg,beta_deg," << (kind == HeuristicKind::Cross ? (raw ? "cross_raw_mm2" : "cross_normalised") : "d_normal_mm")
        << ",wrong_way" << (kind == HeuristicKind::Distance ? ",d_mm" : "") << "\n";
     for (int ib = 0; ib < n; ++ib)
         for (int ia = 0; ia < n; ++ia) {
-            bool w = false;
-            double d = 0.0;
             const size_t k = static_cast<size_t>(ib) * n + ia;
-            grid[k] = m.value(axis[static_cast<size_t>(ia)], axis[static_cast<size_t>(ib)], &w, &d);
-            wrong[k] = w;
-            os << axis[static_cast<size_t>(ia)] << ',' << axis[static_cast<size_t>(ib)] << ',' << grid[k] << ',' << (w ? 1 : 0);
-            if (kind == HeuristicKind::Distance) os << ',' << d;
+            os << axis[static_cast<size_t>(ia)] << ',' << axis[static_cast<size_t>(ib)] << ',' << map.values[k] << ','
+               << (map.wrongWay[k] ? 1 : 0);
+            if (kind == HeuristicKind::Distance) os << ',' << map.tipToEntryMm[k];
             os << '\n';
         }
-
-    // Local minima of the grid (8-neighbourhood, periodic), the lowest first.
-    struct Minimum {
-        double a, b, v;
-        bool wrong;
-    };
-    std::vector<Minimum> minima;
     double lo = HUGE_VAL, hi = -HUGE_VAL;
-    for (double v : grid) lo = std::min(lo, v), hi = std::max(hi, v);
-    for (int ib = 0; ib < n - 1; ++ib)
-        for (int ia = 0; ia < n - 1; ++ia) {  // the last row/column repeat the first (+-180)
-            const double v = grid[static_cast<size_t>(ib) * n + ia];
-            bool isMin = true;
-            for (int db = -1; db <= 1 && isMin; ++db)
-                for (int da = -1; da <= 1; ++da) {
-                    if (!da && !db) continue;
-                    const int ja = (ia + da + (n - 1)) % (n - 1), jb = (ib + db + (n - 1)) % (n - 1);
-                    if (grid[static_cast<size_t>(jb) * n + ja] < v) {
-                        isMin = false;
-                        break;
-                    }
-                }
-            if (isMin && v <= lo + 0.25 * (hi - lo))
-                minima.push_back({axis[static_cast<size_t>(ia)], axis[static_cast<size_t>(ib)], v,
-                                  wrong[static_cast<size_t>(ib) * n + ia] != 0});
-        }
-    std::sort(minima.begin(), minima.end(), [](const Minimum& x, const Minimum& y) { return x.v < y.v; });
-    if (minima.size() > 12) minima.resize(12);
+    for (double v : map.values) lo = std::min(lo, v), hi = std::max(hi, v);
+    // Local minima of the grid (8-neighbourhood, periodic), the lowest first.
+    const std::vector<MapMinimum> minima = localMinima(map, true);
 
     // Alpha sweeps at beta = 5 and 50 deg, 0.25 deg resolution.
     std::vector<LineSeries> sweeps;
     std::vector<double> sweepMin;
+    const std::vector<double> sweepAxis = axisByStep(-180.0, 0.25, 1441);
     for (double beta : {5.0, 50.0}) {
+        const HeuristicMap sweep = heuristicMap(needle, plan, spec, sweepAxis, {beta});
         LineSeries s;
-        char name[64];
-        std::snprintf(name, sizeof name, "beta = %g deg", beta);
-        s.name = name;
+        s.x = sweepAxis;
+        s.y = sweep.values;
         double mn = HUGE_VAL;
-        for (double a = -180.0; a <= 180.0 + 1e-9; a += 0.25) {
-            s.x.push_back(a);
-            s.y.push_back(m.value(a, beta));
-            mn = std::min(mn, s.y.back());
-        }
+        for (double y : s.y) mn = std::min(mn, y);
         char full[96];
         std::snprintf(full, sizeof full, "beta = %g deg (min %.3g)", beta, mn);
         s.name = full;
@@ -172,10 +118,10 @@ int cmdLandscape(const Args& args) {
                                  : (raw ? "cross product |(base-tip) x (entry-target)| (mm^2)"
                                         : "normalised cross product (sin of angle)");
     std::vector<std::pair<double, double>> marks, wrongMarks;
-    for (const Minimum& x : minima) (x.wrong ? wrongMarks : marks).emplace_back(x.a, x.b);
+    for (const MapMinimum& x : minima) (x.wrongWay ? wrongMarks : marks).emplace_back(x.alphaDeg, x.betaDeg);
     try {
         writeFileAtomically(csv, os.str()).orThrow();
-        writeHeatMapPng(png, axis, axis, grid, scenario.name + ": " + what + " over alpha and beta",
+        writeHeatMapPng(png, axis, axis, map.values, scenario.name + ": " + what + " over alpha and beta",
                         "alpha (deg)", "beta (deg)", what, marks, wrongMarks);
         writeLinePlotPng(sweepPng, sweeps, scenario.name + ": " + what + " versus alpha",
                          "alpha (deg)", what);
@@ -186,8 +132,9 @@ int cmdLandscape(const Args& args) {
     std::printf("landscape: scenario %s, %s, %d x %d grid (step %g deg), start alpha %.2f beta %.2f\n",
                 scenario.name.c_str(), what.c_str(), n, n, step, j0.alphaDeg, j0.betaDeg);
     std::printf("range %.4g .. %.4g; local minima (lowest first, x on the heat map):\n", lo, hi);
-    for (const Minimum& x : minima)
-        std::printf("  alpha %7.1f  beta %7.1f  value %.4g%s\n", x.a, x.b, x.v, x.wrong ? "  (wrong way: discarded)" : "");
+    for (const MapMinimum& x : minima)
+        std::printf("  alpha %7.1f  beta %7.1f  value %.4g%s\n", x.alphaDeg, x.betaDeg, x.value,
+                    x.wrongWay ? "  (wrong way: discarded)" : "");
     std::printf("alpha sweep minima: beta = 5 deg: %.4g, beta = 50 deg: %.4g\n", sweepMin[0], sweepMin[1]);
     std::printf("files: %s, %s, %s\n", csv.c_str(), png.c_str(), sweepPng.c_str());
     return 0;

@@ -98,31 +98,15 @@ std::string planReachProblem(const RobotSpec& r, const Plan& plan) {
 }
 
 HeuristicMap heuristicMap(const RobotSpec& r, const Plan& plan, HeuristicKind kind, int maxSamples) {
-    HeuristicMap m;
-    m.alphaMinDeg = r.rotationStage.alphaLimitsDeg.min;
-    m.alphaMaxDeg = r.rotationStage.alphaLimitsDeg.max;
-    m.betaMinDeg = r.rotationStage.betaLimitsDeg.min;
-    m.betaMaxDeg = r.rotationStage.betaLimitsDeg.max;
+    const Range al = r.rotationStage.alphaLimitsDeg, be = r.rotationStage.betaLimitsDeg;
     // About one sample per degree, capped.
-    m.nAlpha = std::clamp(int(std::ceil(m.alphaMaxDeg - m.alphaMinDeg)) + 1, 2, std::max(2, maxSamples));
-    m.nBeta = std::clamp(int(std::ceil(m.betaMaxDeg - m.betaMinDeg)) + 1, 2, std::max(2, maxSamples));
-    m.values.resize(static_cast<std::size_t>(m.nAlpha) * static_cast<std::size_t>(m.nBeta));
-    const Matrix3d frame = r.baseToTracker.linear() * r.rcmToCarriage.linear();
-    const Vector3d axis = simAxisInRcm(r);
-    const double length = (r.needle.tipMm - r.needle.baseMm).norm();
-    for (int j = 0; j < m.nBeta; ++j) {
-        const double b = m.betaMinDeg + (m.betaMaxDeg - m.betaMinDeg) * j / (m.nBeta - 1);
-        for (int i = 0; i < m.nAlpha; ++i) {
-            const double a = m.alphaMinDeg + (m.alphaMaxDeg - m.alphaMinDeg) * i / (m.nAlpha - 1);
-            const Vector3d u = frame * (rotX(degToRad(a)) * (rotY(degToRad(b)) * axis));
-            NeedleMeasurement n;
-            n.tipMm = plan.entryMm;  // position is irrelevant for cross, the VRCM condition for distance
-            n.baseMm = plan.entryMm - length * u;
-            m.values[static_cast<std::size_t>(j * m.nAlpha + i)] =
-                kind == HeuristicKind::Cross ? crossProductNormalised(n, plan) : needleLineToTargetDistance(n, plan);
-        }
-    }
-    return m;
+    const int na = std::clamp(int(std::ceil(al.max - al.min)) + 1, 2, std::max(2, maxSamples));
+    const int nb = std::clamp(int(std::ceil(be.max - be.min)) + 1, 2, std::max(2, maxSamples));
+    const NeedleAtAngles needle = [&r](double a, double b) { return simNeedleAt(r, a, b); };
+    HeuristicMapSpec spec;
+    spec.kind = kind;
+    spec.tip = TipHeld::AtEntry;
+    return vrcm::heuristicMap(needle, plan, spec, axisByCount(al.min, al.max, na), axisByCount(be.min, be.max, nb));
 }
 
 }  // namespace vrcm

@@ -5,11 +5,13 @@
 //     right-way minima) and the stage position that then puts the tip on the entry;
 //   - whether a plan is within reach: some alignment inside the rotation limits whose stage
 //     position is inside the stage limits, and the depth inside the insertion range;
-//   - the heuristic sampled over the alpha-beta grid (the heat map), from the true kinematics.
+//   - the heuristic sampled over the alpha-beta grid (the heat map), from the true kinematics
+//     (computed by control/heuristic/HeuristicMap, as `vrcm landscape` does).
 // Units: mm and degrees; points in the tracker frame.
 #include <string>
 #include <vector>
 
+#include "control/heuristic/HeuristicMap.h"
 #include "control/workflow/RunTypes.h"
 #include "devices/GroundTruth.h"
 #include "devices/files/Scenario.h"
@@ -33,17 +35,12 @@ std::vector<AlignmentSolution> alignmentSolutions(const RobotSpec& robot, const 
 // much (naming the stage axis or the insertion range).
 std::string planReachProblem(const RobotSpec& robot, const Plan& plan);
 
-struct HeuristicMap {
-    double alphaMinDeg = -90, alphaMaxDeg = 90, betaMinDeg = -90, betaMaxDeg = 90;
-    int nAlpha = 0, nBeta = 0;
-    std::vector<double> values;  // values[j * nAlpha + i] at (alpha_i, beta_j)
-};
-
-// The heuristic over the rotation stage's whole range (its limits), evaluated with the true
-// needle: cross = sin of the angle between needle and path; distance = d_normal with the tip
-// held at the entry (the Virtual RCM condition), i.e. the target's distance from the needle
-// line through the entry. The stage position does not matter for either. At most
-// `maxSamples` per axis, at least 2.
+// The search space of the planner's heat map: the heuristic over the rotation stage's whole
+// range (its limits), from the true kinematics, with the tip held on the entry (the Virtual
+// RCM condition; control/heuristic/HeuristicMap.h, TipHeld::AtEntry): cross = sin of the
+// angle between needle and path, distance = d_normal, the target's distance from the needle
+// line through the entry; the minima are the alignment solutions. About one sample per
+// degree, at most `maxSamples` per axis, at least 2.
 HeuristicMap heuristicMap(const RobotSpec& robot, const Plan& plan, HeuristicKind kind, int maxSamples = 181);
 
 }  // namespace vrcm

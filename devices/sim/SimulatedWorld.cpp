@@ -47,6 +47,17 @@ JointValues simStartJoints(const RobotSpec& r) {
     return j;
 }
 
+NeedleMeasurement simNeedleAt(const RobotSpec& r, double alphaDeg, double betaDeg) {
+    JointValues j = simStartJoints(r);
+    j.alphaDeg = alphaDeg;
+    j.betaDeg = betaDeg;
+    const Pose rcm = simRcmToTracker(r, j);
+    NeedleMeasurement n;
+    n.tipMm = rcm * simTipInRcm(r, 0.0);
+    n.baseMm = rcm * simBaseInRcm(r, 0.0);
+    return n;
+}
+
 namespace {
 
 std::uint64_t splitmix64(std::uint64_t x) {

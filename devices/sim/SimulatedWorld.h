@@ -36,6 +36,7 @@
 #include <optional>
 #include <random>
 
+#include "control/heuristic/Heuristic.h"
 #include "devices/Clock.h"
 #include "devices/GroundTruth.h"
 #include "devices/HandHeldMotion.h"
@@ -59,6 +60,9 @@ Vector3d simBaseInRcm(const RobotSpec& r, double depthMm);
 Vector3d simAxisInRcm(const RobotSpec& r);
 // Scenario start joints (start_mm, start_deg, depth 0).
 JointValues simStartJoints(const RobotSpec& r);
+// The true needle (tip and base, tracker frame, depth 0) at rotation-stage angles (deg), the
+// Cartesian stage at its start: the needle model of control/heuristic/HeuristicMap.h.
+NeedleMeasurement simNeedleAt(const RobotSpec& r, double alphaDeg, double betaDeg);
 
 class SimulatedWorld;
 

@@ -183,13 +183,14 @@ void DisplayController::updateSearchSpace() {
     const HeuristicKind kind =
         heuristicFromString(ctx_.logic.run().choice().heuristic).value_or(HeuristicKind::Cross);
     const SearchSpace s = planning.searchSpace(kind);
+    if (s.map.values.empty()) return;
     HeatMapData data;
-    data.xMin = s.map.alphaMinDeg;
-    data.xMax = s.map.alphaMaxDeg;
-    data.yMin = s.map.betaMinDeg;
-    data.yMax = s.map.betaMaxDeg;
-    data.nx = s.map.nAlpha;
-    data.ny = s.map.nBeta;
+    data.xMin = s.map.alphaDeg.front();
+    data.xMax = s.map.alphaDeg.back();
+    data.yMin = s.map.betaDeg.front();
+    data.yMax = s.map.betaDeg.back();
+    data.nx = s.map.nAlpha();
+    data.ny = s.map.nBeta();
     data.values = QVector<double>(s.map.values.begin(), s.map.values.end());
     data.title = qstr(s.title);
     v_.heatMap.setData(data);

@@ -121,16 +121,16 @@ TEST(PlanGeometry, HeatMapMinimaAtTheSolutions) {
     plan.targetMm = plan.entryMm + rotationFromAxisAngleDeg(Vector3d(1, 2, 0), 25) * Vector3d(0, 0, -90);
     for (HeuristicKind kind : {HeuristicKind::Cross, HeuristicKind::Distance}) {
         const HeuristicMap m = heuristicMap(s.robot, plan, kind);
-        ASSERT_EQ(m.nAlpha, 181);
-        ASSERT_EQ(m.nBeta, 181);
+        ASSERT_EQ(m.nAlpha(), 181);
+        ASSERT_EQ(m.nBeta(), 181);
         const std::vector<AlignmentSolution> sols = alignmentSolutions(s.robot, plan);
         ASSERT_FALSE(sols.empty());
         // The grid's smallest value is within one grid step (1 deg) of a solution inside the map.
         size_t best = 0;
         for (size_t k = 1; k < m.values.size(); ++k)
             if (m.values[k] < m.values[best]) best = k;
-        const double a = m.alphaMinDeg + double(best % size_t(m.nAlpha));
-        const double b = m.betaMinDeg + double(best / size_t(m.nAlpha));
+        const double a = m.alphaDeg.front() + double(best % size_t(m.nAlpha()));
+        const double b = m.betaDeg.front() + double(best / size_t(m.nAlpha()));
         double nearest = 1e9;
         for (const AlignmentSolution& sol : sols)
             nearest = std::min(nearest, std::hypot(sol.alphaDeg - a, sol.betaDeg - b));

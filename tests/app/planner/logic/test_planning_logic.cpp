@@ -61,8 +61,8 @@ TEST(PlanningLogic, ReachAndSearchSpaceOfTheScenario) {
     EXPECT_NE(planning.reachProblem(deep).find("too deep"), std::string::npos);
 
     const SearchSpace cross = planning.searchSpace(HeuristicKind::Cross);
-    ASSERT_GT(cross.map.nAlpha, 1);
-    EXPECT_EQ(cross.map.values.size(), std::size_t(cross.map.nAlpha) * std::size_t(cross.map.nBeta));
+    ASSERT_GT(cross.map.nAlpha(), 1);
+    EXPECT_EQ(cross.map.values.size(), std::size_t(cross.map.nAlpha()) * std::size_t(cross.map.nBeta()));
     EXPECT_FALSE(cross.solutions.empty());
     EXPECT_EQ(cross.title, "cross product, sin θ");
     EXPECT_EQ(planning.searchSpace(HeuristicKind::Distance).plotTitle, "Heuristic (d_normal, mm)");
