@@ -164,4 +164,9 @@ PivotCalibrationResult calibratePivot(const std::vector<Pose>& poses, const Pivo
     return r;
 }
 
+double pivotRmsThresholdMm(double positionRmsMm, double orientationRmsDeg) {
+    const double rot = degToRad(orientationRmsDeg) * 150.0;
+    return 3.0 * std::sqrt(positionRmsMm * positionRmsMm + rot * rot) + 0.5;
+}
+
 }  // namespace vrcm

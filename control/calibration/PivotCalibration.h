@@ -41,6 +41,15 @@ struct PivotCalibrationResult {
 PivotCalibrationResult calibratePivot(const std::vector<Pose>& sensorToTracker,
                                       const PivotCalibrationOptions& options = {});
 
+// The acceptance threshold (maxRmsErrorMm) for a tracker of the given nominal accuracy, the
+// 3-D RMS figures a data sheet gives (mm, deg):
+//     3 sqrt(rms_pos^2 + (rms_rot_rad * 150 mm)^2) + 0.5 mm.
+// The tip's position error per pose is the position noise plus the orientation noise over
+// the sensor-to-tip lever (150 mm: a needle tip seen from a sensor on its holder); data at
+// the nominal accuracy stay well inside three times that; the 0.5 mm leave room for the tip
+// moving in the divot. An ideal tracker gives 0.5 mm.
+double pivotRmsThresholdMm(double positionRmsMm, double orientationRmsDeg);
+
 // The largest rotation angle between two of the poses' orientations, found by two
 // farthest-point passes (exact for two poses, a close lower bound in general; O(n)).
 double rotationSpanDeg(const std::vector<Pose>& poses);

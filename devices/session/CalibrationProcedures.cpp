@@ -147,15 +147,11 @@ StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit) {
 
 // ---- the station's calibrations ----------------------------------------------------------
 
-double pivotThresholdMm(const TrackerSpec& t) {
-    const double rot = degToRad(t.orientationRmsDeg) * 150.0;
-    return 3.0 * std::sqrt(t.positionRmsMm * t.positionRmsMm + rot * rot) + 0.5;
-}
-
 PivotProcedureResult pivotCalibration(Tracker& tracker, HandHeldMotion* hand, const CalibrationOptions& o,
                                       const TrackerSpec* model) {
     PivotCalibrationOptions fit = o.pivot;
-    if (o.autoThresholds && model) fit.maxRmsErrorMm = pivotThresholdMm(*model);
+    if (o.autoThresholds && model)
+        fit.maxRmsErrorMm = pivotRmsThresholdMm(model->positionRmsMm, model->orientationRmsDeg);
     if (hand) hand->beginHandHeldPivot(o.pivotMotion);
     PivotProcedureResult r = runPivotCalibration(tracker, o.pivotPoses, fit);
     if (hand) hand->endHandHeld();

@@ -104,14 +104,11 @@ struct CalibrationOptions {
     SpinCalibrationOptions spin;
     StageProcedureOptions stage;
     // With a known tracker model, derive the pivot acceptance threshold from its nominal
-    // accuracy (what a user reads on the data sheet): pivotThresholdMm().
+    // accuracy (what a user reads on the data sheet): pivotRmsThresholdMm() of
+    // control/calibration/PivotCalibration.h.
     bool autoThresholds = true;
     double nominalNeedleLengthMm = kNominalNeedleLengthMm;
 };
-
-// Pivot acceptance threshold for a tracker's nominal accuracy:
-// 3 * sqrt(rms_pos^2 + (rms_rot_rad * 150 mm)^2) + 0.5 mm.
-double pivotThresholdMm(const TrackerSpec& tracker);
 
 // The calibration results the controller uses.
 struct CalibrationSet {

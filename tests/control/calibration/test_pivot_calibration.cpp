@@ -133,3 +133,33 @@ TEST(PivotCalibration, RefusesNonFinitePoses) {
     d.poses[7].translation().x() = std::nan("");
     EXPECT_FALSE(calibratePivot(d.poses).ok);
 }
+
+TEST(PivotCalibration, ThresholdFollowsTheTrackersNominalAccuracy) {
+    EXPECT_DOUBLE_EQ(pivotRmsThresholdMm(0.0, 0.0), 0.5);
+    // FOB-2004 (2.54 mm, 0.5 deg): the orientation noise over a 150 mm lever adds 1.31 mm.
+    const double rot = degToRad(0.5) * 150.0;
+    EXPECT_NEAR(pivotRmsThresholdMm(2.54, 0.5), 3.0 * std::sqrt(2.54 * 2.54 + rot * rot) + 0.5, 1e-12);
+    EXPECT_GT(pivotRmsThresholdMm(0.48, 0.3), pivotRmsThresholdMm(0.12, 0.1));
+    // Pivoting data seen through a tracker of Aurora accuracy (0.48 mm, 0.3 deg RMS) pass the
+    // threshold derived from those figures; data six times noisier are refused.
+    const double posRms = 0.48, rotRmsDeg = 0.3;
+    PivotCalibrationOptions o;
+    o.maxRmsErrorMm = pivotRmsThresholdMm(posRms, rotRmsDeg);
+    for (double scale : {1.0, 6.0}) {
+        std::mt19937_64 rng(21);
+        std::normal_distribution<double> g(0, 1);
+        PivotData d = makePoses(rng, 200, 35, 0.0);
+        for (Pose& p : d.poses) {
+            const double st = scale * posRms / std::sqrt(3.0), sr = scale * degToRad(rotRmsDeg) / std::sqrt(3.0);
+            const Vector3d dphi(sr * g(rng), sr * g(rng), sr * g(rng));
+            p.linear() = Eigen::AngleAxisd(dphi.norm(), dphi.normalized()).toRotationMatrix() * p.linear();
+            p.translation() += Vector3d(st * g(rng), st * g(rng), st * g(rng));
+        }
+        const PivotCalibrationResult r = calibratePivot(d.poses, o);
+        if (scale == 1.0) {
+            EXPECT_TRUE(r.ok) << r.reason << " (rms " << r.rmsErrorMm << ", threshold " << o.maxRmsErrorMm << ")";
+        } else {
+            EXPECT_FALSE(r.ok) << "rms " << r.rmsErrorMm << ", threshold " << o.maxRmsErrorMm;
+        }
+    }
+}
