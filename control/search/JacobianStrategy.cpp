@@ -15,11 +15,7 @@ JacobianStrategy::JacobianStrategy(const JacobianParameters& p, double tolerance
 
 void JacobianStrategy::start(const Joint2& x, const Evaluation& e) {
     x_ = x;
-    r_ = e.residual;
-    f_ = e.objective;
-    sigmaR_ = e.residualSigma;
-    angleDeg_ = e.angleDeg;
-    sigmaAngleDeg_ = e.angleSigmaDeg;
+    take(e);
     stage_ = Stage::ProbeAlpha;
     J_.setZero();
     trust_ = p_.trustRadiusDeg;
@@ -32,11 +28,7 @@ void JacobianStrategy::beginPhase(const Joint2& x, const Evaluation& e, double t
                                   bool sameHeuristic) {
     tolerance_ = toleranceDeg;
     x_ = x;
-    r_ = e.residual;
-    f_ = e.objective;
-    sigmaR_ = e.residualSigma;
-    angleDeg_ = e.angleDeg;
-    sigmaAngleDeg_ = e.angleSigmaDeg;
+    take(e);
     failures_ = 0;
     reprobes_ = 0;
     if (!sameHeuristic || stage_ != Stage::Servo) {
@@ -49,6 +41,14 @@ void JacobianStrategy::beginPhase(const Joint2& x, const Evaluation& e, double t
 double JacobianStrategy::probeSize() const {
     const double floorDeg = std::max(10.0 * sigmaAngleDeg_, 1e-3);
     return std::min(p_.probeDeg, std::max(angleDeg_, floorDeg));
+}
+
+StrategyDecision JacobianStrategy::probe(int j) {
+    lastProbe_ = probeSize();
+    stage_ = j == 0 ? Stage::AwaitAlpha : Stage::AwaitBeta;
+    Joint2 dx = Joint2::Zero();
+    dx(j) = probeSign_[j] * lastProbe_;
+    return {false, x_ + dx};
 }
 
 Joint2 JacobianStrategy::gaussNewtonStep(double* resolutionDeg) const {
@@ -67,24 +67,15 @@ StrategyDecision JacobianStrategy::decide() {
     if (f_ <= 1e-15) return {true, x_};
     switch (stage_) {
         case Stage::ProbeAlpha:
-        case Stage::AwaitAlpha:
-            lastProbe_ = probeSize();
-            stage_ = Stage::AwaitAlpha;
-            return {false, x_ + Joint2(probeSign_[0] * lastProbe_, 0.0)};
+        case Stage::AwaitAlpha: return probe(0);
         case Stage::ProbeBeta:
-        case Stage::AwaitBeta:
-            lastProbe_ = probeSize();
-            stage_ = Stage::AwaitBeta;
-            return {false, x_ + Joint2(0.0, probeSign_[1] * lastProbe_)};
+        case Stage::AwaitBeta: return probe(1);
         case Stage::Servo: break;
     }
     // A degenerate Jacobian (e.g. probes swamped by noise) cannot be inverted: re-probe.
     const Eigen::Matrix2d JtJ = J_.transpose() * J_;
-    if (!(std::abs(JtJ.determinant()) > 1e-18 * std::max(1e-300, JtJ.trace() * JtJ.trace()))) {
-        stage_ = Stage::AwaitAlpha;
-        lastProbe_ = probeSize();
-        return {false, x_ + Joint2(probeSign_[0] * lastProbe_, 0.0)};
-    }
+    if (!(std::abs(JtJ.determinant()) > 1e-18 * std::max(1e-300, JtJ.trace() * JtJ.trace())))
+        return probe(0);
     double resolution = 0.0;
     Joint2 dx = gaussNewtonStep(&resolution);
     const double tol = std::max(tolerance_, p_.noiseFactor * resolution);
@@ -95,9 +86,7 @@ StrategyDecision JacobianStrategy::decide() {
         const bool inconsistent = angleDeg_ > tolerance_ + 3.0 * sigmaAngleDeg_ + 2.0 * len;
         if (!inconsistent || reprobes_ >= 3) return {true, x_};
         ++reprobes_;
-        stage_ = Stage::AwaitAlpha;
-        lastProbe_ = probeSize();
-        return {false, x_ + Joint2(probeSign_[0] * lastProbe_, 0.0)};
+        return probe(0);
     }
     if (len > trust_) dx *= trust_ / len;
     return {false, x_ + dx};
@@ -138,14 +127,12 @@ void JacobianStrategy::observe(const Joint2& x, const Evaluation& e) {
         }
     }
     x_ = x;
-    r_ = e.residual;
-    f_ = e.objective;
-    sigmaR_ = e.residualSigma;
-    angleDeg_ = e.angleDeg;
-    sigmaAngleDeg_ = e.angleSigmaDeg;
+    take(e);
 }
 
-void JacobianStrategy::reevaluate(const Evaluation& e) {
+void JacobianStrategy::reevaluate(const Evaluation& e) { take(e); }
+
+void JacobianStrategy::take(const Evaluation& e) {
     r_ = e.residual;
     f_ = e.objective;
     sigmaR_ = e.residualSigma;

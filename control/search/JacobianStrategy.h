@@ -54,6 +54,10 @@ public:
 private:
     enum class Stage { ProbeAlpha, AwaitAlpha, ProbeBeta, AwaitBeta, Servo };
     double probeSize() const;
+    // Probes joint j (0 alpha, 1 beta) from x_ and awaits its reading.
+    StrategyDecision probe(int j);
+    // The reading at x_: residual, objective and their noise.
+    void take(const Evaluation& e);
     Joint2 gaussNewtonStep(double* resolutionDeg) const;
     JacobianParameters p_;
     double tolerance_ = 0.0;
