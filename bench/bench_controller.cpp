@@ -40,17 +40,7 @@ void BM_ControllerStep(benchmark::State& state) {
             seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
             ++steps;
             if (q.kind == RequestKind::Finished) break;
-            switch (q.kind) {
-                case RequestKind::ReadTracker: o = WorkflowOutcome::of(test::averagedReading(w, 1)); break;
-                case RequestKind::MoveStage: w.q += q.dqMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
-                case RequestKind::Rotate:
-                    w.alpha += q.dAlphaDeg * w.rotScale(0);
-                    w.beta += q.dBetaDeg * w.rotScale(1);
-                    o = WorkflowOutcome::of(MotionOutcome::Completed);
-                    break;
-                case RequestKind::Insert: w.depth += q.dDepthMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
-                case RequestKind::Finished: break;
-            }
+            o = test::answerExactly(w, q);
         }
         state.SetIterationTime(seconds);
     }

@@ -214,18 +214,7 @@ TEST(WorkflowStateMachine, BetweenStepsTheMachineWaitsForTheRequestItIssued) {
             EXPECT_EQ(isMotionState(s), q.kind != RequestKind::ReadTracker) << toString(s);
             const std::string ph = wf.progress().phase;
             if (phases.empty() || phases.back() != ph) phases.push_back(ph);
-            WorkflowOutcome o;
-            switch (q.kind) {
-                case RequestKind::ReadTracker: o = WorkflowOutcome::of(averagedReading(w, 1)); break;
-                case RequestKind::MoveStage: w.q += q.dqMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
-                case RequestKind::Rotate:
-                    w.alpha += q.dAlphaDeg * w.rotScale(0);
-                    w.beta += q.dBetaDeg * w.rotScale(1);
-                    o = WorkflowOutcome::of(MotionOutcome::Completed);
-                    break;
-                case RequestKind::Insert: w.depth += q.dDepthMm; o = WorkflowOutcome::of(MotionOutcome::Completed); break;
-                case RequestKind::Finished: break;
-            }
+            const WorkflowOutcome o = answerExactly(w, q);
             q = wf.step(o);
         }
         ASSERT_EQ(q.status, RunStatus::Ok) << q.message;

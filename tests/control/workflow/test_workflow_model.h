@@ -125,6 +125,22 @@ inline TrackerReading averagedReading(ModelRobot& w, int n) {
     return r;
 }
 
+// Answers one request exactly: a reading of one sample, motions as commanded (through the
+// rotation stage's scale, without execution error or joint limits).
+inline WorkflowOutcome answerExactly(ModelRobot& w, const WorkflowRequest& q) {
+    switch (q.kind) {
+        case RequestKind::ReadTracker: return WorkflowOutcome::of(averagedReading(w, 1));
+        case RequestKind::MoveStage: w.q += q.dqMm; break;
+        case RequestKind::Rotate:
+            w.alpha += q.dAlphaDeg * w.rotScale(0);
+            w.beta += q.dBetaDeg * w.rotScale(1);
+            break;
+        case RequestKind::Insert: w.depth += q.dDepthMm; break;
+        case RequestKind::Finished: return WorkflowOutcome{};
+    }
+    return WorkflowOutcome::of(MotionOutcome::Completed);
+}
+
 struct DriveLog {
     int rotations = 0, translations = 0, insertions = 0, readings = 0, refusals = 0;
     WorkflowRequest finished;
