@@ -11,6 +11,7 @@
 #include "app/cli/Options.h"
 #include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
+#include "control/workflow/WorkflowPhases.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
@@ -22,15 +23,6 @@ std::string pm(const Statistic& s, int decimals) {
     char b[96];
     std::snprintf(b, sizeof b, "%.*f +- %.*f", decimals, s.mean, decimals, s.sd);
     return b;
-}
-
-const char* workflowTitle(WorkflowKind w) {
-    switch (w) {
-        case WorkflowKind::AlignMove: return "Align/Move";
-        case WorkflowKind::VirtualRcm: return "Virtual RCM";
-        case WorkflowKind::Hybrid: return "Hybrid";
-    }
-    return "?";
 }
 
 struct Row {
@@ -143,7 +135,7 @@ int cmdTable1(const Args& args) {
     rows.push_back(id);
     int notOk = 0;
     for (WorkflowKind w : allWorkflows()) {
-        rows.push_back(Row{workflowTitle(w), {}});
+        rows.push_back(Row{workflowLabel(w), {}});
         const bool hybrid = w == WorkflowKind::Hybrid;
         Row steps{hybrid ? "  rotation (coarse + fine) / translation" : "  rotation / translation steps", {}};
         Row ang{"  angle error (deg)", {}}, disp{"  target displacement (mm)", {}}, ok{"  runs ok", {}};

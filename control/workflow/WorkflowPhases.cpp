@@ -4,6 +4,26 @@
 
 namespace vrcm {
 
+std::string workflowLabel(WorkflowKind k) {
+    switch (k) {
+        case WorkflowKind::AlignMove: return "Align/Move";
+        case WorkflowKind::VirtualRcm: return "Virtual RCM";
+        case WorkflowKind::Hybrid: return "Hybrid";
+    }
+    return {};
+}
+
+std::string workflowHelp(WorkflowKind k) {
+    switch (k) {
+        case WorkflowKind::AlignMove: return "Align away from the patient, one move to the entry, insert: fastest";
+        case WorkflowKind::VirtualRcm:
+            return "Move to the entry, align with a compensating move after every rotation: tip stays on the entry";
+        case WorkflowKind::Hybrid:
+            return "Coarse Align/Move, move to the entry, a few fine Virtual RCM steps: most accurate";
+    }
+    return {};
+}
+
 namespace {
 
 WorkflowPhase align(std::string name, std::string verifyingName, bool freeSpace, bool verified,

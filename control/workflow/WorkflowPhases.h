@@ -40,6 +40,11 @@ struct WorkflowPhase {
     bool finalReadings = false; // the reading after a move uses sensing.finalSamples
 };
 
+// A workflow's name for people ("Align/Move", "Virtual RCM", "Hybrid": the planner's choices
+// and log, `vrcm table1`'s rows) and one line saying what it does (the planner's tooltip).
+std::string workflowLabel(WorkflowKind kind);
+std::string workflowHelp(WorkflowKind kind);
+
 // The phases of workflow `kind` with the numbers of `params` (tolerances, move budgets);
 // strategyToleranceDeg is the search's own convergence tolerance (its strategy's rule).
 std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters& params,

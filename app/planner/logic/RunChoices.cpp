@@ -1,36 +1,13 @@
 #include "app/planner/logic/RunChoices.h"
 
 #include "control/search/StrategyRegistry.h"
+#include "control/workflow/WorkflowPhases.h"
 
 namespace vrcm {
 
-namespace {
-
-std::string workflowTooltip(WorkflowKind k) {
-    switch (k) {
-        case WorkflowKind::AlignMove: return "Align away from the patient, one move to the entry, insert: fastest";
-        case WorkflowKind::VirtualRcm:
-            return "Move to the entry, align with a compensating move after every rotation: tip stays on the entry";
-        case WorkflowKind::Hybrid:
-            return "Coarse Align/Move, move to the entry, a few fine Virtual RCM steps: most accurate";
-    }
-    return {};
-}
-
-}  // namespace
-
-std::string workflowLabel(WorkflowKind k) {
-    switch (k) {
-        case WorkflowKind::AlignMove: return "Align/Move";
-        case WorkflowKind::VirtualRcm: return "Virtual RCM";
-        case WorkflowKind::Hybrid: return "Hybrid";
-    }
-    return {};
-}
-
 std::vector<ChoiceInfo> workflowChoices() {
     std::vector<ChoiceInfo> out;
-    for (WorkflowKind k : allWorkflows()) out.push_back({toString(k), workflowLabel(k), workflowTooltip(k)});
+    for (WorkflowKind k : allWorkflows()) out.push_back({toString(k), workflowLabel(k), workflowHelp(k)});
     return out;
 }
 

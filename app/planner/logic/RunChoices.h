@@ -2,7 +2,8 @@
 // What a run is asked to be: the workflow, the search strategy and the heuristic by their
 // contract names, the parameters the user changed, and the two insertion switches; and the
 // choices as the Workflow panel offers them (key, label, tooltip), from control/'s tables
-// (the strategies from the strategy registry, control/search/StrategyRegistry.h).
+// (the strategies from the strategy registry, control/search/StrategyRegistry.h; the
+// workflows' labels and help from control/workflow/WorkflowPhases.h).
 // Plain C++.
 #include <map>
 #include <string>
@@ -34,7 +35,6 @@ struct ChoiceInfo {
 std::vector<ChoiceInfo> workflowChoices();
 std::vector<ChoiceInfo> strategyChoices();
 std::vector<ChoiceInfo> heuristicChoices();
-std::string workflowLabel(WorkflowKind kind);
 
 // "" when `key` is one of `choices`, else "unknown <what> 'key' (a, b, c)".
 std::string unknownChoice(const std::vector<ChoiceInfo>& choices, const std::string& what, const std::string& key);

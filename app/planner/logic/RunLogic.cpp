@@ -7,6 +7,7 @@
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "control/core/Text.h"
+#include "control/workflow/WorkflowPhases.h"
 
 namespace vrcm {
 

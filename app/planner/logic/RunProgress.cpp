@@ -4,6 +4,7 @@
 
 #include "app/planner/logic/RunChoices.h"
 #include "control/core/Text.h"
+#include "control/workflow/WorkflowPhases.h"
 #include "devices/session/RunSession.h"
 
 namespace vrcm {

@@ -266,6 +266,17 @@ TEST(WorkflowPhases, TheThreeWorkflowsDifferByTheirPhaseSequence) {
     EXPECT_TRUE(alignMove[1].finalReadings);
 }
 
+TEST(WorkflowPhases, EachWorkflowHasItsLabelAndHelp) {
+    // The article's names, as the planner offers them and `vrcm table1` prints its rows.
+    EXPECT_EQ(workflowLabel(WorkflowKind::AlignMove), "Align/Move");
+    EXPECT_EQ(workflowLabel(WorkflowKind::VirtualRcm), "Virtual RCM");
+    EXPECT_EQ(workflowLabel(WorkflowKind::Hybrid), "Hybrid");
+    std::set<std::string> help;
+    for (WorkflowKind k : allWorkflows()) help.insert(workflowHelp(k));
+    EXPECT_EQ(help.size(), allWorkflows().size());
+    EXPECT_EQ(help.count(""), 0u);
+}
+
 TEST(WorkflowStateMachine, DocsShowTheTableAsTheCodeHasIt) {
     // docs/state-machines.md holds the generated table and Graphviz source between markers;
     // VRCM_UPDATE_DOCS=1 rewrites them.
