@@ -11,6 +11,7 @@
 //   handHeld()                  yes                no                          no
 //   simulator()                 yes                yes, once the robot is connected   no
 //   trackerModel()              yes                no                          no
+//   connectsWithoutWaiting()    yes                no                          no
 //
 // Lifecycle: a set is made with its devices Disconnected. connectRobot() connects the robot
 // and then learns what it offers (vrcm-sim-server announces its simulator in its HELLO
@@ -106,6 +107,10 @@ public:
     // The tracker's nominal accuracy when it is known (a simulated tracker's model): the pivot
     // acceptance threshold is derived from it (devices/session/CalibrationProcedures.h).
     virtual const TrackerSpec* trackerModel() const { return nullptr; }
+    // True when connecting, enabling and disconnecting never wait on anything outside this
+    // process (no network, no hardware), so a GUI may do them on its own thread; false (the
+    // default) when they may take up to the devices' timeouts.
+    virtual bool connectsWithoutWaiting() const { return false; }
 
     // Lifecycle, each a no-op when already done; errors name the device and its URL.
     Status connectRobot();   // Disconnected -> Connected, then learns what the robot offers

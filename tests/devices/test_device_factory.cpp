@@ -61,6 +61,7 @@ TEST(DeviceFactory, ASimulatedSetIsOneWorldAndOffersWhatASimulatorHas) {
     EXPECT_EQ(d.simulator()->info().seed, 2u);
     EXPECT_EQ(d.simulator()->info().scenarioHash, scenarioHash(scenarioToJson(loadScenario("table1-set1"))));
     EXPECT_NE(d.description().find("simulated (table1-set1"), std::string::npos) << d.description();
+    EXPECT_TRUE(d.connectsWithoutWaiting());
 
     ASSERT_TRUE(d.enableRobot()) << "enable connects first";
     EXPECT_EQ(d.robot().state(), DeviceState::Enabled);
@@ -82,6 +83,10 @@ TEST(DeviceFactory, ASimulatedDeviceDoesNotPairWithAnotherTransport) {
     ASSERT_FALSE(mixed);
     EXPECT_EQ(mixed.error().kind, ErrorKind::BadInput);
     EXPECT_NE(mixed.message().find("use 'sim' for both"), std::string::npos) << mixed.message();
+    // Network devices may keep a caller waiting up to their timeouts (nothing is connected here).
+    const Result<std::unique_ptr<DeviceSet>> net = makeDevices("igtl://127.0.0.1:1", "igtl://127.0.0.1:1");
+    ASSERT_TRUE(net) << net.message();
+    EXPECT_FALSE((*net)->connectsWithoutWaiting());
     // Bad URLs are refused before anything is made, naming the role.
     const Result<std::unique_ptr<DeviceSet>> bad = makeDevices("sim", "igtl://127.0.0.1:0", contextFor("default"));
     ASSERT_FALSE(bad);

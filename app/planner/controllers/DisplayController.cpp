@@ -60,10 +60,8 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
     });
 
     connect(&run, &RunLogic::started, this, [this] {
-        const Eigen::Vector2d start = ctx_.logic.run().progress().startDeg();
         v_.plots.clear();
-        v_.heatMap.clearPath();
-        v_.heatMap.appendPathPoint({start.x(), start.y()});
+        v_.heatMap.clearPath();  // the start point comes with the first update
         v_.view.scene().clearTrail();
         v_.view.scene().clearInsertion();
         v_.estop.setLatched(false);
@@ -110,10 +108,13 @@ void DisplayController::showState(const QString& text) { v_.state.setText(text);
 
 void DisplayController::tick() {
     if (ctx_.logic.run().running()) drainRun();
+    ctx_.logic.devices().refreshTruth();
     drawNeedle();
+    // A calibration's device time: that of the last sample it drew.
     if (ctx_.logic.calibration().running())
-        if (const Clock* c = ctx_.logic.devices().hub().clock())
-            v_.time.setText(QString("t = %1 s").arg(c->nowS(), 0, 'f', 2));
+        if (const MonitoredTracker* t = ctx_.logic.devices().hub().tracker())
+            if (const std::optional<TrackerSample> s = t->lastSample())
+                v_.time.setText(QString("t = %1 s").arg(s->acquiredAtS, 0, 'f', 2));
 }
 
 void DisplayController::drainRun() {
@@ -129,6 +130,7 @@ void DisplayController::drainRun() {
 }
 
 void DisplayController::apply(const ProgressUpdate& u) {
+    if (u.pathStartDeg) v_.heatMap.appendPathPoint({u.pathStartDeg->x(), u.pathStartDeg->y()});
     if (u.sample) v_.plots.addSample(u.sample->motions, u.sample->heuristic, u.sample->angleErrorDeg, u.sample->tipToEntryMm);
     if (u.pathPointDeg) v_.heatMap.appendPathPoint({u.pathPointDeg->x(), u.pathPointDeg->y()});
     if (u.trailPointMm) v_.view.scene().appendTrailPoint(*u.trailPointMm);

@@ -2,6 +2,7 @@
 
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunController.h"
+#include "devices/files/PlanFile.h"
 #include "widgets/panels/PlanningPanel.h"
 #include "widgets/view/ViewWidget.h"
 
@@ -69,7 +70,7 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
 void PlanningController::loadPlanFile() {
     const QString path = ctx_.files.openPath("Load plan", "Plan or scenario files (*.json);;All files (*)");
     if (path.isEmpty()) return;
-    const Result<Plan> plan = PlanningLogic::readPlanFile(path.toStdString());
+    const Result<Plan> plan = vrcm::loadPlanFile(path.toStdString());
     if (!plan) {
         panel_.showMessage(plan.error().kind == ErrorKind::Io ? "Cannot read " + path : qstr(plan.message()), true);
         return;
@@ -85,7 +86,7 @@ void PlanningController::savePlanFile() {
     Plan p;
     p.entryMm = panel_.entry();
     p.targetMm = panel_.target();
-    const Status s = PlanningLogic::writePlanFile(path.toStdString(), p);
+    const Status s = vrcm::savePlanFile(path.toStdString(), p);
     ctx_.logic.log(s ? LogLevel::Info : LogLevel::Error, s ? "Plan saved to " + path.toStdString() : s.message());
 }
 

@@ -4,8 +4,7 @@
 
 #include "app/planner/logic/DevicesLogic.h"
 #include "app/planner/logic/RunController.h"
-#include "app/planner/logic/TextFiles.h"
-#include "devices/files/AtomicFile.h"
+#include "app/planner/logic/PlannerText.h"
 
 namespace vrcm {
 
@@ -52,12 +51,16 @@ Status CalibrationLogic::run(CalibrationKind kind) {
     if (kind == CalibrationKind::Spin && !store_.tipForSpin())
         return Status::badInput("Run the pivot calibration first: the spin calibration orients the axis with the tip.");
     DeviceHub& hub = devices_.hub();
-    SimulatedWorld* world = hub.world();
+    // The monitored devices: the panel's status and progress follow the samples.
     MonitoredTracker* tracker = hub.tracker();
     GuardedRobot* robot = hub.robot();
     if (robot->state() == DeviceState::Connected) (void)robot->request(DeviceRequest::Enable);
+    // What the devices offer: a simulated person (else a person moves the tool), the
+    // tracker's nominal accuracy (the pivot threshold), the truth (the review's errors).
+    HandHeldMotion* hand = hub.handHeld();
+    const TrackerSpec* model = hub.trackerModel();
     const GroundTruth* truth = hub.truth();
-    const SimulatedCalibrationOptions opts;
+    const CalibrationOptions opts;
     running_ = kind;
     samples0_ = devices_.samplesDrawn();
     expected_ = kind == CalibrationKind::Pivot ? opts.pivotPoses
@@ -72,26 +75,32 @@ Status CalibrationLogic::run(CalibrationKind kind) {
             running_.reset();
             if (ok) keep();
             if (log_)
-                log_(LogLevel::Info, std::string(toString(kind)) + " calibration " + (ok ? "done: review and accept it" : "refused") + ".");
+                log_(LogLevel::Info, std::string(toString(kind)) + " calibration " +
+                                         (ok ? "done: review and accept it" : "refused") + ".");
             emit finished(kind, ok, QString::fromStdString(html));
         };
     };
     jobs_.startBackground(
         [=]() -> std::function<void()> {
             if (kind == CalibrationKind::Pivot) {
-                const PivotProcedureResult r =
-                    world ? simulatePivotCalibration(*world, opts) : runPivotCalibration(*tracker, opts.pivotPoses);
-                return finish(pivotReportHtml(r, truth), r.fit.ok, [this, r] { store_.pendingTip = r.fit.tipInSensorMm; });
+                const PivotProcedureResult r = pivotCalibration(*tracker, hand, opts, model);
+                return finish(pivotReportHtml(r, truth), r.fit.ok, [this, r] {
+                    store_.pendingTip = r.fit.tipInSensorMm;
+                    store_.pendingPivotRmsMm = r.fit.rmsErrorMm;
+                });
             }
             if (kind == CalibrationKind::Spin) {
-                const SpinProcedureResult r =
-                    world ? simulateSpinCalibration(*world, tip, opts) : runSpinCalibration(*tracker, tip, opts.spinPoses);
-                return finish(spinReportHtml(r, truth), r.fit.ok, [this, r] { store_.pendingAxis = r.fit.axisInSensor; });
+                const SpinProcedureResult r = spinCalibration(*tracker, hand, tip, opts);
+                return finish(spinReportHtml(r, truth), r.fit.ok, [this, r] {
+                    store_.pendingAxis = r.fit.axisInSensor;
+                    store_.pendingSpinErrorDeg = r.fit.errorDeg;
+                });
             }
-            const StageProcedureResult r =
-                world ? simulateStageCalibration(*world, opts) : runStageAxisCalibration(*tracker, *robot, opts.stage);
-            return finish(stageReportHtml(r, truth), r.fit.ok,
-                          [this, r] { store_.pendingStage = makeStageCalibration(r.fit); });
+            const StageProcedureResult r = stageCalibration(*tracker, *robot, opts);
+            return finish(stageReportHtml(r, truth), r.fit.ok, [this, r] {
+                store_.pendingStage = makeStageCalibration(r.fit);
+                store_.pendingStageResidualMm = r.fit.residualRmsMm;
+            });
         },
         robot);
     return {};
@@ -104,22 +113,21 @@ int CalibrationLogic::progressPercent() const {
 }
 
 void CalibrationLogic::accept(CalibrationKind kind) {
-    bool changedAny = false;
-    if (kind == CalibrationKind::Pivot && store_.pendingTip) {
-        store_.tip = store_.pendingTip;
-        store_.pendingTip.reset();
-        changedAny = true;
-    }
-    if (kind == CalibrationKind::Spin && store_.pendingAxis) {
-        store_.axis = store_.pendingAxis;
-        store_.pendingAxis.reset();
-        changedAny = true;
-    }
-    if (kind == CalibrationKind::Stage && store_.pendingStage) {
-        store_.stage = store_.pendingStage;
-        store_.pendingStage.reset();
-        changedAny = true;
-    }
+    // The result under review, and how well it was made, become the accepted ones.
+    const auto take = [](auto& accepted, auto& pending, auto& quality, auto& pendingQuality, std::string& from) {
+        if (!pending) return false;
+        accepted = pending;
+        quality = pendingQuality;
+        from.clear();
+        pending.reset();
+        pendingQuality.reset();
+        return true;
+    };
+    CalibrationStore& s = store_;
+    const bool changedAny =
+        kind == CalibrationKind::Pivot  ? take(s.tip, s.pendingTip, s.pivotRmsMm, s.pendingPivotRmsMm, s.tipFrom)
+        : kind == CalibrationKind::Spin ? take(s.axis, s.pendingAxis, s.spinErrorDeg, s.pendingSpinErrorDeg, s.axisFrom)
+                                        : take(s.stage, s.pendingStage, s.stageResidualMm, s.pendingStageResidualMm, s.stageFrom);
     if (!changedAny) return;
     if (log_) log_(LogLevel::Info, std::string(toString(kind)) + " calibration accepted.");
     emit accepted(kind);
@@ -171,27 +179,21 @@ std::string CalibrationLogic::missingText() const {
            " (run and accept them, load a calibration file, or choose the ideal calibration in simulation).";
 }
 
-CalibrationSet CalibrationLogic::forRun() const {
-    if (ideal_ && idealAvailable()) return idealCalibrations(*devices_.hub().truth());
+CalibrationSource CalibrationLogic::sourceForRun() const {
+    if (ideal_ && idealAvailable()) return CalibrationSource::ideal();
     CalibrationSet set;
     set.tool = store_.tool();
     set.stage = *store_.stage;
-    return set;
+    return CalibrationSource::givenSet(set);
 }
 
 Status CalibrationLogic::load(const std::string& path) {
-    const Result<std::string> text = readTextFile(path);
-    if (!text) {
-        if (log_) log_(LogLevel::Error, text.message());
-        return text.status();
+    const Result<CalibrationFile> file = loadCalibrationFile(path);
+    if (!file) {
+        if (log_) log_(LogLevel::Error, file.message());
+        return file.status();
     }
-    CalibrationStore next = store_;
-    if (const Status s = next.loadJson(*text); !s) {
-        const std::string err = fileNameOf(path) + ": " + s.message();
-        if (log_) log_(LogLevel::Error, err);
-        return Status::badInput(err);
-    }
-    store_ = next;
+    store_.acceptFile(*file, fileNameOf(path));
     if (ideal_) {
         ideal_ = false;
         emit idealChanged(false);
@@ -204,7 +206,7 @@ Status CalibrationLogic::load(const std::string& path) {
 
 Status CalibrationLogic::save(const std::string& path) const {
     if (!store_.anyAccepted()) return Status::refused("No accepted calibration to save.");
-    const Status s = writeFileAtomically(path, store_.toJson());
+    const Status s = saveCalibrationFile(path, store_.toFile(devices_.hub().description()));
     if (log_) log_(s ? LogLevel::Info : LogLevel::Error, s ? "Calibration saved to " + path : s.message());
     return s;
 }

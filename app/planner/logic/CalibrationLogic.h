@@ -1,10 +1,13 @@
 #pragma once
 // The Calibration module's logic: the three calibrations the method needs (pivot: the needle
 // tip in the sensor frame; spin: the needle axis; stage: the Cartesian stage axes in tracker
-// coordinates), each run on the worker against the connected devices (the simulator's hand-
-// held motions in simulation, the operator's with real devices), its result awaiting review,
-// accepted or discarded; calibration files (CalibrationStore.h); and, in simulation only, the
-// ideal (true) calibration instead. A run may start only when ready(). QtCore only.
+// coordinates), each run on the worker against the connected devices
+// (devices/session/CalibrationProcedures.h; the simulated person moves the tool where the
+// devices offer one, the operator does with real devices), its result awaiting review (with
+// the error against the ground truth where the devices offer one), accepted or discarded;
+// calibration files (devices/files/CalibrationFile.h, with their provenance); and, where the
+// devices offer a ground truth, the ideal (true) calibration instead. A run may start only
+// when ready(). QtCore only.
 #include <QObject>
 #include <QString>
 #include <optional>
@@ -13,7 +16,7 @@
 #include "app/planner/logic/CalibrationStore.h"
 #include "app/planner/logic/PlannerLog.h"
 #include "control/core/Error.h"
-#include "devices/sim/CalibrationSimulated.h"
+#include "devices/session/Station.h"
 
 namespace vrcm {
 
@@ -55,13 +58,15 @@ public:
     bool ready() const;
     // Why not ready (names what is missing), or "".
     std::string missingText() const;
-    // What the controller gets for a run (requires ready()) and its name in the results
+    // Where the controller's calibration comes from for a run (requires ready()): the ideal
+    // one (the station builder reads the truth) or the accepted ones; its name in the results
     // ("ideal" or "calibrated").
-    CalibrationSet forRun() const;
+    CalibrationSource sourceForRun() const;
     std::string nameForRun() const { return ideal_ ? "ideal" : "calibrated"; }
 
     // Calibration files: what a file holds counts as accepted (Io or BadInput errors naming the
-    // file and field). Saving needs something accepted.
+    // file and field). Saving needs something accepted; the file says when, how, on what
+    // devices and how well the calibrations were made.
     Status load(const std::string& path);
     Status save(const std::string& path) const;
 

@@ -1,18 +1,15 @@
 #include "app/planner/logic/CalibrationStore.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
+#include <tuple>
 
-#include "app/planner/logic/TextFiles.h"
+#include "app/planner/logic/PlannerText.h"
 #include "control/calibration/SpinCalibration.h"
 #include "control/core/Text.h"
 
 namespace vrcm {
 
 namespace {
-
-using nlohmann::json;
 
 std::string vec(const Vector3d& v, int prec = 2) {
     return "(" + fixed(v.x(), prec) + ", " + fixed(v.y(), prec) + ", " + fixed(v.z(), prec) + ")";
@@ -22,89 +19,51 @@ std::string truthLine(const std::string& text) {
     return "<br><span style='color:#6040a0'>truth: " + text + "</span>";
 }
 
-json jsonVec(const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-bool readVec(const json& v, Vector3d& out) {
-    if (!v.is_array() || v.size() != 3) return false;
-    for (std::size_t i = 0; i < 3; ++i) {
-        if (!v[i].is_number()) return false;
-        out[static_cast<int>(i)] = v[i].get<double>();
-        if (!std::isfinite(out[static_cast<int>(i)])) return false;
-    }
-    return true;
-}
-
 }  // namespace
 
 ToolCalibration CalibrationStore::tool() const { return makeToolCalibration(*tip, *axis); }
 
-std::string CalibrationStore::toJson() const {
-    json root = json::object();
-    if (tip || axis) {
-        json t = json::object();
-        if (tip) t["tip_in_sensor_mm"] = jsonVec(*tip);
-        if (axis) t["axis_in_sensor"] = jsonVec(*axis);
-        root["tool"] = t;
+CalibrationFile CalibrationStore::toFile(const std::string& devices) const {
+    CalibrationFile f;
+    f.tipInSensorMm = tip;
+    f.axisInSensor = axis;
+    f.stage = stage;
+    f.provenance.createdUtc = utcTimestamp();
+    // "pivot, spin and stage calibrations (planner)", or with what came from files named.
+    std::string here, loaded;
+    for (const auto& [have, from, name] : {std::tuple{tip.has_value(), tipFrom, "pivot"},
+                                           std::tuple{axis.has_value(), axisFrom, "spin"},
+                                           std::tuple{stage.has_value(), stageFrom, "stage"}}) {
+        if (!have) continue;
+        if (from.empty()) here += (here.empty() ? "" : ", ") + std::string(name);
+        else loaded += (loaded.empty() ? "" : "; ") + std::string(name) + " " + from;
     }
-    if (stage) {
-        json rows = json::array();
-        for (int r = 0; r < 3; ++r) rows.push_back(jsonVec(stage->matrix.row(r).transpose()));
-        root["stage"] = {{"matrix", rows}};
-    }
-    return root.dump(4) + "\n";
+    f.provenance.method = (here.empty() ? std::string() : here + " calibrations (planner)") +
+                          (here.empty() || loaded.empty() ? "" : "; ") + loaded;
+    f.provenance.devices = devices;
+    if (tip) f.provenance.pivotRmsErrorMm = pivotRmsMm;
+    if (axis) f.provenance.spinErrorDeg = spinErrorDeg;
+    if (stage) f.provenance.stageResidualRmsMm = stageResidualMm;
+    return f;
 }
 
-Status CalibrationStore::loadJson(const std::string& text) {
-    json root;
-    try {
-        root = json::parse(text);
-    } catch (const json::parse_error& e) {
-        return Status::badInput(std::string("not valid JSON: ") + e.what());
+void CalibrationStore::acceptFile(const CalibrationFile& f, const std::string& fileName) {
+    const std::string from = "loaded from " + fileName;
+    if (f.tipInSensorMm) {
+        tip = f.tipInSensorMm;
+        pivotRmsMm = f.provenance.pivotRmsErrorMm;
+        tipFrom = from;
     }
-    if (!root.is_object()) return Status::badInput("the file must hold one JSON object");
-    for (const auto& [k, v] : root.items())
-        if (k != "tool" && k != "stage") return Status::badInput(k + ": unknown key (expected tool, stage)");
-    std::optional<Vector3d> newTip, newAxis;
-    std::optional<StageCalibration> newStage;
-    if (root.contains("tool")) {
-        const json& t = root["tool"];
-        if (!t.is_object()) return Status::badInput("tool: expected an object");
-        for (const auto& [k, v] : t.items())
-            if (k != "tip_in_sensor_mm" && k != "axis_in_sensor") return Status::badInput("tool." + k + ": unknown key");
-        if (t.contains("tip_in_sensor_mm")) {
-            Vector3d v;
-            if (!readVec(t["tip_in_sensor_mm"], v)) return Status::badInput("tool.tip_in_sensor_mm: expected three finite numbers");
-            newTip = v;
-        }
-        if (t.contains("axis_in_sensor")) {
-            Vector3d v;
-            if (!readVec(t["axis_in_sensor"], v)) return Status::badInput("tool.axis_in_sensor: expected three finite numbers");
-            if (v.norm() < 1e-9) return Status::badInput("tool.axis_in_sensor: zero vector");
-            newAxis = v.normalized();
-        }
+    if (f.axisInSensor) {
+        axis = f.axisInSensor;
+        spinErrorDeg = f.provenance.spinErrorDeg;
+        axisFrom = from;
     }
-    if (root.contains("stage")) {
-        const json& s = root["stage"];
-        if (!s.is_object()) return Status::badInput("stage: expected an object");
-        for (const auto& [k, v] : s.items())
-            if (k != "matrix") return Status::badInput("stage." + k + ": unknown key");
-        const json rows = s.value("matrix", json());
-        if (!rows.is_array() || rows.size() != 3) return Status::badInput("stage.matrix: expected three rows");
-        StageCalibration st;
-        for (int r = 0; r < 3; ++r) {
-            Vector3d row;
-            if (!readVec(rows[static_cast<std::size_t>(r)], row))
-                return Status::badInput(format("stage.matrix[%d]: expected three finite numbers", r));
-            st.matrix.row(r) = row.transpose();
-        }
-        if (std::abs(st.matrix.determinant()) < 1e-9) return Status::badInput("stage.matrix: singular (axes coplanar)");
-        newStage = st;
+    if (f.stage) {
+        stage = f.stage;
+        stageResidualMm = f.provenance.stageResidualRmsMm;
+        stageFrom = from;
     }
-    if (!newTip && !newAxis && !newStage) return Status::badInput("the file holds no calibration");
-    if (newTip) tip = newTip;
-    if (newAxis) axis = newAxis;
-    if (newStage) stage = newStage;
-    return {};
 }
 
 std::string refusalHtml(const std::string& reason) {

@@ -1,9 +1,6 @@
 #include "app/planner/logic/DeviceHub.h"
 
-#include "devices/DeviceUrl.h"
-#include "devices/sim/SimulatedWorld.h"
-
-#include <stdexcept>
+#include "devices/DeviceFactory.h"
 
 namespace vrcm {
 
@@ -14,8 +11,11 @@ std::optional<TrackerSample> MonitoredTracker::nextSample(double timeoutS) {
     if (s) {
         ++samples_;
         if (s->status == ToolStatus::Ok) ++okSamples_;
-        std::lock_guard<std::mutex> lock(mutex_);
-        last_ = s;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            last_ = s;
+        }
+        hub_.refreshTruth();  // a simulated person may have moved the tool
     }
     return s;
 }
@@ -29,6 +29,7 @@ std::optional<TrackerSample> MonitoredTracker::lastSample() const {
 
 MotionResult GuardedRobot::count(MotionResult r) {
     if (r.outcome == MotionOutcome::Completed) ++completed_;
+    hub_.refreshTruth();
     return r;
 }
 
@@ -99,121 +100,87 @@ bool GuardedRobot::waitForAnswer(const std::function<void()>& ask) {
 // ---- DeviceHub --------------------------------------------------------------------------
 
 struct DeviceHub::Impl {
-    std::unique_ptr<SimulatedWorld> world;
-    std::unique_ptr<Tracker> ownedTracker;
-    std::unique_ptr<Robot> ownedRobot;
+    std::unique_ptr<DeviceSet> set;
     std::unique_ptr<MonitoredTracker> tracker;
     std::unique_ptr<GuardedRobot> robot;
     std::function<bool()> gate;
     double speed = 0.0;
-    std::string description;
-    std::string trackerUrl, robotUrl;
+    mutable std::mutex truthMutex;  // guards snapshot
+    std::optional<TruthSnapshot> snapshot;
 
     void applySpeed() {
-        if (world) world->clock().setRealTimePacing(speed > 0.0, speed > 0.0 ? speed : 1.0);
+        // A simulator paced elsewhere (vrcm-sim-server's --pace) refuses: its pace stays.
+        if (SimulatorControl* sim = set ? set->simulator() : nullptr) (void)sim->setPlaybackSpeed(speed);
     }
 };
 
 DeviceHub::DeviceHub() : d(std::make_unique<Impl>()) {}
 DeviceHub::~DeviceHub() { disconnect(); }
 
-bool DeviceHub::isSimulatorUrl(const std::string& url) { return url.empty() || url == "sim" || url == "sim://"; }
+std::string DeviceHub::urlHelp() { return deviceUrlHelp(); }
 
-std::string DeviceHub::urlHelp() {
-    return "sim: the loaded scenario's simulated tracker and robot.\n"
-           "igtl://HOST[:PORT][/TOOL][?mode=stream|poll&rate=HZ&validity=N&timeout=S]: an OpenIGTLink tracker "
-           "(port 18944, tool NeedleToTracker by default)\n"
-           "igtl://HOST[:PORT][?ack_timeout=S&result_timeout=S&timeout=S]: a robot speaking the vrcm robot "
-           "protocol (port 18946 by default)";
+Status DeviceHub::connect(DeviceSet& devices) {
+    Status s = devices.connectRobot();
+    if (s) s = devices.connectTracker();
+    if (s) s = devices.enableRobot();
+    if (!s) devices.disconnect();
+    return s;
 }
 
-std::string DeviceHub::connect(const std::string& trackerUrl, const std::string& robotUrl, const Scenario& scenario) {
+void DeviceHub::adopt(std::unique_ptr<DeviceSet> devices) {
     disconnect();
-    if (!isSimulatorUrl(trackerUrl) || !isSimulatorUrl(robotUrl))
-        return isSimulatorUrl(trackerUrl) != isSimulatorUrl(robotUrl)
-                   ? "the tracker and the robot must both be sim, or both igtl:// devices"
-                   : "network devices are opened with openNetworkDevices()";
-    d->trackerUrl = "sim";
-    d->robotUrl = "sim";
-    return restartSimulation(scenario);
-}
-
-NetworkDevices DeviceHub::openNetworkDevices(const std::string& trackerUrl, const std::string& robotUrl) {
-    if (isSimulatorUrl(trackerUrl) || isSimulatorUrl(robotUrl))
-        throw std::runtime_error("the tracker and the robot must both be sim, or both igtl:// devices");
-    NetworkDevices n;
-    n.tracker = makeTracker(parseTrackerUrl(trackerUrl));  // throws DeviceUrlError naming the URL
-    n.robot = makeRobot(parseRobotUrl(robotUrl));
-    if (DeviceAnswer a = n.tracker->request(DeviceRequest::Connect); !a.ok)
-        throw std::runtime_error("tracker " + trackerUrl + ": " + a.reason);
-    if (DeviceAnswer a = n.robot->request(DeviceRequest::Connect); !a.ok) {
-        n.tracker->request(DeviceRequest::Disconnect);
-        throw std::runtime_error("robot " + robotUrl + ": " + a.reason);
-    }
-    if (DeviceAnswer a = n.robot->request(DeviceRequest::Enable); !a.ok) {
-        n.robot->request(DeviceRequest::Disconnect);
-        n.tracker->request(DeviceRequest::Disconnect);
-        throw std::runtime_error("robot " + robotUrl + ": cannot enable: " + a.reason);
-    }
-    n.description = "OpenIGTLink: tracker " + trackerUrl + ", robot " + robotUrl;
-    return n;
-}
-
-void DeviceHub::adopt(NetworkDevices devices) {
-    disconnect();
-    d->ownedTracker = std::move(devices.tracker);
-    d->ownedRobot = std::move(devices.robot);
-    d->tracker = std::make_unique<MonitoredTracker>(*d->ownedTracker);
-    d->robot = std::make_unique<GuardedRobot>(*d->ownedRobot);
-    d->robot->setInsertionGate(d->gate);
-    d->description = devices.description;
-    d->trackerUrl.clear();
-    d->robotUrl.clear();
-}
-
-std::string DeviceHub::restartSimulation(const Scenario& scenario) {
-    if (d->trackerUrl != "sim" || d->robotUrl != "sim") return {};
-    d->robot.reset();
-    d->tracker.reset();
-    d->world.reset();
-    try {
-        d->world = std::make_unique<SimulatedWorld>(scenario);
-        d->world->connectAndEnable();
-    } catch (const std::exception& e) {
-        d->world.reset();
-        return std::string("cannot start the simulation: ") + e.what();
-    }
-    d->tracker = std::make_unique<MonitoredTracker>(d->world->tracker());
-    d->robot = std::make_unique<GuardedRobot>(d->world->robot());
+    d->set = std::move(devices);
+    d->tracker = std::make_unique<MonitoredTracker>(d->set->tracker(), *this);
+    d->robot = std::make_unique<GuardedRobot>(d->set->robot(), *this);
     d->robot->setInsertionGate(d->gate);
     d->applySpeed();
-    d->description = "simulated (" + scenario.name + ", tracker " + scenario.tracker.preset + ")";
-    return {};
+    refreshTruth();
 }
 
 void DeviceHub::disconnect() {
     if (d->robot) {
         d->robot->stop();
-        d->robot->request(DeviceRequest::Disable);
-        d->robot->request(DeviceRequest::Disconnect);
+        (void)d->robot->request(DeviceRequest::Disable);
     }
-    if (d->tracker) d->tracker->request(DeviceRequest::Disconnect);
+    if (d->set) d->set->disconnect();
     d->robot.reset();
     d->tracker.reset();
-    d->ownedRobot.reset();
-    d->ownedTracker.reset();
-    d->world.reset();
-    d->description.clear();
+    d->set.reset();
+    std::lock_guard<std::mutex> lock(d->truthMutex);
+    d->snapshot.reset();
 }
 
 bool DeviceHub::connected() const { return d->tracker && d->robot; }
+DeviceSet* DeviceHub::devices() const { return d->set.get(); }
 MonitoredTracker* DeviceHub::tracker() const { return d->tracker.get(); }
 GuardedRobot* DeviceHub::robot() const { return d->robot.get(); }
-SimulatedWorld* DeviceHub::world() const { return d->world.get(); }
-const GroundTruth* DeviceHub::truth() const { return d->world.get(); }
-const Clock* DeviceHub::clock() const { return d->world ? &d->world->clock() : nullptr; }
-bool DeviceHub::simulated() const { return d->world != nullptr; }
-std::string DeviceHub::description() const { return d->description; }
+const GroundTruth* DeviceHub::truth() const { return d->set ? d->set->truth() : nullptr; }
+const Clock* DeviceHub::clock() const { return d->set ? d->set->clock() : nullptr; }
+HandHeldMotion* DeviceHub::handHeld() const { return d->set ? d->set->handHeld() : nullptr; }
+SimulatorControl* DeviceHub::simulator() const { return d->set ? d->set->simulator() : nullptr; }
+const TrackerSpec* DeviceHub::trackerModel() const { return d->set ? d->set->trackerModel() : nullptr; }
+std::string DeviceHub::description() const { return d->set ? d->set->description() : std::string(); }
+
+void DeviceHub::refreshTruth() {
+    const GroundTruth* t = truth();
+    std::optional<TruthSnapshot> s;
+    if (t) {
+        s.emplace();
+        s->sensorToTracker = t->sensorToTracker();
+        s->rcmToTracker = t->rcmToTracker();
+        s->tipMm = t->tipInTracker();
+        s->baseMm = t->baseInTracker();
+        s->joints = t->joints();
+        s->stageMatrix = t->stageMatrix();
+    }
+    std::lock_guard<std::mutex> lock(d->truthMutex);
+    d->snapshot = s;
+}
+
+std::optional<TruthSnapshot> DeviceHub::truthSnapshot() const {
+    std::lock_guard<std::mutex> lock(d->truthMutex);
+    return d->snapshot;
+}
 
 void DeviceHub::setInsertionGate(std::function<bool()> askOperator) {
     d->gate = std::move(askOperator);

@@ -1,10 +1,11 @@
 #pragma once
-// The devices the station is connected to, as the GUI uses them: a tracker and a robot
-// (simulated from the loaded scenario, or others by URL), each seen through a thin wrapper
+// The devices the station is connected to, as the GUI uses them: a device set (a tracker and
+// a robot and what they offer), the tracker and the robot each seen through a thin wrapper
 // that lets the GUI watch them without touching the controlling thread:
 //   - MonitoredTracker remembers the last sample (status, pose) and counts samples;
 //   - GuardedRobot counts motions, and asks for the operator's confirmation before the first
-//     insertion motion of a run (the confirmation may be declined; a stop also declines it).
+//     insertion motion of a run (the confirmation may be declined; a stop also declines it);
+//   - both refresh the truth snapshot after each sample and motion (TruthSnapshot below).
 // Everything the wrappers record can be read from any thread.
 #include <atomic>
 #include <condition_variable>
@@ -14,19 +15,20 @@
 #include <optional>
 #include <string>
 
+#include "control/core/Error.h"
 #include "devices/Clock.h"
+#include "devices/DeviceSet.h"
 #include "devices/GroundTruth.h"
 #include "devices/Robot.h"
-#include "devices/files/Scenario.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {
 
-class SimulatedWorld;
+class DeviceHub;
 
 class MonitoredTracker : public Tracker {
 public:
-    explicit MonitoredTracker(Tracker& inner) : inner_(inner) {}
+    MonitoredTracker(Tracker& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
     DeviceState state() const override { return inner_.state(); }
     DeviceAnswer request(DeviceRequest r) override { return inner_.request(r); }
     std::string toolName() const override { return inner_.toolName(); }
@@ -38,6 +40,7 @@ public:
 
 private:
     Tracker& inner_;
+    DeviceHub& hub_;
     mutable std::mutex mutex_;
     std::optional<TrackerSample> last_;
     std::atomic<long long> samples_{0}, okSamples_{0};
@@ -45,7 +48,7 @@ private:
 
 class GuardedRobot : public Robot {
 public:
-    explicit GuardedRobot(Robot& inner) : inner_(inner) {}
+    GuardedRobot(Robot& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
     DeviceState state() const override { return inner_.state(); }
     DeviceAnswer request(DeviceRequest r) override { return inner_.request(r); }
     MotionResult moveStage(const Vector3d& dqMm) override;
@@ -72,6 +75,7 @@ public:
 private:
     MotionResult count(MotionResult r);
     Robot& inner_;
+    DeviceHub& hub_;
     std::function<bool()> gate_;
     bool confirmedThisRun_ = false;
     std::atomic<long long> started_{0}, completed_{0};
@@ -81,48 +85,57 @@ private:
     std::atomic<bool> waiting_{false};
 };
 
-// Network devices opened (connected, robot enabled) but not yet in use: made on a worker
-// thread by openNetworkDevices(), then handed to DeviceHub::adopt() on the GUI thread.
-struct NetworkDevices {
-    std::unique_ptr<Tracker> tracker;
-    std::unique_ptr<Robot> robot;
-    std::string description;
+// What the ground truth showed when last read on the controlling thread. The GUI draws from
+// this copy, never from the truth itself: a served simulator's truth is a link over the
+// robot's connection that only the controlling thread may use (devices/DeviceSet.h, Threads).
+struct TruthSnapshot {
+    Pose sensorToTracker = Pose::Identity();
+    Pose rcmToTracker = Pose::Identity();
+    Vector3d tipMm = Vector3d::Zero();
+    Vector3d baseMm = Vector3d::Zero();
+    JointValues joints;
+    Matrix3d stageMatrix = Matrix3d::Identity();
 };
 
-// The connected devices, chosen by URL (devices/DeviceUrl.h): "sim" (also "sim://") is the
-// scenario's simulated world, igtl://... an OpenIGTLink tracker and robot (e.g. PlusServer
-// and a robot speaking docs/robot-protocol.md, or vrcm-sim-server).
+// The connected device set (devices/DeviceSet.h, made by devices/DeviceFactory.h from the
+// Devices panel's URLs: "sim", igtl://..., any registered transport) seen through the
+// wrappers above, and what the set offers (truth, clock, simulated person, simulator
+// control, tracker model) for the station to use where it exists.
 class DeviceHub {
 public:
     DeviceHub();
     ~DeviceHub();
-    static bool isSimulatorUrl(const std::string& url);
-    // Simulation: builds the world, connects both devices and enables the robot ("" or an
-    // error). Network URLs are refused here: use openNetworkDevices() and adopt().
-    std::string connect(const std::string& trackerUrl, const std::string& robotUrl, const Scenario& scenario);
-    // Any thread: parses the URLs, connects the tracker and the robot and enables the robot.
-    // Throws std::runtime_error naming the URL and the problem; nothing stays open then.
-    static NetworkDevices openNetworkDevices(const std::string& trackerUrl, const std::string& robotUrl);
-    // GUI thread: uses opened network devices (replacing whatever was connected).
-    void adopt(NetworkDevices devices);
+    // Any thread: connects a set made by the factory (the robot, which may reveal what it
+    // offers, then the tracker) and enables the robot; on failure nothing stays connected and
+    // the error names the device and its URL.
+    static Status connect(DeviceSet& devices);
+    // GUI thread: uses a connected set (replacing whatever was connected).
+    void adopt(std::unique_ptr<DeviceSet> devices);
     void disconnect();
     bool connected() const;
-    // Rebuilds the simulated world at the scenario's start (seed included); no-op otherwise.
-    std::string restartSimulation(const Scenario& scenario);
 
+    DeviceSet* devices() const;
     MonitoredTracker* tracker() const;
     GuardedRobot* robot() const;
-    // Simulation only (null otherwise).
-    SimulatedWorld* world() const;
+    // What the set offers (null when it does not).
     const GroundTruth* truth() const;
     const Clock* clock() const;
-    bool simulated() const;
+    HandHeldMotion* handHeld() const;
+    SimulatorControl* simulator() const;
+    const TrackerSpec* trackerModel() const;
     std::string description() const;
-    void setPlaybackSpeed(double factor);  // 0 = as fast as possible
+
+    // On the controlling thread (the worker during a job, the GUI thread otherwise): reads
+    // the truth into the snapshot. The wrappers do it after every sample and motion.
+    void refreshTruth();
+    // Any thread: the last snapshot (nullopt without a truth).
+    std::optional<TruthSnapshot> truthSnapshot() const;
+
+    void setPlaybackSpeed(double factor);  // 0 = as fast as possible; where the set lets us
     // The robot's insertion gate (see GuardedRobot), kept across reconnections.
     void setInsertionGate(std::function<bool()> askOperator);
 
-    // What the URL fields accept.
+    // What the URL fields accept (every transport's help).
     static std::string urlHelp();
 
 private:

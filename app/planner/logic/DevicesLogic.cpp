@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "app/planner/logic/RunController.h"
-#include "devices/sim/SimulatedWorld.h"
+#include "devices/DeviceFactory.h"
 
 namespace vrcm {
 
@@ -20,8 +20,10 @@ void DevicesLogic::setUrls(const std::string& trackerUrl, const std::string& rob
 void DevicesLogic::setScenario(const Scenario& scenario) {
     scenario_ = scenario;
     haveScenario_ = true;
-    // Reconnect simulated devices to the new world (or connect them the first time).
-    if (DeviceHub::isSimulatorUrl(trackerUrl_)) (void)connectDevices();
+    // The scenario is the factory's context: devices that connect without waiting (an
+    // in-process simulator, built from it) are made again from the new one, at the first
+    // scenario too; devices that may keep the station waiting are the user's to (re)connect.
+    (void)connectWith(true);
 }
 
 Status DevicesLogic::fail(const std::string& why) {
@@ -30,40 +32,38 @@ Status DevicesLogic::fail(const std::string& why) {
     return Status::failure(ErrorKind::Network, why);
 }
 
-Status DevicesLogic::connectDevices() {
+Status DevicesLogic::connectDevices() { return connectWith(false); }
+
+Status DevicesLogic::connectWith(bool onlyWithoutWaiting) {
     if (jobs_.busy()) return Status::refused("busy");
-    if (!haveScenario_) return fail("no scenario loaded");
-    const bool simTracker = DeviceHub::isSimulatorUrl(trackerUrl_), simRobot = DeviceHub::isSimulatorUrl(robotUrl_);
-    if (simTracker && simRobot) {
-        const std::string err = hub_.connect(trackerUrl_, robotUrl_, scenario_);
-        if (!err.empty()) return fail(err);
-        onConnected();
+    DeviceContext context;
+    if (haveScenario_) context.scenario = scenario_;
+    Result<std::unique_ptr<DeviceSet>> made = makeDevices(trackerUrl_, robotUrl_, context);
+    if (!made) return onlyWithoutWaiting ? made.status() : fail(made.message());
+    // Shared only to cross to the worker and back; the hub then owns the set.
+    auto set = std::make_shared<std::unique_ptr<DeviceSet>>(std::move(made).value());
+    const bool atOnce = (*set)->connectsWithoutWaiting();
+    if (onlyWithoutWaiting && !atOnce) return Status::refused("these devices connect when asked to");
+    hub_.disconnect();
+    if (atOnce) {
+        if (const Status s = DeviceHub::connect(**set); !s) return fail(s.message());
+        adopt(std::move(*set));
         return {};
     }
-    if (simTracker != simRobot) return fail("the tracker and the robot must both be sim, or both igtl:// devices");
-    // Network devices: connecting may take up to their timeouts, so it runs off the GUI thread.
-    hub_.disconnect();
     emit connecting();
     if (log_) log_(LogLevel::Info, "Connecting to " + trackerUrl_ + " and " + robotUrl_ + "...");
-    const std::string trackerUrl = trackerUrl_, robotUrl = robotUrl_;
     jobs_.startBackground(
-        [this, trackerUrl, robotUrl]() -> std::function<void()> {
-            try {
-                auto opened = std::make_shared<NetworkDevices>(DeviceHub::openNetworkDevices(trackerUrl, robotUrl));
-                return [this, opened] {
-                    hub_.adopt(std::move(*opened));
-                    onConnected();
-                };
-            } catch (const std::exception& e) {
-                const std::string why = e.what();
-                return [this, why] { (void)fail(why); };
-            }
+        [this, set]() -> std::function<void()> {
+            const Status s = DeviceHub::connect(**set);
+            if (!s) return [this, s] { (void)fail(s.message()); };
+            return [this, set] { adopt(std::move(*set)); };
         },
         nullptr);
     return {};
 }
 
-void DevicesLogic::onConnected() {
+void DevicesLogic::adopt(std::unique_ptr<DeviceSet> set) {
+    hub_.adopt(std::move(set));
     hub_.setPlaybackSpeed(speed_);
     if (log_) log_(LogLevel::Info, "Connected: " + hub_.description());
     emit connected();
@@ -77,16 +77,9 @@ Status DevicesLogic::disconnectDevices() {
     return {};
 }
 
-Status DevicesLogic::prepareRun(const Scenario& scenario) {
-    // A fresh simulated world for each run, as `vrcm run` has, unless told otherwise.
-    if (hub_.simulated() && restartEachRun_) {
-        const std::string err = hub_.restartSimulation(scenario);
-        if (!err.empty()) return Status::fault(err);
-        hub_.setPlaybackSpeed(speed_);
-    }
+Status DevicesLogic::prepareRun() {
     GuardedRobot* robot = hub_.robot();
     if (!robot) return Status::refused("devices not connected (Devices: Connect)");
-    if (robot->state() == DeviceState::Connected) (void)robot->request(DeviceRequest::Enable);
     robot->newRun();
     return {};
 }
@@ -119,9 +112,12 @@ std::optional<DeviceStatus> DevicesLogic::robotStatus() const {
 }
 
 long long DevicesLogic::samplesDrawn() const {
-    if (const SimulatedWorld* w = hub_.world()) return w->samplesDrawn();
-    if (const MonitoredTracker* t = hub_.tracker()) return t->samples();
-    return 0;
+    const MonitoredTracker* t = hub_.tracker();
+    return t ? t->samples() : 0;
+}
+
+void DevicesLogic::refreshTruth() {
+    if (!jobs_.busy()) hub_.refreshTruth();
 }
 
 }  // namespace vrcm

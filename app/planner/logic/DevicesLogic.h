@@ -1,8 +1,10 @@
 #pragma once
-// The Devices module's logic: which tracker and robot the station uses (by URL, see
-// DeviceHub.h), connecting and disconnecting them, the simulation's playback speed and
-// whether each run restarts the simulated world, and the devices' status as the panel and the
-// status bar show it. Connecting the simulator is immediate; network devices connect on the
+// The Devices module's logic: which tracker and robot the station uses (by URL: the device
+// factory, devices/DeviceFactory.h, makes them with the loaded scenario as context),
+// connecting and disconnecting them, the playback speed and whether each run restarts the
+// simulated world (where the devices offer a simulator), and the devices' status as the panel
+// and the status bar show it. Devices that connect without waiting (DeviceSet::
+// connectsWithoutWaiting(), e.g. the in-process simulator) connect at once; others on the
 // worker (RunController), since that may take up to their timeouts. QtCore only.
 #include <QObject>
 #include <QString>
@@ -36,23 +38,23 @@ public:
     const std::string& robotUrl() const { return robotUrl_; }
     static std::string urlHelp() { return DeviceHub::urlHelp(); }
 
-    // A new scenario: the simulator's devices (when the URLs name it) are rebuilt from it and
-    // connected.
+    // A new scenario, the factory's context: devices that are made from it (the simulator)
+    // are made again and connected; others stay as they are.
     void setScenario(const Scenario& scenario);
-    // Connects the devices the URLs name. Refused without a signal while a job is under way;
-    // every other failure is also signalled by connectFailed() (for network devices only
-    // there, later). Success: connected() (at once for the simulator, later for the network).
+    // Makes the devices the URLs name and connects them. Refused without a signal while a job
+    // is under way; every other failure is also signalled by connectFailed() (later, for
+    // devices that connect on the worker). Success: connected() (at once for devices that
+    // connect without waiting, later for the others).
     Status connectDevices();
     // Refused while a job is under way.
     Status disconnectDevices();
     bool isConnected() const { return hub_.connected(); }
-    bool isSimulated() const { return hub_.simulated(); }
     DeviceHub& hub() { return hub_; }
     const DeviceHub& hub() const { return hub_; }
 
-    // Before a run: the simulated world restarted at the scenario's start (when asked), the
-    // robot enabled, the insertion question reset.
-    Status prepareRun(const Scenario& scenario);
+    // Before a run: the insertion question reset (the station builder restarts the world and
+    // enables the robot on the worker).
+    Status prepareRun();
 
     void setPlaybackSpeed(double factor);  // 0 = as fast as possible; speedChanged() when it changes
     double playbackSpeed() const { return speed_; }
@@ -62,8 +64,11 @@ public:
     // The last tracker sample's status (nullopt before the first sample) and the robot's state.
     std::optional<DeviceStatus> trackerStatus() const;
     std::optional<DeviceStatus> robotStatus() const;
-    // Tracker samples drawn so far (the simulated world's, or the tracker's).
+    // Tracker samples drawn so far (through the monitored tracker).
     long long samplesDrawn() const;
+    // On the GUI thread at the display rate: the truth snapshot is read again while no job
+    // runs (during a job the worker, the controlling thread, keeps it current).
+    void refreshTruth();
 
 signals:
     void connecting();
@@ -73,7 +78,8 @@ signals:
     void speedChanged(double factor);
 
 private:
-    void onConnected();
+    Status connectWith(bool onlyWithoutWaiting);
+    void adopt(std::unique_ptr<DeviceSet> set);
     Status fail(const std::string& why);
 
     RunController& jobs_;

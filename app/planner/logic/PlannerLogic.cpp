@@ -6,7 +6,7 @@
 #include "app/planner/logic/ResultsLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
-#include "app/planner/logic/TextFiles.h"
+#include "app/planner/logic/PlannerText.h"
 #include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
 #include "devices/files/ScenarioFile.h"
@@ -87,11 +87,11 @@ void PlannerLogic::setPlan(const Plan& plan) {
 std::optional<NeedleDrawing> PlannerLogic::needle() const {
     const DeviceHub& hub = devices_->hub();
     NeedleDrawing n;
-    if (const GroundTruth* t = hub.truth()) {
-        n.tipMm = t->tipInTracker();
-        n.baseMm = t->baseInTracker();
-        n.sensorToTracker = t->sensorToTracker();
-        n.rcmPointMm = t->rcmToTracker().translation();
+    if (const std::optional<TruthSnapshot> t = hub.truthSnapshot()) {
+        n.tipMm = t->tipMm;
+        n.baseMm = t->baseMm;
+        n.sensorToTracker = t->sensorToTracker;
+        n.rcmPointMm = t->rcmToTracker.translation();
         return n;
     }
     const CalibrationStore& cal = calibration_->store();
@@ -110,10 +110,10 @@ std::optional<NeedleDrawing> PlannerLogic::needle() const {
 StageAxesDrawing PlannerLogic::stageAxes() const {
     StageAxesDrawing a;
     a.originMm = planning_->stageAxesOriginMm();
-    const GroundTruth* truth = devices_->hub().truth();
-    if (truth) a.trueMatrix = truth->stageMatrix();
+    const std::optional<TruthSnapshot> truth = devices_->hub().truthSnapshot();
+    if (truth) a.trueMatrix = truth->stageMatrix;
     if (const auto& stage = calibration_->store().stage) a.calibratedMatrix = stage->matrix;
-    else if (calibration_->idealSelected() && truth) a.calibratedMatrix = truth->stageMatrix();
+    else if (calibration_->idealSelected() && truth) a.calibratedMatrix = truth->stageMatrix;
     return a;
 }
 

@@ -30,8 +30,9 @@ class CalibrationLogic;
 class RunLogic;
 class ResultsLogic;
 
-// The needle as the view draws it: from the simulator's truth (with the sensor and the RCM
-// point), or from the last OK tracker sample and the accepted tool calibration. Tracker frame.
+// The needle as the view draws it: from the ground truth where the devices offer one (with
+// the sensor and the RCM point; the hub's snapshot, safe on the GUI thread during a job), or
+// from the last OK tracker sample and the accepted tool calibration. Tracker frame.
 struct NeedleDrawing {
     Vector3d tipMm = Vector3d::Zero();
     Vector3d baseMm = Vector3d::Zero();
@@ -40,7 +41,8 @@ struct NeedleDrawing {
 };
 
 // The Cartesian stage axes as the view draws them (directions only, beside the entry): the
-// simulator's true ones, and those the controller would use (accepted or ideal).
+// true ones (where the devices offer a ground truth), and those the controller would use
+// (accepted or ideal).
 struct StageAxesDrawing {
     Vector3d originMm = Vector3d::Zero();
     std::optional<Matrix3d> trueMatrix;

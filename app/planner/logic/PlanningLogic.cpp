@@ -1,26 +1,6 @@
 #include "app/planner/logic/PlanningLogic.h"
 
-#include <nlohmann/json.hpp>
-
-#include "app/planner/logic/TextFiles.h"
-#include "devices/files/AtomicFile.h"
-
 namespace vrcm {
-
-namespace {
-
-using nlohmann::json;
-
-bool readPoint(const json& v, Vector3d& out) {
-    if (!v.is_array() || v.size() != 3) return false;
-    for (std::size_t i = 0; i < 3; ++i) {
-        if (!v[i].is_number()) return false;
-        out[static_cast<int>(i)] = v[i].get<double>();
-    }
-    return out.allFinite();
-}
-
-}  // namespace
 
 void PlanningLogic::setScenario(const Scenario& s) {
     haveScenario_ = true;
@@ -54,33 +34,6 @@ Vector3d PlanningLogic::stageAxesOriginMm() const {
     const Vector3d n = n0.norm() > 0 ? Vector3d(n0.normalized()) : Vector3d::UnitZ();
     const Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
     return plan_.entryMm + 70.0 * e1 + 45.0 * e2 + 10.0 * n;
-}
-
-Result<Plan> PlanningLogic::parsePlanJson(const std::string& text, const std::string& origin) {
-    const Error bad{ErrorKind::BadInput, origin + ": expected entry_mm and target_mm, three numbers each"};
-    const json doc = json::parse(text, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object()) return bad;
-    const json& o = doc.contains("plan") ? doc["plan"] : doc;  // a scenario file: its plan
-    if (!o.is_object() || !o.contains("entry_mm") || !o.contains("target_mm")) return bad;
-    Plan p;
-    if (!readPoint(o["entry_mm"], p.entryMm) || !readPoint(o["target_mm"], p.targetMm)) return bad;
-    return p;
-}
-
-std::string PlanningLogic::planToJson(const Plan& p) {
-    const json o = {{"entry_mm", {p.entryMm.x(), p.entryMm.y(), p.entryMm.z()}},
-                    {"target_mm", {p.targetMm.x(), p.targetMm.y(), p.targetMm.z()}}};
-    return o.dump(4) + "\n";
-}
-
-Result<Plan> PlanningLogic::readPlanFile(const std::string& path) {
-    Result<std::string> text = readTextFile(path);
-    if (!text) return text.error();
-    return parsePlanJson(*text, fileNameOf(path));
-}
-
-Status PlanningLogic::writePlanFile(const std::string& path, const Plan& plan) {
-    return writeFileAtomically(path, planToJson(plan));
 }
 
 }  // namespace vrcm

@@ -3,10 +3,8 @@
 // scenario and what the station works out about it from the robot's description
 // (PlanGeometry.h): whether it is within reach, the search space the Workflow's heuristic
 // spans over the rotation stage's range with the right-way solutions, the phantom's skin patch
-// and the target plane, and plan files:
-//   {"entry_mm": [x, y, z], "target_mm": [x, y, z]}
-// (a scenario file is read for its "plan"). Plain C++: the Planning panel edits and undoes,
-// this decides and computes.
+// and the target plane. Plan files are devices/files/PlanFile.h. Plain C++: the Planning
+// panel edits and undoes, this decides and computes.
 #include <string>
 #include <vector>
 
@@ -47,13 +45,6 @@ public:
     bool haveSkin() const { return haveSkin_; }
     // Where the stage axes are drawn: beside the entry, on the skin, where the user looks.
     Vector3d stageAxesOriginMm() const;
-
-    // Plan files. Errors name the file: Io when it cannot be read or written, BadInput when it
-    // holds no plan ("plan.json: expected entry_mm and target_mm, three numbers each").
-    static Result<Plan> parsePlanJson(const std::string& text, const std::string& origin);
-    static std::string planToJson(const Plan& plan);
-    static Result<Plan> readPlanFile(const std::string& path);
-    static Status writePlanFile(const std::string& path, const Plan& plan);
 
 private:
     bool haveScenario_ = false;

@@ -4,7 +4,7 @@
 
 #include <ctime>
 
-#include "app/planner/logic/TextFiles.h"
+#include "app/planner/logic/PlannerText.h"
 #include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
 

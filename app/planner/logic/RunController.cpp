@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "devices/session/RunSession.h"
+#include "devices/session/Station.h"
 
 namespace vrcm {
 
@@ -18,6 +19,7 @@ struct RunController::Impl {
     RunSession* session = nullptr;
     Robot* robot = nullptr;
     std::vector<StepEvent> events;
+    std::optional<JointValues> startJoints;
     bool notified = false;
     bool stopWanted = false;
     bool estopWanted = false;
@@ -35,34 +37,49 @@ RunController::~RunController() {
 RunController::Job RunController::job() const { return d->job.load(); }
 
 bool RunController::startRun(const RunSetup& setup) {
-    if (busy() || !setup.tracker || !setup.robot) return false;
+    if (busy() || !setup.devices || !setup.station.tracker || !setup.station.robot) return false;
     if (d->worker.joinable()) d->worker.join();
     {
         std::lock_guard<std::mutex> lock(d->mutex);
         d->events.clear();
+        d->startJoints.reset();
         d->notified = false;
         d->stopWanted = d->estopWanted = d->paused = false;
-        d->robot = setup.robot;
+        d->robot = setup.station.robot;
         d->session = nullptr;
     }
     d->job = Job::Run;
     emit jobChanged(Job::Run);
     d->worker = std::thread([this, setup] {
-        try {
-            RunSession session(*setup.tracker, *setup.robot, setup.plan, setup.tool, setup.stage, setup.params,
-                               setup.truth, setup.clock, setup.scenario);
+        const auto fail = [this](const std::string& reason) {
             {
                 std::lock_guard<std::mutex> lock(d->mutex);
-                d->session = &session;
-                if (d->estopWanted) session.emergencyStop();
-                else if (d->stopWanted) session.requestStop();
+                d->session = nullptr;
             }
-            while (!session.finished()) {
+            const QString why = QString::fromStdString(reason);
+            QMetaObject::invokeMethod(this, [this, why] {
+                finishJob();
+                emit runFailed(why);
+            }, Qt::QueuedConnection);
+        };
+        try {
+            Result<PreparedRun> prepared = prepareRun(*setup.devices, setup.station);
+            if (!prepared) return fail(prepared.message());
+            PreparedRun run = std::move(prepared).value();
+            RunSession* session = run.session();
+            {
+                std::lock_guard<std::mutex> lock(d->mutex);
+                if (const GroundTruth* t = setup.devices->truth()) d->startJoints = t->joints();
+                d->session = session;
+                if (session && d->estopWanted) session->emergencyStop();
+                else if (session && d->stopWanted) session->requestStop();
+            }
+            while (session && !session->finished()) {
                 {
                     std::unique_lock<std::mutex> lock(d->mutex);
                     d->pauseCv.wait(lock, [this] { return !d->paused || d->stopWanted || d->estopWanted; });
                 }
-                StepEvent e = session.step();
+                StepEvent e = session->step();
                 bool notify = false;
                 {
                     std::lock_guard<std::mutex> lock(d->mutex);
@@ -72,7 +89,8 @@ bool RunController::startRun(const RunSetup& setup) {
                 }
                 if (notify) QMetaObject::invokeMethod(this, [this] { emit eventsReady(); }, Qt::QueuedConnection);
             }
-            const RunResult result = session.result();
+            // The session's result, or (no session: a calibration refused its data) calibration-failed.
+            const RunResult result = session ? session->result() : run.run();
             {
                 std::lock_guard<std::mutex> lock(d->mutex);
                 d->session = nullptr;
@@ -82,15 +100,7 @@ bool RunController::startRun(const RunSetup& setup) {
                 emit runFinished(result);
             }, Qt::QueuedConnection);
         } catch (const std::exception& ex) {
-            {
-                std::lock_guard<std::mutex> lock(d->mutex);
-                d->session = nullptr;
-            }
-            const QString why = QString::fromStdString(ex.what());
-            QMetaObject::invokeMethod(this, [this, why] {
-                finishJob();
-                emit runFailed(why);
-            }, Qt::QueuedConnection);
+            fail(ex.what());
         }
     });
     return true;
@@ -186,6 +196,11 @@ void RunController::emergencyStop() {
 bool RunController::emergencyStopped() const {
     std::lock_guard<std::mutex> lock(d->mutex);
     return d->estopWanted;
+}
+
+std::optional<JointValues> RunController::startJoints() const {
+    std::lock_guard<std::mutex> lock(d->mutex);
+    return d->startJoints;
 }
 
 std::vector<StepEvent> RunController::takeEvents() {

@@ -1,7 +1,8 @@
 #pragma once
 // Runs the controller off the GUI thread. One job at a time on a std::thread: a workflow run
-// (a devices/RunSession stepped until it finishes) or a generic background job (a
-// calibration). The worker never touches a widget: each StepEvent (a plain value) goes into a
+// (the station builder, devices/session/Station.h, prepares it on the worker: the world
+// reset, the robot enabled, the session built; then the session is stepped until it
+// finishes) or a generic background job (a calibration, connecting devices). The worker never touches a widget: each StepEvent (a plain value) goes into a
 // queue, and the GUI is told at most once per drain that events are waiting, so a fast run
 // cannot flood the event loop; the GUI drains the queue at its display rate. Results come
 // back through queued calls carrying values.
@@ -18,12 +19,13 @@
 #include <memory>
 #include <vector>
 
-#include "control/calibration/Calibration.h"
+#include <optional>
+
 #include "control/workflow/RunTypes.h"
-#include "devices/Clock.h"
+#include "devices/DeviceSet.h"
 #include "devices/GroundTruth.h"
 #include "devices/Robot.h"
-#include "devices/Tracker.h"
+#include "devices/session/Station.h"
 
 namespace vrcm {
 
@@ -33,15 +35,8 @@ public:
     enum class Job { None, Run, Background };
 
     struct RunSetup {
-        Tracker* tracker = nullptr;
-        Robot* robot = nullptr;
-        Plan plan;
-        ToolCalibration tool;
-        StageCalibration stage;
-        RunParameters params;
-        const GroundTruth* truth = nullptr;
-        const Clock* clock = nullptr;
-        std::string scenario;
+        DeviceSet* devices = nullptr;  // must outlive the job
+        StationSetup station;          // its tracker and robot: what the session drives
     };
 
     explicit RunController(QObject* parent = nullptr);
@@ -50,8 +45,8 @@ public:
     Job job() const;
     bool busy() const { return job() != Job::None; }
 
-    // Starts a run; false when busy. The session is built on the worker; a construction
-    // error ends the job with runFailed().
+    // Starts a run; false when busy or without devices. The run is prepared on the worker; a
+    // refusal there (unusable parameters, unreachable devices) ends the job with runFailed().
     bool startRun(const RunSetup& setup);
     // Runs `work` on the worker; the function it returns is then called on the GUI thread.
     // `robot` (may be null) is what Stop and E-STOP halt meanwhile.
@@ -66,6 +61,9 @@ public:
 
     // GUI thread: the events produced since the last call, in order.
     std::vector<StepEvent> takeEvents();
+    // The true joint values when the present run's session started (prepared: the world
+    // reset), nullopt before that or without a truth. Any thread.
+    std::optional<JointValues> startJoints() const;
 
 signals:
     void eventsReady();

@@ -8,6 +8,7 @@
 #include "app/planner/logic/RunController.h"
 #include "control/core/Text.h"
 #include "control/workflow/WorkflowPhases.h"
+#include "devices/session/Station.h"
 
 namespace vrcm {
 
@@ -64,7 +65,7 @@ Status RunLogic::start() {
     if (const std::string reach = planning_.reachProblem(plan); !reach.empty()) return refuse(reach);
     const Result<RunParameters> params = runParametersFor(choice_);
     if (!params) return refuse(params.message());
-    if (const Status s = devices_.prepareRun(scenario_); !s) return refuse(s.message());
+    if (const Status s = devices_.prepareRun(); !s) return refuse(s.message());
 
     DeviceHub& hub = devices_.hub();
     if (choice_.confirmInsertion) {
@@ -77,25 +78,22 @@ Status RunLogic::start() {
         hub.setInsertionGate({});
     }
 
+    // The station builder assembles the run on the worker (devices/session/Station.h): a fresh
+    // world when each run restarts it (where the devices offer a simulator), the robot
+    // enabled, the calibration (the accepted ones, or the ideal from the truth), the session
+    // on the devices' truth and clock, driving the monitored tracker and the guarded robot.
     RunController::RunSetup setup;
-    setup.tracker = hub.tracker();
-    setup.robot = hub.robot();
-    setup.plan = plan;
-    setup.params = *params;
-    setup.truth = hub.truth();
-    setup.clock = hub.clock();
-    setup.scenario = scenario_.name;
-    const CalibrationSet known = calibration_.forRun();
-    setup.tool = known.tool;
-    setup.stage = known.stage;
+    setup.devices = hub.devices();
+    setup.station.plan = plan;
+    setup.station.params = *params;
+    setup.station.scenarioName = scenario_.name;
+    setup.station.calibration = calibration_.sourceForRun();
+    setup.station.resetSimulator = devices_.restartEachRun();
+    setup.station.seed = scenario_.seed;
+    setup.station.tracker = hub.tracker();
+    setup.station.robot = hub.robot();
     runCalibration_ = calibration_.nameForRun();
-
-    double alpha = scenario_.robot.rotationStage.startAlphaDeg, beta = scenario_.robot.rotationStage.startBetaDeg;
-    if (const GroundTruth* t = hub.truth()) {
-        alpha = t->joints().alphaDeg;
-        beta = t->joints().betaDeg;
-    }
-    progress_.begin(plan, *params, alpha, beta);
+    progress_.begin(plan, *params);
     if (!jobs_.startRun(setup)) return refuse("the controller is busy");
     ++runIndex_;
     if (log_)
@@ -142,7 +140,15 @@ void RunLogic::answerInsertion(bool insert) {
 
 std::vector<ProgressUpdate> RunLogic::takeUpdates() {
     std::vector<ProgressUpdate> out;
-    for (const StepEvent& e : jobs_.takeEvents()) out.push_back(progress_.apply(e));
+    std::vector<StepEvent> events = jobs_.takeEvents();
+    if (!events.empty() && !progress_.hasStart()) {
+        // The rotation stage's angles where the session started (after the world's reset),
+        // from the truth; without one, the scenario's.
+        const std::optional<JointValues> j = jobs_.startJoints();
+        progress_.setStart(j ? j->alphaDeg : scenario_.robot.rotationStage.startAlphaDeg,
+                           j ? j->betaDeg : scenario_.robot.rotationStage.startBetaDeg);
+    }
+    for (const StepEvent& e : events) out.push_back(progress_.apply(e));
     return out;
 }
 

@@ -9,18 +9,28 @@
 
 namespace vrcm {
 
-void RunProgress::begin(const Plan& plan, const RunParameters& params, double startAlphaDeg, double startBetaDeg) {
+void RunProgress::begin(const Plan& plan, const RunParameters& params) {
     plan_ = plan;
     params_ = params;
-    startAlphaDeg_ = startAlphaDeg;
-    startBetaDeg_ = startBetaDeg;
+    startAlphaDeg_ = startBetaDeg_ = 0.0;
+    haveStart_ = startShown_ = false;
     eventsShown_ = 0;
     lastMotions_ = -1;
     last_.reset();
 }
 
+void RunProgress::setStart(double startAlphaDeg, double startBetaDeg) {
+    startAlphaDeg_ = startAlphaDeg;
+    startBetaDeg_ = startBetaDeg;
+    haveStart_ = true;
+}
+
 ProgressUpdate RunProgress::apply(const StepEvent& e) {
     ProgressUpdate u;
+    if (!startShown_) {
+        u.pathStartDeg = Eigen::Vector2d(startAlphaDeg_, startBetaDeg_);
+        startShown_ = true;
+    }
     ++eventsShown_;
     const int motions = e.steps.rotation + e.steps.translation + e.steps.insertion;
     if (e.action == "read" || e.finished) {

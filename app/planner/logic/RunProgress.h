@@ -28,12 +28,16 @@ struct ProgressUpdate {
     std::optional<Eigen::Vector2d> pathPointDeg;  // (alpha, beta), true angles
     std::optional<Vector3d> trailPointMm;
     std::optional<double> insertionDepthMm;       // commanded so far (of plannedDepthMm())
+    std::optional<Eigen::Vector2d> pathStartDeg;  // the first update of a run: where it began
 };
 
 class RunProgress {
 public:
-    // A new run: its plan, parameters and the rotation stage's angles at its start.
-    void begin(const Plan& plan, const RunParameters& params, double startAlphaDeg, double startBetaDeg);
+    // A new run: its plan and parameters. The rotation stage's angles at its start come once
+    // the session has started (setStart(), before the first event is applied).
+    void begin(const Plan& plan, const RunParameters& params);
+    void setStart(double startAlphaDeg, double startBetaDeg);
+    bool hasStart() const { return haveStart_; }
     ProgressUpdate apply(const StepEvent& e);
 
     const Plan& plan() const { return plan_; }
@@ -57,6 +61,7 @@ private:
     Plan plan_;
     RunParameters params_;
     double startAlphaDeg_ = 0.0, startBetaDeg_ = 0.0;
+    bool haveStart_ = false, startShown_ = false;
     int eventsShown_ = 0;
     int lastMotions_ = -1;
     std::optional<StepEvent> last_;

@@ -91,15 +91,19 @@ void ScriptedMode::take(Input input, const std::string& why, int runExitCode) {
             break;
         }
         case Action::PrepareCalibrations: {
+            // What the devices offer decides: the ideal calibration needs their ground truth,
+            // the simulated ones a simulated person to move the tool.
             const std::string& c = options_.calibration;
-            const bool sim = logic_.devices().isSimulated();
+            const DeviceHub& hub = logic_.devices().hub();
             if (c == "ideal") {
-                if (!sim) push(Input::Refused, "--calibration ideal: only with the simulator (sim devices)");
+                if (!hub.truth()) push(Input::Refused, "--calibration ideal: these devices offer no ground truth (a simulator does)");
                 else if (const Status s = logic_.calibration().setIdealSelected(true); !s)
                     push(Input::Refused, "--calibration ideal: " + s.message());
                 else push(Input::CalibrationsReady);
             } else if (c == "simulate") {
-                if (!sim) push(Input::Refused, "--calibration simulate: only with the simulator; give a calibration file");
+                if (!hub.handHeld())
+                    push(Input::Refused, "--calibration simulate: these devices have no simulated person to move the "
+                                         "tool (the in-process simulator does); give a calibration file");
                 else push(Input::CalibrationsToRun);
             } else if (const Status s = logic_.calibration().load(c); !s) {
                 push(Input::Refused, "--calibration: " + s.message());

@@ -1,7 +1,9 @@
 // The planner on OpenIGTLink devices chosen by URL in the Devices panel: vrcm-sim-server
 // serves the default scenario's tracker and robot on 127.0.0.1 (ports it picks), the planner
-// connects with typed URLs, loads a calibration file, runs Hybrid and shows the result. No
-// truth crosses the wire, so the results show the run's status and steps, not true errors.
+// connects with typed URLs, runs the stage calibration, loads a calibration file, runs Hybrid
+// and shows the result. The served simulator's ground truth comes with its robot (its HELLO
+// answer), so the planner shows it as `vrcm run` does: the true stage axes, the calibration
+// review's true errors, the ideal calibration, and true errors in the results.
 #include <gtest/gtest.h>
 
 #include <QComboBox>
@@ -14,9 +16,10 @@
 #include <QTemporaryDir>
 #include <QTest>
 
-#include "app/planner/logic/CalibrationStore.h"
+#include "app/planner/logic/PlannerLogic.h"
 #include "app/planner/logic/DeviceHub.h"
 #include "app/planner/MainWindow.h"
+#include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 #include "widgets/panels/CalibrationPanel.h"
@@ -52,20 +55,16 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
 
     // The true tool and stage of the scenario, as a calibration file.
     const vrcm::Scenario scenario = vrcm::loadScenario("default");
-    vrcm::CalibrationStore truth;
+    vrcm::CalibrationFile truth;
     {
         vrcm::SimulatedWorld world(scenario);
         const vrcm::ToolCalibration tool = world.trueTool();
-        truth.tip = tool.tipInSensorMm;
-        truth.axis = tool.axisInSensor();
+        truth.tipInSensorMm = tool.tipInSensorMm;
+        truth.axisInSensor = tool.axisInSensor();
         truth.stage = vrcm::StageCalibration{world.stageMatrix()};
     }
     const QString calPath = dir.filePath("calibration.json");
-    {
-        QFile f(calPath);
-        ASSERT_TRUE(f.open(QIODevice::WriteOnly));
-        f.write(QByteArray::fromStdString(truth.toJson()));
-    }
+    ASSERT_TRUE(vrcm::saveCalibrationFile(calPath.toStdString(), truth).ok());
 
     vrcm::MainWindow w;
     w.resize(1280, 900);
@@ -93,10 +92,21 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
     QTest::mouseClick(w.findChild<QPushButton*>("connectDevices"), Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return connected.count() == 2; }, kTimeoutMs));
     ASSERT_TRUE(connected.last().at(0).toBool()) << connected.last().at(1).toString().toStdString();
-    EXPECT_FALSE(w.devices().simulated());
+    ASSERT_NE(w.devices().truth(), nullptr) << "the served simulator's ground truth";
+    EXPECT_EQ(w.devices().handHeld(), nullptr) << "no simulated person across the wire";
+    EXPECT_TRUE(w.logic().stageAxes().trueMatrix.has_value()) << "the true stage axes are drawn";
 
-    // No ideal calibration without the simulator; a calibration file instead.
-    EXPECT_FALSE(w.findChild<QWidget*>("calibrationIdeal")->isEnabled());
+    // The stage calibration on the served robot; its review shows the error against the truth.
+    QSignalSpy calibrated(&w, &vrcm::MainWindow::calibrationFinished);
+    w.showModule("Calibration");
+    QTest::mouseClick(w.findChild<QPushButton*>("calibrate_stage"), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return calibrated.count() == 1; }, kTimeoutMs));
+    ASSERT_TRUE(calibrated.last().at(1).toBool()) << "stage calibration refused";
+    EXPECT_TRUE(w.calibrationPanel()->resultText(vrcm::CalibrationPanel::Stage).contains("truth: axis errors"))
+        << w.calibrationPanel()->resultText(vrcm::CalibrationPanel::Stage).toStdString();
+
+    // The ideal calibration is offered (the devices have a truth); a calibration file is used.
+    EXPECT_TRUE(w.findChild<QWidget*>("calibrationIdeal")->isEnabled());
     EXPECT_FALSE(w.calibrationPanel()->isReady());
     ASSERT_EQ(w.loadCalibration(calPath), "");
     EXPECT_TRUE(w.calibrationPanel()->isReady());
@@ -108,12 +118,12 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
     ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
     const auto r = finished.first().at(0).value<vrcm::RunResult>();
     EXPECT_EQ(r.status, vrcm::RunStatus::Ok) << r.message;
-    EXPECT_FALSE(r.haveTruth);
+    ASSERT_TRUE(r.haveTruth) << "the metrics come from the served world's truth";
     EXPECT_EQ(r.steps.insertion, 1);
     QTableWidget* table = w.resultsPanel()->table();
     ASSERT_EQ(table->rowCount(), 1);
     EXPECT_EQ(table->item(0, 4)->text(), "ok");
-    EXPECT_EQ(table->item(0, 8)->text(), QString::fromUtf8("–")) << "no true error without the truth";
+    EXPECT_EQ(table->item(0, 8)->text(), QString::number(r.finalAngleErrorDeg, 'f', 2)) << "the true error";
 
     w.close();
     server.terminate();

@@ -1,60 +1,55 @@
-// The calibration file and the calibration reports: a round trip keeps every number, bad
-// files are refused naming the field and change nothing, reports show the truth's error.
+// The calibrations as the planner keeps them: a file says how (calibrated here, loaded) and how
+// well they were made, reports show the truth's error. (The file format itself:
+// tests/devices/files.)
 #include <gtest/gtest.h>
 
 #include "app/planner/logic/CalibrationStore.h"
 #include "devices/files/ScenarioFile.h"
-#include "devices/sim/CalibrationSimulated.h"
+#include "devices/sim/SimulatedWorld.h"
 
 using namespace vrcm;
 
-TEST(CalibrationStore, FileRoundTripAndRefusals) {
+TEST(CalibrationStore, TheFileSaysHowAndHowWell) {
     CalibrationStore s;
-    s.tip = Vector3d(0.1, -2.5, 140.125);
-    s.axis = Vector3d(0.6, 0.0, 0.8);
+    s.pendingTip = Vector3d(0.1, -2.5, 140.125);
+    s.pendingPivotRmsMm = 0.41;
+    s.tip = s.pendingTip;  // as accepting does (CalibrationLogic::accept)
+    s.pivotRmsMm = s.pendingPivotRmsMm;
     StageCalibration st;
     st.matrix << 1.01, 0.02, 0, -0.03, 0.99, 0.001, 0, 0.1, 1.2;
-    s.stage = st;
-    CalibrationStore back;
-    ASSERT_TRUE(back.loadJson(s.toJson()).ok());
-    EXPECT_EQ(*back.tip, *s.tip);
-    EXPECT_EQ(*back.axis, *s.axis);
-    EXPECT_EQ(back.stage->matrix, s.stage->matrix);
+    CalibrationFile loaded;
+    loaded.stage = st;
+    loaded.provenance.stageResidualRmsMm = 0.32;
+    s.acceptFile(loaded, "old.json");
+    EXPECT_EQ(s.stage->matrix, st.matrix);
+    EXPECT_EQ(*s.stageResidualMm, 0.32);
 
-    // Parts: only what the file holds changes.
-    CalibrationStore partial = back;
-    ASSERT_TRUE(partial.loadJson(R"({"tool": {"tip_in_sensor_mm": [1, 2, 3]}})").ok());
-    EXPECT_EQ(*partial.tip, Vector3d(1, 2, 3));
-    EXPECT_EQ(*partial.axis, *s.axis);
-    ASSERT_TRUE(partial.loadJson(R"({"tool": {"axis_in_sensor": [0, 0, 2]}})").ok());
-    EXPECT_EQ(*partial.axis, Vector3d(0, 0, 1)) << "the axis is normalised";
+    const CalibrationFile f = s.toFile("simulated (default, tracker fob-2004)");
+    EXPECT_EQ(*f.tipInSensorMm, *s.tip);
+    EXPECT_FALSE(f.axisInSensor.has_value());
+    EXPECT_EQ(f.stage->matrix, st.matrix);
+    EXPECT_EQ(f.provenance.method, "pivot calibrations (planner); stage loaded from old.json");
+    EXPECT_EQ(f.provenance.devices, "simulated (default, tracker fob-2004)");
+    EXPECT_EQ(*f.provenance.pivotRmsErrorMm, 0.41);
+    EXPECT_EQ(*f.provenance.stageResidualRmsMm, 0.32);
+    EXPECT_FALSE(f.provenance.spinErrorDeg.has_value());
+    EXPECT_EQ(f.provenance.createdUtc.size(), std::string("2026-12-15T05:50:00Z").size()) << f.provenance.createdUtc;
 
-    const std::pair<const char*, const char*> bad[] = {
-        {"{", "not valid JSON"},
-        {"[]", "one JSON object"},
-        {R"({"tools": {}})", "tools: unknown key"},
-        {R"({"tool": {"tip": [1, 2, 3]}})", "tool.tip: unknown key"},
-        {R"({"tool": {"tip_in_sensor_mm": [1, 2]}})", "tool.tip_in_sensor_mm: expected three finite numbers"},
-        {R"({"tool": {"axis_in_sensor": [0, 0, 0]}})", "tool.axis_in_sensor: zero vector"},
-        {R"({"stage": {"matrix": [[1, 0, 0], [0, 1, 0]]}})", "stage.matrix: expected three rows"},
-        {R"({"stage": {"matrix": [[1, 0, 0], [0, 1, 0], [0, "a", 1]]}})", "stage.matrix[2]"},
-        {R"({"stage": {"matrix": [[1, 0, 0], [2, 0, 0], [0, 0, 1]]}})", "singular"},
-        {R"({})", "holds no calibration"},
-    };
-    for (const auto& [text, expected] : bad) {
-        CalibrationStore t = back;
-        const Status r = t.loadJson(text);
-        ASSERT_FALSE(r.ok()) << text;
-        EXPECT_EQ(r.kind(), ErrorKind::BadInput);
-        EXPECT_NE(r.message().find(expected), std::string::npos) << text << " -> " << r.message();
-        EXPECT_EQ(*t.tip, *back.tip) << "a refused file changed the calibration";
-    }
+    // Written and read back, the file holds the same.
+    const Result<CalibrationFile> back = parseCalibrationFile(calibrationFileToJson(f), "cal.json");
+    ASSERT_TRUE(back.ok()) << back.message();
+    EXPECT_EQ(back->provenance.method, f.provenance.method);
+    CalibrationStore t;
+    t.acceptFile(*back, "cal.json");
+    EXPECT_EQ(*t.tip, *s.tip);
+    EXPECT_EQ(*t.pivotRmsMm, 0.41);
+    EXPECT_EQ(t.tipFrom, "loaded from cal.json");
 }
 
 TEST(CalibrationStore, ReportsShowTheTruthsError) {
     SimulatedWorld world(loadScenario("default"));
     world.connectAndEnable();
-    const PivotProcedureResult pivot = simulatePivotCalibration(world);
+    const PivotProcedureResult pivot = pivotCalibration(world.tracker(), &world, CalibrationOptions{}, &world.scenario().tracker);
     ASSERT_TRUE(pivot.fit.ok) << pivot.fit.reason;
     const std::string withTruth = pivotReportHtml(pivot, &world);
     EXPECT_NE(withTruth.find("RMS error"), std::string::npos);

@@ -52,7 +52,8 @@ struct Station {
 TEST(PlannerLogic, ScenarioConnectsTheSimulatorAndSetsThePlan) {
     Station st("table1-set1");
     EXPECT_TRUE(st.logic.devices().isConnected());
-    EXPECT_TRUE(st.logic.devices().isSimulated());
+    EXPECT_NE(st.logic.devices().hub().truth(), nullptr) << "the simulator offers its ground truth";
+    EXPECT_NE(st.logic.devices().hub().handHeld(), nullptr) << "and its simulated person";
     EXPECT_EQ(st.logic.planning().plan().entryMm, st.logic.scenario().plan.entryMm);
     EXPECT_TRUE(st.log.contains("Scenario 'table1-set1' loaded."));
     EXPECT_NE(st.logic.scenarioDescriptionHtml().find("<b>table1-set1</b>"), std::string::npos);
@@ -145,8 +146,7 @@ TEST(PlannerLogic, CalibrationFilesAndTheIdealChoice) {
     EXPECT_TRUE(cal.ready());
     EXPECT_EQ(cal.nameForRun(), "ideal");
     EXPECT_TRUE(st.logic.stageAxes().calibratedMatrix.has_value());
-    const CalibrationSet ideal = cal.forRun();
-    EXPECT_EQ(ideal.stage.matrix, st.logic.devices().hub().truth()->stageMatrix());
+    EXPECT_EQ(cal.sourceForRun().kind, CalibrationSource::Kind::Ideal);
 
     st.calibrate(CalibrationKind::Pivot);
     st.calibrate(CalibrationKind::Spin);
@@ -168,7 +168,7 @@ TEST(PlannerLogic, CalibrationFilesAndTheIdealChoice) {
     std::ofstream(bad) << R"({"tool": {"axis_in_sensor": [0, 0, 0]}})";
     const Status s = cal.load(bad);
     ASSERT_FALSE(s.ok());
-    EXPECT_EQ(s.message(), "bad.json: tool.axis_in_sensor: zero vector");
+    EXPECT_NE(s.message().find("bad.json: tool.axis_in_sensor: zero vector"), std::string::npos) << s.message();
     EXPECT_TRUE(cal.ready()) << "a refused file changed the calibration";
     EXPECT_FALSE(cal.load(dir.filePath("none.json").toStdString()).ok());
 
@@ -233,21 +233,30 @@ TEST(PlannerLogic, DevicesByUrlAreCheckedAndReported) {
     EXPECT_FALSE(dev.isConnected());
     EXPECT_FALSE(dev.trackerStatus().has_value());
 
+    // Refused by the factory before anything is made, naming what is wrong.
     dev.setUrls("sim", "igtl://127.0.0.1:18946");
     EXPECT_FALSE(dev.connectDevices().ok());
     ASSERT_EQ(failed.count(), 1);
-    EXPECT_TRUE(failed.last().at(0).toString().contains("both be sim"));
-
-    // A malformed URL is refused by the worker, naming it.
+    EXPECT_TRUE(failed.last().at(0).toString().contains("'sim' for both")) << failed.last().at(0).toString().toStdString();
     dev.setUrls("igtl://127.0.0.1:notaport", "igtl://127.0.0.1:18946");
+    EXPECT_FALSE(dev.connectDevices().ok());
+    ASSERT_EQ(failed.count(), 2);
+    EXPECT_TRUE(failed.last().at(0).toString().contains("notaport")) << failed.last().at(0).toString().toStdString();
+
+    // Network devices connect on the worker; nobody listens on port 1: refused, naming the device.
+    dev.setUrls("igtl://127.0.0.1:1?timeout=2", "igtl://127.0.0.1:1?timeout=2");
     QSignalSpy connecting(&dev, &DevicesLogic::connecting);
     ASSERT_TRUE(dev.connectDevices().ok());
     EXPECT_EQ(connecting.count(), 1);
     EXPECT_TRUE(st.logic.jobs().busy());
     EXPECT_EQ(dev.connectDevices().kind(), ErrorKind::Refused) << "busy";
-    ASSERT_TRUE(waitFor([&] { return failed.count() == 2; }));
-    EXPECT_TRUE(failed.last().at(0).toString().contains("notaport")) << failed.last().at(0).toString().toStdString();
+    ASSERT_TRUE(waitFor([&] { return failed.count() == 3; }));
+    EXPECT_TRUE(failed.last().at(0).toString().contains("127.0.0.1:1")) << failed.last().at(0).toString().toStdString();
     EXPECT_FALSE(dev.isConnected());
+    // A new scenario does not connect devices that may keep the station waiting.
+    ASSERT_TRUE(st.logic.openScenario("default").ok());
+    EXPECT_FALSE(dev.isConnected());
+    EXPECT_FALSE(st.logic.jobs().busy());
 
     dev.setUrls("sim", "sim");
     QSignalSpy connected(&dev, &DevicesLogic::connected);

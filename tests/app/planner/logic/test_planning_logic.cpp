@@ -1,47 +1,11 @@
-// The Planning module's logic: plan files (a plan, a scenario's plan, refusals naming the
-// file), the reach check and the search space of the loaded scenario, the skin and where the
-// stage axes are drawn.
+// The Planning module's logic: the reach check and the search space of the loaded scenario,
+// the skin and where the stage axes are drawn. (Plan files: tests/devices/files.)
 #include <gtest/gtest.h>
-
-#include <QTemporaryDir>
-#include <fstream>
 
 #include "app/planner/logic/PlanningLogic.h"
 #include "devices/files/ScenarioFile.h"
 
 using namespace vrcm;
-
-TEST(PlanningLogic, ReadsAndWritesPlanFiles) {
-    QTemporaryDir dir;
-    Plan p;
-    p.entryMm = {1.5, -2, 3};
-    p.targetMm = {4, 5, -60.25};
-    const std::string path = dir.filePath("plan.json").toStdString();
-    ASSERT_TRUE(PlanningLogic::writePlanFile(path, p).ok());
-    const Result<Plan> back = PlanningLogic::readPlanFile(path);
-    ASSERT_TRUE(back.ok()) << back.message();
-    EXPECT_EQ(back->entryMm, p.entryMm);
-    EXPECT_EQ(back->targetMm, p.targetMm);
-
-    // A scenario file is read for its plan.
-    const std::string scenarioPath = dir.filePath("scenario.json").toStdString();
-    std::ofstream(scenarioPath) << scenarioToJson(loadScenario("table1-set2"));
-    const Result<Plan> fromScenario = PlanningLogic::readPlanFile(scenarioPath);
-    ASSERT_TRUE(fromScenario.ok()) << fromScenario.message();
-    EXPECT_EQ(fromScenario->targetMm, loadScenario("table1-set2").plan.targetMm);
-
-    for (const char* bad : {"{\"entry_mm\": [1, 2], \"target_mm\": [1, 2, 3]}", "{\"entry_mm\": [1, 2, \"x\"]}",
-                            "not json", "[1, 2, 3]"}) {
-        const Result<Plan> r = PlanningLogic::parsePlanJson(bad, "plan.json");
-        ASSERT_FALSE(r.ok()) << bad;
-        EXPECT_EQ(r.error().kind, ErrorKind::BadInput);
-        EXPECT_EQ(r.message(), "plan.json: expected entry_mm and target_mm, three numbers each");
-    }
-    const Result<Plan> none = PlanningLogic::readPlanFile(dir.filePath("none.json").toStdString());
-    ASSERT_FALSE(none.ok());
-    EXPECT_EQ(none.error().kind, ErrorKind::Io);
-    EXPECT_NE(none.message().find("none.json"), std::string::npos);
-}
 
 TEST(PlanningLogic, ReachAndSearchSpaceOfTheScenario) {
     PlanningLogic planning;

@@ -165,14 +165,14 @@ TEST(ScriptedMode, IdealAndCalibrationFile) {
     QTemporaryDir dir;
     const std::string path = dir.filePath("cal.json").toStdString();
     {
-        CalibrationStore truth;
+        CalibrationFile truth;
         PlannerLogic probe;
         ASSERT_TRUE(probe.openScenario("table1-set1").ok());
         const GroundTruth* t = probe.devices().hub().truth();
-        truth.tip = t->trueTool().tipInSensorMm;
-        truth.axis = t->trueTool().axisInSensor();
+        truth.tipInSensorMm = t->trueTool().tipInSensorMm;
+        truth.axisInSensor = t->trueTool().axisInSensor();
         truth.stage = StageCalibration{t->stageMatrix()};
-        std::ofstream(path) << truth.toJson();
+        ASSERT_TRUE(saveCalibrationFile(path, truth).ok());
     }
     Script sc;
     ScriptedOptions o;
@@ -206,11 +206,11 @@ TEST(ScriptedMode, RefusalsEndWithTheirExitCodes) {
         ScriptedOptions o;
         o.calibration = "/no/such/calibration.json";
         EXPECT_EQ(sc.run(o), 2);
-        EXPECT_TRUE(sc.why().startsWith("--calibration: cannot read /no/such/calibration.json")) << sc.why().toStdString();
+        EXPECT_TRUE(sc.why().startsWith("--calibration: /no/such/calibration.json")) << sc.why().toStdString();
     }
     {
         Script sc(false);  // no scenario: nothing to connect
         EXPECT_EQ(sc.run(ScriptedOptions{}), 2);
-        EXPECT_TRUE(sc.why().contains("no scenario loaded")) << sc.why().toStdString();
+        EXPECT_TRUE(sc.why().contains("needs a scenario")) << sc.why().toStdString();
     }
 }

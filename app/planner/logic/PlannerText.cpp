@@ -1,23 +1,10 @@
-#include "app/planner/logic/TextFiles.h"
+#include "app/planner/logic/PlannerText.h"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace vrcm {
 
 namespace fs = std::filesystem;
-
-Result<std::string> readTextFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{ErrorKind::Io, "cannot read " + path + ": " + std::strerror(errno)};
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) return Error{ErrorKind::Io, "cannot read " + path};
-    return text.str();
-}
 
 std::string fileNameOf(const std::string& path) { return fs::path(path).filename().string(); }
 

@@ -1,0 +1,56 @@
+#include "devices/files/PlanFile.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "devices/files/AtomicFile.h"
+
+namespace vrcm {
+
+namespace {
+
+using nlohmann::json;
+
+bool readPoint(const json& v, Vector3d& out) {
+    if (!v.is_array() || v.size() != 3) return false;
+    for (std::size_t i = 0; i < 3; ++i) {
+        if (!v[i].is_number()) return false;
+        out[static_cast<int>(i)] = v[i].get<double>();
+    }
+    return out.allFinite();
+}
+
+json point(const Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+
+}  // namespace
+
+Result<Plan> parsePlanFile(const std::string& text, const std::string& origin) {
+    const Error bad{ErrorKind::BadInput, origin + ": expected entry_mm and target_mm, three numbers each"};
+    const json doc = json::parse(text, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object()) return bad;
+    const json& o = doc.contains("plan") ? doc["plan"] : doc;  // a scenario file: its plan
+    if (!o.is_object() || !o.contains("entry_mm") || !o.contains("target_mm")) return bad;
+    Plan p;
+    if (!readPoint(o["entry_mm"], p.entryMm) || !readPoint(o["target_mm"], p.targetMm)) return bad;
+    return p;
+}
+
+Result<Plan> loadPlanFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Error{ErrorKind::Io, "cannot read " + path};
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) return Error{ErrorKind::Io, "cannot read " + path};
+    return parsePlanFile(text.str(), std::filesystem::path(path).filename().string());
+}
+
+std::string planFileToJson(const Plan& p) {
+    return json{{"entry_mm", point(p.entryMm)}, {"target_mm", point(p.targetMm)}}.dump(4) + "\n";
+}
+
+Status savePlanFile(const std::string& path, const Plan& plan) { return writeFileAtomically(path, planFileToJson(plan)); }
+
+}  // namespace vrcm
