@@ -54,6 +54,14 @@ set_target_properties(vrcm::OpenIGTLink PROPERTIES
   IMPORTED_LOCATION "${OPENIGTLINK_LIBRARY}"
   INTERFACE_INCLUDE_DIRECTORIES "${OpenIGTLink_INCLUDE_DIRS}")
 
+# ITK 5.2 (with GDCM) reads and writes the medical volumes; only vrcm_images (devices/images)
+# includes its headers (docs/images.md).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta
+  ITKIOGDCM ITKGDCM)
+set(VRCM_ITK_INCLUDE_DIRS ${ITK_INCLUDE_DIRS})
+list(REMOVE_ITEM VRCM_ITK_INCLUDE_DIRS /usr/include)  # -isystem /usr/include breaks #include_next
+list(REMOVE_DUPLICATES VRCM_ITK_INCLUDE_DIRS)
+
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 

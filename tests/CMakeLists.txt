@@ -41,12 +41,20 @@ function(vrcm_gui_tests name)
 endfunction()
 
 vrcm_headless_tests(control control vrcm_control)
-set(VRCM_TEST_EXCLUDE devices/igtl)
+set(VRCM_TEST_EXCLUDE devices/igtl devices/images)
 vrcm_headless_tests(devices devices vrcm_devices nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads)
 unset(VRCM_TEST_EXCLUDE)
 if(TARGET test_devices)
   # Hand-made files in Slicer's form (tests/devices/files/data).
   target_compile_definitions(test_devices PRIVATE VRCM_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
+# Volume files (vrcm_images). The tests also use ITK and GDCM directly, as an independent
+# check of what the files hold (DICOM tags, ITK's own transform reader).
+vrcm_headless_tests(images devices/images vrcm_images vrcm_devices ${ITK_LIBRARIES}
+  nlohmann_json::nlohmann_json)
+if(TARGET test_images)
+  target_include_directories(test_images SYSTEM PRIVATE ${VRCM_ITK_INCLUDE_DIRS})
+  target_link_libraries(test_images PRIVATE ITKIOTransformInsightLegacy ITKIOTransformBase ITKTransform)
 endif()
 vrcm_gui_tests(render vrcm_render ${VTK_LIBRARIES} Qt5::Gui)
 vrcm_gui_tests(widgets vrcm_widgets ${VTK_LIBRARIES})
