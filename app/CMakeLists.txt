@@ -38,7 +38,7 @@ file(GLOB VRCM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(FILTER VRCM_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.cpp$")
 add_library(vrcm_cli STATIC ${VRCM_CLI_SOURCES})
 target_include_directories(vrcm_cli PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(vrcm_cli PUBLIC vrcm_devices vrcm_control
+target_link_libraries(vrcm_cli PUBLIC vrcm_devices vrcm_images vrcm_control
   PRIVATE Qt5::Gui Qt5::Charts Qt5::Widgets nlohmann_json::nlohmann_json Threads::Threads vrcm_warnings)
 target_compile_definitions(vrcm_cli PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
 add_executable(vrcm cli/main.cpp)

@@ -14,6 +14,8 @@ int cmdTable1(const Args& args);
 int cmdLandscape(const Args& args);
 int cmdMontecarlo(const Args& args);
 int cmdPropagate(const Args& args);
+int cmdPhantom(const Args& args);
+int cmdRegister(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -25,6 +27,8 @@ const std::vector<Command>& commands() {
         {"landscape", "a heuristic over the alpha-beta grid (CSV, heat map, sweeps)", cmdLandscape},
         {"montecarlo", "many seeded runs: statistics, histograms", cmdMontecarlo},
         {"propagate", "error propagation of the heuristics at a pose", cmdPropagate},
+        {"phantom", "write the CT phantom (NRRD, NIfTI, DICOM, markups, ImageToTracker)", cmdPhantom},
+        {"register", "fiducial registration image to tracker (FRE, residuals, TRE)", cmdRegister},
     };
     return all;
 }

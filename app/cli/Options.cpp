@@ -132,6 +132,21 @@ Options& Options::number(const char* name, const char* value, const char* help, 
     return custom(name, value, help, [&target, n](const std::string& v) { target = parseNumber(n, v); });
 }
 
+Options& Options::triple(const char* name, const char* value, const char* help, std::optional<Vector3d>& target) {
+    const std::string n = name;
+    return custom(name, value, help, [&target, n](const std::string& v) {
+        Vector3d p;
+        std::size_t start = 0;
+        for (int k = 0; k < 3; ++k) {
+            const std::size_t comma = v.find(',', start);
+            if ((k < 2) != (comma != std::string::npos)) badArgs(n + ": expected three numbers x,y,z, got '" + v + "'");
+            p[k] = parseNumber(n, v.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+            start = comma + 1;
+        }
+        target = p;
+    });
+}
+
 Options& Options::positional(const char* value, const char* help, std::string& target,
                              std::vector<std::string> choices) {
     Option o;

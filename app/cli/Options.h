@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "app/cli/Commands.h"
+#include "control/geometry/Geometry.h"
 #include "control/workflow/RunTypes.h"
 #include "devices/studies/Study.h"
 
@@ -52,6 +53,8 @@ public:
                     double lo, double hi, const char* rangeWords = nullptr);
     Options& number(const char* name, const char* value, const char* help,
                     std::optional<double>& target);
+    // Three numbers "x,y,z" (a point or a spacing), each as parseNumber reads it.
+    Options& triple(const char* name, const char* value, const char* help, std::optional<Vector3d>& target);
     // Any other option: `apply` parses the value (empty for a flag) and stores it. An option
     // of the same name added before (e.g. by controller()) is replaced; an empty help hides
     // the option from --help (e.g. one that only explains why it is refused).
