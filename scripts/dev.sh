@@ -20,7 +20,7 @@ PACKAGES=(
   libvtk9-dev libvtk9-qt-dev
   libeigen3-dev nlohmann-json3-dev
   libopenigtlink-dev openigtlink-examples
-  libinsighttoolkit5-dev libgdcm-dev
+  libinsighttoolkit5-dev libgdcm-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core util-linux iproute2 python3
 )

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -67,6 +68,7 @@ Result<FiducialDetection> detectSphericalFiducials(const Volume& v, const Fiduci
 
                 FiducialCandidate cand;
                 cand.voxelCount = static_cast<int>(members.size());
+                cand.peak = -std::numeric_limits<double>::infinity();
                 double wsum = 0.0;
                 Vector3d wijk = Vector3d::Zero(), meanMm = Vector3d::Zero();
                 std::vector<Vector3d> mm;

@@ -55,8 +55,9 @@ extern const char* const kMarkupsSchemaUrl;
 
 Result<std::vector<Markups>> parseMarkupsJson(const std::string& text, const std::string& origin = "markups");
 Result<std::vector<Markups>> readMarkupsFile(const std::string& path);
-// One markup per file, as Slicer writes it (Slicer loads only the first markup of a file as a
-// node when a file is opened through a node's storage).
+// One markup per file, as Slicer writes it (Slicer 5 loads every markup of a file but keeps the
+// file name only when there is one, so that saving does not overwrite it; older versions read the
+// first only).
 std::string markupsToJson(const Markups& markups);
 Status writeMarkupsFile(const std::string& path, const Markups& markups);
 
