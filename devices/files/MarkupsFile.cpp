@@ -332,6 +332,13 @@ Result<ImagePlan> readImagePlan(const std::string& path) {
     return imagePlanFromMarkups(*doc, path);
 }
 
+Plan trackerPlan(const ImagePlan& plan, const Pose& imageToTracker) {
+    Plan p;
+    p.entryMm = imageToTracker * plan.entryRas;
+    p.targetMm = imageToTracker * plan.targetRas;
+    return p;
+}
+
 Markups markupsFromImagePlan(const ImagePlan& plan, const std::string& name, MarkupsCoordinates coordinates) {
     Markups m;
     m.type = "Line";

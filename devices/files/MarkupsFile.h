@@ -23,6 +23,7 @@
 
 #include "control/core/Error.h"
 #include "control/geometry/Geometry.h"
+#include "control/workflow/RunTypes.h"
 
 namespace vrcm {
 
@@ -89,6 +90,8 @@ struct ImagePlan {
 // point list. Refused when neither is found or entry equals target.
 Result<ImagePlan> imagePlanFromMarkups(const std::vector<Markups>& markups, const std::string& origin);
 Result<ImagePlan> readImagePlan(const std::string& path);
+// The plan in the tracker frame, as the station and the controller take it.
+Plan trackerPlan(const ImagePlan& plan, const Pose& imageToTracker);
 Markups markupsFromImagePlan(const ImagePlan& plan, const std::string& name = "Plan",
                              MarkupsCoordinates coordinates = MarkupsCoordinates::LPS);
 

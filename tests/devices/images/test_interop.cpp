@@ -142,8 +142,9 @@ TEST(Interop, PhantomFilesAgreeWithEachOtherAndTheScenario) {
     ASSERT_TRUE(t.ok()) << t.message();
     const Result<ImagePlan> plan = readImagePlan(out + "/plan.mrk.json");
     ASSERT_TRUE(plan.ok()) << plan.message();
-    EXPECT_LT((*t * plan->entryRas - s.plan.entryMm).norm(), 1e-9);
-    EXPECT_LT((*t * plan->targetRas - s.plan.targetMm).norm(), 1e-9);
+    const Plan inTracker = trackerPlan(*plan, *t);
+    EXPECT_LT((inTracker.entryMm - s.plan.entryMm).norm(), 1e-9);
+    EXPECT_LT((inTracker.targetMm - s.plan.targetMm).norm(), 1e-9);
     // Registering the touched fiducials recovers the placement to within the touch error.
     const Result<Markups> touched = readFiducialList(out + "/tracker-fiducials.mrk.json");
     ASSERT_TRUE(touched.ok());
