@@ -24,6 +24,10 @@ const char* toString(DeviceRequest r) {
     return "?";
 }
 
+Status refusedRequest(const char* device, DeviceRequest r, DeviceState s) {
+    return Status::refused(std::string(device) + ": '" + toString(r) + "' is not valid while " + toString(s));
+}
+
 std::optional<DeviceState> nextState(DeviceState s, DeviceRequest r) {
     using S = DeviceState;
     using R = DeviceRequest;

@@ -6,8 +6,12 @@
 //   any --fault--> Fault --reset--> Disconnected
 // Connected: readable, every motion command refused. Enabled: commands accepted.
 // A request that is invalid in the current state is answered with a refusal and ignored.
+// The table is applied once, by the devices' lifecycle base (devices/DeviceLifecycle.h);
+// requests are answered with control/core's Status.
 #include <optional>
 #include <string>
+
+#include "control/core/Error.h"
 
 namespace vrcm {
 
@@ -20,12 +24,8 @@ const char* toString(DeviceRequest r);
 // The (state, request) -> state table. Returns nullopt when the request is invalid there.
 std::optional<DeviceState> nextState(DeviceState s, DeviceRequest r);
 
-// The answer to a lifecycle request: ok, or the reason it was refused.
-struct DeviceAnswer {
-    bool ok = true;
-    std::string reason;  // empty when ok
-    static DeviceAnswer accepted() { return {}; }
-    static DeviceAnswer refused(std::string why) { return {false, std::move(why)}; }
-};
+// The one wording of a request the table refuses (Refused: it may be retried once the state
+// allows it): "robot: 'enable' is not valid while disconnected".
+Status refusedRequest(const char* device, DeviceRequest r, DeviceState s);
 
 }  // namespace vrcm

@@ -15,7 +15,8 @@ class Robot {
 public:
     virtual ~Robot() = default;
     virtual DeviceState state() const = 0;
-    virtual DeviceAnswer request(DeviceRequest r) = 0;
+    // A lifecycle request (devices/DeviceState.h): ok, or why not (devices/DeviceLifecycle.h).
+    virtual Status request(DeviceRequest r) = 0;
     // Blocking motions: return when the motion completed or was refused.
     virtual MotionResult moveStage(const Vector3d& dqMm) = 0;
     virtual MotionResult rotate(double dAlphaDeg, double dBetaDeg) = 0;

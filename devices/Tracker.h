@@ -23,7 +23,8 @@ class Tracker {
 public:
     virtual ~Tracker() = default;
     virtual DeviceState state() const = 0;
-    virtual DeviceAnswer request(DeviceRequest r) = 0;
+    // A lifecycle request (devices/DeviceState.h): ok, or why not (devices/DeviceLifecycle.h).
+    virtual Status request(DeviceRequest r) = 0;
     virtual std::string toolName() const = 0;
     // Waits for the next new sample (OK or not) for at most timeoutS on the device clock.
     // Returns nullopt when none arrived in time or the tracker is not connected.

@@ -18,27 +18,17 @@ std::string describe(const Command& c) { return robotproto::formatCommand(c); }
 
 }  // namespace
 
-IgtlRobotClient::IgtlRobotClient(IgtlRobotConfig cfg) : cfg_(std::move(cfg)) {}
+IgtlRobotClient::IgtlRobotClient(IgtlRobotConfig cfg) : LifecycleDevice("robot"), cfg_(std::move(cfg)) {}
 
 IgtlRobotClient::~IgtlRobotClient() {
     bool wasEnabled = false;
     {
         std::lock_guard<std::mutex> lk(mu_);
-        wasEnabled = state_ == DeviceState::Enabled && !linkBroken_;
+        wasEnabled = state() == DeviceState::Enabled && !linkBroken_;
     }
     // Leave the robot disabled (it also disables itself when the connection drops).
     if (wasEnabled) sendCommand(Command{Verb::Disable, {}, {}}, true);
     closeLink();
-}
-
-DeviceState IgtlRobotClient::state() const {
-    std::lock_guard<std::mutex> lk(mu_);
-    return state_;
-}
-
-std::string IgtlRobotClient::lastError() const {
-    std::lock_guard<std::mutex> lk(mu_);
-    return lastError_;
 }
 
 DeviceState IgtlRobotClient::reportedState() const {
@@ -51,9 +41,8 @@ std::string IgtlRobotClient::robotHello() const {
     return hello_;
 }
 
-void IgtlRobotClient::faultLocked(const std::string& why) {
-    if (state_ != DeviceState::Fault) lastError_ = why;
-    state_ = DeviceState::Fault;
+void IgtlRobotClient::faultLocked(ErrorKind kind, const std::string& why, bool replace) {
+    enterFault(kind, why, replace);
     linkBroken_ = true;
     if (conn_) conn_->shutdown();
     cv_.notify_all();
@@ -94,15 +83,15 @@ std::optional<std::uint32_t> IgtlRobotClient::sendCommand(const Command& c, bool
     } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lk(mu_);
         pending_.erase(id);
-        faultLocked("robot: sending " + text + " failed: " + e.what());
+        faultLocked(ErrorKind::Network, "robot: sending " + text + " failed: " + e.what());
         return std::nullopt;
     }
     return id;
 }
 
-std::optional<Reply> IgtlRobotClient::transact(const Command& c) {
+Result<Reply> IgtlRobotClient::transact(const Command& c) {
     const auto id = sendCommand(c, false);
-    if (!id) return std::nullopt;
+    if (!id) return failed();
     const std::string what = "CMD_" + std::to_string(*id) + " (" + describe(c) + ")";
     std::unique_lock<std::mutex> lk(mu_);
     auto ready = [&](bool needDone) {
@@ -126,15 +115,14 @@ std::optional<Reply> IgtlRobotClient::transact(const Command& c) {
         // Best effort while the link still carries bytes: ask the robot to halt, then fault.
         sendCommand(Command{Verb::Stop, {}, {}}, true);
         lk.lock();
-        faultLocked(timeout);
-        lastError_ = timeout;  // the timeout is the cause, whatever the STOP attempt hit
-        return std::nullopt;
+        faultLocked(ErrorKind::Fault, timeout, true);  // the cause, whatever the STOP attempt hit
+        return Error{ErrorKind::Fault, timeout};
     }
     auto it = pending_.find(*id);
     if (it == pending_.end() || !it->second.done) {
         if (it != pending_.end()) pending_.erase(it);
-        if (state_ != DeviceState::Fault) faultLocked("robot: connection lost during " + what);
-        return std::nullopt;
+        if (state() != DeviceState::Fault) faultLocked(ErrorKind::Network, "robot: connection lost during " + what);
+        return failed();
     }
     Reply r = it->second.result;
     pending_.erase(it);
@@ -168,12 +156,12 @@ void IgtlRobotClient::handle(const IgtlMessage& m) {
             std::lock_guard<std::mutex> lk(mu_);
             reported_ = rep.state;
             if (rep.state == DeviceState::Fault) {
-                faultLocked("robot reports a fault" +
-                            (rep.reason.empty() ? std::string() : ": " + rep.reason));
+                faultLocked(ErrorKind::Fault, "robot reports a fault" +
+                                                  (rep.reason.empty() ? std::string() : ": " + rep.reason));
                 return;
             }
-            if (rep.state != DeviceState::Enabled && state_ == DeviceState::Enabled) {
-                state_ = DeviceState::Connected;  // the robot disabled itself (stop, limit...)
+            if (rep.state != DeviceState::Enabled) {
+                changeState(DeviceState::Enabled, DeviceState::Connected);  // the robot disabled itself (stop, limit...)
             }
             cv_.notify_all();
             return;
@@ -206,47 +194,41 @@ void IgtlRobotClient::readerLoop() {
         c = conn_.get();
     }
     while (!stopReader_.load()) {
-        std::string failure;
+        Error failure{ErrorKind::Network, "robot closed the connection"};
         try {
             IgtlMessage m;
             const IgtlRead r = readIgtl(*c, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
             if (r == IgtlRead::Idle) continue;
-            if (r == IgtlRead::Closed) {
-                failure = "robot closed the connection";
-            } else {
+            if (r != IgtlRead::Closed) {
                 handle(m);
                 continue;
             }
+        } catch (const Failure& e) {
+            failure = Error{e.kind(), std::string("robot: ") + e.what()};
         } catch (const std::exception& e) {
-            failure = std::string("robot: ") + e.what();
+            failure = Error{ErrorKind::Protocol, std::string("robot: ") + e.what()};
         }
         std::lock_guard<std::mutex> lk(mu_);
-        if (!stopReader_.load()) faultLocked(failure);
+        if (!stopReader_.load()) faultLocked(failure.kind, failure.message);
         return;
     }
 }
 
-DeviceAnswer IgtlRobotClient::request(DeviceRequest r) {
-    DeviceState current;
-    {
-        std::lock_guard<std::mutex> lk(mu_);
-        current = state_;
-    }
-    const auto next = nextState(current, r);
-    if (!next) {
-        return DeviceAnswer::refused(std::string("robot: '") + toString(r) +
-                                     "' is not valid while " + toString(current));
-    }
+Error IgtlRobotClient::failed() const {
+    Error e = faultReason();
+    if (e.message.empty()) e = Error{ErrorKind::Network, "robot: the connection is closed"};
+    return e;
+}
+
+Status IgtlRobotClient::onRequest(DeviceRequest r, DeviceState from, DeviceState to) {
     switch (r) {
         case DeviceRequest::Connect: {
             closeLink();  // joins any reader left from an earlier session
             TcpConnection c;
             try {
                 c = TcpConnection::connect(cfg_.host, cfg_.port, cfg_.connectTimeoutS);
-            } catch (const std::exception& e) {
-                std::lock_guard<std::mutex> lk(mu_);
-                lastError_ = std::string("robot: ") + e.what();
-                return DeviceAnswer::refused(lastError_);
+            } catch (const Failure& e) {
+                return Status::failure(e.kind(), std::string("robot: ") + e.what());
             }
             {
                 std::lock_guard<std::mutex> lk(mu_);
@@ -255,90 +237,80 @@ DeviceAnswer IgtlRobotClient::request(DeviceRequest r) {
                 stopReader_ = false;
                 pending_.clear();
                 nextId_ = 1;
-                lastError_.clear();
                 reported_ = DeviceState::Disconnected;
                 // Connected for the duration of the handshake so a fault can be recorded.
-                state_ = DeviceState::Connected;
+                setState(DeviceState::Connected);
             }
             reader_ = std::thread([this] { readerLoop(); });
-            const auto res = transact(Command{Verb::Hello, {}, cfg_.clientName});
-            std::string why;
+            const Result<Reply> res = transact(Command{Verb::Hello, {}, cfg_.clientName});
+            std::optional<Error> why;
             if (!res) {
-                why = lastError();
-            } else if (res->outcome != Outcome::Completed ||
-                       res->reason.rfind(robotproto::kProtocol, 0) != 0) {
-                why = "robot at " + cfg_.host + ":" + std::to_string(cfg_.port) +
-                      " does not speak " + robotproto::kProtocol + " (HELLO answered '" +
-                      robotproto::outcomeName(res->outcome) + " " + res->reason + "')";
+                why = res.error();
+            } else if (res->outcome != Outcome::Completed || res->reason.rfind(robotproto::kProtocol, 0) != 0) {
+                // A robot that declines (busy with another controller) may be tried again; one
+                // that answers otherwise does not speak the protocol.
+                const ErrorKind kind = res->outcome != Outcome::Completed &&
+                                               robotproto::errorKindFor(res->outcome) == ErrorKind::Refused
+                                           ? ErrorKind::Refused
+                                           : ErrorKind::Protocol;
+                why = Error{kind, "robot at " + cfg_.host + ":" + std::to_string(cfg_.port) + " does not speak " +
+                                      robotproto::kProtocol + " (HELLO answered '" +
+                                      robotproto::outcomeName(res->outcome) + " " + res->reason + "')"};
             }
-            if (!why.empty()) {
+            if (why) {
                 closeLink();
-                std::lock_guard<std::mutex> lk(mu_);
-                state_ = DeviceState::Disconnected;
-                lastError_ = why;
-                return DeviceAnswer::refused(why);
+                setState(DeviceState::Disconnected);
+                return Status::failure(*why);
             }
             std::lock_guard<std::mutex> lk(mu_);
             hello_ = res->reason;
-            return DeviceAnswer::accepted();
+            return {};
         }
         case DeviceRequest::Enable:
         case DeviceRequest::Disable: {
-            const auto res =
+            const Result<Reply> res =
                 transact(Command{r == DeviceRequest::Enable ? Verb::Enable : Verb::Disable, {}, {}});
+            if (!res) return Status::failure(res.error());
+            if (res->outcome == Outcome::Completed) return {};  // a fault meanwhile stands (the base answers with it)
+            const std::string answer = robotproto::outcomeName(res->outcome) +
+                                       (res->reason.empty() ? std::string() : " (" + res->reason + ")");
+            const ErrorKind kind = robotproto::errorKindFor(res->outcome);
+            if (kind == ErrorKind::Refused) return Status::refused("robot refused " + std::string(toString(r)) + ": " + answer);
+            // The robot failed (or does not speak the protocol): as any fault, until Reset.
             std::lock_guard<std::mutex> lk(mu_);
-            if (!res) return DeviceAnswer::refused(lastError_);
-            if (res->outcome != Outcome::Completed) {
-                return DeviceAnswer::refused("robot refused " + std::string(toString(r)) + ": " +
-                                             robotproto::outcomeName(res->outcome) +
-                                             (res->reason.empty() ? "" : " (" + res->reason + ")"));
-            }
-            if (state_ == DeviceState::Fault) return DeviceAnswer::refused(lastError_);
-            state_ = *next;
-            return DeviceAnswer::accepted();
+            faultLocked(kind, "robot answered " + std::string(toString(r)) + " with " + answer);
+            return fault();
         }
         case DeviceRequest::Disconnect: {
-            if (current == DeviceState::Enabled) transact(Command{Verb::Disable, {}, {}});
+            if (from == DeviceState::Enabled) (void)transact(Command{Verb::Disable, {}, {}});
             closeLink();
-            std::lock_guard<std::mutex> lk(mu_);
-            state_ = DeviceState::Disconnected;
-            return DeviceAnswer::accepted();
+            setState(to);  // whatever the DISABLE met: the link is closed now
+            return {};
         }
         case DeviceRequest::Fault: {
             sendCommand(Command{Verb::Stop, {}, {}}, true);
             closeLink();
-            std::lock_guard<std::mutex> lk(mu_);
-            state_ = DeviceState::Fault;
-            if (lastError_.empty()) lastError_ = "robot: fault requested";
-            return DeviceAnswer::accepted();
+            enterFault(ErrorKind::Fault, "robot: fault requested");
+            return {};
         }
         case DeviceRequest::Reset: {
             closeLink();
-            std::lock_guard<std::mutex> lk(mu_);
-            state_ = DeviceState::Disconnected;
-            return DeviceAnswer::accepted();
+            return {};
         }
     }
-    return DeviceAnswer::refused("robot: unknown request");
+    return Status::fault("robot: unknown request");
 }
 
 MotionResult IgtlRobotClient::motion(const Command& c) {
     std::uint64_t epoch = 0;
     {
         std::lock_guard<std::mutex> lk(mu_);
-        if (state_ == DeviceState::Fault) {
-            return MotionResult{MotionOutcome::RefusedFault, "robot is in fault: " + lastError_,
-                                0.0};
-        }
-        if (state_ != DeviceState::Enabled) {
-            return MotionResult{MotionOutcome::RefusedNotEnabled,
-                                std::string("robot is ") + toString(state_) + ", not enabled", 0.0};
-        }
+        if (state() != DeviceState::Enabled) return refusedMotion(0.0);
         epoch = stopEpoch_;
     }
-    const auto res = transact(c);
+    const Result<Reply> res = transact(c);
     std::lock_guard<std::mutex> lk(mu_);
-    if (!res) return MotionResult{MotionOutcome::RefusedFault, lastError_, 0.0};
+    if (!res) return MotionResult{MotionOutcome::RefusedFault, res.message(), 0.0};
     MotionResult out;
     out.outcome = robotproto::motionOutcomeFor(res->outcome);
     out.reason = res->reason;
@@ -347,14 +319,12 @@ MotionResult IgtlRobotClient::motion(const Command& c) {
         out.outcome = MotionOutcome::Stopped;
         out.reason = "stopped on request (the robot reports the motion had completed)";
     }
-    if (out.outcome == MotionOutcome::RefusedFault && state_ != DeviceState::Fault) {
-        faultLocked("robot refused " + describe(c) + ": " + robotproto::outcomeName(res->outcome) +
-                    (res->reason.empty() ? "" : " (" + res->reason + ")"));
-        out.reason = lastError_;
+    if (out.outcome == MotionOutcome::RefusedFault && state() != DeviceState::Fault) {
+        faultLocked(ErrorKind::Fault, "robot refused " + describe(c) + ": " + robotproto::outcomeName(res->outcome) +
+                                          (res->reason.empty() ? "" : " (" + res->reason + ")"));
+        out.reason = faultReason().message;
     }
-    if (out.outcome == MotionOutcome::Stopped && state_ == DeviceState::Enabled) {
-        state_ = DeviceState::Connected;
-    }
+    if (out.outcome == MotionOutcome::Stopped) changeState(DeviceState::Enabled, DeviceState::Connected);
     return out;
 }
 
@@ -370,15 +340,10 @@ MotionResult IgtlRobotClient::insert(double dDepthMm) {
     return motion(Command{Verb::Insert, {dDepthMm}, {}});
 }
 
-std::optional<Reply> IgtlRobotClient::call(const Command& c) {
-    {
-        std::lock_guard<std::mutex> lk(mu_);
-        if (state_ == DeviceState::Fault) return std::nullopt;  // lastError_ says why
-        if (state_ == DeviceState::Disconnected) {
-            lastError_ = "robot is disconnected";
-            return std::nullopt;
-        }
-    }
+Result<Reply> IgtlRobotClient::call(const Command& c) {
+    const DeviceState s = state();
+    if (s == DeviceState::Fault) return failed();
+    if (s == DeviceState::Disconnected) return Error{ErrorKind::Refused, "robot is disconnected"};
     return transact(c);
 }
 
@@ -391,7 +356,7 @@ void IgtlRobotClient::stop() {
     {
         std::lock_guard<std::mutex> lk(mu_);
         ++stopEpoch_;
-        if (state_ == DeviceState::Enabled) state_ = DeviceState::Connected;
+        changeState(DeviceState::Enabled, DeviceState::Connected);
         cv_.notify_all();
     }
     sendCommand(Command{Verb::Stop, {}, {}}, true);

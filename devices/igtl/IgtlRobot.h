@@ -2,10 +2,12 @@
 // A Robot driven over OpenIGTLink with the vrcm robot protocol (docs/robot-protocol.md):
 // every motion and lifecycle request is a STRING "CMD_<id>" the robot must acknowledge
 // (ACK_<id>) within ackTimeoutS and finish (STATUS RES_<id>) within resultTimeoutS. A
-// missing acknowledgement or result, a lost connection, or anything malformed or unexpected
-// from the robot puts this client in Fault: the pending motion returns RefusedFault with the
-// reason, a STOP is sent if the link still works, and every later motion is refused until
-// Reset. The robot itself stops and disables when its controller's connection goes away.
+// missing acknowledgement or result (Fault), a lost connection (Network), or anything malformed
+// or unexpected from the robot (Protocol) puts this client in Fault (devices/DeviceLifecycle.h):
+// the pending motion returns RefusedFault with the reason, a STOP is sent if the link still
+// works, every later motion is refused until Reset, and fault() says why. A robot that declines
+// a request (ENABLE refused, busy with another controller) answers Refused, which may be
+// retried. The robot itself stops and disables when its controller's connection goes away.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -18,6 +20,8 @@
 
 #include "devices/igtl/IgtlRobotProtocol.h"
 #include "devices/igtl/IgtlSocket.h"
+#include "control/core/Error.h"
+#include "devices/DeviceLifecycle.h"
 #include "devices/Robot.h"
 
 namespace vrcm {
@@ -35,26 +39,24 @@ struct IgtlRobotConfig {
     std::uint64_t maxBodyBytes = 1u << 20;
 };
 
-class IgtlRobotClient : public Robot {
+class IgtlRobotClient : public LifecycleDevice<Robot> {
 public:
     explicit IgtlRobotClient(IgtlRobotConfig cfg);
     ~IgtlRobotClient() override;
 
-    DeviceState state() const override;
-    DeviceAnswer request(DeviceRequest r) override;
     MotionResult moveStage(const Vector3d& dqMm) override;
     MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
     MotionResult insert(double dDepthMm) override;
     void stop() override;
 
     const IgtlRobotConfig& config() const { return cfg_; }
-    std::string lastError() const;
     // The lifecycle state the robot last reported (STATE), and the protocol it announced.
     DeviceState reportedState() const;
     std::string robotHello() const;
     // Any protocol command (e.g. the simulator extension, IgtlSimulatorLink), whatever the
-    // lifecycle state while connected. nullopt: the client faulted (reason in lastError()).
-    std::optional<robotproto::Reply> call(const robotproto::Command& c);
+    // lifecycle state while connected: the robot's reply, or why there is none (the client
+    // faulted: Fault, Network or Protocol; Refused while disconnected).
+    Result<robotproto::Reply> call(const robotproto::Command& c);
     // Counts every command sent except SIM_TRUTH and STATUS: when it changes, the robot (or
     // the simulated world behind it) may have changed.
     std::uint64_t changeCount() const;
@@ -70,22 +72,22 @@ private:
 
     MotionResult motion(const robotproto::Command& c);
     // Sends a command and waits for its acknowledgement and result. On a timeout or a broken
-    // link the client goes to Fault and nullopt is returned (reason in lastError()).
-    std::optional<robotproto::Reply> transact(const robotproto::Command& c);
+    // link the client goes to Fault and the reason is returned.
+    Result<robotproto::Reply> transact(const robotproto::Command& c);
+    Status onRequest(DeviceRequest r, DeviceState from, DeviceState to) override;
+    Error failed() const;  // why a command could not be made (the fault, or a closed link)
     std::optional<std::uint32_t> sendCommand(const robotproto::Command& c, bool detached);
     void readerLoop();
     void handle(const IgtlMessage& m);
-    void faultLocked(const std::string& why);  // mu_ held
+    void faultLocked(ErrorKind kind, const std::string& why, bool replace = false);  // mu_ held
     void closeLink();                           // joins the reader; mu_ not held
 
     IgtlRobotConfig cfg_;
     mutable std::mutex mu_;
     std::condition_variable cv_;
     std::mutex sendMu_;
-    DeviceState state_ = DeviceState::Disconnected;
     DeviceState reported_ = DeviceState::Disconnected;
     std::string hello_;
-    std::string lastError_;
     std::unique_ptr<TcpConnection> conn_;
     std::thread reader_;
     std::atomic<bool> stopReader_{false};

@@ -63,6 +63,10 @@ const char* verbName(Verb v) {
     return "?";
 }
 
+namespace {
+Error bad(std::string why) { return Error{ErrorKind::BadInput, std::move(why)}; }
+}  // namespace
+
 std::string formatCommand(const Command& c) {
     std::string s = verbName(c.verb);
     if ((c.verb == Verb::Hello || c.verb == Verb::SimReset || c.verb == Verb::SimCalibrate) &&
@@ -73,11 +77,10 @@ std::string formatCommand(const Command& c) {
     return s;
 }
 
-std::optional<Command> parseCommand(const std::string& text, std::string& error) {
+Result<Command> parseCommand(const std::string& text) {
     const std::vector<std::string> words = splitWords(text);
     if (words.empty()) {
-        error = "empty command";
-        return std::nullopt;
+        return bad("empty command");
     }
     static const Verb verbs[] = {Verb::Hello,    Verb::Enable,   Verb::Disable,
                                  Verb::MoveStage, Verb::Rotate,  Verb::Insert,
@@ -87,8 +90,7 @@ std::optional<Command> parseCommand(const std::string& text, std::string& error)
     for (Verb v : verbs)
         if (words[0] == verbName(v)) verb = v;
     if (!verb) {
-        error = "unknown command '" + words[0] + "'";
-        return std::nullopt;
+        return bad("unknown command '" + words[0] + "'");
     }
     Command c;
     c.verb = *verb;
@@ -98,24 +100,21 @@ std::optional<Command> parseCommand(const std::string& text, std::string& error)
     }
     if (c.verb == Verb::SimCalibrate) {
         if (words.size() != 2 || (words[1] != "simulate" && words[1] != "ideal")) {
-            error = "SIM_CALIBRATE takes one argument, simulate or ideal";
-            return std::nullopt;
+            return bad("SIM_CALIBRATE takes one argument, simulate or ideal");
         }
         c.text = words[1];
         return c;
     }
     if (c.verb == Verb::SimReset) {
         if (words.size() > 2) {
-            error = "SIM_RESET takes at most one argument, the seed";
-            return std::nullopt;
+            return bad("SIM_RESET takes at most one argument, the seed");
         }
         if (words.size() == 2) {
             const std::string& w = words[1];
             bool digits = !w.empty() && w.size() <= 20;
             for (char ch : w) digits = digits && std::isdigit(static_cast<unsigned char>(ch));
             if (!digits) {
-                error = "SIM_RESET: seed '" + w + "' is not a non-negative integer";
-                return std::nullopt;
+                return bad("SIM_RESET: seed '" + w + "' is not a non-negative integer");
             }
             c.text = w;
         }
@@ -123,16 +122,14 @@ std::optional<Command> parseCommand(const std::string& text, std::string& error)
     }
     const int n = argCount(c.verb);
     if (static_cast<int>(words.size()) - 1 != n) {
-        error = std::string(verbName(c.verb)) + " takes " + std::to_string(n) + " argument" +
-                (n == 1 ? "" : "s") + ", got " + std::to_string(words.size() - 1);
-        return std::nullopt;
+        return bad(std::string(verbName(c.verb)) + " takes " + std::to_string(n) + " argument" +
+                (n == 1 ? "" : "s") + ", got " + std::to_string(words.size() - 1));
     }
     for (int i = 1; i <= n; ++i) {
         double v = 0.0;
         if (!parseNumber(words[i], v)) {
-            error = std::string(verbName(c.verb)) + ": argument " + std::to_string(i) + " '" +
-                    words[i] + "' is not a finite number";
-            return std::nullopt;
+            return bad(std::string(verbName(c.verb)) + ": argument " + std::to_string(i) + " '" +
+                    words[i] + "' is not a finite number");
         }
         c.args.push_back(v);
     }
@@ -212,6 +209,24 @@ Outcome outcomeFor(MotionOutcome o) {
         case MotionOutcome::Stopped: return Outcome::Stopped;
     }
     return Outcome::Fault;
+}
+
+Outcome outcomeFor(ErrorKind k) {
+    return k == ErrorKind::Refused || k == ErrorKind::BadInput ? Outcome::Refused : Outcome::Fault;
+}
+
+ErrorKind errorKindFor(Outcome o) {
+    switch (o) {
+        case Outcome::Fault: return ErrorKind::Fault;
+        case Outcome::BadCommand: return ErrorKind::Protocol;
+        case Outcome::Completed:
+        case Outcome::Limit:
+        case Outcome::NotEnabled:
+        case Outcome::Stopped:
+        case Outcome::Busy:
+        case Outcome::Refused: return ErrorKind::Refused;
+    }
+    return ErrorKind::Fault;
 }
 
 IgtlStatus encodeReply(const Reply& r) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "control/core/Error.h"
 #include "devices/DeviceState.h"
 #include "devices/Robot.h"
 
@@ -38,9 +39,9 @@ struct Command {
                                // SIM_RESET: the seed (decimal) or empty
 };
 std::string formatCommand(const Command& c);
-// Parses a command text. Returns nullopt and sets `error` for an unknown verb, a wrong number
-// of arguments, or a malformed / non-finite number.
-std::optional<Command> parseCommand(const std::string& text, std::string& error);
+// Parses a command text: BadInput for an unknown verb, a wrong number of arguments, or a
+// malformed / non-finite number.
+Result<Command> parseCommand(const std::string& text);
 
 // Device names: "CMD_12", "ACK_12", "RES_12"; "STATE" for state reports.
 std::string deviceFor(const char* prefix, std::uint32_t id);
@@ -54,6 +55,13 @@ std::optional<Outcome> outcomeFromName(const std::string& s);
 int statusCodeFor(Outcome o);  // the OpenIGTLink STATUS code sent with it
 MotionOutcome motionOutcomeFor(Outcome o);
 Outcome outcomeFor(MotionOutcome o);
+// A failed request on the wire and back (control/core/Error.h), so that the controller tells a
+// refusal it may retry from a fault as the robot does. Sent: Refused and BadInput travel as
+// `refused`, every other kind (Fault, Network, Protocol, Io) as `fault`. Read: `fault` is Fault,
+// `bad-command` is Protocol (the two sides do not speak the same protocol), every other outcome
+// but `completed` (`refused`, `busy`, `limit`, `not-enabled`, `stopped`) is Refused.
+Outcome outcomeFor(ErrorKind k);
+ErrorKind errorKindFor(Outcome o);  // o != Completed
 
 struct Reply {
     Outcome outcome = Outcome::Completed;

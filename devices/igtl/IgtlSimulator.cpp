@@ -28,28 +28,33 @@ std::vector<std::string> words(const std::string& s) {
     return out;
 }
 
-// Reads "key n1 ... nk" groups in order; false with an error naming the key.
+// Reads "key n1 ... nk" groups in order; throws a Protocol Failure naming the key.
 class GroupReader {
 public:
     explicit GroupReader(const std::string& text) : w_(words(text)) {}
-    bool read(const char* key, std::size_t n, std::vector<double>& out, std::string& error) {
-        if (i_ >= w_.size() || w_[i_] != key) {
-            error = std::string("expected '") + key + "'";
-            return false;
-        }
+    std::vector<double> read(const char* key, std::size_t n) {
+        if (i_ >= w_.size() || w_[i_] != key) throw Failure(ErrorKind::Protocol, std::string("expected '") + key + "'");
         ++i_;
-        out.clear();
+        std::vector<double> out;
         for (std::size_t k = 0; k < n; ++k, ++i_) {
             double v = 0.0;
             if (i_ >= w_.size() || !parseNumber(w_[i_], v)) {
-                error = std::string("'") + key + "' needs " + std::to_string(n) + " numbers";
-                return false;
+                throw Failure(ErrorKind::Protocol, std::string("'") + key + "' needs " + std::to_string(n) + " numbers");
             }
             out.push_back(v);
         }
-        return true;
+        return out;
     }
-    bool done() const { return i_ == w_.size(); }
+    Pose readPose(const char* key) {
+        Pose p;
+        if (!poseFromNumbers(read(key, 12), p)) {
+            throw Failure(ErrorKind::Protocol, std::string("'") + key + "' is not a rigid transform");
+        }
+        return p;
+    }
+    void finish() const {
+        if (i_ != w_.size()) throw Failure(ErrorKind::Protocol, "trailing words");
+    }
 
 private:
     std::vector<std::string> w_;
@@ -118,42 +123,29 @@ std::string IgtlSimulatorLink::formatSnapshot(const Snapshot& s) {
            shortest(cat({s.tool.tipInSensorMm, s.tool.baseInSensorMm}));
 }
 
-bool IgtlSimulatorLink::parseSnapshot(const std::string& text, Snapshot& out,
-                                      std::string& error) {
-    GroupReader r(text);
-    std::vector<double> v;
-    Snapshot s;
-    auto pose = [&](const char* key, Pose& p) {
-        if (!r.read(key, 12, v, error)) return false;
-        if (!poseFromNumbers(v, p)) {
-            error = std::string("'") + key + "' is not a rigid transform";
-            return false;
-        }
-        return true;
-    };
-    if (!pose("sensor", s.sensorToTracker) || !pose("rcm", s.rcmToTracker)) return false;
-    if (!r.read("tip", 3, v, error)) return false;
-    s.tip = vec(v);
-    if (!r.read("base", 3, v, error)) return false;
-    s.base = vec(v);
-    if (!r.read("axis", 3, v, error)) return false;
-    s.axis = vec(v);
-    if (!r.read("joints", 6, v, error)) return false;
-    s.joints.stageMm = vec(v);
-    s.joints.alphaDeg = v[3];
-    s.joints.betaDeg = v[4];
-    s.joints.depthMm = v[5];
-    if (!r.read("stage", 9, v, error)) return false;
-    s.stage = fromRowMajor(v);
-    if (!r.read("tool", 6, v, error)) return false;
-    s.tool.tipInSensorMm = vec(v, 0);
-    s.tool.baseInSensorMm = vec(v, 3);
-    if (!r.done()) {
-        error = "trailing words";
-        return false;
+Result<IgtlSimulatorLink::Snapshot> IgtlSimulatorLink::parseSnapshot(const std::string& text) {
+    try {
+        GroupReader r(text);
+        Snapshot s;
+        s.sensorToTracker = r.readPose("sensor");
+        s.rcmToTracker = r.readPose("rcm");
+        s.tip = vec(r.read("tip", 3));
+        s.base = vec(r.read("base", 3));
+        s.axis = vec(r.read("axis", 3));
+        const std::vector<double> j = r.read("joints", 6);
+        s.joints.stageMm = vec(j);
+        s.joints.alphaDeg = j[3];
+        s.joints.betaDeg = j[4];
+        s.joints.depthMm = j[5];
+        s.stage = fromRowMajor(r.read("stage", 9));
+        const std::vector<double> tool = r.read("tool", 6);
+        s.tool.tipInSensorMm = vec(tool, 0);
+        s.tool.baseInSensorMm = vec(tool, 3);
+        r.finish();
+        return s;
+    } catch (const Failure& f) {
+        return f.error();
     }
-    out = s;
-    return true;
 }
 
 IgtlSimulatorLink::IgtlSimulatorLink(IgtlRobotClient& robot) : robot_(robot) {
@@ -167,11 +159,8 @@ IgtlSimulatorLink::IgtlSimulatorLink(IgtlRobotClient& robot) : robot_(robot) {
 }
 
 Reply IgtlSimulatorLink::callOrThrow(const Command& c) const {
-    const auto r = robot_.call(c);
-    if (!r) {
-        throw Failure(ErrorKind::Fault,
-                      "simulator link: " + robotproto::formatCommand(c) + ": " + robot_.lastError());
-    }
+    const vrcm::Result<Reply> r = robot_.call(c);
+    if (!r) throw Failure(r.error().kind, "simulator link: " + robotproto::formatCommand(c) + ": " + r.message());
     return *r;
 }
 
@@ -212,9 +201,8 @@ Result<WorldCalibration> IgtlSimulatorLink::calibrate(const std::string& mode) {
     cache_.reset();
     if (r.outcome == Outcome::BadCommand) return Error{ErrorKind::BadInput, "SIM_CALIBRATE: " + r.reason};
     if (r.outcome != Outcome::Completed) return Error{ErrorKind::Refused, r.reason};
-    WorldCalibration c;
-    std::string error;
-    if (!parseCalibration(r.reason, c, error)) return Error{ErrorKind::Fault, "SIM_CALIBRATE reply: " + error};
+    Result<WorldCalibration> c = parseCalibration(r.reason);
+    if (!c) return Error{ErrorKind::Fault, "SIM_CALIBRATE reply: " + c.message()};
     return c;
 }
 
@@ -223,49 +211,49 @@ std::string IgtlSimulatorLink::formatCalibration(const WorldCalibration& c) {
            shortest(rowMajor(c.stage.matrix)) + " simtime " + shortest(c.simTimeS);
 }
 
-bool IgtlSimulatorLink::parseCalibration(const std::string& text, WorldCalibration& out, std::string& error) {
-    GroupReader g(text);
-    std::vector<double> v;
-    WorldCalibration c;
-    if (!g.read("tool", 6, v, error)) return false;
-    c.tool.tipInSensorMm = vec(v, 0);
-    c.tool.baseInSensorMm = vec(v, 3);
-    if (!g.read("stage", 9, v, error)) return false;
-    c.stage.matrix = fromRowMajor(v);
-    if (!g.read("simtime", 1, v, error)) return false;
-    c.simTimeS = v[0];
-    if (!g.done()) {
-        error = "trailing words";
-        return false;
+Result<WorldCalibration> IgtlSimulatorLink::parseCalibration(const std::string& text) {
+    try {
+        GroupReader g(text);
+        WorldCalibration c;
+        const std::vector<double> tool = g.read("tool", 6);
+        c.tool.tipInSensorMm = vec(tool, 0);
+        c.tool.baseInSensorMm = vec(tool, 3);
+        c.stage.matrix = fromRowMajor(g.read("stage", 9));
+        c.simTimeS = g.read("simtime", 1)[0];
+        g.finish();
+        return c;
+    } catch (const Failure& f) {
+        return f.error();
     }
-    out = c;
-    return true;
 }
 
 const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
     if (cache_ && (lost_ || cacheChange_ == robot_.changeCount())) return *cache_;
     const std::uint64_t change = robot_.changeCount();
     std::string error;
+    ErrorKind kind = ErrorKind::Protocol;
     Snapshot s;
-    const auto r = robot_.call(Command{Verb::SimTruth, {}, {}});
+    const vrcm::Result<Reply> r = robot_.call(Command{Verb::SimTruth, {}, {}});
     if (!r) {
-        error = robot_.lastError();
+        error = r.message();
+        kind = r.error().kind;
     } else if (r->outcome != Outcome::Completed) {
         error = "SIM_TRUTH refused: " + r->reason;
     } else if (!r->deviceTimeS) {
         error = "SIM_TRUTH gave no time";
-    } else if (!parseSnapshot(r->reason, s, error)) {
-        error = "malformed SIM_TRUTH reply: " + error;
+    } else if (Result<Snapshot> parsed = parseSnapshot(r->reason); !parsed) {
+        error = "malformed SIM_TRUTH reply: " + parsed.message();
+    } else {
+        s = *parsed;
     }
     if (!error.empty()) {
         // The link is gone (the robot client is in fault, so the run is stopping): keep the
         // last truth for the metrics and let the clock run on in wall-clock time, so that the
         // session's device-clock timeouts still expire.
-        if (!cache_) throw Failure(ErrorKind::Fault, "simulator link: " + error);
+        if (!cache_) throw Failure(kind, "simulator link: " + error);
         if (!lost_) {
-            lost_ = true;
+            lost_ = Error{kind, "simulator link: " + error};
             lostAt_ = SteadyClock::now();
-            lastError_ = "simulator link: " + error;
         }
         return *cache_;
     }
@@ -274,6 +262,8 @@ const IgtlSimulatorLink::Snapshot& IgtlSimulatorLink::snap() const {
     cacheChange_ = change;
     return *cache_;
 }
+
+Status IgtlSimulatorLink::health() const { return lost_ ? Status::failure(*lost_) : Status::success(); }
 
 double IgtlSimulatorLink::nowS() const {
     // The clock moves with tracker samples too, so it is always fetched; the truth that comes

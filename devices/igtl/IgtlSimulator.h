@@ -8,8 +8,8 @@
 // change the world; the clock is fetched on every nowS(). GroundTruth has no error channel:
 // once the link fails (the robot client then is in fault and the run stops), the last truth is
 // kept and the clock runs on in wall-clock time from the last simulated time, so a session's
-// timeouts still expire; lost() and lastError() tell. Failing before any truth was read, and
-// reset() / calibrate() failing, throw std::runtime_error.
+// timeouts still expire; health() tells. Failing before any truth was read throws the Failure
+// (GroundTruth has no other way); reset() and calibrate() return their failure.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -73,8 +73,8 @@ public:
     ToolCalibration trueTool() const override { return snap().tool; }
     // Clock: the served world's simulated time.
     double nowS() const override;
-    bool lost() const { return lost_; }
-    const std::string& lastError() const { return lastError_; }
+    // Ok while the link answers; the failure since which the truth is frozen otherwise.
+    Status health() const;
 
     struct Snapshot {
         double timeS = 0.0;
@@ -90,9 +90,10 @@ public:
     // Text forms used on the wire (server and client share them): SIM_TRUTH's snapshot and
     // SIM_CALIBRATE's "tool 6 stage 9 simtime 1".
     static std::string formatSnapshot(const Snapshot& s);
-    static bool parseSnapshot(const std::string& text, Snapshot& out, std::string& error);
+    // Protocol errors name the group that is wrong ("'sensor' needs 12 numbers", "trailing words").
+    static Result<Snapshot> parseSnapshot(const std::string& text);
     static std::string formatCalibration(const WorldCalibration& c);
-    static bool parseCalibration(const std::string& text, WorldCalibration& out, std::string& error);
+    static Result<WorldCalibration> parseCalibration(const std::string& text);
 
 private:
     const Snapshot& snap() const;
@@ -102,9 +103,8 @@ private:
     SimulatorHello hello_;
     mutable std::optional<Snapshot> cache_;
     mutable std::uint64_t cacheChange_ = 0;
-    mutable bool lost_ = false;
+    mutable std::optional<Error> lost_;
     mutable SteadyClock::time_point lostAt_{};
-    mutable std::string lastError_;
 };
 
 }  // namespace vrcm

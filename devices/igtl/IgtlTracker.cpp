@@ -58,24 +58,27 @@ bool isKnownIgtlType(const std::string& t) {
 
 }  // namespace
 
-IgtlTrackerClient::IgtlTrackerClient(IgtlTrackerConfig cfg) : cfg_(std::move(cfg)) {}
+IgtlTrackerClient::IgtlTrackerClient(IgtlTrackerConfig cfg) : LifecycleDevice("tracker"), cfg_(std::move(cfg)) {}
 
 IgtlTrackerClient::~IgtlTrackerClient() { stopReader(); }
 
-DeviceState IgtlTrackerClient::state() const {
+Status IgtlTrackerClient::lastProblem() const {
     std::lock_guard<std::mutex> lk(mu_);
-    return state_;
+    return problem_ ? Status::failure(*problem_) : Status::success();
 }
 
-std::string IgtlTrackerClient::lastError() const {
+void IgtlTrackerClient::setProblem(const Error& e) {
     std::lock_guard<std::mutex> lk(mu_);
-    return lastError_;
+    problem_ = e;
 }
 
-void IgtlTrackerClient::setError(const std::string& e) {
-    std::lock_guard<std::mutex> lk(mu_);
-    lastError_ = e;
+namespace {
+// The kind of a failure caught as std::exception: a Failure's own, Network otherwise.
+ErrorKind kindOf(const std::exception& e) {
+    const auto* f = dynamic_cast<const Failure*>(&e);
+    return f ? f->kind() : ErrorKind::Network;
 }
+}  // namespace
 
 double IgtlTrackerClient::measuredRateHz() const {
     std::lock_guard<std::mutex> lk(mu_);
@@ -116,17 +119,7 @@ void IgtlTrackerClient::noteArrival() {
     nextStaleAt_ = plusSeconds(now, validityLocked());
 }
 
-DeviceAnswer IgtlTrackerClient::request(DeviceRequest r) {
-    DeviceState current;
-    {
-        std::lock_guard<std::mutex> lk(mu_);
-        current = state_;
-    }
-    const auto next = nextState(current, r);
-    if (!next) {
-        return DeviceAnswer::refused(std::string("tracker: '") + toString(r) +
-                                     "' is not valid while " + toString(current));
-    }
+Status IgtlTrackerClient::onRequest(DeviceRequest r, DeviceState, DeviceState to) {
     switch (r) {
         case DeviceRequest::Connect: {
             TcpConnection c;
@@ -137,9 +130,10 @@ DeviceAnswer IgtlTrackerClient::request(DeviceRequest r) {
                              makeStartTrackingData(cfg_.toolName, cfg_.tdataResolutionMs, ""),
                              cfg_.messageTimeoutS);
                 }
-            } catch (const std::exception& e) {
-                setError(std::string("tracker: ") + e.what());
-                return DeviceAnswer::refused(std::string("tracker: ") + e.what());
+            } catch (const Failure& e) {
+                const Error why{e.kind(), std::string("tracker: ") + e.what()};
+                setProblem(why);
+                return Status::failure(why);
             }
             {
                 std::lock_guard<std::mutex> lk(mu_);
@@ -150,22 +144,18 @@ DeviceAnswer IgtlTrackerClient::request(DeviceRequest r) {
                 haveDeviceTime_ = false;
                 lastArrival_ = SteadyClock::now();
                 nextStaleAt_ = plusSeconds(lastArrival_, validityLocked());
-                lastError_.clear();
-                state_ = DeviceState::Connected;
+                problem_.reset();
             }
             linkUp_ = true;
             if (cfg_.mode == IgtlTrackerConfig::Mode::Stream) {
                 stopReader_ = false;
                 reader_ = std::thread([this] { readerLoop(); });
             }
-            return DeviceAnswer::accepted();
+            return {};
         }
         case DeviceRequest::Enable:
-        case DeviceRequest::Disable: {
-            std::lock_guard<std::mutex> lk(mu_);
-            state_ = *next;
-            return DeviceAnswer::accepted();
-        }
+        case DeviceRequest::Disable:
+            return {};
         case DeviceRequest::Disconnect:
         case DeviceRequest::Fault:
         case DeviceRequest::Reset: {
@@ -175,12 +165,12 @@ DeviceAnswer IgtlTrackerClient::request(DeviceRequest r) {
             conn_.reset();
             linkUp_ = false;
             queue_.clear();
-            state_ = *next;
+            setState(to);  // now, so that a nextSample() waiting for a sample sees it at once
             cv_.notify_all();
-            return DeviceAnswer::accepted();
+            return {};
         }
     }
-    return DeviceAnswer::refused("tracker: unknown request");
+    return Status::fault("tracker: unknown request");
 }
 
 void IgtlTrackerClient::stopReader() {
@@ -266,7 +256,7 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
     out.status = status;
     out.sensorToTracker = status == ToolStatus::Ok ? pose : Pose::Identity();
     std::lock_guard<std::mutex> lk(mu_);
-    if (!contentError.empty()) lastError_ = contentError;
+    if (!contentError.empty()) problem_ = Error{ErrorKind::Protocol, contentError};
     noteArrival();
     lastDeviceTimeS_ = t;
     haveDeviceTime_ = true;
@@ -305,18 +295,18 @@ void IgtlTrackerClient::readerLoop() {
                 ++reconnects_;
                 backoff = cfg_.reconnectMinS;
             } catch (const std::exception& e) {
-                setError(std::string("tracker: reconnecting: ") + e.what());
+                setProblem(Error{kindOf(e), std::string("tracker: reconnecting: ") + e.what()});
                 backoff = std::min(backoff * 2.0, cfg_.reconnectMaxS);
             }
             continue;
         }
-        std::string failure;
+        std::optional<Error> failure;
         try {
             IgtlMessage m;
             const IgtlRead r = readIgtl(*c, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
             if (r == IgtlRead::Idle) continue;
             if (r == IgtlRead::Closed) {
-                failure = "tracker: the server closed the connection";
+                failure = Error{ErrorKind::Network, "tracker: the server closed the connection"};
             } else {
                 TrackerSample s;
                 if (handleMessage(m, s)) {
@@ -328,12 +318,12 @@ void IgtlTrackerClient::readerLoop() {
                 continue;
             }
         } catch (const std::exception& e) {
-            failure = std::string("tracker: ") + e.what();
+            failure = Error{kindOf(e), std::string("tracker: ") + e.what()};
         }
         if (stopReader_.load()) break;
         // Drop the connection; the samples already queued stay valid.
         std::lock_guard<std::mutex> lk(mu_);
-        lastError_ = failure;
+        problem_ = failure;
         conn_->close();
         conn_.reset();
         c = nullptr;
@@ -347,7 +337,8 @@ std::optional<TrackerSample> IgtlTrackerClient::nextSample(double timeoutS) {
     std::unique_lock<std::mutex> lk(mu_);
     const auto deadline = plusSeconds(SteadyClock::now(), std::max(0.0, timeoutS));
     for (;;) {
-        if (state_ != DeviceState::Connected && state_ != DeviceState::Enabled) return std::nullopt;
+        const DeviceState st = state();
+        if (st != DeviceState::Connected && st != DeviceState::Enabled) return std::nullopt;
         if (!queue_.empty()) {
             TrackerSample s = queue_.front();
             queue_.pop_front();
@@ -374,7 +365,8 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
     TcpConnection* c = nullptr;
     {
         std::lock_guard<std::mutex> lk(mu_);
-        if (state_ != DeviceState::Connected && state_ != DeviceState::Enabled) return std::nullopt;
+        const DeviceState st = state();
+        if (st != DeviceState::Connected && st != DeviceState::Enabled) return std::nullopt;
         c = conn_.get();
     }
     if (c == nullptr) {
@@ -387,11 +379,11 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
             linkUp_ = true;
             ++reconnects_;
         } catch (const std::exception& e) {
-            setError(std::string("tracker: reconnecting: ") + e.what());
+            setProblem(Error{kindOf(e), std::string("tracker: reconnecting: ") + e.what()});
             return std::nullopt;
         }
     }
-    std::string failure;
+    Error failure{ErrorKind::Network, ""};
     try {
         IgtlMessage req = makeGetTransform(cfg_.toolName);
         req.headerVersion = 2;
@@ -401,15 +393,15 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
         for (;;) {
             const double left = secondsUntil(deadline);
             if (left <= 0.0) {
-                failure = "tracker: no reply to GET_TRANS '" + cfg_.toolName + "' within " +
-                          shortest(cfg_.pollReplyTimeoutS) + " s";
+                failure.message = "tracker: no reply to GET_TRANS '" + cfg_.toolName + "' within " +
+                                  shortest(cfg_.pollReplyTimeoutS) + " s";
                 break;
             }
             IgtlMessage m;
             const IgtlRead r = readIgtl(*c, left, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
             if (r == IgtlRead::Idle) continue;
             if (r == IgtlRead::Closed) {
-                failure = "tracker: the server closed the connection";
+                failure.message = "tracker: the server closed the connection";
                 break;
             }
             if (m.type == "STATUS" && m.deviceName == cfg_.toolName) {
@@ -428,10 +420,10 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
             }
         }
     } catch (const std::exception& e) {
-        failure = std::string("tracker: ") + e.what();
+        failure = Error{kindOf(e), std::string("tracker: ") + e.what()};
     }
     std::lock_guard<std::mutex> lk(mu_);
-    lastError_ = failure;
+    problem_ = failure;
     if (conn_) conn_->close();
     conn_.reset();
     linkUp_ = false;

@@ -16,19 +16,23 @@
 // sample-for-sample the in-process run.
 //
 // Malformed input (bad CRC, truncated or oversized messages, unknown message types) closes
-// the connection with a message in lastError(); a TRANSFORM whose matrix is not a rotation is
-// reported as an INVALID sample.
+// the connection, and lastProblem() says why (Protocol; a lost or refused connection is
+// Network); a TRANSFORM whose matrix is not a rotation is reported as an INVALID sample. The
+// lifecycle is the devices' one (devices/DeviceLifecycle.h): a connection that cannot be made
+// is refused with a Network error; the tracker never enters Fault on its own (it reconnects).
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "devices/igtl/IgtlSocket.h"
+#include "devices/DeviceLifecycle.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {
@@ -54,19 +58,19 @@ struct IgtlTrackerConfig {
     std::uint64_t maxBodyBytes = 16u << 20;
 };
 
-class IgtlTrackerClient : public Tracker {
+class IgtlTrackerClient : public LifecycleDevice<Tracker> {
 public:
     explicit IgtlTrackerClient(IgtlTrackerConfig cfg);
     ~IgtlTrackerClient() override;
 
-    DeviceState state() const override;
-    DeviceAnswer request(DeviceRequest r) override;
     std::string toolName() const override { return cfg_.toolName; }
     std::optional<TrackerSample> nextSample(double timeoutS) override;
 
     const IgtlTrackerConfig& config() const { return cfg_; }
     bool linkUp() const { return linkUp_.load(); }
-    std::string lastError() const;
+    // The last problem the link met since connecting (a refused message, a lost connection, a
+    // failed reconnection); ok when none.
+    Status lastProblem() const;
     double measuredRateHz() const;        // 0 until measured
     double validityPeriodS() const;
     std::uint64_t samplesReceived() const { return received_.load(); }
@@ -75,7 +79,8 @@ public:
 private:
     void readerLoop();
     bool handleMessage(const IgtlMessage& m, TrackerSample& out);
-    void setError(const std::string& e);
+    Status onRequest(DeviceRequest r, DeviceState from, DeviceState to) override;
+    void setProblem(const Error& e);
     void noteArrival();
     double validityLocked() const;
     void stopReader();
@@ -84,7 +89,6 @@ private:
     IgtlTrackerConfig cfg_;
     mutable std::mutex mu_;
     std::condition_variable cv_;
-    DeviceState state_ = DeviceState::Disconnected;
     std::unique_ptr<TcpConnection> conn_;  // stream: owned by the reader thread once started
     std::thread reader_;
     std::atomic<bool> stopReader_{false};
@@ -92,7 +96,7 @@ private:
     std::atomic<std::uint64_t> received_{0};
     std::atomic<std::uint64_t> reconnects_{0};
     std::deque<TrackerSample> queue_;
-    std::string lastError_;
+    std::optional<Error> problem_;
     std::vector<double> arrivalIntervals_;   // recent update intervals (s), local clock
     SteadyClock::time_point lastArrival_{};  // local time of the last update (or connect)
     double lastDeviceTimeS_ = 0.0;           // device time of the last update

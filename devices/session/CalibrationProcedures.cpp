@@ -10,14 +10,14 @@ PoseCollection collectPoses(Tracker& tracker, int count, const PoseCollectionOpt
     while (static_cast<int>(c.poses.size()) < count) {
         const std::optional<TrackerSample> s = tracker.nextSample(opt.sampleTimeoutS);
         if (!s) {
-            c.reason = "no tracker sample within " + std::to_string(opt.sampleTimeoutS) + " s";
+            c.status = Status::refused("no tracker sample within " + std::to_string(opt.sampleTimeoutS) + " s");
             return c;
         }
         if (s->acquiredAtS < opt.notBeforeS) continue;
         if (s->status != ToolStatus::Ok) {
             if (++c.skipped > opt.maxSkipped) {
-                c.reason = "tool not seen: " + std::to_string(c.skipped) + " samples not OK (last " +
-                           toString(s->status) + ")";
+                c.status = Status::refused("tool not seen: " + std::to_string(c.skipped) +
+                                           " samples not OK (last " + toString(s->status) + ")");
                 return c;
             }
             continue;
@@ -26,7 +26,6 @@ PoseCollection collectPoses(Tracker& tracker, int count, const PoseCollectionOpt
         c.lastAcquiredAtS = s->acquiredAtS;
         c.poses.push_back(s->sensorToTracker);
     }
-    c.ok = true;
     return c;
 }
 
@@ -35,8 +34,8 @@ PivotProcedureResult runPivotCalibration(Tracker& tracker, int poses, const Pivo
     PivotProcedureResult r;
     const PoseCollection c = collectPoses(tracker, poses, collect);
     r.samplesSkipped = c.skipped;
-    if (!c.ok) {
-        r.fit.reason = "pivot: " + c.reason;
+    if (!c.ok()) {
+        r.fit.reason = "pivot: " + c.status.message();
         return r;
     }
     r.fit = calibratePivot(c.poses, fitOptions);
@@ -48,8 +47,8 @@ SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSe
     SpinProcedureResult r;
     const PoseCollection c = collectPoses(tracker, poses, collect);
     r.samplesSkipped = c.skipped;
-    if (!c.ok) {
-        r.fit.reason = "spin: " + c.reason;
+    if (!c.ok()) {
+        r.fit.reason = "spin: " + c.status.message();
         return r;
     }
     r.fit = calibrateSpin(c.poses, tipInSensorMm, fitOptions);
@@ -58,21 +57,18 @@ SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSe
 
 namespace {
 
-// Averages OK readings acquired after `notBeforeS`.
-bool measureStation(Tracker& tracker, const StageProcedureOptions& opt, double notBeforeS, Vector3d& mean,
-                    int& skipped, std::string& reason) {
+// The mean position of OK readings acquired after `notBeforeS`, or why there is none.
+Result<Vector3d> measureStation(Tracker& tracker, const StageProcedureOptions& opt, double notBeforeS,
+                                int& skipped) {
     PoseCollectionOptions co = opt.collect;
     co.notBeforeS = notBeforeS;
     const PoseCollection c = collectPoses(tracker, opt.samplesPerStation, co);
     skipped += c.skipped;
-    if (!c.ok) {
-        reason = c.reason;
-        return false;
-    }
-    mean = Vector3d::Zero();
+    if (!c.ok()) return c.status;
+    Vector3d mean = Vector3d::Zero();
     for (const Pose& p : c.poses) mean += p.translation();
     mean /= static_cast<double>(c.poses.size());
-    return true;
+    return mean;
 }
 
 }  // namespace
@@ -80,7 +76,6 @@ bool measureStation(Tracker& tracker, const StageProcedureOptions& opt, double n
 StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, const StageProcedureOptions& opt) {
     StageProcedureResult r;
     Vector3d offset = Vector3d::Zero();  // commanded position relative to the start
-    std::string failure;
     double notBefore = -1e300;
     auto returnToStart = [&] {
         if (offset.isZero(0.0)) {
@@ -105,9 +100,9 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
     if (robot.state() != DeviceState::Enabled)
         return finish(std::string("stage: robot is not enabled (") + toString(robot.state()) + ")");
 
-    Vector3d p;
-    if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure)) return finish("stage: " + failure);
-    r.stations.push_back({Vector3d::Zero(), p, opt.samplesPerStation});
+    Result<Vector3d> p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
+    if (!p) return finish("stage: " + p.message());
+    r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
 
     for (int axis = 0; axis < 3; ++axis) {
         for (int sign : {+1, -1}) {
@@ -120,9 +115,9 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
                 if (!m.ok()) return finish(std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
                 offset = station;
                 notBefore = m.completedAtS + opt.settleS;
-                if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure))
-                    return finish("stage: " + failure);
-                r.stations.push_back({station, p, opt.samplesPerStation});
+                p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
+                if (!p) return finish("stage: " + p.message());
+                r.stations.push_back({station, *p, opt.samplesPerStation});
                 break;
             }
         }
@@ -131,9 +126,9 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
     returnToStart();
     if (!r.returnedToStart) return finish("stage: the return to the start was refused");
     if (r.motions > 0) {
-        if (!measureStation(tracker, opt, notBefore, p, r.samplesSkipped, failure))
-            return finish("stage: " + failure);
-        r.stations.push_back({Vector3d::Zero(), p, opt.samplesPerStation});
+        p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
+        if (!p) return finish("stage: " + p.message());
+        r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
     }
     r.fit = calibrateStageAxes(r.stations, opt.fit);
     return r;

@@ -29,12 +29,12 @@
 namespace vrcm {
 
 struct PoseCollection {
-    bool ok = false;
-    std::string reason;            // why fewer poses than asked were collected
+    Status status;                 // Refused: why fewer poses than asked were collected
     std::vector<Pose> poses;       // sensorToTracker of OK samples, in arrival order
     int skipped = 0;               // samples not OK
     double firstAcquiredAtS = 0.0;
     double lastAcquiredAtS = 0.0;
+    bool ok() const { return status.ok(); }
 };
 
 struct PoseCollectionOptions {

@@ -29,17 +29,6 @@ namespace {
 
 enum StopKind : int { kNoStop = 0, kUserStop = 1, kEmergency = 2 };
 
-MotionOutcome statusOf(const MotionResult& m) {
-    switch (m.outcome) {
-        case MotionOutcome::Completed: return MotionOutcome::Completed;
-        case MotionOutcome::RefusedLimit: return MotionOutcome::RefusedLimit;
-        case MotionOutcome::RefusedNotEnabled: return MotionOutcome::RefusedNotEnabled;
-        case MotionOutcome::RefusedFault: return MotionOutcome::RefusedFault;
-        case MotionOutcome::Stopped: return MotionOutcome::Stopped;
-    }
-    return MotionOutcome::RefusedFault;
-}
-
 // Running mean of poses: translation by Welford, rotation in the tangent space of the first
 // sample (rotation vectors of R0^T R_i), which is exact to first order for tracker noise.
 struct PoseAverager {
@@ -165,7 +154,7 @@ struct RunSession::Impl {
         }
         if (!clock) deviceTime = std::max(deviceTime, m.completedAtS);
         if (m.ok()) freshAfter = m.completedAtS;
-        return WorkflowOutcome::of(statusOf(m), m.reason);
+        return WorkflowOutcome::of(m.outcome, m.reason);
     }
 
     void fillTruth(StepEvent& e) const {

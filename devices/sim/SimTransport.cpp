@@ -31,7 +31,7 @@ class OwnTracker : public Tracker {
 public:
     explicit OwnTracker(std::shared_ptr<Simulation> s) : s_(std::move(s)) {}
     DeviceState state() const override { return s_->tracker().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return s_->tracker().request(r); }
+    Status request(DeviceRequest r) override { return s_->tracker().request(r); }
     std::string toolName() const override { return s_->tracker().toolName(); }
     std::optional<TrackerSample> nextSample(double timeoutS) override {
         return s_->tracker().nextSample(timeoutS);
@@ -45,7 +45,7 @@ class OwnRobot : public Robot {
 public:
     explicit OwnRobot(std::shared_ptr<Simulation> s) : s_(std::move(s)) {}
     DeviceState state() const override { return s_->robot().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return s_->robot().request(r); }
+    Status request(DeviceRequest r) override { return s_->robot().request(r); }
     MotionResult moveStage(const Vector3d& dq) override { return s_->robot().moveStage(dq); }
     MotionResult rotate(double a, double b) override { return s_->robot().rotate(a, b); }
     MotionResult insert(double d) override { return s_->robot().insert(d); }

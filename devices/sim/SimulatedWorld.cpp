@@ -110,10 +110,10 @@ SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned 
 SimulatedWorld::~SimulatedWorld() = default;
 
 void SimulatedWorld::connectAndEnable() {
-    tracker_.request(DeviceRequest::Connect);
-    tracker_.request(DeviceRequest::Enable);
-    robot_.request(DeviceRequest::Connect);
-    robot_.request(DeviceRequest::Enable);
+    (void)tracker_.request(DeviceRequest::Connect);
+    (void)tracker_.request(DeviceRequest::Enable);
+    (void)robot_.request(DeviceRequest::Connect);
+    (void)robot_.request(DeviceRequest::Enable);
 }
 
 const SimulatedWorld::Epoch& SimulatedWorld::epochAt(double tS) const {
@@ -303,58 +303,23 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
     return sample;
 }
 
-DeviceAnswer SimulatedTracker::request(DeviceRequest r) {
-    DeviceState s = state_.load();
-    for (;;) {
-        const std::optional<DeviceState> next = nextState(s, r);
-        if (!next)
-            return DeviceAnswer::refused(std::string("tracker: '") + toString(r) + "' is invalid when " +
-                                         toString(s));
-        if (state_.compare_exchange_weak(s, *next)) return DeviceAnswer::accepted();
-    }
-}
-
 std::optional<TrackerSample> SimulatedTracker::nextSample(double timeoutS) {
-    const DeviceState s = state_.load();
+    const DeviceState s = state();
     if (s != DeviceState::Connected && s != DeviceState::Enabled) return std::nullopt;
     return world_.nextSample(timeoutS);
 }
 
 // ---- robot -------------------------------------------------------------------------------
 
-DeviceAnswer SimulatedRobot::request(DeviceRequest r) {
-    DeviceState s = state_.load();
-    for (;;) {
-        const std::optional<DeviceState> next = nextState(s, r);
-        if (!next)
-            return DeviceAnswer::refused(std::string("robot: '") + toString(r) + "' is invalid when " +
-                                         toString(s));
-        if (state_.compare_exchange_weak(s, *next)) {
-            // Leaving Enabled ends any motion under way.
-            if (s == DeviceState::Enabled && *next != DeviceState::Enabled) stopGeneration_.fetch_add(1);
-            return DeviceAnswer::accepted();
-        }
-    }
+Status SimulatedRobot::onRequest(DeviceRequest, DeviceState from, DeviceState to) {
+    // Leaving Enabled ends any motion under way.
+    if (from == DeviceState::Enabled && to != DeviceState::Enabled) stopGeneration_.fetch_add(1);
+    return {};
 }
 
 void SimulatedRobot::stop() {
     stopGeneration_.fetch_add(1);
-    DeviceState s = DeviceState::Enabled;
-    state_.compare_exchange_strong(s, DeviceState::Connected);
-}
-
-MotionResult SimulatedRobot::refusalForState() const {
-    MotionResult m;
-    const DeviceState s = state_.load();
-    m.completedAtS = world_.clock_.nowS();
-    if (s == DeviceState::Fault) {
-        m.outcome = MotionOutcome::RefusedFault;
-        m.reason = "robot is in fault";
-    } else {
-        m.outcome = MotionOutcome::RefusedNotEnabled;
-        m.reason = std::string("robot is not enabled (") + toString(s) + ")";
-    }
-    return m;
+    changeState(DeviceState::Enabled, DeviceState::Connected);
 }
 
 namespace {
@@ -376,7 +341,7 @@ MotionResult invalidCommand(double now) {
 
 MotionResult SimulatedRobot::moveStage(const Vector3d& dqMm) {
     const unsigned gen = stopGeneration_.load();
-    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (state() != DeviceState::Enabled) return refusedMotion(world_.clock_.nowS());
     if (!dqMm.allFinite()) return invalidCommand(world_.clock_.nowS());
     std::unique_lock<std::mutex> lock(world_.mutex_);
     const StageSpec& st = world_.scenario_.robot.stage;
@@ -394,7 +359,7 @@ MotionResult SimulatedRobot::moveStage(const Vector3d& dqMm) {
 
 MotionResult SimulatedRobot::rotate(double dAlphaDeg, double dBetaDeg) {
     const unsigned gen = stopGeneration_.load();
-    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (state() != DeviceState::Enabled) return refusedMotion(world_.clock_.nowS());
     if (!std::isfinite(dAlphaDeg) || !std::isfinite(dBetaDeg)) return invalidCommand(world_.clock_.nowS());
     std::unique_lock<std::mutex> lock(world_.mutex_);
     const RotationStageSpec& rs = world_.scenario_.robot.rotationStage;
@@ -412,7 +377,7 @@ MotionResult SimulatedRobot::rotate(double dAlphaDeg, double dBetaDeg) {
 
 MotionResult SimulatedRobot::insert(double dDepthMm) {
     const unsigned gen = stopGeneration_.load();
-    if (state_.load() != DeviceState::Enabled) return refusalForState();
+    if (state() != DeviceState::Enabled) return refusedMotion(world_.clock_.nowS());
     if (!std::isfinite(dDepthMm)) return invalidCommand(world_.clock_.nowS());
     std::unique_lock<std::mutex> lock(world_.mutex_);
     const InsertionSpec& ins = world_.scenario_.robot.insertion;

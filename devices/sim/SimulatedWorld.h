@@ -38,6 +38,7 @@
 
 #include "control/heuristic/Heuristic.h"
 #include "devices/Clock.h"
+#include "devices/DeviceLifecycle.h"
 #include "devices/GroundTruth.h"
 #include "devices/HandHeldMotion.h"
 #include "devices/Robot.h"
@@ -68,25 +69,21 @@ class SimulatedWorld;
 
 // The tracker face: reports the sensor on the tool holder (tool "NeedleToTracker").
 // Readable when Connected or Enabled; nextSample() returns nullopt when Disconnected/Fault.
-class SimulatedTracker : public Tracker {
+class SimulatedTracker : public LifecycleDevice<Tracker> {
 public:
-    DeviceState state() const override { return state_.load(); }
-    DeviceAnswer request(DeviceRequest r) override;
     std::string toolName() const override { return "NeedleToTracker"; }
     std::optional<TrackerSample> nextSample(double timeoutS) override;
 
 private:
     friend class SimulatedWorld;
-    explicit SimulatedTracker(SimulatedWorld& w) : world_(w) {}
+    explicit SimulatedTracker(SimulatedWorld& w) : LifecycleDevice("tracker"), world_(w) {}
+    Status onRequest(DeviceRequest, DeviceState, DeviceState) override { return {}; }
     SimulatedWorld& world_;
-    std::atomic<DeviceState> state_{DeviceState::Disconnected};
 };
 
 // The robot face: relative motions, refused unless Enabled, refused at the limits.
-class SimulatedRobot : public Robot {
+class SimulatedRobot : public LifecycleDevice<Robot> {
 public:
-    DeviceState state() const override { return state_.load(); }
-    DeviceAnswer request(DeviceRequest r) override;
     MotionResult moveStage(const Vector3d& dqMm) override;
     MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
     MotionResult insert(double dDepthMm) override;
@@ -94,10 +91,9 @@ public:
 
 private:
     friend class SimulatedWorld;
-    explicit SimulatedRobot(SimulatedWorld& w) : world_(w) {}
-    MotionResult refusalForState() const;
+    explicit SimulatedRobot(SimulatedWorld& w) : LifecycleDevice("robot"), world_(w) {}
+    Status onRequest(DeviceRequest r, DeviceState from, DeviceState to) override;
     SimulatedWorld& world_;
-    std::atomic<DeviceState> state_{DeviceState::Disconnected};
     std::atomic<unsigned> stopGeneration_{0};
 };
 

@@ -12,7 +12,7 @@ public:
     public:
         explicit FaceTracker(Simulation& s) : s_(s) {}
         DeviceState state() const override { return s_.world()->tracker().state(); }
-        DeviceAnswer request(DeviceRequest r) override { return s_.world()->tracker().request(r); }
+        Status request(DeviceRequest r) override { return s_.world()->tracker().request(r); }
         std::string toolName() const override { return s_.world()->tracker().toolName(); }
         std::optional<TrackerSample> nextSample(double timeoutS) override {
             return s_.world()->tracker().nextSample(timeoutS);
@@ -25,7 +25,7 @@ public:
     public:
         explicit FaceRobot(Simulation& s) : s_(s) {}
         DeviceState state() const override { return s_.world()->robot().state(); }
-        DeviceAnswer request(DeviceRequest r) override { return s_.world()->robot().request(r); }
+        Status request(DeviceRequest r) override { return s_.world()->robot().request(r); }
         MotionResult moveStage(const Vector3d& dq) override { return s_.world()->robot().moveStage(dq); }
         MotionResult rotate(double a, double b) override { return s_.world()->robot().rotate(a, b); }
         MotionResult insert(double d) override { return s_.world()->robot().insert(d); }
@@ -47,12 +47,12 @@ template <class Device>
 void bringTo(Device& d, DeviceState s) {
     switch (s) {
         case DeviceState::Disconnected: return;
-        case DeviceState::Connected: d.request(DeviceRequest::Connect); return;
+        case DeviceState::Connected: (void)d.request(DeviceRequest::Connect); return;
         case DeviceState::Enabled:
-            d.request(DeviceRequest::Connect);
-            d.request(DeviceRequest::Enable);
+            (void)d.request(DeviceRequest::Connect);
+            (void)d.request(DeviceRequest::Enable);
             return;
-        case DeviceState::Fault: d.request(DeviceRequest::Fault); return;
+        case DeviceState::Fault: (void)d.request(DeviceRequest::Fault); return;
     }
 }
 

@@ -26,7 +26,7 @@ class WorldTracker : public Tracker {
 public:
     explicit WorldTracker(const Scenario& s) : world_(s) {}
     DeviceState state() const override { return world_.tracker().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return world_.tracker().request(r); }
+    Status request(DeviceRequest r) override { return world_.tracker().request(r); }
     std::string toolName() const override { return world_.tracker().toolName(); }
     std::optional<TrackerSample> nextSample(double t) override { return world_.tracker().nextSample(t); }
 
@@ -38,7 +38,7 @@ class WorldRobot : public Robot {
 public:
     explicit WorldRobot(const Scenario& s) : world_(s) {}
     DeviceState state() const override { return world_.robot().state(); }
-    DeviceAnswer request(DeviceRequest r) override { return world_.robot().request(r); }
+    Status request(DeviceRequest r) override { return world_.robot().request(r); }
     MotionResult moveStage(const Vector3d& dq) override { return world_.robot().moveStage(dq); }
     MotionResult rotate(double a, double b) override { return world_.robot().rotate(a, b); }
     MotionResult insert(double d) override { return world_.robot().insert(d); }

@@ -25,7 +25,7 @@ DeviceContext contextFor(const char* scenario, std::optional<unsigned long long>
 TEST(DeviceFactory, SimIsMadeFromTheContext) {
     Result<std::unique_ptr<Tracker>> t = makeTracker("sim", contextFor("default", 4));
     ASSERT_TRUE(t) << t.message();
-    ASSERT_TRUE((*t)->request(DeviceRequest::Connect).ok);
+    ASSERT_TRUE((*t)->request(DeviceRequest::Connect).ok());
     const std::optional<TrackerSample> s = (*t)->nextSample(1.0);
     ASSERT_TRUE(s);
     EXPECT_EQ(s->status, ToolStatus::Ok);

@@ -30,7 +30,7 @@ class MonitoredTracker : public Tracker {
 public:
     MonitoredTracker(Tracker& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
     DeviceState state() const override { return inner_.state(); }
-    DeviceAnswer request(DeviceRequest r) override { return inner_.request(r); }
+    Status request(DeviceRequest r) override { return inner_.request(r); }
     std::string toolName() const override { return inner_.toolName(); }
     std::optional<TrackerSample> nextSample(double timeoutS) override;
 
@@ -50,7 +50,7 @@ class GuardedRobot : public Robot {
 public:
     GuardedRobot(Robot& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
     DeviceState state() const override { return inner_.state(); }
-    DeviceAnswer request(DeviceRequest r) override { return inner_.request(r); }
+    Status request(DeviceRequest r) override { return inner_.request(r); }
     MotionResult moveStage(const Vector3d& dqMm) override;
     MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
     MotionResult insert(double dDepthMm) override;

@@ -29,8 +29,8 @@ void IgtlRobotServer::start() {
         std::optional<std::lock_guard<std::mutex>> lk;
         if (worldMutex_) lk.emplace(*worldMutex_);
         if (robot_.state() == DeviceState::Disconnected) {
-            const DeviceAnswer a = robot_.request(DeviceRequest::Connect);
-            if (!a.ok) throw Failure(ErrorKind::Network, "robot server: the robot refused to connect: " + a.reason);
+            const Status a = robot_.request(DeviceRequest::Connect);
+            if (!a) throw Failure(a.kind(), "robot server: the robot refused to connect: " + a.message());
         }
     }
     stop_ = false;
@@ -151,10 +151,9 @@ void IgtlRobotServer::serve(TcpConnection conn) {
             }
             const std::string text = stringOf(m);
             send(makeString(robotproto::deviceFor("ACK_", *id), text));
-            std::string error;
-            const std::optional<Command> cmd = robotproto::parseCommand(text, error);
+            const Result<Command> cmd = robotproto::parseCommand(text);
             if (!cmd) {
-                sendResult(*id, Reply{Outcome::BadCommand, std::nullopt, error});
+                sendResult(*id, Reply{Outcome::BadCommand, std::nullopt, cmd.message()});
                 continue;
             }
             switch (cmd->verb) {
@@ -201,22 +200,22 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                 case Verb::Enable:
                 case Verb::Disable: {
                     const bool enable = cmd->verb == Verb::Enable;
-                    DeviceAnswer a;
+                    Status a;
                     {
                         std::optional<std::lock_guard<std::mutex>> lk;
                         if (worldMutex_) lk.emplace(*worldMutex_);
                         const DeviceState s = robot_.state();
                         if (enable && s == DeviceState::Enabled) {
-                            a = DeviceAnswer::accepted();
+                            a = Status::success();
                         } else if (!enable && s == DeviceState::Connected) {
-                            a = DeviceAnswer::accepted();
+                            a = Status::success();
                         } else {
                             a = robot_.request(enable ? DeviceRequest::Enable
                                                       : DeviceRequest::Disable);
                         }
                     }
-                    sendResult(*id, a.ok ? Reply{Outcome::Completed, std::nullopt, {}}
-                                         : Reply{Outcome::Refused, std::nullopt, a.reason});
+                    sendResult(*id, a ? Reply{Outcome::Completed, std::nullopt, {}}
+                                      : Reply{robotproto::outcomeFor(a.kind()), std::nullopt, a.message()});
                     sendState(enable ? "enable" : "disable");
                     break;
                 }
@@ -280,7 +279,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
     {
         std::optional<std::lock_guard<std::mutex>> lk;
         if (worldMutex_) lk.emplace(*worldMutex_);
-        if (robot_.state() == DeviceState::Enabled) robot_.request(DeviceRequest::Disable);
+        if (robot_.state() == DeviceState::Enabled) (void)robot_.request(DeviceRequest::Disable);
     }
     conn.close();
     emit("robot: controller " + peer + " disconnected: " + endReason);

@@ -37,8 +37,8 @@ void IgtlTrackerServer::start() {
         std::optional<std::lock_guard<std::mutex>> lk;
         if (worldMutex_) lk.emplace(*worldMutex_);
         if (tracker_.state() == DeviceState::Disconnected) {
-            const DeviceAnswer a = tracker_.request(DeviceRequest::Connect);
-            if (!a.ok) throw Failure(ErrorKind::Network, "tracker server: the tracker refused to connect: " + a.reason);
+            const Status a = tracker_.request(DeviceRequest::Connect);
+            if (!a) throw Failure(a.kind(), "tracker server: the tracker refused to connect: " + a.message());
         }
     }
     stop_ = false;

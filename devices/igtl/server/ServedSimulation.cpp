@@ -19,9 +19,9 @@ namespace {
 // Connected and enabled, whatever the state was (a fault is cleared).
 template <class Device>
 void ready(Device& d) {
-    if (d.state() == DeviceState::Fault) d.request(DeviceRequest::Reset);
-    if (d.state() == DeviceState::Disconnected) d.request(DeviceRequest::Connect);
-    if (d.state() == DeviceState::Connected) d.request(DeviceRequest::Enable);
+    if (d.state() == DeviceState::Fault) (void)d.request(DeviceRequest::Reset);
+    if (d.state() == DeviceState::Disconnected) (void)d.request(DeviceRequest::Connect);
+    if (d.state() == DeviceState::Connected) (void)d.request(DeviceRequest::Enable);
 }
 }  // namespace
 

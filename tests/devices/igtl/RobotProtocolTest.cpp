@@ -112,19 +112,22 @@ struct RawController {
 
 TEST(RobotProtocol, CommandTextRoundTripsAndBadTextIsNamed) {
     const Command c{Verb::MoveStage, {0.1, -2.5, 1.0 / 3.0}, {}};
-    std::string err;
-    const auto back = parseCommand(formatCommand(c), err);
-    ASSERT_TRUE(back) << err;
+    const Result<Command> back = parseCommand(formatCommand(c));
+    ASSERT_TRUE(back) << back.message();
     EXPECT_EQ(back->verb, Verb::MoveStage);
     EXPECT_EQ(back->args, c.args);  // exact
     EXPECT_EQ(formatCommand(Command{Verb::Hello, {}, "vrcm 0.1"}), "HELLO vrcm 0.1");
-    EXPECT_FALSE(parseCommand("JUMP 1", err));
-    EXPECT_EQ(err, "unknown command 'JUMP'");
-    EXPECT_FALSE(parseCommand("ROTATE 1", err));
-    EXPECT_EQ(err, "ROTATE takes 2 arguments, got 1");
-    EXPECT_FALSE(parseCommand("INSERT nan", err));
-    EXPECT_EQ(err, "INSERT: argument 1 'nan' is not a finite number");
-    EXPECT_FALSE(parseCommand("  ", err));
+    const Result<Command> jump = parseCommand("JUMP 1");
+    ASSERT_FALSE(jump);
+    EXPECT_EQ(jump.error().kind, ErrorKind::BadInput);
+    EXPECT_EQ(jump.message(), "unknown command 'JUMP'");
+    const Result<Command> rotate = parseCommand("ROTATE 1");
+    ASSERT_FALSE(rotate);
+    EXPECT_EQ(rotate.message(), "ROTATE takes 2 arguments, got 1");
+    const Result<Command> nan = parseCommand("INSERT nan");
+    ASSERT_FALSE(nan);
+    EXPECT_EQ(nan.message(), "INSERT: argument 1 'nan' is not a finite number");
+    EXPECT_FALSE(parseCommand("  "));
     EXPECT_EQ(idFrom("CMD_12", "CMD_"), 12u);
     EXPECT_FALSE(idFrom("CMD_", "CMD_"));
     EXPECT_FALSE(idFrom("CMD_1x", "CMD_"));
@@ -147,18 +150,18 @@ TEST(IgtlRobot, DrivesTheServedSimulatorExactlyAsInProcess) {
     SimulatedWorld local(sc, 3);
     SimulatedWorld served(sc, 3);
     local.connectAndEnable();
-    served.robot().request(DeviceRequest::Connect);
+    (void)served.robot().request(DeviceRequest::Connect);
     IgtlRobotServerConfig scfg;
     scfg.port = 0;
     IgtlRobotServer server(served.robot(), scfg);
     server.start();
     IgtlRobotClient robot(clientFor(server.port()));
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok()) << robot.fault().message();
     EXPECT_EQ(robot.robotHello().rfind(kProtocol, 0), 0u) << robot.robotHello();
     EXPECT_EQ(robot.state(), DeviceState::Connected);
     const MotionResult early = robot.rotate(1, 1);
     EXPECT_EQ(early.outcome, MotionOutcome::RefusedNotEnabled);  // refused before any byte
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
     EXPECT_EQ(served.robot().state(), DeviceState::Enabled);
 
     auto both = [&](const std::function<MotionResult(Robot&)>& f) {
@@ -181,7 +184,7 @@ TEST(IgtlRobot, DrivesTheServedSimulatorExactlyAsInProcess) {
     EXPECT_EQ(server.motionsExecuted(), 4u);
 
     // Disconnecting leaves the robot disabled.
-    EXPECT_TRUE(robot.request(DeviceRequest::Disconnect).ok);
+    EXPECT_TRUE(robot.request(DeviceRequest::Disconnect).ok());
     for (int i = 0; i < 100 && served.robot().state() == DeviceState::Enabled; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -196,7 +199,7 @@ TEST(IgtlRobot, StopFromAnotherThreadEndsTheMotion) {
     Scenario sc = loadScenario("default");
     sc.robot.stepTimeS = 2.0;
     SimulatedWorld served(sc, 1);
-    served.robot().request(DeviceRequest::Connect);
+    (void)served.robot().request(DeviceRequest::Connect);
     DevicePacer pacer(1.0);
     pacer.anchor(served.clock().nowS());
     IgtlRobotServerConfig scfg;
@@ -206,8 +209,8 @@ TEST(IgtlRobot, StopFromAnotherThreadEndsTheMotion) {
     IgtlRobotConfig cfg = clientFor(server.port());
     cfg.resultTimeoutS = 10.0;
     IgtlRobotClient robot(cfg);
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok) << robot.lastError();
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok()) << robot.fault().message();
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
     std::thread stopper([&] {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         robot.stop();
@@ -217,9 +220,9 @@ TEST(IgtlRobot, StopFromAnotherThreadEndsTheMotion) {
     EXPECT_EQ(r.outcome, MotionOutcome::Stopped) << r.reason;
     EXPECT_EQ(robot.state(), DeviceState::Connected);
     EXPECT_EQ(robot.rotate(1, 0).outcome, MotionOutcome::RefusedNotEnabled);
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
     EXPECT_EQ(robot.state(), DeviceState::Enabled);
-    robot.request(DeviceRequest::Disconnect);
+    (void)robot.request(DeviceRequest::Disconnect);
     server.stop();
 }
 
@@ -231,12 +234,12 @@ TEST(IgtlRobot, ARobotThatNeverAnswersIsRefusedAtConnect) {
     std::thread t([&] {
         if (srv.accept()) srv.nextCommand();  // reads HELLO, answers nothing
     });
-    const DeviceAnswer a = robot.request(DeviceRequest::Connect);
+    const Status a = robot.request(DeviceRequest::Connect);
     t.join();
-    EXPECT_FALSE(a.ok);
-    EXPECT_NE(a.reason.find("did not acknowledge CMD_1 (HELLO vrcm) within 0.2 s"),
+    EXPECT_FALSE(a.ok());
+    EXPECT_NE(a.message().find("did not acknowledge CMD_1 (HELLO vrcm) within 0.2 s"),
               std::string::npos)
-        << a.reason;
+        << a.message();
     EXPECT_EQ(robot.state(), DeviceState::Disconnected);
 }
 
@@ -257,8 +260,8 @@ TEST(IgtlRobot, ARobotThatStopsAnsweringFaultsTheClient) {
         auto stop = srv.nextCommand(3.0);
         sawStop = stop && stop->second == "STOP";
     });
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok) << robot.lastError();
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok()) << robot.fault().message();
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
     const MotionResult r = robot.moveStage(Vector3d(1, 2, 3));
     t.join();
     EXPECT_EQ(r.outcome, MotionOutcome::RefusedFault);
@@ -269,7 +272,7 @@ TEST(IgtlRobot, ARobotThatStopsAnsweringFaultsTheClient) {
     EXPECT_TRUE(sawStop.load());
     const MotionResult later = robot.rotate(1, 1);
     EXPECT_EQ(later.outcome, MotionOutcome::RefusedFault);
-    EXPECT_TRUE(robot.request(DeviceRequest::Reset).ok);
+    EXPECT_TRUE(robot.request(DeviceRequest::Reset).ok());
     EXPECT_EQ(robot.state(), DeviceState::Disconnected);
 }
 
@@ -335,13 +338,13 @@ TEST(IgtlRobot, MalformedOrUnexpectedRepliesFaultTheClient) {
             if (move) c.reply(srv, move->first, move->second);
             srv.nextCommand(0.5);  // let the client see it before the script ends
         });
-        ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok) << robot.lastError();
-        ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok) << robot.lastError();
+        ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok()) << robot.fault().message();
+        ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
         const MotionResult r = robot.moveStage(Vector3d(1, 2, 3));
         t.join();
         EXPECT_EQ(r.outcome, MotionOutcome::RefusedFault);
         EXPECT_EQ(robot.state(), DeviceState::Fault);
-        EXPECT_NE(robot.lastError().find(c.expect), std::string::npos) << robot.lastError();
+        EXPECT_NE(robot.fault().message().find(c.expect), std::string::npos) << robot.fault().message();
     }
 }
 
@@ -437,18 +440,18 @@ TEST(IgtlRobotServer, MalformedCommandsNeverMoveTheRobot) {
 
 TEST(IgtlRobotServer, OneControllerAtATime) {
     SimulatedWorld world(loadScenario("default"), 1);
-    world.robot().request(DeviceRequest::Connect);
+    (void)world.robot().request(DeviceRequest::Connect);
     IgtlRobotServerConfig scfg;
     scfg.port = 0;
     IgtlRobotServer server(world.robot(), scfg);
     server.start();
     IgtlRobotClient first(clientFor(server.port()));
-    ASSERT_TRUE(first.request(DeviceRequest::Connect).ok) << first.lastError();
+    ASSERT_TRUE(first.request(DeviceRequest::Connect).ok()) << first.fault().message();
     IgtlRobotClient second(clientFor(server.port()));
-    const DeviceAnswer a = second.request(DeviceRequest::Connect);
-    EXPECT_FALSE(a.ok);
-    EXPECT_NE(a.reason.find("another controller is connected"), std::string::npos) << a.reason;
-    EXPECT_TRUE(first.request(DeviceRequest::Enable).ok);
-    first.request(DeviceRequest::Disconnect);
+    const Status a = second.request(DeviceRequest::Connect);
+    EXPECT_FALSE(a.ok());
+    EXPECT_NE(a.message().find("another controller is connected"), std::string::npos) << a.message();
+    EXPECT_TRUE(first.request(DeviceRequest::Enable).ok());
+    (void)first.request(DeviceRequest::Disconnect);
     server.stop();
 }

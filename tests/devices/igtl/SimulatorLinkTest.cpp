@@ -56,7 +56,7 @@ void expectSameTruth(const GroundTruth& a, const GroundTruth& b) {
 TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     Served s;
     IgtlRobotClient robot(s.client());
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok) << robot.lastError();
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok()) << robot.fault().message();
     IgtlSimulatorLink link(robot);
     EXPECT_EQ(link.hello().scenario, "table1-set2");
     EXPECT_EQ(link.hello().seed, 11u);
@@ -95,7 +95,7 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     EXPECT_EQ(unknown.error().kind, ErrorKind::BadInput);
 
     // A motion changes the truth; the link sees it (its cache follows the robot's commands).
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok);
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok());
     ASSERT_TRUE(robot.rotate(2.5, -1.25).ok());
     ASSERT_TRUE(twin.robot().rotate(2.5, -1.25).ok());
     expectSameTruth(twin, link);
@@ -110,12 +110,12 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     fresh.connectAndEnable();
     expectSameTruth(fresh, link);
     EXPECT_EQ(link.nowS(), 0.0);
-    robot.request(DeviceRequest::Disconnect);
+    (void)robot.request(DeviceRequest::Disconnect);
 }
 
 TEST(IgtlSimulatorLink, ARealRobotIsNotASimulator) {
     SimulatedWorld world(loadScenario("default"), 1);
-    world.robot().request(DeviceRequest::Connect);
+    (void)world.robot().request(DeviceRequest::Connect);
     IgtlRobotServerConfig cfg;
     cfg.port = 0;
     IgtlRobotServer server(world.robot(), cfg);  // no simulator hook: a "real" robot
@@ -123,7 +123,7 @@ TEST(IgtlSimulatorLink, ARealRobotIsNotASimulator) {
     IgtlRobotConfig rc;
     rc.port = server.port();
     IgtlRobotClient robot(rc);
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok);
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok());
     try {
         IgtlSimulatorLink link(robot);
         FAIL() << "a link to a robot that is not a simulator";
@@ -134,25 +134,25 @@ TEST(IgtlSimulatorLink, ARealRobotIsNotASimulator) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->outcome, robotproto::Outcome::Refused);
     EXPECT_EQ(r->reason, "this robot is not a simulator");
-    robot.request(DeviceRequest::Disconnect);
+    (void)robot.request(DeviceRequest::Disconnect);
 }
 
 // The robot faults on its own (no command of ours): the server reports it, the client faults.
 TEST(IgtlSimulatorLink, ARobotFaultingOnItsOwnFaultsTheClient) {
     Served s;
     IgtlRobotClient robot(s.client());
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok);
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok);
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok());
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok());
     {
         std::lock_guard<std::mutex> lk(s.worldMu);
-        s.sim.robot().request(DeviceRequest::Fault);
+        (void)s.sim.robot().request(DeviceRequest::Fault);
     }
     for (int i = 0; i < 300 && robot.state() != DeviceState::Fault; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     EXPECT_EQ(robot.state(), DeviceState::Fault);
-    EXPECT_NE(robot.lastError().find("robot reports a fault"), std::string::npos)
-        << robot.lastError();
+    EXPECT_NE(robot.fault().message().find("robot reports a fault"), std::string::npos)
+        << robot.fault().message();
     EXPECT_EQ(robot.moveStage(Vector3d(1, 0, 0)).outcome, MotionOutcome::RefusedFault);
 }
 
@@ -163,17 +163,19 @@ TEST(IgtlSimulatorLink, HelloAndSnapshotTextAreStrict) {
     ASSERT_TRUE(h);
     EXPECT_EQ(h->seed, 7u);
     EXPECT_EQ(h->pace, "realtime");
-    IgtlSimulatorLink::Snapshot snap;
-    std::string err;
-    EXPECT_FALSE(IgtlSimulatorLink::parseSnapshot("sensor 1 2 3", snap, err));
-    EXPECT_NE(err.find("'sensor' needs 12 numbers"), std::string::npos) << err;
+    const Result<IgtlSimulatorLink::Snapshot> bad = IgtlSimulatorLink::parseSnapshot("sensor 1 2 3");
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error().kind, ErrorKind::Protocol);
+    EXPECT_NE(bad.message().find("'sensor' needs 12 numbers"), std::string::npos) << bad.message();
     IgtlSimulatorLink::Snapshot good;
     good.tip = Vector3d(1, 2, 3);
     std::string text = IgtlSimulatorLink::formatSnapshot(good);
-    ASSERT_TRUE(IgtlSimulatorLink::parseSnapshot(text, snap, err)) << err;
-    EXPECT_EQ(snap.tip, good.tip);
-    EXPECT_FALSE(IgtlSimulatorLink::parseSnapshot(text + " extra", snap, err));
-    EXPECT_EQ(err, "trailing words");
+    const Result<IgtlSimulatorLink::Snapshot> snap = IgtlSimulatorLink::parseSnapshot(text);
+    ASSERT_TRUE(snap) << snap.message();
+    EXPECT_EQ(snap->tip, good.tip);
+    const Result<IgtlSimulatorLink::Snapshot> extra = IgtlSimulatorLink::parseSnapshot(text + " extra");
+    ASSERT_FALSE(extra);
+    EXPECT_EQ(extra.message(), "trailing words");
 }
 
 // SIM_RESET gives a world ready to move, whatever the last one came to (stopped, faulted).
@@ -182,7 +184,7 @@ TEST(ServedSimulation, AResetWorldIsConnectedAndEnabledAndKeepsItsFaces) {
     Robot& robot = sim.robot();
     EXPECT_EQ(robot.state(), DeviceState::Enabled);
     EXPECT_EQ(sim.tracker().state(), DeviceState::Enabled);
-    robot.request(DeviceRequest::Fault);
+    (void)robot.request(DeviceRequest::Fault);
     const auto before = sim.world();
     const robotproto::Reply r = sim.handle(robotproto::Command{robotproto::Verb::SimReset, {}, "6"});
     EXPECT_EQ(r.outcome, robotproto::Outcome::Completed);

@@ -73,7 +73,7 @@ Scenario scenarioWith(double dropout) {
 TEST(IgtlTrackerClient, ReadsPosesTimestampsAndPlusStatus) {
     ScriptedServer srv;
     IgtlTrackerClient t(configFor(srv));
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok) << t.lastError();
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
     ASSERT_TRUE(srv.accept());
     EXPECT_EQ(t.state(), DeviceState::Connected);
 
@@ -127,7 +127,7 @@ TEST(IgtlTrackerClient, ReadsPosesTimestampsAndPlusStatus) {
     EXPECT_LT((s5->sensorToTracker.translation() - poseA().translation()).norm(), 1e-4);
     EXPECT_GT(s5->acquiredAtS, 1.0e9);  // wall-clock seconds since 1970
     EXPECT_EQ(t.samplesReceived(), 5u);
-    EXPECT_TRUE(t.request(DeviceRequest::Disconnect).ok);
+    EXPECT_TRUE(t.request(DeviceRequest::Disconnect).ok());
     EXPECT_TRUE(srv.clientClosed(2.0));
 }
 
@@ -136,7 +136,7 @@ TEST(IgtlTrackerClient, StaleToolIsOutOfViewNeverAStalePose) {
     IgtlTrackerConfig cfg = configFor(srv);
     cfg.nominalRateHz = 50;  // validity 3 / 50 s
     IgtlTrackerClient t(cfg);
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok);
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok());
     ASSERT_TRUE(srv.accept());
     EXPECT_NEAR(t.validityPeriodS(), 0.06, 1e-12);
     srv.send(transformAt(poseA(), 5.0));
@@ -164,15 +164,15 @@ TEST(IgtlTrackerClient, StaleToolIsOutOfViewNeverAStalePose) {
     EXPECT_TRUE(sawMissing);
     EXPECT_FALSE(t.linkUp());
     // The last error is the drop or, later, a failed reconnection attempt.
-    EXPECT_TRUE(t.lastError().find("closed the connection") != std::string::npos ||
-                t.lastError().find("reconnecting: cannot connect") != std::string::npos)
-        << t.lastError();
+    EXPECT_TRUE(t.lastProblem().message().find("closed the connection") != std::string::npos ||
+                t.lastProblem().message().find("reconnecting: cannot connect") != std::string::npos)
+        << t.lastProblem().message();
 }
 
 TEST(IgtlTrackerClient, ReconnectsWithBackoffAfterTheServerDrops) {
     ScriptedServer srv;
     IgtlTrackerClient t(configFor(srv));
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok);
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok());
     ASSERT_TRUE(srv.accept());
     srv.send(transformAt(poseA(), 1.0));
     ASSERT_TRUE(t.nextSample(2.0));
@@ -244,7 +244,7 @@ TEST(IgtlTrackerClient, MalformedInputClosesTheConnectionWithAClearMessage) {
         SCOPED_TRACE(c.name);
         ScriptedServer srv;
         IgtlTrackerClient t(configFor(srv));
-        ASSERT_TRUE(t.request(DeviceRequest::Connect).ok);
+        ASSERT_TRUE(t.request(DeviceRequest::Connect).ok());
         ASSERT_TRUE(srv.accept());
         c.send(srv);
         EXPECT_TRUE(srv.clientClosed(3.0));
@@ -260,15 +260,15 @@ TEST(IgtlTrackerClient, MalformedInputClosesTheConnectionWithAClearMessage) {
         EXPECT_EQ(s->status, ToolStatus::Ok);
         EXPECT_DOUBLE_EQ(s->acquiredAtS, 7.0);  // nothing came from the malformed message
         EXPECT_EQ(t.samplesReceived(), 1u);
-        EXPECT_NE(t.lastError().find(c.expect), std::string::npos) << t.lastError();
-        t.request(DeviceRequest::Disconnect);
+        EXPECT_NE(t.lastProblem().message().find(c.expect), std::string::npos) << t.lastProblem().message();
+        (void)t.request(DeviceRequest::Disconnect);
     }
 }
 
 TEST(IgtlTrackerClient, NonRigidMatrixIsAnInvalidSampleOnAnOpenLink) {
     ScriptedServer srv;
     IgtlTrackerClient t(configFor(srv));
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok);
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok());
     ASSERT_TRUE(srv.accept());
     Pose sheared = poseA();
     sheared.linear()(0, 1) += 0.2;  // no longer a rotation
@@ -277,7 +277,7 @@ TEST(IgtlTrackerClient, NonRigidMatrixIsAnInvalidSampleOnAnOpenLink) {
     auto bad = t.nextSample(2.0);
     ASSERT_TRUE(bad);
     EXPECT_EQ(bad->status, ToolStatus::Invalid);
-    EXPECT_NE(t.lastError().find("not a rotation matrix"), std::string::npos) << t.lastError();
+    EXPECT_NE(t.lastProblem().message().find("not a rotation matrix"), std::string::npos) << t.lastProblem().message();
     auto good = t.nextSample(2.0);
     ASSERT_TRUE(good);
     EXPECT_EQ(good->status, ToolStatus::Ok);
@@ -288,20 +288,20 @@ TEST(IgtlTrackerClient, LifecycleRequestsFollowTheTable) {
     ScriptedServer srv;
     IgtlTrackerClient t(configFor(srv));
     EXPECT_FALSE(t.nextSample(0.01));  // not connected: nothing
-    EXPECT_FALSE(t.request(DeviceRequest::Enable).ok);
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok);
-    EXPECT_FALSE(t.request(DeviceRequest::Connect).ok);
-    EXPECT_TRUE(t.request(DeviceRequest::Enable).ok);
-    EXPECT_TRUE(t.request(DeviceRequest::Fault).ok);
+    EXPECT_FALSE(t.request(DeviceRequest::Enable).ok());
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok());
+    EXPECT_FALSE(t.request(DeviceRequest::Connect).ok());
+    EXPECT_TRUE(t.request(DeviceRequest::Enable).ok());
+    EXPECT_TRUE(t.request(DeviceRequest::Fault).ok());
     EXPECT_EQ(t.state(), DeviceState::Fault);
     EXPECT_FALSE(t.nextSample(0.01));
-    EXPECT_FALSE(t.request(DeviceRequest::Connect).ok);
-    EXPECT_TRUE(t.request(DeviceRequest::Reset).ok);
+    EXPECT_FALSE(t.request(DeviceRequest::Connect).ok());
+    EXPECT_TRUE(t.request(DeviceRequest::Reset).ok());
     EXPECT_EQ(t.state(), DeviceState::Disconnected);
     srv.listener.close();
-    const DeviceAnswer a = t.request(DeviceRequest::Connect);
-    EXPECT_FALSE(a.ok);
-    EXPECT_NE(a.reason.find("cannot connect to 127.0.0.1:"), std::string::npos) << a.reason;
+    const Status a = t.request(DeviceRequest::Connect);
+    EXPECT_FALSE(a.ok());
+    EXPECT_NE(a.message().find("cannot connect to 127.0.0.1:"), std::string::npos) << a.message();
     EXPECT_EQ(t.state(), DeviceState::Disconnected);
 }
 
@@ -323,14 +323,14 @@ TEST(IgtlTrackerClient, PollModeReproducesTheInProcessTrackerExactly) {
     cfg.port = server.port();
     cfg.mode = IgtlTrackerConfig::Mode::Poll;
     IgtlTrackerClient t(cfg);
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok) << t.lastError();
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
     int dropouts = 0;
     for (int i = 0; i < 300; ++i) {
         // Timeouts shorter than a sample period are part of the protocol too.
         const double timeout = (i % 50 == 49) ? 0.001 : 0.5;
         const auto a = local.tracker().nextSample(timeout);
         const auto b = t.nextSample(timeout);
-        ASSERT_EQ(a.has_value(), b.has_value()) << i << " " << t.lastError();
+        ASSERT_EQ(a.has_value(), b.has_value()) << i << " " << t.lastProblem().message();
         if (!a) continue;
         ASSERT_EQ(a->status, b->status) << i;
         ASSERT_EQ(a->acquiredAtS, b->acquiredAtS) << i;
@@ -339,7 +339,7 @@ TEST(IgtlTrackerClient, PollModeReproducesTheInProcessTrackerExactly) {
     }
     EXPECT_GT(dropouts, 20);  // the dropout path was exercised (p = 0.2 over 300 samples)
     EXPECT_EQ(local.clock().nowS(), served.clock().nowS());
-    t.request(DeviceRequest::Disconnect);
+    (void)t.request(DeviceRequest::Disconnect);
     server.stop();
 }
 
@@ -363,14 +363,14 @@ TEST(IgtlTrackerClient, StreamModeCarriesTheSimulatedSequence) {
     IgtlTrackerConfig cfg;
     cfg.port = server.port();
     IgtlTrackerClient t(cfg);
-    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok) << t.lastError();
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
     std::vector<TrackerSample> got;
     while (got.size() < 60) {
         auto s = t.nextSample(3.0);
-        ASSERT_TRUE(s) << t.lastError();
+        ASSERT_TRUE(s) << t.lastProblem().message();
         got.push_back(*s);
     }
-    t.request(DeviceRequest::Disconnect);
+    (void)t.request(DeviceRequest::Disconnect);
     server.stop();
     // Samples broadcast before the client connected were not seen; from the first one seen,
     // the sequence is the in-process one.

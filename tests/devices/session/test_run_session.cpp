@@ -22,7 +22,7 @@ class CountingRobot : public Robot {
 public:
     explicit CountingRobot(Robot& r) : r_(r) {}
     DeviceState state() const override { return r_.state(); }
-    DeviceAnswer request(DeviceRequest q) override { return r_.request(q); }
+    Status request(DeviceRequest q) override { return r_.request(q); }
     MotionResult moveStage(const Vector3d& dq) override {
         ++stage;
         return r_.moveStage(dq);
@@ -47,7 +47,7 @@ class OccludedTracker : public Tracker {
 public:
     OccludedTracker(Tracker& t, int okSamples) : t_(t), left_(okSamples) {}
     DeviceState state() const override { return t_.state(); }
-    DeviceAnswer request(DeviceRequest r) override { return t_.request(r); }
+    Status request(DeviceRequest r) override { return t_.request(r); }
     std::string toolName() const override { return t_.toolName(); }
     std::optional<TrackerSample> nextSample(double timeoutS) override {
         std::optional<TrackerSample> s = t_.nextSample(timeoutS);
@@ -188,9 +188,9 @@ TEST(RunSession, RefusedMotionsEndWithTheirReason) {
     // A robot that is connected but not enabled refuses every motion.
     const Scenario good = loadScenario("default");
     SimulatedWorld world(good, 1);
-    world.tracker().request(DeviceRequest::Connect);
-    world.tracker().request(DeviceRequest::Enable);
-    world.robot().request(DeviceRequest::Connect);
+    (void)world.tracker().request(DeviceRequest::Connect);
+    (void)world.tracker().request(DeviceRequest::Enable);
+    (void)world.robot().request(DeviceRequest::Connect);
     const CalibrationSet cal = idealCalibrations(world);
     RunSession s(world.tracker(), world.robot(), planOf(good), cal.tool, cal.stage, p, &world, &world.clock());
     const RunResult r = s.run();

@@ -55,7 +55,7 @@ class CountingRobot : public Robot {
 public:
     explicit CountingRobot(Robot& r) : r_(r) {}
     DeviceState state() const override { return r_.state(); }
-    DeviceAnswer request(DeviceRequest q) override { return r_.request(q); }
+    Status request(DeviceRequest q) override { return r_.request(q); }
     MotionResult moveStage(const Vector3d& dq) override {
         ++motions;
         return r_.moveStage(dq);

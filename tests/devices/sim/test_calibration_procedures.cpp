@@ -209,8 +209,8 @@ TEST(CalibrationProcedures, TrackerLostEndsTheCollectionWithAReason) {
 
 TEST(CalibrationProcedures, StageRefusedWhenTheRobotIsNotEnabled) {
     SimulatedWorld w(loadScenario("table1-set1"));
-    w.tracker().request(DeviceRequest::Connect);
-    w.robot().request(DeviceRequest::Connect);
+    (void)w.tracker().request(DeviceRequest::Connect);
+    (void)w.robot().request(DeviceRequest::Connect);
     const StageProcedureResult r = simulateStageCalibration(w);
     EXPECT_FALSE(r.fit.ok);
     EXPECT_NE(r.fit.reason.find("not enabled"), std::string::npos) << r.fit.reason;

@@ -13,9 +13,9 @@ TEST(Simulation, ResetGivesAFreshWorldBehindTheSameFaces) {
     Simulation sim(sc, 7);
     Tracker& tracker = sim.tracker();
     Robot& robot = sim.robot();
-    ASSERT_TRUE(tracker.request(DeviceRequest::Connect).ok);
-    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok);
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok);
+    ASSERT_TRUE(tracker.request(DeviceRequest::Connect).ok());
+    ASSERT_TRUE(robot.request(DeviceRequest::Connect).ok());
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok());
     ASSERT_TRUE(robot.rotate(3.0, -2.0).ok());
     ASSERT_TRUE(tracker.nextSample(1.0));
     EXPECT_GT(sim.nowS(), 0.0);
@@ -53,14 +53,14 @@ TEST(Simulation, ResetGivesAFreshWorldBehindTheSameFaces) {
 
 TEST(Simulation, StopAndFaultCarryOverAndThePersonIsTheWorlds) {
     Simulation sim(loadScenario("default"));
-    sim.tracker().request(DeviceRequest::Connect);
-    sim.robot().request(DeviceRequest::Connect);
-    sim.robot().request(DeviceRequest::Enable);
+    (void)sim.tracker().request(DeviceRequest::Connect);
+    (void)sim.robot().request(DeviceRequest::Connect);
+    (void)sim.robot().request(DeviceRequest::Enable);
     sim.robot().stop();
     EXPECT_EQ(sim.robot().state(), DeviceState::Connected);
     ASSERT_TRUE(sim.reset(3));
     EXPECT_EQ(sim.robot().state(), DeviceState::Connected);  // stopped stays stopped
-    sim.robot().request(DeviceRequest::Fault);
+    (void)sim.robot().request(DeviceRequest::Fault);
     ASSERT_TRUE(sim.reset(3));
     EXPECT_EQ(sim.robot().state(), DeviceState::Fault);
 

@@ -208,19 +208,19 @@ TEST(SimLifecycle, CommandsRefusedUnlessEnabled) {
     EXPECT_EQ(r.state(), DeviceState::Disconnected);
     EXPECT_EQ(r.moveStage(Vector3d(1, 0, 0)).outcome, MotionOutcome::RefusedNotEnabled);
     EXPECT_FALSE(w.tracker().nextSample(1.0).has_value());
-    EXPECT_FALSE(r.request(DeviceRequest::Enable).ok);  // not valid from Disconnected
+    EXPECT_FALSE(r.request(DeviceRequest::Enable).ok());  // not valid from Disconnected
     EXPECT_EQ(r.state(), DeviceState::Disconnected);
-    EXPECT_TRUE(r.request(DeviceRequest::Connect).ok);
-    EXPECT_TRUE(w.tracker().request(DeviceRequest::Connect).ok);
+    EXPECT_TRUE(r.request(DeviceRequest::Connect).ok());
+    EXPECT_TRUE(w.tracker().request(DeviceRequest::Connect).ok());
     EXPECT_TRUE(w.tracker().nextSample(1.0).has_value());  // readable when connected
     EXPECT_EQ(r.rotate(1, 0).outcome, MotionOutcome::RefusedNotEnabled);
     EXPECT_EQ(r.insert(1).outcome, MotionOutcome::RefusedNotEnabled);
-    EXPECT_TRUE(r.request(DeviceRequest::Enable).ok);
+    EXPECT_TRUE(r.request(DeviceRequest::Enable).ok());
     EXPECT_TRUE(r.rotate(1, 0).ok());
-    EXPECT_TRUE(r.request(DeviceRequest::Fault).ok);
+    EXPECT_TRUE(r.request(DeviceRequest::Fault).ok());
     EXPECT_EQ(r.rotate(1, 0).outcome, MotionOutcome::RefusedFault);
-    EXPECT_FALSE(r.request(DeviceRequest::Enable).ok);
-    EXPECT_TRUE(r.request(DeviceRequest::Reset).ok);
+    EXPECT_FALSE(r.request(DeviceRequest::Enable).ok());
+    EXPECT_TRUE(r.request(DeviceRequest::Reset).ok());
     EXPECT_EQ(r.state(), DeviceState::Disconnected);
     EXPECT_EQ(w.joints().alphaDeg, 1.0);  // only the accepted motion moved anything
 }
@@ -231,7 +231,7 @@ TEST(SimLifecycle, StopDropsToConnected) {
     w.robot().stop();
     EXPECT_EQ(w.robot().state(), DeviceState::Connected);
     EXPECT_EQ(w.robot().moveStage(Vector3d(1, 0, 0)).outcome, MotionOutcome::RefusedNotEnabled);
-    EXPECT_TRUE(w.robot().request(DeviceRequest::Enable).ok);
+    EXPECT_TRUE(w.robot().request(DeviceRequest::Enable).ok());
     EXPECT_TRUE(w.robot().moveStage(Vector3d(1, 0, 0)).ok());
 }
 

@@ -185,7 +185,7 @@ std::vector<Eigen::Matrix4d> printedMatrices(const std::string& text) {
 bool connectWithRetry(IgtlTrackerClient& t, double forS) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(forS);
     while (std::chrono::steady_clock::now() < until) {
-        if (t.request(DeviceRequest::Connect).ok) return true;
+        if (t.request(DeviceRequest::Connect).ok()) return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return false;
@@ -210,25 +210,25 @@ TEST(IgtlPeers, TrackerServerStream) {
     cfg.port = port;
     cfg.toolName = "Tracker";
     IgtlTrackerClient tracker(cfg);
-    ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastError();
+    ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastProblem().message();
     std::vector<TrackerSample> got;
     int stale = 0;
     while (got.size() < 40) {
         const auto s = tracker.nextSample(5.0);
-        ASSERT_TRUE(s) << "no sample; " << tracker.lastError();
+        ASSERT_TRUE(s) << "no sample; " << tracker.lastProblem().message();
         // A stream held up by a loaded machine is reported as out of view (never as a stale
         // pose); such reports carry no pose and are not among the server's messages.
         if (s->status == ToolStatus::OutOfView) {
-            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastError();
+            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastProblem().message();
             continue;
         }
-        ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastError();
+        ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastProblem().message();
         got.push_back(*s);
     }
     // 50 fps nominal: the measured rate is in a broad band around it (never asserted on
     // timing precisely; this only shows the rate estimate is a rate).
     EXPECT_GT(tracker.measuredRateHz(), 5.0);
-    tracker.request(DeviceRequest::Disconnect);
+    (void)tracker.request(DeviceRequest::Disconnect);
     server.stop();
     const std::vector<Eigen::Matrix4d> sent = printedMatrices(server.output());
     ASSERT_GE(sent.size(), got.size());
@@ -262,22 +262,22 @@ TEST(IgtlPeers, TrackingDataServerStream) {
     cfg.startTdataStream = true;
     cfg.tdataResolutionMs = 20;
     IgtlTrackerClient tracker(cfg);
-    ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastError();
+    ASSERT_TRUE(connectWithRetry(tracker, 5.0)) << tracker.lastProblem().message();
     int stale = 0;
     for (int i = 0; i < 20; ++i) {
         const auto s = tracker.nextSample(5.0);
-        ASSERT_TRUE(s) << tracker.lastError();
+        ASSERT_TRUE(s) << tracker.lastProblem().message();
         if (s->status == ToolStatus::OutOfView) {  // stalled by machine load, as above
-            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastError();
+            ASSERT_LT(++stale, 100) << "the stream kept stalling; " << tracker.lastProblem().message();
             --i;
             continue;
         }
-        ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastError();
+        ASSERT_EQ(s->status, ToolStatus::Ok) << tracker.lastProblem().message();
         const Vector3d t = s->sensorToTracker.translation();
         EXPECT_NEAR(t.x(), t.z(), 1e-5);
         EXPECT_NEAR(std::hypot(t.x(), t.y()), 50.0, 1e-4);
     }
-    tracker.request(DeviceRequest::Disconnect);
+    (void)tracker.request(DeviceRequest::Disconnect);
     server.stop();
     EXPECT_NE(server.output().find("Received a STT_TDATA message."), std::string::npos)
         << server.output();
