@@ -3,6 +3,8 @@
 // controller never sees this interface: it works from tracker readings and its calibrations.
 // Every point and direction here is in the tracker frame unless its name says otherwise; all
 // values are noise-free and current (at the clock's present time).
+#include <optional>
+
 #include "control/calibration/Calibration.h"
 #include "control/geometry/Geometry.h"
 
@@ -35,6 +37,15 @@ public:
     // The true tool transform: needle tip and base in the sensor frame at depth 0 (the
     // tool calibration's reference; at depth d both move by d along the axis).
     virtual ToolCalibration trueTool() const = 0;
+    // The point of the undistorted world whose position the tracker reads as readingMm (the
+    // inverse of the tracker's static distortion, devices/sim/TrackerDistortion.h; the reading
+    // itself for a tracker without one). nullopt when this truth does not know the tracker's
+    // distortion: a plan given in the tracker's frame (docs/scenario-format.md, plan.frame)
+    // then has no ground truth to be measured against.
+    virtual std::optional<Vector3d> worldPointReadAs(const Vector3d& readingMm) const {
+        (void)readingMm;
+        return std::nullopt;
+    }
 };
 
 }  // namespace vrcm

@@ -47,6 +47,7 @@ struct RunOutcome {
     PivotCalibrationResult pivot;
     SpinCalibrationResult spin;
     StageProcedureResult stage;
+    ResidualCheck pivotCheck, spinCheck;  // the stage's is in `stage`
     ToolCalibration truth;
     Vector3d divot = Vector3d::Zero();
     Matrix3d trueM = Matrix3d::Identity();
@@ -62,6 +63,7 @@ RunOutcome runOnce(const Scenario& s, const std::string& kind, unsigned long lon
     if (kind == "pivot" || kind == "spin") {
         const PivotProcedureResult p = simulatePivotCalibration(world, opt);
         o.pivot = p.fit;
+        o.pivotCheck = p.residuals;
         o.divot = world.divotPointMm();
         if (!p.fit.ok) {
             o.refusal = "pivot calibration refused: " + p.fit.reason;
@@ -70,6 +72,7 @@ RunOutcome runOnce(const Scenario& s, const std::string& kind, unsigned long lon
         if (kind == "spin") {
             const SpinProcedureResult sp = simulateSpinCalibration(world, p.fit.tipInSensorMm, opt);
             o.spin = sp.fit;
+            o.spinCheck = sp.residuals;
             if (!sp.fit.ok) o.refusal = "spin calibration refused: " + sp.fit.reason;
         }
     } else {
@@ -79,15 +82,30 @@ RunOutcome runOnce(const Scenario& s, const std::string& kind, unsigned long lon
     return o;
 }
 
+// The residual check's figures, present only when it warns (residuals far above the jitter):
+// a calibration that sees nothing wrong prints exactly what it printed before the check.
+void addWarning(Json& j, const ResidualCheck& c) {
+    if (!c.warned()) return;
+    j["residual_check"] = Json{{"residual", c.residual}, {"jitter_residual", c.jitterResidual},
+                               {"ratio", c.ratio()}, {"warning", c.warning}};
+}
+
 Json resultJson(const std::string& kind, const RunOutcome& o) {
-    if (kind == "pivot")
-        return Json{{"tip_in_sensor_mm", vec(o.pivot.tipInSensorMm)},
-                    {"pivot_point_mm", vec(o.pivot.pivotPointMm)},
-                    {"mean_error_mm", o.pivot.meanErrorMm},
-                    {"rms_error_mm", o.pivot.rmsErrorMm},
-                    {"poses_used", o.pivot.posesUsed},
-                    {"outliers", o.pivot.outliers}};
-    if (kind == "spin") return Json{{"axis_in_sensor", vec(o.spin.axisInSensor)}, {"error_deg", o.spin.errorDeg}};
+    if (kind == "pivot") {
+        Json j{{"tip_in_sensor_mm", vec(o.pivot.tipInSensorMm)},
+               {"pivot_point_mm", vec(o.pivot.pivotPointMm)},
+               {"mean_error_mm", o.pivot.meanErrorMm},
+               {"rms_error_mm", o.pivot.rmsErrorMm},
+               {"poses_used", o.pivot.posesUsed},
+               {"outliers", o.pivot.outliers}};
+        addWarning(j, o.pivotCheck);
+        return j;
+    }
+    if (kind == "spin") {
+        Json j{{"axis_in_sensor", vec(o.spin.axisInSensor)}, {"error_deg", o.spin.errorDeg}};
+        addWarning(j, o.spinCheck);
+        return j;
+    }
     const StageAxisCalibrationResult& f = o.stage.fit;
     Json m = Json::array(), axes = Json::array();
     for (int r = 0; r < 3; ++r) m.push_back(Json::array({f.matrix(r, 0), f.matrix(r, 1), f.matrix(r, 2)}));
@@ -100,6 +118,13 @@ Json resultJson(const std::string& kind, const RunOutcome& o) {
                 {"condition_number", f.conditionNumber}};
 }
 
+void printCheck(const char* what, const ResidualCheck& c, const char* unit) {
+    if (c.jitterResidual <= 0.0 && c.residual <= 0.0) return;
+    std::printf("  %s residual check: RMS residual %.3f %s, the jitter alone leaves %.3f %s (ratio %.1f)\n", what,
+                c.residual, unit, c.jitterResidual, unit, c.ratio());
+    if (c.warned()) std::printf("  WARNING: %s\n", c.warning.c_str());
+}
+
 void printText(const std::string& kind, const Scenario& s, unsigned long long seed, const RunOutcome& o) {
     std::printf("%s calibration, scenario %s, seed %llu, tracker %s\n", kind.c_str(), s.name.c_str(), seed,
                 s.tracker.preset.c_str());
@@ -110,12 +135,14 @@ void printText(const std::string& kind, const Scenario& s, unsigned long long se
                     p.pivotPointMm.y(), p.pivotPointMm.z());
         std::printf("         mean error %.3f mm, RMS error %.3f mm, %d poses used, %d outliers, rotation %.1f deg\n",
                     p.meanErrorMm, p.rmsErrorMm, p.posesUsed, p.outliers, p.rotationSpanDeg);
+        printCheck("pivot", o.pivotCheck, "mm");
     }
     if (kind == "spin") {
         const SpinCalibrationResult& sp = o.spin;
         std::printf("  spin:  axis in sensor (%.5f, %.5f, %.5f) (base to tip), error %.3f deg, %d poses, spin %.1f deg\n",
                     sp.axisInSensor.x(), sp.axisInSensor.y(), sp.axisInSensor.z(), sp.errorDeg, sp.posesUsed,
                     sp.spinRangeDeg);
+        printCheck("spin", o.spinCheck, "deg");
     }
     if (kind == "stage") {
         const StageAxisCalibrationResult& f = o.stage.fit;
@@ -129,6 +156,7 @@ void printText(const std::string& kind, const Scenario& s, unsigned long long se
                     f.interAxisAnglesDeg[1], f.interAxisAnglesDeg[2]);
         std::printf("  residual RMS %.3f mm, condition number %.4f, %d stations, %d stage motions\n",
                     f.residualRmsMm, f.conditionNumber, f.stations, o.stage.motions);
+        printCheck("stage", o.stage.residuals, "mm");
     }
 }
 

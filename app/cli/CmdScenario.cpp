@@ -1,5 +1,6 @@
 // `vrcm scenario show NAME|FILE`, `vrcm scenario export NAME|FILE [--output FILE]`,
 // `vrcm scenario list`.
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -78,9 +79,23 @@ void show(const Scenario& s, const std::string& source) {
     std::printf("\nTracker: preset %s; position RMS %g mm, orientation RMS %g deg, %g Hz, latency %g ms,\n"
                 "         dropout probability %g\n",
                 t.preset.c_str(), t.positionRmsMm, t.orientationRmsDeg, t.rateHz, t.latencyMs, t.dropoutProbability);
+    if (t.jitterCorrelationS > 0)
+        std::printf("         jitter AR(1), correlation time %g s (lag-1 correlation %.3g)\n", t.jitterCorrelationS,
+                    std::exp(-1.0 / (t.rateHz * t.jitterCorrelationS)));
+    if (t.distortion)
+        std::printf("         static field: %g mm / %g deg RMS over a %g mm cube at %s mm, correlation length %g mm, "
+                    "seed %s\n",
+                    t.distortion->positionRmsMm, t.distortion->orientationRmsDeg, t.distortion->volumeSizeMm,
+                    v3(t.distortion->volumeCenterMm).c_str(), t.distortion->correlationLengthMm,
+                    t.distortion->seed ? std::to_string(*t.distortion->seed).c_str() : "the run's");
+    if (t.metal)
+        std::printf("         metal at %s mm: %g mm / %g deg at %g mm, growing as 1/r^3 (core %g mm)\n",
+                    v3(t.metal->positionMm).c_str(), t.metal->positionErrorMm, t.metal->orientationErrorDeg,
+                    t.metal->referenceDistanceMm, t.metal->coreRadiusMm);
     const Initial in = initialFigures(s);
-    std::printf("\nPlan (tracker frame): entry %s mm, target %s mm, depth %.4g mm\n", v3(s.plan.entryMm).c_str(),
-                v3(s.plan.targetMm).c_str(), in.depthMm);
+    std::printf("\nPlan (tracker frame%s): entry %s mm, target %s mm, depth %.4g mm\n",
+                s.plan.frame == PlanFrame::Tracker ? ", as the distorted tracker reads it" : "",
+                v3(s.plan.entryMm).c_str(), v3(s.plan.targetMm).c_str(), in.depthMm);
     std::printf("Initial (ground truth): angle deviation %.2f deg, target displacement %.2f mm,\n"
                 "                        tip to entry %.2f mm\n",
                 in.angleDeg, in.displacementMm, in.tipToEntryMm);

@@ -65,6 +65,7 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     for (const Matrix3d& b : B) rss += (b * u).squaredNorm();
     const double sigma2 = m > 1 ? rss / (2.0 * m - 2.0) : 0.0;
     r.axisInSensor = u;
+    r.residualRmsDeg = m > 0 ? radToDeg(std::sqrt(rss / m)) : 0.0;
     r.errorDeg = radToDeg(std::sqrt(sigma2 * (1.0 / l2 + 1.0 / l3)));
     if (r.errorDeg > opt.maxErrorDeg) {
         r.reason = "spin axis too uncertain: " + fixed(r.errorDeg, 3) + " deg (at most " + fixed(opt.maxErrorDeg, 3) +

@@ -34,6 +34,9 @@ struct SpinCalibrationResult {
     double errorDeg = 0.0;
     int posesUsed = 0;
     double spinRangeDeg = 0.0;                  // largest relative rotation among the pairs
+    // RMS over the pairs of |(R_rel - I) u| (as an angle): what the fitted axis leaves
+    // unexplained. Jitter of RMS angle s alone leaves about sqrt(4/3) s.
+    double residualRmsDeg = 0.0;
 };
 
 SpinCalibrationResult calibrateSpin(const std::vector<Pose>& sensorToTracker, const Vector3d& tipInSensorMm,

@@ -128,6 +128,12 @@ const std::vector<Entry>& sensingEntries() {
                     "final readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.timeoutS", sensing.timeoutS, "Tracker timeout", "s", 1e-3, 60,
                     "no OK sample for this long ends the run as tracker-lost"),
+        VRCM_DOUBLE("sensing.jitterCorrelationS", sensing.jitterCorrelationS, "Jitter correlation time",
+                    "s", -1, 60,
+                    "AR(1) correlation time of the jitter the standard errors allow for (0: independent "
+                    "samples; negative: the tracker model's where known)"),
+        VRCM_INT("sensing.estimateCorrelation", sensing.estimateCorrelation, "Estimate correlation", "", 0, 1,
+                 "1: also estimate the jitter's lag-1 correlation from each reading's samples"),
     };
     return all;
 }

@@ -92,6 +92,12 @@ struct SensingParameters {
     double targetStdErrDeg = 0.003;  // (0, 10] final readings end at this orientation SE
     double targetStdErrMm = 0.01;    // (0, 10] ... and this position SE
     double timeoutS = 0.5;        // (0, 60] device-clock time without an OK sample -> tracker-lost
+    // Temporally correlated jitter (control/sensing/PoseAverage.h): the standard errors, and
+    // so the early stop, use the effective sample size of AR(1) jitter with this correlation
+    // time. [-1, 60] s; 0: independent samples; negative: the tracker model's
+    // jitter_correlation_s where the devices know it (the station resolves it; 0 elsewhere).
+    double jitterCorrelationS = -1.0;
+    int estimateCorrelation = 0;  // [0, 1] 1: also estimate the correlation from each reading
 };
 
 struct RunParameters {

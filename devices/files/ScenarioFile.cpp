@@ -27,23 +27,49 @@ using Json = nlohmann::ordered_json;
 
 struct TrackerPreset {
     const char* name;
-    double positionRmsMm;
+    double positionRmsMm;       // jitter
     double orientationRmsDeg;
     double rateHz;
+    double jitterCorrelationS;  // 0: white jitter
+    // Static field (distortion); no field when both RMS values are 0.
+    double fieldPositionRmsMm;
+    double fieldOrientationRmsDeg;
+    double fieldCorrelationLengthMm;
 };
 
-// The contract's table "Tracker presets".
+// The contract's table "Tracker presets" (white noise, no field), then the -field presets of
+// docs/scenario-format.md ("Tracker error models": sources, and which figures are modelling
+// assumptions). A -field preset's distortion covers a 300 mm cube centred at the origin.
 constexpr TrackerPreset kPresets[] = {
-    {"ideal", 0.0, 0.0, 100.0},
-    {"fob-2004", 2.54, 0.5, 100.0},
-    {"aurora-6dof", 0.48, 0.30, 40.0},
-    {"polaris-vega", 0.12, 0.10, 60.0},
+    {"ideal", 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 0.0},
+    {"fob-2004", 2.54, 0.5, 100.0, 0.0, 0.0, 0.0, 0.0},
+    {"aurora-6dof", 0.48, 0.30, 40.0, 0.0, 0.0, 0.0, 0.0},
+    {"polaris-vega", 0.12, 0.10, 60.0, 0.0, 0.0, 0.0, 0.0},
+    {"fob-2004-field", 0.5, 0.1, 100.0, 0.05, 2.54, 0.5, 80.0},
+    {"aurora-6dof-field", 0.1, 0.05, 40.0, 0.05, 0.48, 0.30, 100.0},
+    {"polaris-vega-field", 0.05, 0.02, 60.0, 0.02, 0.12, 0.05, 200.0},
 };
 
 const TrackerPreset* findPreset(const std::string& name) {
     for (const auto& p : kPresets)
         if (name == p.name) return &p;
     return nullptr;
+}
+
+void applyPreset(const TrackerPreset& p, TrackerSpec& t) {
+    t.preset = p.name;
+    t.positionRmsMm = p.positionRmsMm;
+    t.orientationRmsDeg = p.orientationRmsDeg;
+    t.rateHz = p.rateHz;
+    t.jitterCorrelationS = p.jitterCorrelationS;
+    t.distortion.reset();
+    if (p.fieldPositionRmsMm > 0 || p.fieldOrientationRmsDeg > 0) {
+        DistortionSpec d;
+        d.positionRmsMm = p.fieldPositionRmsMm;
+        d.orientationRmsDeg = p.fieldOrientationRmsDeg;
+        d.correlationLengthMm = p.fieldCorrelationLengthMm;
+        t.distortion = d;
+    }
 }
 
 std::string presetList() {
@@ -291,15 +317,40 @@ void readRobot(const Reader& r, RobotSpec& s) {
     if (r.has("step_time_s")) s.stepTimeS = nonNegative(r.child("step_time_s"));
 }
 
+void readDistortion(const Reader& r, DistortionSpec& d) {
+    r.requireObject({"position_rms_mm", "orientation_rms_deg", "correlation_length_mm", "volume_center_mm",
+                     "volume_size_mm", "seed"});
+    if (r.has("position_rms_mm")) d.positionRmsMm = nonNegative(r.child("position_rms_mm"));
+    if (r.has("orientation_rms_deg")) d.orientationRmsDeg = nonNegative(r.child("orientation_rms_deg"));
+    if (r.has("correlation_length_mm")) d.correlationLengthMm = positive(r.child("correlation_length_mm"));
+    if (r.has("volume_center_mm")) d.volumeCenterMm = r.child("volume_center_mm").vec3();
+    if (r.has("volume_size_mm")) d.volumeSizeMm = positive(r.child("volume_size_mm"));
+    if (r.has("seed")) d.seed = r.child("seed").unsignedInteger();
+}
+
+void readMetal(const Reader& r, MetalSpec& m) {
+    r.requireObject({"position_mm", "reference_distance_mm", "position_error_mm", "orientation_error_deg",
+                     "orientation_axis", "core_radius_mm"});
+    if (!r.has("position_mm")) r.fail("missing required key 'position_mm'");
+    m.positionMm = r.child("position_mm").vec3();
+    if (r.has("reference_distance_mm")) m.referenceDistanceMm = positive(r.child("reference_distance_mm"));
+    if (r.has("position_error_mm")) m.positionErrorMm = nonNegative(r.child("position_error_mm"));
+    if (r.has("orientation_error_deg")) m.orientationErrorDeg = nonNegative(r.child("orientation_error_deg"));
+    if (r.has("orientation_axis")) {
+        const Vector3d a = r.child("orientation_axis").vec3();
+        if (a.norm() < 1e-9) r.child("orientation_axis").fail("zero axis");
+        m.orientationAxis = a.normalized();
+    }
+    if (r.has("core_radius_mm")) m.coreRadiusMm = positive(r.child("core_radius_mm"));
+}
+
 void readTracker(const Reader& r, TrackerSpec& t) {
     r.requireObject({"preset", "position_rms_mm", "orientation_rms_deg", "rate_hz", "latency_ms",
-                     "dropout_probability"});
+                     "dropout_probability", "jitter_correlation_s", "distortion", "metal"});
     if (r.has("preset")) t.preset = r.child("preset").string();
     const TrackerPreset* p = findPreset(t.preset);
     if (!p) r.child("preset").fail("unknown preset '" + t.preset + "' (known: " + presetList() + ")");
-    t.positionRmsMm = p->positionRmsMm;
-    t.orientationRmsDeg = p->orientationRmsDeg;
-    t.rateHz = p->rateHz;
+    applyPreset(*p, t);
     if (r.has("position_rms_mm")) t.positionRmsMm = nonNegative(r.child("position_rms_mm"));
     if (r.has("orientation_rms_deg")) t.orientationRmsDeg = nonNegative(r.child("orientation_rms_deg"));
     if (r.has("rate_hz")) t.rateHz = positive(r.child("rate_hz"));
@@ -310,10 +361,31 @@ void readTracker(const Reader& r, TrackerSpec& t) {
         if (!(t.dropoutProbability >= 0 && t.dropoutProbability <= 1))
             d.fail("must be within [0, 1], got " + significant(t.dropoutProbability, 10));
     }
+    if (r.has("jitter_correlation_s")) t.jitterCorrelationS = nonNegative(r.child("jitter_correlation_s"));
+    if (r.has("distortion")) {
+        // Keys given override the preset's field (or the defaults when the preset has none).
+        DistortionSpec d = t.distortion.value_or(DistortionSpec{});
+        readDistortion(r.child("distortion"), d);
+        t.distortion = d;
+    }
+    if (r.has("metal")) {
+        MetalSpec m;
+        readMetal(r.child("metal"), m);
+        t.metal = m;
+    }
 }
 
 void readPlan(const Reader& r, PlanSpec& p) {
-    r.requireObject({"entry_mm", "target_mm"});
+    r.requireObject({"entry_mm", "target_mm", "frame"});
+    if (r.has("frame")) {
+        const std::string f = r.child("frame").string();
+        if (f == "world")
+            p.frame = PlanFrame::World;
+        else if (f == "tracker")
+            p.frame = PlanFrame::Tracker;
+        else
+            r.child("frame").fail("expected \"world\" or \"tracker\", got '" + f + "'");
+    }
     if (!r.has("entry_mm")) r.fail("missing required key 'entry_mm'");
     if (!r.has("target_mm")) r.fail("missing required key 'target_mm'");
     p.entryMm = r.child("entry_mm").vec3();
@@ -432,6 +504,8 @@ std::string resourceDir() {
 
 }  // namespace
 
+const char* toString(PlanFrame f) { return f == PlanFrame::Tracker ? "tracker" : "world"; }
+
 Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
     Json j;
     try {
@@ -530,7 +604,28 @@ std::string scenarioToJson(const Scenario& s) {
                         {"rate_hz", s.tracker.rateHz},
                         {"latency_ms", s.tracker.latencyMs},
                         {"dropout_probability", s.tracker.dropoutProbability}};
+    // The error-model extensions are written only when they are in use, so a scenario of
+    // today's presets exports (and hashes) exactly as before they existed.
+    if (s.tracker.jitterCorrelationS > 0) j["tracker"]["jitter_correlation_s"] = s.tracker.jitterCorrelationS;
+    if (const std::optional<DistortionSpec>& d = s.tracker.distortion) {
+        Json dj{{"position_rms_mm", d->positionRmsMm},
+                {"orientation_rms_deg", d->orientationRmsDeg},
+                {"correlation_length_mm", d->correlationLengthMm},
+                {"volume_center_mm", vecJson(d->volumeCenterMm)},
+                {"volume_size_mm", d->volumeSizeMm}};
+        if (d->seed) dj["seed"] = *d->seed;
+        j["tracker"]["distortion"] = dj;
+    }
+    if (const std::optional<MetalSpec>& m = s.tracker.metal) {
+        j["tracker"]["metal"] = Json{{"position_mm", vecJson(m->positionMm)},
+                                     {"reference_distance_mm", m->referenceDistanceMm},
+                                     {"position_error_mm", m->positionErrorMm},
+                                     {"orientation_error_deg", m->orientationErrorDeg},
+                                     {"orientation_axis", vecJson(m->orientationAxis)},
+                                     {"core_radius_mm", m->coreRadiusMm}};
+    }
     j["plan"] = Json{{"entry_mm", vecJson(s.plan.entryMm)}, {"target_mm", vecJson(s.plan.targetMm)}};
+    if (s.plan.frame != PlanFrame::World) j["plan"]["frame"] = toString(s.plan.frame);
     std::string out;
     prettyPrint(j, 0, out);
     return out + "\n";
@@ -546,6 +641,20 @@ std::vector<std::string> builtinScenarioNames() {
     }
     std::sort(names.begin(), names.end());
     return names;
+}
+
+std::vector<std::string> trackerPresetNames() {
+    std::vector<std::string> names;
+    for (const auto& p : kPresets) names.push_back(p.name);
+    return names;
+}
+
+TrackerSpec trackerPreset(const std::string& name) {
+    const TrackerPreset* p = findPreset(name);
+    if (!p) throw Failure(ErrorKind::BadInput, "unknown tracker preset '" + name + "' (known: " + presetList() + ")");
+    TrackerSpec t;
+    applyPreset(*p, t);
+    return t;
 }
 
 std::string scenarioHash(const std::string& scenarioJson) {

@@ -23,4 +23,10 @@ std::string scenarioHash(const std::string& scenarioJson);
 // Names of the built-in scenarios.
 std::vector<std::string> builtinScenarioNames();
 
+// The tracker presets (docs/scenario-format.md): their names in table order, and the tracker
+// model a preset sets (latency and dropouts at their defaults, no metal). An unknown name is a
+// BadInput Failure listing the known ones.
+std::vector<std::string> trackerPresetNames();
+TrackerSpec trackerPreset(const std::string& name);
+
 }  // namespace vrcm

@@ -1,6 +1,10 @@
 #include "devices/session/CalibrationProcedures.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "control/core/Text.h"
+#include "control/sensing/PoseAverage.h"
 
 namespace vrcm {
 
@@ -142,27 +146,115 @@ StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit) {
 
 // ---- the station's calibrations ----------------------------------------------------------
 
+namespace {
+
+// Judges a residual against the jitter's: a warning when it is far above it (and above a floor
+// that numerical noise of a noise-free tracker never reaches).
+ResidualCheck judge(double residual, double jitterResidual, double warnRatio, double floor, const char* what,
+                    const char* unit, const char* cause) {
+    ResidualCheck c;
+    c.residual = residual;
+    c.jitterResidual = jitterResidual;
+    c.warningRatio = warnRatio;
+    if (residual > floor && residual > warnRatio * jitterResidual) {
+        const std::string times = jitterResidual > 0.0 ? fixed(residual / jitterResidual, 1) + " times" : "far above";
+        c.warning = std::string(what) + " residual " + fixed(residual, 3) + " " + unit + " is " + times +
+                    " what the tracker's jitter leaves (" + fixed(jitterResidual, 3) + " " + unit + "): " + cause;
+    }
+    return c;
+}
+
+constexpr const char* kFieldCause =
+    "its error depends on where the sensor is (field distortion), which averaging does not remove";
+
+double lag1(const TrackerSpec& m) {
+    return m.jitterCorrelationS > 0 ? ar1Correlation(1.0 / m.rateHz, m.jitterCorrelationS) : 0.0;
+}
+
+}  // namespace
+
+double residualWarningRatio(int independentComponents) {
+    if (independentComponents <= 0) return kDistortionWarningRatio;
+    return std::max(kDistortionWarningRatio, 1.0 + 4.0 / std::sqrt(2.0 * independentComponents));
+}
+
+ResidualCheck pivotResidualCheck(const PivotCalibrationResult& f, const TrackerSpec& m) {
+    const double sp = m.positionRmsMm, sr = degToRad(m.orientationRmsDeg);
+    const double n3 = 3.0 * f.posesUsed;
+    const double dof = n3 > 6.0 ? (n3 - 6.0) / n3 : 1.0;
+    const double expected = std::sqrt((sp * sp + (2.0 / 3.0) * sr * sr * f.tipInSensorMm.squaredNorm()) * dof);
+    // Consecutive poses share AR(1) jitter: their 3n components are worth 3 n_eff.
+    const double neff = ar1EffectiveSamples(f.posesUsed, lag1(m));
+    const double ratio = residualWarningRatio(static_cast<int>(3.0 * neff));
+    return judge(f.rmsErrorMm, expected, ratio, 0.02, "pivot", "mm", kFieldCause);
+}
+
+ResidualCheck spinResidualCheck(const SpinCalibrationResult& f, const TrackerSpec& m) {
+    const double pairs = 0.5 * f.posesUsed;
+    const double dof = pairs > 1.0 ? (2.0 * pairs - 2.0) / (2.0 * pairs) : 1.0;
+    const double expected = std::sqrt(4.0 / 3.0 * dof) * m.orientationRmsDeg;
+    // Each pair's residual has 2 components; consecutive pairs share AR(1) jitter.
+    const double neff = ar1EffectiveSamples(static_cast<int>(pairs), lag1(m));
+    const double ratio = residualWarningRatio(static_cast<int>(2.0 * neff));
+    return judge(f.residualRmsDeg, expected, ratio, 0.005, "spin", "deg", kFieldCause);
+}
+
+ResidualCheck stageResidualCheck(const StageAxisCalibrationResult& f, int samplesPerStation, const TrackerSpec& m) {
+    const double neff = ar1EffectiveSamples(std::max(samplesPerStation, 1), lag1(m));
+    const double j3 = 3.0 * f.stations;
+    const double dof = j3 > 12.0 ? (j3 - 12.0) / j3 : 1.0;
+    const double expected = m.positionRmsMm * std::sqrt(dof / neff);
+    // Reported, never warned: the stage's open-loop execution errors (the steppers encode
+    // nothing) raise its residual as a field does, so a large ratio alone does not say which.
+    ResidualCheck c;
+    c.residual = f.residualRmsMm;
+    c.jitterResidual = expected;
+    return c;
+}
+
+std::vector<std::string> CalibrationRun::warnings() const {
+    std::vector<std::string> w;
+    for (const ResidualCheck* c : {&pivot.residuals, &spin.residuals, &stage.residuals})
+        if (c->warned()) w.push_back(c->warning);
+    return w;
+}
+
+double totalPositionRmsMm(const TrackerSpec& t) {
+    const double f = t.distortion ? t.distortion->positionRmsMm : 0.0;
+    return std::sqrt(t.positionRmsMm * t.positionRmsMm + f * f);
+}
+
+double totalOrientationRmsDeg(const TrackerSpec& t) {
+    const double f = t.distortion ? t.distortion->orientationRmsDeg : 0.0;
+    return std::sqrt(t.orientationRmsDeg * t.orientationRmsDeg + f * f);
+}
+
 PivotProcedureResult pivotCalibration(Tracker& tracker, HandHeldMotion* hand, const CalibrationOptions& o,
                                       const TrackerSpec* model) {
     PivotCalibrationOptions fit = o.pivot;
     if (o.autoThresholds && model)
-        fit.maxRmsErrorMm = pivotRmsThresholdMm(model->positionRmsMm, model->orientationRmsDeg);
+        fit.maxRmsErrorMm = pivotRmsThresholdMm(totalPositionRmsMm(*model), totalOrientationRmsDeg(*model));
     if (hand) hand->beginHandHeldPivot(o.pivotMotion);
     PivotProcedureResult r = runPivotCalibration(tracker, o.pivotPoses, fit);
     if (hand) hand->endHandHeld();
+    if (model && r.fit.posesUsed > 0) r.residuals = pivotResidualCheck(r.fit, *model);
     return r;
 }
 
 SpinProcedureResult spinCalibration(Tracker& tracker, HandHeldMotion* hand, const Vector3d& tipInSensorMm,
-                                    const CalibrationOptions& o) {
+                                    const CalibrationOptions& o, const TrackerSpec* model) {
     if (hand) hand->beginHandHeldSpin(o.spinMotion);
     SpinProcedureResult r = runSpinCalibration(tracker, tipInSensorMm, o.spinPoses, o.spin);
     if (hand) hand->endHandHeld();
+    if (model && r.fit.ok) r.residuals = spinResidualCheck(r.fit, *model);
     return r;
 }
 
-StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o) {
-    return runStageAxisCalibration(tracker, robot, o.stage);
+StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o,
+                                      const TrackerSpec* model) {
+    StageProcedureResult r = runStageAxisCalibration(tracker, robot, o.stage);
+    if (model && r.fit.ok) r.residuals = stageResidualCheck(r.fit, o.stage.samplesPerStation, *model);
+    return r;
 }
 
 CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* hand, const CalibrationOptions& o,
@@ -176,9 +268,9 @@ CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* h
     };
     run.pivot = pivotCalibration(tracker, hand, o, model);
     if (!run.pivot.fit.ok) return done("pivot calibration refused: " + run.pivot.fit.reason);
-    run.spin = spinCalibration(tracker, hand, run.pivot.fit.tipInSensorMm, o);
+    run.spin = spinCalibration(tracker, hand, run.pivot.fit.tipInSensorMm, o, model);
     if (!run.spin.fit.ok) return done("spin calibration refused: " + run.spin.fit.reason);
-    run.stage = stageCalibration(tracker, robot, o);
+    run.stage = stageCalibration(tracker, robot, o, model);
     if (!run.stage.fit.ok) return done("stage calibration refused: " + run.stage.fit.reason);
     run.calibration.tool =
         makeToolCalibration(run.pivot.fit.tipInSensorMm, run.spin.fit.axisInSensor, o.nominalNeedleLengthMm);

@@ -28,6 +28,31 @@
 
 namespace vrcm {
 
+// What a calibration's residuals say about the tracker: the fit's RMS residual beside what the
+// tracker's jitter alone would leave, from its model (docs/scenario-format.md, "Calibrations
+// under distortion"). Residuals well above the jitter (ratio > kDistortionWarningRatio) mean an
+// error that is the same at the same place and that averaging cannot remove: a static field
+// distortion; the pivot's and spin's warnings say so (the stage's ratio is only reported: its
+// open-loop execution errors look the same). Without a tracker model the jitter is unknown and
+// nothing is judged.
+struct ResidualCheck {
+    double residual = 0.0;        // the fit's RMS residual: mm (pivot, stage) or deg (spin)
+    double jitterResidual = 0.0;  // what the model's jitter alone leaves; 0: unknown
+    double warningRatio = 0.0;    // the ratio above which it warns (0: it never warns)
+    std::string warning;          // empty: nothing seen
+    double ratio() const { return jitterResidual > 0.0 ? residual / jitterResidual : 0.0; }
+    bool warned() const { return !warning.empty(); }
+};
+// With jitter alone the ratio is 1 to within the RMS's statistical spread, about
+// 1 / sqrt(2 k) for k independent residual components (a pivot's 200 white poses: 3n - 6 = 594,
+// 3 %; AR(1) jitter of rho 0.82 makes them worth about 10 times fewer). It warns above
+// residualWarningRatio(k) = max(kDistortionWarningRatio, 1 + 4 / sqrt(2 k)): four standard
+// deviations, and never below 1.3. A field raises the ratio only by what the fit cannot absorb
+// (its constant and linear parts over the ~30 deg the tool is pivoted become a shifted pivot
+// point and tip; fob-2004-field: 1.4-1.7).
+constexpr double kDistortionWarningRatio = 1.3;
+double residualWarningRatio(int independentComponents);
+
 struct PoseCollection {
     Status status;                 // Refused: why fewer poses than asked were collected
     std::vector<Pose> poses;       // sensorToTracker of OK samples, in arrival order
@@ -50,6 +75,7 @@ PoseCollection collectPoses(Tracker& tracker, int count, const PoseCollectionOpt
 struct PivotProcedureResult {
     PivotCalibrationResult fit;
     int samplesSkipped = 0;
+    ResidualCheck residuals;  // filled by pivotCalibration() when the tracker's model is known
 };
 PivotProcedureResult runPivotCalibration(Tracker& tracker, int poses,
                                          const PivotCalibrationOptions& fitOptions = {},
@@ -60,6 +86,7 @@ PivotProcedureResult runPivotCalibration(Tracker& tracker, int poses,
 struct SpinProcedureResult {
     SpinCalibrationResult fit;
     int samplesSkipped = 0;
+    ResidualCheck residuals;  // filled by spinCalibration() when the tracker's model is known
 };
 SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSensorMm, int poses,
                                        const SpinCalibrationOptions& fitOptions = {},
@@ -87,6 +114,7 @@ struct StageProcedureResult {
     int motions = 0;              // stage motions commanded (accepted or refused)
     bool returnedToStart = false;  // the commanded offset is back to zero
     int samplesSkipped = 0;
+    ResidualCheck residuals;  // filled by stageCalibration() when the tracker's model is known
 };
 StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot,
                                              const StageProcedureOptions& options = {});
@@ -110,6 +138,25 @@ struct CalibrationOptions {
     double nominalNeedleLengthMm = kNominalNeedleLengthMm;
 };
 
+// A tracker model's total accuracy, what a data sheet states: sqrt(jitter^2 + field^2) of
+// position and orientation (the jitter alone without a static field). The pivot acceptance
+// threshold (pivotRmsThresholdMm of control/calibration/PivotCalibration.h) is taken from these.
+double totalPositionRmsMm(const TrackerSpec& tracker);
+double totalOrientationRmsDeg(const TrackerSpec& tracker);
+
+// The residual checks from a tracker model's jitter (position_rms_mm, orientation_rms_deg,
+// jitter_correlation_s at rate_hz):
+//   pivot: E residual^2 = (sigma_p^2 + (2/3) sigma_r^2 |tip|^2) (3n - 6) / (3n)
+//   spin:  E residual^2 = (4/3) sigma_r^2 (2m - 2) / (2m)      (m pairs, angles)
+//   stage: E residual^2 = sigma_p^2 / n_eff(samples, rho) (3J - 12) / (3J)   (J stations,
+//          n_eff as in control/sensing/PoseAverage.h: correlated samples average less)
+// Pivot and spin warn above kDistortionWarningRatio times that; the stage only reports its
+// ratio: its open-loop execution errors raise the residual as a field does.
+ResidualCheck pivotResidualCheck(const PivotCalibrationResult& fit, const TrackerSpec& model);
+ResidualCheck spinResidualCheck(const SpinCalibrationResult& fit, const TrackerSpec& model);
+ResidualCheck stageResidualCheck(const StageAxisCalibrationResult& fit, int samplesPerStation,
+                                 const TrackerSpec& model);
+
 // The calibration results the controller uses.
 struct CalibrationSet {
     ToolCalibration tool;
@@ -118,13 +165,14 @@ struct CalibrationSet {
 
 // Each calibration alone. `hand` (may be null: a person does it) plays the pivot and spin
 // motions and puts the tool back after them; `model` (may be null) is the tracker's nominal
-// accuracy for the pivot threshold. The tracker must be Connected or Enabled; the stage step
-// needs the robot Enabled.
+// accuracy, for the pivot threshold and the residual checks. The tracker must be Connected or
+// Enabled; the stage step needs the robot Enabled.
 PivotProcedureResult pivotCalibration(Tracker& tracker, HandHeldMotion* hand, const CalibrationOptions& o = {},
                                       const TrackerSpec* model = nullptr);
 SpinProcedureResult spinCalibration(Tracker& tracker, HandHeldMotion* hand, const Vector3d& tipInSensorMm,
-                                    const CalibrationOptions& o = {});
-StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o = {});
+                                    const CalibrationOptions& o = {}, const TrackerSpec* model = nullptr);
+StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o = {},
+                                      const TrackerSpec* model = nullptr);
 
 // Pivot, spin and stage in that order, stopping at the first refusal.
 struct CalibrationRun {
@@ -135,6 +183,8 @@ struct CalibrationRun {
     CalibrationSet calibration;    // meaningful when ok()
     double simTimeS = 0.0;         // clock time the calibrations took (0 without a clock)
     bool ok() const { return status.ok(); }
+    // The residual checks' warnings, pivot, spin, stage (empty: none, or no model).
+    std::vector<std::string> warnings() const;
 };
 CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* hand,
                                const CalibrationOptions& o = {}, const TrackerSpec* model = nullptr,

@@ -1,5 +1,7 @@
 #include "devices/session/RunSession.h"
 
+#include "control/sensing/PoseAverage.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,38 +31,6 @@ namespace {
 
 enum StopKind : int { kNoStop = 0, kUserStop = 1, kEmergency = 2 };
 
-// Running mean of poses: translation by Welford, rotation in the tangent space of the first
-// sample (rotation vectors of R0^T R_i), which is exact to first order for tracker noise.
-struct PoseAverager {
-    int n = 0;
-    Matrix3d R0 = Matrix3d::Identity();
-    Vector3d meanT = Vector3d::Zero(), m2T = Vector3d::Zero();
-    Vector3d meanV = Vector3d::Zero(), m2V = Vector3d::Zero();
-
-    void add(const Pose& p) {
-        if (n == 0) R0 = p.linear();
-        const Eigen::AngleAxisd aa(R0.transpose() * p.linear());
-        const Vector3d v = aa.angle() * aa.axis();
-        ++n;
-        const Vector3d dT = p.translation() - meanT;
-        meanT += dT / n;
-        m2T += dT.cwiseProduct(p.translation() - meanT);
-        const Vector3d dV = v - meanV;
-        meanV += dV / n;
-        m2V += dV.cwiseProduct(v - meanV);
-    }
-    double positionStdErr() const { return n > 1 ? std::sqrt(m2T.sum() / (n - 1) / n) : 0.0; }
-    double rotationStdErrDeg() const {
-        return n > 1 ? radToDeg(std::sqrt(m2V.sum() / (n - 1) / n)) : 0.0;
-    }
-    Pose mean() const {
-        Pose p = Pose::Identity();
-        const double a = meanV.norm();
-        p.linear() = a > 0.0 ? Matrix3d(R0 * Eigen::AngleAxisd(a, meanV / a).toRotationMatrix()) : R0;
-        p.translation() = meanT;
-        return p;
-    }
-};
 
 }  // namespace
 
@@ -68,6 +38,7 @@ struct RunSession::Impl {
     Tracker& tracker;
     Robot& robot;
     Plan plan;
+    Plan truthPlan;  // the plan in the undistorted world: what the metrics measure against
     RunParameters params;
     const GroundTruth* truth;
     const Clock* clock;
@@ -90,7 +61,7 @@ struct RunSession::Impl {
 
     Impl(Tracker& t, Robot& r, const Plan& p, const RunParameters& prm, const GroundTruth* g,
          const Clock* c)
-        : tracker(t), robot(r), plan(p), params(prm), truth(g), clock(c) {}
+        : tracker(t), robot(r), plan(p), truthPlan(p), params(prm), truth(g), clock(c) {}
 
     double now() const { return clock ? clock->nowS() : deviceTime; }
 
@@ -104,14 +75,20 @@ struct RunSession::Impl {
 
     void snapEntry() {
         snapped = true;
-        if (truth) result.finalEntryErrorMm = (truth->tipInTracker() - plan.entryMm).norm();
+        if (truth) result.finalEntryErrorMm = (truth->tipInTracker() - truthPlan.entryMm).norm();
     }
 
     TrackerReading read(const WorkflowRequest& q) {
         TrackerReading r;
-        PoseAverager avg;
+        // Correlated jitter: the standard errors (and so the early stop) use the effective
+        // sample size (control/sensing/PoseAverage.h); a negative correlation time (the
+        // parameter's "from the tracker model", resolved by the station) counts as none.
+        SampleCorrelation corr;
+        corr.correlationTimeS = std::max(0.0, params.sensing.jitterCorrelationS);
+        corr.estimate = params.sensing.estimateCorrelation != 0;
+        PoseAverage avg(corr);
         double lastOk = now();
-        while (avg.n < q.samples) {
+        while (avg.count() < q.samples) {
             if (stop.load() != kNoStop) break;
             const double remaining = q.timeoutS - (now() - lastOk);
             if (remaining <= 0.0) break;
@@ -121,24 +98,24 @@ struct RunSession::Impl {
             if (!clock) deviceTime = std::max(deviceTime, s->acquiredAtS);
             if (s->status != ToolStatus::Ok || s->acquiredAtS <= freshAfter) continue;
             if (!s->sensorToTracker.matrix().allFinite()) continue;
-            avg.add(s->sensorToTracker);
+            avg.add(s->sensorToTracker, s->acquiredAtS);
             lastOk = now();
-            if (avg.n >= std::max(2, q.minSamples) && avg.positionStdErr() <= q.targetStdErrMm &&
+            if (avg.count() >= std::max(2, q.minSamples) && avg.positionStdErrMm() <= q.targetStdErrMm &&
                 avg.rotationStdErrDeg() <= q.targetStdErrDeg)
                 break;
         }
         // Partial averages are not used: a reading that could not collect its samples within
         // the timeout means the tool is not reliably visible.
-        if (avg.n == 0 || (avg.n < q.samples && !(avg.n >= std::max(2, q.minSamples) &&
-                                                  avg.positionStdErr() <= q.targetStdErrMm &&
+        if (avg.count() == 0 || (avg.count() < q.samples && !(avg.count() >= std::max(2, q.minSamples) &&
+                                                  avg.positionStdErrMm() <= q.targetStdErrMm &&
                                                   avg.rotationStdErrDeg() <= q.targetStdErrDeg))) {
             r.ok = false;
             return r;
         }
         r.ok = true;
         r.sensorToTracker = avg.mean();
-        r.samplesUsed = avg.n;
-        r.positionStdErrMm = avg.positionStdErr();
+        r.samplesUsed = avg.count();
+        r.positionStdErrMm = avg.positionStdErrMm();
         r.rotationStdErrDeg = avg.rotationStdErrDeg();
         return r;
     }
@@ -162,8 +139,8 @@ struct RunSession::Impl {
         e.haveTruth = true;
         e.trueTipMm = truth->tipInTracker();
         e.trueDirection = truth->axisInTracker();
-        e.trueAngleErrorDeg = angleErrorDeg(e.trueDirection, plan);
-        e.trueTipToEntryMm = (e.trueTipMm - plan.entryMm).norm();
+        e.trueAngleErrorDeg = angleErrorDeg(e.trueDirection, truthPlan);
+        e.trueTipToEntryMm = (e.trueTipMm - truthPlan.entryMm).norm();
     }
 
     StepEvent makeEvent(const std::string& action) {
@@ -209,16 +186,18 @@ struct RunSession::Impl {
         result.simTimeS = now() - t0;
         result.computeTimeMs = computeS * 1e3;
         if (truth) {
-            result.finalAngleErrorDeg = angleErrorDeg(truth->axisInTracker(), plan);
-            result.finalTargetDisplacementMm = (truth->tipInTracker() - plan.targetMm).norm();
+            result.finalAngleErrorDeg = angleErrorDeg(truth->axisInTracker(), truthPlan);
+            result.finalTargetDisplacementMm = (truth->tipInTracker() - truthPlan.targetMm).norm();
         }
     }
 };
 
 RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
                        const StageCalibration& stage, const RunParameters& params,
-                       const GroundTruth* truth, const Clock* clock, std::string scenarioName)
+                       const GroundTruth* truth, const Clock* clock, std::string scenarioName,
+                       std::optional<Plan> truthPlan)
     : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
+    if (truthPlan) d_->truthPlan = *truthPlan;
     try {
         d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);
     } catch (const std::invalid_argument& e) {  // control/'s refusal of the plan or parameters
@@ -233,8 +212,8 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
     r.haveTruth = truth != nullptr;
     if (truth) {
         const Vector3d u0 = truth->axisInTracker();
-        r.initialAngleErrorDeg = angleErrorDeg(u0, plan);
-        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, plan);
+        r.initialAngleErrorDeg = angleErrorDeg(u0, d_->truthPlan);
+        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, d_->truthPlan);
     }
     d_->t0 = d_->now();
     d_->last = d_->makeEvent("start");

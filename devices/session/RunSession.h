@@ -18,6 +18,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "control/calibration/Calibration.h"
@@ -43,11 +44,14 @@ class RunSession {
 public:
     // All references must outlive the session. `truth` and `clock` may be null (real devices).
     // `clock` gives simulated time; without it time is taken from device timestamps.
+    // `truthPlan`: the plan's entry and target in the undistorted world, which the
+    // ground-truth metrics measure against (absent: the plan itself; they differ for a plan
+    // digitised through a distorted tracker, docs/scenario-format.md, plan.frame).
     // Throws a BadInput Failure (message naming the field) for an unusable plan or parameters.
     RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
                const StageCalibration& stage, const RunParameters& params,
                const GroundTruth* truth = nullptr, const Clock* clock = nullptr,
-               std::string scenarioName = {});
+               std::string scenarioName = {}, std::optional<Plan> truthPlan = std::nullopt);
     ~RunSession();
     RunSession(const RunSession&) = delete;
     RunSession& operator=(const RunSession&) = delete;

@@ -46,6 +46,7 @@ StationSetup StationSetup::forScenario(const Scenario& scenario, const RunParame
     StationSetup s;
     s.plan.entryMm = scenario.plan.entryMm;
     s.plan.targetMm = scenario.plan.targetMm;
+    s.planFrame = scenario.plan.frame;
     s.params = params;
     s.scenarioName = scenario.name;
     return s;
@@ -60,7 +61,21 @@ Error lacking(const DeviceSet& devices, const std::string& what, const std::stri
 
 // The result of a run that never started because a calibration refused its data: the
 // metrics of the untouched needle when the devices know the truth.
-RunResult calibrationRefusedResult(const StationSetup& setup, const std::string& reason, const GroundTruth* truth) {
+// The plan's points in the undistorted world, for the metrics (the plan itself in the World
+// frame); nullopt when the plan is in the tracker's frame and the truth cannot map it.
+std::optional<Plan> truthPlanOf(const StationSetup& setup, const GroundTruth* truth) {
+    if (setup.planFrame == PlanFrame::World || !truth) return setup.plan;
+    const std::optional<Vector3d> entry = truth->worldPointReadAs(setup.plan.entryMm);
+    const std::optional<Vector3d> target = truth->worldPointReadAs(setup.plan.targetMm);
+    if (!entry || !target) return std::nullopt;
+    Plan p;
+    p.entryMm = *entry;
+    p.targetMm = *target;
+    return p;
+}
+
+RunResult calibrationRefusedResult(const StationSetup& setup, const Plan& plan, const std::string& reason,
+                                   const GroundTruth* truth) {
     RunResult r;
     r.scenario = setup.scenarioName;
     r.workflow = setup.params.workflow;
@@ -69,7 +84,6 @@ RunResult calibrationRefusedResult(const StationSetup& setup, const std::string&
     r.status = RunStatus::CalibrationFailed;
     r.message = reason;
     if (truth) {
-        const Plan& plan = setup.plan;
         const Vector3d axis = truth->axisInTracker();
         const Vector3d tip = truth->tipInTracker();
         r.haveTruth = true;
@@ -162,16 +176,30 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
     Result<CalibrationReport> cal = calibrate(devices, setup.calibration, setup.calibrationOptions, &tracker, &robot);
     if (!cal) return cal.error();
     if (Status s = devices.connectTracker(); !s) return s;
+    const std::optional<Plan> truthPlan = truthPlanOf(setup, devices.truth());
+    if (!truthPlan) {
+        return lacking(devices, "a plan in the tracker's frame (plan.frame \"tracker\") is measured against the "
+                                "world points the distorted tracker reads as it",
+                       "cannot compute: give the plan in the world frame");
+    }
     PreparedRun run;
     run.calibration_ = std::move(cal).value();
     if (!run.calibration_.ok()) {
-        run.refused_ = calibrationRefusedResult(setup, run.calibration_.status.message(), devices.truth());
+        run.refused_ =
+            calibrationRefusedResult(setup, *truthPlan, run.calibration_.status.message(), devices.truth());
         return run;
     }
     const CalibrationSet& c = run.calibration_.calibration;
+    RunParameters params = setup.params;
+    if (params.sensing.jitterCorrelationS < 0) {
+        // "From the tracker model": the simulator's jitter_correlation_s; none known elsewhere.
+        const TrackerSpec* model = devices.trackerModel();
+        params.sensing.jitterCorrelationS = model ? model->jitterCorrelationS : 0.0;
+    }
     try {
-        run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, setup.params,
-                                                    devices.truth(), devices.clock(), setup.scenarioName);
+        run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, params,
+                                                    devices.truth(), devices.clock(), setup.scenarioName,
+                                                    *truthPlan);
     } catch (const Failure& f) {
         return f.error();
     }

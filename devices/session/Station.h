@@ -41,6 +41,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "control/core/Error.h"
 #include "control/workflow/RunTypes.h"
@@ -78,6 +79,11 @@ struct CalibrationReport {
     // file: what the file held, provenance included.
     std::optional<CalibrationFile> file;
     bool ok() const { return status.ok(); }
+    // The residual checks' warnings (simulate through our devices; none otherwise): residuals
+    // far above the tracker's jitter, the sign of a static field distortion.
+    std::vector<std::string> warnings() const {
+        return procedures ? procedures->warnings() : std::vector<std::string>{};
+    }
 };
 
 // The calibrations of a source, on their own (prepareRun calls it). What it needs is
@@ -92,6 +98,10 @@ Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource&
 
 struct StationSetup {
     Plan plan;
+    // The frame the plan's coordinates are true in (docs/scenario-format.md, plan.frame):
+    // Tracker, the metrics measure against the world points the tracker reads as the plan
+    // (GroundTruth::worldPointReadAs; a truth that does not know them is refused, BadInput).
+    PlanFrame planFrame = PlanFrame::World;
     RunParameters params;
     CalibrationSource calibration;
     CalibrationOptions calibrationOptions;
@@ -110,7 +120,7 @@ struct StationSetup {
     Tracker* tracker = nullptr;
     Robot* robot = nullptr;
 
-    // The plan and name of a scenario, with these parameters.
+    // The plan (and its frame) and name of a scenario, with these parameters.
     static StationSetup forScenario(const Scenario& scenario, const RunParameters& params);
 };
 

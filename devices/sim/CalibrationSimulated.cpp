@@ -8,11 +8,11 @@ PivotProcedureResult simulatePivotCalibration(SimulatedWorld& world, const Calib
 
 SpinProcedureResult simulateSpinCalibration(SimulatedWorld& world, const Vector3d& tipInSensorMm,
                                             const CalibrationOptions& o) {
-    return spinCalibration(world.tracker(), &world, tipInSensorMm, o);
+    return spinCalibration(world.tracker(), &world, tipInSensorMm, o, &world.scenario().tracker);
 }
 
 StageProcedureResult simulateStageCalibration(SimulatedWorld& world, const CalibrationOptions& o) {
-    return stageCalibration(world.tracker(), world.robot(), o);
+    return stageCalibration(world.tracker(), world.robot(), o, &world.scenario().tracker);
 }
 
 CalibrationRun runSimulatedCalibrations(SimulatedWorld& world, const CalibrationOptions& o) {

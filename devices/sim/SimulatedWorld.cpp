@@ -100,7 +100,12 @@ SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned 
       noiseRng_(makeStream(seed_, 1)),
       dropoutRng_(makeStream(seed_, 2)),
       executionRng_(makeStream(seed_, 3)),
-      handRng_(makeStream(seed_, 4)) {
+      handRng_(makeStream(seed_, 4)),
+      distortion_(scenario.tracker,
+                  scenario.tracker.distortion ? makeStream(scenario.tracker.distortion->seed.value_or(seed_), 5)
+                                              : std::mt19937_64()) {
+    if (scenario.tracker.jitterCorrelationS > 0)
+        jitterRho_ = std::exp(-1.0 / (scenario.tracker.rateHz * scenario.tracker.jitterCorrelationS));
     Epoch e;
     e.tS = 0.0;
     e.joints = simStartJoints(scenario_.robot);
@@ -232,6 +237,10 @@ ToolCalibration SimulatedWorld::trueTool() const {
     return t;
 }
 
+std::optional<Vector3d> SimulatedWorld::worldPointReadAs(const Vector3d& readingMm) const {
+    return distortion_.worldPointReadAs(readingMm);
+}
+
 // ---- tracker -----------------------------------------------------------------------------
 
 std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
@@ -264,6 +273,19 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
         Vector3d hw;
         for (int a = 0; a < 3; ++a) hw[a] = handNormal_(handRng_);
         const double hu = handUniform_(handRng_);
+        if (jitterRho_ > 0.0) {
+            // AR(1): e_0 = w_0, e_j = rho e_{j-1} + sqrt(1 - rho^2) w_j (unit variance).
+            if (j == 0) {
+                jitterT_ = nt;
+                jitterR_ = nr;
+            } else {
+                const double innovation = std::sqrt(1.0 - jitterRho_ * jitterRho_);
+                jitterT_ = jitterRho_ * jitterT_ + innovation * nt;
+                jitterR_ = jitterRho_ * jitterR_ + innovation * nr;
+            }
+            nt = jitterT_;
+            nr = jitterR_;
+        }
         if (j != k) continue;
         const Epoch& e = epochAt(tAcquired);
 
@@ -291,6 +313,7 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
             sample.sensorToTracker = Pose::Identity();
         } else {
             sample.status = ToolStatus::Ok;
+            if (distortion_.active()) truth = distortion_.apply(truth);
             sample.sensorToTracker =
                 makePose(truth.linear() * expRotation(sigmaR * nr), truth.translation() + sigmaT * nt);
         }

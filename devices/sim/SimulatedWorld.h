@@ -21,11 +21,21 @@
 // the present, advancing the clock to that delivery time. A dropped sample is reported as
 // OUT_OF_VIEW with no pose.
 //
+// Tracker errors: the reported pose is the true pose seen through the tracker's static
+// distortion (field and metal, devices/sim/TrackerDistortion.h; none by default), then the
+// jitter: (R_d Exp(sigma_r e_r), t_d + sigma_t e_t). The jitter e = (e_t, e_r) is white, e_k
+// = w_k, or with tracker.jitter_correlation_s = tau > 0 first-order autoregressive per sample
+// index, e_0 = w_0, e_k = rho e_{k-1} + sqrt(1 - rho^2) w_k, rho = exp(-1 / (rate_hz tau)):
+// unit variance, lag-1 correlation rho, from the same white draws w_k.
+//
 // Randomness: one seed drives everything through separate std::mt19937_64 streams (tracker
-// noise, dropouts, execution errors, hand-held motions). Every sample index draws the same
+// noise, dropouts, execution errors, hand-held motions; the distortion field's coefficients,
+// drawn once from the field seed, when there is a field). Every sample index draws the same
 // numbers (1 dropout, 6 noise, 4 hand-motion) whether it is returned or skipped, so sample k's
-// noise depends only on the seed and k; the same scenario, seed and sequence of calls give
-// bit-identical results.
+// noise depends only on the seed and k (and, with AR(1) jitter, on the draws before it); the
+// error-model extensions draw nothing per sample, so with them off every stream is exactly
+// as before they existed. The same scenario, seed and sequence of calls give bit-identical
+// results.
 //
 // Threads: one controlling thread drives the devices; stop(), lifecycle requests, clock reads
 // and GroundTruth reads are safe from any other thread.
@@ -43,6 +53,7 @@
 #include "devices/HandHeldMotion.h"
 #include "devices/Robot.h"
 #include "devices/files/Scenario.h"
+#include "devices/sim/TrackerDistortion.h"
 #include "devices/Tracker.h"
 
 namespace vrcm {
@@ -138,6 +149,9 @@ public:
     JointValues joints() const override;
     Matrix3d stageMatrix() const override;
     ToolCalibration trueTool() const override;
+    std::optional<Vector3d> worldPointReadAs(const Vector3d& readingMm) const override;
+    // The tracker's static distortion (inactive without a field or metal).
+    const TrackerDistortion& distortion() const { return distortion_; }
 
 private:
     friend class SimulatedTracker;
@@ -179,6 +193,10 @@ private:
     std::normal_distribution<double> handNormal_{0.0, 1.0};
     std::uniform_real_distribution<double> dropoutUniform_{0.0, 1.0};
     std::uniform_real_distribution<double> handUniform_{0.0, 1.0};
+
+    TrackerDistortion distortion_;
+    double jitterRho_ = 0.0;                       // AR(1) coefficient; 0: white jitter
+    Vector3d jitterT_ = Vector3d::Zero(), jitterR_ = Vector3d::Zero();  // AR(1) state
 
     long long nextDraw_ = 0;       // index of the next sample whose random numbers are drawn
     long long lastReturned_ = -1;  // index of the last sample returned

@@ -120,6 +120,9 @@ Vector3d Simulation::axisInTracker() const { return world()->axisInTracker(); }
 JointValues Simulation::joints() const { return world()->joints(); }
 Matrix3d Simulation::stageMatrix() const { return world()->stageMatrix(); }
 ToolCalibration Simulation::trueTool() const { return world()->trueTool(); }
+std::optional<Vector3d> Simulation::worldPointReadAs(const Vector3d& readingMm) const {
+    return world()->worldPointReadAs(readingMm);
+}
 double Simulation::nowS() const { return world()->clock().nowS(); }
 void Simulation::beginHandHeldPivot(const HandHeldPivotMotion& m) { world()->beginHandHeldPivot(m); }
 void Simulation::beginHandHeldSpin(const HandHeldSpinMotion& m) { world()->beginHandHeldSpin(m); }

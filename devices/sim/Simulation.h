@@ -55,6 +55,7 @@ public:
     JointValues joints() const override;
     Matrix3d stageMatrix() const override;
     ToolCalibration trueTool() const override;
+    std::optional<Vector3d> worldPointReadAs(const Vector3d& readingMm) const override;
     // Clock (the present world's simulated time)
     double nowS() const override;
     // HandHeldMotion (the present world's simulated person)

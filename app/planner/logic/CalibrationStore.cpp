@@ -70,9 +70,17 @@ std::string refusalHtml(const std::string& reason) {
     return "<span style='color:#c02020'><b>Refused:</b> " + htmlEscaped(reason) + "</span>";
 }
 
+namespace {
+// The residual check's warning (residuals far above the tracker's jitter), if it gave one.
+std::string residualWarningHtml(const ResidualCheck& c) {
+    if (!c.warned()) return {};
+    return "<br><span style='color:#b06000'><b>Warning:</b> " + htmlEscaped(c.warning) + "</span>";
+}
+}  // namespace
+
 std::string pivotReportHtml(const PivotProcedureResult& r, const GroundTruth* truth) {
     const PivotCalibrationResult& f = r.fit;
-    if (!f.ok) return refusalHtml(f.reason);
+    if (!f.ok) return refusalHtml(f.reason) + residualWarningHtml(r.residuals);
     std::string s = "tip in sensor <b>" + vec(f.tipInSensorMm) + " mm</b><br>pivot point " + vec(f.pivotPointMm) +
                     " mm<br>RMS error <b>" + fixed(f.rmsErrorMm, 2) + " mm</b> (mean " + fixed(f.meanErrorMm, 2) +
                     ") · " + std::to_string(f.posesUsed) + " poses, " + std::to_string(f.outliers) +
@@ -80,7 +88,7 @@ std::string pivotReportHtml(const PivotProcedureResult& r, const GroundTruth* tr
     if (truth)
         s += truthLine("tip " + vec(truth->trueTool().tipInSensorMm) + " mm, error <b>" +
                        fixed((f.tipInSensorMm - truth->trueTool().tipInSensorMm).norm(), 2) + " mm</b>");
-    return s;
+    return s + residualWarningHtml(r.residuals);
 }
 
 std::string spinReportHtml(const SpinProcedureResult& r, const GroundTruth* truth) {
@@ -91,7 +99,7 @@ std::string spinReportHtml(const SpinProcedureResult& r, const GroundTruth* trut
     if (truth)
         s += truthLine("axis " + vec(truth->trueTool().axisInSensor(), 4) + ", error <b>" +
                        fixed(angleBetweenDeg(f.axisInSensor, truth->trueTool().axisInSensor()), 3) + "°</b>");
-    return s;
+    return s + residualWarningHtml(r.residuals);
 }
 
 namespace {
@@ -118,7 +126,7 @@ std::string stageReportHtml(const StageProcedureResult& r, const GroundTruth* tr
     s += "angles between axes " + fixed(f.interAxisAnglesDeg[0], 1) + "° / " + fixed(f.interAxisAnglesDeg[1], 1) +
          "° / " + fixed(f.interAxisAnglesDeg[2], 1) + "°<br>residual RMS <b>" + fixed(f.residualRmsMm, 2) +
          " mm</b> · condition " + fixed(f.conditionNumber, 2) + " · " + std::to_string(f.stations) + " stations";
-    return s + stageTruth(f.matrix, truth);
+    return s + stageTruth(f.matrix, truth) + residualWarningHtml(r.residuals);
 }
 
 std::string acceptedToolHtml(const CalibrationStore& s) {
