@@ -2,6 +2,10 @@
 // the published ones: mean +- standard deviation over N seeded trials per cell.
 //   vrcm table1 [--strategy S] [--trials N] [--seed N] [--csv FILE] [--threads N]
 //               [--heuristic H] [--calibration C] [--param KEY=VALUE]
+//               [--tracker-preset NAME] [--plan-frame tracker|world]
+// With --tracker-preset the sets run with that tracker model (docs/scenario-format.md) and a
+// magnitude check follows the table: each workflow's mean figures against the article's
+// range, within a factor of 2.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -10,6 +14,7 @@
 
 #include "app/cli/Options.h"
 #include "devices/files/AtomicFile.h"
+#include "devices/files/ScenarioFile.h"
 #include "control/core/Text.h"
 #include "control/workflow/WorkflowPhases.h"
 #include "devices/studies/Study.h"
@@ -38,7 +43,8 @@ int cmdTable1(const Args& args) {
     CalibrationMode calibration = CalibrationMode::Simulate;
     long trials = 20, threads = 0;
     unsigned long long seed = 1;
-    std::string csv;
+    std::string csv, presetName, planFrameName;
+    Table1Variant variant;
     try {
         std::optional<unsigned long long> firstSeed;
         Options o("table1", "Usage: vrcm table1 [options]",
@@ -55,7 +61,31 @@ int cmdTable1(const Args& args) {
         o.seed("--seed", "N", "first seed (default 1)", firstSeed);
         o.text("--csv", "FILE", "CSV output (default table1-STRATEGY.csv in the current folder)", csv).nonEmpty();
         o.integer("--threads", "N", "worker threads (default: all cores)", threads, 1, 1024);
+        std::string presets;
+        for (const std::string& n : trackerPresetNames()) presets += (presets.empty() ? "" : " | ") + n;
+        const std::string presetHelp =
+            "run the sets with this tracker preset instead of their fob-2004:\n" + presets +
+            "\n(the -field presets add a static distortion field and correlated jitter)";
+        o.custom("--tracker-preset", "NAME", presetHelp.c_str(), [&](const std::string& v) {
+            try {
+                variant.tracker = trackerPreset(v);
+            } catch (const Failure& f) {
+                badArgs("--tracker-preset: " + f.error().message);
+            }
+            presetName = v;
+        });
+        o.custom("--plan-frame", "F",
+                 "tracker: the plan digitised through the same tracker (the article's; default\n"
+                 "with --tracker-preset) | world: the plan in the undistorted world",
+                 [&](const std::string& v) {
+                     if (v != "tracker" && v != "world") badArgs("--plan-frame: '" + v + "' is not tracker or world");
+                     planFrameName = v;
+                 });
         if (!o.parse(args)) return 0;
+        if (!planFrameName.empty())
+            variant.planFrame = planFrameName == "tracker" ? PlanFrame::Tracker : PlanFrame::World;
+        else if (variant.tracker)
+            variant.planFrame = PlanFrame::Tracker;
         if (firstSeed) seed = *firstSeed;
         RunParameters check = params;
         check.workflow = WorkflowKind::Hybrid;
@@ -65,12 +95,13 @@ int cmdTable1(const Args& args) {
         std::fprintf(stderr, "vrcm table1: %s\n", e.what());
         return 2;
     }
-    if (csv.empty()) csv = std::string("table1-") + toString(params.strategy) + ".csv";
+    if (csv.empty())
+        csv = std::string("table1-") + toString(params.strategy) + (presetName.empty() ? "" : "-" + presetName) + ".csv";
 
     std::vector<Table1Cell> cells;
     try {
         cells = runTable1(params, calibration, static_cast<int>(trials), seed, static_cast<int>(threads),
-                          [](int d, int t) { printProgress("table1", d, t); });
+                          [](int d, int t) { printProgress("table1", d, t); }, variant);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "\nvrcm table1: %s\n", e.what());
         return 2;
@@ -171,9 +202,25 @@ int cmdTable1(const Args& args) {
         for (int i = 0; i < 6; ++i) wc[i] = std::max(wc[i], r.cells[i].size());
     }
     std::printf("Table I (Boctor et al. 2004) beside ours: strategy %s, heuristic %s, calibration %s,\n"
-                "%ld trials per cell (seeds %llu..%llu), mean +- sd; article: FOB tracker, fixed-step search\n\n",
+                "%ld trials per cell (seeds %llu..%llu), mean +- sd; article: FOB tracker, fixed-step search\n",
                 toString(params.strategy), toString(params.heuristic), toString(calibration), trials, seed,
                 seed + static_cast<unsigned long long>(trials) - 1);
+    if (variant.tracker || variant.planFrame) {
+        const Scenario set1 = variant.apply(loadScenario("table1-set1"));
+        const TrackerSpec& t = set1.tracker;
+        std::string model = "ours: tracker " + t.preset + ", jitter " + significant(t.positionRmsMm, 3) + " mm / " +
+                            significant(t.orientationRmsDeg, 3) + " deg RMS";
+        model += t.jitterCorrelationS > 0 ? ", AR(1) " + significant(t.jitterCorrelationS, 3) + " s" : " (white)";
+        if (t.distortion)
+            model += "; static field " + significant(t.distortion->positionRmsMm, 3) + " mm / " +
+                     significant(t.distortion->orientationRmsDeg, 3) + " deg RMS over " +
+                     significant(t.distortion->volumeSizeMm, 3) + " mm, correlation length " +
+                     significant(t.distortion->correlationLengthMm, 3) + " mm (a new field every seed)";
+        std::printf("%s;\nplan %s\n", model.c_str(),
+                    set1.plan.frame == PlanFrame::Tracker ? "digitised through the same tracker (plan.frame tracker)"
+                                                          : "in the undistorted world (plan.frame world)");
+    }
+    std::printf("\n");
     std::printf("%-*s", static_cast<int>(w0), "");
     const char* sets[3] = {"Set I", "Set II", "Set III"};
     for (int s = 0; s < 3; ++s)
@@ -188,6 +235,54 @@ int cmdTable1(const Args& args) {
                             static_cast<int>(wc[2 * s + 1]), r.cells[2 * s + 1].c_str());
         }
         std::printf("\n");
+    }
+    if (variant.tracker) {
+        // Magnitude: each workflow's mean over its sets against the article's range, factor 2.
+        std::printf("\nMagnitude check (mean over trials, each set; article's range over its sets; within a factor of 2):\n");
+        double best = 1e300;
+        WorkflowKind bestW = WorkflowKind::Hybrid;
+        for (WorkflowKind w : allWorkflows()) {
+            const ArticleRange ar = articleRange(w);
+            bool angleOk = true, dispOk = true;
+            std::string angles, disps;
+            double angleSum = 0.0;
+            for (int set = 1; set <= 3; ++set) {
+                const MonteCarloResult& m = cell(set, w).ours;
+                angles += (set > 1 ? " / " : "") + format("%.2f", m.angleErrorDeg.mean);
+                disps += (set > 1 ? " / " : "") + format("%.2f", m.targetDisplacementMm.mean);
+                angleOk = angleOk && withinFactor(m.angleErrorDeg.mean, ar.angleMinDeg, ar.angleMaxDeg, 2.0);
+                dispOk = dispOk && withinFactor(m.targetDisplacementMm.mean, ar.displacementMinMm, ar.displacementMaxMm, 2.0);
+                angleSum += m.angleErrorDeg.mean;
+            }
+            if (angleSum < best) {
+                best = angleSum;
+                bestW = w;
+            }
+            std::printf("  %-12s angle %s deg (article %.1f-%.1f): %s; target %s mm (article %.2f-%.2f): %s\n",
+                        workflowTitle(w), angles.c_str(), ar.angleMinDeg, ar.angleMaxDeg, angleOk ? "within" : "OUTSIDE",
+                        disps.c_str(), ar.displacementMinMm, ar.displacementMaxMm, dispOk ? "within" : "OUTSIDE");
+        }
+        std::printf("  most accurate (smallest mean angle error over the sets): %s%s\n", workflowTitle(bestW),
+                    bestW == WorkflowKind::Hybrid ? " (as in the article)" : " (the article: Hybrid)");
+        // Trial i of every cell uses the same seed, so the same field and jitter draws: the
+        // workflows compare best paired, trial by trial (runs ok in both).
+        for (WorkflowKind w : allWorkflows()) {
+            if (w == bestW) continue;
+            std::vector<double> d;
+            for (int set = 1; set <= 3; ++set) {
+                const std::vector<RunResult>& a = cell(set, w).ours.runs;
+                const std::vector<RunResult>& b = cell(set, bestW).ours.runs;
+                for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+                    if (a[i].status == RunStatus::Ok && b[i].status == RunStatus::Ok)
+                        d.push_back(a[i].finalAngleErrorDeg - b[i].finalAngleErrorDeg);
+            }
+            if (d.size() < 2) continue;
+            const Statistic st = summarize(d);
+            const double se = st.sd / std::sqrt(static_cast<double>(d.size()));
+            std::printf("  %s minus %s, paired over %zu trials: %+.3f +- %.3f deg (mean +- standard error)%s\n",
+                        workflowTitle(w), workflowTitle(bestW), d.size(), st.mean, se,
+                        std::abs(st.mean) < 2.0 * se ? ": not resolved" : "");
+        }
     }
     std::printf("\nCSV: %s%s\n", csv.c_str(),
                 notOk ? (" (" + std::to_string(notOk) + " runs did not end ok; statistics are over ok runs)").c_str() : "");

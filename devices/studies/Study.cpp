@@ -74,8 +74,6 @@ Statistic summarize(std::vector<double> v) {
     return s;
 }
 
-namespace {
-
 void fillStatistics(MonteCarloResult& m) {
     std::vector<double> a, e, t, r, tr, st, ct;
     m.ok = 0;
@@ -98,6 +96,8 @@ void fillStatistics(MonteCarloResult& m) {
     m.simTimeS = summarize(st);
     m.computeTimeMs = summarize(ct);
 }
+
+namespace {
 
 template <class Job>
 void parallelFor(int n, int threads, const Job& job) {
@@ -182,14 +182,38 @@ ArticleFigures articleTable1(int set, WorkflowKind w) {
     return f;
 }
 
+Scenario Table1Variant::apply(Scenario s) const {
+    if (tracker) s.tracker = *tracker;
+    if (planFrame) s.plan.frame = *planFrame;
+    return s;
+}
+
+ArticleRange articleRange(WorkflowKind w) {
+    ArticleRange r;
+    r.angleMinDeg = r.displacementMinMm = 1e300;
+    r.angleMaxDeg = r.displacementMaxMm = -1e300;
+    for (int set = 1; set <= 3; ++set) {
+        const ArticleFigures f = articleTable1(set, w);
+        r.angleMinDeg = std::min(r.angleMinDeg, f.angleErrorDeg);
+        r.angleMaxDeg = std::max(r.angleMaxDeg, f.angleErrorDeg);
+        r.displacementMinMm = std::min(r.displacementMinMm, f.targetDisplacementMm);
+        r.displacementMaxMm = std::max(r.displacementMaxMm, f.targetDisplacementMm);
+    }
+    return r;
+}
+
+bool withinFactor(double x, double min, double max, double factor) {
+    return x >= min / factor && x <= max * factor;
+}
+
 std::vector<Table1Cell> runTable1(const RunParameters& params, CalibrationMode calibration,
                                   int trials, unsigned long long baseSeed, int threads,
-                                  const std::function<void(int, int)>& progress) {
+                                  const std::function<void(int, int)>& progress, const Table1Variant& variant) {
     std::vector<Table1Cell> cells;
     const int total = 3 * static_cast<int>(allWorkflows().size()) * trials;
     int done = 0;
     for (int set = 1; set <= 3; ++set) {
-        const Scenario sc = loadScenario("table1-set" + std::to_string(set));
+        const Scenario sc = variant.apply(loadScenario("table1-set" + std::to_string(set)));
         for (WorkflowKind w : allWorkflows()) {
             RunParameters p = params;
             p.workflow = w;

@@ -54,6 +54,8 @@ struct MonteCarloResult {
     double wallTimeS = 0.0;
     int threads = 1;
 };
+// The statistics of m.runs (over the runs with status ok), m.ok included.
+void fillStatistics(MonteCarloResult& m);
 // `threads` <= 0: std::thread::hardware_concurrency(). progress(done, total) is called from
 // worker threads (serialised) as trials finish. Statistics are over the runs with status ok.
 MonteCarloResult runMonteCarlo(const Scenario& scenario, const RunParameters& params,
@@ -82,9 +84,29 @@ struct Table1Cell {
     MonteCarloResult ours;
     Statistic coarseRotation, fineRotation, initialAngleDeg, initialDisplacementMm;
 };
+// What a Table I study changes in the article's sets as stored: another tracker (e.g. a
+// preset's, `vrcm table1 --tracker-preset`) and the frame the plan is true in.
+struct Table1Variant {
+    std::optional<TrackerSpec> tracker;
+    std::optional<PlanFrame> planFrame;
+    // The set's scenario with the variant applied.
+    Scenario apply(Scenario s) const;
+};
+
 // The three sets (scenarios table1-set1..3) x the three workflows, N seeded trials each.
 std::vector<Table1Cell> runTable1(const RunParameters& params, CalibrationMode calibration,
                                   int trials, unsigned long long baseSeed, int threads,
-                                  const std::function<void(int, int)>& progress = {});
+                                  const std::function<void(int, int)>& progress = {},
+                                  const Table1Variant& variant = {});
+
+// The article's range of a workflow's angle error (deg) and target displacement (mm) over
+// its three sets, and whether a figure is within a factor `factor` of it:
+// range.min / factor <= x <= range.max * factor.
+struct ArticleRange {
+    double angleMinDeg = 0.0, angleMaxDeg = 0.0;
+    double displacementMinMm = 0.0, displacementMaxMm = 0.0;
+};
+ArticleRange articleRange(WorkflowKind workflow);
+bool withinFactor(double x, double min, double max, double factor);
 
 }  // namespace vrcm
