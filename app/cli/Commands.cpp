@@ -16,6 +16,7 @@ int cmdMontecarlo(const Args& args);
 int cmdPropagate(const Args& args);
 int cmdPhantom(const Args& args);
 int cmdRegister(const Args& args);
+int cmdDistortion(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -29,6 +30,7 @@ const std::vector<Command>& commands() {
         {"propagate", "error propagation of the heuristics at a pose", cmdPropagate},
         {"phantom", "write the CT phantom (NRRD, NIfTI, DICOM, markups, ImageToTracker)", cmdPhantom},
         {"register", "fiducial registration image to tracker (FRE, residuals, TRE)", cmdRegister},
+        {"distortion", "accuracy against the tracker's field distortion (CSV, plots)", cmdDistortion},
     };
     return all;
 }
