@@ -36,6 +36,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets Charts Test)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # Debian's VTK 9.1 names MPI::MPI_C in its link interface without needing it.
 if(NOT TARGET MPI::MPI_C)

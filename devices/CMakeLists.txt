@@ -13,7 +13,7 @@ add_library(vrcm_devices STATIC ${VRCM_DEVICES_SOURCES})
 target_include_directories(vrcm_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vrcm_devices
   PUBLIC vrcm_control
-  PRIVATE nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads vrcm_warnings)
+  PRIVATE nlohmann_json::nlohmann_json vrcm::OpenIGTLink Threads::Threads ZLIB::ZLIB vrcm_warnings)
 target_compile_definitions(vrcm_devices PRIVATE VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}")
 
 file(GLOB_RECURSE VRCM_IGTL_SERVER_SOURCES CONFIGURE_DEPENDS

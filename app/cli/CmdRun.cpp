@@ -1,33 +1,28 @@
 // `vrcm run`: one needle placement (../shared/contract.md, "The command line").
 //   vrcm run --scenario FILE [--workflow W] [--strategy S] [--heuristic H]
 //            [--calibration simulate|ideal|FILE] [--seed N] [--param KEY=VALUE ...] [--json]
-//            [--tracker URL] [--robot URL] [--slicer-link [HOST:]PORT]
+//            [--tracker URL] [--robot URL] [--slicer-link [HOST:]PORT] [--record FILE]
 // The devices come from the device factory (devices/DeviceFactory.h), the run from the
 // station builder (devices/session/Station.h), as in the planner. With --json stdout is
 // exactly one JSON object with the contract's fields. Exit codes: 0 ok, 1 a run that stopped
-// (any other status), 2 bad input (one message on stderr, nothing on stdout).
-#include <cmath>
+// (any other status), 2 bad input (one message on stderr, nothing on stdout). --record FILE writes
+// the session log (devices/session/SessionLog.h, docs/session-log.md): FILE.recording while the
+// run goes on, renamed to FILE when it is over; nothing when the run never started.
 #include <cstdio>
 #include <optional>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
+#include "app/Version.h"
 #include "app/cli/Options.h"
 #include "devices/DeviceFactory.h"
 #include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/session/SessionLog.h"
 #include "devices/session/Station.h"
 #include "devices/slicer/SlicerLink.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
-
-namespace {
-
-double finiteOr0(double v) { return std::isfinite(v) ? v : 0.0; }
-
-}  // namespace
 
 int cmdRun(const Args& args) {
     std::string scenarioArg;
@@ -36,7 +31,7 @@ int cmdRun(const Args& args) {
     CalibrationSource calibration = CalibrationSource::simulate();
     std::optional<unsigned long long> seed;
     bool json = false;
-    std::string trackerUrl = "sim", robotUrl = "sim", slicerLink;
+    std::string trackerUrl = "sim", robotUrl = "sim", slicerLink, record;
     Scenario scenario;
     try {
         Options o("run", "Usage: vrcm run --scenario NAME|FILE [options]",
@@ -70,6 +65,11 @@ int cmdRun(const Args& args) {
                      slicerLinkConfig(v);  // refuse a malformed [HOST:]PORT now
                      slicerLink = v;
                  });
+        o.text("--record", "FILE",
+               "write the session log (JSON Lines; FILE.gz compressed): replay,\n"
+               "export-sequence and report read it (docs/session-log.md)",
+               record)
+            .nonEmpty();
         o.footer("Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.");
         if (!o.parse(args)) return 0;
         const std::string bad = validate(params);
@@ -81,6 +81,7 @@ int cmdRun(const Args& args) {
     }
 
     StationRun run;
+    std::unique_ptr<SessionRecorder> recorder;
     try {
         std::unique_ptr<SlicerLink> link;
         std::function<void(const StepEvent&)> onEvent;
@@ -100,31 +101,25 @@ int cmdRun(const Args& args) {
         setup.seed = seed;
         setup.requireScenario = &scenario;  // a served simulator must serve this very scenario
         setup.requireTruth = true;          // the metrics are the simulator's ground truth
+        if (!record.empty()) {
+            SessionLogContext context;
+            context.program = "vrcm run";
+            context.version = VRCM_VERSION;
+            context.scenario = scenario;
+            recorder = SessionRecorder::open(record, context).value();
+            setup.observers.push_back(recorder.get());
+        }
         run = runStation(*devices, setup, onEvent).value();
         devices->disconnect();
+        if (recorder) recorder->commit().orThrow();
     } catch (const std::exception& e) {  // unusable parameters, devices, files or Slicer port
+        if (recorder) recorder->abandon();
         std::fprintf(stderr, "vrcm run: %s\n", e.what());
         return 2;
     }
     const RunResult& r = run.result;
     if (json) {
-        nlohmann::ordered_json j;
-        j["scenario"] = scenario.name;
-        j["workflow"] = toString(r.workflow);
-        j["strategy"] = toString(r.strategy);
-        j["status"] = toString(r.status);
-        j["converged"] = r.converged;
-        j["initial"] = {{"angle_error_deg", finiteOr0(r.initialAngleErrorDeg)},
-                        {"target_displacement_mm", finiteOr0(r.initialTargetDisplacementMm)}};
-        j["steps"] = {{"rotation", r.steps.rotation},
-                      {"translation", r.steps.translation},
-                      {"insertion", r.steps.insertion}};
-        j["final"] = {{"angle_error_deg", finiteOr0(r.finalAngleErrorDeg)},
-                      {"entry_error_mm", finiteOr0(r.finalEntryErrorMm)},
-                      {"target_displacement_mm", finiteOr0(r.finalTargetDisplacementMm)}};
-        j["sim_time_s"] = finiteOr0(r.simTimeS);
-        j["compute_time_ms"] = finiteOr0(r.computeTimeMs);
-        std::printf("%s\n", j.dump().c_str());
+        std::printf("%s\n", runResultJson(r).c_str());
     } else {
         std::printf("scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
                     scenario.name.c_str(), toString(r.workflow), toString(r.strategy),

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace vrcm {
 
@@ -51,26 +52,50 @@ struct RunSession::Impl {
     bool snapped = false;
     WorkflowRequest request;
     double t0 = 0.0;
-    double deviceTime = 0.0;  // latest device timestamp seen (when there is no clock)
+    // Latest device timestamp seen (when there is no clock); read by operator notes from any thread.
+    std::atomic<double> deviceTime{0.0};
     // Samples acquired before the last motion completed show the pose from before it (tracker
     // latency); they are skipped.
     double freshAfter = -std::numeric_limits<double>::infinity();
     double computeS = 0.0;
     int samples = 0;
     int index = 0;
+    int decisions = 0;
+    bool resultSent = false;
+    std::vector<SessionObserver*> observers;
+    SessionStart start;
 
     Impl(Tracker& t, Robot& r, const Plan& p, const RunParameters& prm, const GroundTruth* g,
          const Clock* c)
         : tracker(t), robot(r), plan(p), truthPlan(p), params(prm), truth(g), clock(c) {}
 
-    double now() const { return clock ? clock->nowS() : deviceTime; }
+    double now() const { return clock ? clock->nowS() : deviceTime.load(); }
+
+    void seeDeviceTime(double t) {
+        if (!clock && t > deviceTime.load()) deviceTime.store(t);
+    }
 
     WorkflowRequest timedStep(const WorkflowOutcome& o) {
         const auto a = std::chrono::steady_clock::now();
         WorkflowRequest q = workflow->step(o);
-        computeS += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+        const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+        computeS += dt;
         if (!snapped && workflow->progress().alignmentEnded) snapEntry();
+        if (!observers.empty()) {
+            SessionDecision d;
+            d.number = decisions;
+            d.timeS = now();
+            d.request = q;
+            d.progress = workflow->progress();
+            d.computeMs = dt * 1e3;
+            for (SessionObserver* ob : observers) ob->onDecision(d);
+        }
+        ++decisions;
         return q;
+    }
+
+    void sample(const TrackerSample& s, SampleUse use) {
+        for (SessionObserver* ob : observers) ob->onSample(s, use);
     }
 
     void snapEntry() {
@@ -95,9 +120,20 @@ struct RunSession::Impl {
             std::optional<TrackerSample> s = tracker.nextSample(remaining);
             if (!s) break;
             ++samples;
-            if (!clock) deviceTime = std::max(deviceTime, s->acquiredAtS);
-            if (s->status != ToolStatus::Ok || s->acquiredAtS <= freshAfter) continue;
-            if (!s->sensorToTracker.matrix().allFinite()) continue;
+            seeDeviceTime(s->acquiredAtS);
+            if (s->status != ToolStatus::Ok) {
+                sample(*s, SampleUse::NotOk);
+                continue;
+            }
+            if (s->acquiredAtS <= freshAfter) {
+                sample(*s, SampleUse::Stale);
+                continue;
+            }
+            if (!s->sensorToTracker.matrix().allFinite()) {
+                sample(*s, SampleUse::NonFinite);
+                continue;
+            }
+            sample(*s, SampleUse::Used);
             avg.add(s->sensorToTracker, s->acquiredAtS);
             lastOk = now();
             if (avg.count() >= std::max(2, q.minSamples) && avg.positionStdErrMm() <= q.targetStdErrMm &&
@@ -122,16 +158,40 @@ struct RunSession::Impl {
 
     WorkflowOutcome execute(const WorkflowRequest& q) {
         MotionResult m;
+        const double sentAt = now();
         switch (q.kind) {
-            case RequestKind::ReadTracker: return WorkflowOutcome::of(read(q));
+            case RequestKind::ReadTracker: {
+                const TrackerReading r = read(q);
+                for (SessionObserver* ob : observers) ob->onReading(r, now());
+                return WorkflowOutcome::of(r);
+            }
             case RequestKind::MoveStage: m = robot.moveStage(q.dqMm); break;
             case RequestKind::Rotate: m = robot.rotate(q.dAlphaDeg, q.dBetaDeg); break;
             case RequestKind::Insert: m = robot.insert(q.dDepthMm); break;
             case RequestKind::Finished: return WorkflowOutcome::start();
         }
-        if (!clock) deviceTime = std::max(deviceTime, m.completedAtS);
+        seeDeviceTime(m.completedAtS);
         if (m.ok()) freshAfter = m.completedAtS;
+        if (!observers.empty()) {
+            SessionMotion sm;
+            sm.command = q;
+            sm.sentAtS = sentAt;
+            sm.result = m;
+            for (SessionObserver* ob : observers) ob->onMotion(sm);
+        }
         return WorkflowOutcome::of(m.outcome, m.reason);
+    }
+
+    // After each step: the step's event, and the result once the run is over.
+    void published(const StepEvent& e) {
+        if (observers.empty()) return;
+        JointValues j;
+        if (truth) j = truth->joints();
+        for (SessionObserver* ob : observers) ob->onStep(e, truth ? &j : nullptr);
+        if (finished && !resultSent) {
+            resultSent = true;
+            for (SessionObserver* ob : observers) ob->onResult(result);
+        }
     }
 
     void fillTruth(StepEvent& e) const {
@@ -212,10 +272,18 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
     r.haveTruth = truth != nullptr;
     if (truth) {
         const Vector3d u0 = truth->axisInTracker();
-        r.initialAngleErrorDeg = angleErrorDeg(u0, d_->truthPlan);
-        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, d_->truthPlan);
+        r.initialAngleErrorDeg = angleErrorDeg(u0, plan);
+        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, plan);
+        SessionStart& s = d_->start;
+        s.haveTruth = true;
+        s.initialAngleErrorDeg = r.initialAngleErrorDeg;
+        s.initialTargetDisplacementMm = r.initialTargetDisplacementMm;
+        s.tipMm = truth->tipInTracker();
+        s.direction = u0;
+        s.joints = truth->joints();
     }
     d_->t0 = d_->now();
+    d_->start.timeS = d_->t0;
     d_->last = d_->makeEvent("start");
     d_->index = 0;
 }
@@ -240,41 +308,62 @@ void RunSession::requestStop() {
     int expected = kNoStop;
     d_->stop.compare_exchange_strong(expected, kUserStop);
     d_->robot.stop();
+    noteOperator(OperatorAction::Stop);
 }
 
 void RunSession::emergencyStop() {
     d_->stop.store(kEmergency);
     d_->robot.stop();
+    noteOperator(OperatorAction::EmergencyStop);
+}
+
+void RunSession::addObserver(SessionObserver* observer) {
+    if (observer) d_->observers.push_back(observer);
+}
+
+void RunSession::noteOperator(OperatorAction action, const std::string& detail) {
+    const double t = d_->now();
+    for (SessionObserver* ob : d_->observers) ob->onOperator(action, detail, t);
+}
+
+void RunSession::publish(const std::string& type, const std::string& fieldsJson) {
+    const double t = d_->now();
+    for (SessionObserver* ob : d_->observers) ob->onEvent(type, fieldsJson, t);
 }
 
 StepEvent RunSession::step() {
     Impl& d = *d_;
     if (d.finished) return d.last;
+    if (!d.started) {
+        d.started = true;
+        for (SessionObserver* ob : d.observers) ob->onStart(d.start);
+        if (d.stop.load() == kNoStop) d.request = d.timedStep(WorkflowOutcome::start());
+    }
     if (d.stop.load() != kNoStop) {
         d.finish(RunStatus::Stopped, d.request.converged, "stopped before the next step");
         d.last = d.makeEvent("finish");
+        d.published(d.last);
         return d.last;
-    }
-    if (!d.started) {
-        d.started = true;
-        d.request = d.timedStep(WorkflowOutcome::start());
     }
     const WorkflowRequest q = d.request;
     if (q.kind == RequestKind::Finished) {
         d.finish(q.status, q.converged, q.message);
         d.last = d.makeEvent("finish");
+        d.published(d.last);
         return d.last;
     }
     const WorkflowOutcome o = d.execute(q);
     if (d.stop.load() != kNoStop) {
         d.finish(RunStatus::Stopped, false, "stopped by request");
         d.last = d.makeEvent(toString(q.kind));
+        d.published(d.last);
         return d.last;
     }
     d.request = d.timedStep(o);
     if (d.request.kind == RequestKind::Finished)
         d.finish(d.request.status, d.request.converged, d.request.message);
     d.last = d.makeEvent(toString(q.kind));
+    d.published(d.last);
     return d.last;
 }
 

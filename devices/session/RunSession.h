@@ -15,6 +15,10 @@
 //
 // Device state: the caller connects and enables the devices; the session does not change
 // their lifecycle (a robot that is not enabled refuses motions: status "not-enabled").
+//
+// Observers (devices/session/SessionObserver.h, e.g. the session-log recorder) are told every
+// sample drawn, reading formed, decision, motion, step, operator action and the result; they
+// are added before the first step and must outlive the session.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -29,6 +33,7 @@
 #include "devices/GroundTruth.h"
 #include "devices/Robot.h"
 #include "devices/Tracker.h"
+#include "devices/session/SessionObserver.h"
 
 namespace vrcm {
 
@@ -71,6 +76,16 @@ public:
     void requestStop();
     // Any thread: emergency stop (Robot::stop() immediately). Status "estop".
     void emergencyStop();
+
+    // Before the first step: one more observer (not owned; null is ignored).
+    void addObserver(SessionObserver* observer);
+    // Any thread: tells the observers what the operator did (Stop and E-STOP are noted by
+    // requestStop() and emergencyStop() themselves; pause, resume and the insertion answer
+    // come from the caller that handles them).
+    void noteOperator(OperatorAction action, const std::string& detail = {});
+    // Any thread: an extension event for the observers (SessionObserver::onEvent): `type` and
+    // one JSON object of fields, e.g. publish("safety.excursion", R"({"value_mm": 2.1})").
+    void publish(const std::string& type, const std::string& fieldsJson);
 
 private:
     struct Impl;

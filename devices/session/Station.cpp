@@ -172,9 +172,23 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
             if (Status s = sim->reset(setup.seed); !s) return s;
         }
     }
+    if (!setup.observers.empty()) {
+        SessionDevices d;
+        d.trackerUrl = devices.trackerUrl();
+        d.robotUrl = devices.robotUrl();
+        d.description = devices.description();
+        d.truth = devices.truth() != nullptr;
+        d.clock = devices.clock() != nullptr;
+        if (SimulatorControl* sim = devices.simulator()) d.simulator = sim->info();
+        for (SessionObserver* ob : setup.observers) {
+            ob->onDevices(d);
+            ob->onPlan(setup.plan, setup.params);
+        }
+    }
     if (Status s = devices.enableRobot(); !s) return s;
     Result<CalibrationReport> cal = calibrate(devices, setup.calibration, setup.calibrationOptions, &tracker, &robot);
     if (!cal) return cal.error();
+    for (SessionObserver* ob : setup.observers) ob->onCalibration(*cal);
     if (Status s = devices.connectTracker(); !s) return s;
     const std::optional<Plan> truthPlan = truthPlanOf(setup, devices.truth());
     if (!truthPlan) {
@@ -183,6 +197,7 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
                        "cannot compute: give the plan in the world frame");
     }
     PreparedRun run;
+    run.observers_ = setup.observers;
     run.calibration_ = std::move(cal).value();
     if (!run.calibration_.ok()) {
         run.refused_ =
@@ -203,11 +218,15 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
     } catch (const Failure& f) {
         return f.error();
     }
+    for (SessionObserver* ob : setup.observers) run.session_->addObserver(ob);
     return run;
 }
 
 RunResult PreparedRun::run(const std::function<void(const StepEvent&)>& onEvent) {
-    return session_ ? session_->run(onEvent) : refused_;
+    if (session_) return session_->run(onEvent);
+    for (SessionObserver* ob : observers_) ob->onResult(refused_);
+    observers_.clear();  // told once
+    return refused_;
 }
 
 void PreparedRun::requestStop() {

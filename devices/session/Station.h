@@ -35,6 +35,11 @@
 // metrics of the untouched needle when the devices offer truth). That result is built here
 // and nowhere else.
 //
+// Observers (setup.observers, devices/session/SessionObserver.h; the session-log recorder of
+// devices/session/SessionLog.h is one): prepareRun tells them the devices, the plan and
+// parameters and the calibration report, and hands them to the session, which tells them the
+// rest; a run refused at calibration tells them its result from run().
+//
 // Threads: everything here runs on the controlling thread (the CLI's, the planner's worker);
 // PreparedRun::requestStop()/emergencyStop() may be called from any thread once prepared.
 #include <functional>
@@ -50,6 +55,7 @@
 #include "devices/files/Scenario.h"
 #include "devices/session/CalibrationProcedures.h"
 #include "devices/session/RunSession.h"
+#include "devices/session/SessionObserver.h"
 
 namespace vrcm {
 
@@ -58,6 +64,7 @@ struct CalibrationSource {
     Kind kind = Kind::Simulate;
     std::string path;      // File
     CalibrationSet given;  // Given
+    CalibrationProvenance provenance;  // Given: when, how and how well, as far as the caller knows
 
     static CalibrationSource simulate() { return {}; }
     static CalibrationSource ideal();
@@ -119,6 +126,8 @@ struct StationSetup {
     // planner's monitors, its insertion gate). Null: the set's tracker and robot.
     Tracker* tracker = nullptr;
     Robot* robot = nullptr;
+    // Told what the run does (not owned; must outlive the prepared run).
+    std::vector<SessionObserver*> observers;
 
     // The plan (and its frame) and name of a scenario, with these parameters.
     static StationSetup forScenario(const Scenario& scenario, const RunParameters& params);
@@ -141,6 +150,7 @@ private:
     CalibrationReport calibration_;
     std::unique_ptr<RunSession> session_;
     RunResult refused_;
+    std::vector<SessionObserver*> observers_;
 };
 
 Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);

@@ -1,0 +1,321 @@
+// The session log (devices/session/SessionLog.h): recorded through the station builder as
+// every caller records, for every workflow and strategy, noise-free and with seeded noise, and
+// read back to what the run did; a truncated log (plain and gzip) is read up to the cut; a newer
+// major version is refused, a newer minor one read; the file appears only when the run is over.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <zlib.h>
+
+#include "devices/DeviceFactory.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/session/SessionLog.h"
+#include "devices/session/Station.h"
+
+using namespace vrcm;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tempPath(const std::string& name) { return std::string(VRCM_BINARY_DIR) + "/test-session-log-" + name; }
+
+std::string readAll(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+void writeAll(const std::string& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+}
+
+std::string joined(const std::vector<std::string>& ls) {
+    std::string s;
+    for (const std::string& l : ls) s += l + "\n";
+    return s;
+}
+
+Scenario noiseFree(Scenario s) {
+    s.tracker.preset = "ideal";
+    s.tracker.positionRmsMm = 0.0;
+    s.tracker.orientationRmsDeg = 0.0;
+    return s;
+}
+
+struct Recorded {
+    RunResult result;
+    std::string path;
+};
+
+// One run through the station builder with a recorder, as `vrcm run --record` does it.
+Recorded recordRun(const Scenario& sc, const RunParameters& p, const std::string& path, unsigned long long seed,
+                   CalibrationSource calibration = CalibrationSource::simulate(),
+                   const std::function<void(PreparedRun&, const StepEvent&)>& onEvent = {}) {
+    DeviceContext ctx;
+    ctx.scenario = sc;
+    ctx.seed = seed;
+    std::unique_ptr<DeviceSet> devices = makeDevices("sim", "sim", ctx).value();
+    SessionLogContext lc;
+    lc.program = "test";
+    lc.version = "0";
+    lc.scenario = sc;
+    std::remove(path.c_str());  // one a failed earlier run left
+    std::unique_ptr<SessionRecorder> rec = SessionRecorder::open(path, lc).value();
+    StationSetup setup = StationSetup::forScenario(sc, p);
+    setup.calibration = calibration;
+    setup.seed = seed;
+    setup.observers.push_back(rec.get());
+    PreparedRun run = prepareRun(*devices, setup).value();
+    EXPECT_TRUE(fs::exists(rec->recordingPath()));
+    EXPECT_FALSE(fs::exists(path));
+    Recorded out;
+    out.result = run.run([&](const StepEvent& e) {
+        if (onEvent) onEvent(run, e);
+    });
+    devices->disconnect();
+    EXPECT_TRUE(rec->commit()) << rec->status().message();
+    EXPECT_FALSE(fs::exists(rec->recordingPath()));
+    out.path = path;
+    return out;
+}
+
+}  // namespace
+
+TEST(SessionLog, EveryWorkflowAndStrategyIsRecordedAsItRan) {
+    const Scenario noisy = loadScenario("table1-set1");  // fob-2004: 2.54 mm, 0.5 deg RMS
+    int runs = 0;
+    for (const Scenario& sc : {noiseFree(noisy), noisy}) {
+        for (WorkflowKind w : allWorkflows()) {
+            for (const auto& s : allStrategies()) {
+                RunParameters p;
+                p.workflow = w;
+                p.strategy = s;
+                const std::string path = tempPath(std::to_string(runs++) + ".jsonl");
+                const Recorded rec = recordRun(sc, p, path, 7);
+                SCOPED_TRACE(std::string(toString(w)) + " " + toString(s) + " " + sc.tracker.preset);
+                Result<SessionLog> log = readSessionLog(path);
+                ASSERT_TRUE(log) << log.message();
+                EXPECT_FALSE(log->truncated);
+                EXPECT_EQ(log->major, kSessionLogMajor);
+                // What the log holds is what the run did.
+                ASSERT_TRUE(log->result);
+                EXPECT_EQ(log->result->status, rec.result.status);
+                EXPECT_EQ(log->result->steps.rotation, rec.result.steps.rotation);
+                EXPECT_EQ(log->result->finalAngleErrorDeg, rec.result.finalAngleErrorDeg);
+                EXPECT_EQ(static_cast<int>(log->samples.size()), rec.result.steps.samples);
+                EXPECT_EQ(static_cast<int>(log->readings.size()), rec.result.steps.readings);
+                int motions = 0;
+                for (const LoggedMotion& m : log->motions) motions += m.motion.command.kind != RequestKind::ReadTracker;
+                EXPECT_EQ(motions, rec.result.steps.rotation + rec.result.steps.translation + rec.result.steps.insertion);
+                ASSERT_TRUE(log->calibration);
+                EXPECT_TRUE(log->calibration->pivotRmsErrorMm.has_value());
+                EXPECT_FALSE(log->calibration->createdUtc.empty());
+                ASSERT_TRUE(log->scenario);
+                EXPECT_EQ(log->scenario->name, sc.name);
+                ASSERT_FALSE(log->steps.empty());
+                EXPECT_TRUE(log->steps.back().step.finished);
+                EXPECT_TRUE(log->steps.back().haveJoints);
+                std::remove(path.c_str());
+            }
+        }
+    }
+}
+
+TEST(SessionLog, ATruncatedLogIsReadUpToTheTruncation) {
+    const Scenario sc = loadScenario("table1-set1");
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    for (const std::string name : {"cut.jsonl", "cut.jsonl.gz"}) {
+        const std::string path = tempPath(name);
+        recordRun(sc, p, path, 5);
+        const SessionLog whole = readSessionLog(path).value();
+        ASSERT_GT(whole.decisions.size(), 10u);
+        std::string bytes = readAll(path);
+        if (name.size() > 3 && name.substr(name.size() - 3) == ".gz") {
+            // A crash: the compressed stream stops in the middle, without its trailer.
+            bytes.resize(bytes.size() * 2 / 3);
+            writeAll(path, bytes);
+            Result<SessionLog> cut = readSessionLog(path);
+            ASSERT_TRUE(cut) << cut.message();
+            EXPECT_TRUE(cut->truncated);
+            EXPECT_LT(cut->lines, whole.lines);
+            EXPECT_GT(cut->lines, whole.lines / 3);
+            EXPECT_FALSE(cut->result);
+        } else {
+            // Cut in the middle of a line, as a power loss leaves it.
+            const std::vector<std::string> ls = lines(bytes);
+            const std::size_t keep = ls.size() / 2;
+            std::string text;
+            for (std::size_t i = 0; i < keep; ++i) text += ls[i] + "\n";
+            text += ls[keep].substr(0, ls[keep].size() / 2);
+            writeAll(path, text);
+            Result<SessionLog> cut = readSessionLog(path);
+            ASSERT_TRUE(cut) << cut.message();
+            EXPECT_TRUE(cut->truncated);
+            EXPECT_EQ(cut->order.size(), keep);
+            EXPECT_EQ(cut->lines, static_cast<int>(keep + 1));
+            int decisions = 0;
+            for (const LoggedDecision& d : whole.decisions) decisions += d.event < static_cast<int>(keep);
+            EXPECT_EQ(static_cast<int>(cut->decisions.size()), decisions);
+            // The same cut line in the middle of the file is not a truncation but damage.
+            std::vector<std::string> damaged = ls;
+            damaged[keep] = ls[keep].substr(0, ls[keep].size() / 2);
+            writeAll(path, joined(damaged));
+            Result<SessionLog> bad = readSessionLog(path);
+            ASSERT_FALSE(bad);
+            EXPECT_EQ(bad.error().kind, ErrorKind::BadInput);
+            EXPECT_NE(bad.message().find(path + ":" + std::to_string(keep + 1) + ":"), std::string::npos) << bad.message();
+        }
+        std::remove(path.c_str());
+    }
+}
+
+TEST(SessionLog, VersionsAndForeignFiles) {
+    const Scenario sc = loadScenario("default");
+    const std::string path = tempPath("versions.jsonl");
+    recordRun(sc, RunParameters{}, path, 1, CalibrationSource::ideal());
+    std::vector<std::string> ls = lines(readAll(path));
+    nlohmann::json header = nlohmann::json::parse(ls[0]);
+    EXPECT_EQ(header["schema"], "vrcm-session-log");
+    EXPECT_EQ(header["version"], "1.0");
+
+    // A newer major version: refused, saying so.
+    header["version"] = "2.0";
+    std::vector<std::string> newer = ls;
+    newer[0] = header.dump();
+    writeAll(path, joined(newer));
+    Result<SessionLog> refused = readSessionLog(path);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.message().find("version 2.0 is newer than this vrcm reads (1.x)"), std::string::npos)
+        << refused.message();
+
+    // A newer minor version with an event type and a field this reader does not know: read.
+    header["version"] = "1.4";
+    newer[0] = header.dump();
+    nlohmann::json extra = {{"type", "safety.violation"}, {"seq", 0}, {"t", 1.5}, {"rule", "excursion"}};
+    std::vector<std::string> withExtra(newer.begin(), newer.begin() + 5);
+    extra["seq"] = 5;
+    withExtra.push_back(extra.dump());
+    for (std::size_t i = 5; i < newer.size(); ++i) {
+        nlohmann::json j = nlohmann::json::parse(newer[i]);
+        j["seq"] = i + 1;
+        j["added_in_1_4"] = true;
+        withExtra.push_back(j.dump());
+    }
+    writeAll(path, joined(withExtra));
+    Result<SessionLog> read = readSessionLog(path);
+    ASSERT_TRUE(read) << read.message();
+    EXPECT_EQ(read->minor, 4);
+    ASSERT_EQ(read->others.size(), 1u);
+    EXPECT_EQ(read->others[0].type, "safety.violation");
+    EXPECT_EQ(read->others[0].event, 5);
+
+    // Not a session log at all; a line missing.
+    writeAll(path, "{\"name\": \"table1-set1\"}\n");
+    Result<SessionLog> foreign = readSessionLog(path);
+    ASSERT_FALSE(foreign);
+    EXPECT_NE(foreign.message().find("not a session log"), std::string::npos);
+    std::vector<std::string> missing = ls;
+    missing.erase(missing.begin() + 7);
+    writeAll(path, joined(missing));
+    Result<SessionLog> gap = readSessionLog(path);
+    ASSERT_FALSE(gap);
+    EXPECT_NE(gap.message().find(":8: 'seq' is not 7"), std::string::npos) << gap.message();
+    Result<SessionLog> none = readSessionLog(tempPath("does-not-exist.jsonl"));
+    ASSERT_FALSE(none);
+    EXPECT_EQ(none.error().kind, ErrorKind::Io);
+    std::remove(path.c_str());
+}
+
+TEST(SessionLog, OperatorActionsAndExtensionEventsAreRecorded) {
+    const Scenario sc = loadScenario("table1-set1");
+    const std::string path = tempPath("operator.jsonl");
+    RunParameters p;
+    int steps = 0;
+    const Recorded rec = recordRun(sc, p, path, 2, CalibrationSource::ideal(), [&](PreparedRun& run, const StepEvent&) {
+        if (++steps == 6) {
+            run.session()->noteOperator(OperatorAction::Pause);
+            run.session()->publish("supervisor.note", R"({"value_mm": 1.25, "rule": "demo"})");
+            run.session()->noteOperator(OperatorAction::Resume);
+        }
+        if (steps == 12) run.requestStop();
+    });
+    EXPECT_EQ(rec.result.status, RunStatus::Stopped);
+    const SessionLog log = readSessionLog(path).value();
+    ASSERT_EQ(log.operators.size(), 3u);
+    EXPECT_EQ(log.operators[0].action, OperatorAction::Pause);
+    EXPECT_EQ(log.operators[1].action, OperatorAction::Resume);
+    EXPECT_EQ(log.operators[2].action, OperatorAction::Stop);
+    ASSERT_EQ(log.others.size(), 1u);
+    const nlohmann::json note = nlohmann::json::parse(log.others[0].json);
+    EXPECT_EQ(note["type"], "supervisor.note");
+    EXPECT_EQ(note["value_mm"], 1.25);
+    ASSERT_TRUE(log.result);
+    EXPECT_EQ(log.result->status, RunStatus::Stopped);
+    std::remove(path.c_str());
+}
+
+TEST(SessionLog, ARefusedCalibrationIsRecordedAndAnAbandonedLogLeavesNothing) {
+    const Scenario sc = loadScenario("table1-set2");
+    const std::string path = tempPath("refused.jsonl");
+    DeviceContext ctx;
+    ctx.scenario = sc;
+    std::unique_ptr<DeviceSet> devices = makeDevices("sim", "sim", ctx).value();
+    std::unique_ptr<SessionRecorder> rec = SessionRecorder::open(path, SessionLogContext{}).value();
+    StationSetup setup = StationSetup::forScenario(sc, RunParameters{});
+    setup.calibrationOptions.autoThresholds = false;
+    setup.calibrationOptions.pivot.maxRmsErrorMm = 1e-6;
+    setup.observers.push_back(rec.get());
+    const StationRun run = runStation(*devices, setup).value();
+    EXPECT_EQ(run.result.status, RunStatus::CalibrationFailed);
+    ASSERT_TRUE(rec->commit());
+    const SessionLog log = readSessionLog(path).value();
+    ASSERT_TRUE(log.calibration);
+    EXPECT_FALSE(log.calibration->ok);
+    EXPECT_NE(log.calibration->reason.find("pivot"), std::string::npos);
+    ASSERT_TRUE(log.result);
+    EXPECT_EQ(log.result->status, RunStatus::CalibrationFailed);
+    EXPECT_TRUE(log.decisions.empty());
+    std::remove(path.c_str());
+
+    std::unique_ptr<SessionRecorder> gone = SessionRecorder::open(path, SessionLogContext{}).value();
+    EXPECT_TRUE(fs::exists(gone->recordingPath()));
+    gone->abandon();
+    EXPECT_FALSE(fs::exists(gone->recordingPath()));
+    EXPECT_FALSE(fs::exists(path));
+    Result<std::unique_ptr<SessionRecorder>> nowhere = SessionRecorder::open("/nonexistent-dir/x.jsonl", {});
+    ASSERT_FALSE(nowhere);
+    EXPECT_EQ(nowhere.error().kind, ErrorKind::Io);
+}
+
+TEST(SessionLog, CompressedLogsHoldTheSameEvents) {
+    const Scenario sc = loadScenario("table1-set1");
+    RunParameters p;
+    recordRun(sc, p, tempPath("plain.jsonl"), 4);
+    recordRun(sc, p, tempPath("packed.jsonl.gz"), 4);
+    const SessionLog a = readSessionLog(tempPath("plain.jsonl")).value();
+    const SessionLog b = readSessionLog(tempPath("packed.jsonl.gz")).value();
+    EXPECT_FALSE(b.truncated);
+    ASSERT_EQ(a.order.size(), b.order.size());
+    ASSERT_EQ(a.readings.size(), b.readings.size());
+    for (std::size_t i = 0; i < a.readings.size(); ++i)
+        EXPECT_TRUE(a.readings[i].reading.sensorToTracker.isApprox(b.readings[i].reading.sensorToTracker, 0.0));
+    const auto size = [](const std::string& f) { return fs::file_size(tempPath(f)); };
+    EXPECT_LT(size("packed.jsonl.gz") * 2, size("plain.jsonl"));
+    std::remove(tempPath("plain.jsonl").c_str());
+    std::remove(tempPath("packed.jsonl.gz").c_str());
+}
