@@ -17,6 +17,7 @@ int cmdPropagate(const Args& args);
 int cmdPhantom(const Args& args);
 int cmdRegister(const Args& args);
 int cmdDistortion(const Args& args);
+int cmdReplay(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -31,6 +32,7 @@ const std::vector<Command>& commands() {
         {"phantom", "write the CT phantom (NRRD, NIfTI, DICOM, markups, ImageToTracker)", cmdPhantom},
         {"register", "fiducial registration image to tracker (FRE, residuals, TRE)", cmdRegister},
         {"distortion", "accuracy against the tracker's field distortion (CSV, plots)", cmdDistortion},
+        {"replay", "a session log against today's controller; what-if re-runs", cmdReplay},
     };
     return all;
 }

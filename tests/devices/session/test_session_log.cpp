@@ -1,7 +1,9 @@
-// The session log (devices/session/SessionLog.h): recorded through the station builder as
-// every caller records, for every workflow and strategy, noise-free and with seeded noise, and
-// read back to what the run did; a truncated log (plain and gzip) is read up to the cut; a newer
-// major version is refused, a newer minor one read; the file appears only when the run is over.
+// The session log (devices/session/SessionLog.h) and its replay (SessionReplay.h): recorded
+// through the station builder as every caller records, read back, and replayed decision by
+// decision against the controller for every workflow and strategy, noise-free and with seeded
+// noise; a modified log is caught at the event that was changed; a truncated log (plain and
+// gzip) is read up to the cut; a newer major version is refused, a newer minor one read; the
+// file appears only when the run is over; what-if re-runs reproduce the recorded run.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -15,6 +17,7 @@
 #include "devices/DeviceFactory.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/session/SessionLog.h"
+#include "devices/session/SessionReplay.h"
 #include "devices/session/Station.h"
 
 using namespace vrcm;
@@ -95,7 +98,7 @@ Recorded recordRun(const Scenario& sc, const RunParameters& p, const std::string
 
 }  // namespace
 
-TEST(SessionLog, EveryWorkflowAndStrategyIsRecordedAsItRan) {
+TEST(SessionLog, RecordThenReplayReproducesEveryDecisionForEveryWorkflowAndStrategy) {
     const Scenario noisy = loadScenario("table1-set1");  // fob-2004: 2.54 mm, 0.5 deg RMS
     int runs = 0;
     for (const Scenario& sc : {noiseFree(noisy), noisy}) {
@@ -129,10 +132,87 @@ TEST(SessionLog, EveryWorkflowAndStrategyIsRecordedAsItRan) {
                 ASSERT_FALSE(log->steps.empty());
                 EXPECT_TRUE(log->steps.back().step.finished);
                 EXPECT_TRUE(log->steps.back().haveJoints);
+                // Today's controller decides every recorded command the same.
+                Result<ReplayReport> rep = replayDecisions(*log);
+                ASSERT_TRUE(rep) << rep.message();
+                EXPECT_TRUE(rep->identical()) << describeRequest(rep->divergence->expected) << " vs "
+                                              << describeRequest(rep->divergence->actual) << " at event "
+                                              << rep->divergence->event;
+                EXPECT_GT(rep->decisions, 3);
+                EXPECT_EQ(rep->checked, rep->decisions);
                 std::remove(path.c_str());
             }
         }
     }
+}
+
+TEST(SessionLog, AModifiedLogIsCaughtAtTheRightEvent) {
+    const Scenario sc = loadScenario("table1-set2");
+    RunParameters p;  // hybrid, jacobian
+    const std::string path = tempPath("modified.jsonl");
+    recordRun(sc, p, path, 3);
+    const SessionLog original = readSessionLog(path).value();
+    ASSERT_TRUE(replayDecisions(original)->identical());
+    const std::vector<std::string> ls = lines(readAll(path));
+
+    // A reading from the second half moved by 0.5 mm, one the workflow translates on (a rotation
+    // follows the needle's direction, a verification reads again): the decision after it diverges.
+    const LoggedReading* moved = nullptr;
+    int nextDecision = -1;
+    for (std::size_t i = original.readings.size() / 2; i < original.readings.size() && !moved; ++i)
+        for (const LoggedDecision& d : original.decisions)
+            if (d.event > original.readings[i].event) {
+                if (d.request.kind == RequestKind::MoveStage) {
+                    moved = &original.readings[i];
+                    nextDecision = d.event;
+                }
+                break;
+            }
+    ASSERT_NE(moved, nullptr);
+    const LoggedReading& r = *moved;
+    ASSERT_GT(nextDecision, r.event);
+    {
+        std::vector<std::string> changed = ls;
+        nlohmann::json j = nlohmann::json::parse(changed[static_cast<std::size_t>(r.event)]);
+        j["pose"][3] = j["pose"][3].get<double>() + 0.5;
+        changed[static_cast<std::size_t>(r.event)] = j.dump();
+        writeAll(path, joined(changed));
+        Result<ReplayReport> rep = replayDecisions(readSessionLog(path).value());
+        ASSERT_TRUE(rep) << rep.message();
+        ASSERT_FALSE(rep->identical());
+        EXPECT_EQ(rep->divergence->event, nextDecision);
+        EXPECT_EQ(rep->divergence->phase, original.decisions[static_cast<std::size_t>(rep->divergence->decision)].phase);
+    }
+    // A recorded rotation command changed: caught at exactly that decision, with both commands.
+    const LoggedDecision* rot = nullptr;
+    for (const LoggedDecision& d : original.decisions)
+        if (d.request.kind == RequestKind::Rotate && d.number > 3) {
+            rot = &d;
+            break;
+        }
+    ASSERT_NE(rot, nullptr);
+    {
+        std::vector<std::string> changed = ls;
+        nlohmann::json j = nlohmann::json::parse(changed[static_cast<std::size_t>(rot->event)]);
+        j["request"]["d_alpha_deg"] = j["request"]["d_alpha_deg"].get<double>() + 1e-3;
+        changed[static_cast<std::size_t>(rot->event)] = j.dump();
+        writeAll(path, joined(changed));
+        Result<ReplayReport> rep = replayDecisions(readSessionLog(path).value());
+        ASSERT_TRUE(rep) << rep.message();
+        ASSERT_FALSE(rep->identical());
+        EXPECT_EQ(rep->divergence->event, rot->event);
+        EXPECT_EQ(rep->divergence->decision, rot->number);
+        EXPECT_EQ(rep->divergence->field, "d_alpha_deg");
+        EXPECT_EQ(rep->divergence->actual.dAlphaDeg, rot->request.dAlphaDeg);
+        EXPECT_EQ(rep->checked, rot->number);
+    }
+    // A tolerance larger than the change lets it pass (the comparison is relative + absolute).
+    {
+        Result<ReplayReport> rep = replayDecisions(readSessionLog(path).value(), 1e-2);
+        ASSERT_TRUE(rep);
+        EXPECT_TRUE(rep->identical());
+    }
+    std::remove(path.c_str());
 }
 
 TEST(SessionLog, ATruncatedLogIsReadUpToTheTruncation) {
@@ -154,6 +234,11 @@ TEST(SessionLog, ATruncatedLogIsReadUpToTheTruncation) {
             EXPECT_TRUE(cut->truncated);
             EXPECT_LT(cut->lines, whole.lines);
             EXPECT_GT(cut->lines, whole.lines / 3);
+            Result<ReplayReport> rep = replayDecisions(*cut);
+            ASSERT_TRUE(rep) << rep.message();
+            EXPECT_TRUE(rep->identical());
+            EXPECT_TRUE(rep->truncated);
+            EXPECT_EQ(rep->checked, static_cast<int>(cut->decisions.size()));
             EXPECT_FALSE(cut->result);
         } else {
             // Cut in the middle of a line, as a power loss leaves it.
@@ -171,6 +256,10 @@ TEST(SessionLog, ATruncatedLogIsReadUpToTheTruncation) {
             int decisions = 0;
             for (const LoggedDecision& d : whole.decisions) decisions += d.event < static_cast<int>(keep);
             EXPECT_EQ(static_cast<int>(cut->decisions.size()), decisions);
+            Result<ReplayReport> rep = replayDecisions(*cut);
+            ASSERT_TRUE(rep);
+            EXPECT_TRUE(rep->identical());
+            EXPECT_EQ(rep->checked, decisions);
             // The same cut line in the middle of the file is not a truncation but damage.
             std::vector<std::string> damaged = ls;
             damaged[keep] = ls[keep].substr(0, ls[keep].size() / 2);
@@ -223,6 +312,7 @@ TEST(SessionLog, VersionsAndForeignFiles) {
     ASSERT_EQ(read->others.size(), 1u);
     EXPECT_EQ(read->others[0].type, "safety.violation");
     EXPECT_EQ(read->others[0].event, 5);
+    EXPECT_TRUE(replayDecisions(*read)->identical());
 
     // Not a session log at all; a line missing.
     writeAll(path, "{\"name\": \"table1-set1\"}\n");
@@ -266,6 +356,11 @@ TEST(SessionLog, OperatorActionsAndExtensionEventsAreRecorded) {
     EXPECT_EQ(note["value_mm"], 1.25);
     ASSERT_TRUE(log.result);
     EXPECT_EQ(log.result->status, RunStatus::Stopped);
+    // The decisions before the stop are all the controller's.
+    Result<ReplayReport> rep = replayDecisions(log);
+    ASSERT_TRUE(rep);
+    EXPECT_TRUE(rep->identical());
+    EXPECT_GT(rep->checked, 3);
     std::remove(path.c_str());
 }
 
@@ -290,6 +385,7 @@ TEST(SessionLog, ARefusedCalibrationIsRecordedAndAnAbandonedLogLeavesNothing) {
     ASSERT_TRUE(log.result);
     EXPECT_EQ(log.result->status, RunStatus::CalibrationFailed);
     EXPECT_TRUE(log.decisions.empty());
+    EXPECT_TRUE(replayDecisions(log)->identical());
     std::remove(path.c_str());
 
     std::unique_ptr<SessionRecorder> gone = SessionRecorder::open(path, SessionLogContext{}).value();
@@ -318,4 +414,33 @@ TEST(SessionLog, CompressedLogsHoldTheSameEvents) {
     EXPECT_LT(size("packed.jsonl.gz") * 2, size("plain.jsonl"));
     std::remove(tempPath("plain.jsonl").c_str());
     std::remove(tempPath("packed.jsonl.gz").c_str());
+}
+
+TEST(SessionLog, WhatIfReRunsTheRecordedSimulatedRun) {
+    const Scenario sc = loadScenario("table1-set2");
+    RunParameters p;
+    const std::string path = tempPath("whatif.jsonl");
+    const Recorded rec = recordRun(sc, p, path, 9);
+    const SessionLog log = readSessionLog(path).value();
+    Result<WhatIfReport> w = whatIf(log, {{"strategy", "fixed"}, {"sensing.samples", "16"}});
+    ASSERT_TRUE(w) << w.message();
+    // The re-run with the recorded settings is the recorded run.
+    EXPECT_EQ(w->rerun.status, rec.result.status);
+    EXPECT_EQ(w->rerun.steps.rotation, rec.result.steps.rotation);
+    EXPECT_NEAR(w->rerun.finalAngleErrorDeg, rec.result.finalAngleErrorDeg, 1e-9);
+    EXPECT_NEAR(w->rerun.finalTargetDisplacementMm, rec.result.finalTargetDisplacementMm, 1e-9);
+    EXPECT_TRUE(w->notes.empty()) << w->notes.front();
+    // The what-if is the other strategy, with its own number of steps.
+    EXPECT_EQ(w->whatIf.strategy, *strategyFromString("fixed"));
+    EXPECT_EQ(w->whatIfParams.sensing.samples, 16);
+    EXPECT_NE(w->whatIf.steps.rotation, rec.result.steps.rotation);
+    EXPECT_EQ(w->seed, 9u);
+    // Unknown keys and values are refused naming them.
+    Result<WhatIfReport> bad = whatIf(log, {{"strategie", "fixed"}});
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.message().find("'strategie'"), std::string::npos);
+    Result<WhatIfReport> range = whatIf(log, {{"sensing.samples", "0"}});
+    ASSERT_FALSE(range);
+    EXPECT_NE(range.message().find("sensing.samples"), std::string::npos);
+    std::remove(path.c_str());
 }
