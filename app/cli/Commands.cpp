@@ -18,6 +18,7 @@ int cmdPhantom(const Args& args);
 int cmdRegister(const Args& args);
 int cmdDistortion(const Args& args);
 int cmdReplay(const Args& args);
+int cmdExportSequence(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -33,6 +34,7 @@ const std::vector<Command>& commands() {
         {"register", "fiducial registration image to tracker (FRE, residuals, TRE)", cmdRegister},
         {"distortion", "accuracy against the tracker's field distortion (CSV, plots)", cmdDistortion},
         {"replay", "a session log against today's controller; what-if re-runs", cmdReplay},
+        {"export-sequence", "a session log as a PLUS/Slicer sequence metafile and CSV", cmdExportSequence},
     };
     return all;
 }

@@ -3,6 +3,8 @@
 // file beside the target, which is then renamed over it. Every output file of the station
 // (CSV, JSON, PNG bytes, scenario exports, calibration and plan files) is written this way.
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "control/core/Error.h"
 
@@ -10,5 +12,10 @@ namespace vrcm {
 
 // Io error naming the path when the file cannot be written; nothing is left behind then.
 Status writeFileAtomically(const std::string& path, const std::string& bytes);
+
+// Several files that belong together (a report and its images, an export and its tables): all
+// are written to temporary files first, and renamed into place only when every one was
+// written, so a failure leaves none of them. Io naming the path that could not be written.
+Status writeFilesAtomically(const std::vector<std::pair<std::string, std::string>>& pathsAndBytes);
 
 }  // namespace vrcm
