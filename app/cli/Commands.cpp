@@ -19,6 +19,7 @@ int cmdRegister(const Args& args);
 int cmdDistortion(const Args& args);
 int cmdReplay(const Args& args);
 int cmdExportSequence(const Args& args);
+int cmdReport(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -35,6 +36,7 @@ const std::vector<Command>& commands() {
         {"distortion", "accuracy against the tracker's field distortion (CSV, plots)", cmdDistortion},
         {"replay", "a session log against today's controller; what-if re-runs", cmdReplay},
         {"export-sequence", "a session log as a PLUS/Slicer sequence metafile and CSV", cmdExportSequence},
+        {"report", "a session log as an HTML run report with its plots", cmdReport},
     };
     return all;
 }

@@ -8,6 +8,7 @@
 #include <QBuffer>
 #include <QByteArray>
 #include <QFont>
+#include <QFontMetricsF>
 #include <QGuiApplication>
 #include <QImage>
 #include <QPainter>
@@ -144,7 +145,250 @@ QImage canvas(int w, int h) {
     return img;
 }
 
+std::string pngBytes(const QImage& img) {
+    QByteArray png;
+    QBuffer buffer(&png);
+    buffer.open(QIODevice::WriteOnly);
+    if (!img.save(&buffer, "PNG")) throw Failure(ErrorKind::Io, "cannot encode a PNG image");
+    return std::string(png.constData(), static_cast<std::size_t>(png.size()));
+}
+
+const QColor kSeriesColors[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44),
+                                QColor(214, 39, 40),  QColor(148, 103, 189), QColor(140, 86, 75)};
+
+// Axes of the report plots: as drawAxes, with decades on a logarithmic y axis (a.y0, a.y1 are
+// then log10 values).
+void drawReportAxes(QPainter& p, const Axes& a, const std::string& xLabel, const std::string& yLabel, bool logY) {
+    if (!logY) {
+        drawAxes(p, a, xLabel, yLabel, true);
+        return;
+    }
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const int k0 = static_cast<int>(std::ceil(a.y0 - 1e-9)), k1 = static_cast<int>(std::floor(a.y1 + 1e-9));
+    const int every = std::max(1, (k1 - k0 + 1) / 8);
+    for (int k = k0; k <= k1; ++k) {
+        const double y = a.py(k);
+        p.setPen(QPen(QColor(225, 225, 225), 1));
+        p.drawLine(QPointF(a.r.left(), y), QPointF(a.r.right(), y));
+        if ((k - k0) % every) continue;
+        p.setPen(QPen(Qt::black, 1));
+        p.drawLine(QPointF(a.r.left() - 5, y), QPointF(a.r.left(), y));
+        const QString t = k == 0 ? QString("1") : k == 1 ? QString("10") : QString("1e%1").arg(k);
+        p.drawText(QRectF(a.r.left() - 78, y - 9, 70, 18), Qt::AlignRight | Qt::AlignVCenter, t);
+    }
+    // The x axis, its ticks and both labels as drawAxes draws them, without its y ticks.
+    const std::vector<double> xt = ticks(a.x0, a.x1, 8);
+    const double xs = niceStep(a.x1 - a.x0, 8);
+    for (double v : xt) {
+        const double x = a.px(v);
+        p.setPen(QPen(QColor(225, 225, 225), 1));
+        p.drawLine(QPointF(x, a.r.top()), QPointF(x, a.r.bottom()));
+        p.setPen(QPen(Qt::black, 1));
+        p.drawLine(QPointF(x, a.r.bottom()), QPointF(x, a.r.bottom() + 5));
+        p.drawText(QRectF(x - 40, a.r.bottom() + 6, 80, 18), Qt::AlignHCenter | Qt::AlignTop, tickText(v, xs));
+    }
+    p.setPen(QPen(Qt::black, 1.2));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(a.r);
+    f.setPointSizeF(11);
+    p.setFont(f);
+    p.drawText(QRectF(a.r.left(), a.r.bottom() + 28, a.r.width(), 22), Qt::AlignHCenter, q(xLabel));
+    p.save();
+    p.translate(a.r.left() - 62, a.r.center().y());
+    p.rotate(-90);
+    p.drawText(QRectF(-a.r.height() / 2, -22, a.r.height(), 22), Qt::AlignHCenter | Qt::AlignBottom, q(yLabel));
+    p.restore();
+}
+
+// Lines, dashes and markers of report series inside the axes; `halo` outlines them (on a heat map).
+void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& series, bool logY, bool halo) {
+    const auto yOf = [logY](double y) { return logY ? (y > 0.0 ? std::log10(y) : NAN) : y; };
+    p.setClipRect(a.r.adjusted(-8, -8, 8, 8));
+    for (size_t k = 0; k < series.size(); ++k) {
+        const LineSeries& s = series[k];
+        const QColor c = kSeriesColors[k % 6];
+        if (s.points) {
+            for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+                const double y = yOf(s.y[i]);
+                if (!std::isfinite(y) || !std::isfinite(s.x[i])) continue;
+                const QPointF pt(a.px(s.x[i]), a.py(y));
+                p.setPen(QPen(halo ? Qt::white : Qt::black, 1.5));
+                p.setBrush(c);
+                p.drawEllipse(pt, 6.5, 6.5);
+            }
+            continue;
+        }
+        QPainterPath path;
+        bool pen = false;
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            const double y = yOf(s.y[i]);
+            if (!std::isfinite(y) || !std::isfinite(s.x[i])) {
+                pen = false;
+                continue;
+            }
+            const QPointF pt(a.px(s.x[i]), a.py(y));
+            if (pen) path.lineTo(pt); else path.moveTo(pt);
+            pen = true;
+        }
+        p.setBrush(Qt::NoBrush);
+        if (halo) {
+            p.setPen(QPen(Qt::white, 4.5));
+            p.drawPath(path);
+        }
+        p.setPen(QPen(c, 2.2, s.dashed ? Qt::DashLine : Qt::SolidLine));
+        p.drawPath(path);
+        if (s.x.size() <= 80 && !s.dashed) {  // short series: show the samples too
+            p.setBrush(c);
+            p.setPen(Qt::NoPen);
+            for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+                const double y = yOf(s.y[i]);
+                if (std::isfinite(y) && std::isfinite(s.x[i])) p.drawEllipse(QPointF(a.px(s.x[i]), a.py(y)), 2.6, 2.6);
+            }
+        }
+    }
+    p.setClipping(false);
+}
+
+void drawLegend(QPainter& p, const Axes& a, const std::vector<LineSeries>& series) {
+    if (series.empty()) return;
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const QFontMetricsF fm(f);
+    double textW = 60;
+    for (const LineSeries& s : series) textW = std::max(textW, fm.horizontalAdvance(q(s.name)));
+    const double lw = textW + 62, lh = 22.0 * series.size() + 10;
+    const QRectF box(a.r.right() - lw - 10, a.r.top() + 10, lw, lh);
+    p.setPen(QPen(QColor(120, 120, 120), 1));
+    p.setBrush(QColor(255, 255, 255, 235));
+    p.drawRect(box);
+    for (size_t k = 0; k < series.size(); ++k) {
+        const double y = box.top() + 16 + 22.0 * k;
+        const QColor c = kSeriesColors[k % 6];
+        if (series[k].points) {
+            p.setPen(QPen(Qt::black, 1.5));
+            p.setBrush(c);
+            p.drawEllipse(QPointF(box.left() + 25, y), 6, 6);
+        } else {
+            p.setPen(QPen(c, 3, series[k].dashed ? Qt::DashLine : Qt::SolidLine));
+            p.drawLine(QPointF(box.left() + 10, y), QPointF(box.left() + 40, y));
+        }
+        p.setPen(Qt::black);
+        p.drawText(QRectF(box.left() + 48, y - 10, lw - 55, 20), Qt::AlignLeft | Qt::AlignVCenter, q(series[k].name));
+    }
+}
+
 }  // namespace
+
+std::string linePlotPng(const std::vector<LineSeries>& series, const std::string& title, const std::string& xLabel,
+                        const std::string& yLabel, const PlotOptions& o) {
+    ensureGui();
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+    for (const LineSeries& s : series)
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            double y = s.y[i];
+            if (o.logY) y = y > 0.0 ? std::log10(y) : NAN;
+            if (!std::isfinite(y) || !std::isfinite(s.x[i])) continue;
+            x0 = std::min(x0, s.x[i]);
+            x1 = std::max(x1, s.x[i]);
+            y0 = std::min(y0, y);
+            y1 = std::max(y1, y);
+        }
+    if (!(x1 >= x0)) x0 = 0.0, x1 = 1.0;
+    if (!(y1 >= y0)) y0 = 0.0, y1 = 1.0;
+    if (o.logY) {
+        y0 = std::floor(y0);
+        y1 = std::ceil(y1);
+        if (y1 <= y0) y1 = y0 + 1.0;
+    } else {
+        if (o.yFromZero) y0 = std::min(y0, 0.0);
+        const double pad = 0.06 * std::max(y1 - y0, 1e-9);
+        if (!o.yFromZero || y0 < 0.0) y0 -= pad;
+        y1 += pad;
+    }
+    if (!(x1 > x0)) x0 -= 0.5, x1 += 0.5;
+    if (!o.logY && o.equalAspect) {
+        const double px = (x1 - x0) / (o.width - 140), py = (y1 - y0) / (o.height - 150);
+        if (px > py) {
+            const double c = 0.5 * (y0 + y1), h = px * (o.height - 150) / 2;
+            y0 = c - h, y1 = c + h;
+        } else {
+            const double c = 0.5 * (x0 + x1), h = py * (o.width - 140) / 2;
+            x0 = c - h, x1 = c + h;
+        }
+        const double mx = 0.04 * (x1 - x0), my = 0.04 * (y1 - y0);
+        x0 -= mx, x1 += mx, y0 -= my, y1 += my;
+    }
+    QImage img = canvas(o.width, o.height);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    drawTitle(p, QRectF(0, 8, o.width, 40), title);
+    const Axes a{QRectF(100, 60, o.width - 140, o.height - 150), x0, x1, y0, y1};
+    drawReportAxes(p, a, xLabel, yLabel, o.logY);
+    drawSeries(p, a, series, o.logY, false);
+    drawLegend(p, a, series);
+    p.end();
+    return pngBytes(img);
+}
+
+std::string heatMapPng(const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<double>& values,
+                       const std::string& title, const std::string& xLabel, const std::string& yLabel,
+                       const std::string& colorLabel, const std::vector<LineSeries>& overlay, const PlotOptions& o) {
+    ensureGui();
+    const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+    if (nx < 2 || ny < 2 || values.size() != static_cast<size_t>(nx) * ny)
+        throw Failure(ErrorKind::BadInput, "heat map needs at least a 2 x 2 grid");
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (double v : values)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (!(hi > lo)) hi = lo + 1.0;
+    const int w = o.width, h = o.height;
+    QImage img = canvas(w, h);
+    QPainter p(&img);
+    p.setRenderHint(QPainter::Antialiasing);
+    drawTitle(p, QRectF(0, 8, w, 40), title);
+    const double dx = (xs.back() - xs.front()) / (nx - 1), dy = (ys.back() - ys.front()) / (ny - 1);
+    const Axes a{QRectF(100, 60, w - 280, h - 160), xs.front() - dx / 2, xs.back() + dx / 2, ys.front() - dy / 2,
+                 ys.back() + dy / 2};
+    QImage cells(nx, ny, QImage::Format_RGB32);
+    for (int iy = 0; iy < ny; ++iy)
+        for (int ix = 0; ix < nx; ++ix)
+            cells.setPixelColor(ix, ny - 1 - iy, colormap((values[static_cast<size_t>(iy) * nx + ix] - lo) / (hi - lo)));
+    p.setRenderHint(QPainter::SmoothPixmapTransform, true);
+    p.drawImage(a.r, cells);
+    drawAxes(p, a, xLabel, yLabel, false);
+    drawSeries(p, a, overlay, false, true);
+    drawLegend(p, a, overlay);
+    const QRectF bar(a.r.right() + 40, a.r.top(), 26, a.r.height());
+    for (int i = 0; i < 256; ++i) {
+        const double t = i / 255.0;
+        p.fillRect(QRectF(bar.left(), bar.bottom() - (i + 1) * bar.height() / 256.0, bar.width(), bar.height() / 256.0 + 1),
+                   colormap(t));
+    }
+    p.setPen(QPen(Qt::black, 1));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(bar);
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const double cs = niceStep(hi - lo, 6);
+    for (double v : ticks(lo, hi, 6)) {
+        const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
+        p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
+        p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
+    }
+    p.save();
+    p.translate(bar.right() + 88, bar.center().y());
+    p.rotate(90);
+    f.setPointSizeF(11);
+    p.setFont(f);
+    p.drawText(QRectF(-bar.height() / 2, -2, bar.height(), 22), Qt::AlignHCenter | Qt::AlignTop, q(colorLabel));
+    p.restore();
+    p.end();
+    return pngBytes(img);
+}
 
 void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
                      const std::vector<double>& ys, const std::vector<double>& values,

@@ -12,6 +12,18 @@ namespace vrcm::cli {
 struct LineSeries {
     std::string name;
     std::vector<double> x, y;
+    bool dashed = false;  // report plots: a bound, a reference
+    bool points = false;  // report plots: markers only (entry, target, start, end)
+};
+
+// Report plots (linePlotPng, heatMapPng): size, a logarithmic y axis (non-positive values are
+// left out), equal scales on both axes (a plan view), and whether the y axis starts at 0.
+struct PlotOptions {
+    int width = 1100;
+    int height = 720;
+    bool logY = false;
+    bool equalAspect = false;
+    bool yFromZero = true;
 };
 
 struct HistogramPanel {
@@ -33,6 +45,20 @@ void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
 void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& series,
                       const std::string& title, const std::string& xLabel,
                       const std::string& yLabel);
+
+// The PNG bytes of a line plot, for a page that embeds them (vrcm report). Up to six series,
+// each in its own colour; NaN values break a line.
+std::string linePlotPng(const std::vector<LineSeries>& series, const std::string& title,
+                        const std::string& xLabel, const std::string& yLabel,
+                        const PlotOptions& options = {});
+
+// The PNG bytes of a heat map (as writeHeatMapPng) with lines and markers drawn over it (a
+// search path, its start and end).
+std::string heatMapPng(const std::vector<double>& xs, const std::vector<double>& ys,
+                       const std::vector<double>& values, const std::string& title,
+                       const std::string& xLabel, const std::string& yLabel,
+                       const std::string& colorLabel, const std::vector<LineSeries>& overlay,
+                       const PlotOptions& options = {});
 
 // A grid of histograms (2 columns), one per panel, with the median marked.
 void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,
