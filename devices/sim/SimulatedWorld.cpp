@@ -1,8 +1,9 @@
 #include "devices/sim/SimulatedWorld.h"
 
+#include "control/core/Text.h"
+
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace vrcm {
 
@@ -80,12 +81,6 @@ Matrix3d expRotation(const Vector3d& w) {
     const double a = w.norm();
     if (a == 0.0) return Matrix3d::Identity();
     return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
-
-std::string fmtNum(double v) {
-    std::ostringstream os;
-    os << v;
-    return os.str();
 }
 
 }  // namespace
@@ -349,7 +344,7 @@ namespace {
 MotionResult limitRefusal(const std::string& what, const Range& r, const char* unit, double now) {
     MotionResult m;
     m.outcome = MotionOutcome::RefusedLimit;
-    m.reason = what + ": motion would leave the range [" + fmtNum(r.min) + ", " + fmtNum(r.max) + "] " + unit;
+    m.reason = what + ": motion would leave the range [" + significant(r.min, 6) + ", " + significant(r.max, 6) + "] " + unit;
     m.completedAtS = now;
     return m;
 }
