@@ -259,10 +259,10 @@ int cmdTable1(const Args& args) {
                 bestW = w;
             }
             std::printf("  %-12s angle %s deg (article %.1f-%.1f): %s; target %s mm (article %.2f-%.2f): %s\n",
-                        workflowTitle(w), angles.c_str(), ar.angleMinDeg, ar.angleMaxDeg, angleOk ? "within" : "OUTSIDE",
+                        workflowLabel(w).c_str(), angles.c_str(), ar.angleMinDeg, ar.angleMaxDeg, angleOk ? "within" : "OUTSIDE",
                         disps.c_str(), ar.displacementMinMm, ar.displacementMaxMm, dispOk ? "within" : "OUTSIDE");
         }
-        std::printf("  most accurate (smallest mean angle error over the sets): %s%s\n", workflowTitle(bestW),
+        std::printf("  most accurate (smallest mean angle error over the sets): %s%s\n", workflowLabel(bestW).c_str(),
                     bestW == WorkflowKind::Hybrid ? " (as in the article)" : " (the article: Hybrid)");
         // Trial i of every cell uses the same seed, so the same field and jitter draws: the
         // workflows compare best paired, trial by trial (runs ok in both).
@@ -280,7 +280,7 @@ int cmdTable1(const Args& args) {
             const Statistic st = summarize(d);
             const double se = st.sd / std::sqrt(static_cast<double>(d.size()));
             std::printf("  %s minus %s, paired over %zu trials: %+.3f +- %.3f deg (mean +- standard error)%s\n",
-                        workflowTitle(w), workflowTitle(bestW), d.size(), st.mean, se,
+                        workflowLabel(w).c_str(), workflowLabel(bestW).c_str(), d.size(), st.mean, se,
                         std::abs(st.mean) < 2.0 * se ? ": not resolved" : "");
         }
     }
