@@ -272,8 +272,8 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
     r.haveTruth = truth != nullptr;
     if (truth) {
         const Vector3d u0 = truth->axisInTracker();
-        r.initialAngleErrorDeg = angleErrorDeg(u0, plan);
-        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, plan);
+        r.initialAngleErrorDeg = angleErrorDeg(u0, d_->truthPlan);
+        r.initialTargetDisplacementMm = predictedTargetDisplacementMm(u0, d_->truthPlan);
         SessionStart& s = d_->start;
         s.haveTruth = true;
         s.initialAngleErrorDeg = r.initialAngleErrorDeg;

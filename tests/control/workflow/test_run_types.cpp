@@ -44,7 +44,8 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
     const std::vector<std::string> expected = {
         "sensing.samples", "sensing.fineSamples", "sensing.finalSamples", "sensing.minSamples",
         "sensing.fineStdErrDeg", "sensing.fineStdErrMm", "sensing.targetStdErrDeg",
-        "sensing.targetStdErrMm", "sensing.timeoutS", "fixed.incrementDeg", "fixed.halvings",
+        "sensing.targetStdErrMm", "sensing.timeoutS", "sensing.jitterCorrelationS",
+        "sensing.estimateCorrelation", "fixed.incrementDeg", "fixed.halvings",
         "adaptive.initialDeg", "adaptive.growFactor", "adaptive.shrinkFactor", "adaptive.maxDeg",
         "adaptive.minDeg", "adaptive.gainNear", "adaptive.gainFar", "adaptive.gainSlope",
         "jacobian.probeDeg", "jacobian.trustRadiusDeg", "jacobian.damping",
