@@ -4,17 +4,11 @@
 #include <vector>
 
 #include "control/core/Text.h"
+#include "devices/files/Csv.h"
 
 namespace vrcm {
 
 namespace {
-
-std::string csvField(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + '"';
-}
 
 std::string g(double v) { return std::isfinite(v) ? format("%.10g", v) : std::string(); }
 

@@ -7,17 +7,11 @@
 #include "app/planner/logic/PlannerText.h"
 #include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
+#include "devices/files/Csv.h"
 
 namespace vrcm {
 
 namespace {
-
-std::string csvField(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + '"';
-}
 
 nlohmann::json point(const Vector3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
 
