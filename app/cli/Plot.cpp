@@ -280,6 +280,35 @@ void drawLegend(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
     }
 }
 
+// A vertical colour bar for the colormap over [lo, hi], with its ticks and, rotated beside it,
+// its label.
+void drawColorBar(QPainter& p, const QRectF& bar, double lo, double hi, const std::string& colorLabel) {
+    for (int i = 0; i < 256; ++i) {
+        const double t = i / 255.0;
+        p.fillRect(QRectF(bar.left(), bar.bottom() - (i + 1) * bar.height() / 256.0, bar.width(), bar.height() / 256.0 + 1),
+                   colormap(t));
+    }
+    p.setPen(QPen(Qt::black, 1));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(bar);
+    QFont f = p.font();
+    f.setPointSizeF(10);
+    p.setFont(f);
+    const double cs = niceStep(hi - lo, 6);
+    for (double v : ticks(lo, hi, 6)) {
+        const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
+        p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
+        p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
+    }
+    p.save();
+    p.translate(bar.right() + 88, bar.center().y());
+    p.rotate(90);
+    f.setPointSizeF(11);
+    p.setFont(f);
+    p.drawText(QRectF(-bar.height() / 2, -2, bar.height(), 22), Qt::AlignHCenter | Qt::AlignTop, q(colorLabel));
+    p.restore();
+}
+
 }  // namespace
 
 std::string linePlotPng(const std::vector<LineSeries>& series, const std::string& title, const std::string& xLabel,
@@ -362,30 +391,7 @@ std::string heatMapPng(const std::vector<double>& xs, const std::vector<double>&
     drawSeries(p, a, overlay, false, true);
     drawLegend(p, a, overlay);
     const QRectF bar(a.r.right() + 40, a.r.top(), 26, a.r.height());
-    for (int i = 0; i < 256; ++i) {
-        const double t = i / 255.0;
-        p.fillRect(QRectF(bar.left(), bar.bottom() - (i + 1) * bar.height() / 256.0, bar.width(), bar.height() / 256.0 + 1),
-                   colormap(t));
-    }
-    p.setPen(QPen(Qt::black, 1));
-    p.setBrush(Qt::NoBrush);
-    p.drawRect(bar);
-    QFont f = p.font();
-    f.setPointSizeF(10);
-    p.setFont(f);
-    const double cs = niceStep(hi - lo, 6);
-    for (double v : ticks(lo, hi, 6)) {
-        const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
-        p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
-        p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
-    }
-    p.save();
-    p.translate(bar.right() + 88, bar.center().y());
-    p.rotate(90);
-    f.setPointSizeF(11);
-    p.setFont(f);
-    p.drawText(QRectF(-bar.height() / 2, -2, bar.height(), 22), Qt::AlignHCenter | Qt::AlignTop, q(colorLabel));
-    p.restore();
+    drawColorBar(p, bar, lo, hi, colorLabel);
     p.end();
     return pngBytes(img);
 }
@@ -444,29 +450,7 @@ void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
     }
     // Colour bar with its own ticks and label.
     const QRectF bar(960, 60, 26, 660);
-    for (int i = 0; i < 256; ++i) {
-        const double t = i / 255.0;
-        p.fillRect(QRectF(bar.left(), bar.bottom() - (i + 1) * bar.height() / 256.0, bar.width(), bar.height() / 256.0 + 1), colormap(t));
-    }
-    p.setPen(QPen(Qt::black, 1));
-    p.setBrush(Qt::NoBrush);
-    p.drawRect(bar);
-    QFont f = p.font();
-    f.setPointSizeF(10);
-    p.setFont(f);
-    const double cs = niceStep(hi - lo, 6);
-    for (double v : ticks(lo, hi, 6)) {
-        const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
-        p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
-        p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
-    }
-    p.save();
-    p.translate(bar.right() + 88, bar.center().y());
-    p.rotate(90);
-    f.setPointSizeF(11);
-    p.setFont(f);
-    p.drawText(QRectF(-bar.height() / 2, -2, bar.height(), 22), Qt::AlignHCenter | Qt::AlignTop, q(colorLabel));
-    p.restore();
+    drawColorBar(p, bar, lo, hi, colorLabel);
     p.end();
     save(img, path);
 }
