@@ -90,7 +90,7 @@ endif()
 
 # The command line's option table (app/cli/Options.h), headless.
 if(TARGET vrcm_cli)
-  vrcm_headless_tests(cli cli vrcm_cli)
+  vrcm_headless_tests(cli cli vrcm_cli nlohmann_json::nlohmann_json)
 endif()
 
 # The client programs do not link the OpenIGTLink servers (devices/igtl/server/).

@@ -25,7 +25,7 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 int bad(const std::string& msg) {
-    std::fprintf(stderr, "vrcm calibrate: %s\n", msg.c_str());
+    std::fprintf(stderr, "vrcm calibrate: %s\n", oneLine(msg).c_str());
     return 2;
 }
 
@@ -199,7 +199,17 @@ int cmdCalibrate(const Args& args) {
     if (trials == 0) {
         const RunOutcome o = runOnce(s, kind, seed);
         if (!o.refusal.empty()) {
-            std::fprintf(stderr, "vrcm calibrate: %s\n", o.refusal.c_str());
+            // Refused (exit 1): still one JSON object with --json, saying so.
+            if (json) {
+                std::printf("%s\n", Json{{"calibration", kind},
+                                          {"scenario", s.name},
+                                          {"seed", seed},
+                                          {"status", "refused"},
+                                          {"reason", oneLine(o.refusal)}}
+                                         .dump()
+                                         .c_str());
+            }
+            std::fprintf(stderr, "vrcm calibrate: %s\n", oneLine(o.refusal).c_str());
             return 1;
         }
         if (json)

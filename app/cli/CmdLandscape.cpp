@@ -53,7 +53,7 @@ int cmdLandscape(const Args& args) {
         if (raw && kind != HeuristicKind::Cross) badArgs("--raw applies to the cross heuristic only");
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm landscape: %s\n", e.what());
+        std::fprintf(stderr, "vrcm landscape: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     const std::string stem = "landscape-" + scenario.name + "-" + toString(kind);
@@ -126,7 +126,7 @@ int cmdLandscape(const Args& args) {
         writeLinePlotPng(sweepPng, sweeps, scenario.name + ": " + what + " versus alpha",
                          "alpha (deg)", what);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm landscape: %s\n", e.what());
+        std::fprintf(stderr, "vrcm landscape: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     std::printf("landscape: scenario %s, %s, %d x %d grid (step %g deg), start alpha %.2f beta %.2f\n",

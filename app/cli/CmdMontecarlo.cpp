@@ -56,7 +56,7 @@ int cmdMontecarlo(const Args& args) {
         if (!bad.empty()) badArgs(bad);
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());
+        std::fprintf(stderr, "vrcm montecarlo: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     if (png.empty()) png = "montecarlo-" + scenario.name + ".png";
@@ -67,7 +67,7 @@ int cmdMontecarlo(const Args& args) {
         m = runMonteCarlo(scenario, params, calibration, static_cast<int>(trials), first,
                           static_cast<int>(threads), [](int d, int t) { printProgress("montecarlo", d, t); });
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "\nvrcm montecarlo: %s\n", e.what());
+        std::fprintf(stderr, "\nvrcm montecarlo: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     std::fprintf(stderr, "\n");
@@ -113,7 +113,7 @@ int cmdMontecarlo(const Args& args) {
             writeFileAtomically(csv, os.str()).orThrow();
         }
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm montecarlo: %s\n", e.what());
+        std::fprintf(stderr, "vrcm montecarlo: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
 

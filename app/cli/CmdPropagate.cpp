@@ -46,7 +46,7 @@ int cmdPropagate(const Args& args) {
         if (alpha.has_value() != beta.has_value()) badArgs("--alpha and --beta go together");
         s = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm propagate: %s\n", e.what());
+        std::fprintf(stderr, "vrcm propagate: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     JointValues j = simStartJoints(s.robot);

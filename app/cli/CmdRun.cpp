@@ -11,9 +11,11 @@
 #include <cstdio>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "app/Version.h"
 #include "app/cli/Options.h"
+#include "app/cli/RunReport.h"
 #include "devices/DeviceFactory.h"
 #include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
@@ -76,7 +78,7 @@ int cmdRun(const Args& args) {
         if (!bad.empty()) badArgs(bad);
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm run: %s\n", e.what());
+        std::fprintf(stderr, "vrcm run: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
 
@@ -114,19 +116,21 @@ int cmdRun(const Args& args) {
         if (recorder) recorder->commit().orThrow();
     } catch (const std::exception& e) {  // unusable parameters, devices, files or Slicer port
         if (recorder) recorder->abandon();
-        std::fprintf(stderr, "vrcm run: %s\n", e.what());
+        std::fprintf(stderr, "vrcm run: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     const RunResult& r = run.result;
+    const RunReport report = reportRun(r);
+    const std::string& status = report.status;
+    const std::string& message = report.message;
     if (json) {
-        std::printf("%s\n", runResultJson(r).c_str());
+        std::printf("%s\n", report.json.c_str());
     } else {
         std::printf("scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
                     scenario.name.c_str(), toString(r.workflow), toString(r.strategy),
                     toString(r.heuristic), calibration.name().c_str());
-        std::printf("status      %s%s%s\n", toString(r.status), r.message.empty() ? "" : ": ",
-                    r.message.c_str());
-        std::printf("converged   %s\n", r.converged ? "yes" : "no");
+        std::printf("status      %s%s%s\n", status.c_str(), message.empty() ? "" : ": ", message.c_str());
+        std::printf("converged   %s\n", report.converged ? "yes" : "no");
         std::printf("initial     angle error %.3f deg, target displacement %.3f mm\n",
                     r.initialAngleErrorDeg, r.initialTargetDisplacementMm);
         std::printf("steps       rotation %d (coarse %d), translation %d, insertion %d; "
@@ -138,9 +142,9 @@ int cmdRun(const Args& args) {
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
     }
-    if (r.status != RunStatus::Ok && !r.message.empty() && json)
-        std::fprintf(stderr, "vrcm run: %s: %s\n", toString(r.status), r.message.c_str());
-    return r.status == RunStatus::Ok ? 0 : 1;
+    if (!report.ok && !message.empty() && json)
+        std::fprintf(stderr, "vrcm run: %s: %s\n", status.c_str(), oneLine(message).c_str());
+    return report.ok ? 0 : 1;
 }
 
 }  // namespace vrcm::cli

@@ -14,7 +14,7 @@ namespace vrcm::cli {
 namespace {
 
 int bad(const std::string& msg) {
-    std::fprintf(stderr, "vrcm scenario: %s\n", msg.c_str());
+    std::fprintf(stderr, "vrcm scenario: %s\n", oneLine(msg).c_str());
     return 2;
 }
 
@@ -131,7 +131,7 @@ int cmdScenario(const Args& args) {
                 std::printf("%-14s tracker %-12s initial angle %5.1f deg, target displacement %6.1f mm\n",
                             n.c_str(), s.tracker.preset.c_str(), in.angleDeg, in.displacementMm);
             } catch (const Failure& e) {
-                std::printf("%-14s (invalid: %s)\n", n.c_str(), e.what());
+                std::printf("%-14s (invalid: %s)\n", n.c_str(), oneLine(e.what()).c_str());
             }
         }
         return 0;

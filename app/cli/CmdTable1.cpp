@@ -92,7 +92,7 @@ int cmdTable1(const Args& args) {
         const std::string bad = validate(check);
         if (!bad.empty()) badArgs(bad);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm table1: %s\n", e.what());
+        std::fprintf(stderr, "vrcm table1: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     if (csv.empty())
@@ -103,7 +103,7 @@ int cmdTable1(const Args& args) {
         cells = runTable1(params, calibration, static_cast<int>(trials), seed, static_cast<int>(threads),
                           [](int d, int t) { printProgress("table1", d, t); }, variant);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "\nvrcm table1: %s\n", e.what());
+        std::fprintf(stderr, "\nvrcm table1: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     std::fprintf(stderr, "\n");
@@ -146,7 +146,7 @@ int cmdTable1(const Args& args) {
     try {
         writeFileAtomically(csv, os.str()).orThrow();
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm table1: --csv %s\n", e.what());
+        std::fprintf(stderr, "vrcm table1: --csv %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
 

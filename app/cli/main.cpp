@@ -6,6 +6,7 @@
 
 #include "app/Version.h"
 #include "app/cli/Commands.h"
+#include "control/core/Error.h"
 
 namespace {
 
@@ -42,11 +43,11 @@ int main(int argc, char** argv) {
             try {
                 return c.run(args);
             } catch (const std::exception& e) {
-                std::fprintf(stderr, "vrcm %s: %s\n", c.name, e.what());
+                std::fprintf(stderr, "vrcm %s: %s\n", c.name, vrcm::oneLine(e.what()).c_str());
                 return 2;
             }
         }
     }
-    std::fprintf(stderr, "vrcm: unknown command '%s' (see 'vrcm --help')\n", first.c_str());
+    std::fprintf(stderr, "vrcm: unknown command '%s' (see 'vrcm --help')\n", vrcm::oneLine(first).c_str());
     return 2;
 }

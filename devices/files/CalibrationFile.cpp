@@ -5,16 +5,28 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
+#include "control/core/Text.h"
 #include "devices/files/AtomicFile.h"
+#include "devices/files/StrictJson.h"
 
 namespace vrcm {
 
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// The documented ranges (docs/calibration-format.md): a tip within a metre of the sensor, an
+// axis whose norm cannot overflow, a stage of at most 100 tracker mm per commanded mm (so its
+// determinant stays finite), errors up to a metre or a half turn.
+constexpr double kMaxTipMm = 1000.0;
+constexpr double kMaxAxisComponent = 1e6;
+constexpr double kMaxStageEntry = 100.0;
+constexpr double kMaxErrorMm = 1000.0;
+constexpr double kMaxErrorDeg = 180.0;
 
 Json vec(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
@@ -41,7 +53,8 @@ public:
         }
         return std::nullopt;
     }
-    Result<Vector3d> vector(const Json& j, const std::string& field) const {
+    // Three finite numbers, each within [-limit, limit].
+    Result<Vector3d> vector(const Json& j, const std::string& field, double limit) const {
         if (!j.is_array() || j.size() != 3) return fail(field, "expected three finite numbers");
         Vector3d v;
         for (int i = 0; i < 3; ++i) {
@@ -49,12 +62,20 @@ public:
             if (!x.is_number()) return fail(field, "expected three finite numbers");
             v[i] = x.get<double>();
             if (!std::isfinite(v[i])) return fail(field, "expected three finite numbers");
+            if (!(std::abs(v[i]) <= limit)) {
+                return fail(field, "must be within [" + significant(-limit, 10) + ", " + significant(limit, 10) +
+                                       "], got " + significant(v[i], 10));
+            }
         }
         return v;
     }
-    Result<double> number(const Json& j, const std::string& field) const {
+    // A finite number within [0, limit].
+    Result<double> number(const Json& j, const std::string& field, double limit) const {
         if (!j.is_number() || !std::isfinite(j.get<double>())) return fail(field, "expected a finite number");
-        return j.get<double>();
+        const double v = j.get<double>();
+        if (!(v >= 0 && v <= limit))
+            return fail(field, "must be within [0, " + significant(limit, 10) + "], got " + significant(v, 10));
+        return v;
     }
     Result<std::string> text(const Json& j, const std::string& field) const {
         if (!j.is_string()) return fail(field, "expected a string");
@@ -83,12 +104,9 @@ Result<CalibrationSet> CalibrationFile::calibrationSet(double nominalNeedleLengt
 
 Result<CalibrationFile> parseCalibrationFile(const std::string& jsonText, const std::string& origin) {
     const Reader r(origin);
-    Json root;
-    try {
-        root = Json::parse(jsonText);
-    } catch (const nlohmann::json::parse_error& e) {
-        return r.fail("", std::string("not valid JSON: ") + e.what());
-    }
+    Result<Json> parsed = parseStrictJson(jsonText, origin);
+    if (!parsed) return parsed.error();
+    const Json& root = *parsed;
     if (!root.is_object()) return r.fail("", "the file must hold one JSON object");
     if (auto e = r.known(root, "", {"tool", "stage", "provenance"})) return *e;
     CalibrationFile f;
@@ -96,12 +114,12 @@ Result<CalibrationFile> parseCalibrationFile(const std::string& jsonText, const 
         const Json& t = root["tool"];
         if (auto e = r.known(t, "tool", {"tip_in_sensor_mm", "axis_in_sensor"})) return *e;
         if (t.contains("tip_in_sensor_mm")) {
-            Result<Vector3d> v = r.vector(t["tip_in_sensor_mm"], "tool.tip_in_sensor_mm");
+            Result<Vector3d> v = r.vector(t["tip_in_sensor_mm"], "tool.tip_in_sensor_mm", kMaxTipMm);
             if (!v) return v.error();
             f.tipInSensorMm = *v;
         }
         if (t.contains("axis_in_sensor")) {
-            Result<Vector3d> v = r.vector(t["axis_in_sensor"], "tool.axis_in_sensor");
+            Result<Vector3d> v = r.vector(t["axis_in_sensor"], "tool.axis_in_sensor", kMaxAxisComponent);
             if (!v) return v.error();
             if (v->norm() < 1e-9) return r.fail("tool.axis_in_sensor", "zero vector");
             // Normalised unless it is a unit vector already (so a saved axis reads back bit for bit).
@@ -117,7 +135,7 @@ Result<CalibrationFile> parseCalibrationFile(const std::string& jsonText, const 
         }
         StageCalibration st;
         for (std::size_t i = 0; i < 3; ++i) {
-            Result<Vector3d> row = r.vector(s["matrix"][i], "stage.matrix[" + std::to_string(i) + "]");
+            Result<Vector3d> row = r.vector(s["matrix"][i], "stage.matrix[" + std::to_string(i) + "]", kMaxStageEntry);
             if (!row) return row.error();
             st.matrix.row(static_cast<int>(i)) = row->transpose();
         }
@@ -138,12 +156,13 @@ Result<CalibrationFile> parseCalibrationFile(const std::string& jsonText, const 
             if (!v) return v.error();
             *target = *v;
         }
-        for (auto [key, target] :
-             {std::pair<const char*, std::optional<double>*>{"pivot_rms_error_mm", &f.provenance.pivotRmsErrorMm},
-              {"spin_error_deg", &f.provenance.spinErrorDeg},
-              {"stage_residual_rms_mm", &f.provenance.stageResidualRmsMm}}) {
+        for (auto [key, target, limit] :
+             {std::tuple<const char*, std::optional<double>*, double>{"pivot_rms_error_mm",
+                                                                      &f.provenance.pivotRmsErrorMm, kMaxErrorMm},
+              {"spin_error_deg", &f.provenance.spinErrorDeg, kMaxErrorDeg},
+              {"stage_residual_rms_mm", &f.provenance.stageResidualRmsMm, kMaxErrorMm}}) {
             if (!p.contains(key)) continue;
-            Result<double> v = r.number(p[key], std::string("provenance.") + key);
+            Result<double> v = r.number(p[key], std::string("provenance.") + key, limit);
             if (!v) return v.error();
             *target = *v;
         }

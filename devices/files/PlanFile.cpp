@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "devices/files/AtomicFile.h"
+#include "devices/files/StrictJson.h"
 
 namespace vrcm {
 
@@ -14,7 +15,10 @@ namespace {
 
 using nlohmann::json;
 
-bool readPoint(const json& v, Vector3d& out) {
+// Plan coordinates are held to the scenario file's range for plan points (docs/scenario-format.md).
+constexpr double kMaxPlanCoordinateMm = 10000.0;
+
+bool readPoint(const StrictJsonValue& v, Vector3d& out) {
     if (!v.is_array() || v.size() != 3) return false;
     for (std::size_t i = 0; i < 3; ++i) {
         if (!v[i].is_number()) return false;
@@ -29,12 +33,17 @@ json point(const Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
 
 Result<Plan> parsePlanFile(const std::string& text, const std::string& origin) {
     const Error bad{ErrorKind::BadInput, origin + ": expected entry_mm and target_mm, three numbers each"};
-    const json doc = json::parse(text, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object()) return bad;
-    const json& o = doc.contains("plan") ? doc["plan"] : doc;  // a scenario file: its plan
+    // Strict JSON first (devices/files/StrictJson.h): size, NUL bytes, nesting, duplicate keys.
+    const Result<StrictJsonValue> parsed = parseStrictJson(text, origin);
+    if (!parsed) return parsed.error();
+    const StrictJsonValue& doc = *parsed;
+    if (!doc.is_object()) return bad;
+    const StrictJsonValue& o = doc.contains("plan") ? doc["plan"] : doc;  // a scenario file: its plan
     if (!o.is_object() || !o.contains("entry_mm") || !o.contains("target_mm")) return bad;
     Plan p;
     if (!readPoint(o["entry_mm"], p.entryMm) || !readPoint(o["target_mm"], p.targetMm)) return bad;
+    if (p.entryMm.cwiseAbs().maxCoeff() > kMaxPlanCoordinateMm || p.targetMm.cwiseAbs().maxCoeff() > kMaxPlanCoordinateMm)
+        return Error{ErrorKind::BadInput, origin + ": entry_mm and target_mm must be within [-10000, 10000] mm"};
     return p;
 }
 

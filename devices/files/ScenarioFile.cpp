@@ -5,6 +5,7 @@
 #include "devices/files/ScenarioFile.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "control/core/Text.h"
+#include "devices/files/StrictJson.h"
 
 namespace vrcm {
 
@@ -81,6 +83,84 @@ std::string presetList() {
     return s;
 }
 
+// Every number a scenario holds and its documented range (docs/scenario-format.md, "Ranges";
+// tests/devices/files/test_input_hardening.cpp checks that the page shows this very table). `[]`
+// stands for every element of an array. A number is refused outside its range, and a number
+// whose field has no row here is refused too (fail closed): a new field adds its row.
+// The ranges keep every computation finite (no overflow in a norm, a cast or a sample count)
+// and the simulator's work per motion bounded (rate_hz x step_time_s samples at most 60,000).
+const std::vector<ScenarioFieldRange> kRanges = {
+    {"robot.base.translation_mm[]", -10000, 10000, "mm"},
+    {"robot.base.rotation.axis[]", -1e6, 1e6, ""},
+    {"robot.base.rotation.angle_deg", -360, 360, "deg"},
+    {"robot.stage.axes[][]", -1e6, 1e6, ""},
+    {"robot.stage.scale[]", 0.001, 1000, "mm/mm"},
+    {"robot.stage.limits_mm[][]", -10000, 10000, "mm"},
+    {"robot.stage.execution_error", 0, 1, ""},
+    {"robot.stage.start_mm[]", -10000, 10000, "mm"},
+    {"robot.passive_arm.translation_mm[]", -10000, 10000, "mm"},
+    {"robot.passive_arm.rotation.axis[]", -1e6, 1e6, ""},
+    {"robot.passive_arm.rotation.angle_deg", -360, 360, "deg"},
+    {"robot.rotation_stage.limits_deg.alpha[]", -360, 360, "deg"},
+    {"robot.rotation_stage.limits_deg.beta[]", -360, 360, "deg"},
+    {"robot.rotation_stage.scale[]", 0.001, 1000, "deg/deg"},
+    {"robot.rotation_stage.execution_error", 0, 1, ""},
+    {"robot.rotation_stage.start_deg.alpha", -360, 360, "deg"},
+    {"robot.rotation_stage.start_deg.beta", -360, 360, "deg"},
+    {"robot.needle.tip_mm[]", -1000, 1000, "mm"},
+    {"robot.needle.base_mm[]", -1000, 1000, "mm"},
+    {"robot.sensor.translation_mm[]", -1000, 1000, "mm"},
+    {"robot.sensor.rotation.axis[]", -1e6, 1e6, ""},
+    {"robot.sensor.rotation.angle_deg", -360, 360, "deg"},
+    {"robot.insertion.limits_mm[]", -1000, 1000, "mm"},
+    {"robot.insertion.scale", 0.001, 1000, "mm/mm"},
+    {"robot.step_time_s", 0, 60, "s"},
+    {"tracker.position_rms_mm", 0, 100, "mm"},
+    {"tracker.orientation_rms_deg", 0, 90, "deg"},
+    {"tracker.rate_hz", 0.1, 1000, "Hz"},
+    {"tracker.latency_ms", 0, 10000, "ms"},
+    {"tracker.dropout_probability", 0, 1, ""},
+    {"tracker.jitter_correlation_s", 0, 1, "s"},
+    {"tracker.distortion.position_rms_mm", 0, 100, "mm"},
+    {"tracker.distortion.orientation_rms_deg", 0, 90, "deg"},
+    {"tracker.distortion.correlation_length_mm", 1, 10000, "mm"},
+    {"tracker.distortion.volume_center_mm[]", -10000, 10000, "mm"},
+    {"tracker.distortion.volume_size_mm", 1, 10000, "mm"},
+    {"tracker.metal.position_mm[]", -10000, 10000, "mm"},
+    {"tracker.metal.reference_distance_mm", 1, 10000, "mm"},
+    {"tracker.metal.position_error_mm", 0, 100, "mm"},
+    {"tracker.metal.orientation_error_deg", 0, 90, "deg"},
+    {"tracker.metal.orientation_axis[]", -1e6, 1e6, ""},
+    {"tracker.metal.core_radius_mm", 0.1, 1000, "mm"},
+    {"plan.entry_mm[]", -10000, 10000, "mm"},
+    {"plan.target_mm[]", -10000, 10000, "mm"},
+};
+
+// "robot.stage.axes[2][0]" -> "robot.stage.axes[][]".
+std::string rangeKey(const std::string& path) {
+    std::string k;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        if (path[i] == '[' && i + 1 < path.size() && std::isdigit(static_cast<unsigned char>(path[i + 1]))) {
+            std::size_t j = i + 1;
+            while (j < path.size() && std::isdigit(static_cast<unsigned char>(path[j]))) ++j;
+            if (j < path.size() && path[j] == ']') {
+                k += "[]";
+                i = j;
+                continue;
+            }
+        }
+        k += path[i];
+    }
+    return k;
+}
+
+const ScenarioFieldRange* rangeOf(const std::string& path) {
+    const std::string key = rangeKey(path);
+    for (const auto& r : kRanges)
+        if (r.path == key) return &r;
+    return nullptr;
+}
+
 // A view of one JSON value together with its path, for messages that name the field.
 class Reader {
 public:
@@ -113,10 +193,10 @@ public:
     bool has(const char* key) const { return j_.is_object() && j_.contains(key); }
 
     Reader child(const std::string& key) const {
-        return Reader(j_.at(key), path_.empty() ? key : path_ + "." + key, origin_);
+        return Reader(j_.at(key), jsonPathJoin(path_, key), origin_);
     }
     Reader element(std::size_t i) const {
-        return Reader(j_.at(i), path_ + "[" + std::to_string(i) + "]", origin_);
+        return Reader(j_.at(i), jsonPathIndex(path_, i), origin_);
     }
 
     std::string typeName() const {
@@ -129,10 +209,23 @@ public:
         return "an unsupported value";
     }
 
-    double number() const {
+    // A finite number within its field's documented range (kRanges).
+    double number() const { return inRange(finiteNumber()); }
+
+    double finiteNumber() const {
         if (!j_.is_number()) fail("expected a number, got " + typeName());
         const double v = j_.get<double>();
         if (!std::isfinite(v)) fail("not a finite number");
+        return v;
+    }
+
+    double inRange(double v) const {
+        const ScenarioFieldRange* r = rangeOf(path_);
+        if (!r) fail("no documented range for this field (docs/scenario-format.md)");
+        if (!(v >= r->min && v <= r->max)) {
+            fail("must be within [" + significant(r->min, 10) + ", " + significant(r->max, 10) + "]" +
+                 (r->unit.empty() ? std::string() : " " + r->unit) + ", got " + significant(v, 10));
+        }
         return v;
     }
 
@@ -161,7 +254,11 @@ public:
 
     Vector3d vec3() const {
         requireArray(3);
-        return Vector3d(element(0).number(), element(1).number(), element(2).number());
+        // In order, so that a refusal names the first element out of range.
+        const double x = element(0).number();
+        const double y = element(1).number();
+        const double z = element(2).number();
+        return Vector3d(x, y, z);
     }
 
     Range range() const {
@@ -200,15 +297,15 @@ Pose readPose(const Reader& r) {
 }
 
 double positive(const Reader& r) {
-    const double v = r.number();
+    const double v = r.finiteNumber();
     if (!(v > 0)) r.fail("must be > 0, got " + significant(v, 10));
-    return v;
+    return r.inRange(v);
 }
 
 double nonNegative(const Reader& r) {
-    const double v = r.number();
+    const double v = r.finiteNumber();
     if (!(v >= 0)) r.fail("must be >= 0, got " + significant(v, 10));
-    return v;
+    return r.inRange(v);
 }
 
 void readStage(const Reader& r, StageSpec& s) {
@@ -355,12 +452,7 @@ void readTracker(const Reader& r, TrackerSpec& t) {
     if (r.has("orientation_rms_deg")) t.orientationRmsDeg = nonNegative(r.child("orientation_rms_deg"));
     if (r.has("rate_hz")) t.rateHz = positive(r.child("rate_hz"));
     if (r.has("latency_ms")) t.latencyMs = nonNegative(r.child("latency_ms"));
-    if (r.has("dropout_probability")) {
-        const Reader d = r.child("dropout_probability");
-        t.dropoutProbability = d.number();
-        if (!(t.dropoutProbability >= 0 && t.dropoutProbability <= 1))
-            d.fail("must be within [0, 1], got " + significant(t.dropoutProbability, 10));
-    }
+    if (r.has("dropout_probability")) t.dropoutProbability = r.child("dropout_probability").number();
     if (r.has("jitter_correlation_s")) t.jitterCorrelationS = nonNegative(r.child("jitter_correlation_s"));
     if (r.has("distortion")) {
         // Keys given override the preset's field (or the defaults when the preset has none).
@@ -391,33 +483,6 @@ void readPlan(const Reader& r, PlanSpec& p) {
     p.entryMm = r.child("entry_mm").vec3();
     p.targetMm = r.child("target_mm").vec3();
     if ((p.entryMm - p.targetMm).norm() < 1e-6) r.child("target_mm").fail("target equals the entry point");
-}
-
-// Line and column of a byte offset, and the last key before it (to name the field even when
-// the JSON itself is malformed, e.g. a bare NaN).
-std::string locate(const std::string& text, std::size_t byte) {
-    byte = std::min(byte, text.size());
-    std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < byte; ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            col = 1;
-        } else {
-            ++col;
-        }
-    }
-    std::string near;
-    const std::size_t colon = text.rfind(':', byte > 0 ? byte - 1 : 0);
-    if (colon != std::string::npos) {
-        std::size_t e = text.rfind('"', colon);
-        if (e != std::string::npos && e > 0) {
-            std::size_t b = text.rfind('"', e - 1);
-            if (b != std::string::npos) near = text.substr(b + 1, e - b - 1);
-        }
-    }
-    std::string s = "line " + std::to_string(line) + ", column " + std::to_string(col);
-    if (!near.empty() && near.size() < 64) s += " (after key \"" + near + "\")";
-    return s;
 }
 
 Json rotationJson(const Matrix3d& R) {
@@ -507,21 +572,7 @@ std::string resourceDir() {
 const char* toString(PlanFrame f) { return f == PlanFrame::Tracker ? "tracker" : "world"; }
 
 Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
-    Json j;
-    try {
-        j = Json::parse(jsonText);
-    } catch (const nlohmann::json::parse_error& e) {
-        std::string what = e.what();
-        const std::size_t pos = what.find("error while parsing");
-        if (pos != std::string::npos) what = what.substr(pos);
-        throw Failure(ErrorKind::BadInput, origin + ": malformed JSON at " + locate(jsonText, e.byte) + ": " + what);
-    } catch (const nlohmann::json::exception& e) {
-        // e.g. out_of_range 406: a number too large for a double.
-        std::string what = e.what();
-        const std::size_t pos = what.find("] ");
-        if (pos != std::string::npos) what = what.substr(pos + 2);
-        throw Failure(ErrorKind::BadInput, origin + ": malformed JSON: " + what);
-    }
+    const Json j = parseStrictJson(jsonText, origin).value();
     Scenario s;
     const Reader top(j, "", origin);
     top.requireObject({"name", "seed", "robot", "tracker", "plan"});
@@ -568,7 +619,9 @@ Scenario loadScenario(const std::string& nameOrPath) {
     return parseScenario(text.str(), path.string());
 }
 
-std::string scenarioToJson(const Scenario& s) {
+namespace {
+// The document scenarioToJson writes, every field filled in.
+Json scenarioDocument(const Scenario& s) {
     const RobotSpec& r = s.robot;
     Json axes = Json::array();
     Json limits = Json::array();
@@ -626,9 +679,41 @@ std::string scenarioToJson(const Scenario& s) {
     }
     j["plan"] = Json{{"entry_mm", vecJson(s.plan.entryMm)}, {"target_mm", vecJson(s.plan.targetMm)}};
     if (s.plan.frame != PlanFrame::World) j["plan"]["frame"] = toString(s.plan.frame);
+    return j;
+}
+}  // namespace
+
+std::string scenarioToJson(const Scenario& s) {
     std::string out;
-    prettyPrint(j, 0, out);
+    prettyPrint(scenarioDocument(s), 0, out);
     return out + "\n";
+}
+
+const std::vector<ScenarioFieldRange>& scenarioFieldRanges() { return kRanges; }
+
+namespace {
+// Every number in a document, with its path, through the ranges table.
+void checkNumbers(const Json& j, const std::string& path, const std::string& origin) {
+    if (j.is_object()) {
+        for (auto it = j.begin(); it != j.end(); ++it) checkNumbers(it.value(), jsonPathJoin(path, it.key()), origin);
+    } else if (j.is_array()) {
+        for (std::size_t i = 0; i < j.size(); ++i) checkNumbers(j[i], jsonPathIndex(path, i), origin);
+    } else if (j.is_number()) {
+        if (path == "seed" || path == "tracker.distortion.seed") return;  // integers, read as such
+        const Reader r(j, path, origin);
+        r.inRange(r.finiteNumber());
+    }
+}
+}  // namespace
+
+Status checkScenarioRanges(const Scenario& s) {
+    try {
+        // The writer's document holds every field, as the struct has it (NaN included).
+        checkNumbers(scenarioDocument(s), "", "scenario '" + s.name + "'");
+    } catch (const Failure& f) {
+        return Status::failure(f.error());
+    }
+    return Status::success();
 }
 
 std::vector<std::string> builtinScenarioNames() {

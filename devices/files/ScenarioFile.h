@@ -11,7 +11,25 @@
 
 namespace vrcm {
 
-// Parses scenario JSON text. `origin` (a file name) prefixes messages.
+// The documented range of one numeric field (docs/scenario-format.md, "Ranges"). `path` is the
+// field path with `[]` for every array element, e.g. "robot.stage.limits_mm[][]"; the bounds
+// are included; `unit` is empty for plain numbers.
+struct ScenarioFieldRange {
+    std::string path;
+    double min = 0.0;
+    double max = 0.0;
+    std::string unit;
+};
+// Every numeric field of a scenario with its range, in the order of the file.
+const std::vector<ScenarioFieldRange>& scenarioFieldRanges();
+
+// Checks every number of a scenario built in code against the same ranges a file is held to
+// (the simulator does, so no caller can make it overflow or draw without bound). BadInput
+// naming the field, e.g. "scenario 'x': tracker.rate_hz: must be within [0.1, 1000] Hz, got 1000000000".
+Status checkScenarioRanges(const Scenario& s);
+
+// Parses scenario JSON text (devices/files/StrictJson.h: size, NUL bytes, nesting, duplicate
+// keys refused first). `origin` (a file name) prefixes messages.
 Scenario parseScenario(const std::string& jsonText, const std::string& origin = "scenario");
 // Loads a built-in scenario by name (resources/scenarios/NAME.json) or a file by path.
 Scenario loadScenario(const std::string& nameOrPath);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "devices/files/ScenarioFile.h"
+
 namespace vrcm {
 
 // ---- kinematics --------------------------------------------------------------------------
@@ -83,12 +85,20 @@ Matrix3d expRotation(const Vector3d& w) {
     return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
 }
 
+// The ranges a scenario file is held to (docs/scenario-format.md) bound every count and cast
+// of the simulator (and the distortion field built from them); a scenario built in code is held
+// to them too, before anything is built from it.
+const Scenario& withinRanges(const Scenario& s) {
+    checkScenarioRanges(s).orThrow();
+    return s;
+}
+
 }  // namespace
 
 // ---- world -------------------------------------------------------------------------------
 
 SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned long long> seed)
-    : scenario_(scenario),
+    : scenario_(withinRanges(scenario)),
       seed_(seed ? *seed : scenario.seed),
       tracker_(*this),
       robot_(*this),
@@ -96,11 +106,11 @@ SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned 
       dropoutRng_(makeStream(seed_, 2)),
       executionRng_(makeStream(seed_, 3)),
       handRng_(makeStream(seed_, 4)),
-      distortion_(scenario.tracker,
-                  scenario.tracker.distortion ? makeStream(scenario.tracker.distortion->seed.value_or(seed_), 5)
-                                              : std::mt19937_64()) {
-    if (scenario.tracker.jitterCorrelationS > 0)
-        jitterRho_ = std::exp(-1.0 / (scenario.tracker.rateHz * scenario.tracker.jitterCorrelationS));
+      distortion_(scenario_.tracker,
+                  scenario_.tracker.distortion ? makeStream(scenario_.tracker.distortion->seed.value_or(seed_), 5)
+                                               : std::mt19937_64()) {
+    if (scenario_.tracker.jitterCorrelationS > 0)
+        jitterRho_ = std::exp(-1.0 / (scenario_.tracker.rateHz * scenario_.tracker.jitterCorrelationS));
     Epoch e;
     e.tS = 0.0;
     e.joints = simStartJoints(scenario_.robot);
@@ -244,9 +254,16 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
     const double rate = ts.rateHz;
     const double latency = ts.latencyMs / 1000.0;
     const double now = clock_.nowS();
-    // The first sample delivered at or after now that was not returned yet.
-    long long k = static_cast<long long>(std::ceil((now - latency) * rate - 1e-9));
-    if (k < 0) k = 0;
+    // The first sample delivered at or after now that was not returned yet. An index beyond
+    // what a double counts exactly (only after 10^12 s of simulated time at the highest rate)
+    // yields nothing rather than overflow the cast.
+    const double kd = std::ceil((now - latency) * rate - 1e-9);
+    if (!(kd < kMaxSampleIndex)) {
+        lock.unlock();
+        clock_.advanceTo(now + std::max(0.0, timeoutS));
+        return std::nullopt;
+    }
+    long long k = kd > 0 ? static_cast<long long>(kd) : 0;
     if (k <= lastReturned_) k = lastReturned_ + 1;
     const double tAcquired = static_cast<double>(k) / rate;
     const double tDelivered = tAcquired + latency;
@@ -259,6 +276,23 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
     const double sigmaT = ts.positionRmsMm / std::sqrt(3.0);
     const double sigmaR = degToRad(ts.orientationRmsDeg) / std::sqrt(3.0);
     TrackerSample sample;
+    long long freshJitter = 0;  // the AR(1) jitter starts afresh (stationary) at this index
+    if (k - nextDraw_ > kMaxSkippedDraws) {
+        // Nobody read for more than kMaxSkippedDraws samples: rather than draw every skipped
+        // sample's numbers, restart the sample streams from (seed, k). Still reproducible
+        // (the same calls give the same samples); sample k's noise then depends on the seed,
+        // k and this jump.
+        const std::uint64_t at = splitmix64(static_cast<std::uint64_t>(k));
+        noiseRng_ = makeStream(seed_ ^ at, 1);
+        dropoutRng_ = makeStream(seed_ ^ at, 2);
+        handRng_ = makeStream(seed_ ^ at, 4);
+        noiseNormal_.reset();
+        handNormal_.reset();
+        dropoutUniform_.reset();
+        handUniform_.reset();
+        nextDraw_ = k;
+        freshJitter = k;  // rho^(2^17) < 1e-56 for every correlation time the ranges allow
+    }
     for (long long j = nextDraw_; j <= k; ++j) {
         // Fixed draws per sample index, whether the sample is returned or skipped.
         const bool dropped = dropoutUniform_(dropoutRng_) < ts.dropoutProbability;
@@ -269,8 +303,8 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
         for (int a = 0; a < 3; ++a) hw[a] = handNormal_(handRng_);
         const double hu = handUniform_(handRng_);
         if (jitterRho_ > 0.0) {
-            // AR(1): e_0 = w_0, e_j = rho e_{j-1} + sqrt(1 - rho^2) w_j (unit variance).
-            if (j == 0) {
+            // AR(1): e_0 = w_0 (and after a restart), e_j = rho e_{j-1} + sqrt(1 - rho^2) w_j (unit variance).
+            if (j == freshJitter) {
                 jitterT_ = nt;
                 jitterR_ = nr;
             } else {

@@ -35,7 +35,11 @@
 // noise depends only on the seed and k (and, with AR(1) jitter, on the draws before it); the
 // error-model extensions draw nothing per sample, so with them off every stream is exactly
 // as before they existed. The same scenario, seed and sequence of calls give bit-identical
-// results.
+// results. (A read after more than 2^17 unread samples restarts the sample streams from the
+// seed and the sample index, and the AR(1) jitter from a fresh draw, instead of drawing them
+// all: bounded work.) The constructor holds the scenario to the ranges of
+// docs/scenario-format.md (a Failure of kind BadInput otherwise), so no value can make a count
+// or a cast overflow.
 //
 // Threads: one controlling thread drives the devices; stop(), lifecycle requests, clock reads
 // and GroundTruth reads are safe from any other thread.
@@ -198,6 +202,10 @@ private:
     double jitterRho_ = 0.0;                       // AR(1) coefficient; 0: white jitter
     Vector3d jitterT_ = Vector3d::Zero(), jitterR_ = Vector3d::Zero();  // AR(1) state
 
+    // More skipped samples than this restart the sample streams instead of drawing them all
+    // (a minute at the highest rate a scenario may have is 60,000); indices stay below 2^52.
+    static constexpr long long kMaxSkippedDraws = 1LL << 17;
+    static constexpr double kMaxSampleIndex = 4503599627370496.0;
     long long nextDraw_ = 0;       // index of the next sample whose random numbers are drawn
     long long lastReturned_ = -1;  // index of the last sample returned
 };

@@ -67,6 +67,23 @@ expect_bad "robot.stage.scale[1]: must be > 0" calibrate stage --scenario "$tmp/
 "$vrcm" scenario export default | sed 's/"dropout_probability": 0/"dropout_probability": 1/' > "$tmp/blind.json"
 stdout=$("$vrcm" calibrate pivot --scenario "$tmp/blind.json" --json 2>"$tmp/err"); rc=$?
 [ "$rc" -eq 1 ] || fail "blind tracker exited $rc, expected 1"
-[ -z "$stdout" ] || fail "refused calibration wrote to stdout"
 grep -q "tool not seen" "$tmp/err" || fail "blind message: $(cat "$tmp/err")"
+[ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "refusal not one line: $(cat "$tmp/err")"
+# With --json a refused calibration (exit 1) still prints its one JSON object, saying so
+# (it used to print nothing), for the stage calibration as for the pivot's.
+check_refused() {
+  python3 -c '
+import json,sys
+o=json.loads(sys.stdin.read())
+assert list(o.keys())==["calibration","scenario","seed","status","reason"],o
+assert o["calibration"]==sys.argv[1] and o["status"]=="refused" and o["reason"],o' "$1"
+}
+[ "$(printf '%s\n' "$stdout" | wc -l)" -eq 1 ] || fail "pivot refusal: not one line on stdout: $stdout"
+check_refused pivot <<<"$stdout" || fail "pivot refusal JSON: $stdout"
+stdout=$("$vrcm" calibrate stage --scenario "$tmp/blind.json" --json 2>"$tmp/err"); rc=$?
+[ "$rc" -eq 1 ] || fail "blind stage exited $rc, expected 1"
+check_refused stage <<<"$stdout" || fail "stage refusal JSON: $stdout"
+stdout=$("$vrcm" calibrate stage --scenario "$tmp/blind.json" 2>"$tmp/err"); rc=$?
+[ "$rc" -eq 1 ] || fail "blind stage (text) exited $rc, expected 1"
+[ -z "$stdout" ] || fail "refused text calibration wrote to stdout: $stdout"
 echo "calibrate_cli: ok"

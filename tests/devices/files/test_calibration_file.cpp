@@ -106,7 +106,7 @@ TEST(CalibrationFile, BadInputIsRefusedNamingTheField) {
         const char* expect;
     };
     const Case cases[] = {
-        {"{", "cal.json: not valid JSON"},
+        {"{", "cal.json: malformed JSON at line 1, column 1"},
         {"[1, 2]", "cal.json: the file must hold one JSON object"},
         {"{}", "cal.json: the file holds no calibration"},
         {R"({"tool": {}, "colour": 1})", "cal.json: colour: unknown key"},

@@ -33,11 +33,27 @@ TEST(PlanFile, RoundTripScenarioPlanAndRefusals) {
     EXPECT_EQ(fromScenario->targetMm, loadScenario("table1-set2").plan.targetMm);
 
     for (const char* bad : {"{\"entry_mm\": [1, 2], \"target_mm\": [1, 2, 3]}", "{\"entry_mm\": [1, 2, \"x\"]}",
-                            "not json", "[1, 2, 3]", "{\"plan\": 3}"}) {
+                            "[1, 2, 3]", "{\"plan\": 3}"}) {
         const Result<Plan> r = parsePlanFile(bad, "plan.json");
         ASSERT_FALSE(r.ok()) << bad;
         EXPECT_EQ(r.error().kind, ErrorKind::BadInput);
         EXPECT_EQ(r.message(), "plan.json: expected entry_mm and target_mm, three numbers each");
+    }
+    // Issue 11: the plan file is strict JSON too (malformed text, a second entry_mm that used
+    // to win silently, text after a NUL byte, deep nesting), and its coordinates are bounded.
+    const std::pair<std::string, const char*> strict[] = {
+        {"not json", "plan.json: malformed JSON at line 1"},
+        {R"({"entry_mm": [0, 0, 0], "target_mm": [0, 0, -50], "entry_mm": [9, 9, 9]})", "entry_mm: key given twice"},
+        {std::string(R"({"entry_mm": [0, 0, 0], "target_mm": [0, 0, -50]})") + '\0' + "x", "a NUL byte"},
+        {std::string(40, '[') + std::string(40, ']'), "nested deeper than 32 levels"},
+        {R"({"entry_mm": [1e300, 0, 0], "target_mm": [0, 0, -50]})", "must be within [-10000, 10000] mm"},
+    };
+    for (const auto& [text, expected] : strict) {
+        const Result<Plan> r = parsePlanFile(text, "plan.json");
+        ASSERT_FALSE(r.ok()) << text;
+        EXPECT_EQ(r.error().kind, ErrorKind::BadInput);
+        EXPECT_NE(r.message().find(expected), std::string::npos) << r.message();
+        EXPECT_EQ(r.message().find('\n'), std::string::npos) << r.message();
     }
     const std::string none = tempPath("vrcm-no-such-plan.json");
     std::remove(none.c_str());

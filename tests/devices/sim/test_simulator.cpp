@@ -137,19 +137,23 @@ TEST(SimRobot, MotionsTakeStepTimeAndReportCompletionTime) {
 TEST(SimRobot, ExecutionErrorsFollowTheirSigma) {
     // dq executes as dq (1 + e), e ~ N(0, 0.02^2): over 4000 moves of 10 mm per axis the
     // relative errors have sd 0.02 (sd of the sd estimate 0.02/sqrt(2n) = 0.00013 -> 5% bound).
-    SimulatedWorld w(scenario(R"({"stage": {"execution_error": 0.02, "limits_mm": [[-1e6, 1e6], [-1e6, 1e6], [-1e6, 1e6]]},
+    // The moves go back and forth (limits and rotation stay within the scenario ranges; the
+    // error of a move does not depend on its sign). Execution errors accumulate, so the joints
+    // wander a little; the limits leave room for that.
+    SimulatedWorld w(scenario(R"({"stage": {"execution_error": 0.02, "limits_mm": [[-5000, 5000], [-5000, 5000], [-5000, 5000]]},
                                   "rotation_stage": {"execution_error": 0.02, "scale": [2, 1],
-                                                     "limits_deg": {"alpha": [-1e6, 1e6], "beta": [-1e6, 1e6]}}})"));
+                                                     "limits_deg": {"alpha": [-360, 360], "beta": [-360, 360]}}})"));
     w.connectAndEnable();
     const int n = 4000;
     double ss = 0, sa = 0, sum = 0;
     for (int k = 0; k < n; ++k) {
+        const double sign = k % 2 == 0 ? 1.0 : -1.0;
         const double before = w.joints().stageMm.x();
         const double aBefore = w.joints().alphaDeg;
-        ASSERT_TRUE(w.robot().moveStage(Vector3d(10, 10, 10)).ok());
-        ASSERT_TRUE(w.robot().rotate(1, 1).ok());
-        const double e = (w.joints().stageMm.x() - before) / 10.0 - 1.0;
-        const double ea = (w.joints().alphaDeg - aBefore) / 2.0 - 1.0;  // scale 2
+        ASSERT_TRUE(w.robot().moveStage(Vector3d(10, 10, 10) * sign).ok());
+        ASSERT_TRUE(w.robot().rotate(sign, sign).ok());
+        const double e = (w.joints().stageMm.x() - before) / (10.0 * sign) - 1.0;
+        const double ea = (w.joints().alphaDeg - aBefore) / (2.0 * sign) - 1.0;  // scale 2
         sum += e;
         ss += e * e;
         sa += ea * ea;
