@@ -77,9 +77,7 @@ add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
-if(benchmark_FOUND)
-  add_subdirectory(bench)
-endif()
+add_subdirectory(bench)
 
 # control/ is the science: it must never link Qt or VTK.
 get_target_property(_control_links vrcm_control LINK_LIBRARIES)

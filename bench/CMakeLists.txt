@@ -1,7 +1,15 @@
-# Google Benchmark programs: speed figures are printed here, never asserted in tests.
-file(GLOB _bench CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
-foreach(_b IN LISTS _bench)
-  get_filename_component(_n ${_b} NAME_WE)
-  add_executable(${_n} ${_b})
-  target_link_libraries(${_n} PRIVATE vrcm_devices vrcm_control benchmark::benchmark vrcm_warnings)
-endforeach()
+# Speed and load figures are printed here, never asserted in tests.
+# Google Benchmark programs (bench_*.cpp), when the library is installed:
+if(benchmark_FOUND)
+  file(GLOB _bench CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+  foreach(_b IN LISTS _bench)
+    get_filename_component(_n ${_b} NAME_WE)
+    add_executable(${_n} ${_b})
+    target_link_libraries(${_n} PRIVATE vrcm_devices vrcm_control benchmark::benchmark vrcm_warnings)
+  endforeach()
+endif()
+# The tracker server's load test on 127.0.0.1 (prints the load held; README, "Measured results").
+add_executable(tracker_load tracker_load.cpp)
+target_link_libraries(tracker_load PRIVATE vrcm_igtl_server vrcm_devices vrcm_control Threads::Threads vrcm_warnings)
+add_test(NAME igtl.tracker_load_correct COMMAND tracker_load --clients 4 --stuck 2 --rate 200 --seconds 3)
+set_tests_properties(igtl.tracker_load_correct PROPERTIES TIMEOUT 120)

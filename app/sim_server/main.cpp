@@ -28,6 +28,7 @@
 #include "devices/igtl/server/ServedSimulation.h"
 #include "devices/igtl/server/IgtlTrackerServer.h"
 #include "devices/igtl/IgtlWire.h"
+#include "devices/igtl/SharedSecret.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 
@@ -49,6 +50,7 @@ struct Options {
     double speed = 1.0;
     int headerVersion = 2;
     std::string portFile;
+    std::string secretFile;
     bool quiet = false;
 };
 
@@ -59,7 +61,10 @@ void help() {
         "Options:\n"
         "  --scenario S          built-in scenario name or scenario file (required)\n"
         "  --seed N              seed of the simulated world (default: the scenario's)\n"
-        "  --bind HOST           address to listen on (default 127.0.0.1)\n"
+        "  --bind HOST           address to listen on (default 127.0.0.1; any other address\n"
+        "                        needs --secret-file)\n"
+        "  --secret-file FILE    the robot's shared secret (first line, 16+ characters, a file\n"
+        "                        only its owner can read); controllers must prove it (AUTH)\n"
         "  --tracker-port P      tracker port (default 18944; 0 picks a free one)\n"
         "  --robot-port P        robot port (default 18946; 0 picks a free one)\n"
         "  --tool NAME           TRANSFORM device name (default NeedleToTracker)\n"
@@ -134,6 +139,8 @@ Options parseArgs(int argc, char** argv) {
             o.headerVersion = v == "1" ? 1 : 2;
         } else if (f == "--port-file") {
             o.portFile = value();
+        } else if (f == "--secret-file") {
+            o.secretFile = value();
         } else if (f == "--quiet") {
             o.quiet = true;
         } else {
@@ -153,8 +160,17 @@ int main(int argc, char** argv) {
         o = parseArgs(argc, argv);
         scenario = loadScenario(o.scenario);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm-sim-server: %s\n", e.what());
+        std::fprintf(stderr, "vrcm-sim-server: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
+    }
+    std::string secret;
+    if (!o.secretFile.empty()) {
+        const Result<std::string> s = readSecretFile(o.secretFile);
+        if (!s) {
+            std::fprintf(stderr, "vrcm-sim-server: --secret-file: %s\n", oneLine(s.message()).c_str());
+            return 2;
+        }
+        secret = *s;
     }
     ServedSimulation sim(scenario, o.seed.value_or(scenario.seed));
     std::mutex worldMu;
@@ -184,6 +200,7 @@ int main(int argc, char** argv) {
     rcfg.host = o.bind;
     rcfg.port = o.robotPort;
     rcfg.robotName = "vrcm-sim";
+    rcfg.secret = secret;
     IgtlRobotServer robotServer(sim.robot(), rcfg, &worldMu, pacer.get());
     robotServer.log = log;
     robotServer.helloDetails = [&] { return sim.helloDetails(o.lockstep ? "lockstep" : "realtime"); };
@@ -193,7 +210,7 @@ int main(int argc, char** argv) {
         trackerServer.start();
         robotServer.start();
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "vrcm-sim-server: %s\n", e.what());
+        std::fprintf(stderr, "vrcm-sim-server: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
     std::signal(SIGINT, onSignal);

@@ -4,6 +4,7 @@
 
 #include "control/core/Text.h"
 #include "devices/igtl/IgtlWire.h"
+#include "devices/igtl/SharedSecret.h"
 
 namespace vrcm {
 
@@ -242,8 +243,9 @@ Status IgtlRobotClient::onRequest(DeviceRequest r, DeviceState from, DeviceState
                 setState(DeviceState::Connected);
             }
             reader_ = std::thread([this] { readerLoop(); });
-            const Result<Reply> res = transact(Command{Verb::Hello, {}, cfg_.clientName});
+            Result<Reply> res = transact(Command{Verb::Hello, {}, cfg_.clientName});
             std::optional<Error> why;
+            const std::string where = "robot at " + cfg_.host + ":" + std::to_string(cfg_.port);
             if (!res) {
                 why = res.error();
             } else if (res->outcome != Outcome::Completed || res->reason.rfind(robotproto::kProtocol, 0) != 0) {
@@ -253,9 +255,25 @@ Status IgtlRobotClient::onRequest(DeviceRequest r, DeviceState from, DeviceState
                                                robotproto::errorKindFor(res->outcome) == ErrorKind::Refused
                                            ? ErrorKind::Refused
                                            : ErrorKind::Protocol;
-                why = Error{kind, "robot at " + cfg_.host + ":" + std::to_string(cfg_.port) + " does not speak " +
-                                      robotproto::kProtocol + " (HELLO answered '" +
+                why = Error{kind, where + " does not speak " + robotproto::kProtocol + " (HELLO answered '" +
                                       robotproto::outcomeName(res->outcome) + " " + res->reason + "')"};
+            } else if (const std::size_t at = res->reason.find(" auth=hmac-sha256 nonce="); at != std::string::npos) {
+                // The robot asks for the shared secret: prove it, then the AUTH answer is the
+                // robot's full HELLO text.
+                std::string nonce = res->reason.substr(at + 24);
+                nonce = nonce.substr(0, nonce.find(' '));
+                if (cfg_.secret.empty()) {
+                    why = Error{ErrorKind::BadInput,
+                                where + " requires the shared secret (add ?secret_file=FILE to the robot URL)"};
+                } else {
+                    res = transact(Command{Verb::Auth, {}, authProof(cfg_.secret, nonce)});
+                    if (!res) {
+                        why = res.error();
+                    } else if (res->outcome != Outcome::Completed || res->reason.rfind(robotproto::kProtocol, 0) != 0) {
+                        why = Error{ErrorKind::BadInput, where + " refused the shared secret (" +
+                                                             robotproto::outcomeName(res->outcome) + " " + res->reason + ")"};
+                    }
+                }
             }
             if (why) {
                 closeLink();

@@ -37,6 +37,7 @@ struct IgtlRobotConfig {
     double resultTimeoutS = 10.0;  // and report its end within this after the acknowledgement
     double messageTimeoutS = 2.0;  // a message begun must be complete within this
     std::uint64_t maxBodyBytes = 1u << 20;
+    std::string secret;  // answers a HELLO that asks for AUTH (devices/igtl/SharedSecret.h)
 };
 
 class IgtlRobotClient : public LifecycleDevice<Robot> {

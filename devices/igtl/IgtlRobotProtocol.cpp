@@ -22,6 +22,17 @@ std::vector<std::string> splitWords(const std::string& s) {
     return out;
 }
 
+// A peer's word quoted in a reply: printable ASCII, at most 32 characters.
+std::string quoted(const std::string& w) {
+    std::string s;
+    for (char ch : w) {
+        if (s.size() >= 32) return "'" + s + "...'";
+        const unsigned char u = static_cast<unsigned char>(ch);
+        s += (u >= 0x20 && u < 0x7f) ? ch : '?';
+    }
+    return "'" + s + "'";
+}
+
 int argCount(Verb v) {
     switch (v) {
         case Verb::MoveStage: return 3;
@@ -59,6 +70,7 @@ const char* verbName(Verb v) {
         case Verb::SimReset: return "SIM_RESET";
         case Verb::SimTruth: return "SIM_TRUTH";
         case Verb::SimCalibrate: return "SIM_CALIBRATE";
+        case Verb::Auth: return "AUTH";
     }
     return "?";
 }
@@ -69,7 +81,8 @@ Error bad(std::string why) { return Error{ErrorKind::BadInput, std::move(why)}; 
 
 std::string formatCommand(const Command& c) {
     std::string s = verbName(c.verb);
-    if ((c.verb == Verb::Hello || c.verb == Verb::SimReset || c.verb == Verb::SimCalibrate) &&
+    if ((c.verb == Verb::Hello || c.verb == Verb::SimReset || c.verb == Verb::SimCalibrate ||
+         c.verb == Verb::Auth) &&
         !c.text.empty()) {
         s += " " + c.text;
     }
@@ -85,12 +98,12 @@ Result<Command> parseCommand(const std::string& text) {
     static const Verb verbs[] = {Verb::Hello,    Verb::Enable,   Verb::Disable,
                                  Verb::MoveStage, Verb::Rotate,  Verb::Insert,
                                  Verb::Stop,     Verb::Status,   Verb::SimReset,
-                                 Verb::SimTruth, Verb::SimCalibrate};
+                                 Verb::SimTruth, Verb::SimCalibrate, Verb::Auth};
     std::optional<Verb> verb;
     for (Verb v : verbs)
         if (words[0] == verbName(v)) verb = v;
     if (!verb) {
-        return bad("unknown command '" + words[0] + "'");
+        return bad("unknown command " + quoted(words[0]));
     }
     Command c;
     c.verb = *verb;
@@ -105,6 +118,14 @@ Result<Command> parseCommand(const std::string& text) {
         c.text = words[1];
         return c;
     }
+    if (c.verb == Verb::Auth) {
+        bool hex = words.size() == 2 && words[1].size() == 64;
+        if (hex)
+            for (char ch : words[1]) hex = hex && std::isxdigit(static_cast<unsigned char>(ch));
+        if (!hex) return bad("AUTH takes one argument, the proof (64 hexadecimal digits)");
+        c.text = words[1];
+        return c;
+    }
     if (c.verb == Verb::SimReset) {
         if (words.size() > 2) {
             return bad("SIM_RESET takes at most one argument, the seed");
@@ -114,7 +135,7 @@ Result<Command> parseCommand(const std::string& text) {
             bool digits = !w.empty() && w.size() <= 20;
             for (char ch : w) digits = digits && std::isdigit(static_cast<unsigned char>(ch));
             if (!digits) {
-                return bad("SIM_RESET: seed '" + w + "' is not a non-negative integer");
+                return bad("SIM_RESET: seed " + quoted(w) + " is not a non-negative integer");
             }
             c.text = w;
         }
@@ -128,8 +149,8 @@ Result<Command> parseCommand(const std::string& text) {
     for (int i = 1; i <= n; ++i) {
         double v = 0.0;
         if (!parseNumber(words[i], v)) {
-            return bad(std::string(verbName(c.verb)) + ": argument " + std::to_string(i) + " '" +
-                    words[i] + "' is not a finite number");
+            return bad(std::string(verbName(c.verb)) + ": argument " + std::to_string(i) + " " +
+                    quoted(words[i]) + " is not a finite number");
         }
         c.args.push_back(v);
     }

@@ -25,9 +25,10 @@ constexpr int kDefaultPort = 18946;
 
 // SIM_* verbs are the simulator extension (vrcm-sim-server only; a real robot answers them
 // with "refused"): SIM_RESET [seed], SIM_TRUTH, SIM_CALIBRATE simulate|ideal.
+// AUTH <proof> answers a HELLO that asked for the shared secret (devices/igtl/SharedSecret.h).
 enum class Verb {
     Hello, Enable, Disable, MoveStage, Rotate, Insert, Stop, Status,
-    SimReset, SimTruth, SimCalibrate
+    SimReset, SimTruth, SimCalibrate, Auth
 };
 const char* verbName(Verb v);
 
@@ -36,7 +37,7 @@ struct Command {
     std::vector<double> args;  // MOVE_STAGE: dq1 dq2 dq3 (mm); ROTATE: dalpha dbeta (deg);
                                // INSERT: depth (mm)
     std::string text;          // HELLO: the client's name; SIM_CALIBRATE: simulate|ideal;
-                               // SIM_RESET: the seed (decimal) or empty
+                               // SIM_RESET: the seed (decimal) or empty; AUTH: the proof
 };
 std::string formatCommand(const Command& c);
 // Parses a command text: BadInput for an unknown verb, a wrong number of arguments, or a

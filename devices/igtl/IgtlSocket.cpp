@@ -80,6 +80,11 @@ double secondsUntil(Deadline d) {
     return std::chrono::duration<double>(d - SteadyClock::now()).count();
 }
 
+bool isLoopbackHost(const std::string& host) {
+    const sockaddr_in a = resolveIpv4(host, 0);
+    return (ntohl(a.sin_addr.s_addr) >> 24) == 127;
+}
+
 // ---- TcpConnection ------------------------------------------------------------------------
 
 TcpConnection::TcpConnection(int fd, std::string peer) : fd_(fd), peer_(std::move(peer)) {
@@ -191,6 +196,10 @@ bool TcpConnection::waitReadable(double timeoutS) {
     if (fd_ < 0) return true;  // a read will report Closed at once
     const short ev = pollUntil(fd_, POLLIN, deadlineIn(timeoutS));
     return ev != 0;
+}
+
+void TcpConnection::setSendBufferBytes(int bytes) {
+    if (fd_ >= 0) ::setsockopt(fd_, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
 }
 
 void TcpConnection::shutdown() {

@@ -21,6 +21,10 @@ double secondsUntil(Deadline d);  // negative once passed
 
 enum class ReadStatus { Ok, Timeout, Closed };
 
+// The host resolves to a loopback address (127.0.0.0/8): a server bound there is reachable
+// from this machine only. Throws a Network Failure when the host does not resolve.
+bool isLoopbackHost(const std::string& host);
+
 class TcpConnection {
 public:
     TcpConnection() = default;
@@ -44,6 +48,9 @@ public:
     ReadStatus readExact(void* buf, std::size_t n, Deadline deadline, std::size_t& got);
     // True when at least one byte (or EOF) can be read before timeoutS.
     bool waitReadable(double timeoutS);
+    // Caps the kernel's send buffer (a server that must notice a peer that does not read
+    // soon, and keep what it queues for it short).
+    void setSendBufferBytes(int bytes);
     // Wakes any thread blocked on this connection (it sees Closed) without freeing the fd.
     void shutdown();
     void close();

@@ -3,6 +3,7 @@
 #include "control/core/Text.h"
 #include "devices/igtl/IgtlRobotProtocol.h"
 #include "devices/igtl/IgtlSimulator.h"
+#include "devices/igtl/SharedSecret.h"
 
 namespace vrcm {
 
@@ -15,7 +16,7 @@ Status checkIgtl(const DeviceUrl& u, DeviceRole role) {
     if (!u.hasAuthority || u.host.empty()) return fail("no host");
     if (role == DeviceRole::Robot) {
         if (!u.path.empty()) return fail("a robot URL has no path");
-        return checkOptions(u, role, {"ack_timeout", "result_timeout", "timeout"});
+        return checkOptions(u, role, {"ack_timeout", "result_timeout", "timeout", "secret_file"});
     }
     if (u.path.size() > 20) return fail("tool name longer than 20 characters");
     for (char ch : u.path) {
@@ -66,7 +67,7 @@ public:
     std::string help() const override {
         return "igtl://HOST[:PORT][/TOOL][?mode=stream|poll&rate=HZ&validity=N&tdata=0|1&timeout=S]: an "
                "OpenIGTLink tracker (port 18944, tool NeedleToTracker by default)\n"
-               "igtl://HOST[:PORT][?ack_timeout=S&result_timeout=S&timeout=S]: a robot speaking the vrcm "
+               "igtl://HOST[:PORT][?ack_timeout=S&result_timeout=S&timeout=S&secret_file=FILE]: a robot speaking the vrcm "
                "robot protocol (port 18946 by default); vrcm-sim-server's robot also gives its world's "
                "ground truth";
     }
@@ -142,6 +143,13 @@ Result<IgtlRobotConfig> igtlRobotConfig(const DeviceUrl& u) {
         Result<double> v = positiveOption(u, role, key, *target);
         if (!v) return v.error();
         *target = *v;
+    }
+    // The shared secret a robot beyond loopback asks for (docs/robot-protocol.md, Security),
+    // from a file only: a secret in the URL would show in process lists and logs.
+    if (const auto it = u.options.find("secret_file"); it != u.options.end()) {
+        Result<std::string> secret = readSecretFile(it->second);
+        if (!secret) return Error{secret.error().kind, deviceUrlError(role, u.text, secret.message()).message};
+        c.secret = *secret;
     }
     return c;
 }

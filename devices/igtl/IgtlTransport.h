@@ -7,7 +7,8 @@
 // Tracker options: mode=stream|poll, rate=HZ (nominal update rate; measured when absent),
 //   validity=N (out of view after N missed updates), tdata=0|1 (send STT_TDATA on connecting),
 //   timeout=S (connect timeout).
-// Robot options: ack_timeout=S, result_timeout=S, timeout=S (connect timeout).
+// Robot options: ack_timeout=S, result_timeout=S, timeout=S (connect timeout),
+// secret_file=FILE (the shared secret a robot beyond loopback requires; SharedSecret.h).
 // A device set of two igtl:// URLs is an IgtlTrackerClient and an IgtlRobotClient; when the
 // robot turns out to be a vrcm-sim-server (its HELLO answer says so), the set also offers the
 // served world's ground truth, clock and SimulatorControl through an IgtlSimulatorLink. A

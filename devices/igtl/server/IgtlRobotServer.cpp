@@ -2,7 +2,10 @@
 
 #include <optional>
 
+#include "control/core/Text.h"
+
 #include "devices/igtl/IgtlWire.h"
+#include "devices/igtl/SharedSecret.h"
 
 namespace vrcm {
 
@@ -23,6 +26,13 @@ void IgtlRobotServer::emit(const std::string& line) {
 }
 
 void IgtlRobotServer::start() {
+    // Anyone who can connect could move the robot: beyond loopback, not without the shared
+    // secret (checked before anything listens there).
+    if (cfg_.secret.empty() && !isLoopbackHost(cfg_.host)) {
+        throw Failure(ErrorKind::BadInput, "robot server: " + cfg_.host +
+                                               " is not a loopback address; listening there needs a shared secret "
+                                               "(docs/robot-protocol.md, Security)");
+    }
     listener_ = TcpListener::bind(cfg_.host, cfg_.port);
     port_ = listener_.port();
     {
@@ -128,13 +138,32 @@ void IgtlRobotServer::serve(TcpConnection conn) {
     };
 
     std::string endReason = "server stopping";
+    // The handshake: HELLO, then AUTH when the server has a secret, before the deadline.
+    bool helloDone = false;
+    bool authenticated = cfg_.secret.empty();
+    std::string nonce;
+    const Deadline handshakeBy = deadlineIn(cfg_.handshakeTimeoutS);
+    auto helloText = [&] {
+        std::string hello = std::string(robotproto::kProtocol) + " " + cfg_.robotName;
+        if (helloDetails) {
+            std::optional<std::lock_guard<std::mutex>> lk;
+            if (worldMutex_) lk.emplace(*worldMutex_);
+            const std::string more = helloDetails();
+            if (!more.empty()) hello += " " + more;
+        }
+        return hello;
+    };
 
     try {
         while (!stop_.load() && !sendFailed.load()) {
+            if (!(helloDone && authenticated) && secondsUntil(handshakeBy) <= 0) {
+                throw Failure(ErrorKind::Protocol, std::string("no ") + (helloDone ? "AUTH" : "HELLO") + " within " +
+                                                       shortest(cfg_.handshakeTimeoutS) + " s of connecting");
+            }
             IgtlMessage m;
             const IgtlRead rd = readIgtl(conn, 0.1, cfg_.messageTimeoutS, cfg_.maxBodyBytes, m);
             if (rd == IgtlRead::Idle) {
-                reportChanges();
+                if (helloDone && authenticated) reportChanges();
                 continue;
             }
             if (rd == IgtlRead::Closed) {
@@ -156,17 +185,43 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                 sendResult(*id, Reply{Outcome::BadCommand, std::nullopt, cmd.message()});
                 continue;
             }
+            if (cmd->verb != Verb::Hello && cmd->verb != Verb::Auth && !(helloDone && authenticated)) {
+                sendResult(*id, Reply{Outcome::Refused, std::nullopt,
+                                      helloDone ? "AUTH first: this robot requires the shared secret"
+                                                : "HELLO first"});
+                continue;
+            }
             switch (cmd->verb) {
                 case Verb::Hello: {
-                    std::string hello = std::string(robotproto::kProtocol) + " " + cfg_.robotName;
-                    if (helloDetails) {
-                        std::optional<std::lock_guard<std::mutex>> lk;
-                        if (worldMutex_) lk.emplace(*worldMutex_);
-                        const std::string more = helloDetails();
-                        if (!more.empty()) hello += " " + more;
+                    helloDone = true;
+                    if (!authenticated) {
+                        // Nothing about the robot or its world before the proof: the protocol,
+                        // the name and what to prove.
+                        nonce = newNonce();
+                        sendResult(*id, Reply{Outcome::Completed, std::nullopt,
+                                              std::string(robotproto::kProtocol) + " " + cfg_.robotName +
+                                                  " auth=hmac-sha256 nonce=" + nonce});
+                        break;
                     }
-                    sendResult(*id, Reply{Outcome::Completed, std::nullopt, hello});
+                    sendResult(*id, Reply{Outcome::Completed, std::nullopt, helloText()});
                     sendState("hello " + cmd->text);
+                    break;
+                }
+                case Verb::Auth: {
+                    if (cfg_.secret.empty() || authenticated || !helloDone) {
+                        sendResult(*id, Reply{Outcome::Refused, std::nullopt,
+                                              cfg_.secret.empty() ? "this robot takes no AUTH"
+                                              : authenticated     ? "already authenticated"
+                                                                  : "HELLO first"});
+                        break;
+                    }
+                    if (!sameProof(cmd->text, authProof(cfg_.secret, nonce))) {
+                        sendResult(*id, Reply{Outcome::Refused, std::nullopt, "wrong proof for the nonce"});
+                        throw Failure(ErrorKind::Protocol, "AUTH with a wrong proof");
+                    }
+                    authenticated = true;
+                    sendResult(*id, Reply{Outcome::Completed, std::nullopt, helloText()});
+                    sendState("authenticated");
                     break;
                 }
                 case Verb::SimReset:

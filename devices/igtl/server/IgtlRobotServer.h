@@ -5,6 +5,11 @@
 // every check (CRC, sizes, device name, syntax); anything malformed ends the session; when a
 // session ends for any reason the robot is stopped and disabled, so a lost controller never
 // leaves it moving or enabled.
+// Handshake: a connection must send HELLO (and, when the server has a shared secret, AUTH with
+// the proof for the nonce HELLO answered; devices/igtl/SharedSecret.h) within
+// handshakeTimeoutS, or it is closed: a silent connection never holds the one-controller
+// lock. Until then every other command is refused. The server binds loopback by default and
+// refuses to start on any other address without a secret.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -26,6 +31,8 @@ struct IgtlRobotServerConfig {
     std::string robotName = "vrcm-sim";   // announced in the HELLO answer
     double messageTimeoutS = 2.0;
     std::uint64_t maxBodyBytes = 1u << 20;
+    double handshakeTimeoutS = 5.0;       // HELLO (and AUTH) must be done within this
+    std::string secret;                   // shared secret; required unless bound to loopback
 };
 
 class IgtlRobotServer {

@@ -4,16 +4,26 @@
 // timestamped with the device clock, with TransformStatus / TransformValid metadata (header
 // version 2; with header version 1 only valid poses are sent, as PlusServer does with
 // SendValidTransformsOnly). Two paces:
-//   Stream: every sample is broadcast to every client as the tracker produces it (at its
+//   Stream: every sample is offered to every client as the tracker produces it (at its
 //     rate, played in wall-clock time by the pacer when one is given).
 //     A GET_TRANS is answered with the next sample the client has not been given yet.
-//   Lockstep: nothing is sent unprompted; each GET_TRANS is answered with the tracker's next
-//     sample (or STATUS TIME_OUT when none comes within the timeout the request carries), so
-//     the simulation advances exactly as the controller asks, as it does in process.
+//   Lockstep: nothing is sent unprompted. The first client whose GET_TRANS carries vrcm's
+//     vrcm.TimeoutS (a vrcm poll client) drives the world for as long as it stays: each of its
+//     GET_TRANS is answered with the tracker's next sample (or STATUS TIME_OUT when none comes
+//     within the timeout), so the simulation advances exactly as that controller asks, as it
+//     does in process. Every other client gets its own copies of the samples the driver drew
+//     (the oldest it has not had) and never advances the world: a second client cannot change
+//     a deterministic run.
+// Load: each client has its own bounded queue and its own writer thread. A client that falls
+// behind loses its own oldest messages (counted in clientStats()); one whose socket takes
+// nothing for stallTimeoutS (it does not read) is dropped; none of it ever stalls another
+// client or the stream. With every slot taken, a newcomer evicts the client idle longest (no
+// request and nothing taken from its socket) if it has been idle idleEvictS, else it is refused.
 // Clients' messages are checked like any peer's; a malformed one drops that client only.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <list>
 #include <memory>
@@ -21,6 +31,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "devices/igtl/server/IgtlPacer.h"
 #include "devices/igtl/IgtlSocket.h"
@@ -42,6 +53,18 @@ struct IgtlTrackerServerConfig {
     double messageTimeoutS = 2.0;
     std::size_t maxClients = 8;
     std::uint64_t maxBodyBytes = 1u << 20;
+    std::size_t queueLength = 64;           // messages waiting per client; more drop its oldest
+    double stallTimeoutS = 5.0;             // a client whose socket takes nothing this long is dropped
+    double idleEvictS = 10.0;               // a full server evicts a client idle this long
+    int socketSendBufferBytes = 32 * 1024;  // per client: bounds what the kernel holds for it
+};
+
+// One client as the server sees it (for tests and the load study).
+struct IgtlTrackerClientStats {
+    std::string peer;
+    std::uint64_t sent = 0;     // messages written to its socket
+    std::uint64_t dropped = 0;  // its own oldest messages or samples dropped because it fell behind
+    bool driver = false;        // lockstep: this client drives the world
 };
 
 class IgtlTrackerServer {
@@ -58,6 +81,8 @@ public:
     int port() const { return port_; }
     std::uint64_t samplesSent() const { return sent_.load(); }
     std::size_t clientCount() const;
+    std::vector<IgtlTrackerClientStats> clientStats() const;
+    std::uint64_t clientsEvicted() const { return evicted_.load(); }
     std::function<void(const std::string&)> log;
 
     // The message a sample becomes (public so tests can check the encoding).
@@ -66,14 +91,25 @@ public:
 private:
     struct Client {
         TcpConnection conn;
-        std::mutex sendMu;
-        std::thread reader;
+        std::thread reader, writer;
         std::atomic<bool> done{false};
+        std::atomic<std::int64_t> lastActivityNs{0};  // steady clock: a request, or bytes taken
+        std::mutex mu;                                // guards the rest
+        std::condition_variable cv;
+        std::deque<std::shared_ptr<const std::vector<std::uint8_t>>> outbox;  // encoded, to send
+        std::deque<TrackerSample> copies;  // lockstep: samples the driver drew, not yet given
+        std::uint64_t sent = 0, dropped = 0;
+        void touch();
     };
     void acceptLoop();
     void streamLoop();
     void clientLoop(Client* c);
-    void broadcast(const IgtlMessage& m);
+    void writerLoop(Client* c);
+    void enqueue(Client* c, std::shared_ptr<const std::vector<std::uint8_t>> bytes);
+    void offerCopies(const Client* from, const TrackerSample& s);
+    std::list<std::unique_ptr<Client>> takeFinished();  // clientsMu_ held
+    void join(std::list<std::unique_ptr<Client>>& gone);  // clientsMu_ not held
+    void finish(Client* c);
     void emit(const std::string& line);
     std::optional<TrackerSample> sampleLocked(double timeoutS);
 
@@ -87,8 +123,10 @@ private:
     std::thread streamThread_;
     std::atomic<bool> stop_{false};
     std::atomic<std::uint64_t> sent_{0};
+    std::atomic<std::uint64_t> evicted_{0};
     mutable std::mutex clientsMu_;
     std::list<std::unique_ptr<Client>> clients_;
+    const Client* driver_ = nullptr;  // lockstep; clientsMu_
     std::mutex lastMu_;
     std::condition_variable lastCv_;
     std::optional<TrackerSample> last_;

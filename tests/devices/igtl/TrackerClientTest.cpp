@@ -362,6 +362,10 @@ TEST(IgtlTrackerClient, StreamModeCarriesTheSimulatedSequence) {
     server.start();
     IgtlTrackerConfig cfg;
     cfg.port = server.port();
+    // The content is checked here, not the timing: on a loaded machine a wall-clock pause of a
+    // few ms (at 20x, 3 update intervals are 1.5 ms) would make the client report a gap as
+    // out of view; the validity logic has its own tests.
+    cfg.validityFactor = 1000.0;
     IgtlTrackerClient t(cfg);
     ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
     std::vector<TrackerSample> got;
