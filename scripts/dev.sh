@@ -23,6 +23,7 @@ PACKAGES=(
   libinsighttoolkit5-dev libgdcm-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core util-linux iproute2 python3
+  clang-14 libclang-rt-14-dev
 )
 
 setup() {

@@ -154,3 +154,7 @@ if(TARGET vrcm)
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
   set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT 900)
 endif()
+
+# Fuzz targets (issue 11): each is replayed over its seed corpus and every kept crashing input
+# in this suite (fuzz.replay_*).
+add_subdirectory(fuzz)
