@@ -12,6 +12,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(VRCM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VRCM_FUZZ "Build the libFuzzer targets (clang; scripts/dev.sh fuzz)" OFF)
 option(VRCM_WERROR "Treat warnings as errors" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -26,9 +27,22 @@ target_compile_options(vrcm_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(VRCM_WERROR)
   target_compile_options(vrcm_warnings INTERFACE -Werror)
 endif()
+# Sanitizers (scripts/dev.sh sanitize): ASan, UBSan and float-cast-overflow (a double that
+# does not fit the integer it is cast to, which -fsanitize=undefined leaves out), every finding
+# fatal.
+set(VRCM_SANITIZERS address,undefined,float-cast-overflow)
 if(VRCM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=${VRCM_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${VRCM_SANITIZERS} -fno-sanitize-recover=all)
+endif()
+# Fuzzing (tests/fuzz, scripts/dev.sh fuzz): the code instrumented for libFuzzer, with the same
+# sanitizers.
+if(VRCM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VRCM_FUZZ needs clang (CXX=clang++-14): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,${VRCM_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${VRCM_SANITIZERS} -fno-sanitize-recover=all)
 endif()
 
 # ---- dependencies ----------------------------------------------------------

@@ -11,5 +11,6 @@ endif()
 # The tracker server's load test on 127.0.0.1 (prints the load held; README, "Measured results").
 add_executable(tracker_load tracker_load.cpp)
 target_link_libraries(tracker_load PRIVATE vrcm_igtl_server vrcm_devices vrcm_control Threads::Threads vrcm_warnings)
+add_dependencies(vrcm_headless tracker_load)
 add_test(NAME igtl.tracker_load_correct COMMAND tracker_load --clients 4 --stuck 2 --rate 200 --seconds 3)
 set_tests_properties(igtl.tracker_load_correct PROPERTIES TIMEOUT 120)

@@ -1,10 +1,17 @@
 #!/usr/bin/env bash
 # vrcm developer entry point: the README's two quick-start commands call this.
 #   bash scripts/dev.sh planner [planner args]   set up, build, launch the planner (simulated robot)
-#   bash scripts/dev.sh test                     set up, build, run the whole test suite
+#   bash scripts/dev.sh test [ctest args]        set up, build, run the whole test suite
+#   bash scripts/dev.sh sanitize [ctest args]    the headless suite (all but the GUI tests) again,
+#                                                built with ASan, UBSan and float-cast-overflow in
+#                                                build-asan
+#   bash scripts/dev.sh fuzz [SECONDS]           the libFuzzer targets (clang) in build-fuzz, each
+#                                                for SECONDS (default 60); a crash is kept as a
+#                                                regression in tests/fuzz/regressions/
 #   bash scripts/dev.sh setup | build            the single steps
+# CI (.ci/run) runs test; sanitize and fuzz are not CI steps yet (README, "Continuous integration").
 # Environment: BUILD_DIR (default build), BUILD_TYPE (default RelWithDebInfo),
-#              VRCM_SANITIZE=ON for an ASan+UBSan build, JOBS (default nproc).
+#              VRCM_SANITIZE=ON for an ASan+UBSan+float-cast-overflow build, JOBS (default nproc).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -54,7 +61,7 @@ build() {
   local extra=()
   if [ "${VRCM_SANITIZE:-OFF}" = "ON" ]; then extra+=(-DVRCM_SANITIZE=ON); fi
   cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" "${extra[@]}" >/dev/null
-  cmake --build "$BUILD_DIR" -j "$JOBS"
+  cmake --build "$BUILD_DIR" -j "$JOBS" "$@"
 }
 
 xdg_runtime() {
@@ -62,6 +69,58 @@ xdg_runtime() {
     export XDG_RUNTIME_DIR="/tmp/vrcm-runtime-$(id -u)"
     mkdir -p "$XDG_RUNTIME_DIR" && chmod 0700 "$XDG_RUNTIME_DIR"
   fi
+}
+
+# The sanitizers' run-time settings: every finding fatal, leaks checked, and leaks inside
+# system libraries (fontconfig, D-Bus, Mesa) suppressed by the checked-in file; nothing of
+# vrcm's own code is ever suppressed.
+sanitizer_env() {
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1:check_initialization_order=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$here/tests/sanitizers/lsan.supp:print_suppressions=0"
+}
+
+# The headless suite under the sanitizers: only what it runs is built (target vrcm_headless);
+# the GUI tests (label gui) run in the normal build only.
+sanitize() {
+  local dir="${SANITIZE_BUILD_DIR:-build-asan}"
+  BUILD_DIR="$dir" VRCM_SANITIZE=ON build --target vrcm_headless
+  xdg_runtime
+  sanitizer_env
+  ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -LE gui "$@"
+}
+
+# Each libFuzzer target for a bounded time on a scratch copy of its seed corpus. A crashing
+# input is copied into tests/fuzz/regressions/TARGET/ (commit it: the normal suite's
+# fuzz.replay_TARGET then replays it for ever after) and the stage fails.
+fuzz() {
+  local seconds="${1:-${FUZZ_SECONDS:-60}}"
+  local dir="${FUZZ_BUILD_DIR:-build-fuzz}"
+  CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVRCM_FUZZ=ON >/dev/null
+  cmake --build "$dir" -j "$JOBS" --target fuzz_all
+  sanitizer_env
+  local failed=0 t
+  for t in $(sed -n 's/^set(VRCM_FUZZ_TARGETS \(.*\))$/\1/p' tests/fuzz/CMakeLists.txt); do
+    local work="$dir/fuzz-work/$t"
+    rm -rf "$work" && mkdir -p "$work/corpus" "$work/crashes"
+    cp tests/fuzz/corpus/"$t"/* "$work/corpus/"
+    echo "fuzz: $t for ${seconds} s"
+    if ! "$dir/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+         -print_final_stats=1 -artifact_prefix="$work/crashes/" "$work/corpus" >"$work/log" 2>&1; then
+      failed=1
+      echo "fuzz: $t FAILED; last lines of $work/log:" >&2
+      tail -n 40 "$work/log" >&2
+    fi
+    local a
+    for a in "$work"/crashes/*; do
+      [ -e "$a" ] || continue
+      cp "$a" "tests/fuzz/regressions/$t/"
+      echo "fuzz: kept $(basename "$a") in tests/fuzz/regressions/$t/ (commit it)" >&2
+      failed=1
+    done
+    grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$work/log" | sed "s/^/fuzz: $t /" || true
+  done
+  return $failed
 }
 
 cmd="${1:-}"
@@ -73,12 +132,18 @@ case "$cmd" in
     setup; build; xdg_runtime
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"
     ;;
+  sanitize)
+    setup; sanitize "$@"
+    ;;
+  fuzz)
+    setup; fuzz "$@"
+    ;;
   planner)
     setup; build; xdg_runtime
     exec "$BUILD_DIR/app/vrcm-planner" "$@"
     ;;
   *)
-    sed -n '2,7p' "$0"
+    sed -n '2,15p' "$0"
     exit 2
     ;;
 esac

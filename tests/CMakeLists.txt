@@ -1,6 +1,10 @@
 include(GoogleTest)
 set(VRCM_XVFB bash ${CMAKE_CURRENT_SOURCE_DIR}/with-xvfb.sh)
 
+# vrcm_headless: every program the headless tests run (all but the *.gui tests, which carry the
+# label "gui"). scripts/dev.sh sanitize builds only this target and runs `ctest -LE gui`.
+add_custom_target(vrcm_headless)
+
 # One executable per layer, mirroring the source tree. Headless layers list their tests
 # individually in CTest; GUI layers run as one CTest entry each under Xvfb (Qt's xcb
 # platform is the only one that renders VTK here).
@@ -20,6 +24,7 @@ function(vrcm_headless_tests name dir)
     VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(test_${name} TEST_PREFIX "${name}." DISCOVERY_MODE PRE_TEST
     PROPERTIES TIMEOUT 600)
+  add_dependencies(vrcm_headless test_${name})
 endfunction()
 
 function(vrcm_gui_tests name)
@@ -37,7 +42,7 @@ function(vrcm_gui_tests name)
     VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   vtk_module_autoinit(TARGETS test_${name} MODULES ${VTK_LIBRARIES})
   add_test(NAME ${name}.gui COMMAND ${VRCM_XVFB} $<TARGET_FILE:test_${name}>)
-  set_tests_properties(${name}.gui PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=xcb")
+  set_tests_properties(${name}.gui PROPERTIES TIMEOUT 900 ENVIRONMENT "QT_QPA_PLATFORM=xcb" LABELS gui)
 endfunction()
 
 vrcm_headless_tests(control control vrcm_control)
@@ -72,10 +77,16 @@ if(_logic_src)
     VRCM_RESOURCE_DIR="${VRCM_RESOURCE_DIR}" VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(test_planner_logic TEST_PREFIX "planner_logic." DISCOVERY_MODE PRE_TEST
     PROPERTIES TIMEOUT 600 ENVIRONMENT "DISPLAY=;QT_QPA_PLATFORM=")
+  add_dependencies(vrcm_headless test_planner_logic)
   add_test(NAME planner_logic.links_without_widgets_or_vtk
     COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:test_planner_logic> -DFORBID=libQt5Gui|libQt5Widgets|libvtk
             -DWHAT=vrcm_planner_logic -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui_deps.cmake)
 endif()
+foreach(_program vrcm vrcm-sim-server)
+  if(TARGET ${_program})
+    add_dependencies(vrcm_headless ${_program})
+  endif()
+endforeach()
 if(TARGET test_app AND TARGET vrcm-sim-server)
   # The planner's tests run vrcm-planner (scripted mode) and serve devices with vrcm-sim-server.
   add_dependencies(test_app vrcm-sim-server vrcm-planner)
@@ -101,6 +112,9 @@ foreach(_client vrcm vrcm-planner)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_server_code.cmake)
   endif()
 endforeach()
+if(TARGET vrcm-planner)
+  set_tests_properties(devices.vrcm-planner_links_no_server_code PROPERTIES LABELS gui)  # the planner is the GUI
+endif()
 
 # The command line's behaviour as a user sees it (exit codes, JSON, errors).
 file(GLOB _cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
@@ -129,6 +143,7 @@ if(TARGET test_igtl)
   target_link_libraries(test_igtl_peers PRIVATE vrcm_devices vrcm::OpenIGTLink Threads::Threads
     GTest::gtest vrcm_warnings)
   target_compile_definitions(test_igtl_peers PRIVATE VRCM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(vrcm_headless test_igtl_peers)
   foreach(_peer TrackerServerStream TrackingDataServerStream ReceiveClientReadsSlicerLink)
     add_test(NAME igtl.peers.${_peer}
       COMMAND $<TARGET_FILE:test_igtl_peers> --gtest_filter=*.${_peer})
