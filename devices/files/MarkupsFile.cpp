@@ -11,6 +11,7 @@
 
 #include "control/core/Text.h"
 #include "devices/files/AtomicFile.h"
+#include "devices/files/StrictJson.h"
 
 namespace vrcm {
 
@@ -130,12 +131,11 @@ Markups parseMarkup(const Json& m, const std::string& origin, const std::string&
 }
 
 std::vector<Markups> parseDocument(const std::string& text, const std::string& origin) {
-    Json j;
-    try {
-        j = Json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-        throw Bad{origin + ": not valid JSON (" + std::string(e.what()) + ")"};
-    }
+    // Strict and bounded like every file of the station (devices/files/StrictJson.h): size, NUL
+    // bytes, nesting and duplicate keys are refused before any field is read.
+    Result<StrictJsonValue> parsed = parseStrictJson(text, origin);
+    if (!parsed) throw Bad{parsed.message()};
+    Json j = std::move(parsed).value();
     if (!j.is_object()) throw Bad{origin + ": expected a JSON object (a Slicer markups file)"};
     if (!j.contains("@schema") || !j["@schema"].is_string())
         throw Bad{origin + ": no \"@schema\": not a Slicer markups file"};

@@ -176,7 +176,9 @@ TEST(MarkupsFile, RefusesWhatTheSchemaRefusesNamingTheField) {
     struct Case {
         std::string text, expect;
     } cases[] = {
-        {"not json", "not valid JSON"},
+        {"not json", "malformed JSON at line 1"},
+        {std::string(80000, '[') + std::string(80000, ']'), "nested deeper than"},
+        {R"({"@schema": "x/markups-schema-v1.0.3.json#", "@schema": "y", "markups": []})", "key given twice"},
         {R"({"markups": []})", "no \"@schema\""},
         {R"({"@schema": "https://example.org/other-schema.json", "markups": []})", "not a Slicer markups schema"},
         {R"({"@schema": "x/markups-schema-v1.0.3.json#"})", "\"markups\" array is missing"},
