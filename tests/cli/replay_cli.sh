@@ -39,8 +39,13 @@ python3 -c "import json,sys; o=json.loads(sys.argv[1]); d=o['divergence']; asser
 # Truncated in the middle of a line: replayed up to the cut, said so.
 python3 - "$tmp/a.jsonl" "$tmp/c.jsonl" <<'PY'
 import sys
+# Cut inside the line that holds the middle byte (never on a line boundary, whose position
+# varies with the timestamps' lengths): the complete lines before it, then half of it.
 t = open(sys.argv[1]).read()
-open(sys.argv[2], "w").write(t[: len(t) // 2])
+start = t.rfind("\n", 0, len(t) // 2) + 1
+end = t.index("\n", start)
+assert end - start > 2, "the middle line is too short to cut inside"
+open(sys.argv[2], "w").write(t[: start + (end - start) // 2])
 PY
 out=$("$vrcm" replay "$tmp/c.jsonl"); rc=$?
 [ $rc -eq 0 ] || fail "a truncated log exited $rc: $out"
