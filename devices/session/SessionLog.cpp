@@ -1022,6 +1022,7 @@ Result<SessionLog> parseSessionLog(const std::string& text, const std::string& o
             }
             if (i == 0) {
                 parseHeader(log, j, where);
+                log.lines = 1;
                 continue;
             }
             const auto seq = j.find("seq");
@@ -1032,6 +1033,12 @@ Result<SessionLog> parseSessionLog(const std::string& text, const std::string& o
         }
     } catch (const Failure& f) {
         return f.error();
+    }
+    // Every run writes its result event last, however it ends (a fault too): a log without
+    // one stops early even when its last line is whole (a crash between two lines).
+    if (!log.truncated && !log.result) {
+        log.truncated = true;
+        log.truncation = "no result event after line " + std::to_string(log.lines) + " (every line it holds is whole)";
     }
     return log;
 }

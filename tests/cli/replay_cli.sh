@@ -50,6 +50,11 @@ PY
 out=$("$vrcm" replay "$tmp/c.jsonl"); rc=$?
 [ $rc -eq 0 ] || fail "a truncated log exited $rc: $out"
 grep -q "the log ends early" <<<"$out" || fail "truncation not noted: $out"
+# Cut between two lines (every line whole, the result event missing): also said so.
+head -n 20 "$tmp/a.jsonl" >"$tmp/c2.jsonl"
+out=$("$vrcm" replay "$tmp/c2.jsonl"); rc=$?
+[ $rc -eq 0 ] || fail "a log cut between lines exited $rc: $out"
+grep -q "the log ends early (no result event after line 20" <<<"$out" || fail "cut between lines not noted: $out"
 
 # Bad input: a newer major version, a what-if key that does not exist, a missing file.
 sed '1s/"version":"1.0"/"version":"2.0"/' "$tmp/a.jsonl" >"$tmp/d.jsonl"
