@@ -41,9 +41,9 @@ struct Stats {
     }
 };
 
-// One run of the chosen calibration. Returns the refusal reason, empty when ok.
+// One run of the chosen calibration: the figures, and the first refusal in `status`.
 struct RunOutcome {
-    std::string refusal;
+    Status status;
     PivotCalibrationResult pivot;
     SpinCalibrationResult spin;
     StageProcedureResult stage;
@@ -65,19 +65,24 @@ RunOutcome runOnce(const Scenario& s, const std::string& kind, unsigned long lon
         o.pivot = p.fit;
         o.pivotCheck = p.residuals;
         o.divot = world.divotPointMm();
-        if (!p.fit.ok) {
-            o.refusal = "pivot calibration refused: " + p.fit.reason;
+        if (!p.fit.ok()) {
+            o.status = Status::failure(p.fit.status.kind(),
+                                       "pivot calibration refused: " + p.fit.status.message());
             return o;
         }
         if (kind == "spin") {
             const SpinProcedureResult sp = simulateSpinCalibration(world, p.fit.tipInSensorMm, opt);
             o.spin = sp.fit;
             o.spinCheck = sp.residuals;
-            if (!sp.fit.ok) o.refusal = "spin calibration refused: " + sp.fit.reason;
+            if (!sp.fit.ok())
+                o.status = Status::failure(sp.fit.status.kind(),
+                                           "spin calibration refused: " + sp.fit.status.message());
         }
     } else {
         o.stage = simulateStageCalibration(world, opt);
-        if (!o.stage.fit.ok) o.refusal = "stage calibration refused: " + o.stage.fit.reason;
+        if (!o.stage.fit.ok())
+            o.status = Status::failure(o.stage.fit.status.kind(), "stage calibration refused: " +
+                                                                      o.stage.fit.status.message());
     }
     return o;
 }
@@ -198,18 +203,18 @@ int cmdCalibrate(const Args& args) {
 
     if (trials == 0) {
         const RunOutcome o = runOnce(s, kind, seed);
-        if (!o.refusal.empty()) {
+        if (!o.status.ok()) {
             // Refused (exit 1): still one JSON object with --json, saying so.
             if (json) {
                 std::printf("%s\n", Json{{"calibration", kind},
                                           {"scenario", s.name},
                                           {"seed", seed},
                                           {"status", "refused"},
-                                          {"reason", oneLine(o.refusal)}}
+                                          {"reason", o.status.message()}}
                                          .dump()
                                          .c_str());
             }
-            std::fprintf(stderr, "vrcm calibrate: %s\n", oneLine(o.refusal).c_str());
+            std::fprintf(stderr, "vrcm calibrate: %s\n", o.status.message().c_str());
             return 1;
         }
         if (json)
@@ -225,9 +230,9 @@ int cmdCalibrate(const Args& args) {
     std::string lastRefusal;
     for (unsigned long long t = 0; t < trials; ++t) {
         const RunOutcome o = runOnce(s, kind, seed + t);
-        if (!o.refusal.empty()) {
+        if (!o.status.ok()) {
             ++refused;
-            lastRefusal = o.refusal;
+            lastRefusal = o.status.message();
             continue;
         }
         if (kind == "pivot") {

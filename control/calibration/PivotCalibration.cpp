@@ -53,8 +53,7 @@ Fit solve(const std::vector<Pose>& poses, const std::vector<char>& use) {
 
 PivotCalibrationResult refused(std::string why) {
     PivotCalibrationResult r;
-    r.ok = false;
-    r.reason = std::move(why);
+    r.status = Status::refused(std::move(why));
     return r;
 }
 
@@ -155,12 +154,11 @@ PivotCalibrationResult calibratePivot(const std::vector<Pose>& poses, const Pivo
     const Eigen::Matrix<double, 6, 6> cov = fit.normalInverse * meat * fit.normalInverse;
     r.tipStandardErrorMm = dof > 0 ? std::sqrt(std::max(0.0, cov.topLeftCorner<3, 3>().trace() * 3.0 * m / dof)) : 0.0;
     if (r.rmsErrorMm > opt.maxRmsErrorMm) {
-        r.ok = false;
-        r.reason = "pivot error too high: RMS " + fixed(r.rmsErrorMm, 3) + " mm (at most " +
-                   fixed(opt.maxRmsErrorMm, 3) + " mm accepted)";
+        r.status = Status::refused("pivot error too high: RMS " + fixed(r.rmsErrorMm, 3) +
+                                   " mm (at most " + fixed(opt.maxRmsErrorMm, 3) + " mm accepted)");
         return r;
     }
-    r.ok = true;
+    r.status = Status::success();
     return r;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "control/core/Error.h"
 #include "control/geometry/Geometry.h"
 
 namespace vrcm {
@@ -23,8 +24,11 @@ struct PivotCalibrationOptions {
 };
 
 struct PivotCalibrationResult {
-    bool ok = false;
-    std::string reason;                           // empty when ok
+    // Refused (the data do not determine the fit: too few poses, too little rotation, an RMS
+    // error above the threshold) or the failure that stopped the collection; the figures below
+    // are filled as far as the fit got (a refused RMS still reports rmsErrorMm).
+    Status status = Status::refused("pivot calibration not run");
+    bool ok() const { return status.ok(); }
     Vector3d tipInSensorMm = Vector3d::Zero();    // tip offset, sensor frame
     Vector3d pivotPointMm = Vector3d::Zero();     // divot, tracker frame
     double meanErrorMm = 0.0;                     // mean |R_k tip + t_k - pivot| over used poses

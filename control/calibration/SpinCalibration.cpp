@@ -13,7 +13,7 @@ namespace vrcm {
 namespace {
 SpinCalibrationResult refused(std::string why) {
     SpinCalibrationResult r;
-    r.reason = std::move(why);
+    r.status = Status::refused(std::move(why));
     return r;
 }
 }  // namespace
@@ -45,7 +45,8 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     r.spinRangeDeg = range;
     r.posesUsed = 2 * static_cast<int>(B.size());
     if (range < opt.minSpinDeg) {
-        r.reason = "not enough spin: " + fixed(range, 3) + " deg (at least " + fixed(opt.minSpinDeg, 3) + " deg needed)";
+        r.status = Status::refused("not enough spin: " + fixed(range, 3) + " deg (at least " +
+                                   fixed(opt.minSpinDeg, 3) + " deg needed)");
         return r;
     }
     const Eigen::SelfAdjointEigenSolver<Matrix3d> es(A);
@@ -68,11 +69,12 @@ SpinCalibrationResult calibrateSpin(const std::vector<Pose>& poses, const Vector
     r.residualRmsDeg = m > 0 ? radToDeg(std::sqrt(rss / m)) : 0.0;
     r.errorDeg = radToDeg(std::sqrt(sigma2 * (1.0 / l2 + 1.0 / l3)));
     if (r.errorDeg > opt.maxErrorDeg) {
-        r.reason = "spin axis too uncertain: " + fixed(r.errorDeg, 3) + " deg (at most " + fixed(opt.maxErrorDeg, 3) +
-                   " deg accepted); were the rotations about the shaft?";
+        r.status = Status::refused("spin axis too uncertain: " + fixed(r.errorDeg, 3) +
+                                   " deg (at most " + fixed(opt.maxErrorDeg, 3) +
+                                   " deg accepted); were the rotations about the shaft?");
         return r;
     }
-    r.ok = true;
+    r.status = Status::success();
     return r;
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "control/calibration/Calibration.h"
+#include "control/core/Error.h"
 #include "control/geometry/Geometry.h"
 
 namespace vrcm {
@@ -28,8 +29,9 @@ struct SpinCalibrationOptions {
 };
 
 struct SpinCalibrationResult {
-    bool ok = false;
-    std::string reason;
+    Status status =
+        Status::refused("spin calibration not run");  // Refused, or the collection's failure
+    bool ok() const { return status.ok(); }
     Vector3d axisInSensor = Vector3d::UnitZ();  // unit, base -> tip, sensor frame
     double errorDeg = 0.0;
     int posesUsed = 0;

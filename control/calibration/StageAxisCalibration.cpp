@@ -19,12 +19,13 @@ StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& s
     const int n = static_cast<int>(st.size());
     r.stations = n;
     if (n < 4) {
-        r.reason = "too few stations: " + std::to_string(n) + " (at least 4 needed)";
+        r.status =
+            Status::refused("too few stations: " + std::to_string(n) + " (at least 4 needed)");
         return r;
     }
     for (const StageStation& s : st)
         if (!s.commandedMm.allFinite() || !s.positionMm.allFinite()) {
-            r.reason = "a station is not finite";
+            r.status = Status::refused("a station is not finite");
             return r;
         }
     // Rank of the pattern: singular values of the centred commanded positions.
@@ -39,8 +40,9 @@ StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& s
     for (int i = 0; i < 3; ++i)
         if (qs[i] > opt.rankTolerance * std::max(qs[0], 1e-300) && qs[i] > 1e-9) ++rank;
     if (rank < 3) {
-        r.reason = "the stage motion pattern is rank-deficient: the stations span " + std::to_string(rank) +
-                   " dimension(s), 3 needed";
+        r.status =
+            Status::refused("the stage motion pattern is rank-deficient: the stations span " +
+                            std::to_string(rank) + " dimension(s), 3 needed");
         return r;
     }
 
@@ -68,18 +70,20 @@ StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& s
     }
     for (int i = 0; i < 3; ++i)
         if (r.scale[i] < 1e-9) {
-            r.reason = "stage axis " + std::to_string(i + 1) + " produced no measurable motion";
+            r.status = Status::refused("stage axis " + std::to_string(i + 1) +
+                                       " produced no measurable motion");
             return r;
         }
     r.interAxisAnglesDeg = Vector3d(angleBetweenDeg(r.matrix.col(0), r.matrix.col(1)),
                                     angleBetweenDeg(r.matrix.col(0), r.matrix.col(2)),
                                     angleBetweenDeg(r.matrix.col(1), r.matrix.col(2)));
     if (!(r.conditionNumber <= opt.maxConditionNumber)) {
-        r.reason = "the measured stage motion is degenerate: condition number " + significant(r.conditionNumber, 3) +
-                   " (at most " + significant(opt.maxConditionNumber, 3) + " accepted)";
+        r.status = Status::refused("the measured stage motion is degenerate: condition number " +
+                                   significant(r.conditionNumber, 3) + " (at most " +
+                                   significant(opt.maxConditionNumber, 3) + " accepted)");
         return r;
     }
-    r.ok = true;
+    r.status = Status::success();
     return r;
 }
 

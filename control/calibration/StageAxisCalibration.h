@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "control/core/Error.h"
 #include "control/geometry/Geometry.h"
 
 namespace vrcm {
@@ -27,8 +28,9 @@ struct StageAxisCalibrationOptions {
 };
 
 struct StageAxisCalibrationResult {
-    bool ok = false;
-    std::string reason;
+    Status status =
+        Status::refused("stage calibration not run");  // Refused, or what stopped the pattern
+    bool ok() const { return status.ok(); }
     Matrix3d matrix = Matrix3d::Identity();      // M, dp_tracker = M dq
     std::array<Vector3d, 3> axesInTracker{Vector3d::UnitX(), Vector3d::UnitY(), Vector3d::UnitZ()};
     Vector3d scale = Vector3d::Ones();           // |column i| of M

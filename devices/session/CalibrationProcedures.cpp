@@ -39,7 +39,7 @@ PivotProcedureResult runPivotCalibration(Tracker& tracker, int poses, const Pivo
     const PoseCollection c = collectPoses(tracker, poses, collect);
     r.samplesSkipped = c.skipped;
     if (!c.ok()) {
-        r.fit.reason = "pivot: " + c.status.message();
+        r.fit.status = Status::failure(c.status.kind(), "pivot: " + c.status.message());
         return r;
     }
     r.fit = calibratePivot(c.poses, fitOptions);
@@ -52,7 +52,7 @@ SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSe
     const PoseCollection c = collectPoses(tracker, poses, collect);
     r.samplesSkipped = c.skipped;
     if (!c.ok()) {
-        r.fit.reason = "spin: " + c.status.message();
+        r.fit.status = Status::failure(c.status.kind(), "spin: " + c.status.message());
         return r;
     }
     r.fit = calibrateSpin(c.poses, tipInSensorMm, fitOptions);
@@ -94,18 +94,23 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
             notBefore = m.completedAtS + opt.settleS;
         }
     };
-    auto finish = [&](const std::string& why) {
+    // Ends the pattern with what stopped it: Refused (the robot's state, a refused motion) or
+    // the tracker's or robot's failure (a fault, a lost link).
+    auto finish = [&](ErrorKind kind, const std::string& why) {
         returnToStart();
         r.fit = StageAxisCalibrationResult{};
         r.fit.stations = static_cast<int>(r.stations.size());
-        r.fit.reason = why + (r.returnedToStart ? "" : "; the stage could not be returned to its start");
+        r.fit.status = Status::failure(
+            kind,
+            why + (r.returnedToStart ? "" : "; the stage could not be returned to its start"));
         return r;
     };
     if (robot.state() != DeviceState::Enabled)
-        return finish(std::string("stage: robot is not enabled (") + toString(robot.state()) + ")");
+        return finish(ErrorKind::Refused,
+                      std::string("stage: robot is not enabled (") + toString(robot.state()) + ")");
 
     Result<Vector3d> p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
-    if (!p) return finish("stage: " + p.message());
+    if (!p) return finish(p.error().kind, "stage: " + p.message());
     r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
 
     for (int axis = 0; axis < 3; ++axis) {
@@ -116,11 +121,15 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
                 ++r.motions;
                 const MotionResult m = robot.moveStage(station - offset);
                 if (m.outcome == MotionOutcome::RefusedLimit) continue;
-                if (!m.ok()) return finish(std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
+                if (!m.ok())
+                    return finish(
+                        m.outcome == MotionOutcome::RefusedFault ? ErrorKind::Fault
+                                                                 : ErrorKind::Refused,
+                        std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
                 offset = station;
                 notBefore = m.completedAtS + opt.settleS;
                 p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
-                if (!p) return finish("stage: " + p.message());
+                if (!p) return finish(p.error().kind, "stage: " + p.message());
                 r.stations.push_back({station, *p, opt.samplesPerStation});
                 break;
             }
@@ -128,10 +137,11 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
     }
     // Back to the start, measured again (execution errors and drift show in the residual).
     returnToStart();
-    if (!r.returnedToStart) return finish("stage: the return to the start was refused");
+    if (!r.returnedToStart)
+        return finish(ErrorKind::Refused, "stage: the return to the start was refused");
     if (r.motions > 0) {
         p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
-        if (!p) return finish("stage: " + p.message());
+        if (!p) return finish(p.error().kind, "stage: " + p.message());
         r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
     }
     r.fit = calibrateStageAxes(r.stations, opt.fit);
@@ -246,14 +256,15 @@ SpinProcedureResult spinCalibration(Tracker& tracker, HandHeldMotion* hand, cons
     if (hand) hand->beginHandHeldSpin(o.spinMotion);
     SpinProcedureResult r = runSpinCalibration(tracker, tipInSensorMm, o.spinPoses, o.spin);
     if (hand) hand->endHandHeld();
-    if (model && r.fit.ok) r.residuals = spinResidualCheck(r.fit, *model);
+    if (model && r.fit.ok()) r.residuals = spinResidualCheck(r.fit, *model);
     return r;
 }
 
 StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const CalibrationOptions& o,
                                       const TrackerSpec* model) {
     StageProcedureResult r = runStageAxisCalibration(tracker, robot, o.stage);
-    if (model && r.fit.ok) r.residuals = stageResidualCheck(r.fit, o.stage.samplesPerStation, *model);
+    if (model && r.fit.ok())
+        r.residuals = stageResidualCheck(r.fit, o.stage.samplesPerStation, *model);
     return r;
 }
 
@@ -261,21 +272,24 @@ CalibrationRun runCalibrations(Tracker& tracker, Robot& robot, HandHeldMotion* h
                                const TrackerSpec* model, const Clock* clock) {
     CalibrationRun run;
     const double t0 = clock ? clock->nowS() : 0.0;
-    auto done = [&](const std::string& refusal) {
-        if (!refusal.empty()) run.status = Status::refused(refusal);
+    // The first failure, its kind kept (a refused fit, or the device failure that stopped it).
+    auto done = [&](const char* what, const Status& failed) {
+        if (!failed.ok())
+            run.status = Status::failure(
+                failed.kind(), std::string(what) + " calibration refused: " + failed.message());
         run.simTimeS = clock ? clock->nowS() - t0 : 0.0;
         return run;
     };
     run.pivot = pivotCalibration(tracker, hand, o, model);
-    if (!run.pivot.fit.ok) return done("pivot calibration refused: " + run.pivot.fit.reason);
+    if (!run.pivot.fit.ok()) return done("pivot", run.pivot.fit.status);
     run.spin = spinCalibration(tracker, hand, run.pivot.fit.tipInSensorMm, o, model);
-    if (!run.spin.fit.ok) return done("spin calibration refused: " + run.spin.fit.reason);
+    if (!run.spin.fit.ok()) return done("spin", run.spin.fit.status);
     run.stage = stageCalibration(tracker, robot, o, model);
-    if (!run.stage.fit.ok) return done("stage calibration refused: " + run.stage.fit.reason);
+    if (!run.stage.fit.ok()) return done("stage", run.stage.fit.status);
     run.calibration.tool =
         makeToolCalibration(run.pivot.fit.tipInSensorMm, run.spin.fit.axisInSensor, o.nominalNeedleLengthMm);
     run.calibration.stage = makeStageCalibration(run.stage.fit);
-    return done("");
+    return done("", Status::success());
 }
 
 CalibrationSet idealCalibrations(const GroundTruth& truth) {

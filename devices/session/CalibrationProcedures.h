@@ -176,7 +176,7 @@ StageProcedureResult stageCalibration(Tracker& tracker, Robot& robot, const Cali
 
 // Pivot, spin and stage in that order, stopping at the first refusal.
 struct CalibrationRun {
-    Status status;                 // Refused with the first refusal ("pivot calibration refused: ...")
+    Status status;  // the first failure ("pivot calibration refused: ..."), its kind kept
     PivotProcedureResult pivot;
     SpinProcedureResult spin;
     StageProcedureResult stage;

@@ -84,20 +84,20 @@ Status CalibrationLogic::run(CalibrationKind kind) {
         [=]() -> std::function<void()> {
             if (kind == CalibrationKind::Pivot) {
                 const PivotProcedureResult r = pivotCalibration(*tracker, hand, opts, model);
-                return finish(pivotReportHtml(r, truth), r.fit.ok, [this, r] {
+                return finish(pivotReportHtml(r, truth), r.fit.ok(), [this, r] {
                     store_.pendingTip = r.fit.tipInSensorMm;
                     store_.pendingPivotRmsMm = r.fit.rmsErrorMm;
                 });
             }
             if (kind == CalibrationKind::Spin) {
                 const SpinProcedureResult r = spinCalibration(*tracker, hand, tip, opts);
-                return finish(spinReportHtml(r, truth), r.fit.ok, [this, r] {
+                return finish(spinReportHtml(r, truth), r.fit.ok(), [this, r] {
                     store_.pendingAxis = r.fit.axisInSensor;
                     store_.pendingSpinErrorDeg = r.fit.errorDeg;
                 });
             }
             const StageProcedureResult r = stageCalibration(*tracker, *robot, opts);
-            return finish(stageReportHtml(r, truth), r.fit.ok, [this, r] {
+            return finish(stageReportHtml(r, truth), r.fit.ok(), [this, r] {
                 store_.pendingStage = makeStageCalibration(r.fit);
                 store_.pendingStageResidualMm = r.fit.residualRmsMm;
             });

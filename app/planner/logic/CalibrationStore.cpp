@@ -80,7 +80,7 @@ std::string residualWarningHtml(const ResidualCheck& c) {
 
 std::string pivotReportHtml(const PivotProcedureResult& r, const GroundTruth* truth) {
     const PivotCalibrationResult& f = r.fit;
-    if (!f.ok) return refusalHtml(f.reason) + residualWarningHtml(r.residuals);
+    if (!f.ok()) return refusalHtml(f.status.message()) + residualWarningHtml(r.residuals);
     std::string s = "tip in sensor <b>" + vec(f.tipInSensorMm) + " mm</b><br>pivot point " + vec(f.pivotPointMm) +
                     " mm<br>RMS error <b>" + fixed(f.rmsErrorMm, 2) + " mm</b> (mean " + fixed(f.meanErrorMm, 2) +
                     ") · " + std::to_string(f.posesUsed) + " poses, " + std::to_string(f.outliers) +
@@ -93,7 +93,7 @@ std::string pivotReportHtml(const PivotProcedureResult& r, const GroundTruth* tr
 
 std::string spinReportHtml(const SpinProcedureResult& r, const GroundTruth* truth) {
     const SpinCalibrationResult& f = r.fit;
-    if (!f.ok) return refusalHtml(f.reason);
+    if (!f.ok()) return refusalHtml(f.status.message());
     std::string s = "needle axis in sensor <b>" + vec(f.axisInSensor, 4) + "</b><br>error " + fixed(f.errorDeg, 3) +
                     "° · " + std::to_string(f.posesUsed) + " poses · spin range " + fixed(f.spinRangeDeg, 0) + "°";
     if (truth)
@@ -118,7 +118,7 @@ std::string stageTruth(const Matrix3d& m, const GroundTruth* truth) {
 
 std::string stageReportHtml(const StageProcedureResult& r, const GroundTruth* truth) {
     const StageAxisCalibrationResult& f = r.fit;
-    if (!f.ok) return refusalHtml(f.reason);
+    if (!f.ok()) return refusalHtml(f.status.message());
     std::string s;
     for (int i = 0; i < 3; ++i)
         s += "s" + std::to_string(i + 1) + " " + vec(f.axesInTracker[static_cast<std::size_t>(i)], 3) + " · scale <b>" +

@@ -56,7 +56,7 @@ TEST(PivotCalibration, NoiseFreeRecoversTheTruth) {
     std::mt19937_64 rng(1);
     const PivotData d = makePoses(rng, 60, 35, 0.0);
     const PivotCalibrationResult r = calibratePivot(d.poses);
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.status.message();
     EXPECT_LT((r.tipInSensorMm - d.tip).norm(), 1e-6);
     EXPECT_LT((r.pivotPointMm - d.pivot).norm(), 1e-6);
     EXPECT_LT(r.rmsErrorMm, 1e-6);
@@ -70,7 +70,7 @@ TEST(PivotCalibration, RejectsGrossOutliers) {
     PivotData d = makePoses(rng, 100, 35, 0.3);
     for (int k : {3, 17, 40, 66, 91}) d.poses[static_cast<std::size_t>(k)].translation() += Vector3d(15, -10, 8);
     const PivotCalibrationResult r = calibratePivot(d.poses);
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.status.message();
     EXPECT_GE(r.outliers, 5);
     EXPECT_LE(r.outliers, 8);  // the five, and at most a few 3-sigma tails of 95 clean poses
     EXPECT_EQ(r.posesUsed + r.outliers, 100);
@@ -89,7 +89,7 @@ TEST(PivotCalibration, NoisyErrorsMatchTheFirstOrderPrediction) {
         std::mt19937_64 rng(100 + static_cast<unsigned>(t));
         const PivotData d = makePoses(rng, 80, 30, sigma);
         const PivotCalibrationResult r = calibratePivot(d.poses);
-        ASSERT_TRUE(r.ok) << r.reason;
+        ASSERT_TRUE(r.ok()) << r.status.message();
         const double pred = predictedTipMse(d.poses, sigma);
         ratio += (r.tipInSensorMm - d.tip).squaredNorm() / pred;
         seRatio += r.tipStandardErrorMm * r.tipStandardErrorMm / pred;
@@ -103,16 +103,18 @@ TEST(PivotCalibration, RefusesTooFewPoses) {
     std::mt19937_64 rng(3);
     const PivotData d = makePoses(rng, 5, 35, 0.0);
     const PivotCalibrationResult r = calibratePivot(d.poses);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("too few poses"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("too few poses"), std::string::npos) << r.status.message();
+    EXPECT_EQ(r.status.kind(), ErrorKind::Refused);  // valid poses, too few: collect more and retry
 }
 
 TEST(PivotCalibration, RefusesTooLittleRotation) {
     std::mt19937_64 rng(4);
     const PivotData d = makePoses(rng, 50, 5, 0.0);  // pairwise at most 10 deg
     const PivotCalibrationResult r = calibratePivot(d.poses);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("not enough rotation"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("not enough rotation"), std::string::npos)
+        << r.status.message();
     EXPECT_LT(r.rotationSpanDeg, 15.0);
 }
 
@@ -122,8 +124,9 @@ TEST(PivotCalibration, RefusesAnErrorAboveTheThreshold) {
     PivotCalibrationOptions o;
     o.maxRmsErrorMm = 1.0;
     const PivotCalibrationResult r = calibratePivot(d.poses, o);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("pivot error too high"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("pivot error too high"), std::string::npos)
+        << r.status.message();
     EXPECT_GT(r.rmsErrorMm, 1.0);
 }
 
@@ -131,7 +134,7 @@ TEST(PivotCalibration, RefusesNonFinitePoses) {
     std::mt19937_64 rng(6);
     PivotData d = makePoses(rng, 30, 35, 0.0);
     d.poses[7].translation().x() = std::nan("");
-    EXPECT_FALSE(calibratePivot(d.poses).ok);
+    EXPECT_FALSE(calibratePivot(d.poses).ok());
 }
 
 TEST(PivotCalibration, ThresholdFollowsTheTrackersNominalAccuracy) {
@@ -157,9 +160,10 @@ TEST(PivotCalibration, ThresholdFollowsTheTrackersNominalAccuracy) {
         }
         const PivotCalibrationResult r = calibratePivot(d.poses, o);
         if (scale == 1.0) {
-            EXPECT_TRUE(r.ok) << r.reason << " (rms " << r.rmsErrorMm << ", threshold " << o.maxRmsErrorMm << ")";
+            EXPECT_TRUE(r.ok()) << r.status.message() << " (rms " << r.rmsErrorMm << ", threshold "
+                                << o.maxRmsErrorMm << ")";
         } else {
-            EXPECT_FALSE(r.ok) << "rms " << r.rmsErrorMm << ", threshold " << o.maxRmsErrorMm;
+            EXPECT_FALSE(r.ok()) << "rms " << r.rmsErrorMm << ", threshold " << o.maxRmsErrorMm;
         }
     }
 }

@@ -60,7 +60,7 @@ double predictedMse(const std::vector<Pose>& clean, double sigmaRad) {
 TEST(SpinCalibration, NoiseFreeRecoversTheAxisBaseToTip) {
     std::mt19937_64 rng(1);
     const SpinCalibrationResult r = calibrateSpin(spinPoses(rng, 40, 180, 0.0), kTip);
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.status.message();
     EXPECT_LT(angleBetweenDeg(r.axisInSensor, kAxis), 1e-6);
     EXPECT_LT(r.errorDeg, 1e-6);
     EXPECT_EQ(r.posesUsed, 40);
@@ -72,7 +72,7 @@ TEST(SpinCalibration, OrientationFollowsThePivotTip) {
     const std::vector<Pose> poses = spinPoses(rng, 30, 180, 0.0);
     const Vector3d otherTip = Vector3d(-10, 15, 0) - 60 * kAxis;
     const SpinCalibrationResult r = calibrateSpin(poses, otherTip);
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.status.message();
     EXPECT_LT(angleBetweenDeg(r.axisInSensor, -kAxis), 1e-6);
 }
 
@@ -86,7 +86,7 @@ TEST(SpinCalibration, NoisyErrorsMatchTheFirstOrderPrediction) {
         const std::vector<Pose> clean = spinPoses(rng, 60, 180, 0.0);
         const std::vector<Pose> noisy = withNoise(clean, rng, sigma);
         const SpinCalibrationResult r = calibrateSpin(noisy, kTip);
-        ASSERT_TRUE(r.ok) << r.reason;
+        ASSERT_TRUE(r.ok()) << r.status.message();
         const double pred = predictedMse(clean, sigma);
         const double e = degToRad(angleBetweenDeg(r.axisInSensor, kAxis));
         ratio += e * e / pred;
@@ -99,15 +99,15 @@ TEST(SpinCalibration, NoisyErrorsMatchTheFirstOrderPrediction) {
 TEST(SpinCalibration, RefusesTooFewPoses) {
     std::mt19937_64 rng(3);
     const SpinCalibrationResult r = calibrateSpin(spinPoses(rng, 3, 180, 0.0), kTip);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("too few poses"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("too few poses"), std::string::npos) << r.status.message();
 }
 
 TEST(SpinCalibration, RefusesTooLittleSpin) {
     std::mt19937_64 rng(4);
     const SpinCalibrationResult r = calibrateSpin(spinPoses(rng, 40, 5, 0.0), kTip);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("not enough spin"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("not enough spin"), std::string::npos) << r.status.message();
 }
 
 TEST(SpinCalibration, RefusesAnAmbiguousOrientation) {
@@ -115,8 +115,9 @@ TEST(SpinCalibration, RefusesAnAmbiguousOrientation) {
     const Vector3d perpendicularTip = kAxis.unitOrthogonal() * 50;  // u . tip = 0
     const SpinCalibrationResult r =
         calibrateSpin(spinPoses(rng, 40, 180, 0.0, kAxis, perpendicularTip), perpendicularTip);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("cannot orient the axis"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("cannot orient the axis"), std::string::npos)
+        << r.status.message();
 }
 
 TEST(SpinCalibration, RefusesRotationsThatAreNotAboutOneAxis) {
@@ -126,8 +127,8 @@ TEST(SpinCalibration, RefusesRotationsThatAreNotAboutOneAxis) {
     for (int k = 0; k < 40; ++k)
         poses.push_back(makePose(rotationFromAxisAngleDeg(Vector3d(g(rng), g(rng), g(rng)), 60 * g(rng)), Vector3d::Zero()));
     const SpinCalibrationResult r = calibrateSpin(poses, kTip);
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("too uncertain"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("too uncertain"), std::string::npos) << r.status.message();
 }
 
 TEST(SpinCalibration, ToolCalibrationPlacesTheBaseAlongTheAxis) {

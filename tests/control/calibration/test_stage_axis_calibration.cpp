@@ -41,7 +41,7 @@ TEST(StageAxisCalibration, NoiseFreeRecoversTheMatrixAxesScalesAndAngles) {
     std::mt19937_64 rng(1);
     const Matrix3d M = skewedM();
     const StageAxisCalibrationResult r = calibrateStageAxes(stations(M, pattern(30), 0.0, rng));
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.status.message();
     EXPECT_LT((r.matrix - M).norm(), 1e-9);
     EXPECT_NEAR(r.scale[0], 2.0, 1e-9);
     EXPECT_NEAR(r.scale[1], 1.0, 1e-9);
@@ -73,7 +73,7 @@ TEST(StageAxisCalibration, NoisyErrorsMatchTheLeastSquaresPrediction) {
     for (int t = 0; t < trials; ++t) {
         std::mt19937_64 rng(1000 + static_cast<unsigned>(t));
         const StageAxisCalibrationResult r = calibrateStageAxes(stations(M, q, sigma, rng));
-        ASSERT_TRUE(r.ok) << r.reason;
+        ASSERT_TRUE(r.ok()) << r.status.message();
         ratio += (r.matrix - M).squaredNorm() / predicted;
     }
     EXPECT_NEAR(ratio / trials, 1.0, 0.15);
@@ -83,8 +83,8 @@ TEST(StageAxisCalibration, RefusesTooFewStations) {
     std::mt19937_64 rng(2);
     const StageAxisCalibrationResult r =
         calibrateStageAxes(stations(skewedM(), {Vector3d::Zero(), Vector3d::UnitX(), Vector3d::UnitY()}, 0.0, rng));
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("too few stations"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("too few stations"), std::string::npos) << r.status.message();
 }
 
 TEST(StageAxisCalibration, RefusesARankDeficientPattern) {
@@ -92,9 +92,9 @@ TEST(StageAxisCalibration, RefusesARankDeficientPattern) {
     const std::vector<Vector3d> planar = {Vector3d::Zero(), Vector3d(10, 0, 0), Vector3d(0, 10, 0),
                                           Vector3d(-10, 0, 0), Vector3d(0, -10, 0), Vector3d(10, 10, 0)};
     const StageAxisCalibrationResult r = calibrateStageAxes(stations(skewedM(), planar, 0.1, rng));
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("rank-deficient"), std::string::npos) << r.reason;
-    EXPECT_NE(r.reason.find("span 2"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("rank-deficient"), std::string::npos) << r.status.message();
+    EXPECT_NE(r.status.message().find("span 2"), std::string::npos) << r.status.message();
 }
 
 TEST(StageAxisCalibration, RefusesAnAxisThatDidNotMove) {
@@ -102,8 +102,10 @@ TEST(StageAxisCalibration, RefusesAnAxisThatDidNotMove) {
     Matrix3d M = skewedM();
     M.col(2).setZero();
     const StageAxisCalibrationResult r = calibrateStageAxes(stations(M, pattern(30), 0.0, rng));
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("stage axis 3 produced no measurable motion"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("stage axis 3 produced no measurable motion"),
+              std::string::npos)
+        << r.status.message();
 }
 
 TEST(StageAxisCalibration, RefusesADegenerateMeasuredMotion) {
@@ -111,7 +113,7 @@ TEST(StageAxisCalibration, RefusesADegenerateMeasuredMotion) {
     Matrix3d M = skewedM();
     M.col(2) = M.col(0) + 1e-4 * M.col(1);  // axis 3 nearly parallel to axis 1
     const StageAxisCalibrationResult r = calibrateStageAxes(stations(M, pattern(30), 0.0, rng));
-    EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.reason.find("degenerate"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.ok());
+    EXPECT_NE(r.status.message().find("degenerate"), std::string::npos) << r.status.message();
     EXPECT_GT(r.conditionNumber, 1000.0);
 }

@@ -133,7 +133,7 @@ TEST(Station, ARefusedCalibrationGivesTheCalibrationFailedResult) {
     EXPECT_EQ(rep.status.kind(), ErrorKind::Refused);
     EXPECT_EQ(rep.status.message().rfind("pivot calibration refused: ", 0), 0u) << rep.status.message();
     ASSERT_TRUE(rep.procedures);
-    EXPECT_FALSE(rep.procedures->pivot.fit.ok);
+    EXPECT_FALSE(rep.procedures->pivot.fit.ok());
     const RunResult r = prepared->run();
     EXPECT_EQ(r.status, RunStatus::CalibrationFailed);
     EXPECT_EQ(r.message, rep.status.message());

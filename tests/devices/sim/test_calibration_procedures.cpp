@@ -105,7 +105,7 @@ TEST(CalibrationProcedures, NoisyPivotMatchesTheNoiseModel) {
         SimulatedWorld w(s, 1000 + static_cast<unsigned>(t));
         w.connectAndEnable();
         const PivotProcedureResult p = simulatePivotCalibration(w);
-        ASSERT_TRUE(p.fit.ok) << p.fit.reason;
+        ASSERT_TRUE(p.fit.ok()) << p.fit.status.message();
         const double tip = w.trueTool().tipInSensorMm.norm();
         const double expected = s.tracker.positionRmsMm * s.tracker.positionRmsMm + 2.0 / 3.0 * rot * rot * tip * tip;
         resRatio += p.fit.rmsErrorMm * p.fit.rmsErrorMm / expected;
@@ -125,9 +125,9 @@ TEST(CalibrationProcedures, NoisySpinMatchesItsReportedError) {
         SimulatedWorld w(s, 2000 + static_cast<unsigned>(t));
         w.connectAndEnable();
         const PivotProcedureResult p = simulatePivotCalibration(w);
-        ASSERT_TRUE(p.fit.ok) << p.fit.reason;
+        ASSERT_TRUE(p.fit.ok()) << p.fit.status.message();
         const SpinProcedureResult sp = simulateSpinCalibration(w, p.fit.tipInSensorMm);
-        ASSERT_TRUE(sp.fit.ok) << sp.fit.reason;
+        ASSERT_TRUE(sp.fit.ok()) << sp.fit.status.message();
         const double e = angleBetweenDeg(sp.fit.axisInSensor, w.trueTool().axisInSensor());
         ratio += e * e / (sp.fit.errorDeg * sp.fit.errorDeg);
     }
@@ -147,7 +147,7 @@ TEST(CalibrationProcedures, NoisyStageMatchesTheLeastSquaresPrediction) {
         SimulatedWorld w(s, 3000 + static_cast<unsigned>(t));
         w.connectAndEnable();
         const StageProcedureResult r = simulateStageCalibration(w);
-        ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+        ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
         Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
         for (const StageStation& st : r.stations) {
             const Eigen::Vector4d x(st.commandedMm.x(), st.commandedMm.y(), st.commandedMm.z(), 1.0);
@@ -164,8 +164,9 @@ TEST(CalibrationProcedures, PivotWithoutPivotingIsRefused) {
     w.connectAndEnable();
     // The tool stays on the robot: the sensor does not rotate.
     const PivotProcedureResult p = runPivotCalibration(w.tracker(), 100);
-    EXPECT_FALSE(p.fit.ok);
-    EXPECT_NE(p.fit.reason.find("not enough rotation"), std::string::npos) << p.fit.reason;
+    EXPECT_FALSE(p.fit.ok());
+    EXPECT_NE(p.fit.status.message().find("not enough rotation"), std::string::npos)
+        << p.fit.status.message();
 }
 
 TEST(CalibrationProcedures, DropoutsAreSkippedNotUsed) {
@@ -189,22 +190,24 @@ TEST(CalibrationProcedures, StageUsesOnlySamplesAcquiredAfterEachMotion) {
     SimulatedWorld w(s);
     w.connectAndEnable();
     const StageProcedureResult r = simulateStageCalibration(w);
-    ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+    ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
     EXPECT_LT((r.fit.matrix - w.stageMatrix()).norm(), 1e-6);
 }
 
 TEST(CalibrationProcedures, TrackerLostEndsTheCollectionWithAReason) {
     SimulatedWorld w(loadScenario("table1-set1"));
     const PivotProcedureResult p = runPivotCalibration(w.tracker(), 50);  // never connected
-    EXPECT_FALSE(p.fit.ok);
-    EXPECT_NE(p.fit.reason.find("no tracker sample"), std::string::npos) << p.fit.reason;
+    EXPECT_FALSE(p.fit.ok());
+    EXPECT_NE(p.fit.status.message().find("no tracker sample"), std::string::npos)
+        << p.fit.status.message();
     Scenario s = loadScenario("table1-set1");
     s.tracker.dropoutProbability = 1.0;
     SimulatedWorld blind(s);
     blind.connectAndEnable();
     const PivotProcedureResult q = runPivotCalibration(blind.tracker(), 50);
-    EXPECT_FALSE(q.fit.ok);
-    EXPECT_NE(q.fit.reason.find("tool not seen"), std::string::npos) << q.fit.reason;
+    EXPECT_FALSE(q.fit.ok());
+    EXPECT_NE(q.fit.status.message().find("tool not seen"), std::string::npos)
+        << q.fit.status.message();
 }
 
 TEST(CalibrationProcedures, StageRefusedWhenTheRobotIsNotEnabled) {
@@ -212,8 +215,10 @@ TEST(CalibrationProcedures, StageRefusedWhenTheRobotIsNotEnabled) {
     (void)w.tracker().request(DeviceRequest::Connect);
     (void)w.robot().request(DeviceRequest::Connect);
     const StageProcedureResult r = simulateStageCalibration(w);
-    EXPECT_FALSE(r.fit.ok);
-    EXPECT_NE(r.fit.reason.find("not enabled"), std::string::npos) << r.fit.reason;
+    EXPECT_FALSE(r.fit.ok());
+    EXPECT_NE(r.fit.status.message().find("not enabled"), std::string::npos)
+        << r.fit.status.message();
+    EXPECT_EQ(r.fit.status.kind(), ErrorKind::Refused);  // retry once the robot is enabled
     EXPECT_EQ(r.motions, 0);
 }
 
@@ -225,7 +230,7 @@ TEST(CalibrationProcedures, StageRespectsLimitsAndReturnsToItsStart) {
     SimulatedWorld w(s);
     w.connectAndEnable();
     const StageProcedureResult r = simulateStageCalibration(w);
-    ASSERT_TRUE(r.fit.ok) << r.fit.reason;
+    ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
     EXPECT_LT((r.fit.matrix - w.stageMatrix()).norm(), 1e-6);
     bool plusX5 = false, minusZ = false;
     for (const StageStation& st : r.stations) {
@@ -244,8 +249,9 @@ TEST(CalibrationProcedures, StageBlockedEverywhereIsRankDeficientAndStillReturns
     SimulatedWorld w(s);
     w.connectAndEnable();
     const StageProcedureResult r = simulateStageCalibration(w);
-    EXPECT_FALSE(r.fit.ok);
-    EXPECT_NE(r.fit.reason.find("too few stations"), std::string::npos) << r.fit.reason;
+    EXPECT_FALSE(r.fit.ok());
+    EXPECT_NE(r.fit.status.message().find("too few stations"), std::string::npos)
+        << r.fit.status.message();
     EXPECT_TRUE(r.returnedToStart);
     EXPECT_EQ(w.joints().stageMm, Vector3d::Zero());
 }

@@ -50,15 +50,14 @@ TEST(CalibrationStore, ReportsShowTheTruthsError) {
     SimulatedWorld world(loadScenario("default"));
     world.connectAndEnable();
     const PivotProcedureResult pivot = pivotCalibration(world.tracker(), &world, CalibrationOptions{}, &world.scenario().tracker);
-    ASSERT_TRUE(pivot.fit.ok) << pivot.fit.reason;
+    ASSERT_TRUE(pivot.fit.ok()) << pivot.fit.status.message();
     const std::string withTruth = pivotReportHtml(pivot, &world);
     EXPECT_NE(withTruth.find("RMS error"), std::string::npos);
     EXPECT_NE(withTruth.find("truth: tip"), std::string::npos);
     EXPECT_EQ(pivotReportHtml(pivot, nullptr).find("truth"), std::string::npos);
 
     PivotProcedureResult refused = pivot;
-    refused.fit.ok = false;
-    refused.fit.reason = "too few poses <3";
+    refused.fit.status = Status::refused("too few poses <3");
     EXPECT_EQ(pivotReportHtml(refused, &world),
               "<span style='color:#c02020'><b>Refused:</b> too few poses &lt;3</span>");
 
