@@ -98,7 +98,7 @@ int cmdDistortion(const Args& args) {
         opt.relativePairs = static_cast<int>(pairs);
         RunParameters check = opt.params;
         check.workflow = WorkflowKind::Hybrid;
-        if (const std::string bad = validate(check); !bad.empty()) badArgs(bad);
+        if (const Status s = validate(check); !s) badArgs(s.message());
         if (!opt.tracker.distortion) badArgs("--tracker-preset: '" + presetName + "' has no field (use a -field preset)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm distortion: %s\n", e.what());

@@ -52,8 +52,7 @@ int cmdMontecarlo(const Args& args) {
         o.text("--csv", "FILE", "one row per trial", csv).nonEmpty();
         o.flag("--json", "print the summary as one JSON object instead of the table", json);
         if (!o.parse(args)) return 0;
-        const std::string bad = validate(params);
-        if (!bad.empty()) badArgs(bad);
+        if (const Status s = validate(params); !s) badArgs(s.message());
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm montecarlo: %s\n", vrcm::oneLine(e.what()).c_str());

@@ -74,8 +74,7 @@ int cmdRun(const Args& args) {
             .nonEmpty();
         o.footer("Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.");
         if (!o.parse(args)) return 0;
-        const std::string bad = validate(params);
-        if (!bad.empty()) badArgs(bad);
+        if (const Status s = validate(params); !s) badArgs(s.message());
         scenario = loadScenario(scenarioArg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm run: %s\n", vrcm::oneLine(e.what()).c_str());

@@ -89,8 +89,7 @@ int cmdTable1(const Args& args) {
         if (firstSeed) seed = *firstSeed;
         RunParameters check = params;
         check.workflow = WorkflowKind::Hybrid;
-        const std::string bad = validate(check);
-        if (!bad.empty()) badArgs(bad);
+        if (const Status s = validate(check); !s) badArgs(s.message());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm table1: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;

@@ -206,8 +206,8 @@ Options& Options::controller(RunParameters& p, CalibrationMode& calibration) {
                if (eq == std::string::npos || eq == 0) badArgs("--param: expected KEY=VALUE, got '" + v + "'");
                const std::string key = v.substr(0, eq);
                const double value = parseNumber("--param " + key, v.substr(eq + 1));
-               const std::string err = setParameter(p, key, value);
-               if (!err.empty()) badArgs("--param " + err);
+               if (const Status s = setParameter(p, key, value); !s)
+                   badArgs("--param " + s.message());
            });
     return *this;
 }

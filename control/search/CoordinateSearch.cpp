@@ -255,12 +255,13 @@ StrategyInfo adaptiveStrategyInfo() {
     s.help = "The increment grows while moves improve and shrinks when they do not";
     s.parameters = adaptiveParameters().infos();
     s.toleranceDeg = [](const RunParameters& p) { return adaptiveParameters().read(p).minDeg; };
-    s.check = [](const RunParameters& p) -> std::string {
+    s.check = [](const RunParameters& p) -> Status {
         const AdaptiveParameters a = adaptiveParameters().read(p);
         if (a.gainFar > a.gainNear)
-            return "adaptive.gainFar: must not exceed adaptive.gainNear (the gain decreases with "
-                   "the error)";
-        return {};
+            return Status::badInput(
+                "adaptive.gainFar: must not exceed adaptive.gainNear (the gain decreases "
+                "with the error)");
+        return Status::success();
     };
     s.make = [](const RunParameters& p, double toleranceDeg) -> std::unique_ptr<SearchStrategy> {
         return std::make_unique<CoordinateSearch>(StepLaw::adaptive(adaptiveParameters().read(p)),

@@ -30,8 +30,9 @@ struct StrategyInfo {
     // Hybrid coarse phase uses coarseToleranceDeg instead). Empty: 0, the strategy ends by
     // its own rule.
     std::function<double(const RunParameters&)> toleranceDeg;
-    // A check across its parameters: "" or one message naming the key. May be empty.
-    std::function<std::string(const RunParameters&)> check;
+    // A check across its parameters: success, or BadInput with one message naming the key.
+    // May be empty.
+    std::function<Status(const RunParameters&)> check;
     // The strategy with the parameter values of `params` and the first phase's tolerance.
     std::function<std::unique_ptr<SearchStrategy>(const RunParameters& params, double toleranceDeg)>
         make;

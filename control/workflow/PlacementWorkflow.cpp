@@ -110,15 +110,14 @@ PlacementWorkflow::PlacementWorkflow(const Plan& plan, const ControllerKnowledge
       k_(knowledge),
       p_(params),
       excursion_(params.excursionBoundMm, params.maxLeverMm, params.excursionSafetyFactor) {
-    const std::string bad = validate(p_);
-    if (!bad.empty()) throw std::invalid_argument(bad);
+    validate(p_).orThrow();
     if (!((plan.targetMm - plan.entryMm).norm() > 0.0) || !plan.entryMm.allFinite() ||
         !plan.targetMm.allFinite())
-        throw std::invalid_argument("plan: entry and target must be distinct finite points");
+        throw Failure(ErrorKind::BadInput, "plan: entry and target must be distinct finite points");
     if (!((k_.tipInSensorMm - k_.baseInSensorMm).norm() > 0.0))
-        throw std::invalid_argument("calibration: needle tip and base coincide");
+        throw Failure(ErrorKind::BadInput, "calibration: needle tip and base coincide");
     if (!(std::abs(k_.stageMatrix.determinant()) > 1e-12) || !k_.stageMatrix.allFinite())
-        throw std::invalid_argument("calibration: the stage matrix is singular");
+        throw Failure(ErrorKind::BadInput, "calibration: the stage matrix is singular");
     // The strategy's own tolerance rule (its registration) sets the verified alignment's.
     const double tolerance = strategyToleranceDeg(p_);
     phases_ = workflowPhases(p_.workflow, p_, tolerance);

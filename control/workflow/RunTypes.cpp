@@ -196,9 +196,10 @@ std::string rangeMessage(const ParameterInfo& i, double v) {
     return os.str();
 }
 
-std::string checkValue(const ParameterInfo& i, double v) {
-    if (!std::isfinite(v) || v < i.minValue || v > i.maxValue) return rangeMessage(i, v);
-    return {};
+Status checkValue(const ParameterInfo& i, double v) {
+    if (!std::isfinite(v) || v < i.minValue || v > i.maxValue)
+        return Status::badInput(rangeMessage(i, v));
+    return Status::success();
 }
 
 }  // namespace
@@ -218,40 +219,43 @@ std::optional<double> getParameter(const RunParameters& p, const std::string& ke
     return std::nullopt;
 }
 
-std::string setParameter(RunParameters& p, const std::string& key, double value) {
+Status setParameter(RunParameters& p, const std::string& key, double value) {
     const Entry* e = findEntry(key);
     const ParameterInfo* i = e ? &e->info : findStrategyParameter(key);
-    if (!i) return key + ": unknown parameter";
-    if (!std::isfinite(value) || value < i->minValue || value > i->maxValue)
-        return rangeMessage(*i, value);
-    if (i->integer && std::abs(value - std::round(value)) > 1e-9) return i->key + ": must be an integer";
+    if (!i) return Status::badInput(key + ": unknown parameter");
+    if (const Status s = checkValue(*i, value); !s) return s;
+    if (i->integer && std::abs(value - std::round(value)) > 1e-9)
+        return Status::badInput(i->key + ": must be an integer");
     if (e)
         e->set(p, value);
     else
         p.strategyParameters[key] = i->integer ? static_cast<double>(std::lround(value)) : value;
-    return {};
+    return Status::success();
 }
 
-std::string validate(const RunParameters& p) {
+Status validate(const RunParameters& p) {
     const std::vector<StrategyInfo> strategies = registeredStrategies();
     if (!findStrategy(p.strategy.str()))
-        return "strategy: '" + p.strategy.str() + "' is not " + strategyNameList("or");
+        return Status::badInput("strategy: '" + p.strategy.str() + "' is not " +
+                                strategyNameList("or"));
     for (const Entry& e : sensingEntries())
-        if (const std::string bad = checkValue(e.info, e.get(p)); !bad.empty()) return bad;
+        if (const Status s = checkValue(e.info, e.get(p)); !s) return s;
     for (const StrategyInfo& s : strategies)
         for (const ParameterInfo& i : s.parameters)
-            if (const std::string bad = checkValue(i, strategyValue(p, i)); !bad.empty()) return bad;
+            if (const Status st = checkValue(i, strategyValue(p, i)); !st) return st;
     for (const Entry& e : workflowEntries())
-        if (const std::string bad = checkValue(e.info, e.get(p)); !bad.empty()) return bad;
+        if (const Status s = checkValue(e.info, e.get(p)); !s) return s;
     for (const auto& kv : p.strategyParameters)
-        if (!findStrategyParameter(kv.first)) return kv.first + ": unknown parameter";
+        if (!findStrategyParameter(kv.first))
+            return Status::badInput(kv.first + ": unknown parameter");
     for (const StrategyInfo& s : strategies)
         if (s.check)
-            if (const std::string bad = s.check(p); !bad.empty()) return bad;
+            if (const Status st = s.check(p); !st) return Status::badInput(st.message());
     if (p.workflow == WorkflowKind::AlignMove && p.heuristic == HeuristicKind::Distance)
-        return "heuristic: the distance metric needs the tip at the entry; align-move aligns "
-               "away from the patient (use cross, or the virtual-rcm / hybrid workflow)";
-    return {};
+        return Status::badInput(
+            "heuristic: the distance metric needs the tip at the entry; align-move aligns "
+            "away from the patient (use cross, or the virtual-rcm / hybrid workflow)");
+    return Status::success();
 }
 
 }  // namespace vrcm

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "control/core/Error.h"
 #include "control/geometry/Geometry.h"
 
 namespace vrcm {
@@ -147,13 +148,13 @@ struct ParameterInfo {
 // (the choices and `insert` are not in this list).
 std::vector<ParameterInfo> runParameterInfo();
 std::optional<double> getParameter(const RunParameters& p, const std::string& key);
-// Sets one parameter; returns an error message naming the key when it is unknown or out of
-// its range (p unchanged then), or an empty string.
-std::string setParameter(RunParameters& p, const std::string& key, double value);
+// Sets one parameter; BadInput naming the key when it is unknown or out of its range (p
+// unchanged then).
+Status setParameter(RunParameters& p, const std::string& key, double value);
 // Checks the strategy name, every parameter, each strategy's own checks and the combination
 // (e.g. Align/Move refuses the distance heuristic, which needs the tip at the entry).
-// Returns "" or one message naming the field.
-std::string validate(const RunParameters& p);
+// Success, or BadInput with one message naming the field.
+Status validate(const RunParameters& p);
 
 // ---- run status ------------------------------------------------------------------------
 

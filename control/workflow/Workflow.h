@@ -99,7 +99,7 @@ public:
 };
 
 // Builds the workflow params.workflow with strategy params.strategy on params.heuristic.
-// Throws std::invalid_argument with validate()'s message when the parameters are unusable.
+// Throws Failure (BadInput) with validate()'s message when the parameters are unusable.
 std::unique_ptr<Workflow> makeWorkflow(const Plan& plan, const ControllerKnowledge& knowledge,
                                        const RunParameters& params);
 

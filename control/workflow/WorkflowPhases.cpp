@@ -77,7 +77,7 @@ std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters
             return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), approach, fine,
                     finalCheck, insert()};
     }
-    throw std::invalid_argument("workflow: unknown");
+    throw Failure(ErrorKind::BadInput, "workflow: unknown");
 }
 
 }  // namespace vrcm

@@ -258,11 +258,7 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
                        std::optional<Plan> truthPlan)
     : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
     if (truthPlan) d_->truthPlan = *truthPlan;
-    try {
-        d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);
-    } catch (const std::invalid_argument& e) {  // control/'s refusal of the plan or parameters
-        throw Failure(ErrorKind::BadInput, e.what());
-    }
+    d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);  // Failure: BadInput
     RunResult& r = d_->result;
     r.scenario = std::move(scenarioName);
     r.workflow = params.workflow;

@@ -799,8 +799,8 @@ void parseEvent(SessionLog& log, const Json& j, int seq, const std::string& wher
             const Json& values = robj(j, "values", where);
             for (auto it = values.begin(); it != values.end(); ++it) {
                 if (!it->is_number()) bad(where, "parameter '" + it.key() + "' is not a number");
-                const std::string why = setParameter(p, it.key(), it->get<double>());
-                if (!why.empty()) log.unknownParameters.push_back(it.key() + " (" + why + ")");
+                const Status s = setParameter(p, it.key(), it->get<double>());
+                if (!s) log.unknownParameters.push_back(it.key() + " (" + s.message() + ")");
             }
         }
         log.params = p;

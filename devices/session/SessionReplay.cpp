@@ -87,8 +87,10 @@ Result<ReplayReport> replayDecisions(const SessionLog& log, double tolerance) {
     std::unique_ptr<Workflow> w;
     try {
         w = makeWorkflow(*log.plan, knowledgeFrom(log.calibration->tool, log.calibration->stage), *log.params);
-    } catch (const std::invalid_argument& e) {
-        return Error{ErrorKind::BadInput, log.path + ": today's controller refuses the recorded parameters: " + e.what()};
+    } catch (const Failure& e) {
+        return Error{ErrorKind::BadInput,
+                     log.path + ": today's controller refuses the recorded parameters: " +
+                         e.error().message};
     }
     std::optional<WorkflowOutcome> pending;
     for (const SessionLog::Entry& entry : log.order) {
@@ -184,10 +186,11 @@ Result<WhatIfReport> whatIf(const SessionLog& log, const std::vector<std::pair<s
             double v = 0;
             if (!getParameter(p, key)) return whatIfBad(log, "what-if '" + key + "': unknown key (workflow, strategy, heuristic, insert, seed, calibration or a --param key)");
             if (!parseNumber(value, v)) return whatIfBad(log, "what-if " + key + "='" + value + "': not a number");
-            if (const std::string why = setParameter(p, key, v); !why.empty()) return whatIfBad(log, "what-if: " + why);
+            if (const Status s = setParameter(p, key, v); !s)
+                return whatIfBad(log, "what-if: " + s.message());
         }
     }
-    if (const std::string why = validate(p); !why.empty()) return whatIfBad(log, "what-if: " + why);
+    if (const Status s = validate(p); !s) return whatIfBad(log, "what-if: " + s.message());
     rep.whatIfParams = p;
 
     const auto source = [&](const std::string& name) {

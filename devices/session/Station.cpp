@@ -151,7 +151,7 @@ Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource&
 }
 
 Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
-    if (const std::string bad = validate(setup.params); !bad.empty()) return Error{ErrorKind::BadInput, bad};
+    if (const Status s = validate(setup.params); !s) return s.error();
     Tracker& tracker = setup.tracker ? *setup.tracker : devices.tracker();
     Robot& robot = setup.robot ? *setup.robot : devices.robot();
     if (Status s = devices.connectRobot(); !s) return s;

@@ -122,8 +122,7 @@ MonteCarloResult runMonteCarlo(const Scenario& scenario, const RunParameters& pa
                                CalibrationMode calibration, int trials,
                                unsigned long long baseSeed, int threads,
                                const std::function<void(int, int)>& progress) {
-    const std::string bad = validate(params);
-    if (!bad.empty()) throw Failure(ErrorKind::BadInput, bad);
+    validate(params).orThrow();
     if (trials < 1) throw Failure(ErrorKind::BadInput, "trials: must be at least 1");
     MonteCarloResult m;
     m.runs.resize(static_cast<size_t>(trials));

@@ -43,9 +43,9 @@ Result<RunParameters> runParametersFor(const RunChoice& c) {
     p.strategy = *st;
     p.heuristic = *he;
     for (const auto& [key, value] : c.parameters)
-        if (const std::string err = setParameter(p, key, value); !err.empty()) return Error{ErrorKind::BadInput, err};
+        if (const Status s = setParameter(p, key, value); !s) return s.error();
     p.insert = c.insert;
-    if (const std::string err = validate(p); !err.empty()) return Error{ErrorKind::BadInput, err};
+    if (const Status s = validate(p); !s) return s.error();
     return p;
 }
 

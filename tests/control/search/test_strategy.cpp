@@ -73,7 +73,7 @@ TEST(FixedStrategy, HalvingRefinesTheSolution) {
     double last = 1e9;
     for (int h : {0, 3, 6}) {
         ModelRobot m = w;
-        ASSERT_EQ(setParameter(p, "fixed.halvings", h), "");
+        ASSERT_TRUE(setParameter(p, "fixed.halvings", h).ok());
         std::unique_ptr<Workflow> wf = makeWorkflow(plan, m.idealKnowledge(), p);
         const DriveLog log = drive(*wf, m, plan);
         ASSERT_EQ(log.finished.status, RunStatus::Ok);

@@ -125,9 +125,11 @@ StrategyInfo compassStrategyInfo() {
     s.help = "Poll both joints in both directions, halve the step when none improves";
     s.parameters = params.infos();
     s.toleranceDeg = [](const RunParameters& p) { return params.read(p).minStepDeg; };
-    s.check = [](const RunParameters& p) -> std::string {
+    s.check = [](const RunParameters& p) -> Status {
         const CompassParameters c = params.read(p);
-        return c.minStepDeg <= c.stepDeg ? "" : "compass.minStepDeg: must not exceed compass.stepDeg";
+        return c.minStepDeg <= c.stepDeg
+                   ? Status::success()
+                   : Status::badInput("compass.minStepDeg: must not exceed compass.stepDeg");
     };
     s.make = [](const RunParameters& p, double) -> std::unique_ptr<SearchStrategy> {
         return std::make_unique<CompassSearch>(params.read(p));
@@ -220,16 +222,17 @@ TEST(StrategyRegistry, ARegisteredStrategyIsAChoiceWithParametersAndRuns) {
         EXPECT_LT(at("compass.minStepDeg"), at("excursionBoundMm"));
         RunParameters p;
         EXPECT_EQ(*getParameter(p, "compass.stepDeg"), 8.0);
-        EXPECT_EQ(setParameter(p, "compass.stepDeg", 6.0), "");
+        EXPECT_TRUE(setParameter(p, "compass.stepDeg", 6.0).ok());
         EXPECT_EQ(*getParameter(p, "compass.stepDeg"), 6.0);
-        EXPECT_NE(setParameter(p, "compass.stepDeg", 50.0).find("outside"), std::string::npos);
+        EXPECT_NE(setParameter(p, "compass.stepDeg", 50.0).message().find("outside"),
+                  std::string::npos);
         // Its own check runs in validate(); its tolerance rule reaches the workflow.
         p.strategy = StrategyName("compass");
-        EXPECT_EQ(validate(p), "");
+        EXPECT_TRUE(validate(p).ok());
         EXPECT_EQ(strategyToleranceDeg(p), 0.002);
         RunParameters bad = p;
-        EXPECT_EQ(setParameter(bad, "compass.minStepDeg", 7.0), "");
-        EXPECT_NE(validate(bad).find("compass.minStepDeg"), std::string::npos);
+        EXPECT_TRUE(setParameter(bad, "compass.minStepDeg", 7.0).ok());
+        EXPECT_NE(validate(bad).message().find("compass.minStepDeg"), std::string::npos);
 
         // It runs: every workflow, noise-free, to an aligned insertion.
         for (WorkflowKind wk : allWorkflows()) {
@@ -240,10 +243,10 @@ TEST(StrategyRegistry, ARegisteredStrategyIsAChoiceWithParametersAndRuns) {
                 randomGeometry(rng, w, plan, 10.0, 40.0);
                 RunParameters r = p;
                 r.workflow = wk;
-                ASSERT_EQ(setParameter(r, "maxRotationSteps", 5000), "");
+                ASSERT_TRUE(setParameter(r, "maxRotationSteps", 5000).ok());
                 // Near the patient every poll travels at the excursion bound's pace: small polls.
                 if (wk == WorkflowKind::VirtualRcm) {
-                    ASSERT_EQ(setParameter(r, "compass.stepDeg", 1.0), "");
+                    ASSERT_TRUE(setParameter(r, "compass.stepDeg", 1.0).ok());
                 }
                 std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), r);
                 const DriveLog log = drive(*wf, w, plan);
@@ -260,6 +263,6 @@ TEST(StrategyRegistry, ARegisteredStrategyIsAChoiceWithParametersAndRuns) {
     EXPECT_FALSE(hasKey("compass.stepDeg"));
     RunParameters p;
     p.strategy = StrategyName("compass");
-    EXPECT_NE(validate(p).find("'compass'"), std::string::npos) << validate(p);
+    EXPECT_NE(validate(p).message().find("'compass'"), std::string::npos) << validate(p).message();
     EXPECT_FALSE(unregisterStrategy("compass"));
 }

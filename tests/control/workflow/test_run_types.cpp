@@ -13,21 +13,22 @@ TEST(RunTypes, NamesRoundTripAndParametersAreValidated) {
     for (HeuristicKind h : allHeuristics()) EXPECT_EQ(*heuristicFromString(toString(h)), h);
     EXPECT_FALSE(workflowFromString("hybird"));
     RunParameters p;
-    EXPECT_EQ(validate(p), "");
+    EXPECT_TRUE(validate(p).ok());
     for (const ParameterInfo& i : runParameterInfo()) {
         EXPECT_EQ(*getParameter(p, i.key), i.defaultValue) << i.key;
         EXPECT_GE(i.defaultValue, i.minValue) << i.key;
         EXPECT_LE(i.defaultValue, i.maxValue) << i.key;
     }
-    EXPECT_EQ(setParameter(p, "fixed.incrementDeg", 2.0), "");
+    EXPECT_TRUE(setParameter(p, "fixed.incrementDeg", 2.0).ok());
     EXPECT_EQ(*getParameter(p, "fixed.incrementDeg"), 2.0);
-    EXPECT_NE(setParameter(p, "fixed.incrementDeg", 100.0).find("fixed.incrementDeg"), std::string::npos);
+    EXPECT_NE(setParameter(p, "fixed.incrementDeg", 100.0).message().find("fixed.incrementDeg"),
+              std::string::npos);
     EXPECT_EQ(*getParameter(p, "fixed.incrementDeg"), 2.0);
-    EXPECT_NE(setParameter(p, "no.such", 1.0).find("unknown"), std::string::npos);
-    EXPECT_NE(setParameter(p, "sensing.samples", 2.5).find("integer"), std::string::npos);
+    EXPECT_NE(setParameter(p, "no.such", 1.0).message().find("unknown"), std::string::npos);
+    EXPECT_NE(setParameter(p, "sensing.samples", 2.5).message().find("integer"), std::string::npos);
     p.workflow = WorkflowKind::AlignMove;
     p.heuristic = HeuristicKind::Distance;
-    EXPECT_NE(validate(p).find("heuristic"), std::string::npos);
+    EXPECT_NE(validate(p).message().find("heuristic"), std::string::npos);
 }
 
 TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
@@ -60,19 +61,20 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
     EXPECT_EQ(*getParameter(p, "adaptive.minDeg"), 0.005);
     EXPECT_EQ(*getParameter(p, "jacobian.toleranceDeg"), 0.01);
     // Integers are stored as integers; the adaptive gains are checked together.
-    EXPECT_EQ(setParameter(p, "fixed.halvings", 3.0), "");
+    EXPECT_TRUE(setParameter(p, "fixed.halvings", 3.0).ok());
     EXPECT_EQ(*getParameter(p, "fixed.halvings"), 3.0);
-    EXPECT_EQ(setParameter(p, "adaptive.gainFar", 0.9), "");
-    EXPECT_NE(validate(p).find("adaptive.gainFar"), std::string::npos) << validate(p);
+    EXPECT_TRUE(setParameter(p, "adaptive.gainFar", 0.9).ok());
+    EXPECT_NE(validate(p).message().find("adaptive.gainFar"), std::string::npos)
+        << validate(p).message();
     // An unknown strategy, or a value planted out of range, is refused by name.
     RunParameters q;
     q.strategy = StrategyName("newton");
-    EXPECT_NE(validate(q).find("'newton'"), std::string::npos) << validate(q);
+    EXPECT_NE(validate(q).message().find("'newton'"), std::string::npos) << validate(q).message();
     EXPECT_FALSE(strategyFromString("newton"));
     RunParameters r;
     r.strategyParameters["fixed.incrementDeg"] = 100.0;
-    EXPECT_NE(validate(r).find("fixed.incrementDeg"), std::string::npos);
+    EXPECT_NE(validate(r).message().find("fixed.incrementDeg"), std::string::npos);
     RunParameters t;
     t.strategyParameters["fixed.nothing"] = 1.0;
-    EXPECT_NE(validate(t).find("fixed.nothing"), std::string::npos);
+    EXPECT_NE(validate(t).message().find("fixed.nothing"), std::string::npos);
 }

@@ -17,8 +17,7 @@ using namespace vrcm::test;
 namespace {
 
 void set(RunParameters& p, const char* key, double value) {
-    const std::string bad = setParameter(p, key, value);
-    if (!bad.empty()) ADD_FAILURE() << bad;
+    if (const Status s = setParameter(p, key, value); !s) ADD_FAILURE() << s.message();
 }
 
 RunParameters tightParameters(WorkflowKind wk, const StrategyName& sk, HeuristicKind hk) {

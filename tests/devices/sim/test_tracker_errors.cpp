@@ -397,9 +397,9 @@ TEST(CorrelatedSensing, TheStationTakesTheTrackersCorrelation) {
     RunParameters model;
     model.workflow = WorkflowKind::Hybrid;
     RunParameters white = model;
-    ASSERT_EQ(setParameter(white, "sensing.jitterCorrelationS", 0.0), "");
+    ASSERT_TRUE(setParameter(white, "sensing.jitterCorrelationS", 0.0).ok());
     RunParameters explicitTau = model;
-    ASSERT_EQ(setParameter(explicitTau, "sensing.jitterCorrelationS", 0.05), "");
+    ASSERT_TRUE(setParameter(explicitTau, "sensing.jitterCorrelationS", 0.05).ok());
     int differ = 0;
     for (unsigned long long seed : {1ull, 2ull}) {
         const RunResult a = runSimulated(s, model, CalibrationMode::Ideal, seed).result;
