@@ -1,6 +1,7 @@
 #include "devices/igtl/IgtlTracker.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 
@@ -24,23 +25,35 @@ SteadyClock::time_point plusSeconds(SteadyClock::time_point t, double s) {
     return t + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
 }
 
-ToolStatus statusFromMetadata(const IgtlMetadata& md) {
-    auto it = md.find(kMetaTransformStatus);
-    if (it != md.end()) {
-        const std::string& v = it->second;
-        if (v == "OK") return ToolStatus::Ok;
-        if (v == "MISSING") return ToolStatus::Missing;
-        if (v == "OUT_OF_VIEW") return ToolStatus::OutOfView;
-        if (v == "OUT_OF_VOLUME") return ToolStatus::OutOfVolume;
-        return ToolStatus::Invalid;  // INVALID, REQ_TIMEOUT, UNKNOWN, switch states, ...
-    }
+// A PLUS tool status string (igsioCommon::ConvertToolStatusToString: OK, MISSING,
+// OUT_OF_VIEW, OUT_OF_VOLUME, INVALID, REQ_TIMEOUT, PATH_NOT_FOUND, UNKNOWN, SWITCH*_IS_ON;
+// older PLUS writes TOOL_MISSING and so on), compared without case as PLUS does.
+ToolStatus toolStatusOf(std::string v) {
+    for (char& c : v) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (v.rfind("TOOL_", 0) == 0) v.erase(0, 5);
+    if (v == "OK") return ToolStatus::Ok;
+    if (v == "MISSING") return ToolStatus::Missing;
+    if (v == "OUT_OF_VIEW") return ToolStatus::OutOfView;
+    if (v == "OUT_OF_VOLUME") return ToolStatus::OutOfVolume;
+    return ToolStatus::Invalid;  // INVALID, REQ_TIMEOUT, UNKNOWN, switch states, anything else
+}
+
+// The status of one tool in a message: PLUS's per-tool key "<tool>Status" (TDATA: one key per
+// element, the name as the element carries it), then the message's "TransformStatus", then
+// "TransformValid" (Slicer's), and without any of them OK, as PLUS reads a message without
+// status metadata.
+ToolStatus statusFromMetadata(const IgtlMetadata& md, const std::string& tool) {
+    auto it = md.find(tool + "Status");
+    if (it != md.end()) return toolStatusOf(it->second);
+    it = md.find(kMetaTransformStatus);
+    if (it != md.end()) return toolStatusOf(it->second);
     it = md.find(kMetaTransformValid);
     if (it != md.end()) {
         const std::string& v = it->second;
         return (v == "true" || v == "TRUE" || v == "True" || v == "1") ? ToolStatus::Ok
                                                                          : ToolStatus::Invalid;
     }
-    return ToolStatus::Ok;  // as PLUS does: no status metadata means the transform is valid
+    return ToolStatus::Ok;
 }
 
 bool isKnownIgtlType(const std::string& t) {
@@ -79,6 +92,16 @@ ErrorKind kindOf(const std::exception& e) {
     return f ? f->kind() : ErrorKind::Network;
 }
 }  // namespace
+
+std::uint64_t IgtlTrackerClient::messagesSkipped() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return skippedUnknown_;
+}
+
+std::string IgtlTrackerClient::lastSkippedType() const {
+    std::lock_guard<std::mutex> lk(mu_);
+    return lastSkippedType_;
+}
 
 double IgtlTrackerClient::measuredRateHz() const {
     std::lock_guard<std::mutex> lk(mu_);
@@ -184,15 +207,21 @@ void IgtlTrackerClient::stopReader() {
 }
 
 bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) {
+    // A well-framed message (its header, size and CRC checked by the reader) that is not our
+    // tool's TRANSFORM or a TDATA is skipped whole, as OpenIGTLink peers do: another tool, an
+    // IMAGE, a PLUS TRACKEDFRAME, a type this client does not know.
     if (!isKnownIgtlType(m.type)) {
-        throw Failure(ErrorKind::Protocol, "unknown message type '" + m.type + "' (device '" + m.deviceName +
-                        "'): not OpenIGTLink, closing the connection");
+        std::lock_guard<std::mutex> lk(mu_);
+        ++skippedUnknown_;
+        lastSkippedType_ = m.type;
+        return false;
     }
     bool ours = false;
-    ToolStatus status = statusFromMetadata(m.metadata);
+    ToolStatus status = ToolStatus::Ok;
     Pose pose = Pose::Identity();
     std::string contentError;
     if (m.type == "TRANSFORM" && m.deviceName == cfg_.toolName) {
+        status = statusFromMetadata(m.metadata, m.deviceName);
         if (m.content.size() != 48) {
             throw Failure(ErrorKind::Protocol, "TRANSFORM '" + m.deviceName + "': content is " +
                             std::to_string(m.content.size()) + " bytes, a TRANSFORM has 48");
@@ -214,6 +243,7 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
         for (const auto& e : trackingDataOf(m)) {
             if (e.name != cfg_.toolName) continue;
             ours = true;
+            status = statusFromMetadata(m.metadata, e.name);  // PLUS: "<element>Status"
             if (!e.problem.empty()) {
                 contentError = e.problem;
                 if (status == ToolStatus::Ok) status = ToolStatus::Invalid;

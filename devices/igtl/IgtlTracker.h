@@ -15,8 +15,13 @@
 // lockstep pace answers it with the simulator's next sample, so a run across processes is
 // sample-for-sample the in-process run.
 //
-// Malformed input (bad CRC, truncated or oversized messages, unknown message types) closes
-// the connection, and lastProblem() says why (Protocol; a lost or refused connection is
+// The tool's status is PLUS's: a TDATA element's own "<tool>Status" metadata key (what
+// PlusServer writes), else the message's "TransformStatus", else "TransformValid", else OK;
+// a MISSING, OUT_OF_VIEW or INVALID tool's matrix is never used. Well-framed messages this
+// client does not need (other tools, other devices' names in any bytes, IMAGE, a PLUS
+// TRACKEDFRAME, types it does not know) are skipped whole and the link stays open.
+// Malformed input (bad CRC, truncated or oversized messages, a TRANSFORM of the wrong size)
+// closes the connection, and lastProblem() says why (Protocol; a lost or refused connection is
 // Network); a TRANSFORM whose matrix is not a rotation is reported as an INVALID sample. The
 // lifecycle is the devices' one (devices/DeviceLifecycle.h): a connection that cannot be made
 // is refused with a Network error; the tracker never enters Fault on its own (it reconnects).
@@ -75,8 +80,12 @@ public:
     double validityPeriodS() const;
     std::uint64_t samplesReceived() const { return received_.load(); }
     std::uint64_t reconnects() const { return reconnects_.load(); }
+    // Well-framed messages of a type this client does not know (a PLUS TRACKEDFRAME, a
+    // vendor's own type), skipped whole on an open link; the last such type.
+    std::uint64_t messagesSkipped() const;
+    std::string lastSkippedType() const;
 
-private:
+  private:
     void readerLoop();
     bool handleMessage(const IgtlMessage& m, TrackerSample& out);
     Status onRequest(DeviceRequest r, DeviceState from, DeviceState to) override;
@@ -97,6 +106,8 @@ private:
     std::atomic<std::uint64_t> reconnects_{0};
     std::deque<TrackerSample> queue_;
     std::optional<Error> problem_;
+    std::uint64_t skippedUnknown_ = 0;
+    std::string lastSkippedType_;
     std::vector<double> arrivalIntervals_;   // recent update intervals (s), local clock
     SteadyClock::time_point lastArrival_{};  // local time of the last update (or connect)
     double lastDeviceTimeS_ = 0.0;           // device time of the last update

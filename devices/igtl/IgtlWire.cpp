@@ -167,7 +167,14 @@ IgtlHeaderInfo decodeIgtlHeader(const std::uint8_t* bytes, std::uint64_t maxBody
                         std::to_string(h.version) + " (1 or 2 expected)");
     }
     info.type = nameField(h.name, IGTL_HEADER_TYPE_SIZE, "message type", true);
-    info.deviceName = nameField(h.device_name, IGTL_HEADER_NAME_SIZE, "device name", false);
+    // The device name is the sender's label, compared, never parsed: any bytes up to the first
+    // NUL (a peer may use UTF-8, or leave bytes after the NUL), so that another tool's name
+    // never closes a link on which this client only skips that tool's messages.
+    {
+        std::size_t len = 0;
+        while (len < IGTL_HEADER_NAME_SIZE && h.device_name[len] != '\0') ++len;
+        info.deviceName.assign(h.device_name, len);
+    }
     info.timeSec = static_cast<std::uint32_t>(h.timestamp >> 32);
     info.timeFrac = static_cast<std::uint32_t>(h.timestamp & 0xffffffffULL);
     info.bodySize = h.body_size;

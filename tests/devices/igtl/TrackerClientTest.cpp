@@ -131,6 +131,88 @@ TEST(IgtlTrackerClient, ReadsPosesTimestampsAndPlusStatus) {
     EXPECT_TRUE(srv.clientClosed(2.0));
 }
 
+// PlusServer writes a TDATA tool's status under "<tool>Status", one key per element, and no
+// "TransformStatus" (vtkPlusIgtlMessageCommon::PackTrackingDataMessage): a MISSING tool's
+// matrix must never become a pose.
+TEST(IgtlTrackerClient, PlusPerToolStatusInTrackingData) {
+    ScriptedServer srv;
+    IgtlTrackerClient t(configFor(srv));
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
+    ASSERT_TRUE(srv.accept());
+    auto tdata = [](const char* ours, const char* other, double at) {
+        IgtlMessage m = makeTrackingData(
+            "TrackedFrame", {IgtlTrackingElement{"StylusToTracker", 2, Pose::Identity(), {}},
+                             IgtlTrackingElement{"NeedleToTracker", 2, poseA(), {}}});
+        m.headerVersion = 2;
+        m.setTimestampS(at);
+        if (ours) m.metadata["NeedleToTrackerStatus"] = ours;
+        if (other) m.metadata["StylusToTrackerStatus"] = other;
+        return m;
+    };
+    srv.send(tdata("MISSING", "OK", 10.0));           // ours missing, the other tool seen
+    srv.send(tdata("OK", "MISSING", 10.1));           // the other tool's status is not ours
+    srv.send(tdata("TOOL_OUT_OF_VIEW", "OK", 10.2));  // older PLUS spelling
+    srv.send(tdata("out_of_volume", nullptr, 10.3));  // PLUS compares without case
+    srv.send(tdata("REQ_TIMEOUT", nullptr, 10.4));    // any other state: not a pose
+    IgtlMessage both = tdata("MISSING", nullptr, 10.5);
+    both.metadata["TransformStatus"] = "OK";  // the per-tool key is more specific
+    srv.send(both);
+    const std::vector<ToolStatus> expected = {ToolStatus::Missing,   ToolStatus::Ok,
+                                              ToolStatus::OutOfView, ToolStatus::OutOfVolume,
+                                              ToolStatus::Invalid,   ToolStatus::Missing};
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+        SCOPED_TRACE(i);
+        const auto s = t.nextSample(2.0);
+        ASSERT_TRUE(s);
+        EXPECT_EQ(s->status, expected[i]);
+        EXPECT_NEAR(s->acquiredAtS, 10.0 + 0.1 * static_cast<double>(i), 1e-6);
+        if (expected[i] == ToolStatus::Ok)
+            EXPECT_LT((s->sensorToTracker.translation() - poseA().translation()).norm(), 1e-4);
+        else
+            EXPECT_TRUE(
+                s->sensorToTracker.isApprox(Pose::Identity(), 0.0));  // its matrix is not used
+    }
+    EXPECT_EQ(t.reconnects(), 0u);
+}
+
+// Peers skip what they do not use: well-framed messages of unknown types (a PLUS TRACKEDFRAME,
+// a vendor's FOOBAR) and messages of other devices whose names are not ASCII keep the link
+// open; the samples around them are read as usual.
+TEST(IgtlTrackerClient, SkipsWellFramedMessagesItDoesNotNeed) {
+    ScriptedServer srv;
+    IgtlTrackerClient t(configFor(srv));
+    ASSERT_TRUE(t.request(DeviceRequest::Connect).ok()) << t.lastProblem().message();
+    ASSERT_TRUE(srv.accept());
+    srv.send(transformAt(poseA(), 1.0));
+    IgtlMessage frame = makeString("TrackedFrame", std::string(5000, 'x'));
+    frame.type = "TRACKEDFRAME";
+    srv.send(frame);
+    IgtlMessage foobar = makeString("NeedleToTracker", "x");
+    foobar.type = "FOOBAR";
+    foobar.headerVersion = 2;
+    foobar.metadata["Vendor"] = "value";
+    srv.send(foobar);
+    srv.send(
+        transformAt(Pose::Identity(), 1.5, "Nadel\xc3\xa4ToTracker"));  // UTF-8 name: another tool
+    IgtlMessage image = makeString("Image_Reference", "pixels");
+    image.type = "IMAGE";
+    srv.send(image);
+    srv.send(transformAt(poseA(), 2.0));
+    const auto a = t.nextSample(2.0);
+    const auto b = t.nextSample(2.0);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->status, ToolStatus::Ok);
+    EXPECT_DOUBLE_EQ(a->acquiredAtS, 1.0);
+    EXPECT_EQ(b->status, ToolStatus::Ok);
+    EXPECT_DOUBLE_EQ(b->acquiredAtS, 2.0);
+    EXPECT_EQ(t.reconnects(), 0u);
+    EXPECT_EQ(t.samplesReceived(), 2u);
+    EXPECT_EQ(t.messagesSkipped(), 2u);  // TRACKEDFRAME and FOOBAR (IMAGE is known, not ours)
+    EXPECT_EQ(t.lastSkippedType(), "FOOBAR");
+    EXPECT_TRUE(t.lastProblem().ok()) << t.lastProblem().message();
+    EXPECT_FALSE(srv.clientClosed(0.2));
+}
+
 TEST(IgtlTrackerClient, StaleToolIsOutOfViewNeverAStalePose) {
     ScriptedServer srv;
     IgtlTrackerConfig cfg = configFor(srv);
@@ -225,13 +307,6 @@ TEST(IgtlTrackerClient, MalformedInputClosesTheConnectionWithAClearMessage) {
              s.sendBytes(b, b.size());
          },
          "exceeds the limit"},
-        {"unknown type",
-         [](ScriptedServer& s) {
-             IgtlMessage m = makeString("NeedleToTracker", "x");
-             m.type = "FOOBAR";
-             s.send(m);
-         },
-         "unknown message type 'FOOBAR'"},
         {"wrong TRANSFORM size",
          [](ScriptedServer& s) {
              IgtlMessage m = transformAt(poseA(), 1.0);

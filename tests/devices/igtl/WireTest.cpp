@@ -133,7 +133,14 @@ TEST(IgtlWire, HeaderChecks) {
                   .find("empty message type"),
               std::string::npos);
     EXPECT_NE(mutate(3, 0x01).find("non-printable"), std::string::npos);
-    EXPECT_NE(mutate(14 + 5, 'Z').find("after its terminating NUL"), std::string::npos);
+    EXPECT_NE(mutate(2 + 8, 'Z').find("after its terminating NUL"),
+              std::string::npos);  // type "STRING"
+    // The device name is an opaque label: any bytes up to its NUL, the rest ignored.
+    std::vector<std::uint8_t> named = good;
+    named[14] = 0xc3;  // "\xc3\xa4" (UTF-8) instead of "X"
+    named[15] = 0xa4;
+    named[14 + 8] = 'Z';  // after the NUL
+    EXPECT_EQ(decodeIgtlHeader(named.data(), kIgtlDefaultMaxBody).deviceName, "\xc3\xa4");
     // Body size 2^40: refused before any allocation, with both numbers in the message.
     std::vector<std::uint8_t> huge = good;
     for (int i = 0; i < 8; ++i) huge[42 + i] = 0;
