@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "devices/igtl/server/IgtlPacer.h"
+#include "control/core/Error.h"
 #include "control/core/Text.h"
 #include "devices/igtl/server/IgtlRobotServer.h"
 #include "devices/igtl/IgtlSimulator.h"
@@ -84,7 +85,7 @@ int parsePort(const std::string& flag, const std::string& v) {
     char* end = nullptr;
     const long p = std::strtol(v.c_str(), &end, 10);
     if (v.empty() || *end != '\0' || p < 0 || p > 65535) {
-        throw std::invalid_argument(flag + ": '" + v + "' is not a port (0..65535)");
+        throw Failure(ErrorKind::BadInput, flag + ": '" + v + "' is not a port (0..65535)");
     }
     return static_cast<int>(p);
 }
@@ -94,7 +95,7 @@ Options parseArgs(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string f = argv[i];
         auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw std::invalid_argument(f + " needs a value");
+            if (i + 1 >= argc) throw Failure(ErrorKind::BadInput, f + " needs a value");
             return argv[++i];
         };
         if (f == "--help" || f == "-h") {
@@ -108,7 +109,7 @@ Options parseArgs(int argc, char** argv) {
             errno = 0;
             const unsigned long long s = std::strtoull(v.c_str(), &end, 10);
             if (v.empty() || *end != '\0' || v[0] == '-' || errno == ERANGE) {
-                throw std::invalid_argument("--seed: '" + v + "' is not a non-negative integer");
+                throw Failure(ErrorKind::BadInput, "--seed: '" + v + "' is not a non-negative integer");
             }
             o.seed = s;
         } else if (f == "--bind") {
@@ -120,22 +121,22 @@ Options parseArgs(int argc, char** argv) {
         } else if (f == "--tool") {
             o.tool = value();
             if (o.tool.empty() || o.tool.size() > 20) {
-                throw std::invalid_argument("--tool: a device name has 1 to 20 characters");
+                throw Failure(ErrorKind::BadInput, "--tool: a device name has 1 to 20 characters");
             }
         } else if (f == "--pace") {
             const std::string v = value();
             if (v != "realtime" && v != "lockstep") {
-                throw std::invalid_argument("--pace: '" + v + "' is not realtime or lockstep");
+                throw Failure(ErrorKind::BadInput, "--pace: '" + v + "' is not realtime or lockstep");
             }
             o.lockstep = v == "lockstep";
         } else if (f == "--speed") {
             const std::string v = value();
             if (!parseNumber(v, o.speed) || !(o.speed > 0.0)) {
-                throw std::invalid_argument("--speed: '" + v + "' is not a positive number");
+                throw Failure(ErrorKind::BadInput, "--speed: '" + v + "' is not a positive number");
             }
         } else if (f == "--header-version") {
             const std::string v = value();
-            if (v != "1" && v != "2") throw std::invalid_argument("--header-version: 1 or 2");
+            if (v != "1" && v != "2") throw Failure(ErrorKind::BadInput, "--header-version: 1 or 2");
             o.headerVersion = v == "1" ? 1 : 2;
         } else if (f == "--port-file") {
             o.portFile = value();
@@ -144,10 +145,10 @@ Options parseArgs(int argc, char** argv) {
         } else if (f == "--quiet") {
             o.quiet = true;
         } else {
-            throw std::invalid_argument("unknown option '" + f + "' (see --help)");
+            throw Failure(ErrorKind::BadInput, "unknown option '" + f + "' (see --help)");
         }
     }
-    if (o.scenario.empty()) throw std::invalid_argument("--scenario is required");
+    if (o.scenario.empty()) throw Failure(ErrorKind::BadInput, "--scenario is required");
     return o;
 }
 

@@ -23,7 +23,7 @@ namespace vrcm {
 
 class PlacementWorkflow : public Workflow {
 public:
-    // Throws std::invalid_argument when the plan, the knowledge or the parameters are unusable.
+    // Throws Failure (BadInput) when the plan, the knowledge or the parameters are unusable.
     PlacementWorkflow(const Plan& plan, const ControllerKnowledge& knowledge,
                       const RunParameters& params);
 
