@@ -6,7 +6,6 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QMenuBar>
-#include <QMessageBox>
 #include <QSaveFile>
 #include <QScreen>
 #include <QSettings>
@@ -19,6 +18,7 @@
 #include <QVBoxLayout>
 
 #include <cstdio>
+#include <functional>
 
 #include "app/planner/controllers/CalibrationController.h"
 #include "app/planner/controllers/DevicesController.h"
@@ -33,6 +33,7 @@
 #include "app/planner/logic/RunLogic.h"
 #include "app/planner/logic/ScriptedMode.h"
 #include "widgets/common/EStopButton.h"
+#include "widgets/common/EStopKeyFilter.h"
 #include "widgets/common/LogWidget.h"
 #include "widgets/common/StatusIndicator.h"
 #include "widgets/panels/CalibrationPanel.h"
@@ -57,7 +58,8 @@ const char* kModules[][2] = {{"Devices", "Scenario, tracker and robot"},
                              {"Results", "Summary and history of runs; export"}};
 
 const char* kShortcutHelp =
-    "F5  run the workflow\nF6  pause / resume\nShift+F5  stop\nF12 or Esc  E-STOP (anywhere)\n\n"
+    "F5  run the workflow\nF6  pause / resume\nShift+F5  stop\n"
+    "F12  E-STOP, in every window and dialog\nEsc  E-STOP in the main window\n\n"
     "E  pick the entry on the skin\nT  pick the target on the target plane\n"
     "Ctrl+Z / Ctrl+Shift+Z  undo / redo a plan change\n\n"
     "Ctrl+R  reset the camera\nCtrl+1  look along the needle\nCtrl+2  look along the path\n"
@@ -76,7 +78,7 @@ QLabel* statusLabel(const char* name, const QString& text, const QString& tip) {
 struct MainWindow::Impl {
     MainWindow* w = nullptr;
     PlannerLogic logic;
-    FileChooser files;
+    Dialogs dialogs;
     QTimer displayTimer;
     bool scripted = false;
     Autorun autorunOptions;
@@ -105,9 +107,9 @@ struct MainWindow::Impl {
     ResultsController* resultsCtl = nullptr;
     DisplayController* display = nullptr;
 
-    explicit Impl(MainWindow* window) : w(window), files(window) {}
+    explicit Impl(MainWindow* window) : w(window), dialogs(window, [window] { window->emergencyStop(); }) {}
 
-    ControllerContext context() { return {logic, *w, files, [this](const QString& m) { w->showModule(m); }}; }
+    ControllerContext context() { return {logic, *w, dialogs, [this](const QString& m) { w->showModule(m); }}; }
     void buildModulePanel();
     void buildSearchDock();
     void buildBottomDock();
@@ -261,7 +263,11 @@ void MainWindow::Impl::connectWindowSignals() {
                                                  : LogWidget::Level::Error,
                     text);
     });
-    QObject::connect(estop, &QPushButton::clicked, w, [this] { w->emergencyStop(); });
+    // The E-STOP acts on the press (not the release); F12 (and Esc here) in every window and
+    // dialog, modal or not, through an application-wide key filter rather than a shortcut
+    // (widgets/common/EStopKeyFilter.h); every dialog carries its own button (Dialogs.h).
+    QObject::connect(estop, &EStopButton::stopRequested, w, [this] { w->emergencyStop(); });
+    QObject::connect(new EStopKeyFilter(w, w), &EStopKeyFilter::emergencyStopRequested, w, [this] { w->emergencyStop(); });
     QObject::connect(&logic.devices(), &DevicesLogic::connected, w, [this] { emit w->devicesConnected(true, {}); });
     QObject::connect(&logic.devices(), &DevicesLogic::connectFailed, w,
                      [this](const QString& why) { emit w->devicesConnected(false, why); });
@@ -277,25 +283,31 @@ void MainWindow::Impl::connectWindowSignals() {
 
 void MainWindow::Impl::buildFileMenu() {
     QMenu* file = w->menuBar()->addMenu("&File");
-    file->addAction("&Open scenario...", w, [this] { devicesCtl->openScenarioFile(); })->setShortcut(QKeySequence::Open);
-    file->addAction("Save scenario &as...", w, [this] { devicesCtl->saveScenarioFile(); })
+    // Each action named: the tests open every dialog of the planner during a run by these.
+    const auto item = [this, file](const char* text, const char* name, std::function<void()> act) {
+        QAction* a = file->addAction(text, w, std::move(act));
+        a->setObjectName(name);
+        return a;
+    };
+    item("&Open scenario...", "openScenarioAction", [this] { devicesCtl->openScenarioFile(); })->setShortcut(QKeySequence::Open);
+    item("Save scenario &as...", "saveScenarioAction", [this] { devicesCtl->saveScenarioFile(); })
         ->setShortcut(QKeySequence("Ctrl+Shift+O"));
     file->addSeparator();
-    file->addAction("&Load plan...", w, [this] { planningCtl->loadPlanFile(); })->setShortcut(QKeySequence("Ctrl+L"));
-    file->addAction("Sa&ve plan...", w, [this] { planningCtl->savePlanFile(); })->setShortcut(QKeySequence::Save);
+    item("&Load plan...", "loadPlanAction", [this] { planningCtl->loadPlanFile(); })->setShortcut(QKeySequence("Ctrl+L"));
+    item("Sa&ve plan...", "savePlanAction", [this] { planningCtl->savePlanFile(); })->setShortcut(QKeySequence::Save);
     file->addSeparator();
-    file->addAction("Load &calibration...", w, [this] { calibrationCtl->loadFile(); });
-    file->addAction("Save c&alibration...", w, [this] { calibrationCtl->saveFile(); });
+    item("Load &calibration...", "loadCalibrationAction", [this] { calibrationCtl->loadFile(); });
+    item("Save c&alibration...", "saveCalibrationAction", [this] { calibrationCtl->saveFile(); });
     file->addSeparator();
-    file->addAction("Export results as CS&V...", w, [this] { resultsCtl->exportHistory(false); });
-    file->addAction("Export results as &JSON...", w, [this] { resultsCtl->exportHistory(true); });
+    item("Export results as CS&V...", "exportCsvAction", [this] { resultsCtl->exportHistory(false); });
+    item("Export results as &JSON...", "exportJsonAction", [this] { resultsCtl->exportHistory(true); });
     file->addSeparator();
-    file->addAction("Save &window screenshot...", w, [this] {
-            const QString path = files.savePath("Save screenshot", "vrcm.png", "PNG (*.png)");
-            if (!path.isEmpty()) w->saveScreenshot(path);
-        })->setShortcut(QKeySequence("Ctrl+Shift+S"));
-    file->addAction("Save 3D &view image...", w, [this] { display->saveViewImage(); });
-    file->addAction("Save &plots image...", w, [this] { display->savePlotsImage(); });
+    item("Save &window screenshot...", "saveScreenshotAction", [this] {
+        const QString path = dialogs.savePath("Save screenshot", "vrcm.png", "PNG (*.png)");
+        if (!path.isEmpty()) w->saveScreenshot(path);
+    })->setShortcut(QKeySequence("Ctrl+Shift+S"));
+    item("Save 3D &view image...", "saveViewImageAction", [this] { display->saveViewImage(); });
+    item("Save &plots image...", "savePlotsImageAction", [this] { display->savePlotsImage(); });
     file->addSeparator();
     file->addAction("&Quit", w, &QWidget::close)->setShortcut(QKeySequence::Quit);
 }
@@ -330,9 +342,8 @@ void MainWindow::Impl::buildRunMenuAndToolbar() {
     QAction* stopAct = run->addAction("&Stop", w, [this] { logic.run().stop(); });
     stopAct->setShortcut(QKeySequence("Shift+F5"));
     run->addSeparator();
-    QAction* estopAct = run->addAction("&E-STOP", w, [this] { w->emergencyStop(); });
-    estopAct->setShortcuts({QKeySequence("F12"), QKeySequence(Qt::Key_Escape)});
-    estopAct->setShortcutContext(Qt::ApplicationShortcut);
+    // Its keys are the key filter's (connectWindowSignals), not a shortcut: shown, not bound.
+    run->addAction("&E-STOP\tF12", w, [this] { w->emergencyStop(); })->setObjectName("estopAction");
 
     // The toolbar: the frequent actions, short names.
     QToolBar* tb = w->addToolBar("Main");
@@ -377,19 +388,21 @@ void MainWindow::Impl::buildViewMenu(QToolBar* tb) {
 
 void MainWindow::Impl::buildHelpMenu() {
     QMenu* help = w->menuBar()->addMenu("&Help");
-    help->addAction("&Keyboard shortcuts", w, [this] { QMessageBox::information(w, "Keyboard shortcuts", kShortcutHelp); });
+    // Not modal (Dialogs.h): the run and the main window's E-STOP stay in reach beside them.
+    help->addAction("&Keyboard shortcuts", w, [this] { dialogs.inform("keyboardShortcuts", "Keyboard shortcuts", kShortcutHelp); })
+        ->setObjectName("shortcutsAction");
     help->addAction("&About", w, [this] {
-        QMessageBox::about(w, "About vrcm planner",
+            dialogs.inform("about", "About vrcm planner",
                            "Virtual Remote Center of Motion needle placement (Boctor et al., 2004): "
                            "plan, calibrate, and watch an unencoded robot align a needle under tracker guidance.");
-    });
+        })->setObjectName("aboutAction");
 }
 
 // ---- settings -----------------------------------------------------------------------------
 
 void MainWindow::Impl::restoreSettings() {
     QSettings settings;
-    files.setLastFolder(settings.value("lastFolder").toString());
+    dialogs.setLastFolder(settings.value("lastFolder").toString());
     if (!w->restoreGeometry(settings.value("geometry").toByteArray())) {
         QSize size(1440, 920);
         if (QScreen* screen = QApplication::primaryScreen()) {
@@ -415,7 +428,7 @@ void MainWindow::Impl::saveSettings() {
     settings.setValue("geometry", w->saveGeometry());
     settings.setValue("windowState", w->saveState());
     settings.setValue("bottomSplit", bottomSplit->saveState());
-    settings.setValue("lastFolder", files.lastFolder());
+    settings.setValue("lastFolder", dialogs.lastFolder());
     settings.setValue("workflow", workflow->workflow());
     settings.setValue("strategy", workflow->strategy());
     settings.setValue("heuristic", workflow->heuristic());

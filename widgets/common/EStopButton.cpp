@@ -1,5 +1,7 @@
 #include "widgets/common/EStopButton.h"
 
+#include <QMouseEvent>
+
 namespace vrcm {
 
 EStopButton::EStopButton(QWidget* parent) : QPushButton("E-STOP", parent) {
@@ -7,8 +9,13 @@ EStopButton::EStopButton(QWidget* parent) : QPushButton("E-STOP", parent) {
     setMinimumHeight(52);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
     setFocusPolicy(Qt::NoFocus);  // never steal the keyboard from a field
-    setToolTip("Emergency stop: halts the robot at once (F12 or Esc)");
+    setToolTip("Emergency stop: halts the robot at once (F12 in every window and dialog; Esc in the main window)");
     setLatched(false);
+}
+
+void EStopButton::mousePressEvent(QMouseEvent* event) {
+    if (event->button() == Qt::LeftButton) emit stopRequested();  // first: the drawing can wait
+    QPushButton::mousePressEvent(event);
 }
 
 void EStopButton::setLatched(bool latched) {

@@ -1,7 +1,5 @@
 #include "app/planner/controllers/CalibrationController.h"
 
-#include <QMessageBox>
-
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
 #include "app/planner/logic/RunController.h"
@@ -63,10 +61,10 @@ void CalibrationController::refreshProgress() {
 }
 
 void CalibrationController::loadFile() {
-    const QString path = ctx_.files.openPath("Load calibration", "Calibration files (*.json);;All files (*)");
+    const QString path = ctx_.dialogs.openPath("Load calibration", "Calibration files (*.json);;All files (*)");
     if (path.isEmpty()) return;
     if (const Status s = ctx_.logic.calibration().load(path.toStdString()); !s)
-        QMessageBox::warning(&ctx_.window, "Cannot load calibration", qstr(s.message()));
+        ctx_.dialogs.warn("Cannot load calibration", qstr(s.message()));
 }
 
 void CalibrationController::saveFile() {
@@ -75,7 +73,7 @@ void CalibrationController::saveFile() {
         ctx_.logic.log(LogLevel::Warning, "No accepted calibration to save.");
         return;
     }
-    const QString path = ctx_.files.savePath("Save calibration", "calibration.json", "Calibration files (*.json)");
+    const QString path = ctx_.dialogs.savePath("Save calibration", "calibration.json", "Calibration files (*.json)");
     if (!path.isEmpty()) (void)cal.save(path.toStdString());
 }
 

@@ -1,6 +1,5 @@
 #include "app/planner/controllers/DevicesController.h"
 
-#include <QMessageBox>
 #include <QSignalBlocker>
 
 #include "app/planner/logic/DevicesLogic.h"
@@ -36,7 +35,7 @@ DevicesController::DevicesController(ControllerContext ctx, DevicesPanel& panel,
     // Panel -> logic.
     connect(&panel_, &DevicesPanel::scenarioSelected, this, [this](const QString& name) {
         if (const Status s = ctx_.logic.openScenario(name.toStdString()); !s && s.kind() == ErrorKind::BadInput)
-            QMessageBox::warning(&ctx_.window, "Cannot load scenario", qstr(s.message()));
+            ctx_.dialogs.warn("Cannot load scenario", qstr(s.message()));
     });
     connect(&panel_, &DevicesPanel::openScenarioRequested, this, [this] { openScenarioFile(); });
     connect(&panel_, &DevicesPanel::exportScenarioRequested, this, [this] { saveScenarioFile(); });
@@ -94,17 +93,17 @@ QString DevicesController::connectDevices() {
 }
 
 void DevicesController::openScenarioFile() {
-    const QString path = ctx_.files.openPath("Open scenario", "Scenario files (*.json);;All files (*)");
+    const QString path = ctx_.dialogs.openPath("Open scenario", "Scenario files (*.json);;All files (*)");
     if (path.isEmpty()) return;
     const Status s = ctx_.logic.openScenario(path.toStdString());
     if (s) ctx_.message("Loaded " + path, 5000);
-    else if (s.kind() == ErrorKind::BadInput) QMessageBox::warning(&ctx_.window, "Cannot open scenario", qstr(s.message()));
+    else if (s.kind() == ErrorKind::BadInput) ctx_.dialogs.warn("Cannot open scenario", qstr(s.message()));
 }
 
 void DevicesController::saveScenarioFile() {
     if (!ctx_.logic.haveScenario()) return;
     const QString path =
-        ctx_.files.savePath("Save scenario", qstr(ctx_.logic.scenario().name) + ".json", "Scenario files (*.json)");
+        ctx_.dialogs.savePath("Save scenario", qstr(ctx_.logic.scenario().name) + ".json", "Scenario files (*.json)");
     if (!path.isEmpty()) (void)ctx_.logic.saveScenario(path.toStdString());
 }
 

@@ -90,14 +90,14 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
 }
 
 void DisplayController::saveViewImage() {
-    const QString path = ctx_.files.savePath("Save 3D view", "view.png", "PNG (*.png)");
+    const QString path = ctx_.dialogs.savePath("Save 3D view", "view.png", "PNG (*.png)");
     if (path.isEmpty()) return;
     const bool ok = v_.view.captureScene().save(path, "PNG");
     ctx_.logic.log(ok ? LogLevel::Info : LogLevel::Error, (ok ? "3D view saved to " : "Cannot write ") + path.toStdString());
 }
 
 void DisplayController::savePlotsImage() {
-    const QString path = ctx_.files.savePath("Save plots", "plots.png", "PNG (*.png)");
+    const QString path = ctx_.dialogs.savePath("Save plots", "plots.png", "PNG (*.png)");
     if (path.isEmpty()) return;
     v_.plots.flush();
     const bool ok = v_.plots.grab().save(path, "PNG");

@@ -68,7 +68,7 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
 }
 
 void PlanningController::loadPlanFile() {
-    const QString path = ctx_.files.openPath("Load plan", "Plan or scenario files (*.json);;All files (*)");
+    const QString path = ctx_.dialogs.openPath("Load plan", "Plan or scenario files (*.json);;All files (*)");
     if (path.isEmpty()) return;
     const Result<Plan> plan = vrcm::loadPlanFile(path.toStdString());
     if (!plan) {
@@ -81,7 +81,7 @@ void PlanningController::loadPlanFile() {
 
 void PlanningController::savePlanFile() {
     if (!panel_.hasPlan()) return;
-    const QString path = ctx_.files.savePath("Save plan", "plan.json", "Plan files (*.json)");
+    const QString path = ctx_.dialogs.savePath("Save plan", "plan.json", "Plan files (*.json)");
     if (path.isEmpty()) return;
     Plan p;
     p.entryMm = panel_.entry();

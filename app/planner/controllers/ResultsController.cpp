@@ -21,7 +21,7 @@ void ResultsController::exportHistory(bool json) {
         ctx_.logic.log(LogLevel::Warning, "No results to export yet.");
         return;
     }
-    const QString path = ctx_.files.savePath(json ? "Export results (JSON)" : "Export results (CSV)",
+    const QString path = ctx_.dialogs.savePath(json ? "Export results (JSON)" : "Export results (CSV)",
                                              json ? "results.json" : "results.csv", json ? "JSON (*.json)" : "CSV (*.csv)");
     if (path.isEmpty()) return;
     const Status s = json ? results.writeJson(path.toStdString()) : results.writeCsv(path.toStdString());

@@ -1,13 +1,12 @@
 #include "app/planner/controllers/WorkflowController.h"
 
-#include <QAbstractButton>
-#include <QMessageBox>
 #include <QSignalBlocker>
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
+#include "widgets/common/EStopDialog.h"
 #include "widgets/panels/WorkflowPanel.h"
 
 namespace vrcm {
@@ -109,20 +108,11 @@ void WorkflowController::updateBlockedReason() {
 }
 
 void WorkflowController::askInsertion(double depthMm) {
-    auto* box = new QMessageBox(QMessageBox::Question, "Insert the needle?",
-                                QString("The needle is aligned at the entry.\nInsert %1 mm to the target?")
-                                    .arg(depthMm, 0, 'f', 1),
-                                QMessageBox::Yes | QMessageBox::No, &ctx_.window);
-    box->setObjectName("insertionConfirmation");
-    box->setModal(false);  // the E-STOP stays reachable
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->button(QMessageBox::Yes)->setText("Insert");
-    box->button(QMessageBox::No)->setText("Do not insert");
-    connect(box, &QMessageBox::finished, this, [this, box](int) {
-        ctx_.logic.run().answerInsertion(box->clickedButton() == box->button(QMessageBox::Yes));
-    });
-    insertionBox_ = box;
-    box->show();
+    // Not modal, with its own E-STOP (Dialogs.h); closing it answers "do not insert".
+    insertionBox_ = ctx_.dialogs.ask(
+        "insertionConfirmation", "Insert the needle?",
+        QString("The needle is aligned at the entry.\nInsert %1 mm to the target?").arg(depthMm, 0, 'f', 1), "Insert",
+        "Do not insert", [this](bool insert) { ctx_.logic.run().answerInsertion(insert); });
 }
 
 void WorkflowController::closeInsertionQuestion() {

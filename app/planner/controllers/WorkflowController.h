@@ -2,17 +2,15 @@
 // Binds the Workflow panel to RunLogic: the choices and parameter fields come from the
 // logic's tables (RunChoices.h); the panel's choice goes to the logic, the logic's (e.g. the
 // scripted mode's) comes back; Run, Pause/Resume and Stop; why a run cannot start; the run
-// state; and the insertion question, asked in a dialog that is not modal (the E-STOP stays in
-// reach).
+// state; and the insertion question, asked in a dialog that is not modal and has its own E-STOP.
 #include <QObject>
 #include <QPointer>
 
 #include "app/planner/controllers/ControllerContext.h"
 
-class QMessageBox;
-
 namespace vrcm {
 
+class EStopDialog;
 class WorkflowPanel;
 
 class WorkflowController : public QObject {
@@ -32,7 +30,7 @@ private:
 
     ControllerContext ctx_;
     WorkflowPanel& panel_;
-    QPointer<QMessageBox> insertionBox_;
+    QPointer<EStopDialog> insertionBox_;
 };
 
 }  // namespace vrcm

@@ -10,7 +10,6 @@
 #include <QImage>
 #include <QLabel>
 #include <QLineEdit>
-#include <QMessageBox>
 #include <QMouseEvent>
 #include <QPushButton>
 #include <QRadioButton>
@@ -166,13 +165,13 @@ TEST(PlannerGui, FullHybridRunDrivenThroughTheWidgets) {
     child<QCheckBox>(w, "confirmInsertion")->setChecked(true);
     click(w.workflowPanel()->runButton());
     ASSERT_TRUE(w.running());
-    QMessageBox* box = nullptr;
+    QWidget* box = nullptr;
     ASSERT_TRUE(QTest::qWaitFor([&] {
-        box = w.findChild<QMessageBox*>("insertionConfirmation");
+        box = w.findChild<QWidget*>("insertionConfirmation");
         return box && box->isVisible();
     }, kRunTimeoutMs)) << "no insertion confirmation";
     EXPECT_EQ(finished.count(), 0) << "the run went on without confirmation";
-    QTest::mouseClick(box->button(QMessageBox::Yes), Qt::LeftButton);
+    QTest::mouseClick(child<QPushButton>(*box, "yes"), Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kRunTimeoutMs));
     QTest::qWait(100);  // a display frame
 

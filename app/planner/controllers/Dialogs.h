@@ -1,0 +1,49 @@
+#pragma once
+// Every dialog of the planner, opened here so that each carries its own E-STOP
+// (widgets/common/EStopDialog.h) wired to the station's emergency stop, whatever is open when
+// the operator needs it; F12 works in all of them as well (widgets/common/EStopKeyFilter.h).
+// - Messages (help, about, warnings) and the insertion question are not modal: the main window
+//   and its E-STOP stay usable beside them.
+// - File dialogs are Qt's own, never the platform's native one (whose key presses and event
+//   loop Qt does not see), window-modal inside the frame; they open in the folder last used
+//   (kept in the settings by the main window) and remember the folder of the file chosen. An
+//   existing file is only replaced after a question in the same kind of frame.
+#include <QPointer>
+#include <QString>
+#include <functional>
+#include <map>
+
+class QWidget;
+
+namespace vrcm {
+
+class EStopDialog;
+
+class Dialogs {
+public:
+    // `emergencyStop` is what every dialog's E-STOP does.
+    Dialogs(QWidget* parent, std::function<void()> emergencyStop);
+
+    // "" when cancelled.
+    QString openPath(const QString& title, const QString& filter);
+    QString savePath(const QString& title, const QString& name, const QString& filter);
+    QString lastFolder() const { return lastFolder_; }
+    void setLastFolder(const QString& folder) { lastFolder_ = folder; }
+
+    // A non-modal message named `name` (its objectName): shown, or raised if already open.
+    EStopDialog* inform(const QString& name, const QString& title, const QString& text);
+    EStopDialog* warn(const QString& title, const QString& text);
+    // A non-modal question: `answer` gets true for `yes`, false for `no` or a close.
+    EStopDialog* ask(const QString& name, const QString& title, const QString& text, const QString& yes,
+                     const QString& no, std::function<void(bool)> answer);
+
+private:
+    EStopDialog* wire(EStopDialog* d);
+    QString runFileDialog(const QString& title, const QString& start, const QString& filter, bool save);
+    QWidget* parent_;
+    std::function<void()> emergencyStop_;
+    QString lastFolder_;
+    std::map<QString, QPointer<EStopDialog>> open_;
+};
+
+}  // namespace vrcm
