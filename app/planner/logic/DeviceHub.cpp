@@ -29,6 +29,8 @@ std::optional<TrackerSample> MonitoredTracker::lastSample() const {
 
 MotionResult GuardedRobot::count(MotionResult r) {
     if (r.outcome == MotionOutcome::Completed) ++completed_;
+    if (r.outcome == MotionOutcome::Completed || r.outcome == MotionOutcome::Stopped) ++carriedOut_;
+    ++ended_;
     hub_.refreshTruth();
     return r;
 }
@@ -59,13 +61,25 @@ MotionResult GuardedRobot::insert(double dDepthMm) {
 
 void GuardedRobot::stop() {
     inner_.stop();
+    long long none = 0;
+    const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                              std::chrono::steady_clock::now().time_since_epoch()).count();
+    firstStopNs_.compare_exchange_strong(none, now);
     answerInsertion(false);
+}
+
+std::optional<std::chrono::steady_clock::time_point> GuardedRobot::firstStopTime() const {
+    const long long ns = firstStopNs_.load();
+    if (ns == 0) return std::nullopt;
+    return std::chrono::steady_clock::time_point(
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::nanoseconds(ns)));
 }
 
 void GuardedRobot::setInsertionGate(std::function<bool()> askOperator) { gate_ = std::move(askOperator); }
 
 void GuardedRobot::newRun() {
     confirmedThisRun_ = false;
+    firstStopNs_ = 0;
     std::lock_guard<std::mutex> lock(mutex_);
     answer_.reset();
 }

@@ -8,6 +8,7 @@
 //   - both refresh the truth snapshot after each sample and motion (TruthSnapshot below).
 // Everything the wrappers record can be read from any thread.
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -69,8 +70,15 @@ public:
     // only post the question to the operator) is called once the robot is waiting.
     bool waitForAnswer(const std::function<void()>& ask);
 
+    // Motion calls: begun, ended (any outcome), carried out by the robot (completed, or
+    // stopped part way: it moved), and completed. Any thread.
     long long motionsStarted() const { return started_.load(); }
+    long long motionsEnded() const { return ended_.load(); }
+    long long motionsCarriedOut() const { return carriedOut_.load(); }
     long long motionsCompleted() const { return completed_.load(); }
+    // When the first stop() of the present run (since newRun()) had stopped the robot (for a
+    // networked robot: had sent it STOP), on the steady clock; nullopt before any. Any thread.
+    std::optional<std::chrono::steady_clock::time_point> firstStopTime() const;
 
 private:
     MotionResult count(MotionResult r);
@@ -78,7 +86,8 @@ private:
     DeviceHub& hub_;
     std::function<bool()> gate_;
     bool confirmedThisRun_ = false;
-    std::atomic<long long> started_{0}, completed_{0};
+    std::atomic<long long> started_{0}, ended_{0}, carriedOut_{0}, completed_{0};
+    std::atomic<long long> firstStopNs_{0};  // steady clock, 0: none this run
     std::mutex mutex_;
     std::condition_variable cv_;
     std::optional<bool> answer_;

@@ -116,7 +116,10 @@ void RunLogic::stop() { jobs_.stop(); }
 
 void RunLogic::emergencyStop() {
     GuardedRobot* robot = devices_.hub().robot();
-    estopMotions_ = robot ? robot->motionsCompleted() : 0;
+    estopCounts_ = robot ? EstopCounts{robot->motionsStarted(), robot->motionsEnded(), robot->motionsCarriedOut(),
+                                       robot->motionsCompleted()}
+                         : EstopCounts{0, 0, 0, 0};
+    estopMotions_ = estopCounts_.completed;
     jobs_.emergencyStop();
     if (robot) robot->stop();
     if (log_) log_(LogLevel::Error, "E-STOP pressed: robot halted.");

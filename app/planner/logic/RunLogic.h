@@ -50,6 +50,13 @@ public:
     void emergencyStop();
     // Robot motions completed when the E-STOP was last pressed (-1 before any).
     long long motionsAtEmergencyStop() const { return estopMotions_; }
+    // The robot's motion counts (DeviceHub.h, GuardedRobot) when the E-STOP was last pressed,
+    // taken before the stop: what came after is measured against them (the E-STOP latency).
+    struct EstopCounts {
+        long long started = -1, ended = -1, carriedOut = -1, completed = -1;
+        long long underWay() const { return started - ended; }  // 0, or 1: the motion under way
+    };
+    const EstopCounts& countsAtEmergencyStop() const { return estopCounts_; }
 
     // The operator's answer to insertionRequested().
     void answerInsertion(bool insert);
@@ -91,6 +98,7 @@ private:
     int runIndex_ = 0;
     std::string runCalibration_;
     long long estopMotions_ = -1;
+    EstopCounts estopCounts_;
 };
 
 }  // namespace vrcm

@@ -26,6 +26,8 @@
 
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/DeviceHub.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/RunLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
@@ -150,7 +152,7 @@ TEST_P(EstopInDialog, StopsTheRobotAndNothingMovesAfter) {
     // Driven from a timer: a modal dialog runs its own event loop, which runs this too.
     bool done = false, stoppedAtOnce = false, enabledBefore = false, finishedWhileOpen = false;
     bool hadButton = true;
-    long long startedAtPress = -1, completedAtPress = -1, startedAfter = -1, completedAfter = -1;
+    long long carriedOutAfter = -1, completedAfter = -1;
     bool steered = false;
     QTimer poll;
     poll.setInterval(20);
@@ -184,16 +186,12 @@ TEST_P(EstopInDialog, StopsTheRobotAndNothingMovesAfter) {
             if (!any) return;
             hadButton = false;
             enabledBefore = robot->state() == vrcm::DeviceState::Enabled;
-            startedAtPress = robot->motionsStarted();
-            completedAtPress = robot->motionsCompleted();
             if (press == Press::F12) {
                 QWidget* target = QApplication::focusWidget();
                 QTest::keyClick(target && target->window() == any ? target : any, Qt::Key_F12);
             }
         } else {
             enabledBefore = robot->state() == vrcm::DeviceState::Enabled;
-            startedAtPress = robot->motionsStarted();
-            completedAtPress = robot->motionsCompleted();
             if (press == Press::F12) {
                 QWidget* target = QApplication::focusWidget();
                 QTest::keyClick(target && target->window() == dialog ? target : static_cast<QWidget*>(dialog), Qt::Key_F12);
@@ -205,7 +203,7 @@ TEST_P(EstopInDialog, StopsTheRobotAndNothingMovesAfter) {
         stoppedAtOnce = robot->state() != vrcm::DeviceState::Enabled;
         // The dialog stays open while the run ends: nothing waits for it to close.
         finishedWhileOpen = QTest::qWaitFor([&] { return finished.count() == 1; }, stoppedAtOnce ? kTimeoutMs : 1500);
-        startedAfter = robot->motionsStarted();
+        carriedOutAfter = robot->motionsCarriedOut();
         completedAfter = robot->motionsCompleted();
         done = true;
         if (QWidget* open = visibleTopLevel(c.dialog)) {
@@ -228,8 +226,14 @@ TEST_P(EstopInDialog, StopsTheRobotAndNothingMovesAfter) {
     EXPECT_TRUE(hadButton) << "the dialog " << c.dialog << " has no E-STOP of its own";
     EXPECT_TRUE(stoppedAtOnce) << "the robot was not stopped by the press in " << c.dialog;
     EXPECT_TRUE(finishedWhileOpen) << "the run went on with " << c.dialog << " open";
-    EXPECT_EQ(startedAfter, startedAtPress) << "a motion started after the E-STOP";
-    EXPECT_LE(completedAfter - completedAtPress, 1) << "more than the motion under way completed";
+    // Against the counts the press itself took before stopping (a snapshot here could race a
+    // motion starting just before the press): the robot carried out no motion begun after it.
+    const vrcm::RunLogic::EstopCounts& at = w.logic().run().countsAtEmergencyStop();
+    if (stoppedAtOnce) {
+        ASSERT_GE(at.started, 0) << "the E-STOP took no counts";
+        EXPECT_LE(carriedOutAfter - at.carriedOut, at.underWay()) << "a motion begun after the E-STOP was carried out";
+        EXPECT_LE(completedAfter - at.completed, 1) << "more than the motion under way completed";
+    }
     if (finishedWhileOpen) {
         EXPECT_EQ(finished.first().at(0).value<vrcm::RunResult>().status, vrcm::RunStatus::Estop);
         EXPECT_TRUE(w.estopButton()->latched());
