@@ -228,6 +228,10 @@ double PlacementWorkflow::entryTolerance(const TrackerReading& r) const {
     return std::max(p_.entryToleranceMm, 2.0 * tipStdErrMm(r));
 }
 
+double PlacementWorkflow::entryUpperBoundMm(const TrackerReading& r) const {
+    return (tipOf(r) - plan_.entryMm).norm() + 2.0 * tipStdErrMm(r);
+}
+
 Evaluation PlacementWorkflow::evaluate(const TrackerReading& r) {
     lastEval_ = evaluateHeuristic(phaseHeuristic(), r.sensorToTracker, plan_, k_,
                                   r.positionStdErrMm, r.rotationStdErrDeg);
@@ -415,13 +419,23 @@ void PlacementWorkflow::advancePhase() {
     lastFinal_ = false;
     verifications_ = 0;
     entryMoves_ = 0;
+    reapproaching_ = false;
     push(beginVerdict(phase()));
 }
 
 void PlacementWorkflow::checkEntry() {
     const Vector3d err = plan_.entryMm - tipOf(last_);
-    if (entryMoves_ < phase().maxMoves &&
-        (phase().alwaysMove || err.norm() > entryTolerance(last_))) {
+    const bool off = err.norm() > entryTolerance(last_);
+    bool again = false;
+    if (entryMoves_ < phase().maxMoves) {
+        again = phase().alwaysMove || off;
+    } else if (entryMoves_ < phase().maxMoves + phase().reapproachMoves && off &&
+               (reapproaching_ || entryUpperBoundMm(last_) > p_.excursionBoundMm)) {
+        // The planned moves missed the entry's acceptance threshold: approach again.
+        reapproaching_ = true;
+        again = true;
+    }
+    if (again) {
         pendingMove_ = err;
         return push(WorkflowInput::MoveToEntry);
     }
@@ -456,6 +470,16 @@ void PlacementWorkflow::checkPath() {
         return end(anyRefusal_ ? RunStatus::Limit : RunStatus::NotConverged,
                    format("the needle is %.2f deg off the path (acceptAngleDeg %.2f)%s", measured,
                           p_.acceptAngleDeg, anyRefusal_ ? " after rotation-stage refusals" : ""));
+    }
+    // The needle enters the skin where the tip is: not farther from the entry than the bound
+    // the tip is held to at the skin (the measured distance plus two standard errors).
+    const double off = entryUpperBoundMm(last_);
+    if (off > p_.excursionBoundMm) {
+        converged_ = false;
+        return end(RunStatus::NotConverged,
+                   format("the tip is %.2f mm from the entry (%.2f mm with two standard errors; "
+                          "excursionBoundMm %.2f)",
+                          (tipOf(last_) - plan_.entryMm).norm(), off, p_.excursionBoundMm));
     }
     if (!p_.insert) return end(RunStatus::Ok);
     const double depth = (plan_.targetMm - tipOf(last_)).dot(u);

@@ -90,6 +90,9 @@ private:
     Vector3d axisOf(const TrackerReading& r) const;
     double tipStdErrMm(const TrackerReading& r) const;
     double entryTolerance(const TrackerReading& r) const;
+    // The tip's distance from the entry plus two standard errors: what the insert check and
+    // the re-approach compare with the acceptance threshold (excursionBoundMm).
+    double entryUpperBoundMm(const TrackerReading& r) const;
 
     // Set up once.
     Plan plan_;
@@ -116,6 +119,7 @@ private:
     bool lastFinal_ = false;        // the last reading of this phase was final-size
     int verifications_ = 0;
     int entryMoves_ = 0;
+    bool reapproaching_ = false;    // the entry phase re-approaches (a move missed the entry)
     bool searchStarted_ = false;
     HeuristicKind searchHeuristic_ = HeuristicKind::Cross;  // what the search's values meant
 

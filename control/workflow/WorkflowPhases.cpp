@@ -70,8 +70,13 @@ std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters
         case WorkflowKind::AlignMove:
             // The single move comes after the alignment, far from the entry: no check first;
             // it is read with a final-size reading, the one the insertion depth comes from.
-            return {align("align", "align", true, true, strategyToleranceDeg),
-                    entry("approach", 1, true, true), insert()};
+            // A move that misses the entry's acceptance threshold (execution error, a poor
+            // stage calibration) is followed by re-approach moves, within maxEntryMoves in all.
+            {
+                WorkflowPhase single = entry("approach", 1, true, true);
+                single.reapproachMoves = p.maxEntryMoves - 1;
+                return {align("align", "align", true, true, strategyToleranceDeg), single, insert()};
+            }
         case WorkflowKind::VirtualRcm: return {approach, fine, finalCheck, insert()};
         case WorkflowKind::Hybrid:
             return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), approach, fine,

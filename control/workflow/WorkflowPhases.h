@@ -10,10 +10,14 @@
 //              readings while one shows a correction is still worth making) and is the
 //              alignment's result; an unverified one hands over to the next phase.
 //   entry    : Cartesian moves of the measured tip to the entry, dq = M^-1 (entry - tip).
+//              Align/Move's single move is followed by re-approach moves only when the tip it
+//              reached misses the entry's acceptance threshold (the excursion bound).
 //   insert   : insertion along the measured axis by (target - tip).u, a depth check, at most
-//              one correction; refused when the last reading shows more than acceptAngleDeg.
+//              one correction; refused when the last reading shows more than acceptAngleDeg,
+//              or the tip farther from the entry than excursionBoundMm (two standard errors
+//              included).
 //
-//   align-move : align (free space, verified), entry (ONE move), insert
+//   align-move : align (free space, verified), entry (ONE move, re-approach if it missed), insert
 //   virtual-rcm: entry "approach" (until at the entry), align (at the entry, verified),
 //                entry "final" (at most 2 moves), insert
 //   hybrid     : align "coarse" (free space to coarseToleranceDeg, unverified), entry
@@ -37,6 +41,10 @@ struct WorkflowPhase {
     // Entry
     int maxMoves = 0;           // Cartesian moves at most
     bool alwaysMove = false;    // moves without checking the entry tolerance first
+    // Re-approach: moves beyond maxMoves, made only when the measured tip misses the entry's
+    // acceptance threshold (excursionBoundMm, see PlacementWorkflow's insert check); once one is
+    // made the phase moves on until the tip is within the entry tolerance, as an approach does.
+    int reapproachMoves = 0;
     bool finalReadings = false; // the reading after a move uses sensing.finalSamples
 };
 
