@@ -10,7 +10,7 @@
 //   truth(), clock()            yes                yes, once the robot is connected   no
 //   handHeld()                  yes                no                          no
 //   simulator()                 yes                yes, once the robot is connected   no
-//   trackerModel()              yes                no                          no
+//   trackerModel(), robotModel() yes               no                          no
 //   connectsWithoutWaiting()    yes                no                          no
 //
 // Lifecycle: a set is made with its devices Disconnected. connectRobot() connects the robot
@@ -107,6 +107,9 @@ public:
     // The tracker's nominal accuracy when it is known (a simulated tracker's model): the pivot
     // acceptance threshold is derived from it (devices/session/CalibrationProcedures.h).
     virtual const TrackerSpec* trackerModel() const { return nullptr; }
+    // The robot's specification when it is known (a simulated robot's: ranges, execution
+    // error): the safety supervisor's motion model is derived from it (Station.h).
+    virtual const RobotSpec* robotModel() const { return nullptr; }
     // True when connecting, enabling and disconnecting never wait on anything outside this
     // process (no network, no hardware), so a GUI may do them on its own thread; false (the
     // default) when they may take up to the devices' timeouts.

@@ -75,6 +75,10 @@ const char* toString(RunStatus s) {
         case RunStatus::Estop: return "estop";
         case RunStatus::BadInput: return "bad-input";
         case RunStatus::CalibrationFailed: return "calibration-failed";
+        case RunStatus::TrackerFrozen: return "tracker-frozen";
+        case RunStatus::TrackerJump: return "tracker-jump";
+        case RunStatus::MotionMismatch: return "motion-mismatch";
+        case RunStatus::TrackerInvalid: return "tracker-invalid";
     }
     return "?";
 }

@@ -169,10 +169,16 @@ enum class RunStatus {
     Stopped,       // requestStop(): stopped by the user
     Estop,         // emergencyStop()
     BadInput,      // the plan, calibration or parameters are unusable
-    CalibrationFailed  // a calibration run before the workflow refused its data
+    CalibrationFailed,  // a calibration run before the workflow refused its data
+    // Halts of the safety supervisor (control/safety/SafetySupervisor.h), after a motion:
+    TrackerFrozen,   // the pose did not change, to the bit, when the motion must have moved it
+    TrackerJump,     // the pose changed while the robot stood still
+    MotionMismatch,  // the observed motion disagrees with the commanded one beyond the model
+    TrackerInvalid   // a sample reported OK had a non-finite pose
 };
 // "running", "ok", "not-converged", "tracker-lost", "limit", "not-enabled", "fault",
-// "stopped", "estop", "bad-input", "calibration-failed".
+// "stopped", "estop", "bad-input", "calibration-failed", "tracker-frozen", "tracker-jump",
+// "motion-mismatch", "tracker-invalid".
 const char* toString(RunStatus s);
 
 // ---- counts, events, results -----------------------------------------------------------

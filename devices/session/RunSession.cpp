@@ -44,6 +44,8 @@ struct RunSession::Impl {
     const GroundTruth* truth;
     const Clock* clock;
     std::unique_ptr<Workflow> workflow;
+    std::unique_ptr<SafetySupervisor> safety;
+    SafetyReading safetyReading;  // the last reading with its samples, for the supervisor
     RunResult result;
     StepEvent last;
     std::atomic<int> stop{kNoStop};
@@ -112,6 +114,7 @@ struct RunSession::Impl {
         corr.correlationTimeS = std::max(0.0, params.sensing.jitterCorrelationS);
         corr.estimate = params.sensing.estimateCorrelation != 0;
         PoseAverage avg(corr);
+        safetyReading = SafetyReading{};
         double lastOk = now();
         while (avg.count() < q.samples) {
             if (stop.load() != kNoStop) break;
@@ -130,10 +133,12 @@ struct RunSession::Impl {
                 continue;
             }
             if (!s->sensorToTracker.matrix().allFinite()) {
+                ++safetyReading.nonFinite;
                 sample(*s, SampleUse::NonFinite);
                 continue;
             }
             sample(*s, SampleUse::Used);
+            safetyReading.samples.push_back(s->sensorToTracker);
             avg.add(s->sensorToTracker, s->acquiredAtS);
             lastOk = now();
             if (avg.count() >= std::max(2, q.minSamples) && avg.positionStdErrMm() <= q.targetStdErrMm &&
@@ -153,7 +158,16 @@ struct RunSession::Impl {
         r.samplesUsed = avg.count();
         r.positionStdErrMm = avg.positionStdErrMm();
         r.rotationStdErrDeg = avg.rotationStdErrDeg();
+        safetyReading.reading = r;
         return r;
+    }
+
+    // The supervisor halted the run: nothing moves any more.
+    void halt(const std::string& action) {
+        robot.stop();
+        finish(safety->status(), false, safety->message());
+        last = makeEvent(action);
+        published(last);
     }
 
     WorkflowOutcome execute(const WorkflowRequest& q) {
@@ -255,9 +269,11 @@ struct RunSession::Impl {
 RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
                        const StageCalibration& stage, const RunParameters& params,
                        const GroundTruth* truth, const Clock* clock, std::string scenarioName,
-                       std::optional<Plan> truthPlan)
+                       std::optional<Plan> truthPlan, std::optional<SafetyModel> safety)
     : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
     if (truthPlan) d_->truthPlan = *truthPlan;
+    d_->safety = std::make_unique<SafetySupervisor>(
+        safety ? *safety : safetyModelFor(plan, knowledgeFrom(tool, stage), params));
     d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);  // Failure: BadInput
     RunResult& r = d_->result;
     r.scenario = std::move(scenarioName);
@@ -288,6 +304,7 @@ RunSession::~RunSession() = default;
 
 bool RunSession::finished() const { return d_->finished; }
 const RunParameters& RunSession::parameters() const { return d_->params; }
+const SafetySupervisor& RunSession::safety() const { return *d_->safety; }
 RunResult RunSession::result() const {
     RunResult r = d_->result;
     if (!d_->finished) {
@@ -348,7 +365,19 @@ StepEvent RunSession::step() {
         d.published(d.last);
         return d.last;
     }
+    const bool motion = q.kind == RequestKind::MoveStage || q.kind == RequestKind::Rotate ||
+                        q.kind == RequestKind::Insert;
+    if (motion && !d.safety->allow(q)) {
+        d.halt(toString(q.kind));
+        return d.last;
+    }
     const WorkflowOutcome o = d.execute(q);
+    if (motion) d.safety->motionEnded(o.motion);
+    if (d.stop.load() == kNoStop && q.kind == RequestKind::ReadTracker &&
+        (o.reading.ok || d.safetyReading.nonFinite > 0) && !d.safety->observe(d.safetyReading)) {
+        d.halt(toString(q.kind));
+        return d.last;
+    }
     if (d.stop.load() != kNoStop) {
         d.finish(RunStatus::Stopped, false, "stopped by request");
         d.last = d.makeEvent(toString(q.kind));

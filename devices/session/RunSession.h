@@ -13,6 +13,13 @@
 // status "stopped" or "estop". The session never sleeps and owns no thread; real-time pacing,
 // if any, is the devices' business (SimClock).
 //
+// Safety: every motion passes the safety supervisor (control/safety/SafetySupervisor.h) before
+// it is sent, and every reading after a motion is checked against it; a failed check halts the
+// run with the supervisor's status (limit, tracker-frozen, tracker-jump, motion-mismatch,
+// tracker-invalid) and message, calls Robot::stop(), and no motion is sent after it. `safety`
+// is the model it judges by (the station builds it from the devices' models and the
+// calibration report); absent: safetyModelFor(plan, calibrations, params), devices unknown.
+//
 // Device state: the caller connects and enables the devices; the session does not change
 // their lifecycle (a robot that is not enabled refuses motions: status "not-enabled").
 //
@@ -27,6 +34,7 @@
 
 #include "control/calibration/Calibration.h"
 #include "control/core/Error.h"
+#include "control/safety/SafetySupervisor.h"
 #include "control/workflow/RunTypes.h"
 #include "control/workflow/Workflow.h"
 #include "devices/Clock.h"
@@ -56,7 +64,8 @@ public:
     RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const ToolCalibration& tool,
                const StageCalibration& stage, const RunParameters& params,
                const GroundTruth* truth = nullptr, const Clock* clock = nullptr,
-               std::string scenarioName = {}, std::optional<Plan> truthPlan = std::nullopt);
+               std::string scenarioName = {}, std::optional<Plan> truthPlan = std::nullopt,
+               std::optional<SafetyModel> safety = std::nullopt);
     ~RunSession();
     RunSession(const RunSession&) = delete;
     RunSession& operator=(const RunSession&) = delete;
@@ -71,6 +80,8 @@ public:
     // The result so far; complete once finished().
     RunResult result() const;
     const RunParameters& parameters() const;
+    // The safety supervisor of this run (its state, the model it judges by).
+    const SafetySupervisor& safety() const;
 
     // Any thread: stop now (Robot::stop() is called immediately). Status "stopped".
     void requestStop();

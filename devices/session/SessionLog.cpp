@@ -239,7 +239,9 @@ RunStatus rstatus(const Json& j, const char* key, const std::string& where) {
     const std::string s = rstr(j, key, where, true);
     for (RunStatus st : {RunStatus::Running, RunStatus::Ok, RunStatus::NotConverged, RunStatus::TrackerLost,
                          RunStatus::Limit, RunStatus::NotEnabled, RunStatus::Fault, RunStatus::Stopped,
-                         RunStatus::Estop, RunStatus::BadInput, RunStatus::CalibrationFailed})
+                         RunStatus::Estop, RunStatus::BadInput, RunStatus::CalibrationFailed,
+                         RunStatus::TrackerFrozen, RunStatus::TrackerJump, RunStatus::MotionMismatch,
+                         RunStatus::TrackerInvalid})
         if (s == toString(st)) return st;
     bad(where, "'" + std::string(key) + "' is an unknown status '" + s + "'");
 }

@@ -1,5 +1,7 @@
 #include "devices/session/Station.h"
 
+#include <cmath>
+
 #include <stdexcept>
 
 #include "devices/files/ScenarioFile.h"
@@ -53,6 +55,43 @@ StationSetup StationSetup::forScenario(const Scenario& scenario, const RunParame
 }
 
 namespace {
+
+// The safety supervisor's model (control/safety/SafetySupervisor.h): the run's plan,
+// calibrations and parameters, plus what the devices' models say (the robot's ranges and
+// execution errors, the tracker's noise and static field) and how good the stage calibration
+// is (its fit residual). What is not known stays unknown, and the supervisor checks less.
+SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params, const CalibrationReport& cal,
+                          DeviceSet& devices) {
+    const CalibrationSet& c = cal.calibration;
+    SafetyModel m = safetyModelFor(setup.plan, knowledgeFrom(c.tool, c.stage), params);
+    const RobotSpec* robot = devices.robotModel();
+    if (!robot && setup.requireScenario) robot = &setup.requireScenario->robot;
+    if (robot) {
+        for (int i = 0; i < 3; ++i) m.stageTravelMm(i) = robot->stage.limitsMm[i].max - robot->stage.limitsMm[i].min;
+        m.alphaTravelDeg = robot->rotationStage.alphaLimitsDeg.max - robot->rotationStage.alphaLimitsDeg.min;
+        m.betaTravelDeg = robot->rotationStage.betaLimitsDeg.max - robot->rotationStage.betaLimitsDeg.min;
+        m.stageExecutionError = robot->stage.executionError;
+        m.rotationExecutionError = robot->rotationStage.executionError;
+    }
+    const TrackerSpec* tracker = devices.trackerModel();
+    if (!tracker && setup.requireScenario) tracker = &setup.requireScenario->tracker;
+    if (tracker) {
+        m.trackerPositionRmsMm = tracker->positionRmsMm;
+        m.trackerOrientationRmsDeg = tracker->orientationRmsDeg;
+        if (tracker->jitterCorrelationS > 0.0 && tracker->rateHz > 0.0)
+            m.trackerSampleCorrelation = std::exp(-1.0 / (tracker->rateHz * tracker->jitterCorrelationS));
+        // A smooth field errs by a few times its RMS at most (three: the tail of its Gaussian);
+        // a local metal source has no such bound near its core.
+        m.trackerStaticErrorMm = tracker->metal ? -1.0 : tracker->distortion ? 3.0 * tracker->distortion->positionRmsMm : 0.0;
+    }
+    if (cal.source.kind == CalibrationSource::Kind::Ideal) {
+        m.stageResidualMm = 0.0;
+    } else if (cal.procedures) {
+        m.stageResidualMm = cal.procedures->stage.fit.residualRmsMm;
+        m.stageSpanMm = setup.calibrationOptions.stage.stepMm;
+    }
+    return m;
+}
 
 // "WHAT, which these devices (DESCRIPTION) WHY"
 Error lacking(const DeviceSet& devices, const std::string& what, const std::string& why) {
@@ -211,10 +250,11 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
         const TrackerSpec* model = devices.trackerModel();
         params.sensing.jitterCorrelationS = model ? model->jitterCorrelationS : 0.0;
     }
+    const SafetyModel safety = safetyModelOf(setup, params, run.calibration_, devices);
     try {
         run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, params,
                                                     devices.truth(), devices.clock(), setup.scenarioName,
-                                                    *truthPlan);
+                                                    *truthPlan, safety);
     } catch (const Failure& f) {
         return f.error();
     }

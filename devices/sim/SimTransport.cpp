@@ -20,6 +20,7 @@ public:
     HandHeldMotion* handHeld() override { return sim_.get(); }
     SimulatorControl* simulator() override { return sim_.get(); }
     const TrackerSpec* trackerModel() const override { return &sim_->scenario().tracker; }
+    const RobotSpec* robotModel() const override { return &sim_->scenario().robot; }
     bool connectsWithoutWaiting() const override { return true; }  // one process, no I/O
 
 private:
