@@ -20,6 +20,7 @@ int cmdDistortion(const Args& args);
 int cmdReplay(const Args& args);
 int cmdExportSequence(const Args& args);
 int cmdReport(const Args& args);
+int cmdFaults(const Args& args);
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> all = {
@@ -37,6 +38,7 @@ const std::vector<Command>& commands() {
         {"replay", "a session log against today's controller; what-if re-runs", cmdReplay},
         {"export-sequence", "a session log as a PLUS/Slicer sequence metafile and CSV", cmdExportSequence},
         {"report", "a session log as an HTML run report with its plots", cmdReport},
+        {"faults", "the fault catalogue: every injected fault in every workflow, halted or recovered", cmdFaults},
     };
     return all;
 }
