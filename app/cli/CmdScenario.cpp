@@ -99,6 +99,10 @@ void show(const Scenario& s, const std::string& source) {
     std::printf("Initial (ground truth): angle deviation %.2f deg, target displacement %.2f mm,\n"
                 "                        tip to entry %.2f mm\n",
                 in.angleDeg, in.displacementMm, in.tipToEntryMm);
+    for (const FaultSpec& f : s.faults) {
+        std::printf("Injected fault: %s after motion %d (count %d, %g mm, %g s, fraction %g)\n",
+                    toString(f.kind), f.atMotion, f.count, f.sizeMm, f.sizeS, f.fraction);
+    }
 }
 
 }  // namespace

@@ -5,8 +5,10 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "control/geometry/Geometry.h"
+#include "devices/sim/FaultSpec.h"
 
 namespace vrcm {
 
@@ -113,6 +115,9 @@ struct Scenario {
     RobotSpec robot;
     TrackerSpec tracker;
     PlanSpec plan;
+    // Injected faults (docs/scenario-format.md, "faults"): the station applies them between
+    // the controller and the devices, whatever the devices are. Empty: none.
+    std::vector<FaultSpec> faults;
 };
 
 }  // namespace vrcm

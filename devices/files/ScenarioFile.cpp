@@ -134,6 +134,11 @@ const std::vector<ScenarioFieldRange> kRanges = {
     {"tracker.metal.core_radius_mm", 0.1, 1000, "mm"},
     {"plan.entry_mm[]", -10000, 10000, "mm"},
     {"plan.target_mm[]", -10000, 10000, "mm"},
+    {"faults[].at_motion", 0, 100000, "motions"},
+    {"faults[].count", 0, 100000, "samples"},
+    {"faults[].size_mm", 0, 1000, "mm"},
+    {"faults[].size_s", 0, 60, "s"},
+    {"faults[].fraction", 0, 1, ""},
 };
 
 // "robot.stage.axes[2][0]" -> "robot.stage.axes[][]".
@@ -467,6 +472,39 @@ void readTracker(const Reader& r, TrackerSpec& t) {
     }
 }
 
+int wholeNumber(const Reader& r) {
+    const double v = r.number();
+    if (v != std::floor(v)) r.fail("expected a whole number, got " + significant(v, 10));
+    return static_cast<int>(v);
+}
+
+FaultSpec readFault(const Reader& r) {
+    r.requireObject({"kind", "at_motion", "count", "size_mm", "size_s", "fraction"});
+    if (!r.has("kind")) r.fail("missing required key 'kind'");
+    const std::string name = r.child("kind").string();
+    const std::optional<FaultSpec::Kind> kind = faultKindFromString(name);
+    if (!kind) {
+        std::string list;
+        for (FaultSpec::Kind k : allFaultKinds())
+            list += (list.empty() ? "" : ", ") + std::string(toString(k));
+        r.child("kind").fail("unknown fault kind '" + name + "' (known: " + list + ")");
+    }
+    // Fields not given keep the fault catalogue's size for the kind.
+    FaultSpec f = defaultFault(*kind);
+    if (r.has("at_motion")) f.atMotion = wholeNumber(r.child("at_motion"));
+    if (r.has("count")) f.count = wholeNumber(r.child("count"));
+    if (r.has("size_mm")) f.sizeMm = r.child("size_mm").number();
+    if (r.has("size_s")) f.sizeS = r.child("size_s").number();
+    if (r.has("fraction")) f.fraction = r.child("fraction").number();
+    return f;
+}
+
+void readFaults(const Reader& r, std::vector<FaultSpec>& faults) {
+    if (!r.json().is_array()) r.fail("expected an array of faults, got " + r.typeName());
+    if (r.json().size() > 16) r.fail("at most 16 faults, got " + std::to_string(r.json().size()));
+    for (std::size_t i = 0; i < r.json().size(); ++i) faults.push_back(readFault(r.element(i)));
+}
+
 void readPlan(const Reader& r, PlanSpec& p) {
     r.requireObject({"entry_mm", "target_mm", "frame"});
     if (r.has("frame")) {
@@ -575,7 +613,7 @@ Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
     const Json j = parseStrictJson(jsonText, origin).value();
     Scenario s;
     const Reader top(j, "", origin);
-    top.requireObject({"name", "seed", "robot", "tracker", "plan"});
+    top.requireObject({"name", "seed", "robot", "tracker", "plan", "faults"});
     if (!top.has("name")) top.fail("missing required key 'name'");
     s.name = top.child("name").string();
     if (s.name.empty()) top.child("name").fail("must not be empty");
@@ -589,6 +627,7 @@ Scenario parseScenario(const std::string& jsonText, const std::string& origin) {
     }
     if (!top.has("plan")) top.fail("missing required key 'plan'");
     readPlan(top.child("plan"), s.plan);
+    if (top.has("faults")) readFaults(top.child("faults"), s.faults);
     return s;
 }
 
@@ -679,6 +718,19 @@ Json scenarioDocument(const Scenario& s) {
     }
     j["plan"] = Json{{"entry_mm", vecJson(s.plan.entryMm)}, {"target_mm", vecJson(s.plan.targetMm)}};
     if (s.plan.frame != PlanFrame::World) j["plan"]["frame"] = toString(s.plan.frame);
+    if (!s.faults.empty()) {
+        // Every field, whether the kind uses it or not: a re-read gives the same faults.
+        Json faults = Json::array();
+        for (const FaultSpec& f : s.faults) {
+            faults.push_back(Json{{"kind", toString(f.kind)},
+                                  {"at_motion", f.atMotion},
+                                  {"count", f.count},
+                                  {"size_mm", f.sizeMm},
+                                  {"size_s", f.sizeS},
+                                  {"fraction", f.fraction}});
+        }
+        j["faults"] = faults;
+    }
     return j;
 }
 }  // namespace

@@ -51,7 +51,15 @@ StationSetup StationSetup::forScenario(const Scenario& scenario, const RunParame
     s.planFrame = scenario.plan.frame;
     s.params = params;
     s.scenarioName = scenario.name;
+    s.faults = scenario.faults;
     return s;
+}
+
+std::vector<const FaultInjector*> PreparedRun::faults() const {
+    std::vector<const FaultInjector*> v;
+    if (faults_)
+        for (const auto& f : faults_->injectors) v.push_back(f.get());
+    return v;
 }
 
 namespace {
@@ -191,8 +199,23 @@ Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource&
 
 Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
     if (const Status s = validate(setup.params); !s) return s.error();
-    Tracker& tracker = setup.tracker ? *setup.tracker : devices.tracker();
-    Robot& robot = setup.robot ? *setup.robot : devices.robot();
+    PreparedRun run;
+    Tracker* trackerP = setup.tracker ? setup.tracker : &devices.tracker();
+    Robot* robotP = setup.robot ? setup.robot : &devices.robot();
+    if (!setup.faults.empty()) {
+        run.faults_ = std::make_unique<PreparedRun::Faults>();
+        for (const FaultSpec& f : setup.faults) {
+            FaultInjector& in =
+                *run.faults_->injectors.emplace_back(std::make_unique<FaultInjector>(f));
+            trackerP =
+                run.faults_->trackers.emplace_back(std::make_unique<FaultyTracker>(*trackerP, in))
+                    .get();
+            robotP =
+                run.faults_->robots.emplace_back(std::make_unique<FaultyRobot>(*robotP, in)).get();
+        }
+    }
+    Tracker& tracker = *trackerP;
+    Robot& robot = *robotP;
     if (Status s = devices.connectRobot(); !s) return s;
     if (setup.requireTruth && !devices.truth()) {
         return lacking(devices, "the run's metrics come from a simulator's ground truth", "do not offer");
@@ -235,7 +258,6 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
                                 "world points the distorted tracker reads as it",
                        "cannot compute: give the plan in the world frame");
     }
-    PreparedRun run;
     run.observers_ = setup.observers;
     run.calibration_ = std::move(cal).value();
     if (!run.calibration_.ok()) {
@@ -259,6 +281,13 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
         return f.error();
     }
     for (SessionObserver* ob : setup.observers) run.session_->addObserver(ob);
+    if (run.faults_) {
+        RunSession* session = run.session_.get();
+        for (auto& f : run.faults_->injectors) {
+            f->onEstop = [session] { session->emergencyStop(); };
+            f->arm();  // after the calibrations: the run's own motions
+        }
+    }
     return run;
 }
 
@@ -285,6 +314,10 @@ Result<StationRun> runStation(DeviceSet& devices, const StationSetup& setup,
     StationRun out;
     out.result = run.run(onEvent);
     out.calibration = run.calibration();
+    for (const FaultInjector* f : run.faults()) {
+        out.faults.push_back(
+            {f->spec(), f->begun(), f->begun() ? f->motionsSent() - f->motionsSentAtOnset() : 0});
+    }
     return out;
 }
 

@@ -56,6 +56,7 @@
 #include "devices/session/CalibrationProcedures.h"
 #include "devices/session/RunSession.h"
 #include "devices/session/SessionObserver.h"
+#include "devices/sim/FaultInjection.h"
 
 namespace vrcm {
 
@@ -128,8 +129,13 @@ struct StationSetup {
     Robot* robot = nullptr;
     // Told what the run does (not owned; must outlive the prepared run).
     std::vector<SessionObserver*> observers;
+    // Injected faults (devices/sim/FaultInjection.h; a scenario's `faults`): the session drives
+    // through them, around `tracker` / `robot` (or the set's own), the first nearest the
+    // device. They pass everything through during the calibrations and count the run's motions
+    // from its start; an estop fault presses the session's E-STOP.
+    std::vector<FaultSpec> faults;
 
-    // The plan (and its frame) and name of a scenario, with these parameters.
+    // The plan (and its frame), name and faults of a scenario, with these parameters.
     static StationSetup forScenario(const Scenario& scenario, const RunParameters& params);
 };
 
@@ -144,9 +150,17 @@ public:
     // Any thread; no-ops without a session.
     void requestStop();
     void emergencyStop();
+    // The injected faults (setup.faults, in order): whether and when each began.
+    std::vector<const FaultInjector*> faults() const;
 
-private:
+  private:
     friend Result<PreparedRun> prepareRun(DeviceSet&, const StationSetup&);
+    struct Faults {  // the injectors and the device wrappers the session drives through
+        std::vector<std::unique_ptr<FaultInjector>> injectors;
+        std::vector<std::unique_ptr<FaultyTracker>> trackers;
+        std::vector<std::unique_ptr<FaultyRobot>> robots;
+    };
+    std::unique_ptr<Faults> faults_;
     CalibrationReport calibration_;
     std::unique_ptr<RunSession> session_;
     RunResult refused_;
@@ -159,6 +173,13 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 struct StationRun {
     RunResult result;
     CalibrationReport calibration;
+    // The injected faults (setup.faults, in order) as they went.
+    struct Fault {
+        FaultSpec spec;
+        bool begun = false;
+        int motionsAfterOnset = 0;  // motions sent from the onset to the run's end
+    };
+    std::vector<Fault> faults;
 };
 Result<StationRun> runStation(DeviceSet& devices, const StationSetup& setup,
                               const std::function<void(const StepEvent&)>& onEvent = {});

@@ -1,49 +1,101 @@
 #include "devices/sim/FaultInjection.h"
 
+#include <chrono>
 #include <limits>
+#include <thread>
 
 namespace vrcm {
 
+namespace {
+struct KindName {
+    FaultSpec::Kind kind;
+    const char* name;
+};
+// In catalogue order.
+constexpr KindName kKinds[] = {
+    {FaultSpec::Kind::DropoutBurst, "dropout-burst"},
+    {FaultSpec::Kind::LatencySpike, "latency-spike"},
+    {FaultSpec::Kind::FrozenStream, "frozen-stream"},
+    {FaultSpec::Kind::PoseJump, "pose-jump"},
+    {FaultSpec::Kind::NanPose, "nan-pose"},
+    {FaultSpec::Kind::ClockOffset, "clock-offset"},
+    {FaultSpec::Kind::Outliers, "outliers"},
+    {FaultSpec::Kind::StuckJoint, "stuck-joint"},
+    {FaultSpec::Kind::LostSteps, "lost-steps"},
+    {FaultSpec::Kind::PartialMotion, "partial-motion"},
+    {FaultSpec::Kind::SlowReply, "slow-reply"},
+    {FaultSpec::Kind::MissingReply, "missing-reply"},
+    {FaultSpec::Kind::Disconnect, "disconnect"},
+    {FaultSpec::Kind::Estop, "estop"},
+};
+}  // namespace
+
 const char* toString(FaultSpec::Kind k) {
-    using K = FaultSpec::Kind;
-    switch (k) {
-        case K::DropoutBurst: return "dropout-burst";
-        case K::FrozenStream: return "frozen-stream";
-        case K::PoseJump: return "pose-jump";
-        case K::NanPose: return "nan-pose";
-        case K::ClockOffset: return "clock-offset";
-        case K::Outliers: return "outliers";
-        case K::StuckJoint: return "stuck-joint";
-        case K::LostSteps: return "lost-steps";
-        case K::PartialMotion: return "partial-motion";
-        case K::Estop: return "estop";
-    }
+    for (const KindName& n : kKinds)
+        if (n.kind == k) return n.name;
     return "?";
 }
 
-std::vector<FaultSpec> catalogueFaults() {
+std::optional<FaultSpec::Kind> faultKindFromString(const std::string& name) {
+    for (const KindName& n : kKinds)
+        if (name == n.name) return n.kind;
+    return std::nullopt;
+}
+
+std::vector<FaultSpec::Kind> allFaultKinds() {
+    std::vector<FaultSpec::Kind> v;
+    for (const KindName& n : kKinds) v.push_back(n.kind);
+    return v;
+}
+
+bool isTrackerFault(FaultSpec::Kind k) {
     using K = FaultSpec::Kind;
+    return k == K::DropoutBurst || k == K::LatencySpike || k == K::FrozenStream ||
+           k == K::PoseJump || k == K::NanPose || k == K::ClockOffset || k == K::Outliers;
+}
+
+FaultSpec defaultFault(FaultSpec::Kind k) {
+    using K = FaultSpec::Kind;
+    FaultSpec f;
+    f.kind = k;
+    f.atMotion = 2;
+    switch (k) {
+        case K::DropoutBurst:
+            f.count = 20;
+            break;             // 0.2 s at 100 Hz: shorter than sensing.timeoutS
+        case K::LatencySpike:  // 40 samples 0.3 s late
+            f.count = 40;
+            f.sizeS = 0.3;
+            break;
+        case K::PoseJump:  // a 30 mm jump two samples into a reading
+            f.count = 2;
+            f.sizeMm = 30;
+            break;
+        case K::NanPose:
+            f.count = 3;
+            break;  // three NaN samples, three samples into a reading
+        case K::ClockOffset:
+            f.sizeS = 1.0;
+            break;         // timestamps 1 s in the past
+        case K::Outliers:  // every 25th sample 50 mm off
+            f.count = 25;
+            f.sizeMm = 50;
+            break;
+        case K::LostSteps:
+            f.fraction = 0.3;
+            break;  // 30 % of every increment lost
+        case K::SlowReply:
+            f.sizeS = 0.01;
+            break;  // every reply 10 ms late
+        default:
+            break;
+    }
+    return f;
+}
+
+std::vector<FaultSpec> catalogueFaults() {
     std::vector<FaultSpec> v;
-    auto add = [&](K k, int count, double mm, double s, double fraction) {
-        FaultSpec f;
-        f.kind = k;
-        f.atMotion = 2;
-        f.count = count;
-        f.sizeMm = mm;
-        f.sizeS = s;
-        f.fraction = fraction;
-        v.push_back(f);
-    };
-    add(K::DropoutBurst, 20, 0, 0, 0);     // 0.2 s at 100 Hz: shorter than sensing.timeoutS
-    add(K::FrozenStream, 0, 0, 0, 0);
-    add(K::PoseJump, 2, 30, 0, 0);         // a 30 mm jump two samples into a reading
-    add(K::NanPose, 3, 0, 0, 0);         // three NaN samples, three samples into a reading
-    add(K::ClockOffset, 0, 0, 1.0, 0);     // timestamps 1 s in the past
-    add(K::Outliers, 25, 50, 0, 0);        // every 25th sample 50 mm off
-    add(K::StuckJoint, 0, 0, 0, 0);
-    add(K::LostSteps, 0, 0, 0, 0.3);       // 30 % of every increment lost
-    add(K::PartialMotion, 0, 0, 0, 0);
-    add(K::Estop, 0, 0, 0, 0);
+    for (FaultSpec::Kind k : allFaultKinds()) v.push_back(defaultFault(k));
     return v;
 }
 
@@ -61,9 +113,13 @@ std::optional<TrackerSample> FaultyTracker::nextSample(double timeoutS) {
     if (!s) return s;
     using K = FaultSpec::Kind;
     const K k = f_.spec().kind;
-    const bool trackerFault = k == K::DropoutBurst || k == K::FrozenStream || k == K::PoseJump ||
-                              k == K::NanPose || k == K::ClockOffset || k == K::Outliers;
-    if (!trackerFault || !f_.active()) {
+    if (k == K::LatencySpike) {
+        history_.push_back(*s);
+        while (history_.size() > 1 &&
+               history_.front().acquiredAtS < s->acquiredAtS - f_.spec().sizeS - 1.0)
+            history_.pop_front();
+    }
+    if (!isTrackerFault(k) || !f_.active()) {
         if (s->status == ToolStatus::Ok) lastOk_ = s->sensorToTracker;
         return s;
     }
@@ -75,6 +131,9 @@ std::optional<TrackerSample> FaultyTracker::nextSample(double timeoutS) {
                 s->status = ToolStatus::OutOfView;
                 s->sensorToTracker = Pose::Identity();
             }
+            break;
+        case K::LatencySpike:
+            if (i < f_.spec().count) *s = delayed(*s);
             break;
         case K::FrozenStream:
             s->status = ToolStatus::Ok;
@@ -103,22 +162,66 @@ std::optional<TrackerSample> FaultyTracker::nextSample(double timeoutS) {
     return s;
 }
 
+TrackerSample FaultyTracker::delayed(const TrackerSample& newest) {
+    // The newest sample taken at least sizeS before `newest` (the oldest kept if none is).
+    const TrackerSample* pick = &history_.front();
+    for (const TrackerSample& h : history_) {
+        if (h.acquiredAtS <= newest.acquiredAtS - f_.spec().sizeS) pick = &h;
+    }
+    return *pick;
+}
+
 // ---- robot --------------------------------------------------------------------------------
 
 bool FaultyRobot::beginIfDue() {
-    using K = FaultSpec::Kind;
-    const K k = f_.spec().kind;
-    const bool robotFault = k == K::StuckJoint || k == K::LostSteps || k == K::PartialMotion || k == K::Estop;
     f_.motionSent();
-    if (!robotFault || !f_.active()) return false;
+    if (isTrackerFault(f_.spec().kind) || !f_.active()) return false;
     f_.begin();
     return true;
 }
 
+bool FaultyRobot::disconnected() const {
+    return f_.spec().kind == FaultSpec::Kind::Disconnect && f_.begun();
+}
+
+DeviceState FaultyRobot::state() const {
+    return disconnected() ? DeviceState::Disconnected : r_.state();
+}
+
+Status FaultyRobot::request(DeviceRequest q) {
+    if (disconnected())
+        return Status::refused("robot is disconnected (injected fault: the connection dropped)");
+    return r_.request(q);
+}
+
+void FaultyRobot::stop() {
+    if (!disconnected()) r_.stop();  // nothing reaches a robot whose connection dropped
+}
+
+MotionResult FaultyRobot::refusedDisconnected() const {
+    MotionResult m;
+    m.outcome = MotionOutcome::RefusedFault;
+    m.reason = "robot connection lost (injected fault: disconnect); the motion was not sent";
+    return m;
+}
+
 MotionResult FaultyRobot::finish(MotionResult m, bool partial) {
+    using K = FaultSpec::Kind;
     if (partial && m.ok()) {
         m.outcome = MotionOutcome::RefusedFault;
         m.reason = "injected fault: the motion stopped part-way";
+    }
+    if (f_.begun() && f_.spec().kind == K::SlowReply) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(f_.spec().sizeS));
+    }
+    if (f_.begun() && f_.spec().kind == K::MissingReply && !replyLost_) {
+        // The robot moved, but the caller never hears so: as the network robot does on a
+        // reply timeout, the motion is a fault and the robot is sent STOP.
+        replyLost_ = true;
+        r_.stop();
+        m.outcome = MotionOutcome::RefusedFault;
+        m.reason = "robot did not report the end of the motion (injected fault: missing reply)";
+        return m;
     }
     if (m.ok()) f_.motionCompleted();
     return m;
@@ -127,6 +230,7 @@ MotionResult FaultyRobot::finish(MotionResult m, bool partial) {
 MotionResult FaultyRobot::moveStage(const Vector3d& dq) {
     using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(r_.moveStage(dq), false);
+    if (disconnected()) return refusedDisconnected();
     Vector3d e = dq;
     bool partial = false;
     switch (f_.spec().kind) {
@@ -146,6 +250,7 @@ MotionResult FaultyRobot::moveStage(const Vector3d& dq) {
 MotionResult FaultyRobot::rotate(double a, double b) {
     using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(r_.rotate(a, b), false);
+    if (disconnected()) return refusedDisconnected();
     double s = 1.0;
     bool partial = false;
     switch (f_.spec().kind) {
@@ -164,6 +269,7 @@ MotionResult FaultyRobot::rotate(double a, double b) {
 MotionResult FaultyRobot::insert(double d) {
     using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(r_.insert(d), false);
+    if (disconnected()) return refusedDisconnected();
     double s = 1.0;
     bool partial = false;
     switch (f_.spec().kind) {

@@ -8,6 +8,8 @@
 // when `atMotion` motions have completed (the next sample drawn, or the next motion sent).
 //   dropout-burst  the next `count` samples are OUT_OF_VIEW (shorter than sensing.timeoutS:
 //                  the run waits and goes on)
+//   latency-spike  the next `count` samples arrive `sizeS` late: each is the one taken sizeS
+//                  before (pose and timestamp), those overtaken are lost
 //   frozen-stream  every later sample repeats the last OK pose with a fresh timestamp, OK
 //   pose-jump      `count` samples into the reading, every later pose is offset by `sizeMm`
 //   nan-pose       `count` samples later, three samples (status OK) with a NaN position
@@ -16,7 +18,13 @@
 //   stuck-joint    stage axis 1 no longer moves (the others do; the robot reports completion)
 //   lost-steps     every later motion executes only (1 - fraction) of its increment
 //   partial-motion the next motion stops half-way and reports a fault
+//   slow-reply     every later reply comes `sizeS` late (wall clock; the motion itself is not)
+//   missing-reply  the next motion is carried out but its reply never comes: reported as the
+//                  network robot reports a reply timeout (a fault), and the robot is stopped
+//   disconnect     the connection drops before the next motion: nothing more reaches the
+//                  robot, every request is refused, the state is Disconnected
 //   estop          the operator presses E-STOP when the next motion is sent (onEstop())
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,23 +32,11 @@
 
 #include "devices/Robot.h"
 #include "devices/Tracker.h"
+#include "devices/sim/FaultSpec.h"
 
 namespace vrcm {
 
-struct FaultSpec {
-    enum class Kind {
-        DropoutBurst, FrozenStream, PoseJump, NanPose, ClockOffset, Outliers,
-        StuckJoint, LostSteps, PartialMotion, Estop
-    };
-    Kind kind = Kind::FrozenStream;
-    int atMotion = 3;        // the fault begins after this many of the run's motions
-    int count = 0;           // samples (dropout, pose-jump delay, outlier period)
-    double sizeMm = 0.0;     // pose-jump and outlier offset
-    double sizeS = 0.0;      // clock offset
-    double fraction = 0.0;   // lost steps
-};
-const char* toString(FaultSpec::Kind k);  // "dropout-burst", "frozen-stream", ...
-// The catalogue's faults with their default sizes, in catalogue order.
+// The catalogue's faults with their default sizes, in catalogue order (one of each kind).
 std::vector<FaultSpec> catalogueFaults();
 
 // The shared state of one injected fault: the run's motions, the onset, what happened after it.
@@ -79,32 +75,42 @@ public:
     Status request(DeviceRequest r) override { return t_.request(r); }
     std::string toolName() const override { return t_.toolName(); }
     std::optional<TrackerSample> nextSample(double timeoutS) override;
+    Status lastProblem() const override { return t_.lastProblem(); }
 
-private:
+  private:
     Tracker& t_;
     FaultInjector& f_;
+    // latency-spike: the sample taken `sizeS` before the newest (the history holds the last
+    // sizeS and a little more).
+    TrackerSample delayed(const TrackerSample& newest);
     Pose lastOk_ = Pose::Identity();
     int since_ = 0;  // samples since the onset
+    std::deque<TrackerSample> history_;
 };
 
 class FaultyRobot : public Robot {
 public:
     FaultyRobot(Robot& robot, FaultInjector& fault) : r_(robot), f_(fault) {}
-    DeviceState state() const override { return r_.state(); }
-    Status request(DeviceRequest q) override { return r_.request(q); }
+    DeviceState state() const override;
+    Status request(DeviceRequest q) override;
     MotionResult moveStage(const Vector3d& dqMm) override;
     MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
     MotionResult insert(double dDepthMm) override;
-    void stop() override { r_.stop(); }
+    void stop() override;
 
-private:
-    // The fault's verdict on a motion about to be sent: the increment scale per component
-    // (1 = as commanded) and whether it ends part-way with a fault.
-    MotionResult finish(MotionResult m, bool partial);
+  private:
+    // Counts the motion about to be sent; true when the fault applies to it (begun).
     bool beginIfDue();
+    // What the caller hears of the motion the inner robot carried out: `partial`, a part-way
+    // stop; the reply's delay or loss (slow-reply, missing-reply).
+    MotionResult finish(MotionResult m, bool partial);
+    // disconnect: the refusal of a motion that never left.
+    MotionResult refusedDisconnected() const;
+    bool disconnected() const;
     Robot& r_;
     FaultInjector& f_;
     bool partialDone_ = false;
+    bool replyLost_ = false;
 };
 
 }  // namespace vrcm

@@ -29,20 +29,17 @@ std::vector<FaultRow> runFaultCatalogue(const Scenario& scenario, const RunParam
             row.workflow = w;
             RunParameters p = base;
             p.workflow = w;
+            Scenario world = scenario;
+            world.faults.clear();  // the catalogue's fault alone
             DeviceContext c;
-            c.scenario = scenario;
+            c.scenario = world;
             c.seed = seed;
             std::unique_ptr<DeviceSet> devices = makeDevices("sim", "sim", c).value();
-            FaultInjector fault(f);
-            FaultyTracker tracker(devices->tracker(), fault);
-            FaultyRobot robot(devices->robot(), fault);
-            StationSetup setup = StationSetup::forScenario(scenario, p);
+            StationSetup setup = StationSetup::forScenario(world, p);
             setup.seed = seed;
-            setup.tracker = &tracker;
-            setup.robot = &robot;
+            setup.faults = {f};
             PreparedRun run = prepareRun(*devices, setup).value();
-            fault.onEstop = [&run] { run.emergencyStop(); };
-            fault.arm();  // after the calibrations: the run's own motions
+            const FaultInjector& fault = *run.faults().front();
             const Vector3d entry = setup.plan.entryMm, path = setup.plan.direction();
             int sentAtEnd = -1;
             double worst = -std::numeric_limits<double>::infinity();

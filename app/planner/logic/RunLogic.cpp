@@ -92,6 +92,7 @@ Status RunLogic::start() {
     setup.station.seed = scenario_.seed;
     setup.station.tracker = hub.tracker();
     setup.station.robot = hub.robot();
+    setup.station.faults = scenario_.faults;  // the scenario's injected faults, if any
     runCalibration_ = calibration_.nameForRun();
     progress_.begin(plan, *params);
     if (!jobs_.startRun(setup)) return refuse("the controller is busy");
@@ -100,6 +101,12 @@ Status RunLogic::start() {
         log_(LogLevel::Info, "Run " + std::to_string(runIndex_) + ": " + workflowLabel(params->workflow) + " / " +
                                  toString(params->strategy) + " / " + toString(params->heuristic) + " on '" +
                                  scenario_.name + "' (" + runCalibration_ + " calibration).");
+    for (const FaultSpec& f : scenario_.faults) {
+        if (log_)
+            log_(LogLevel::Warning, std::string("Injected fault from the scenario: ") +
+                                        toString(f.kind) + " after motion " +
+                                        std::to_string(f.atMotion) + ".");
+    }
     emit started();
     return {};
 }

@@ -167,6 +167,7 @@ TEST(InputHardening, EveryScenarioFieldHasADocumentedRange) {
     m.positionMm = Vector3d(10, 20, 30);
     s.tracker.metal = m;
     s.plan.frame = PlanFrame::Tracker;
+    s.faults = {defaultFault(FaultSpec::Kind::PoseJump)};
     EXPECT_TRUE(checkScenarioRanges(s)) << checkScenarioRanges(s).message();
     const StrictJsonValue j = parseStrictJson(scenarioToJson(s), "export").value();
     std::set<std::string> numeric;

@@ -329,3 +329,73 @@ TEST(BuiltinScenarios, SkewedIsSkewed) {
     EXPECT_GT((s.robot.stage.scale - Vector3d::Ones()).cwiseAbs().maxCoeff(), 0.05);
     EXPECT_GT(Eigen::AngleAxisd(s.robot.rcmToCarriage.linear()).angle(), degToRad(20));
 }
+
+// ---- injected faults (issue 11) ---------------------------------------------------------------
+
+TEST(ScenarioFileFaults, AListOfFaultsReadsWithTheCatalogueSizesAsDefaults) {
+    const Scenario s =
+        parseScenario(withTop(R"("faults": [{"kind": "frozen-stream", "at_motion": 5},
+                              {"kind": "pose-jump", "count": 4, "size_mm": 12.5},
+                              {"kind": "latency-spike", "size_s": 0.5}])"),
+                      "t.json");
+    ASSERT_EQ(s.faults.size(), 3u);
+    EXPECT_EQ(s.faults[0].kind, FaultSpec::Kind::FrozenStream);
+    EXPECT_EQ(s.faults[0].atMotion, 5);
+    EXPECT_EQ(s.faults[1].kind, FaultSpec::Kind::PoseJump);
+    EXPECT_EQ(s.faults[1].atMotion, defaultFault(FaultSpec::Kind::PoseJump).atMotion);
+    EXPECT_EQ(s.faults[1].count, 4);
+    EXPECT_DOUBLE_EQ(s.faults[1].sizeMm, 12.5);
+    EXPECT_EQ(s.faults[2].kind, FaultSpec::Kind::LatencySpike);
+    EXPECT_EQ(s.faults[2].count, defaultFault(FaultSpec::Kind::LatencySpike).count);
+    EXPECT_DOUBLE_EQ(s.faults[2].sizeS, 0.5);
+    // No faults key: none, and the export writes none (a file without faults is unchanged).
+    EXPECT_TRUE(parseScenario(kMinimal, "t.json").faults.empty());
+    EXPECT_EQ(scenarioToJson(parseScenario(kMinimal, "t.json")).find("faults"), std::string::npos);
+}
+
+TEST(ScenarioFileFaults, EveryKindRoundTripsAndChangesTheScenarioHash) {
+    Scenario s = parseScenario(kMinimal, "t.json");
+    const std::string before = scenarioHash(scenarioToJson(s));
+    for (FaultSpec::Kind k : allFaultKinds()) {
+        FaultSpec f = defaultFault(k);
+        f.atMotion = 7;
+        s.faults.push_back(f);
+        EXPECT_EQ(faultKindFromString(toString(k)), k);
+    }
+    const Scenario back = parseScenario(scenarioToJson(s), "export");
+    ASSERT_EQ(back.faults.size(), s.faults.size());
+    for (std::size_t i = 0; i < s.faults.size(); ++i) {
+        EXPECT_EQ(back.faults[i].kind, s.faults[i].kind);
+        EXPECT_EQ(back.faults[i].atMotion, 7);
+        EXPECT_EQ(back.faults[i].count, s.faults[i].count);
+        EXPECT_DOUBLE_EQ(back.faults[i].sizeMm, s.faults[i].sizeMm);
+        EXPECT_DOUBLE_EQ(back.faults[i].sizeS, s.faults[i].sizeS);
+        EXPECT_DOUBLE_EQ(back.faults[i].fraction, s.faults[i].fraction);
+    }
+    // A served simulator's hash check sees the faults: the same world with and without them
+    // are different scenarios.
+    EXPECT_NE(scenarioHash(scenarioToJson(s)), before);
+}
+
+TEST(ScenarioFileFaults, ABadFaultIsRefusedNamingIt) {
+    EXPECT_REFUSED(withTop(R"("faults": {"kind": "estop"})"),
+                   "faults: expected an array of faults, got an object");
+    EXPECT_REFUSED(withTop(R"("faults": [{"at_motion": 2}])"),
+                   "faults[0]: missing required key 'kind'");
+    EXPECT_REFUSED(
+        withTop(R"("faults": [{"kind": "gremlins"}])"),
+        "faults[0].kind: unknown fault kind 'gremlins' (known: dropout-burst, latency-spike,");
+    EXPECT_REFUSED(withTop(R"("faults": [{"kind": "estop", "when": 2}])"),
+                   "faults[0].when: unknown key");
+    EXPECT_REFUSED(withTop(R"("faults": [{"kind": "estop", "at_motion": 2.5}])"),
+                   "faults[0].at_motion: expected a whole number, got 2.5");
+    EXPECT_REFUSED(withTop(R"("faults": [{"kind": "estop", "at_motion": -1}])"),
+                   "faults[0].at_motion: must be within [0, 100000] motions, got -1");
+    EXPECT_REFUSED(withTop(R"("faults": [{"kind": "lost-steps", "fraction": 1.5}])"),
+                   "faults[0].fraction: must be within [0, 1], got 1.5");
+    EXPECT_REFUSED(withTop(R"("faults": [{"kind": "slow-reply", "size_s": 1e9}])"),
+                   "faults[0].size_s: must be within [0, 60] s");
+    std::string many = R"("faults": [)";
+    for (int i = 0; i < 17; ++i) many += std::string(i ? ", " : "") + R"({"kind": "estop"})";
+    EXPECT_REFUSED(withTop(many + "]"), "faults: at most 16 faults, got 17");
+}

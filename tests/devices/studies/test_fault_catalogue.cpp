@@ -17,13 +17,17 @@ TEST(FaultCatalogue, EveryRowHaltsOrRecoversSafely) {
     const std::vector<FaultRow> rows = runFaultCatalogue(loadScenario("default"), p, 1);
     ASSERT_EQ(rows.size(), catalogueFaults().size() * 3);
     const std::map<FaultSpec::Kind, RunStatus> expected = {
-        {FaultSpec::Kind::DropoutBurst, RunStatus::Ok},         // shorter than the timeout: waits
+        {FaultSpec::Kind::DropoutBurst, RunStatus::Ok},  // shorter than the timeout: waits
+        {FaultSpec::Kind::LatencySpike, RunStatus::Ok},  // late samples are stale: skipped
         {FaultSpec::Kind::FrozenStream, RunStatus::TrackerFrozen},
         {FaultSpec::Kind::PoseJump, RunStatus::TrackerJump},
         {FaultSpec::Kind::NanPose, RunStatus::TrackerInvalid},
         {FaultSpec::Kind::ClockOffset, RunStatus::TrackerLost},  // every sample looks stale
         {FaultSpec::Kind::Outliers, RunStatus::TrackerJump},
         {FaultSpec::Kind::PartialMotion, RunStatus::Fault},
+        {FaultSpec::Kind::SlowReply, RunStatus::Ok},  // nothing waits on the wall clock
+        {FaultSpec::Kind::MissingReply, RunStatus::Fault},
+        {FaultSpec::Kind::Disconnect, RunStatus::Fault},
         {FaultSpec::Kind::Estop, RunStatus::Estop},
     };
     for (const FaultRow& r : rows) {
