@@ -5,10 +5,22 @@
 // robot.step_time_s; Tracker::nextSample advances to the delivery time of the next sample),
 // so runs are reproducible and independent of the machine's speed. Real-time pacing (sleeping
 // so that simulated time follows wall time) is optional and off by default.
+//
+// Devices without a shared Clock (a PLUS tracker, a real robot) each stamp on their own clock.
+// The run session then decides on one time base, this machine's monotonic clock
+// (monotonicNowS): a sample is stamped on arrival (TrackerSample::receivedAtS) and the
+// tracker's offset is estimated from those stamps (issue 12, defect 5).
 #include <atomic>
+#include <chrono>
 #include <functional>
 
 namespace vrcm {
+
+// This machine's monotonic clock in seconds (steady_clock; the epoch is arbitrary).
+inline double monotonicNowS() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
 
 class Clock {
 public:

@@ -62,7 +62,9 @@ int cmdRun(const Args& args) {
                  [&](const std::string& v) { trackerUrl = parseDeviceUrl(v, DeviceRole::Tracker).value().text; });
         o.custom("--robot", "URL", "sim (default) or igtl://HOST[:PORT]: a vrcm-sim-server",
                  [&](const std::string& v) { robotUrl = parseDeviceUrl(v, DeviceRole::Robot).value().text; });
-        o.custom("--slicer-link", "[HOST:]PORT", "stream the needle, entry/target and status to 3D Slicer",
+        o.custom("--slicer-link", "[HOST:]PORT[/v1]",
+                 "stream the needle, entry/target and status to 3D Slicer\n"
+                 "(OpenIGTLink header v2 with PLUS's TransformStatus; /v1 for old peers)",
                  [&](const std::string& v) {
                      slicerLinkConfig(v);  // refuse a malformed [HOST:]PORT now
                      slicerLink = v;
@@ -100,8 +102,10 @@ int cmdRun(const Args& args) {
         StationSetup setup = StationSetup::forScenario(scenario, params);
         setup.calibration = calibration;
         setup.seed = seed;
-        setup.requireScenario = &scenario;  // a served simulator must serve this very scenario
-        setup.requireTruth = true;          // the metrics are the simulator's ground truth
+        // A served simulator must serve this very scenario; real devices (no simulator) take
+        // the scenario's plan and faults only, and the metrics are then what the tracker
+        // measured (issue 12, defect 1: any tracker URL with any robot URL).
+        setup.requireScenario = &scenario;
         if (!record.empty()) {
             SessionLogContext context;
             context.program = "vrcm run";
@@ -118,6 +122,24 @@ int cmdRun(const Args& args) {
         std::fprintf(stderr, "vrcm run: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
+    if (!run.result.haveTruth) {
+        std::fprintf(
+            stderr,
+            "vrcm run: these devices offer no ground truth: the figures are as the tracker "
+            "measured them through the calibration\n");
+    }
+    for (const StationRun::Fault& f : run.faults) {
+        if (f.begun)
+            std::fprintf(
+                stderr,
+                "vrcm run: injected fault %s began after motion %d; %d motion(s) sent after it\n",
+                toString(f.spec.kind), f.spec.atMotion, f.motionsAfterOnset);
+        else
+            std::fprintf(stderr,
+                         "vrcm run: injected fault %s (after motion %d) did not happen: the run "
+                         "ended first\n",
+                         toString(f.spec.kind), f.spec.atMotion);
+    }
     const RunResult& r = run.result;
     const RunReport report = reportRun(r);
     const std::string& status = report.status;
@@ -130,14 +152,18 @@ int cmdRun(const Args& args) {
                     toString(r.heuristic), calibration.name().c_str());
         std::printf("status      %s%s%s\n", status.c_str(), message.empty() ? "" : ": ", message.c_str());
         std::printf("converged   %s\n", report.converged ? "yes" : "no");
-        std::printf("initial     angle error %.3f deg, target displacement %.3f mm\n",
-                    r.initialAngleErrorDeg, r.initialTargetDisplacementMm);
+        std::printf("initial     angle error %.3f deg, target displacement %.3f mm%s\n",
+                    r.initialAngleErrorDeg, r.initialTargetDisplacementMm,
+                    r.haveTruth ? "" : " (measured)");
         std::printf("steps       rotation %d (coarse %d), translation %d, insertion %d; "
                     "%d readings, %d tracker samples\n",
                     r.steps.rotation, r.steps.coarseRotation, r.steps.translation,
                     r.steps.insertion, r.steps.readings, r.steps.samples);
-        std::printf("final       angle error %.3f deg, entry error %.3f mm, target displacement %.3f mm\n",
-                    r.finalAngleErrorDeg, r.finalEntryErrorMm, r.finalTargetDisplacementMm);
+        std::printf(
+            "final       angle error %.3f deg, entry error %.3f mm, target displacement %.3f "
+            "mm%s\n",
+            r.finalAngleErrorDeg, r.finalEntryErrorMm, r.finalTargetDisplacementMm,
+            r.haveTruth ? "" : " (measured)");
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
     }

@@ -53,6 +53,9 @@ struct Options {
     std::string portFile;
     std::string secretFile;
     bool quiet = false;
+    bool asHardware = false;
+    double trackerClockOffsetS = 0.0;
+    double robotClockOffsetS = 0.0;
 };
 
 void help() {
@@ -77,6 +80,13 @@ void help() {
         "  --header-version 1|2  OpenIGTLink header of the tracker stream (default 2, with\n"
         "                        TransformStatus metadata; 1 sends valid poses only)\n"
         "  --port-file FILE      write 'tracker=P' and 'robot=P' lines once listening\n"
+        "  --tracker-clock-offset S, --robot-clock-offset S\n"
+        "                        add S >= 0 seconds to every tracker timestamp / robot device\n"
+        "                        time sent: devices on clocks of their own (with --as-hardware)\n"
+        "  --as-hardware         serve the devices as real ones are: the robot's HELLO names no\n"
+        "                        scenario and SIM_ commands are refused, so a client gets no\n"
+        "                        ground truth, no shared clock and no world reset (realtime pace\n"
+        "                        at speed 1 only)\n"
         "  --quiet               no connection log on stderr\n\n"
         "Stops on SIGINT or SIGTERM. Exit codes: 0 stopped, 2 bad input or cannot listen.\n");
 }
@@ -144,11 +154,34 @@ Options parseArgs(int argc, char** argv) {
             o.secretFile = value();
         } else if (f == "--quiet") {
             o.quiet = true;
+        } else if (f == "--as-hardware") {
+            o.asHardware = true;
+        } else if (f == "--tracker-clock-offset" || f == "--robot-clock-offset") {
+            const std::string v = value();
+            double s = 0.0;
+            if (!parseNumber(v, s) || !(s >= 0.0 && s <= 1e9)) {
+                throw Failure(ErrorKind::BadInput,
+                              f + ": '" + v + "' is not a number of seconds in [0, 1e9]");
+            }
+            (f == "--tracker-clock-offset" ? o.trackerClockOffsetS : o.robotClockOffsetS) = s;
         } else {
             throw Failure(ErrorKind::BadInput, "unknown option '" + f + "' (see --help)");
         }
     }
     if (o.scenario.empty()) throw Failure(ErrorKind::BadInput, "--scenario is required");
+    if (o.asHardware && (o.lockstep || o.speed != 1.0)) {
+        // Hardware runs in real time: a client without the simulator's clock takes its own as
+        // the time base, which only real time keeps in step with the devices' stamps.
+        throw Failure(
+            ErrorKind::BadInput,
+            "--as-hardware needs --pace realtime and --speed 1 (hardware runs in real time)");
+    }
+    if ((o.trackerClockOffsetS != 0.0 || o.robotClockOffsetS != 0.0) && !o.asHardware) {
+        // A simulator's clients take its clock as the run's time base: clocks of their own
+        // are hardware's.
+        throw Failure(ErrorKind::BadInput,
+                      "--tracker-clock-offset and --robot-clock-offset need --as-hardware");
+    }
     return o;
 }
 
@@ -194,6 +227,7 @@ int main(int argc, char** argv) {
     tcfg.pace = o.lockstep ? IgtlTrackerServerConfig::Pace::Lockstep
                            : IgtlTrackerServerConfig::Pace::Stream;
     tcfg.headerVersion = static_cast<std::uint16_t>(o.headerVersion);
+    tcfg.clockOffsetS = o.trackerClockOffsetS;
     IgtlTrackerServer trackerServer(sim.tracker(), tcfg, &worldMu, pacer.get());
     trackerServer.log = log;
 
@@ -202,10 +236,17 @@ int main(int argc, char** argv) {
     rcfg.port = o.robotPort;
     rcfg.robotName = "vrcm-sim";
     rcfg.secret = secret;
+    rcfg.clockOffsetS = o.robotClockOffsetS;
     IgtlRobotServer robotServer(sim.robot(), rcfg, &worldMu, pacer.get());
     robotServer.log = log;
-    robotServer.helloDetails = [&] { return sim.helloDetails(o.lockstep ? "lockstep" : "realtime"); };
-    robotServer.simulator = [&](const robotproto::Command& c) { return sim.handle(c, pacer.get()); };
+    if (!o.asHardware) {
+        robotServer.helloDetails = [&] {
+            return sim.helloDetails(o.lockstep ? "lockstep" : "realtime");
+        };
+        robotServer.simulator = [&](const robotproto::Command& c) {
+            return sim.handle(c, pacer.get());
+        };
+    }
 
     try {
         trackerServer.start();
@@ -219,8 +260,9 @@ int main(int argc, char** argv) {
     std::signal(SIGPIPE, SIG_IGN);
 
     const std::string host = o.bind == "0.0.0.0" ? "127.0.0.1" : o.bind;
-    std::printf("vrcm-sim-server: scenario %s, seed %llu, pace %s\n", scenario.name.c_str(), sim.seed(),
-                o.lockstep ? "lockstep" : "realtime");
+    std::printf("vrcm-sim-server: scenario %s, seed %llu, pace %s%s\n", scenario.name.c_str(),
+                sim.seed(), o.lockstep ? "lockstep" : "realtime",
+                o.asHardware ? ", as hardware (no ground truth)" : "");
     std::printf("  tracker igtl://%s:%d/%s%s\n", host.c_str(), trackerServer.port(),
                 o.tool.c_str(), o.lockstep ? "?mode=poll" : "");
     std::printf("  robot   igtl://%s:%d\n", host.c_str(), robotServer.port());

@@ -234,6 +234,9 @@ struct RunResult {
     bool converged = false;           // the alignment ended by its convergence criterion
     std::string message;
     StepCounts steps;
+    // With ground truth (a simulator) the figures below are true; without, they are what the
+    // tracker measured through the calibration (first and last readings; the tip carried along
+    // the needle by the commanded depth), 0 where nothing was measured.
     bool haveTruth = false;
     double initialAngleErrorDeg = 0.0;
     double initialTargetDisplacementMm = 0.0;  // |entry + D u0 - target|

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "control/core/Text.h"
+#include "devices/Clock.h"
 #include "devices/igtl/IgtlWire.h"
 
 namespace vrcm {
@@ -283,6 +284,7 @@ bool IgtlTrackerClient::handleMessage(const IgtlMessage& m, TrackerSample& out) 
         }
     }
     out.acquiredAtS = t;
+    out.receivedAtS = monotonicNowS();  // the arrival, on this machine's clock (devices/Clock.h)
     out.status = status;
     out.sensorToTracker = status == ToolStatus::Ok ? pose : Pose::Identity();
     std::lock_guard<std::mutex> lk(mu_);
@@ -383,6 +385,7 @@ std::optional<TrackerSample> IgtlTrackerClient::nextSample(double timeoutS) {
             s.acquiredAtS = haveDeviceTime_
                                 ? lastDeviceTimeS_ + secondsBetween(lastArrival_, now)
                                 : wallClockS();
+            s.receivedAtS = monotonicNowS();
             nextStaleAt_ = plusSeconds(now, validityLocked());
             return s;
         }
@@ -440,6 +443,7 @@ std::optional<TrackerSample> IgtlTrackerClient::pollSample(double timeoutS) {
                 TrackerSample s;
                 s.status = st.code == 4 ? ToolStatus::Missing : ToolStatus::Invalid;
                 s.acquiredAtS = m.hasTimestamp() ? m.timestampS() : wallClockS();
+                s.receivedAtS = monotonicNowS();
                 return s;
             }
             TrackerSample s;

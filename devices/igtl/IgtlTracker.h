@@ -75,7 +75,7 @@ public:
     bool linkUp() const { return linkUp_.load(); }
     // The last problem the link met since connecting (a refused message, a lost connection, a
     // failed reconnection); ok when none.
-    Status lastProblem() const;
+    Status lastProblem() const override;
     double measuredRateHz() const;        // 0 until measured
     double validityPeriodS() const;
     std::uint64_t samplesReceived() const { return received_.load(); }

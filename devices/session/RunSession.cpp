@@ -1,6 +1,7 @@
 #include "devices/session/RunSession.h"
 
 #include "control/sensing/PoseAverage.h"
+#include "devices/Clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -54,8 +55,11 @@ struct RunSession::Impl {
     bool snapped = false;
     WorkflowRequest request;
     double t0 = 0.0;
-    // Latest device timestamp seen (when there is no clock); read by operator notes from any thread.
-    std::atomic<double> deviceTime{0.0};
+    // Without a device Clock the time base is this machine's monotonic clock, from here.
+    const double monoStart = monotonicNowS();
+    // The tracker's clock offset onto that base: the least (arrival - acquisition) seen, an
+    // upper bound that tightens to offset + the least transport delay (issue 12, defect 5).
+    double trackerOffsetS = std::numeric_limits<double>::infinity();
     // Samples acquired before the last motion completed show the pose from before it (tracker
     // latency); they are skipped.
     double freshAfter = -std::numeric_limits<double>::infinity();
@@ -71,10 +75,17 @@ struct RunSession::Impl {
          const Clock* c)
         : tracker(t), robot(r), plan(p), truthPlan(p), params(prm), truth(g), clock(c) {}
 
-    double now() const { return clock ? clock->nowS() : deviceTime.load(); }
+    // One time base: the devices' Clock (the simulator's) when they share one, else this
+    // machine's monotonic clock. Safe from any thread.
+    double now() const { return clock ? clock->nowS() : monotonicNowS() - monoStart; }
 
-    void seeDeviceTime(double t) {
-        if (!clock && t > deviceTime.load()) deviceTime.store(t);
+    // A sample's acquisition on the time base: as stamped with a Clock; else the tracker's
+    // own stamp moved by the estimated offset (arrival stamped by the link, or now).
+    double acquiredOnBase(const TrackerSample& s) {
+        if (clock) return s.acquiredAtS;
+        const double arrived = std::isfinite(s.receivedAtS) ? s.receivedAtS - monoStart : now();
+        trackerOffsetS = std::min(trackerOffsetS, arrived - s.acquiredAtS);
+        return s.acquiredAtS + trackerOffsetS;
     }
 
     WorkflowRequest timedStep(const WorkflowOutcome& o) {
@@ -82,6 +93,7 @@ struct RunSession::Impl {
         WorkflowRequest q = workflow->step(o);
         const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
         computeS += dt;
+        measureInitial();
         if (!snapped && workflow->progress().alignmentEnded) snapEntry();
         if (!observers.empty()) {
             SessionDecision d;
@@ -102,7 +114,25 @@ struct RunSession::Impl {
 
     void snapEntry() {
         snapped = true;
-        if (truth) result.finalEntryErrorMm = (truth->tipInTracker() - truthPlan.entryMm).norm();
+        if (truth) {
+            result.finalEntryErrorMm = (truth->tipInTracker() - truthPlan.entryMm).norm();
+        } else if (const WorkflowProgress g = workflow->progress(); g.haveMeasurement) {
+            result.finalEntryErrorMm = (g.measuredTipMm - plan.entryMm).norm();
+        }
+    }
+
+    // Without ground truth the figures are the controller's own view: the first reading for
+    // the initial ones, the last for the final ones (the tip carried along the needle by the
+    // commanded depth: the sensor rides on the holder).
+    bool measuredInitial = false;
+    void measureInitial() {
+        if (truth || measuredInitial) return;
+        const WorkflowProgress g = workflow->progress();
+        if (!g.haveMeasurement) return;
+        measuredInitial = true;
+        result.initialAngleErrorDeg = angleErrorDeg(g.measuredDirection, plan);
+        result.initialTargetDisplacementMm =
+            predictedTargetDisplacementMm(g.measuredDirection, plan);
     }
 
     TrackerReading read(const WorkflowRequest& q) {
@@ -123,12 +153,12 @@ struct RunSession::Impl {
             std::optional<TrackerSample> s = tracker.nextSample(remaining);
             if (!s) break;
             ++samples;
-            seeDeviceTime(s->acquiredAtS);
+            const double acquired = acquiredOnBase(*s);
             if (s->status != ToolStatus::Ok) {
                 sample(*s, SampleUse::NotOk);
                 continue;
             }
-            if (s->acquiredAtS <= freshAfter) {
+            if (acquired <= freshAfter) {
                 sample(*s, SampleUse::Stale);
                 continue;
             }
@@ -184,8 +214,10 @@ struct RunSession::Impl {
             case RequestKind::Insert: m = robot.insert(q.dDepthMm); break;
             case RequestKind::Finished: return WorkflowOutcome::start();
         }
-        seeDeviceTime(m.completedAtS);
-        if (m.ok()) freshAfter = m.completedAtS;
+        // Samples acquired before the motion ended show the pose from before it. With a shared
+        // Clock the robot's completion stamp says when; without, the reply's arrival (now), on
+        // the same base as the samples: the robot's clock never meets the tracker's.
+        if (m.ok()) freshAfter = clock ? m.completedAtS : now();
         if (!observers.empty()) {
             SessionMotion sm;
             sm.command = q;
@@ -253,6 +285,11 @@ struct RunSession::Impl {
         result.status = s;
         result.converged = converged;
         result.message = why;
+        if (s == RunStatus::TrackerLost) {
+            // The link's own account of why nothing came (a refused message, a lost connection).
+            if (const Status p = tracker.lastProblem(); !p)
+                result.message += "; the tracker link: " + p.message();
+        }
         if (!snapped) snapEntry();
         const WorkflowProgress g = workflow->progress();
         result.steps = g.steps;
@@ -262,6 +299,11 @@ struct RunSession::Impl {
         if (truth) {
             result.finalAngleErrorDeg = angleErrorDeg(truth->axisInTracker(), truthPlan);
             result.finalTargetDisplacementMm = (truth->tipInTracker() - truthPlan.targetMm).norm();
+        } else if (g.haveMeasurement) {
+            const Vector3d u = g.measuredDirection.normalized();
+            result.finalAngleErrorDeg = angleErrorDeg(u, plan);
+            result.finalTargetDisplacementMm =
+                (g.measuredTipMm + g.depthCommandedMm * u - plan.targetMm).norm();
         }
     }
 };

@@ -34,6 +34,7 @@ public:
     Status request(DeviceRequest r) override { return inner_.request(r); }
     std::string toolName() const override { return inner_.toolName(); }
     std::optional<TrackerSample> nextSample(double timeoutS) override;
+    Status lastProblem() const override { return inner_.lastProblem(); }
 
     std::optional<TrackerSample> lastSample() const;
     long long samples() const { return samples_.load(); }

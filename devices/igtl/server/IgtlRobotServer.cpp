@@ -96,6 +96,13 @@ void IgtlRobotServer::acceptLoop() {
 void IgtlRobotServer::serve(TcpConnection conn) {
     const std::string peer = conn.peer();
     emit("robot: controller " + peer + " connected");
+    {
+        // Every session starts disabled (docs/robot-protocol.md: STATE connected after HELLO),
+        // whatever the device was left in: a new controller enables it explicitly.
+        std::optional<std::lock_guard<std::mutex>> lk;
+        if (worldMutex_) lk.emplace(*worldMutex_);
+        if (robot_.state() == DeviceState::Enabled) (void)robot_.request(DeviceRequest::Disable);
+    }
     std::thread motionThread;
     std::atomic<bool> motionBusy{false};
     std::atomic<bool> cancelPace{false};
@@ -313,7 +320,7 @@ void IgtlRobotServer::serve(TcpConnection conn) {
                         motionBusy = false;
                         try {
                             sendResult(cid, Reply{robotproto::outcomeFor(r.outcome),
-                                                   r.completedAtS, r.reason});
+                                                  r.completedAtS + cfg_.clockOffsetS, r.reason});
                             if (!r.ok()) sendState(std::string("motion ") + toString(r.outcome));
                         } catch (const std::exception&) {
                             sendFailed = true;

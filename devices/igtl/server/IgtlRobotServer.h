@@ -33,6 +33,7 @@ struct IgtlRobotServerConfig {
     std::uint64_t maxBodyBytes = 1u << 20;
     double handshakeTimeoutS = 5.0;       // HELLO (and AUTH) must be done within this
     std::string secret;                   // shared secret; required unless bound to loopback
+    double clockOffsetS = 0.0;  // added to every device time sent (a robot on its own clock)
 };
 
 class IgtlRobotServer {

@@ -105,13 +105,14 @@ void IgtlTrackerServer::finish(Client* c) {
 IgtlMessage IgtlTrackerServer::messageFor(const TrackerSample& s) const {
     const bool ok = s.status == ToolStatus::Ok;
     IgtlMessage m = makeTransform(cfg_.deviceName, ok ? s.sensorToTracker : Pose::Identity());
-    m.setTimestampS(s.acquiredAtS);
+    const double t = s.acquiredAtS + cfg_.clockOffsetS;
+    m.setTimestampS(t);
     m.headerVersion = cfg_.headerVersion;
     if (cfg_.headerVersion == 2) {
         m.metadata[kMetaTransformStatus] = toString(s.status);
         m.metadata[kMetaTransformValid] = ok ? "true" : "false";
         if (cfg_.exactValues) {
-            m.metadata[kMetaVrcmTime] = shortest(s.acquiredAtS);
+            m.metadata[kMetaVrcmTime] = shortest(t);
             if (ok) m.metadata[kMetaVrcmPose] = shortest(poseNumbers(s.sensorToTracker));
         }
     }
@@ -343,7 +344,7 @@ void IgtlTrackerServer::clientLoop(Client* c) {
             } else if (s) {
                 IgtlStatus st{4, 0, "NOT_FOUND", std::string("tool ") + toString(s->status)};
                 reply = makeStatus(cfg_.deviceName, st);
-                reply.setTimestampS(s->acquiredAtS);
+                reply.setTimestampS(s->acquiredAtS + cfg_.clockOffsetS);
             } else {
                 IgtlStatus st{7, 0, "TIME_OUT", "no sample within the timeout"};
                 reply = makeStatus(cfg_.deviceName, st);

@@ -57,6 +57,7 @@ struct IgtlTrackerServerConfig {
     double stallTimeoutS = 5.0;             // a client whose socket takes nothing this long is dropped
     double idleEvictS = 10.0;               // a full server evicts a client idle this long
     int socketSendBufferBytes = 32 * 1024;  // per client: bounds what the kernel holds for it
+    double clockOffsetS = 0.0;  // added to every timestamp sent (a tracker on its own clock)
 };
 
 // One client as the server sees it (for tests and the load study).

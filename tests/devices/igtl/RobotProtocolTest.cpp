@@ -455,3 +455,31 @@ TEST(IgtlRobotServer, OneControllerAtATime) {
     (void)first.request(DeviceRequest::Disconnect);
     server.stop();
 }
+
+// A session starts disabled whatever the device was left in (issue 12, defect 7: a fresh
+// vrcm-sim-server's robot is enabled by its world, and the STATE after HELLO said `enabled`
+// where docs/robot-protocol.md shows `connected`).
+TEST(IgtlRobotServer, TheStateAfterHelloIsConnectedEvenForAnEnabledDevice) {
+    SimulatedWorld world(loadScenario("default"), 1);
+    world.connectAndEnable();
+    ASSERT_EQ(world.robot().state(), DeviceState::Enabled);
+    IgtlRobotServerConfig scfg;
+    scfg.port = 0;
+    IgtlRobotServer server(world.robot(), scfg);
+    server.start();
+    RawController raw(server.port());
+    raw.command("HELLO test");
+    std::optional<StateReport> state;
+    for (int i = 0; i < 10 && !state; ++i) {
+        IgtlMessage m;
+        ASSERT_EQ(readIgtl(raw.c, 2.0, 1.0, 1u << 20, m), IgtlRead::Message);
+        if (m.type == "STATUS" && m.deviceName == kStateDevice) state = decodeState(statusOf(m));
+    }
+    ASSERT_TRUE(state);
+    EXPECT_EQ(state->state, DeviceState::Connected);
+    raw.command("MOVE_STAGE 1 0 0");
+    EXPECT_EQ(raw.resultOfLast().outcome, Outcome::NotEnabled);  // nothing moves before ENABLE
+    raw.command("ENABLE");
+    EXPECT_EQ(raw.resultOfLast().outcome, Outcome::Completed);
+    server.stop();
+}

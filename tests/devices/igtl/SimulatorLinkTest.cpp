@@ -72,6 +72,8 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     const CalibrationRun rep = runSimulatedCalibrations(twin);
     ASSERT_TRUE(rep.ok()) << rep.status.message();
     ASSERT_TRUE(link.calibratesInWorld());
+    // A session starts disabled (docs/robot-protocol.md); the calibrations move the robot.
+    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok()) << robot.fault().message();
     const Result<WorldCalibration> cal = link.calibrateInWorld();
     ASSERT_TRUE(cal) << cal.message();
     EXPECT_EQ(cal->tool.tipInSensorMm, rep.calibration.tool.tipInSensorMm);
@@ -95,7 +97,7 @@ TEST(IgtlSimulatorLink, TruthClockAndCalibrationsAreTheServedWorlds) {
     EXPECT_EQ(unknown.error().kind, ErrorKind::BadInput);
 
     // A motion changes the truth; the link sees it (its cache follows the robot's commands).
-    ASSERT_TRUE(robot.request(DeviceRequest::Enable).ok());
+    ASSERT_EQ(robot.state(), DeviceState::Enabled);
     ASSERT_TRUE(robot.rotate(2.5, -1.25).ok());
     ASSERT_TRUE(twin.robot().rotate(2.5, -1.25).ok());
     expectSameTruth(twin, link);

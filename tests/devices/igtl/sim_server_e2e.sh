@@ -91,6 +91,56 @@ expect_refusal() {
     echo "ok   refused: $what: $(cat "$work/err")"
   fi
 }
+
+# --- devices without ground truth (issue 12, defects 1 and 5): a server serving its world as
+# hardware does (--as-hardware: no scenario in HELLO, no SIM_ commands, no shared clock; real
+# time) takes a calibration file and runs; the figures are what the tracker measured, and
+# stderr says so. Its devices on clocks of their own: the tracker 5 s behind the robot, then 5 s
+# ahead. Freshness is decided on this machine's clock, so both runs end ok and skip the samples
+# taken before each motion ended (the offset once made the filter drop all, or none).
+stop_server
+for c in spin pivot stage; do
+  timeout 60 "$vrcm" calibrate "$c" --scenario table1-set1 --json >"$work/$c.json" || fail "calibrate $c"
+done
+python3 - "$work" <<'PY' || fail "writing the calibration file"
+import json, sys
+d = sys.argv[1]
+pivot, spin, stage = (json.load(open(d + "/" + n + ".json")) for n in ("pivot", "spin", "stage"))
+json.dump({"tool": {"tip_in_sensor_mm": pivot["tip_in_sensor_mm"], "axis_in_sensor": spin["axis_in_sensor"]},
+           "stage": {"matrix": stage["matrix"]}}, open(d + "/cal.json", "w"))
+PY
+for offset in --robot-clock-offset --tracker-clock-offset; do
+  start_server table1-set1 --as-hardware "$offset" 5
+  hw=$(timeout 120 "$vrcm" run --scenario table1-set1 --json --calibration "$work/cal.json" \
+       --param sensing.timeoutS=5 --record "$work/${offset#--}.jsonl" \
+       --tracker "igtl://127.0.0.1:$tracker_port" --robot "igtl://127.0.0.1:$robot_port" 2>"$work/hw.err")
+  rc=$?
+  stale=$(grep -c '"use":"stale"' "$work/${offset#--}.jsonl" 2>/dev/null)
+  if [[ $rc -ne 0 ]] || [[ ${stale:-0} -lt 1 ]] || ! python3 -c '
+import json, sys
+o = json.loads(sys.argv[1])
+assert o["status"] == "ok" and o["converged"], o
+assert o["initial"]["angle_error_deg"] > 5, o["initial"]  # measured, not zero
+assert o["final"]["angle_error_deg"] < 1.5 and o["final"]["target_displacement_mm"] < 3.0, o["final"]
+' "$hw" || ! grep -q "offer no ground truth" "$work/hw.err"; then
+    fail "devices without ground truth ($offset 5): exit $rc, ${stale:-0} stale samples: $hw $(cat "$work/hw.err")"
+  else
+    echo "ok   devices without ground truth ($offset 5): ${stale} stale samples skipped: $(strip_compute <<<"$hw")"
+  fi
+  [[ $offset == --robot-clock-offset ]] &&
+    expect_refusal "simulate calibration without a simulator" "give a calibration file" --scenario table1-set1 \
+      --tracker "igtl://127.0.0.1:$tracker_port" --robot "igtl://127.0.0.1:$robot_port"
+  stop_server
+done
+timeout 10 "$server_bin" --scenario table1-set1 --as-hardware --pace lockstep >/dev/null 2>"$work/err"
+rc=$?
+if [[ $rc -ne 2 ]] || ! grep -q "needs --pace realtime" "$work/err"; then
+  fail "--as-hardware with lockstep: exit $rc: $(cat "$work/err")"
+else
+  echo "ok   server refused: $(cat "$work/err")"
+fi
+start_server table1-set1 --pace lockstep
+
 expect_refusal "another scenario" "not the scenario given" --scenario skewed \
   --tracker "igtl://127.0.0.1:$tracker_port/NeedleToTracker?mode=poll" \
   --robot "igtl://127.0.0.1:$robot_port"

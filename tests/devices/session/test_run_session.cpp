@@ -159,6 +159,8 @@ TEST(RunSession, DropoutsAreSkippedAndPermanentLossEndsTheRun) {
     sc.tracker.dropoutProbability = 1.0;  // never visible
     const RunResult lost = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
     EXPECT_EQ(lost.status, RunStatus::TrackerLost);
+    EXPECT_EQ(lost.message,
+              "no OK tracker sample within the timeout");  // the simulator's link has no problem
     EXPECT_EQ(lost.steps.rotation, 0);
     EXPECT_GE(lost.simTimeS, p.sensing.timeoutS);  // it waited for the timeout first
 
@@ -173,6 +175,52 @@ TEST(RunSession, DropoutsAreSkippedAndPermanentLossEndsTheRun) {
     EXPECT_EQ(r.status, RunStatus::TrackerLost);
     EXPECT_GT(r.steps.rotation, 0);
     EXPECT_EQ(r.steps.insertion, 0);
+}
+
+// A tracker link that refused what it was sent (a bad CRC, say) and then delivers nothing: the
+// run ends tracker-lost and says why, from the link's lastProblem() (issue 12, defect 4).
+class BrokenLinkTracker : public Tracker {
+  public:
+    BrokenLinkTracker(Tracker& t, int samples) : t_(t), left_(samples) {}
+    DeviceState state() const override { return t_.state(); }
+    Status request(DeviceRequest r) override { return t_.request(r); }
+    std::string toolName() const override { return t_.toolName(); }
+    std::optional<TrackerSample> nextSample(double timeoutS) override {
+        if (left_-- > 0) return t_.nextSample(timeoutS);
+        broken_ = true;
+        (void)t_.nextSample(timeoutS);  // time passes; what came is refused
+        return std::nullopt;
+    }
+    Status lastProblem() const override {
+        if (!broken_) return Status::success();
+        return Status::failure(ErrorKind::Protocol,
+                               "tracker 127.0.0.1:18944: TRANSFORM NeedleToTracker: CRC mismatch");
+    }
+
+  private:
+    Tracker& t_;
+    int left_;
+    bool broken_ = false;
+};
+
+TEST(RunSession, TrackerLostSaysWhatTheLinkMet) {
+    const Scenario sc = loadScenario("default");
+    RunParameters p;
+    SimulatedWorld world(sc, 1);
+    world.connectAndEnable();
+    const CalibrationSet cal = idealCalibrations(world);
+    BrokenLinkTracker tracker(world.tracker(), 40);
+    RunSession s(tracker, world.robot(), planOf(sc), cal.tool, cal.stage, p, &world,
+                 &world.clock());
+    const RunResult r = s.run();
+    ASSERT_EQ(r.status, RunStatus::TrackerLost);
+    EXPECT_NE(r.message.find("no OK tracker sample within the timeout"), std::string::npos)
+        << r.message;
+    EXPECT_NE(
+        r.message.find(
+            "the tracker link: tracker 127.0.0.1:18944: TRANSFORM NeedleToTracker: CRC mismatch"),
+        std::string::npos)
+        << r.message;
 }
 
 TEST(RunSession, RefusedMotionsEndWithTheirReason) {
