@@ -11,10 +11,15 @@ namespace vrcm {
 
 SlicerLinkConfig slicerLinkConfig(const std::string& hostPort) {
     SlicerLinkConfig c;
-    std::string port = hostPort;
-    if (const std::size_t colon = hostPort.rfind(':'); colon != std::string::npos) {
-        c.host = hostPort.substr(0, colon);
-        port = hostPort.substr(colon + 1);
+    std::string rest = hostPort;
+    if (rest.size() >= 3 && rest.compare(rest.size() - 3, 3, "/v1") == 0) {
+        c.headerVersion = 1;  // a peer older than OpenIGTLink 3
+        rest.resize(rest.size() - 3);
+    }
+    std::string port = rest;
+    if (const std::size_t colon = rest.rfind(':'); colon != std::string::npos) {
+        c.host = rest.substr(0, colon);
+        port = rest.substr(colon + 1);
         if (c.host.empty()) throw Failure(ErrorKind::BadInput, "--slicer-link '" + hostPort + "': no host");
     }
     bool digits = !port.empty() && port.size() <= 5;
@@ -140,6 +145,9 @@ void SlicerLink::publishPlan(const Vector3d& entryMm, const Vector3d& targetMm) 
     IgtlMessage e = makePoints(cfg_.entryName, {point(cfg_.entryName, entryMm, 0, 255, 0)});
     IgtlMessage t = makePoints(cfg_.targetName, {point(cfg_.targetName, targetMm, 255, 0, 0)});
     e.headerVersion = t.headerVersion = cfg_.headerVersion;
+    const double now = wallClockS();
+    e.setTimestampS(now);
+    t.setTimestampS(now);
     put("POINT/" + cfg_.entryName, encodeIgtl(e));
     put("POINT/" + cfg_.targetName, encodeIgtl(t));
 }
@@ -152,8 +160,16 @@ void SlicerLink::publishStatus(const std::string& phase, const std::string& deta
     st.text = detail;
     IgtlMessage t = makeStatus(cfg_.statusName, st);
     s.headerVersion = t.headerVersion = cfg_.headerVersion;
+    const double now = wallClockS();
+    s.setTimestampS(now);
+    t.setTimestampS(now);
     put("STRING/" + cfg_.statusName, encodeIgtl(s));
     put("STATUS/" + cfg_.statusName, encodeIgtl(t));
+}
+
+double SlicerLink::wallClockS() {
+    using namespace std::chrono;
+    return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
 Pose SlicerLink::needleFrame(const Vector3d& tipMm, const Vector3d& direction) {
@@ -164,8 +180,15 @@ Pose SlicerLink::needleFrame(const Vector3d& tipMm, const Vector3d& direction) {
 
 void SlicerLink::publishStep(const StepEvent& e) {
     if (e.haveMeasurement) {
-        publishNeedle(needleFrame(e.measuredTipMm, e.measuredDirection), ToolStatus::Ok,
-                      e.simTimeS);
+        // The sensor rides on the tool holder, not on the needle: the measured tip is where
+        // the needle's tip would be at depth 0; the inserted depth carries it along the
+        // needle, as the planner draws it (issue 12, defect 6).
+        const Vector3d tip =
+            e.measuredTipMm + e.depthCommandedMm * e.measuredDirection.normalized();
+        publishNeedle(needleFrame(tip, e.measuredDirection), ToolStatus::Ok, wallClockS());
+    }
+    if (e.finished && e.status == RunStatus::TrackerLost) {
+        publishNeedle(Pose::Identity(), ToolStatus::Missing, wallClockS());  // v2: the tool is lost
     }
     char buf[256];
     if (e.finished) {

@@ -9,8 +9,11 @@
 // thread delivers it to every client, coalescing updates a slow client could not take; a
 // client that connects later receives the latest of each item at once. A client that stops
 // reading is dropped; anything malformed a client sends drops that client only. Binds
-// 127.0.0.1 unless told otherwise. Header version 1 by default (every OpenIGTLink peer reads
-// it); version 2 adds PLUS's TransformStatus metadata to the needle pose.
+// 127.0.0.1 unless told otherwise. Header version 2 by default, as PlusServer sends: the needle
+// pose carries PLUS's TransformStatus / TransformValid metadata, so a tracking loss shows in
+// Slicer as a tool that is not OK; version 1 for peers older than OpenIGTLink 3 (an invalid pose
+// is then not sent at all). Every message is stamped with the wall clock at publication
+// (OpenIGTLink: seconds since 1970 UTC) unless publishNeedle is given a time.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -37,13 +40,13 @@ struct SlicerLinkConfig {
     std::string entryName = "Entry";
     std::string targetName = "Target";
     std::string statusName = "RunStatus";
-    std::uint16_t headerVersion = 1;
+    std::uint16_t headerVersion = 2;
     double sendTimeoutS = 1.0;  // a client that takes no data for this long is dropped
     std::size_t maxClients = 8;
 };
 
-// "[HOST:]PORT" (host 127.0.0.1 when absent; port 0 picks a free one) as given to
-// --slicer-link; throws a BadInput Failure naming the text.
+// "[HOST:]PORT[/v1]" (host 127.0.0.1 when absent; port 0 picks a free one; "/v1" for header
+// version 1) as given to --slicer-link; throws a BadInput Failure naming the text.
 SlicerLinkConfig slicerLinkConfig(const std::string& hostPort);
 
 class SlicerLink {
@@ -69,12 +72,16 @@ public:
     void publishStatus(const std::string& phase, const std::string& detail, bool ok = true);
 
     // A run's progress as the controller sees it: the needle pose from the last reading
-    // (needle frame: origin at the measured tip, +z along the needle from base to tip), and
-    // the status (phase, step counts, heuristic; the end status and message when finished).
+    // (needle frame: origin at the measured tip carried along the needle by the inserted
+    // depth, +z along the needle from base to tip), and the status (phase, step counts,
+    // heuristic; the end status and message when finished). A run that ends tracker-lost
+    // sends the needle as MISSING (header version 2). Stamped with the wall clock.
     void publishStep(const StepEvent& e);
     // The needle frame used by publishStep: origin at the tip, +z = direction (unit), x and y
     // completing a right-handed frame by the smallest rotation from the tracker's z axis.
     static Pose needleFrame(const Vector3d& tipMm, const Vector3d& direction);
+    // The wall clock as OpenIGTLink timestamps count: seconds since 1970 UTC.
+    static double wallClockS();
 
     std::function<void(const std::string&)> log;
 

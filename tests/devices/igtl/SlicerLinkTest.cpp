@@ -73,6 +73,13 @@ TEST(SlicerLink, LateClientGetsTheLatestOfEveryItem) {
     EXPECT_EQ(st.errorName, "inserting");
     EXPECT_EQ(st.text, "depth 10 mm");
     EXPECT_EQ(st.code, 1);
+    // Every message stamped (issue 12, defect 7: POINT, STRING and STATUS carried 0): with the
+    // wall clock, seconds since 1970 as OpenIGTLink counts them.
+    const double now = SlicerLink::wallClockS();
+    for (const char* k : {"POINT/Entry", "POINT/Target", "STRING/RunStatus", "STATUS/RunStatus"}) {
+        EXPECT_GT(got[k].timestampS(), now - 60.0) << k;
+        EXPECT_LE(got[k].timestampS(), now + 1.0) << k;
+    }
     EXPECT_EQ(link.clientCount(), 1u);
     link.stop();
 }
@@ -129,6 +136,21 @@ TEST(SlicerLink, PublishStepSendsNeedleFrameAndStatus) {
     EXPECT_EQ(statusOf(got["STATUS/RunStatus"]).errorName, "fine");
     EXPECT_EQ(stringOf(got["STRING/RunStatus"]),
               "fine: step 7 (rotate): rotation 5, translation 2, heuristic 0.0125");
+    // After an insertion the tip is the inserted depth along the needle from the measured
+    // (depth 0) tip: at the target, not at the entry.
+    e.depthCommandedMm = 80.0;
+    e.phase = "insert";
+    link.publishStep(e);
+    got = readUntil(c, [&](const auto& m) {
+        return has(m, "TRANSFORM/NeedleToTracker") &&
+               (transformOf(m.at("TRANSFORM/NeedleToTracker")).translation() - e.measuredTipMm)
+                       .norm() > 1.0;
+    });
+    ASSERT_TRUE(has(got, "TRANSFORM/NeedleToTracker"));
+    EXPECT_LT((transformOf(got["TRANSFORM/NeedleToTracker"]).translation() -
+               (e.measuredTipMm + 80.0 * e.measuredDirection))
+                  .norm(),
+              1e-5);
     e.finished = true;
     e.status = RunStatus::TrackerLost;
     e.message = "no OK sample for 0.5 s";
@@ -141,6 +163,21 @@ TEST(SlicerLink, PublishStepSendsNeedleFrameAndStatus) {
     EXPECT_EQ(st.text,
               "tracker-lost after 5 rotation, 2 translation, 0 insertion steps: no OK sample for 0.5 s");
     link.stop();
+
+    // The default header (version 2): a run that lost the tracker shows the needle MISSING, not
+    // frozen at its last pose.
+    SlicerLinkConfig v2 = anyPort();
+    v2.headerVersion = SlicerLinkConfig{}.headerVersion;
+    ASSERT_EQ(v2.headerVersion, 2);
+    SlicerLink link2(v2);
+    link2.start();
+    TcpConnection c2 = TcpConnection::connect("127.0.0.1", link2.port(), 2.0);
+    link2.publishStep(e);
+    got = readUntil(c2, [](const auto& m) { return has(m, "TRANSFORM/NeedleToTracker"); });
+    ASSERT_TRUE(has(got, "TRANSFORM/NeedleToTracker"));
+    EXPECT_EQ(got["TRANSFORM/NeedleToTracker"].metadata.at("TransformStatus"), "MISSING");
+    EXPECT_EQ(got["TRANSFORM/NeedleToTracker"].metadata.at("TransformValid"), "false");
+    link2.stop();
 }
 
 TEST(SlicerLink, AClientThatSendsGarbageOrStopsReadingIsDroppedAlone) {
@@ -198,6 +235,11 @@ TEST(SlicerLink, AClientThatSendsGarbageOrStopsReadingIsDroppedAlone) {
 TEST(SlicerLink, ConfigurationAndPortErrors) {
     EXPECT_EQ(slicerLinkConfig("18945").port, 18945);
     EXPECT_EQ(slicerLinkConfig("18945").host, "127.0.0.1");
+    EXPECT_EQ(slicerLinkConfig("18945").headerVersion, 2);  // as PlusServer sends
+    EXPECT_EQ(slicerLinkConfig("18945/v1").headerVersion, 1);
+    EXPECT_EQ(slicerLinkConfig("10.0.0.2:18945/v1").port, 18945);
+    EXPECT_EQ(slicerLinkConfig("10.0.0.2:18945/v1").host, "10.0.0.2");
+    EXPECT_THROW(slicerLinkConfig("18945/v3"), Failure);
     EXPECT_EQ(slicerLinkConfig("0.0.0.0:0").host, "0.0.0.0");
     EXPECT_THROW(slicerLinkConfig("70000"), Failure);
     EXPECT_THROW(slicerLinkConfig(":5"), Failure);

@@ -289,6 +289,8 @@ TEST(IgtlPeers, ReceiveClientReadsSlicerLink) {
     REQUIRE_NETNS();
     SlicerLinkConfig cfg;
     cfg.port = 0;
+    cfg.headerVersion =
+        1;  // the example reads header version 1 only: an old peer (--slicer-link P/v1)
     SlicerLink link(cfg);
     link.start();
     link.publishPlan(Vector3d(10.5, -20.25, 30), Vector3d(40, 50.5, -60.75));
