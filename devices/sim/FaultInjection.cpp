@@ -109,7 +109,7 @@ void FaultInjector::begin() {
 // ---- tracker ------------------------------------------------------------------------------
 
 std::optional<TrackerSample> FaultyTracker::nextSample(double timeoutS) {
-    std::optional<TrackerSample> s = t_.nextSample(timeoutS);
+    std::optional<TrackerSample> s = target().nextSample(timeoutS);
     if (!s) return s;
     using K = FaultSpec::Kind;
     const K k = f_.spec().kind;
@@ -185,17 +185,17 @@ bool FaultyRobot::disconnected() const {
 }
 
 DeviceState FaultyRobot::state() const {
-    return disconnected() ? DeviceState::Disconnected : r_.state();
+    return disconnected() ? DeviceState::Disconnected : target().state();
 }
 
 Status FaultyRobot::request(DeviceRequest q) {
     if (disconnected())
         return Status::refused("robot is disconnected (injected fault: the connection dropped)");
-    return r_.request(q);
+    return target().request(q);
 }
 
 void FaultyRobot::stop() {
-    if (!disconnected()) r_.stop();  // nothing reaches a robot whose connection dropped
+    if (!disconnected()) target().stop();  // nothing reaches a robot whose connection dropped
 }
 
 MotionResult FaultyRobot::refusedDisconnected() const {
@@ -218,7 +218,7 @@ MotionResult FaultyRobot::finish(MotionResult m, bool partial) {
         // The robot moved, but the caller never hears so: as the network robot does on a
         // reply timeout, the motion is a fault and the robot is sent STOP.
         replyLost_ = true;
-        r_.stop();
+        target().stop();
         m.outcome = MotionOutcome::RefusedFault;
         m.reason = "robot did not report the end of the motion (injected fault: missing reply)";
         return m;
@@ -229,7 +229,7 @@ MotionResult FaultyRobot::finish(MotionResult m, bool partial) {
 
 MotionResult FaultyRobot::moveStage(const Vector3d& dq) {
     using K = FaultSpec::Kind;
-    if (!beginIfDue()) return finish(r_.moveStage(dq), false);
+    if (!beginIfDue()) return finish(target().moveStage(dq), false);
     if (disconnected()) return refusedDisconnected();
     Vector3d e = dq;
     bool partial = false;
@@ -244,12 +244,12 @@ MotionResult FaultyRobot::moveStage(const Vector3d& dq) {
             break;
         default: break;
     }
-    return finish(r_.moveStage(e), partial);
+    return finish(target().moveStage(e), partial);
 }
 
 MotionResult FaultyRobot::rotate(double a, double b) {
     using K = FaultSpec::Kind;
-    if (!beginIfDue()) return finish(r_.rotate(a, b), false);
+    if (!beginIfDue()) return finish(target().rotate(a, b), false);
     if (disconnected()) return refusedDisconnected();
     double s = 1.0;
     bool partial = false;
@@ -263,12 +263,12 @@ MotionResult FaultyRobot::rotate(double a, double b) {
             break;
         default: break;  // a stuck stage axis leaves the rotation stage alone
     }
-    return finish(r_.rotate(s * a, s * b), partial);
+    return finish(target().rotate(s * a, s * b), partial);
 }
 
 MotionResult FaultyRobot::insert(double d) {
     using K = FaultSpec::Kind;
-    if (!beginIfDue()) return finish(r_.insert(d), false);
+    if (!beginIfDue()) return finish(target().insert(d), false);
     if (disconnected()) return refusedDisconnected();
     double s = 1.0;
     bool partial = false;
@@ -282,7 +282,7 @@ MotionResult FaultyRobot::insert(double d) {
             break;
         default: break;
     }
-    return finish(r_.insert(s * d), partial);
+    return finish(target().insert(s * d), partial);
 }
 
 }  // namespace vrcm

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "devices/ForwardingDevices.h"
 #include "devices/Robot.h"
 #include "devices/Tracker.h"
 #include "devices/sim/FaultSpec.h"
@@ -68,17 +69,12 @@ private:
     int sentAtOnset_ = 0;
 };
 
-class FaultyTracker : public Tracker {
-public:
-    FaultyTracker(Tracker& tracker, FaultInjector& fault) : t_(tracker), f_(fault) {}
-    DeviceState state() const override { return t_.state(); }
-    Status request(DeviceRequest r) override { return t_.request(r); }
-    std::string toolName() const override { return t_.toolName(); }
+class FaultyTracker : public TrackerWrapper {
+  public:
+    FaultyTracker(Tracker& tracker, FaultInjector& fault) : TrackerWrapper(tracker), f_(fault) {}
     std::optional<TrackerSample> nextSample(double timeoutS) override;
-    Status lastProblem() const override { return t_.lastProblem(); }
 
   private:
-    Tracker& t_;
     FaultInjector& f_;
     // latency-spike: the sample taken `sizeS` before the newest (the history holds the last
     // sizeS and a little more).
@@ -88,9 +84,9 @@ public:
     std::deque<TrackerSample> history_;
 };
 
-class FaultyRobot : public Robot {
-public:
-    FaultyRobot(Robot& robot, FaultInjector& fault) : r_(robot), f_(fault) {}
+class FaultyRobot : public RobotWrapper {
+  public:
+    FaultyRobot(Robot& robot, FaultInjector& fault) : RobotWrapper(robot), f_(fault) {}
     DeviceState state() const override;
     Status request(DeviceRequest q) override;
     MotionResult moveStage(const Vector3d& dqMm) override;
@@ -107,7 +103,6 @@ public:
     // disconnect: the refusal of a motion that never left.
     MotionResult refusedDisconnected() const;
     bool disconnected() const;
-    Robot& r_;
     FaultInjector& f_;
     bool partialDone_ = false;
     bool replyLost_ = false;

@@ -1,5 +1,6 @@
 #include "devices/sim/SimTransport.h"
 
+#include "devices/ForwardingDevices.h"
 #include "devices/sim/Simulation.h"
 
 namespace vrcm {
@@ -28,31 +29,25 @@ private:
 };
 
 // A tracker or robot made alone: the face of a world it owns.
-class OwnTracker : public Tracker {
-public:
+class OwnTracker : public ForwardingTracker {
+  public:
     explicit OwnTracker(std::shared_ptr<Simulation> s) : s_(std::move(s)) {}
-    DeviceState state() const override { return s_->tracker().state(); }
-    Status request(DeviceRequest r) override { return s_->tracker().request(r); }
-    std::string toolName() const override { return s_->tracker().toolName(); }
-    std::optional<TrackerSample> nextSample(double timeoutS) override {
-        return s_->tracker().nextSample(timeoutS);
-    }
 
-private:
+  protected:
+    Tracker& target() const override { return s_->tracker(); }
+
+  private:
     std::shared_ptr<Simulation> s_;
 };
 
-class OwnRobot : public Robot {
-public:
+class OwnRobot : public ForwardingRobot {
+  public:
     explicit OwnRobot(std::shared_ptr<Simulation> s) : s_(std::move(s)) {}
-    DeviceState state() const override { return s_->robot().state(); }
-    Status request(DeviceRequest r) override { return s_->robot().request(r); }
-    MotionResult moveStage(const Vector3d& dq) override { return s_->robot().moveStage(dq); }
-    MotionResult rotate(double a, double b) override { return s_->robot().rotate(a, b); }
-    MotionResult insert(double d) override { return s_->robot().insert(d); }
-    void stop() override { s_->robot().stop(); }
 
-private:
+  protected:
+    Robot& target() const override { return s_->robot(); }
+
+  private:
     std::shared_ptr<Simulation> s_;
 };
 

@@ -7,7 +7,7 @@ namespace vrcm {
 // ---- MonitoredTracker -------------------------------------------------------------------
 
 std::optional<TrackerSample> MonitoredTracker::nextSample(double timeoutS) {
-    std::optional<TrackerSample> s = inner_.nextSample(timeoutS);
+    std::optional<TrackerSample> s = target().nextSample(timeoutS);
     if (s) {
         ++samples_;
         if (s->status == ToolStatus::Ok) ++okSamples_;
@@ -37,12 +37,12 @@ MotionResult GuardedRobot::count(MotionResult r) {
 
 MotionResult GuardedRobot::moveStage(const Vector3d& dqMm) {
     ++started_;
-    return count(inner_.moveStage(dqMm));
+    return count(target().moveStage(dqMm));
 }
 
 MotionResult GuardedRobot::rotate(double dAlphaDeg, double dBetaDeg) {
     ++started_;
-    return count(inner_.rotate(dAlphaDeg, dBetaDeg));
+    return count(target().rotate(dAlphaDeg, dBetaDeg));
 }
 
 MotionResult GuardedRobot::insert(double dDepthMm) {
@@ -56,11 +56,11 @@ MotionResult GuardedRobot::insert(double dDepthMm) {
         confirmedThisRun_ = true;
     }
     ++started_;
-    return count(inner_.insert(dDepthMm));
+    return count(target().insert(dDepthMm));
 }
 
 void GuardedRobot::stop() {
-    inner_.stop();
+    target().stop();
     long long none = 0;
     const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                               std::chrono::steady_clock::now().time_since_epoch()).count();

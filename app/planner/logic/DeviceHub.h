@@ -19,6 +19,7 @@
 #include "control/core/Error.h"
 #include "devices/Clock.h"
 #include "devices/DeviceSet.h"
+#include "devices/ForwardingDevices.h"
 #include "devices/GroundTruth.h"
 #include "devices/Robot.h"
 #include "devices/Tracker.h"
@@ -27,32 +28,25 @@ namespace vrcm {
 
 class DeviceHub;
 
-class MonitoredTracker : public Tracker {
-public:
-    MonitoredTracker(Tracker& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
-    DeviceState state() const override { return inner_.state(); }
-    Status request(DeviceRequest r) override { return inner_.request(r); }
-    std::string toolName() const override { return inner_.toolName(); }
+class MonitoredTracker : public TrackerWrapper {
+  public:
+    MonitoredTracker(Tracker& inner, DeviceHub& hub) : TrackerWrapper(inner), hub_(hub) {}
     std::optional<TrackerSample> nextSample(double timeoutS) override;
-    Status lastProblem() const override { return inner_.lastProblem(); }
 
     std::optional<TrackerSample> lastSample() const;
     long long samples() const { return samples_.load(); }
     long long okSamples() const { return okSamples_.load(); }
 
-private:
-    Tracker& inner_;
+  private:
     DeviceHub& hub_;
     mutable std::mutex mutex_;
     std::optional<TrackerSample> last_;
     std::atomic<long long> samples_{0}, okSamples_{0};
 };
 
-class GuardedRobot : public Robot {
-public:
-    GuardedRobot(Robot& inner, DeviceHub& hub) : inner_(inner), hub_(hub) {}
-    DeviceState state() const override { return inner_.state(); }
-    Status request(DeviceRequest r) override { return inner_.request(r); }
+class GuardedRobot : public RobotWrapper {
+  public:
+    GuardedRobot(Robot& inner, DeviceHub& hub) : RobotWrapper(inner), hub_(hub) {}
     MotionResult moveStage(const Vector3d& dqMm) override;
     MotionResult rotate(double dAlphaDeg, double dBetaDeg) override;
     MotionResult insert(double dDepthMm) override;
@@ -82,17 +76,16 @@ public:
     std::optional<std::chrono::steady_clock::time_point> firstStopTime() const;
 
 private:
-    MotionResult count(MotionResult r);
-    Robot& inner_;
-    DeviceHub& hub_;
-    std::function<bool()> gate_;
-    bool confirmedThisRun_ = false;
-    std::atomic<long long> started_{0}, ended_{0}, carriedOut_{0}, completed_{0};
-    std::atomic<long long> firstStopNs_{0};  // steady clock, 0: none this run
-    std::mutex mutex_;
-    std::condition_variable cv_;
-    std::optional<bool> answer_;
-    std::atomic<bool> waiting_{false};
+  MotionResult count(MotionResult r);
+  DeviceHub& hub_;
+  std::function<bool()> gate_;
+  bool confirmedThisRun_ = false;
+  std::atomic<long long> started_{0}, ended_{0}, carriedOut_{0}, completed_{0};
+  std::atomic<long long> firstStopNs_{0};  // steady clock, 0: none this run
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::optional<bool> answer_;
+  std::atomic<bool> waiting_{false};
 };
 
 // What the ground truth showed when last read on the controlling thread. The GUI draws from

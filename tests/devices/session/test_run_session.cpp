@@ -7,9 +7,10 @@
 #include <atomic>
 #include <thread>
 
-#include "devices/sim/CalibrationSimulated.h"
-#include "devices/session/RunSession.h"
+#include "devices/ForwardingDevices.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/session/RunSession.h"
+#include "devices/sim/CalibrationSimulated.h"
 #include "devices/sim/SimulatedWorld.h"
 #include "devices/studies/Study.h"
 
@@ -18,39 +19,30 @@ using namespace vrcm;
 namespace {
 
 // Forwards to a robot and counts what reaches it.
-class CountingRobot : public Robot {
-public:
-    explicit CountingRobot(Robot& r) : r_(r) {}
-    DeviceState state() const override { return r_.state(); }
-    Status request(DeviceRequest q) override { return r_.request(q); }
+class CountingRobot : public RobotWrapper {
+  public:
+    using RobotWrapper::RobotWrapper;
     MotionResult moveStage(const Vector3d& dq) override {
         ++stage;
-        return r_.moveStage(dq);
+        return RobotWrapper::moveStage(dq);
     }
     MotionResult rotate(double a, double b) override {
         ++rotations;
-        return r_.rotate(a, b);
+        return RobotWrapper::rotate(a, b);
     }
     MotionResult insert(double d) override {
         ++insertions;
-        return r_.insert(d);
+        return RobotWrapper::insert(d);
     }
-    void stop() override { r_.stop(); }
     std::atomic<int> stage{0}, rotations{0}, insertions{0};
-
-private:
-    Robot& r_;
 };
 
 // A tracker that goes out of view for good after `okSamples` samples (an occlusion).
-class OccludedTracker : public Tracker {
-public:
-    OccludedTracker(Tracker& t, int okSamples) : t_(t), left_(okSamples) {}
-    DeviceState state() const override { return t_.state(); }
-    Status request(DeviceRequest r) override { return t_.request(r); }
-    std::string toolName() const override { return t_.toolName(); }
+class OccludedTracker : public TrackerWrapper {
+  public:
+    OccludedTracker(Tracker& t, int okSamples) : TrackerWrapper(t), left_(okSamples) {}
     std::optional<TrackerSample> nextSample(double timeoutS) override {
-        std::optional<TrackerSample> s = t_.nextSample(timeoutS);
+        std::optional<TrackerSample> s = TrackerWrapper::nextSample(timeoutS);
         if (s && left_-- <= 0) {
             s->status = ToolStatus::OutOfView;
             s->sensorToTracker = Pose::Identity();
@@ -58,8 +50,7 @@ public:
         return s;
     }
 
-private:
-    Tracker& t_;
+  private:
     int left_;
 };
 
@@ -179,16 +170,13 @@ TEST(RunSession, DropoutsAreSkippedAndPermanentLossEndsTheRun) {
 
 // A tracker link that refused what it was sent (a bad CRC, say) and then delivers nothing: the
 // run ends tracker-lost and says why, from the link's lastProblem() (issue 12, defect 4).
-class BrokenLinkTracker : public Tracker {
+class BrokenLinkTracker : public TrackerWrapper {
   public:
-    BrokenLinkTracker(Tracker& t, int samples) : t_(t), left_(samples) {}
-    DeviceState state() const override { return t_.state(); }
-    Status request(DeviceRequest r) override { return t_.request(r); }
-    std::string toolName() const override { return t_.toolName(); }
+    BrokenLinkTracker(Tracker& t, int samples) : TrackerWrapper(t), left_(samples) {}
     std::optional<TrackerSample> nextSample(double timeoutS) override {
-        if (left_-- > 0) return t_.nextSample(timeoutS);
+        if (left_-- > 0) return TrackerWrapper::nextSample(timeoutS);
         broken_ = true;
-        (void)t_.nextSample(timeoutS);  // time passes; what came is refused
+        (void)TrackerWrapper::nextSample(timeoutS);  // time passes; what came is refused
         return std::nullopt;
     }
     Status lastProblem() const override {
@@ -198,7 +186,6 @@ class BrokenLinkTracker : public Tracker {
     }
 
   private:
-    Tracker& t_;
     int left_;
     bool broken_ = false;
 };

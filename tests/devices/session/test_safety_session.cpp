@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "devices/DeviceFactory.h"
+#include "devices/ForwardingDevices.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/session/Station.h"
 
@@ -19,14 +20,11 @@ namespace {
 
 // Once armed, after `after` more samples it repeats the last OK pose for ever, with fresh
 // timestamps and status OK (the defect's proxy).
-class FrozenTracker : public Tracker {
-public:
-    explicit FrozenTracker(Tracker& t) : t_(t) {}
-    DeviceState state() const override { return t_.state(); }
-    Status request(DeviceRequest r) override { return t_.request(r); }
-    std::string toolName() const override { return t_.toolName(); }
+class FrozenTracker : public TrackerWrapper {
+  public:
+    using TrackerWrapper::TrackerWrapper;
     std::optional<TrackerSample> nextSample(double timeoutS) override {
-        std::optional<TrackerSample> s = t_.nextSample(timeoutS);
+        std::optional<TrackerSample> s = TrackerWrapper::nextSample(timeoutS);
         if (!s) return s;
         if (armed_ && left_-- <= 0) {
             if (!frozen) frozenAtMotion = motions ? motions->load() : 0;
@@ -46,58 +44,48 @@ public:
     int frozenAtMotion = 0;
     const std::atomic<int>* motions = nullptr;
 
-private:
-    Tracker& t_;
+  private:
     bool armed_ = false;
     int left_ = 0;
     Pose last_ = Pose::Identity();
 };
 
 // Counts the motions that reach the robot; `stuck` makes a completed stage move do nothing.
-class CountingRobot : public Robot {
-public:
-    explicit CountingRobot(Robot& r) : r_(r) {}
-    DeviceState state() const override { return r_.state(); }
-    Status request(DeviceRequest q) override { return r_.request(q); }
+class CountingRobot : public RobotWrapper {
+  public:
+    using RobotWrapper::RobotWrapper;
     MotionResult moveStage(const Vector3d& dq) override {
         ++motions;
-        if (stuckAfter >= 0 && motions > stuckAfter) return r_.moveStage(Vector3d::Zero());
-        return r_.moveStage(dq);
+        if (stuckAfter >= 0 && motions > stuckAfter)
+            return RobotWrapper::moveStage(Vector3d::Zero());
+        return RobotWrapper::moveStage(dq);
     }
     MotionResult rotate(double a, double b) override {
         ++motions;
-        if (stuckAfter >= 0 && motions > stuckAfter) return r_.rotate(0, 0);
-        return r_.rotate(a, b);
+        if (stuckAfter >= 0 && motions > stuckAfter) return RobotWrapper::rotate(0, 0);
+        return RobotWrapper::rotate(a, b);
     }
     MotionResult insert(double d) override {
         ++motions;
-        return r_.insert(d);
+        return RobotWrapper::insert(d);
     }
-    void stop() override { r_.stop(); }
     std::atomic<int> motions{0};
     int stuckAfter = -1;
-
-private:
-    Robot& r_;
 };
 
 // Returns NaN poses (status OK) from the `at`-th sample after arming.
-class NanTracker : public Tracker {
-public:
-    explicit NanTracker(Tracker& t) : t_(t) {}
-    DeviceState state() const override { return t_.state(); }
-    Status request(DeviceRequest r) override { return t_.request(r); }
-    std::string toolName() const override { return t_.toolName(); }
+class NanTracker : public TrackerWrapper {
+  public:
+    using TrackerWrapper::TrackerWrapper;
     std::optional<TrackerSample> nextSample(double timeoutS) override {
-        std::optional<TrackerSample> s = t_.nextSample(timeoutS);
+        std::optional<TrackerSample> s = TrackerWrapper::nextSample(timeoutS);
         if (s && armed && n++ == at) s->sensorToTracker.translation().x() = std::numeric_limits<double>::quiet_NaN();
         return s;
     }
     bool armed = false;
     int at = 0;
 
-private:
-    Tracker& t_;
+  private:
     int n = 0;
 };
 

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "devices/DeviceFactory.h"
+#include "devices/ForwardingDevices.h"
 #include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/session/Station.h"
@@ -51,28 +52,22 @@ void expectSameRun(const RunResult& a, const RunResult& b) {
     EXPECT_EQ(a.simTimeS, b.simTimeS);
 }
 
-class CountingRobot : public Robot {
-public:
-    explicit CountingRobot(Robot& r) : r_(r) {}
-    DeviceState state() const override { return r_.state(); }
-    Status request(DeviceRequest q) override { return r_.request(q); }
+class CountingRobot : public RobotWrapper {
+  public:
+    using RobotWrapper::RobotWrapper;
     MotionResult moveStage(const Vector3d& dq) override {
         ++motions;
-        return r_.moveStage(dq);
+        return RobotWrapper::moveStage(dq);
     }
     MotionResult rotate(double a, double b) override {
         ++motions;
-        return r_.rotate(a, b);
+        return RobotWrapper::rotate(a, b);
     }
     MotionResult insert(double d) override {
         ++motions;
-        return r_.insert(d);
+        return RobotWrapper::insert(d);
     }
-    void stop() override { r_.stop(); }
     std::atomic<int> motions{0};
-
-private:
-    Robot& r_;
 };
 
 std::string tempPath(const char* name) {
