@@ -79,6 +79,9 @@ public:
     // faster; 0 runs as fast as possible (the default). Refused where the pace is not ours to
     // set (vrcm-sim-server is paced by its own --pace and --speed). Any thread.
     virtual Status setPlaybackSpeed(double factor) = 0;
+    // After a pause: pacing restarts from now, so the wall time the pause took is not played
+    // back at full speed (issue 16, defect 1). No-op where the pace is not ours. Any thread.
+    virtual void restartPacing() {}
 };
 
 class DeviceSet {

@@ -112,6 +112,11 @@ Status Simulation::setPlaybackSpeed(double factor) {
     return {};
 }
 
+void Simulation::restartPacing() {
+    std::lock_guard<std::mutex> lk(mu_);
+    applyPacing(*world_, speed_);  // re-anchors simulated time to wall time, from now
+}
+
 Pose Simulation::sensorToTracker() const { return world()->sensorToTracker(); }
 Pose Simulation::rcmToTracker() const { return world()->rcmToTracker(); }
 Vector3d Simulation::tipInTracker() const { return world()->tipInTracker(); }

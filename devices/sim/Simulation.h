@@ -45,6 +45,7 @@ public:
     SimulatorInfo info() const override;
     Status reset(std::optional<unsigned long long> seed) override;
     Status setPlaybackSpeed(double factor) override;
+    void restartPacing() override;
 
     // GroundTruth (the present world's)
     Pose sensorToTracker() const override;

@@ -75,10 +75,16 @@ bool RunController::startRun(const RunSetup& setup) {
                 else if (session && d->stopWanted) session->requestStop();
             }
             while (session && !session->finished()) {
+                bool waited = false;
                 {
                     std::unique_lock<std::mutex> lock(d->mutex);
+                    waited = d->paused;
                     d->pauseCv.wait(lock, [this] { return !d->paused || d->stopWanted || d->estopWanted; });
                 }
+                // Pacing goes on from now, not from before the pause (which it would replay at
+                // full speed).
+                if (waited)
+                    if (SimulatorControl* sim = setup.devices->simulator()) sim->restartPacing();
                 StepEvent e = session->step();
                 bool notify = false;
                 {
