@@ -10,11 +10,13 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "app/planner/MainWindow.h"
-#include "widgets/panels/DevicesPanel.h"
 #include "app/Version.h"
+#include "app/planner/MainWindow.h"
+#include "app/planner/logic/PlannerLogic.h"
 #include "control/search/StrategyRegistry.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/slicer/SlicerLink.h"
+#include "widgets/panels/DevicesPanel.h"
 
 namespace {
 
@@ -92,8 +94,14 @@ int main(int argc, char** argv) {
                                  "NAME");
     QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
                                "that ended ok, 1 for one that stopped, 2 for bad input).");
-    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt, trackerOpt, robotOpt,
-                       seedOpt, speedOpt, autorunOpt, screenshotOpt, moduleOpt, quitOpt});
+    QCommandLineOption slicerOpt(
+        "slicer-link",
+        "Stream the plan, the needle and the run status to 3D Slicer (OpenIGTLinkIF, a Client "
+        "connector) on [HOST:]PORT; /v1 for peers older than OpenIGTLink 3.",
+        "[HOST:]PORT[/v1]");
+    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt,
+                       trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt, screenshotOpt,
+                       moduleOpt, quitOpt, slicerOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
         std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
@@ -142,8 +150,26 @@ int main(int argc, char** argv) {
         return 2;
     }
 
+    if (parser.isSet(slicerOpt)) {
+        try {
+            (void)vrcm::slicerLinkConfig(
+                parser.value(slicerOpt).toStdString());  // refuse a malformed one now
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "vrcm-planner: %s\n", e.what());
+            return 2;
+        }
+    }
+
     vrcm::MainWindow window;
     window.devicesPanel()->setUrls(parser.value(trackerOpt), parser.value(robotOpt));
+    if (parser.isSet(slicerOpt)) {
+        if (const vrcm::Status s =
+                window.logic().startSlicerLink(parser.value(slicerOpt).toStdString());
+            !s) {
+            std::fprintf(stderr, "vrcm-planner: --slicer-link: %s\n", s.message().c_str());
+            return 2;
+        }
+    }
     window.show();
     window.setScenario(scenario);
     const bool quit = parser.isSet(quitOpt);

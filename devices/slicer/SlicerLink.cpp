@@ -37,7 +37,7 @@ SlicerLink::SlicerLink(SlicerLinkConfig cfg) : cfg_(std::move(cfg)) {}
 
 SlicerLink::~SlicerLink() { stop(); }
 
-void SlicerLink::emit(const std::string& line) {
+void SlicerLink::logLine(const std::string& line) {
     std::lock_guard<std::mutex> lk(logMu_);
     if (log) log(line);
 }
@@ -67,7 +67,7 @@ void SlicerLink::start() {
     running_ = true;
     acceptThread_ = std::thread([this] { acceptLoop(); });
     senderThread_ = std::thread([this] { senderLoop(); });
-    emit("Slicer link: listening on " + listener_.host() + ":" + std::to_string(port_));
+    logLine("Slicer link: listening on " + listener_.host() + ":" + std::to_string(port_));
 }
 
 void SlicerLink::stop() {
@@ -214,13 +214,13 @@ void SlicerLink::acceptLoop() {
         std::optional<TcpConnection> c = listener_.accept(0.1);
         if (!c) continue;
         if (clientCount() >= cfg_.maxClients) {
-            emit("Slicer link: refusing " + c->peer() + ": too many clients");
+            logLine("Slicer link: refusing " + c->peer() + ": too many clients");
             continue;
         }
         auto client = std::make_unique<Client>();
         client->conn = std::move(*c);
         Client* raw = client.get();
-        emit("Slicer link: client " + raw->conn.peer() + " connected");
+        logLine("Slicer link: client " + raw->conn.peer() + " connected");
         std::lock_guard<std::mutex> lk(mu_);
         clients_.push_back(std::move(client));
         raw->reader = std::thread([this, raw] { readerLoop(raw); });
@@ -243,7 +243,7 @@ void SlicerLink::readerLoop(Client* c) {
     } catch (const std::exception& e) {
         why = e.what();
     }
-    if (!stop_.load()) emit("Slicer link: client " + c->conn.peer() + " left: " + why);
+    if (!stop_.load()) logLine("Slicer link: client " + c->conn.peer() + " left: " + why);
     c->done = true;
     c->conn.shutdown();
 }
@@ -297,7 +297,7 @@ void SlicerLink::senderLoop() {
                     ++sent_;
                 }
             } catch (const std::exception& e) {
-                emit("Slicer link: dropping client " + c->conn.peer() + ": " + e.what());
+                logLine("Slicer link: dropping client " + c->conn.peer() + ": " + e.what());
                 c->done = true;
                 c->conn.shutdown();
             }

@@ -100,7 +100,7 @@ private:
     void acceptLoop();
     void senderLoop();
     void readerLoop(Client* c);
-    void emit(const std::string& line);
+    void logLine(const std::string& line);  // not emit(): Qt code includes this header
 
     SlicerLinkConfig cfg_;
     TcpListener listener_;

@@ -2,14 +2,15 @@
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlannerText.h"
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/ResultsLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
-#include "app/planner/logic/PlannerText.h"
-#include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
+#include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/slicer/SlicerLink.h"
 
 namespace vrcm {
 
@@ -22,11 +23,58 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
     devices_ = std::make_unique<DevicesLogic>(*jobs_, sink);
     calibration_ = std::make_unique<CalibrationLogic>(*jobs_, *devices_, sink);
     run_ = std::make_unique<RunLogic>(*jobs_, *devices_, *calibration_, *planning_, *results_, scenario_, sink);
+    run_->setStepObserver([this](const StepEvent& e) {
+        if (slicer_) slicer_->publishStep(e);
+    });
+    connect(run_.get(), &RunLogic::started, this, [this] {
+        if (slicer_) slicer_->publishStatus("starting", "run " + scenario_.name);
+    });
+    connect(run_.get(), &RunLogic::emergencyStopped, this, [this] {
+        if (slicer_) slicer_->publishStatus("estop", "E-STOP pressed: robot halted", false);
+    });
+}
+
+Status PlannerLogic::startSlicerLink(const std::string& hostPort) {
+    stopSlicerLink();  // one link at a time (a new one may want the same port)
+    try {
+        auto link = std::make_unique<SlicerLink>(slicerLinkConfig(hostPort));
+        link->log = [this](const std::string& line) {
+            // From the link's threads: into the log on the GUI thread.
+            QMetaObject::invokeMethod(
+                this, [this, line] { log(LogLevel::Info, line); }, Qt::QueuedConnection);
+        };
+        link->start();
+        slicer_ = std::move(link);
+    } catch (const Failure& f) {
+        log(LogLevel::Error, std::string("Slicer link: ") + f.what());
+        return Status::failure(f.error());
+    }
+    log(LogLevel::Info,
+        "Slicer link on port " + std::to_string(slicer_->port()) +
+            ": in 3D Slicer, OpenIGTLinkIF, add a Client connector to this host and port.");
+    publishPlanToSlicer();
+    slicer_->publishStatus("idle", "vrcm-planner connected");
+    return {};
+}
+
+void PlannerLogic::stopSlicerLink() {
+    if (!slicer_) return;
+    slicer_->stop();
+    slicer_.reset();
+}
+
+bool PlannerLogic::slicerLinkRunning() const { return slicer_ && slicer_->running(); }
+int PlannerLogic::slicerLinkPort() const { return slicerLinkRunning() ? slicer_->port() : 0; }
+
+void PlannerLogic::publishPlanToSlicer() {
+    if (slicer_ && haveScenario_)
+        slicer_->publishPlan(scenario_.plan.entryMm, scenario_.plan.targetMm);
 }
 
 PlannerLogic::~PlannerLogic() {
     // The worker first (it stops the robot and joins): it uses the devices until it ends.
     jobs_.reset();
+    stopSlicerLink();
     run_.reset();
     calibration_.reset();
     devices_.reset();
@@ -44,6 +92,7 @@ Status PlannerLogic::setScenario(const Scenario& s) {
     run_->clearProgress();
     devices_->setScenario(s);
     log(LogLevel::Info, "Scenario '" + s.name + "' loaded.");
+    publishPlanToSlicer();
     emit scenarioChanged();
     return {};
 }
@@ -81,6 +130,7 @@ void PlannerLogic::setPlan(const Plan& plan) {
     planning_->setPlan(plan);
     scenario_.plan.entryMm = plan.entryMm;
     scenario_.plan.targetMm = plan.targetMm;
+    publishPlanToSlicer();
     emit planChanged();
 }
 

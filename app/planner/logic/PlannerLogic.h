@@ -29,6 +29,7 @@ class PlanningLogic;
 class CalibrationLogic;
 class RunLogic;
 class ResultsLogic;
+class SlicerLink;
 
 // The needle as the view draws it: from the ground truth where the devices offer one (with
 // the sensor and the RCM point; the hub's snapshot, safe on the GUI thread during a job), or
@@ -76,6 +77,16 @@ public:
     // A plan the Planning panel accepted: it becomes the scenario's plan.
     void setPlan(const Plan& plan);
 
+    // The Slicer link (issue 12, "Outbound"): what the planner shows streamed to 3D Slicer as
+    // `vrcm run --slicer-link` streams it (devices/slicer/SlicerLink.h): the plan's Entry and
+    // Target whenever the plan changes, every run step (the needle at its inserted depth, phase,
+    // steps, heuristic, the end status), runs starting, E-STOP. hostPort as --slicer-link takes
+    // it, "[HOST:]PORT[/v1]". BadInput for a malformed one, Network when it cannot listen.
+    Status startSlicerLink(const std::string& hostPort);
+    void stopSlicerLink();
+    bool slicerLinkRunning() const;
+    int slicerLinkPort() const;  // 0 when not running
+
     std::optional<NeedleDrawing> needle() const;
     StageAxesDrawing stageAxes() const;
 
@@ -96,6 +107,8 @@ private:
     std::unique_ptr<DevicesLogic> devices_;
     std::unique_ptr<CalibrationLogic> calibration_;
     std::unique_ptr<RunLogic> run_;
+    std::unique_ptr<SlicerLink> slicer_;
+    void publishPlanToSlicer();
 };
 
 }  // namespace vrcm

@@ -158,7 +158,10 @@ std::vector<ProgressUpdate> RunLogic::takeUpdates() {
         progress_.setStart(j ? j->alphaDeg : scenario_.robot.rotationStage.startAlphaDeg,
                            j ? j->betaDeg : scenario_.robot.rotationStage.startBetaDeg);
     }
-    for (const StepEvent& e : events) out.push_back(progress_.apply(e));
+    for (const StepEvent& e : events) {
+        out.push_back(progress_.apply(e));
+        if (stepObserver_) stepObserver_(e);
+    }
     return out;
 }
 

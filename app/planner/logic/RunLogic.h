@@ -67,6 +67,10 @@ public:
     // Forgets the last run's progress (a new scenario).
     void clearProgress() { progress_ = RunProgress{}; }
     std::vector<ProgressUpdate> takeUpdates();
+    // Told every step event takeUpdates() hands on, in order (the Slicer link).
+    void setStepObserver(std::function<void(const StepEvent&)> observer) {
+        stepObserver_ = std::move(observer);
+    }
     int runsStarted() const { return runIndex_; }
 
 signals:
@@ -93,6 +97,7 @@ private:
     ResultsLogic& results_;
     const Scenario& scenario_;
     LogSink log_;
+    std::function<void(const StepEvent&)> stepObserver_;
     RunChoice choice_;
     RunProgress progress_;
     int runIndex_ = 0;

@@ -7,6 +7,8 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <fstream>
+#include <functional>
+#include <map>
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
@@ -16,6 +18,7 @@
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/igtl/IgtlWire.h"
 #include "tests/app/planner/logic/LogicTestSupport.h"
 
 using namespace vrcm;
@@ -269,4 +272,86 @@ TEST(PlannerLogic, DevicesByUrlAreCheckedAndReported) {
     dev.setPlaybackSpeed(5.0);
     dev.setPlaybackSpeed(5.0);
     EXPECT_EQ(speed.count(), 1);
+}
+
+// The planner's Slicer link (issue 12, "Outbound"): what the planner shows reaches a Slicer
+// client as from `vrcm run --slicer-link`: the plan's points, the run's steps (the needle at its
+// inserted depth after the insertion: at the target, not at the entry), its end, E-STOP.
+TEST(PlannerLogic, TheSlicerLinkStreamsThePlanTheRunAndEstop) {
+    Station st;
+    EXPECT_FALSE(
+        st.logic.startSlicerLink("70000").ok());  // a malformed port: refused, nothing runs
+    EXPECT_FALSE(st.logic.slicerLinkRunning());
+    ASSERT_TRUE(st.logic.startSlicerLink("127.0.0.1:0").ok());
+    ASSERT_TRUE(st.logic.slicerLinkRunning());
+    TcpConnection c = TcpConnection::connect("127.0.0.1", st.logic.slicerLinkPort(), 2.0);
+    std::map<std::string, IgtlMessage> got;
+    // Reads what arrived, turning the event loop (the run's progress is taken by it).
+    const auto readUntil = [&](const std::function<bool()>& done) {
+        return waitFor(
+            [&] {
+                (void)st.logic.run().takeUpdates();  // as the display's timer does
+                IgtlMessage m;
+                while (readIgtl(c, 0.01, 1.0, 1u << 20, m) == IgtlRead::Message)
+                    got[m.type + "/" + m.deviceName] = m;
+                return done();
+            },
+            60000);
+    };
+    ASSERT_TRUE(readUntil([&] { return got.count("POINT/Entry") && got.count("POINT/Target"); }));
+    const Plan plan = st.logic.planning().plan();
+    EXPECT_LT((pointsOf(got["POINT/Entry"]).at(0).positionMm - plan.entryMm).norm(), 1e-4);
+    EXPECT_LT((pointsOf(got["POINT/Target"]).at(0).positionMm - plan.targetMm).norm(), 1e-4);
+
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    RunChoice choice = st.logic.run().choice();
+    choice.confirmInsertion = false;
+    st.logic.run().setChoice(choice);
+    const RunRecord r = st.runToEnd();
+    ASSERT_EQ(r.result.status, RunStatus::Ok) << r.result.message;
+    ASSERT_TRUE(readUntil([&] {
+        return got.count("STATUS/RunStatus") &&
+               statusOf(got["STATUS/RunStatus"]).errorName == "done";
+    }));
+    ASSERT_TRUE(got.count("TRANSFORM/NeedleToTracker"));
+    EXPECT_LT((transformOf(got["TRANSFORM/NeedleToTracker"]).translation() - plan.targetMm).norm(),
+              3.0)
+        << "the needle is shown at its inserted depth";
+    EXPECT_EQ(got["TRANSFORM/NeedleToTracker"].headerVersion, 2);
+
+    st.logic.run().emergencyStop();
+    ASSERT_TRUE(readUntil([&] { return statusOf(got["STATUS/RunStatus"]).errorName == "estop"; }));
+    EXPECT_NE(statusOf(got["STATUS/RunStatus"]).code, 1);
+    st.logic.stopSlicerLink();
+    EXPECT_FALSE(st.logic.slicerLinkRunning());
+}
+
+// Resume restarts the pacing from now (issue 16, defect 1: after a 17 s pause a real-time run
+// finished within 0.11 s of Resume, the paused time played back at full speed). The check is
+// one-sided: simulated time since Resume never runs ahead of the wall clock (speed 1); a loaded
+// machine can only make it lag.
+TEST(PlannerLogic, ResumeDoesNotReplayThePausedTime) {
+    Station st("table1-set3");
+    st.logic.devices().setPlaybackSpeed(1.0);
+    RunLogic& run = st.logic.run();
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    QSignalSpy finished(&run, &RunLogic::finished);
+    ASSERT_TRUE(run.start().ok());
+    GuardedRobot* robot = st.logic.devices().hub().robot();
+    ASSERT_TRUE(waitFor([&] { return robot->motionsCompleted() >= 2 || finished.count() > 0; }));
+    ASSERT_EQ(finished.count(), 0);
+    run.pause();
+    vrcm::testing::spin(3000);  // longer than any one step
+    const Clock* clock = st.logic.devices().hub().devices()->clock();
+    ASSERT_NE(clock, nullptr);
+    const double simAtResume = clock->nowS();
+    QElapsedTimer wall;
+    wall.start();
+    run.resume();
+    vrcm::testing::spin(1500);
+    const double simAdvance = clock->nowS() - simAtResume;
+    const double wallAdvance = wall.elapsed() / 1000.0;
+    EXPECT_LE(simAdvance, wallAdvance + 0.25) << "the pause was played back";
+    run.stop();
+    ASSERT_TRUE(waitFor([&] { return finished.count() == 1; }));
 }
