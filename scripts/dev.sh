@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # vrcm developer entry point: the README's two quick-start commands call this.
 #   bash scripts/dev.sh planner [planner args]   set up, build, launch the planner (simulated robot)
-#   bash scripts/dev.sh test [ctest args]        set up, build, run the whole test suite
+#   bash scripts/dev.sh test                     set up, build, run the whole test suite: the
+#                                                suite, then the sanitizer suite, then bounded
+#                                                fuzzing (what CI runs; README, "Continuous
+#                                                integration", says how long each part takes)
+#   bash scripts/dev.sh suite [ctest args]       the normal build's suite only (quicker)
 #   bash scripts/dev.sh sanitize [ctest args]    the headless suite (all but the GUI tests) again,
 #                                                built with ASan, UBSan and float-cast-overflow in
 #                                                build-asan
@@ -9,7 +13,8 @@
 #                                                for SECONDS (default 60); a crash is kept as a
 #                                                regression in tests/fuzz/regressions/
 #   bash scripts/dev.sh setup | build            the single steps
-# CI (.ci/run) runs test; sanitize and fuzz are not CI steps yet (README, "Continuous integration").
+# CI (.ci/run) runs test. FUZZ_SECONDS sets test's fuzzing time per target (default 30; the
+# fuzz command's own default is 60).
 # Environment: BUILD_DIR (default build), BUILD_TYPE (default RelWithDebInfo),
 #              VRCM_SANITIZE=ON for an ASan+UBSan+float-cast-overflow build, JOBS (default nproc).
 set -euo pipefail
@@ -123,14 +128,49 @@ fuzz() {
   return $failed
 }
 
+# Runs one stage of `test`, timing it; the summary at the end lists every stage's minutes.
+stage_times=()
+timed() {
+  local name="$1"
+  shift
+  local t0=$SECONDS rc=0
+  echo "==== $name"
+  "$@" || rc=$?
+  local dt=$((SECONDS - t0))
+  stage_times+=("$(printf '%-34s %3d min %02d s  %s' "$name" $((dt / 60)) $((dt % 60)) "$([ $rc -eq 0 ] && echo ok || echo "FAILED ($rc)")")")
+  return $rc
+}
+summary() {
+  echo "==== stages"
+  local l
+  for l in "${stage_times[@]}"; do echo "  $l"; done
+}
+suite() {
+  xdg_runtime
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"
+}
+
 cmd="${1:-}"
 [ $# -gt 0 ] && shift
 case "$cmd" in
   setup) setup ;;
   build) setup; build ;;
   test)
-    setup; build; xdg_runtime
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "$@"
+    # Every stage runs even after a failed one (a CI log then shows them all); the exit code
+    # is the first failure's.
+    trap summary EXIT
+    rc=0
+    stage() { local r=0; timed "$@" || r=$?; [ $rc -ne 0 ] || rc=$r; }
+    stage "setup (packages)" setup
+    [ $rc -eq 0 ] || exit $rc
+    stage "build" build
+    [ $rc -eq 0 ] && stage "suite" suite "$@"
+    stage "sanitizer build + headless suite" sanitize
+    stage "fuzzing (${FUZZ_SECONDS:-30} s per target)" fuzz "${FUZZ_SECONDS:-30}"
+    exit $rc
+    ;;
+  suite)
+    setup; build; suite "$@"
     ;;
   sanitize)
     setup; sanitize "$@"
@@ -143,7 +183,7 @@ case "$cmd" in
     exec "$BUILD_DIR/app/vrcm-planner" "$@"
     ;;
   *)
-    sed -n '2,15p' "$0"
+    sed -n '2,18p' "$0"
     exit 2
     ;;
 esac
