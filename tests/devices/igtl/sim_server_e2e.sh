@@ -158,12 +158,14 @@ expect_refusal "unreachable robot" "cannot connect to 127.0.0.1:$robot_port" --s
   --tracker "igtl://127.0.0.1:$tracker_port/NeedleToTracker?mode=poll" \
   --robot "igtl://127.0.0.1:$robot_port"
 
-# --- realtime pace: the tracker streams (PLUS style), motions take their time (8x here) -----
+# --- realtime pace: the tracker streams (PLUS style), motions take their time (4x here) -----
 # Not sample-for-sample (the stream runs on its own), but the transport must carry the run
 # to its end: any status but a lost tracker or a device fault. The sensing timeout is raised
-# so that a loaded machine's scheduling delays are not mistaken for a lost tool.
-start_server table1-set1 --speed 8
-out=$(timeout 60 "$vrcm" run --scenario table1-set1 --json --param sensing.timeoutS=5 \
+# (device time: 20 s is 5 s of wall time at 4x) so that a loaded machine's scheduling delays,
+# or the sanitizer build's slower client, are not mistaken for a lost tool: at 8x and 5 s the
+# ASan build once lost the tracker in the reading after the insertion.
+start_server table1-set1 --speed 4
+out=$(timeout 90 "$vrcm" run --scenario table1-set1 --json --param sensing.timeoutS=20 \
       --tracker "igtl://127.0.0.1:$tracker_port" --robot "igtl://127.0.0.1:$robot_port" 2>"$work/err")
 rc=$?
 if [[ $rc -gt 1 ]] || grep -q '"status":"\(tracker-lost\|fault\)"' <<<"$out"; then
