@@ -227,61 +227,42 @@ MotionResult FaultyRobot::finish(MotionResult m, bool partial) {
     return m;
 }
 
+double FaultyRobot::incrementScale(bool& partial) {
+    partial = false;
+    switch (f_.spec().kind) {
+        case FaultSpec::Kind::LostSteps:
+            return 1.0 - f_.spec().fraction;
+        case FaultSpec::Kind::PartialMotion:
+            if (partialDone_) return 1.0;
+            partialDone_ = partial = true;
+            return 0.5;
+        default:
+            return 1.0;  // a stuck stage axis leaves the rotation and insertion alone
+    }
+}
+
 MotionResult FaultyRobot::moveStage(const Vector3d& dq) {
-    using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(target().moveStage(dq), false);
     if (disconnected()) return refusedDisconnected();
-    Vector3d e = dq;
     bool partial = false;
-    switch (f_.spec().kind) {
-        case K::StuckJoint: e(0) = 0.0; break;
-        case K::LostSteps: e *= 1.0 - f_.spec().fraction; break;
-        case K::PartialMotion:
-            if (!partialDone_) {
-                partialDone_ = partial = true;
-                e *= 0.5;
-            }
-            break;
-        default: break;
-    }
+    Vector3d e = incrementScale(partial) * dq;
+    if (f_.spec().kind == FaultSpec::Kind::StuckJoint) e(0) = 0.0;
     return finish(target().moveStage(e), partial);
 }
 
 MotionResult FaultyRobot::rotate(double a, double b) {
-    using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(target().rotate(a, b), false);
     if (disconnected()) return refusedDisconnected();
-    double s = 1.0;
     bool partial = false;
-    switch (f_.spec().kind) {
-        case K::LostSteps: s = 1.0 - f_.spec().fraction; break;
-        case K::PartialMotion:
-            if (!partialDone_) {
-                partialDone_ = partial = true;
-                s = 0.5;
-            }
-            break;
-        default: break;  // a stuck stage axis leaves the rotation stage alone
-    }
+    const double s = incrementScale(partial);
     return finish(target().rotate(s * a, s * b), partial);
 }
 
 MotionResult FaultyRobot::insert(double d) {
-    using K = FaultSpec::Kind;
     if (!beginIfDue()) return finish(target().insert(d), false);
     if (disconnected()) return refusedDisconnected();
-    double s = 1.0;
     bool partial = false;
-    switch (f_.spec().kind) {
-        case K::LostSteps: s = 1.0 - f_.spec().fraction; break;
-        case K::PartialMotion:
-            if (!partialDone_) {
-                partialDone_ = partial = true;
-                s = 0.5;
-            }
-            break;
-        default: break;
-    }
+    const double s = incrementScale(partial);
     return finish(target().insert(s * d), partial);
 }
 

@@ -100,6 +100,9 @@ class FaultyRobot : public RobotWrapper {
     // What the caller hears of the motion the inner robot carried out: `partial`, a part-way
     // stop; the reply's delay or loss (slow-reply, missing-reply).
     MotionResult finish(MotionResult m, bool partial);
+    // The part of a motion's increment carried out (lost-steps, partial-motion, once; 1 for
+    // the other kinds); `partial`: this motion ends part-way with a fault.
+    double incrementScale(bool& partial);
     // disconnect: the refusal of a motion that never left.
     MotionResult refusedDisconnected() const;
     bool disconnected() const;
