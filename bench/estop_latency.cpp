@@ -206,14 +206,8 @@ int main(int argc, char** argv) {
 
     QTemporaryDir dir;
     const vrcm::Scenario scenario = vrcm::loadScenario("table1-set3");
-    vrcm::CalibrationFile truth;
-    {
-        vrcm::SimulatedWorld world(scenario);
-        const vrcm::ToolCalibration tool = world.trueTool();
-        truth.tipInSensorMm = tool.tipInSensorMm;
-        truth.axisInSensor = tool.axisInSensor();
-        truth.stage = vrcm::StageCalibration{world.stageMatrix()};
-    }
+    const vrcm::CalibrationFile truth =
+        vrcm::CalibrationFile::of(vrcm::idealCalibrations(vrcm::SimulatedWorld(scenario)));
     const QString calPath = dir.filePath("calibration.json");
     QDir::setCurrent(dir.path());  // where the file dialogs open
     if (!dir.isValid() || !vrcm::saveCalibrationFile(calPath.toStdString(), truth).ok()) {

@@ -49,6 +49,14 @@ struct CalibrationFile {
     // The tool (base = tip - nominal length * axis, as from a calibration) and the stage that
     // a run needs; BadInput naming what the file lacks.
     Result<CalibrationSet> calibrationSet(double nominalNeedleLengthMm = kNominalNeedleLengthMm) const;
+    // The file that holds a set's tool (tip, axis) and stage; no provenance.
+    static CalibrationFile of(const CalibrationSet& c) {
+        CalibrationFile f;
+        f.tipInSensorMm = c.tool.tipInSensorMm;
+        f.axisInSensor = c.tool.axisInSensor();
+        f.stage = c.stage;
+        return f;
+    }
 };
 
 // `origin` (a file name) prefixes every message: "cal.json: stage.matrix: singular (axes

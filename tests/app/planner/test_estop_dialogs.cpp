@@ -91,14 +91,8 @@ TEST_P(EstopInDialog, StopsTheRobotAndNothingMovesAfter) {
     // The true tool and stage as a calibration file: the run uses it, and Save calibration
     // has something to save.
     const vrcm::Scenario scenario = vrcm::loadScenario("table1-set3");
-    vrcm::CalibrationFile truth;
-    {
-        vrcm::SimulatedWorld world(scenario);
-        const vrcm::ToolCalibration tool = world.trueTool();
-        truth.tipInSensorMm = tool.tipInSensorMm;
-        truth.axisInSensor = tool.axisInSensor();
-        truth.stage = vrcm::StageCalibration{world.stageMatrix()};
-    }
+    const vrcm::CalibrationFile truth =
+        vrcm::CalibrationFile::of(vrcm::idealCalibrations(vrcm::SimulatedWorld(scenario)));
     const QString calPath = dir.filePath("calibration.json");
     ASSERT_TRUE(vrcm::saveCalibrationFile(calPath.toStdString(), truth).ok());
     const QString badPath = dir.filePath("bad.json");

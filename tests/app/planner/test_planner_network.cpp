@@ -55,14 +55,8 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
 
     // The true tool and stage of the scenario, as a calibration file.
     const vrcm::Scenario scenario = vrcm::loadScenario("default");
-    vrcm::CalibrationFile truth;
-    {
-        vrcm::SimulatedWorld world(scenario);
-        const vrcm::ToolCalibration tool = world.trueTool();
-        truth.tipInSensorMm = tool.tipInSensorMm;
-        truth.axisInSensor = tool.axisInSensor();
-        truth.stage = vrcm::StageCalibration{world.stageMatrix()};
-    }
+    const vrcm::CalibrationFile truth =
+        vrcm::CalibrationFile::of(vrcm::idealCalibrations(vrcm::SimulatedWorld(scenario)));
     const QString calPath = dir.filePath("calibration.json");
     ASSERT_TRUE(vrcm::saveCalibrationFile(calPath.toStdString(), truth).ok());
 
