@@ -14,6 +14,7 @@
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/PlannerLogic.h"
 #include "control/search/StrategyRegistry.h"
+#include "devices/brp/BrpServer.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/slicer/SlicerLink.h"
 #include "widgets/panels/DevicesPanel.h"
@@ -99,9 +100,14 @@ int main(int argc, char** argv) {
         "Stream the plan, the needle and the run status to 3D Slicer (OpenIGTLinkIF, a Client "
         "connector) on [HOST:]PORT; /v1 for peers older than OpenIGTLink 3.",
         "[HOST:]PORT[/v1]");
+    QCommandLineOption brpOpt(
+        "serve-brp",
+        "Be a ProstateBRP robot on [HOST:]PORT (127.0.0.1 unless a host is given): navigation "
+        "software drives this station's robot (docs/brp.md, \"In the planner\").",
+        "[HOST:]PORT");
     parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt,
                        trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt, screenshotOpt,
-                       moduleOpt, quitOpt, slicerOpt});
+                       moduleOpt, quitOpt, slicerOpt, brpOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
         std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
@@ -160,6 +166,15 @@ int main(int argc, char** argv) {
         }
     }
 
+    if (parser.isSet(brpOpt)) {
+        try {
+            (void)vrcm::brpServerConfig(parser.value(brpOpt).toStdString());
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "vrcm-planner: %s\n", e.what());
+            return 2;
+        }
+    }
+
     vrcm::MainWindow window;
     window.devicesPanel()->setUrls(parser.value(trackerOpt), parser.value(robotOpt));
     if (parser.isSet(slicerOpt)) {
@@ -172,6 +187,16 @@ int main(int argc, char** argv) {
     }
     window.show();
     window.setScenario(scenario);
+    if (parser.isSet(brpOpt)) {  // after the scenario: its plan's depth places a target's entry
+        if (const vrcm::Status s =
+                window.logic().startBrpEndpoint(parser.value(brpOpt).toStdString());
+            !s) {
+            std::fprintf(stderr, "vrcm-planner: --serve-brp: %s\n", s.message().c_str());
+            return 2;
+        }
+        std::fprintf(stderr, "vrcm-planner: BRP endpoint ready on port %d\n",
+                     window.logic().brpPort());
+    }
     const bool quit = parser.isSet(quitOpt);
 
     if (parser.isSet(autorunOpt)) {

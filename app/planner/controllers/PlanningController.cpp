@@ -39,6 +39,13 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
         const Plan& p = ctx_.logic.planning().plan();
         panel_.resetPlan(p.entryMm, p.targetMm);
     });
+    // A plan set from outside the panel (a BRP navigation target): shown in the fields, and an
+    // undo step like any other.
+    connect(&ctx_.logic, &PlannerLogic::planChanged, this, [this] {
+        const Plan& p = ctx_.logic.planning().plan();
+        if (!panel_.hasPlan() || p.entryMm != panel_.entry() || p.targetMm != panel_.target())
+            panel_.requestPlan(p.entryMm, p.targetMm, "Navigation target");
+    });
 
     connect(&panel_, &PlanningPanel::pickRequested, this, [this](int mode) { view_.setPickMode(pickMode(mode)); });
     connect(&view_, &ViewWidget::pickModeChanged, this, [this](ViewWidget::PickMode m) {

@@ -5,6 +5,7 @@
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlannerBrp.h"
 #include "app/planner/logic/PlannerText.h"
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/ResultsLogic.h"
@@ -28,13 +29,74 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
     run_ = std::make_unique<RunLogic>(*jobs_, *devices_, *calibration_, *planning_, *results_, scenario_, sink);
     run_->setStepObserver([this](const StepEvent& e) {
         if (slicer_) slicer_->publishStep(e);
+        if (brp_) brp_->onStep(e);
     });
     connect(run_.get(), &RunLogic::started, this, [this] {
         if (slicer_) slicer_->publishStatus("starting", "run " + scenario_.name);
     });
     connect(run_.get(), &RunLogic::emergencyStopped, this, [this] {
         if (slicer_) slicer_->publishStatus("estop", "E-STOP pressed: robot halted", false);
+        if (brp_) brp_->onStationEmergencyStop();
     });
+    idleNeedleTimer_ = new QTimer(this);
+    idleNeedleTimer_->setInterval(200);
+    connect(idleNeedleTimer_, &QTimer::timeout, this, [this] { publishIdleNeedle(); });
+}
+
+Status PlannerLogic::startBrpEndpoint(const std::string& hostPort) {
+    stopBrpEndpoint();  // one endpoint at a time (a new one may want the same port)
+    try {
+        const BrpServerConfig cfg = brpServerConfig(hostPort);
+        const double depthMm =
+            haveScenario_ ? (scenario_.plan.targetMm - scenario_.plan.entryMm).norm() : 50.0;
+        auto brp = std::make_unique<PlannerBrp>(*this, cfg, depthMm);
+        brp->setRobotModel(planning_->robot());
+        brp->start();
+        brp_ = std::move(brp);
+        log(LogLevel::Info,
+            "BRP robot endpoint on port " + std::to_string(brp_->port()) +
+                ": navigation software (ProstateBRP protocol) drives this station's robot; a "
+                "target without an entry gets its entry " +
+                fixed(depthMm, 1) + " mm back along its z axis.");
+    } catch (const Failure& f) {
+        log(LogLevel::Error, std::string("BRP endpoint: ") + f.what());
+        return Status::failure(f.error());
+    }
+    updateIdleNeedleTimer();
+    publishIdleNeedle();
+    return {};
+}
+
+void PlannerLogic::stopBrpEndpoint() {
+    brp_.reset();
+    updateIdleNeedleTimer();
+}
+
+int PlannerLogic::brpPort() const { return brp_ ? brp_->port() : 0; }
+
+void PlannerLogic::updateIdleNeedleTimer() {
+    if (slicer_ || brp_)
+        idleNeedleTimer_->start();
+    else
+        idleNeedleTimer_->stop();
+}
+
+void PlannerLogic::publishIdleNeedle() {
+    if (run_->running()) return;  // the run's steps stream it
+    const DeviceHub& hub = devices_->hub();
+    if (!hub.truth() && hub.tracker()) {
+        const std::optional<TrackerSample> s = hub.tracker()->lastSample();
+        if (s && s->status != ToolStatus::Ok) {
+            if (slicer_)
+                slicer_->publishNeedle(Pose::Identity(), s->status, SlicerLink::wallClockS());
+            return;
+        }
+    }
+    const std::optional<NeedleDrawing> n = needle();
+    if (!n || (n->tipMm - n->baseMm).norm() < 1e-9) return;
+    const Pose pose = SlicerLink::needleFrame(n->tipMm, (n->tipMm - n->baseMm).normalized());
+    if (brp_) brp_->setIdleNeedle(pose);
+    if (slicer_) slicer_->publishNeedle(pose, ToolStatus::Ok, SlicerLink::wallClockS());
 }
 
 Status PlannerLogic::startSlicerLink(const std::string& hostPort) {
@@ -67,6 +129,8 @@ Status PlannerLogic::startSlicerLink(const std::string& hostPort) {
             ": in 3D Slicer, OpenIGTLinkIF, add a Client connector to this host and port.");
     publishPlanToSlicer();
     slicer_->publishStatus("idle", "vrcm-planner connected");
+    updateIdleNeedleTimer();
+    publishIdleNeedle();
     return {};
 }
 
@@ -75,6 +139,7 @@ void PlannerLogic::stopSlicerLink() {
     slicer_->stop();
     slicer_.reset();
     ++slicerGeneration_;
+    updateIdleNeedleTimer();
 }
 
 void PlannerLogic::onSlicerInbound(const SlicerInboundEvent& e) {
@@ -176,7 +241,9 @@ void PlannerLogic::publishPlanToSlicer() {
 }
 
 PlannerLogic::~PlannerLogic() {
-    // The worker first (it stops the robot and joins): it uses the devices until it ends.
+    // The BRP endpoint first (its threads wait for the logic, never the other way round), then
+    // the worker (it stops the robot and joins): it uses the devices until it ends.
+    brp_.reset();
     jobs_.reset();
     stopSlicerLink();
     run_.reset();
@@ -195,6 +262,7 @@ Status PlannerLogic::setScenario(const Scenario& s) {
     calibration_->reset();
     run_->clearProgress();
     devices_->setScenario(s);
+    if (brp_) brp_->setRobotModel(planning_->robot());
     log(LogLevel::Info, "Scenario '" + s.name + "' loaded.");
     publishPlanToSlicer();
     emit scenarioChanged();

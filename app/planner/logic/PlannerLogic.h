@@ -23,6 +23,8 @@
 #include "devices/files/Scenario.h"
 #include "devices/slicer/SlicerInbound.h"
 
+class QTimer;
+
 namespace vrcm {
 
 class RunController;
@@ -32,6 +34,7 @@ class CalibrationLogic;
 class RunLogic;
 class ResultsLogic;
 class SlicerLink;
+class PlannerBrp;
 
 // The needle as the view draws it: from the ground truth where the devices offer one (with
 // the sensor and the RCM point; the hub's snapshot, safe on the GUI thread during a job), or
@@ -102,6 +105,16 @@ public:
     // the plan it makes in the tracker frame and whether it is within reach.
     std::vector<std::string> slicerInboundLines() const;
 
+    // The ProstateBRP robot endpoint (issue 12; app/planner/logic/PlannerBrp.h, docs/brp.md "In
+    // the planner"): navigation software drives this station's robot with the BRP protocol.
+    // hostPort "[HOST:]PORT" (127.0.0.1 when no host; port 0 picks a free one). A target sent
+    // without ENT_ has its entry the present plan's depth back along its z axis. BadInput for a
+    // malformed hostPort, Network when it cannot listen.
+    Status startBrpEndpoint(const std::string& hostPort);
+    void stopBrpEndpoint();
+    int brpPort() const;  // 0 when not running
+    PlannerBrp* brpEndpoint() const { return brp_.get(); }
+
     std::optional<NeedleDrawing> needle() const;
     StageAxesDrawing stageAxes() const;
 
@@ -126,7 +139,14 @@ signals:
     std::unique_ptr<CalibrationLogic> calibration_;
     std::unique_ptr<RunLogic> run_;
     std::unique_ptr<SlicerLink> slicer_;
+    std::unique_ptr<PlannerBrp> brp_;
+    QTimer* idleNeedleTimer_ = nullptr;
     void publishPlanToSlicer();
+    // Between runs (5 Hz while the Slicer link or the BRP endpoint is on): the needle as the
+    // view draws it, to Slicer and as the BRP CURRENT_POSITION (a run's steps stream it during
+    // runs); a tool the tracker reports not OK goes to Slicer as that status (header v2).
+    void publishIdleNeedle();
+    void updateIdleNeedleTimer();
     void onSlicerInbound(const SlicerInboundEvent& e);
     SlicerInboundRecord slicerRecord_;
     std::uint64_t slicerGeneration_ = 0;  // events of an older link are ignored

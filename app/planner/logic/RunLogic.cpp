@@ -149,7 +149,8 @@ void RunLogic::answerInsertion(bool insert) {
 }
 
 std::vector<ProgressUpdate> RunLogic::takeUpdates() {
-    std::vector<ProgressUpdate> out;
+    std::vector<ProgressUpdate> out = std::move(undelivered_);
+    undelivered_.clear();
     std::vector<StepEvent> events = jobs_.takeEvents();
     if (!events.empty() && !progress_.hasStart()) {
         // The rotation stage's angles where the session started (after the world's reset),
@@ -166,6 +167,10 @@ std::vector<ProgressUpdate> RunLogic::takeUpdates() {
 }
 
 void RunLogic::onFinished(const RunResult& r) {
+    // The run's last steps reach the progress and the step observer before its end does (the
+    // display's next frame still gets their updates).
+    std::vector<ProgressUpdate> last = takeUpdates();
+    undelivered_ = std::move(last);
     RunRecord record;
     record.number = runIndex_;
     record.result = r;

@@ -65,9 +65,13 @@ public:
     // The present (or last) run's progress, and the updates of the events since the last call.
     const RunProgress& progress() const { return progress_; }
     // Forgets the last run's progress (a new scenario).
-    void clearProgress() { progress_ = RunProgress{}; }
+    void clearProgress() {
+        progress_ = RunProgress{};
+        undelivered_.clear();
+    }
     std::vector<ProgressUpdate> takeUpdates();
-    // Told every step event takeUpdates() hands on, in order (the Slicer link).
+    // Told every step event takeUpdates() hands on, in order (the Slicer link, the BRP
+    // endpoint); all of a run's before its finished().
     void setStepObserver(std::function<void(const StepEvent&)> observer) {
         stepObserver_ = std::move(observer);
     }
@@ -98,6 +102,7 @@ private:
     const Scenario& scenario_;
     LogSink log_;
     std::function<void(const StepEvent&)> stepObserver_;
+    std::vector<ProgressUpdate> undelivered_;  // taken when the run ended, for the display
     RunChoice choice_;
     RunProgress progress_;
     int runIndex_ = 0;

@@ -7,7 +7,10 @@
 #include <QFileInfo>
 #include <QImage>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QTemporaryDir>
+
+#include "tests/devices/brp/BrpNavigationPeer.h"
 
 namespace {
 
@@ -70,4 +73,45 @@ TEST(PlannerScripted, BadInputExitsTwoAndWritesNothing) {
     o = runPlanner({"--no-such-option"}, dir.filePath("config"));
     EXPECT_EQ(o.exitCode, 2);
     EXPECT_TRUE(o.stderrText.contains("no-such-option")) << o.stderrText.toStdString();
+
+    o = runPlanner({"--serve-brp", "70000", "--quit-when-done"}, dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--serve-brp")) << o.stderrText.toStdString();
+}
+
+// `vrcm-planner --serve-brp 127.0.0.1:0` (issue 12, "a planner option"): the running window
+// answers a BRP navigation client (tests/devices/brp/BrpNavigationPeer.h). Without calibrations
+// (none was asked for) START_UP is refused and says what the operator must do.
+TEST(PlannerScripted, ServeBrpAnswersANavigationClient) {
+    QTemporaryDir dir;
+    QProcess p;
+    p.setProgram(QString(VRCM_BINARY_DIR) + "/app/vrcm-planner");
+    p.setArguments({"--serve-brp", "127.0.0.1:0"});
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert("XDG_CONFIG_HOME", dir.filePath("config"));
+    p.setProcessEnvironment(env);
+    p.start();
+    ASSERT_TRUE(p.waitForStarted(10000));
+    int port = 0;
+    QString err;
+    const QRegularExpression ready("BRP endpoint ready on port (\\d+)");
+    for (int i = 0; i < 600 && port == 0 && p.state() == QProcess::Running; ++i) {
+        p.waitForReadyRead(100);
+        err += QString::fromLocal8Bit(p.readAllStandardError());
+        const QRegularExpressionMatch m = ready.match(err);
+        if (m.hasMatch()) port = m.captured(1).toInt();
+    }
+    ASSERT_GT(port, 0) << err.toStdString();
+    {
+        vrcm::brptest::Navigation nav(port);
+        nav.command("0001", "START_UP");
+        const vrcm::IgtlStatus s = nav.expectStatus(nav.next(30.0), "START_UP", 10);
+        EXPECT_NE(s.text.find("not calibrated"), std::string::npos) << s.text;
+        nav.command("0002", "PLANNING");
+    }
+    p.terminate();
+    if (!p.waitForFinished(20000)) {
+        p.kill();
+        p.waitForFinished();
+    }
 }

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
@@ -376,6 +377,32 @@ TEST(PlannerLogic, TheSlicerLinkStreamsThePlanTheRunAndEstop) {
     EXPECT_NE(statusOf(got["STATUS/RunStatus"]).code, 1);
     st.logic.stopSlicerLink();
     EXPECT_FALSE(st.logic.slicerLinkRunning());
+}
+
+// Between runs the Slicer link shows the needle where the view draws it (issue 12, "Outbound":
+// everything the planner shows; before, nothing came until a run started).
+TEST(PlannerLogic, TheSlicerLinkStreamsTheNeedleBetweenRuns) {
+    Station st;
+    ASSERT_TRUE(st.logic.startSlicerLink("127.0.0.1:0").ok());
+    TcpConnection c = TcpConnection::connect("127.0.0.1", st.logic.slicerLinkPort(), 2.0);
+    std::optional<IgtlMessage> needle;
+    ASSERT_TRUE(waitFor(
+        [&] {
+            st.logic.devices().refreshTruth();  // as the display's timer does
+            IgtlMessage m;
+            while (readIgtl(c, 0.01, 1.0, 1u << 20, m) == IgtlRead::Message)
+                if (m.type == "TRANSFORM" && m.deviceName == "NeedleToTracker") needle = m;
+            return needle.has_value();
+        },
+        20000))
+        << "no needle without a run";
+    EXPECT_EQ(st.logic.run().runsStarted(), 0);
+    const GroundTruth* truth = st.logic.devices().hub().truth();
+    ASSERT_TRUE(truth);
+    const Pose p = transformOf(*needle);
+    EXPECT_LT((p.translation() - truth->tipInTracker()).norm(), 1e-3);
+    EXPECT_LT(angleBetweenDeg(p.linear().col(2), truth->axisInTracker()), 0.01);
+    st.logic.stopSlicerLink();
 }
 
 // Resume restarts the pacing from now (issue 16, defect 1: after a 17 s pause a real-time run
