@@ -38,6 +38,16 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
         if (slicer_) slicer_->publishStatus("estop", "E-STOP pressed: robot halted", false);
         if (brp_) brp_->onStationEmergencyStop();
     });
+    // The errors the station shows reach Slicer too (an error status code, the reason).
+    connect(run_.get(), &RunLogic::refused, this, [this](const QString& why) {
+        if (slicer_) slicer_->publishStatus("refused", "run refused: " + why.toStdString(), false);
+    });
+    connect(run_.get(), &RunLogic::failed, this, [this](const QString& why) {
+        if (slicer_) slicer_->publishStatus("failed", "run failed: " + why.toStdString(), false);
+    });
+    connect(devices_.get(), &DevicesLogic::connectFailed, this, [this](const QString& why) {
+        if (slicer_) slicer_->publishStatus("device-error", why.toStdString(), false);
+    });
     idleNeedleTimer_ = new QTimer(this);
     idleNeedleTimer_->setInterval(200);
     connect(idleNeedleTimer_, &QTimer::timeout, this, [this] { publishIdleNeedle(); });

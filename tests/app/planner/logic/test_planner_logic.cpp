@@ -356,6 +356,16 @@ TEST(PlannerLogic, TheSlicerLinkStreamsThePlanTheRunAndEstop) {
     EXPECT_LT((pointsOf(got["POINT/Entry"]).at(0).positionMm - plan.entryMm).norm(), 1e-4);
     EXPECT_LT((pointsOf(got["POINT/Target"]).at(0).positionMm - plan.targetMm).norm(), 1e-4);
 
+    // A refusal the station shows reaches Slicer as an error status naming it.
+    EXPECT_FALSE(st.logic.run().start().ok());  // nothing calibrated
+    ASSERT_TRUE(readUntil([&] {
+        return got.count("STATUS/RunStatus") &&
+               statusOf(got["STATUS/RunStatus"]).errorName == "refused";
+    }));
+    EXPECT_NE(statusOf(got["STATUS/RunStatus"]).code, 1);
+    EXPECT_NE(statusOf(got["STATUS/RunStatus"]).text.find("calibrat"), std::string::npos)
+        << statusOf(got["STATUS/RunStatus"]).text;
+
     ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
     RunChoice choice = st.logic.run().choice();
     choice.confirmInsertion = false;
