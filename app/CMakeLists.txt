@@ -15,7 +15,8 @@ file(GLOB VRCM_PLANNER_LOGIC_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/planner/logic/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/logic/*.h)
 add_library(vrcm_planner_logic STATIC ${VRCM_PLANNER_LOGIC_SOURCES})
 set_target_properties(vrcm_planner_logic PROPERTIES AUTOMOC ON)
-target_include_directories(vrcm_planner_logic PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(vrcm_planner_logic PUBLIC ${PROJECT_SOURCE_DIR}
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR})  # app/Version.h (the session log names the version)
 target_link_libraries(vrcm_planner_logic
   PUBLIC vrcm_plan_geometry vrcm_devices vrcm_control Qt5::Core
   PRIVATE nlohmann_json::nlohmann_json vrcm_warnings)

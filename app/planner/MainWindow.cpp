@@ -10,6 +10,7 @@
 #include <QScreen>
 #include <QSettings>
 #include <QSplitter>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QTimer>
 #include <QToolBar>
@@ -307,6 +308,15 @@ void MainWindow::Impl::buildFileMenu() {
     file->addSeparator();
     item("Export results as CS&V...", "exportCsvAction", [this] { resultsCtl->exportHistory(false); });
     item("Export results as &JSON...", "exportJsonAction", [this] { resultsCtl->exportHistory(true); });
+    item("Sessions &folder...", "sessionsFolderAction", [this] {
+        // Where each run's session log goes (docs/session-log.md); the next run uses it.
+        const QString now = QString::fromStdString(logic.run().sessionsFolder());
+        const QString folder = dialogs.folderPath("Sessions folder: each run's session log", now);
+        if (folder.isEmpty() || folder == now) return;
+        logic.run().setSessionsFolder(folder.toStdString());
+        QSettings().setValue("sessionsFolder", folder);
+        logic.log(LogLevel::Info, "Session logs now go to " + folder.toStdString() + ".");
+    });
     file->addSeparator();
     item("Save &window screenshot...", "saveScreenshotAction", [this] {
         const QString path = dialogs.savePath("Save screenshot", "vrcm.png", "PNG (*.png)");
@@ -412,6 +422,14 @@ void MainWindow::Impl::buildHelpMenu() {
 void MainWindow::Impl::restoreSettings() {
     QSettings settings;
     dialogs.setLastFolder(settings.value("lastFolder").toString());
+    // Every run leaves its session log (docs/session-log.md), by default in the user's data.
+    logic.run().setSessionsFolder(
+        settings
+            .value("sessionsFolder",
+                   QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) +
+                       "/sessions")
+            .toString()
+            .toStdString());
     if (!w->restoreGeometry(settings.value("geometry").toByteArray())) {
         QSize size(1440, 920);
         if (QScreen* screen = QApplication::primaryScreen()) {

@@ -17,14 +17,21 @@ EStopDialog* Dialogs::wire(EStopDialog* d) {
     return d;
 }
 
-QString Dialogs::runFileDialog(const QString& title, const QString& start, const QString& filter, bool save) {
+QString Dialogs::runFileDialog(const QString& title, const QString& start, const QString& filter,
+                               FileChoice choice) {
+    const bool save = choice == FileChoice::Save;
     auto* files = new QFileDialog(nullptr, title, start, filter);
     files->setObjectName("fileDialog");
     files->setAcceptMode(save ? QFileDialog::AcceptSave : QFileDialog::AcceptOpen);
-    files->setFileMode(save ? QFileDialog::AnyFile : QFileDialog::ExistingFile);
+    files->setFileMode(save                           ? QFileDialog::AnyFile
+                       : choice == FileChoice::Folder ? QFileDialog::Directory
+                                                      : QFileDialog::ExistingFile);
+    if (choice == FileChoice::Folder) files->setOption(QFileDialog::ShowDirsOnly, true);
     files->setOption(QFileDialog::DontConfirmOverwrite, true);  // asked below, in a frame with an E-STOP
     QPointer<EStopDialog> frame = wire(EStopDialog::files(files, parent_));
-    frame->setObjectName(save ? "saveFileDialog" : "openFileDialog");
+    frame->setObjectName(save                           ? "saveFileDialog"
+                         : choice == FileChoice::Folder ? "openFolderDialog"
+                                                        : "openFileDialog");
     frame->setWindowModality(Qt::WindowModal);
     QString path;
     for (;;) {
@@ -47,16 +54,22 @@ QString Dialogs::runFileDialog(const QString& title, const QString& start, const
         files->show();  // choose again
     }
     delete frame.data();
-    if (!path.isEmpty()) lastFolder_ = QFileInfo(path).absolutePath();
+    if (!path.isEmpty() && choice != FileChoice::Folder)
+        lastFolder_ = QFileInfo(path).absolutePath();
     return path;
 }
 
 QString Dialogs::openPath(const QString& title, const QString& filter) {
-    return runFileDialog(title, lastFolder_, filter, false);
+    return runFileDialog(title, lastFolder_, filter, FileChoice::Open);
 }
 
 QString Dialogs::savePath(const QString& title, const QString& name, const QString& filter) {
-    return runFileDialog(title, lastFolder_.isEmpty() ? name : lastFolder_ + "/" + name, filter, true);
+    return runFileDialog(title, lastFolder_.isEmpty() ? name : lastFolder_ + "/" + name, filter,
+                         FileChoice::Save);
+}
+
+QString Dialogs::folderPath(const QString& title, const QString& start) {
+    return runFileDialog(title, start, QString(), FileChoice::Folder);
 }
 
 EStopDialog* Dialogs::inform(const QString& name, const QString& title, const QString& text) {

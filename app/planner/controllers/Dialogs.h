@@ -27,6 +27,8 @@ public:
     // "" when cancelled.
     QString openPath(const QString& title, const QString& filter);
     QString savePath(const QString& title, const QString& name, const QString& filter);
+    // An existing folder (or one made in the dialog), starting in `start`; "" when cancelled.
+    QString folderPath(const QString& title, const QString& start);
     QString lastFolder() const { return lastFolder_; }
     void setLastFolder(const QString& folder) { lastFolder_ = folder; }
 
@@ -39,7 +41,9 @@ public:
 
 private:
     EStopDialog* wire(EStopDialog* d);
-    QString runFileDialog(const QString& title, const QString& start, const QString& filter, bool save);
+    enum class FileChoice { Open, Save, Folder };
+    QString runFileDialog(const QString& title, const QString& start, const QString& filter,
+                          FileChoice choice);
     QWidget* parent_;
     std::function<void()> emergencyStop_;
     QString lastFolder_;

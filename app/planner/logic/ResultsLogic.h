@@ -22,6 +22,7 @@ struct RunRecord {
     std::string when;          // local time the run ended, "14:03:27"
     std::string calibration;   // "calibrated" or "ideal"
     Plan plan;
+    std::string sessionLog;  // the run's session log (docs/session-log.md), "" when none
 };
 
 // The present local time as "HH:MM:SS".

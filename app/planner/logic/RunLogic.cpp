@@ -1,13 +1,17 @@
 #include "app/planner/logic/RunLogic.h"
 
+#include <QDateTime>
+#include <QDir>
 #include <QMetaObject>
 
+#include "app/Version.h"
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "control/core/Text.h"
 #include "control/workflow/WorkflowPhases.h"
+#include "devices/session/SessionLog.h"
 #include "devices/session/Station.h"
 
 namespace vrcm {
@@ -25,6 +29,11 @@ RunLogic::RunLogic(RunController& jobs, DevicesLogic& devices, CalibrationLogic&
     qRegisterMetaType<vrcm::RunRecord>();
     connect(&jobs_, &RunController::runFinished, this, [this](const RunResult& r) { onFinished(r); });
     connect(&jobs_, &RunController::runFailed, this, [this](const QString& why) {
+        // Refused on the worker before it began (unusable parameters, unreachable devices):
+        // nothing to keep, as `vrcm run --record` keeps nothing for bad input.
+        if (recorder_) recorder_->abandon();
+        recorder_.reset();
+        sessionLogPath_.clear();
         if (log_) log_(LogLevel::Error, "Run refused: " + why.toStdString());
         emit failed(why);
     });
@@ -66,6 +75,7 @@ Status RunLogic::start() {
     const Result<RunParameters> params = runParametersFor(choice_);
     if (!params) return refuse(params.message());
     if (const Status s = devices_.prepareRun(); !s) return refuse(s.message());
+    if (const Status s = openSessionLog(plan); !s) return refuse(s.message());
 
     DeviceHub& hub = devices_.hub();
     if (choice_.confirmInsertion) {
@@ -93,9 +103,15 @@ Status RunLogic::start() {
     setup.station.tracker = hub.tracker();
     setup.station.robot = hub.robot();
     setup.station.faults = scenario_.faults;  // the scenario's injected faults, if any
+    if (recorder_) setup.station.observers.push_back(recorder_.get());
     runCalibration_ = calibration_.nameForRun();
     progress_.begin(plan, *params);
-    if (!jobs_.startRun(setup)) return refuse("the controller is busy");
+    if (!jobs_.startRun(setup)) {
+        if (recorder_) recorder_->abandon();
+        recorder_.reset();
+        sessionLogPath_.clear();
+        return refuse("the controller is busy");
+    }
     ++runIndex_;
     if (log_)
         log_(LogLevel::Info, "Run " + std::to_string(runIndex_) + ": " + workflowLabel(params->workflow) + " / " +
@@ -107,18 +123,60 @@ Status RunLogic::start() {
                                         toString(f.kind) + " after motion " +
                                         std::to_string(f.atMotion) + ".");
     }
+    if (recorder_ && log_)
+        log_(LogLevel::Info, "Recording the session log " + sessionLogPath_ + ".");
     emit started();
     return {};
+}
+
+Status RunLogic::openSessionLog(const Plan& plan) {
+    recorder_.reset();
+    sessionLogPath_.clear();
+    if (sessionsFolder_.empty()) return {};
+    const QString folder = QString::fromStdString(sessionsFolder_);
+    if (!QDir().mkpath(folder))
+        return Status::failure(
+            ErrorKind::Io, "the session log cannot be written: cannot create the sessions folder " +
+                               sessionsFolder_ + " (File > Sessions folder... chooses another)");
+    const std::string name =
+        "vrcm-planner-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss").toStdString() +
+        "-run" + std::to_string(runIndex_ + 1) + ".jsonl";
+    SessionLogContext context;
+    context.program = "vrcm-planner";
+    context.version = VRCM_VERSION;
+    context.scenario = scenario_;
+    context.scenario->plan.entryMm = plan.entryMm;
+    context.scenario->plan.targetMm = plan.targetMm;
+    Result<std::unique_ptr<SessionRecorder>> rec = SessionRecorder::open(
+        QDir(folder).filePath(QString::fromStdString(name)).toStdString(), context);
+    if (!rec)
+        return Status::failure(ErrorKind::Io,
+                               "the session log cannot be written: " + rec.message() +
+                                   " (File > Sessions folder... chooses another)");
+    recorder_ = std::move(rec).value();
+    sessionLogPath_ = recorder_->path();
+    return {};
+}
+
+void RunLogic::noteOperator(OperatorAction action, const std::string& detail) {
+    if (!recorder_ || !running()) return;
+    const Clock* clock = devices_.hub().clock();
+    recorder_->onOperator(action, detail, clock ? clock->nowS() : 0.0);
 }
 
 bool RunLogic::running() const { return jobs_.job() == RunController::Job::Run; }
 bool RunLogic::paused() const { return jobs_.paused(); }
 
 void RunLogic::pause() {
-    if (running()) jobs_.pause();
+    if (!running() || paused()) return;
+    noteOperator(OperatorAction::Pause);
+    jobs_.pause();
 }
 
-void RunLogic::resume() { jobs_.resume(); }
+void RunLogic::resume() {
+    if (paused()) noteOperator(OperatorAction::Resume);
+    jobs_.resume();
+}
 void RunLogic::stop() { jobs_.stop(); }
 
 void RunLogic::emergencyStop() {
@@ -144,6 +202,7 @@ bool RunLogic::waitingForInsertion() const {
 }
 
 void RunLogic::answerInsertion(bool insert) {
+    noteOperator(insert ? OperatorAction::InsertionConfirmed : OperatorAction::InsertionDeclined);
     if (GuardedRobot* r = devices_.hub().robot()) r->answerInsertion(insert);
     if (log_) log_(LogLevel::Info, insert ? "Insertion confirmed." : "Insertion declined.");
 }
@@ -177,6 +236,20 @@ void RunLogic::onFinished(const RunResult& r) {
     record.when = localTimeOfDay();
     record.calibration = runCalibration_;
     record.plan = progress_.plan();
+    if (recorder_) {
+        // The worker has ended: the log is complete. A write error met on the way is said here
+        // (the run itself went on: recording never stops a robot).
+        const Status s = recorder_->commit();
+        if (s) record.sessionLog = recorder_->path();
+        if (log_)
+            log_(s ? LogLevel::Info : LogLevel::Error,
+                 s ? "Session log written: " + recorder_->path() + " (" +
+                         std::to_string(recorder_->events()) + " events, " +
+                         std::to_string(recorder_->bytes() / 1024) + " KiB)."
+                   : "Session log incomplete: " + s.message() + "; what was written is in " +
+                         recorder_->recordingPath() + ".");
+        recorder_.reset();
+    }
     results_.add(record);
     const bool ok = r.status == RunStatus::Ok;
     std::string summary = "Run " + std::to_string(runIndex_) + " " + toString(r.status) + ": " +

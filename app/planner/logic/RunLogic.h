@@ -6,6 +6,7 @@
 // results (ResultsLogic.h). QtCore only: the signals come on the GUI thread.
 #include <QObject>
 #include <QString>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ class RunController;
 class DevicesLogic;
 class CalibrationLogic;
 class PlanningLogic;
+class SessionRecorder;
+enum class OperatorAction;  // devices/session/SessionObserver.h
 
 class RunLogic : public QObject {
     Q_OBJECT
@@ -30,6 +33,15 @@ public:
     RunLogic(RunController& jobs, DevicesLogic& devices, CalibrationLogic& calibration, PlanningLogic& planning,
              ResultsLogic& results, const Scenario& scenario, LogSink log, QObject* parent = nullptr);
     ~RunLogic() override;
+
+    // Where every run's session log goes (docs/session-log.md; one file a run, named for the
+    // time and run number: vrcm-planner-YYYYMMDD-HHMMSS-runN.jsonl), "" for none (the headless
+    // logic's default; the main window sets the user's folder). A log that cannot be created
+    // refuses the run: no run goes unrecorded once a folder is set.
+    void setSessionsFolder(const std::string& folder) { sessionsFolder_ = folder; }
+    const std::string& sessionsFolder() const { return sessionsFolder_; }
+    // The present (or last) run's session log, "" when none.
+    const std::string& sessionLogPath() const { return sessionLogPath_; }
 
     // The choice the next run uses (the Workflow panel's, or the scripted mode's).
     void setChoice(const RunChoice& choice);
@@ -91,6 +103,8 @@ signals:
 
 private:
     Status refuse(const std::string& why);
+    Status openSessionLog(const Plan& plan);
+    void noteOperator(OperatorAction action, const std::string& detail = {});
     void askInsertion();
     void onFinished(const RunResult& r);
 
@@ -108,6 +122,9 @@ private:
     int runIndex_ = 0;
     std::string runCalibration_;
     long long estopMotions_ = -1;
+    std::string sessionsFolder_;
+    std::string sessionLogPath_;
+    std::unique_ptr<SessionRecorder> recorder_;  // the run's, between start() and its end
     EstopCounts estopCounts_;
 };
 

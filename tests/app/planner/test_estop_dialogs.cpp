@@ -64,11 +64,13 @@ const DialogCase kCases[] = {
     {"SaveScreenshot", "saveScreenshotAction", "saveFileDialog"},
     {"SaveViewImage", "saveViewImageAction", "saveFileDialog"},
     {"SavePlotsImage", "savePlotsImageAction", "saveFileDialog"},
+    {"SessionsFolder", "sessionsFolderAction", "openFolderDialog"},
     {"KeyboardShortcuts", "shortcutsAction", "keyboardShortcuts"},
     {"About", "aboutAction", "about"},
-    {"ReplaceFileQuestion", "savePlanAction", "replaceFileQuestion"},  // saving over an existing file
-    {"CalibrationWarning", "loadCalibrationAction", "warning"},        // a calibration file refused
-    {"InsertionConfirmation", "", "insertionConfirmation"},            // asked by the run
+    {"ReplaceFileQuestion", "savePlanAction",
+     "replaceFileQuestion"},                                     // saving over an existing file
+    {"CalibrationWarning", "loadCalibrationAction", "warning"},  // a calibration file refused
+    {"InsertionConfirmation", "", "insertionConfirmation"},      // asked by the run
 };
 
 QWidget* visibleTopLevel(const char* name) {

@@ -2,12 +2,14 @@
 // that the entry and target spheres are drawn where the camera projects them.
 #include <gtest/gtest.h>
 
+#include <QVTKOpenGLNativeWidget.h>
 #include <QApplication>
 #include <QImage>
 #include <QSettings>
+#include <QStandardPaths>
 #include <QSurfaceFormat>
+#include <QTemporaryDir>
 #include <QTest>
-#include <QVTKOpenGLNativeWidget.h>
 
 #include "app/planner/MainWindow.h"
 #include "devices/files/Scenario.h"
@@ -97,10 +99,13 @@ TEST(MainWindow, SpheresHiddenWithoutPlan) {
 int main(int argc, char** argv) {
     QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
     QApplication app(argc, argv);
+    QStandardPaths::setTestModeEnabled(true);        // no data of the tests in the user's folders
     QApplication::setOrganizationName("vrcm-test");  // keep test settings apart from the user's
     QApplication::setApplicationName("vrcm-planner-test");
     QApplication::setStyle("Fusion");
     QSettings().clear();  // every run starts from the default layout and choices
+    QTemporaryDir sessions;  // the runs' session logs, gone with the test
+    QSettings().setValue("sessionsFolder", sessions.path());
     ::testing::InitGoogleTest(&argc, argv);
     return RUN_ALL_TESTS();
 }

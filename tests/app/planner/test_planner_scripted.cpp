@@ -25,6 +25,7 @@ Outcome runPlanner(const QStringList& args, const QString& configDir) {
     p.setArguments(args);
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
     env.insert("XDG_CONFIG_HOME", configDir);  // a fresh layout, apart from the user's
+    env.insert("XDG_DATA_HOME", configDir + "/data");  // the session logs too
     p.setProcessEnvironment(env);
     p.start();
     Outcome o;
@@ -89,6 +90,7 @@ TEST(PlannerScripted, ServeBrpAnswersANavigationClient) {
     p.setArguments({"--serve-brp", "127.0.0.1:0"});
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
     env.insert("XDG_CONFIG_HOME", dir.filePath("config"));
+    env.insert("XDG_DATA_HOME", dir.filePath("data"));
     p.setProcessEnvironment(env);
     p.start();
     ASSERT_TRUE(p.waitForStarted(10000));

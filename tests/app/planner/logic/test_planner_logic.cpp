@@ -4,6 +4,8 @@
 // record; the insertion question; E-STOP; devices by URL refused with reasons.
 #include <gtest/gtest.h>
 
+#include <QFile>
+#include <QFileInfo>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -22,6 +24,7 @@
 #include "app/planner/logic/RunLogic.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/igtl/IgtlWire.h"
+#include "devices/session/SessionLog.h"
 #include "tests/app/planner/logic/LogicTestSupport.h"
 
 using namespace vrcm;
@@ -208,6 +211,63 @@ TEST(PlannerLogic, CalibrationFilesAndTheIdealChoice) {
     ASSERT_TRUE(st.logic.devices().disconnectDevices().ok());
     EXPECT_FALSE(cal.setIdealSelected(true).ok());
     EXPECT_FALSE(st.logic.calibration().run(CalibrationKind::Pivot).ok());
+}
+
+// Every run leaves a record (issue 15, "in the planner automatically into a sessions folder
+// the user can change"): the session log of docs/session-log.md, complete when the run ends,
+// with the operator's answers in it; a folder where no log can be written refuses the run
+// before anything moves.
+TEST(PlannerLogic, EveryRunLeavesItsSessionLog) {
+    Station st;
+    RunLogic& run = st.logic.run();
+    QTemporaryDir dir;
+    ASSERT_TRUE(dir.isValid());
+    const std::string folder = dir.filePath("sessions/today").toStdString();
+    run.setSessionsFolder(folder);
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    QSignalSpy asked(&run, &RunLogic::insertionRequested);
+    QSignalSpy finished(&run, &RunLogic::finished);
+    ASSERT_TRUE(run.start().ok());
+    const std::string path = run.sessionLogPath();
+    ASSERT_EQ(path.rfind(folder + "/vrcm-planner-", 0), 0u) << path;
+    EXPECT_TRUE(QFileInfo::exists(QString::fromStdString(path + ".recording")))
+        << "written while the run goes on";
+    ASSERT_TRUE(waitFor([&] { return asked.count() == 1 || finished.count() > 0; }));
+    run.answerInsertion(true);
+    ASSERT_TRUE(waitFor([&] { return finished.count() == 1; }));
+    const RunRecord r = finished.first().at(0).value<RunRecord>();
+    ASSERT_EQ(r.result.status, RunStatus::Ok) << r.result.message;
+    EXPECT_EQ(r.sessionLog, path);
+    EXPECT_FALSE(QFileInfo::exists(QString::fromStdString(path + ".recording")));
+    const Result<SessionLog> log = readSessionLog(path);
+    ASSERT_TRUE(log.ok()) << log.message();
+    EXPECT_EQ(log->program, "vrcm-planner");
+    EXPECT_FALSE(log->truncated);
+    ASSERT_TRUE(log->result.has_value());
+    EXPECT_EQ(log->result->status, RunStatus::Ok);
+    EXPECT_EQ(log->result->steps.rotation, r.result.steps.rotation);
+    ASSERT_TRUE(log->plan.has_value());
+    EXPECT_LT((log->plan->targetMm - r.plan.targetMm).norm(), 1e-9);
+    EXPECT_FALSE(log->motions.empty());
+    bool confirmed = false;
+    for (const LoggedOperator& o : log->operators)
+        confirmed = confirmed || o.action == OperatorAction::InsertionConfirmed;
+    EXPECT_TRUE(confirmed) << "the operator's answer is in the log";
+    EXPECT_TRUE(st.log.contains("Session log written: " + path));
+
+    // A folder that cannot be made (a file stands where it should be): refused, nothing moves.
+    QFile blocker(dir.filePath("blocker"));
+    ASSERT_TRUE(blocker.open(QIODevice::WriteOnly));
+    blocker.close();
+    run.setSessionsFolder(dir.filePath("blocker/sessions").toStdString());
+    GuardedRobot* robot = st.logic.devices().hub().robot();
+    const long long motions = robot->motionsStarted();
+    const Status refused = run.start();
+    EXPECT_FALSE(refused.ok());
+    EXPECT_NE(refused.message().find("session log"), std::string::npos) << refused.message();
+    EXPECT_FALSE(run.running());
+    EXPECT_EQ(run.runsStarted(), 1);
+    EXPECT_EQ(robot->motionsStarted(), motions);
 }
 
 TEST(PlannerLogic, InsertionWaitsForTheOperator) {
