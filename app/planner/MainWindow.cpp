@@ -4,8 +4,10 @@
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QMenuBar>
+#include <QPointer>
 #include <QSaveFile>
 #include <QScreen>
 #include <QSettings>
@@ -21,6 +23,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "app/planner/Diagnostics.h"
 #include "app/planner/controllers/CalibrationController.h"
 #include "app/planner/controllers/DevicesController.h"
 #include "app/planner/controllers/DisplayController.h"
@@ -35,6 +38,7 @@
 #include "app/planner/logic/RunLogic.h"
 #include "app/planner/logic/ScriptedMode.h"
 #include "widgets/common/EStopButton.h"
+#include "widgets/common/EStopDialog.h"
 #include "widgets/common/EStopKeyFilter.h"
 #include "widgets/common/LogWidget.h"
 #include "widgets/common/StatusIndicator.h"
@@ -110,6 +114,7 @@ struct MainWindow::Impl {
     ResultsController* resultsCtl = nullptr;
     SlicerController* slicerCtl = nullptr;
     DisplayController* display = nullptr;
+    DiagnosticsMonitor* diagnostics = nullptr;
 
     explicit Impl(MainWindow* window) : w(window), dialogs(window, [window] { window->emergencyStop(); }) {}
 
@@ -149,11 +154,18 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
     d->buildRunMenuAndToolbar();
     d->buildHelpMenu();
     d->restoreSettings();
+    d->diagnostics = new DiagnosticsMonitor(
+        {[this] { return d->logic.jobs().busy(); }, [this] { return d->view->renderCount(); },
+         [this] { return d->view->renderMsTotal(); }, [this] { return d->view->renderMsMax(); }},
+        this);
     d->displayTimer.setInterval(kDisplayMs);
     connect(&d->displayTimer, &QTimer::timeout, this, [this] {
+        QElapsedTimer t;
+        t.start();
         d->display->tick();
         d->devicesCtl->refreshStatus();
         d->calibrationCtl->refreshProgress();
+        d->diagnostics->noteTick(t.nsecsElapsed() / 1e6);
     });
     d->displayTimer.start();
 }
@@ -415,6 +427,25 @@ void MainWindow::Impl::buildHelpMenu() {
                            "Virtual Remote Center of Motion needle placement (Boctor et al., 2004): "
                            "plan, calibrate, and watch an unencoded robot align a needle under tracker guidance.");
         })->setObjectName("aboutAction");
+    help->addAction("&Diagnostics", w,
+                    [this] {
+                        // Live: the text follows the monitor's samples while the dialog is open.
+                        QPointer<EStopDialog> dlg =
+                            dialogs.inform("diagnostics", "Diagnostics", w->diagnosticsReport());
+                        QObject::connect(
+                            diagnostics, &DiagnosticsMonitor::updated, dlg, [this, dlg] {
+                                if (!dlg) return;
+                                if (auto* text = dlg->findChild<QLabel*>("messageText"))
+                                    text->setText(w->diagnosticsReport());
+                            });
+                    })
+        ->setObjectName("diagnosticsAction");
+}
+
+QString MainWindow::diagnosticsReport() const {
+    return "What this station has cost since it started (CPU of this process; the 3D view's "
+           "renders; the display's ticks):\n\n" +
+           QString::fromStdString(d->diagnostics->report());
 }
 
 // ---- settings -----------------------------------------------------------------------------

@@ -40,6 +40,9 @@ public:
     ViewWidget* view() const;
     // Grabs the whole window (VTK view included) to a PNG; false with a status message on error.
     bool saveScreenshot(const QString& path);
+    // What the station has cost so far (app/planner/Diagnostics.h), as Help > Diagnostics shows
+    // it and --profile prints it.
+    QString diagnosticsReport() const;
 
     // Connects the devices named in the Devices panel: the simulator at once ("" or the
     // error, also logged); network devices off the GUI thread (devicesConnected() reports).

@@ -105,9 +105,13 @@ int main(int argc, char** argv) {
         "Be a ProstateBRP robot on [HOST:]PORT (127.0.0.1 unless a host is given): navigation "
         "software drives this station's robot (docs/brp.md, \"In the planner\").",
         "[HOST:]PORT");
+    QCommandLineOption profileOpt(
+        "profile",
+        "At exit, print what the station cost on stderr: CPU use, 3D renders and "
+        "display ticks, idle and during runs (as Help > Diagnostics shows them).");
     parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt,
                        trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt, screenshotOpt,
-                       moduleOpt, quitOpt, slicerOpt, brpOpt});
+                       moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
         std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
@@ -231,5 +235,8 @@ int main(int argc, char** argv) {
             }
         });
     }
-    return app.exec();
+    const int rc = app.exec();
+    if (parser.isSet(profileOpt))
+        std::fprintf(stderr, "vrcm-planner --profile\n%s", qPrintable(window.diagnosticsReport()));
+    return rc;
 }

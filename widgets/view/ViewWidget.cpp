@@ -1,10 +1,5 @@
 #include "widgets/view/ViewWidget.h"
 
-#include <QEvent>
-#include <QImage>
-#include <QMouseEvent>
-#include <QTimer>
-#include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkCamera.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -15,6 +10,12 @@
 #include <vtkRenderer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
+#include <QElapsedTimer>
+#include <QEvent>
+#include <QImage>
+#include <QMouseEvent>
+#include <QTimer>
+#include <QVBoxLayout>
 
 #include <algorithm>
 
@@ -31,6 +32,7 @@ struct ViewWidget::Impl {
     QTimer frameTimer;
     bool renderPending = false;
     long long renders = 0;
+    double renderMsTotal = 0.0, renderMsMax = 0.0;
 
     PickMode pickMode = PickMode::None;
     bool editing = true;
@@ -79,7 +81,12 @@ Scene& ViewWidget::scene() { return d->scene; }
 void ViewWidget::renderNow() {
     d->renderPending = false;
     ++d->renders;
+    QElapsedTimer t;
+    t.start();
     d->window->Render();
+    const double ms = t.nsecsElapsed() / 1e6;
+    d->renderMsTotal += ms;
+    d->renderMsMax = std::max(d->renderMsMax, ms);
     d->vtkWidget->update();
 }
 
@@ -89,6 +96,8 @@ void ViewWidget::requestRender() {
 }
 
 long long ViewWidget::renderCount() const { return d->renders; }
+double ViewWidget::renderMsTotal() const { return d->renderMsTotal; }
+double ViewWidget::renderMsMax() const { return d->renderMsMax; }
 
 double ViewWidget::pixelRatio() const { return d->vtkWidget->devicePixelRatioF(); }
 

@@ -31,6 +31,9 @@ public:
     void requestRender();
     // Number of renders done so far (for tests of the coalescing).
     long long renderCount() const;
+    // Time spent in the 3D view's renders (VTK's Render(), on the GUI thread), since start.
+    double renderMsTotal() const;
+    double renderMsMax() const;
     // The rendered scene as an image, via VTK's window-to-image path (works under Xvfb).
     QImage captureScene();
     // Device pixel ratio of the render window, so scene display coordinates map to widget

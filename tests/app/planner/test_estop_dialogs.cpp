@@ -67,6 +67,7 @@ const DialogCase kCases[] = {
     {"SessionsFolder", "sessionsFolderAction", "openFolderDialog"},
     {"KeyboardShortcuts", "shortcutsAction", "keyboardShortcuts"},
     {"About", "aboutAction", "about"},
+    {"Diagnostics", "diagnosticsAction", "diagnostics"},
     {"ReplaceFileQuestion", "savePlanAction",
      "replaceFileQuestion"},                                     // saving over an existing file
     {"CalibrationWarning", "loadCalibrationAction", "warning"},  // a calibration file refused

@@ -80,6 +80,21 @@ TEST(PlannerScripted, BadInputExitsTwoAndWritesNothing) {
     EXPECT_TRUE(o.stderrText.contains("--serve-brp")) << o.stderrText.toStdString();
 }
 
+// `--profile` (issue 16, defect 9): what the station cost, idle and during the run, on stderr at
+// exit. Figures only: nothing here asserts a value.
+TEST(PlannerScripted, ProfilePrintsWhatTheStationCost) {
+    QTemporaryDir dir;
+    const Outcome o = runPlanner({"--scenario", "default", "--calibration", "ideal", "--speed", "5",
+                                  "--autorun", "--quit-when-done", "--profile"},
+                                 dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 0) << o.stderrText.toStdString();
+    EXPECT_TRUE(o.stderrText.contains("vrcm-planner --profile")) << o.stderrText.toStdString();
+    EXPECT_TRUE(o.stderrText.contains(QRegularExpression(
+        "busy \\(run or calibration\\): \\d+ s, CPU [0-9.]+ % of a core, 3D renders [0-9.]+ /s")))
+        << o.stderrText.toStdString();
+    EXPECT_TRUE(o.stderrText.contains("longest 3D render")) << o.stderrText.toStdString();
+}
+
 // `vrcm-planner --serve-brp 127.0.0.1:0` (issue 12, "a planner option"): the running window
 // answers a BRP navigation client (tests/devices/brp/BrpNavigationPeer.h). Without calibrations
 // (none was asked for) START_UP is refused and says what the operator must do.
