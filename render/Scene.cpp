@@ -234,6 +234,9 @@ struct Scene::Impl {
     StageArrows calibratedStage, trueStage;
     bool trueStageWanted = false;
 
+    bool alongView = false;
+    void setAlongView(bool on);
+
     vtkNew<vtkPolyData> pickPlaneMesh;
     vtkNew<vtkActor> pickPlaneActor;
     vtkNew<vtkActor> pickPlaneGrid;
@@ -654,7 +657,25 @@ void Scene::setStatusText(const std::string& text) {
 
 // ---- camera -----------------------------------------------------------------------------
 
+void Scene::Impl::setAlongView(bool on) {
+    alongView = on;
+    trackerAxes->SetVisibility(!on);
+    // Seen end-on, the path tube is a disc over the target: the view itself is the path.
+    path.actor->GetProperty()->SetOpacity(on ? 0.0 : 1.0);
+    sensorBox->GetProperty()->SetOpacity(on ? 0.1 : 1.0);
+    sensorAxes->GetProperty()->SetOpacity(on ? 0.1 : 1.0);
+    shaft.actor->GetProperty()->SetOpacity(on ? 0.3 : 1.0);
+    tipSegment.actor->GetProperty()->SetOpacity(on ? 0.5 : 1.0);
+    tipSphere->GetProperty()->SetOpacity(on ? 0.5 : 1.0);
+    entry.actor->GetProperty()->SetOpacity(on ? 0.15 : 1.0);
+    // Down the path the two labels meet: the entry's goes to the left of the point.
+    entry.label->SetDisplayOffset(on ? -58 : 10, 10);
+}
+
+bool Scene::alongView() const { return d->alongView; }
+
 void Scene::resetCamera() {
+    d->setAlongView(false);
     vtkCamera* cam = d->renderer->GetActiveCamera();
     cam->SetFocalPoint(0, 0, 0);
     cam->SetPosition(260, -320, 220);
@@ -703,6 +724,7 @@ void Scene::viewAlongNeedle() {
         resetCamera();
         return;
     }
+    d->setAlongView(true);
     const Vector3d u = d->needleTip - d->needleBase;
     const double len = u.norm();
     std::initializer_list<Vector3d> keepWithPlan = {d->entry.center, d->target.center};
@@ -715,6 +737,7 @@ void Scene::viewAlongPath() {
         resetCamera();
         return;
     }
+    d->setAlongView(true);
     const Vector3d e = d->entry.center, t = d->target.center;
     if (d->hasNeedle)
         lookAlong(d->renderer, t, t - e, {d->needleTip, d->needleBase}, (t - e).norm() + 150.0);

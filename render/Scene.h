@@ -104,6 +104,11 @@ public:
     // From outside the skin looking down the planned path, entry in front of target (the
     // bull's eye view); falls back to the overview without a plan.
     void viewAlongPath();
+    // In the two views along a line, what stands on that line in front of what the user looks
+    // for is subdued (issue 16, defect 10: the tracker axes and the sensor glyph hid the
+    // target): the tracker axes hidden, the sensor glyph, the needle's shaft, the entry sphere
+    // and the path tube translucent. The overview (resetCamera) restores them.
+    bool alongView() const;
 
     // ---- projection and picking ----------------------------------------------------------
     // Display (pixel) coordinates of a world point, origin at the bottom left, as VTK

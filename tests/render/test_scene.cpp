@@ -192,6 +192,33 @@ TEST_F(SceneTest, CameraPresetsLookAlongTheirLines) {
     EXPECT_LT(p.y(), kH);
 }
 
+// Issue 16, defect 10: looking down the path (and along the needle) the target must show, not
+// the tracker axes, the sensor glyph or the entry sphere standing in front of it.
+TEST_F(SceneTest, AlongViewsShowTheTarget) {
+    // As in the default scenario at the start: the tracker's origin above the entry on the
+    // path's line, the needle off the path, and (the worst case) its sensor glyph on the line.
+    const Vector3d e(7.8, 7.8, -89.3), t(14.8, 14.8, -168.7);
+    const Vector3d u = (t - e).normalized();
+    scene.setPlan(e, t);
+    scene.setNeedle(e + Vector3d(50, 0, 0), e + Vector3d(50, 0, 100));
+    scene.setSensorPose(vrcm::makePose(vrcm::Matrix3d::Identity(), e - 40.0 * u));
+    const auto targetShows = [&] {
+        const std::vector<unsigned char> img = grab();
+        const Eigen::Vector2d p = project(t);
+        const Rgb c = at(img, p.x(), p.y());
+        // The target's red dominates (behind the translucent entry; the opaque entry was green,
+        // the sensor glyph grey).
+        return c.r > c.g + 0.08 && c.r > c.b + 0.2;
+    };
+    scene.viewAlongPath();
+    EXPECT_TRUE(scene.alongView());
+    EXPECT_TRUE(targetShows()) << "along the path the target is hidden";
+    scene.viewAlongNeedle();
+    EXPECT_TRUE(targetShows()) << "along the needle the target is hidden";
+    scene.resetCamera();
+    EXPECT_FALSE(scene.alongView());
+}
+
 TEST_F(SceneTest, TrueStageAxesToggle) {
     const Vector3d origin(-60, 60, 0);
     vrcm::Matrix3d calibrated = vrcm::Matrix3d::Identity();
