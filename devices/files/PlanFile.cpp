@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "devices/files/AtomicFile.h"
+#include "devices/files/ScenarioFile.h"
 #include "devices/files/StrictJson.h"
 
 namespace vrcm {
@@ -38,10 +39,31 @@ Result<Plan> parsePlanFile(const std::string& text, const std::string& origin) {
     if (!parsed) return parsed.error();
     const StrictJsonValue& doc = *parsed;
     if (!doc.is_object()) return bad;
-    const StrictJsonValue& o = doc.contains("plan") ? doc["plan"] : doc;  // a scenario file: its plan
-    if (!o.is_object() || !o.contains("entry_mm") || !o.contains("target_mm")) return bad;
     Plan p;
-    if (!readPoint(o["entry_mm"], p.entryMm) || !readPoint(o["target_mm"], p.targetMm)) return bad;
+    if (doc.contains("plan")) {
+        // A scenario file: read whole, as File > Open scenario reads it (an unknown key, a
+        // wrong type anywhere is refused naming the field), and its plan taken.
+        if (!doc["plan"].is_object()) return bad;
+        try {
+            const Scenario s = parseScenario(text, origin);
+            p.entryMm = s.plan.entryMm;
+            p.targetMm = s.plan.targetMm;
+        } catch (const Failure& f) {
+            return f.error();
+        } catch (const std::exception& e) {
+            return Error{ErrorKind::BadInput, e.what()};
+        }
+        return p;
+    }
+    // A plan file holds these two keys and nothing else: a misspelt key is refused, never
+    // ignored (as the scenario and calibration files do).
+    for (auto it = doc.begin(); it != doc.end(); ++it)
+        if (it.key() != "entry_mm" && it.key() != "target_mm")
+            return Error{ErrorKind::BadInput, origin + ": " + jsonPathJoin("", it.key()) +
+                                                  ": unknown key (expected entry_mm, target_mm)"};
+    if (!doc.contains("entry_mm") || !doc.contains("target_mm")) return bad;
+    if (!readPoint(doc["entry_mm"], p.entryMm) || !readPoint(doc["target_mm"], p.targetMm))
+        return bad;
     if (p.entryMm.cwiseAbs().maxCoeff() > kMaxPlanCoordinateMm || p.targetMm.cwiseAbs().maxCoeff() > kMaxPlanCoordinateMm)
         return Error{ErrorKind::BadInput, origin + ": entry_mm and target_mm must be within [-10000, 10000] mm"};
     return p;

@@ -55,6 +55,29 @@ TEST(PlanFile, RoundTripScenarioPlanAndRefusals) {
         EXPECT_NE(r.message().find(expected), std::string::npos) << r.message();
         EXPECT_EQ(r.message().find('\n'), std::string::npos) << r.message();
     }
+    // Issue 16 defect 6: a key that is not a plan's was ignored (a misspelt target_mm passed
+    // with the target of the file before). One error naming the key; a scenario file is held to
+    // the scenario format, whose unknown keys are refused too.
+    Scenario sc = loadScenario("table1-set2");
+    std::string scenarioText = scenarioToJson(sc);
+    const std::pair<std::string, const char*> unknown[] = {
+        {R"({"entry_mm": [0, 0, 0], "target_mm": [0, 0, -50], "tagret_mm": [9, 9, 9]})",
+         "plan.json: tagret_mm: unknown key (expected entry_mm, target_mm)"},
+        {R"({"entry_mm": [0, 0, 0], "target_mm": [0, 0, -50], "a\nb": 1})",
+         "plan.json: [\"a\\x0Ab\"]: unknown key"},
+        {R"({"plan": {"entry_mm": [0, 0, 0], "target_mm": [0, 0, -50], "depth": 3}, "name": "x"})",
+         "plan.json: plan.depth: unknown key (expected one of: entry_mm, target_mm, frame)"},
+        {scenarioText.insert(scenarioText.find('{') + 1, "\"robott\": {},"),
+         "plan.json: robott: unknown key"},
+    };
+    for (const auto& [text, expected] : unknown) {
+        const Result<Plan> r = parsePlanFile(text, "plan.json");
+        ASSERT_FALSE(r.ok()) << text;
+        EXPECT_EQ(r.error().kind, ErrorKind::BadInput);
+        EXPECT_EQ(r.message().rfind(expected, 0), 0u) << r.message();
+        EXPECT_EQ(r.message().find('\n'), std::string::npos) << r.message();
+    }
+
     const std::string none = tempPath("vrcm-no-such-plan.json");
     std::remove(none.c_str());
     const Result<Plan> missing = loadPlanFile(none);
