@@ -17,7 +17,6 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QToolBox>
-#include <QUndoStack>
 #include <QVBoxLayout>
 
 #include <cstdio>
@@ -342,12 +341,9 @@ void MainWindow::Impl::buildFileMenu() {
 
 void MainWindow::Impl::buildEditMenu() {
     QMenu* edit = w->menuBar()->addMenu("&Edit");
-    QAction* undo = planning->undoStack()->createUndoAction(w, "&Undo plan change");
-    undo->setShortcut(QKeySequence::Undo);
-    QAction* redo = planning->undoStack()->createRedoAction(w, "&Redo plan change");
-    redo->setShortcut(QKeySequence::Redo);
-    edit->addAction(undo);
-    edit->addAction(redo);
+    // The panel's own actions: off during a run, and their keys reach them from its fields.
+    edit->addAction(planning->undoAction());
+    edit->addAction(planning->redoAction());
     edit->addSeparator();
     edit->addAction("Pick &entry on the skin", w, [this] { planningCtl->togglePick(1); })->setShortcut(QKeySequence("E"));
     edit->addAction("Pick &target on the target plane", w, [this] { planningCtl->togglePick(2); })

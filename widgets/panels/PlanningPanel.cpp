@@ -2,10 +2,12 @@
 
 #include <QAction>
 #include <QButtonGroup>
+#include <QEvent>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QLocale>
@@ -30,8 +32,16 @@ public:
     PlanCommand(PlanningPanel* panel, const Vector3d& e0, const Vector3d& t0, const Vector3d& e1,
                 const Vector3d& t1, const QString& text)
         : QUndoCommand(text), panel_(panel), e0_(e0), t0_(t0), e1_(e1), t1_(t1) {}
-    void redo() override { panel_->apply(e1_, t1_); }
-    void undo() override { panel_->apply(e0_, t0_); }
+    // Also the first redo, on push: requestPlan() then says what was accepted.
+    void redo() override {
+        panel_->apply(e1_, t1_);
+        panel_->showMessage(QString("Redo: %1.").arg(text()), false);
+    }
+    // An error shown before is about an attempt that changed nothing: the plan is now another.
+    void undo() override {
+        panel_->apply(e0_, t0_);
+        panel_->showMessage(QString("Undo: %1.").arg(text()), false);
+    }
 
 private:
     PlanningPanel* panel_;
@@ -48,6 +58,11 @@ struct PlanningPanel::Impl {
     QLabel* message = nullptr;
     bool messageError = false;
     QUndoStack* undo = nullptr;
+    QAction* undoAction = nullptr;
+    QAction* redoAction = nullptr;
+    QToolButton* undoButton = nullptr;
+    QToolButton* redoButton = nullptr;
+    bool editing = true;
     QPushButton* pickEntry = nullptr;
     QPushButton* pickTarget = nullptr;
     QPushButton* setPlan = nullptr;
@@ -79,6 +94,7 @@ PlanningPanel::PlanningPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
             f->setToolTip(QString("%1 %2 coordinate in the tracker frame (mm). Press Enter to apply.")
                               .arg(kPointNames[p], kAxisNames[a]));
             connect(f, &QLineEdit::returnPressed, this, [this] { applyTypedValues(); });
+            f->installEventFilter(this);  // the plan's Undo/Redo keys (eventFilter())
             d->fields[p][a] = f;
             d->editors << f;
             grid->addWidget(f, p + 1, a + 1);
@@ -133,30 +149,49 @@ PlanningPanel::PlanningPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     info->addRow("Direction:", d->direction);
     layout->addLayout(info);
 
+    // Undo and Redo: one action each (also the Edit menu's, with Ctrl+Z / Ctrl+Shift+Z), named
+    // for the step they undo; the buttons keep short fixed labels (the step's name is in their
+    // tooltip) so a long name never widens the panel.
+    d->undoAction = new QAction("&Undo plan change", this);
+    d->undoAction->setObjectName("planUndo");
+    d->undoAction->setShortcuts(QKeySequence::Undo);
+    connect(d->undoAction, &QAction::triggered, this, [this] {
+        if (d->editing) d->undo->undo();
+    });
+    d->redoAction = new QAction("&Redo plan change", this);
+    d->redoAction->setObjectName("planRedo");
+    d->redoAction->setShortcuts(QKeySequence::Redo);
+    connect(d->redoAction, &QAction::triggered, this, [this] {
+        if (d->editing) d->undo->redo();
+    });
+    addAction(d->undoAction);  // the keys work with the panel alone too
+    addAction(d->redoAction);
     auto* history = new QHBoxLayout;
-    auto* undoBtn = new QToolButton;
-    QAction* undoAct = d->undo->createUndoAction(this, "Undo");
-    undoAct->setObjectName("planUndo");
-    undoBtn->setDefaultAction(undoAct);
-    auto* redoBtn = new QToolButton;
-    QAction* redoAct = d->undo->createRedoAction(this, "Redo");
-    redoAct->setObjectName("planRedo");
-    redoBtn->setDefaultAction(redoAct);
-    undoBtn->setToolButtonStyle(Qt::ToolButtonTextOnly);
-    redoBtn->setToolButtonStyle(Qt::ToolButtonTextOnly);
+    d->undoButton = new QToolButton;
+    d->undoButton->setObjectName("planUndoButton");
+    d->undoButton->setText("Undo");
+    d->redoButton = new QToolButton;
+    d->redoButton->setObjectName("planRedoButton");
+    d->redoButton->setText("Redo");
+    connect(d->undoButton, &QToolButton::clicked, d->undoAction, &QAction::trigger);
+    connect(d->redoButton, &QToolButton::clicked, d->redoAction, &QAction::trigger);
+    connect(d->undo, &QUndoStack::indexChanged, this, [this] { updateUndoActions(); });
+    connect(d->undo, &QUndoStack::canUndoChanged, this, [this] { updateUndoActions(); });
+    connect(d->undo, &QUndoStack::canRedoChanged, this, [this] { updateUndoActions(); });
+    updateUndoActions();
     auto* load = new QPushButton("Load plan...");
     load->setToolTip("Read entry and target from a plan or scenario file (JSON)");
     auto* save = new QPushButton("Save plan...");
     save->setToolTip("Write entry and target to a plan file (JSON)");
     connect(load, &QPushButton::clicked, this, &PlanningPanel::loadPlanRequested);
     connect(save, &QPushButton::clicked, this, &PlanningPanel::savePlanRequested);
-    history->addWidget(undoBtn);
-    history->addWidget(redoBtn);
+    history->addWidget(d->undoButton);
+    history->addWidget(d->redoButton);
     history->addStretch(1);
     history->addWidget(load);
     history->addWidget(save);
     layout->addLayout(history);
-    d->editors << undoBtn << redoBtn << load;
+    d->editors << load;
     layout->addStretch(1);
 }
 
@@ -204,10 +239,14 @@ bool PlanningPanel::applyTypedValues() {
         showMessage(err, true);
         return false;
     }
-    if (d->has && (e - d->entry).norm() == 0.0 && (t - d->target).norm() == 0.0) {
-        showMessage("The plan is unchanged.", false);
-        return true;
-    }
+    // The fields show two decimals: a field that still shows the plan's value keeps the plan's
+    // exact value (Enter on an unchanged field is no change, not a rounding of it).
+    if (d->has)
+        for (int a = 0; a < 3; ++a) {
+            const auto shown = [](double v) { return QString::number(v, 'f', 2).toDouble(); };
+            if (e[a] == shown(d->entry[a])) e[a] = d->entry[a];
+            if (t[a] == shown(d->target[a])) t[a] = d->target[a];
+        }
     return requestPlan(e, t, "Type plan");
 }
 
@@ -220,6 +259,7 @@ bool PlanningPanel::requestPlan(const Vector3d& entryMm, const Vector3d& targetM
         showMessage("Entry and target are the same point: the plan needs a direction.", true);
         return false;
     }
+    const bool unchanged = d->has && entryMm == d->entry && targetMm == d->target;
     if (d->reach) {
         const QString why = d->reach(entryMm, targetMm);
         if (!why.isEmpty()) {
@@ -228,6 +268,11 @@ bool PlanningPanel::requestPlan(const Vector3d& entryMm, const Vector3d& targetM
             if (d->has) emit planChanged(d->entry, d->target);
             return false;
         }
+    }
+    // Nothing changed, nothing to undo (issue 16 defect 6: each unchanged Enter added a step).
+    if (unchanged) {
+        showMessage(QString("%1: the plan is unchanged.").arg(what), false);
+        return true;
     }
     d->undo->push(new PlanCommand(this, d->entry, d->target, entryMm, targetMm, what));
     showMessage(QString("%1: plan accepted.").arg(what), false);
@@ -269,11 +314,54 @@ QUndoStack* PlanningPanel::undoStack() const { return d->undo; }
 QLineEdit* PlanningPanel::field(int point, int axis) const { return d->fields[point][axis]; }
 
 void PlanningPanel::setEditingEnabled(bool enabled) {
+    d->editing = enabled;
     for (QWidget* w : d->editors) w->setEnabled(enabled);
+    updateUndoActions();
     if (!enabled) {
         d->pickEntry->setChecked(false);
         d->pickTarget->setChecked(false);
     }
+}
+
+QAction* PlanningPanel::undoAction() const { return d->undoAction; }
+QAction* PlanningPanel::redoAction() const { return d->redoAction; }
+
+void PlanningPanel::updateUndoActions() {
+    const bool canUndo = d->editing && d->undo->canUndo(),
+               canRedo = d->editing && d->undo->canRedo();
+    const QString undoText = d->undo->undoText(), redoText = d->undo->redoText();
+    d->undoAction->setEnabled(canUndo);
+    d->redoAction->setEnabled(canRedo);
+    d->undoAction->setText(undoText.isEmpty() ? "&Undo plan change"
+                                              : "&Undo plan change: " + undoText);
+    d->redoAction->setText(redoText.isEmpty() ? "&Redo plan change"
+                                              : "&Redo plan change: " + redoText);
+    d->undoButton->setEnabled(canUndo);
+    d->redoButton->setEnabled(canRedo);
+    const QString undoKey = d->undoAction->shortcut().toString(QKeySequence::NativeText);
+    const QString redoKey = d->redoAction->shortcut().toString(QKeySequence::NativeText);
+    d->undoButton->setToolTip(undoText.isEmpty() ? QString("Nothing to undo (%1)").arg(undoKey)
+                                                 : QString("Undo: %1 (%2)").arg(undoText, undoKey));
+    d->redoButton->setToolTip(redoText.isEmpty() ? QString("Nothing to redo (%1)").arg(redoKey)
+                                                 : QString("Redo: %1 (%2)").arg(redoText, redoKey));
+}
+
+// Ctrl+Z / Ctrl+Shift+Z in a coordinate field: a QLineEdit takes these keys for its own text
+// (ShortcutOverride), so the plan's Undo never came while a field had the focus. The field
+// keeps them while it has typing of its own to undo or redo (as any text field); once it has
+// none (it shows the plan: every accepted change rewrites the fields and clears their text
+// history), the keys go on to the plan's Undo / Redo actions.
+bool PlanningPanel::eventFilter(QObject* watched, QEvent* event) {
+    if (event->type() == QEvent::ShortcutOverride) {
+        auto* field = qobject_cast<QLineEdit*>(watched);
+        const auto* key = static_cast<QKeyEvent*>(event);
+        if (field && ((key->matches(QKeySequence::Undo) && !field->isUndoAvailable()) ||
+                      (key->matches(QKeySequence::Redo) && !field->isRedoAvailable()))) {
+            event->ignore();
+            return true;  // not the field's: the shortcut (undoAction(), redoAction()) takes it
+        }
+    }
+    return QWidget::eventFilter(watched, event);
 }
 
 void PlanningPanel::showPickMode(int mode) {

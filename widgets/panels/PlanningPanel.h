@@ -11,6 +11,7 @@
 
 #include "control/geometry/Geometry.h"
 
+class QAction;
 class QLineEdit;
 class QUndoStack;
 class QPushButton;
@@ -31,8 +32,9 @@ public:
     // The starting plan (e.g. a scenario's): applied without validation by the reach check
     // and without an undo entry; the undo history is cleared.
     void resetPlan(const Vector3d& entryMm, const Vector3d& targetMm);
-    // Validates and applies a plan, recording one undo step named `what`. Returns false and
-    // shows the reason when refused (the plan is unchanged then).
+    // Validates and applies a plan, recording one undo step named `what` (none when the plan
+    // is the present one: "unchanged", true). Returns false and shows the reason when refused
+    // (the plan is unchanged then).
     bool requestPlan(const Vector3d& entryMm, const Vector3d& targetMm, const QString& what);
     // Parses the six fields and requests the plan they describe ("Set plan" button, Enter).
     bool applyTypedValues();
@@ -44,6 +46,11 @@ public:
     QString message() const;
     bool messageIsError() const;
     QUndoStack* undoStack() const;
+    // Undo / Redo of the plan (Ctrl+Z / Ctrl+Shift+Z; the main window's Edit menu shows them):
+    // named for the step, off while editing is. The keys work in a coordinate field too, once
+    // it has no typing of its own to undo (eventFilter()).
+    QAction* undoAction() const;
+    QAction* redoAction() const;
     // Field `axis` (0..2) of the entry (point 0) or the target (point 1).
     QLineEdit* field(int point, int axis) const;
     // Turned off while a run goes on.
@@ -63,9 +70,13 @@ signals:
     void loadPlanRequested();
     void savePlanRequested();
 
-private:
+  protected:
+    bool eventFilter(QObject* watched, QEvent* event) override;
+
+  private:
     friend class PlanCommand;
     void apply(const Vector3d& entryMm, const Vector3d& targetMm);
+    void updateUndoActions();
     struct Impl;
     std::unique_ptr<Impl> d;
 };

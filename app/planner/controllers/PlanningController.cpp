@@ -83,13 +83,25 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
 void PlanningController::loadPlanFile() {
     const QString path = ctx_.dialogs.openPath("Load plan", "Plan or scenario files (*.json);;All files (*)");
     if (path.isEmpty()) return;
+    // A refusal is said in the panel, the log and the status bar: Load plan is in the File
+    // menu, and another module's panel may be the one open (issue 16 defect 6).
+    const auto refused = [this, &path](const QString& why) {
+        ctx_.logic.log(LogLevel::Warning,
+                       "Plan not loaded from " + path.toStdString() + ": " + why.toStdString());
+        ctx_.message("Plan not loaded: " + why, 15000);
+    };
     const Result<Plan> plan = vrcm::loadPlanFile(path.toStdString());
     if (!plan) {
-        panel_.showMessage(plan.error().kind == ErrorKind::Io ? "Cannot read " + path : qstr(plan.message()), true);
+        const QString why =
+            plan.error().kind == ErrorKind::Io ? "Cannot read " + path : qstr(plan.message());
+        panel_.showMessage(why, true);
+        refused(why);
         return;
     }
     if (panel_.requestPlan(plan->entryMm, plan->targetMm, "Load plan"))
         ctx_.logic.log(LogLevel::Info, "Plan loaded from " + path.toStdString());
+    else
+        refused(panel_.message());
 }
 
 void PlanningController::savePlanFile() {
