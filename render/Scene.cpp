@@ -655,6 +655,11 @@ void Scene::setStatusText(const std::string& text) {
     d->statusText->SetVisibility(!text.empty());
 }
 
+std::string Scene::statusText() const {
+    const char* t = d->statusText->GetInput();
+    return d->statusText->GetVisibility() && t ? std::string(t) : std::string();
+}
+
 // ---- camera -----------------------------------------------------------------------------
 
 void Scene::Impl::setAlongView(bool on) {

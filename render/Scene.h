@@ -94,6 +94,8 @@ public:
     void clearInsertion();
     // One or two lines at the top left of the view (workflow, phase, step).
     void setStatusText(const std::string& text);
+    // What is shown there ("" when nothing).
+    std::string statusText() const;
 
     // ---- camera --------------------------------------------------------------------------
     // Oblique overview fitted to everything shown.

@@ -3,6 +3,7 @@
 #include <QSignalBlocker>
 
 #include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "devices/files/ScenarioFile.h"
 #include "widgets/panels/DevicesPanel.h"
@@ -96,7 +97,9 @@ void DevicesController::openScenarioFile() {
     const QString path = ctx_.dialogs.openPath("Open scenario", "Scenario files (*.json);;All files (*)");
     if (path.isEmpty()) return;
     const Status s = ctx_.logic.openScenario(path.toStdString());
-    if (s) ctx_.message("Loaded " + path, 5000);
+    // (A plan out of reach is said in the status bar instead: PlanningController.)
+    if (s && ctx_.logic.planning().reachProblem(ctx_.logic.planning().plan()).empty())
+        ctx_.message("Loaded " + path, 5000);
     else if (s.kind() == ErrorKind::BadInput) ctx_.dialogs.warn("Cannot open scenario", qstr(s.message()));
 }
 

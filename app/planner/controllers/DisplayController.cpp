@@ -59,6 +59,19 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
         v_.view.requestRender();
     });
 
+    // Another plan or scenario: what the last run drew and counted was of the old one.
+    connect(&run, &RunLogic::progressCleared, this, [this] {
+        v_.plots.clear();
+        v_.heatMap.clearPath();
+        Scene& scene = v_.view.scene();
+        scene.clearTrail();
+        scene.clearInsertion();
+        scene.setStatusText({});
+        v_.steps.setText("steps: -");
+        v_.time.setText("t = -");
+        if (!ctx_.logic.jobs().busy()) showState("Idle");
+        v_.view.requestRender();
+    });
     connect(&run, &RunLogic::started, this, [this] {
         v_.plots.clear();
         v_.heatMap.clearPath();  // the start point comes with the first update

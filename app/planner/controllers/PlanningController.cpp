@@ -38,6 +38,13 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
     connect(&ctx_.logic, &PlannerLogic::scenarioChanged, this, [this] {
         const Plan& p = ctx_.logic.planning().plan();
         panel_.resetPlan(p.entryMm, p.targetMm);
+        // A scenario's plan is taken as it is, but one out of reach is said at once (issue 16
+        // defect 5; the logic logs it): in the panel and, seen from any panel, the status bar.
+        if (const std::string why = ctx_.logic.planning().reachProblem(p); !why.empty()) {
+            const QString text = "The scenario's plan is out of reach: " + qstr(why);
+            panel_.showMessage(text, true);
+            ctx_.message(text, 15000);
+        }
     });
     // A plan set from outside the panel (a BRP navigation target): shown in the fields, and an
     // undo step like any other.

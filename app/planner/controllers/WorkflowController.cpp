@@ -74,6 +74,7 @@ WorkflowController::WorkflowController(ControllerContext ctx, WorkflowPanel& pan
     connect(&dev, &DevicesLogic::disconnected, this, [this] { updateBlockedReason(); });
     connect(&ctx_.logic.calibration(), &CalibrationLogic::changed, this, [this] { updateBlockedReason(); });
     connect(&ctx_.logic, &PlannerLogic::scenarioChanged, this, [this] { updateBlockedReason(); });
+    connect(&ctx_.logic, &PlannerLogic::planChanged, this, [this] { updateBlockedReason(); });
     updateBlockedReason();
 }
 

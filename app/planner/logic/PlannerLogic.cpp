@@ -274,6 +274,9 @@ Status PlannerLogic::setScenario(const Scenario& s) {
     devices_->setScenario(s);
     if (brp_) brp_->setRobotModel(planning_->robot());
     log(LogLevel::Info, "Scenario '" + s.name + "' loaded.");
+    // Said now, not first at Run (issue 16 defect 5): a plan out of reach cannot be run.
+    if (const std::string why = planning_->reachProblem(planning_->plan()); !why.empty())
+        log(LogLevel::Warning, "The scenario's plan is out of reach: " + why);
     publishPlanToSlicer();
     emit scenarioChanged();
     return {};
@@ -309,7 +312,11 @@ std::string PlannerLogic::scenarioDescriptionHtml() const {
 }
 
 void PlannerLogic::setPlan(const Plan& plan) {
+    const Plan& before = planning_->plan();
+    const bool changed = plan.entryMm != before.entryMm || plan.targetMm != before.targetMm;
     planning_->setPlan(plan);
+    // The last run's overlay and counts were of the old plan (issue 16 defect 5).
+    if (changed) run_->clearProgress();
     scenario_.plan.entryMm = plan.entryMm;
     scenario_.plan.targetMm = plan.targetMm;
     publishPlanToSlicer();

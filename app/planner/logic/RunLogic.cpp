@@ -62,7 +62,10 @@ Status RunLogic::refuse(const std::string& why) {
 
 std::string RunLogic::blockedReason() const {
     if (!devices_.isConnected()) return "Devices not connected (Devices: Connect).";
-    return calibration_.missingText();
+    if (std::string missing = calibration_.missingText(); !missing.empty()) return missing;
+    if (const std::string reach = planning_.reachProblem(planning_.plan()); !reach.empty())
+        return "Plan out of reach (Planning): " + reach;
+    return {};
 }
 
 Status RunLogic::start() {
@@ -205,6 +208,13 @@ void RunLogic::answerInsertion(bool insert) {
     noteOperator(insert ? OperatorAction::InsertionConfirmed : OperatorAction::InsertionDeclined);
     if (GuardedRobot* r = devices_.hub().robot()) r->answerInsertion(insert);
     if (log_) log_(LogLevel::Info, insert ? "Insertion confirmed." : "Insertion declined.");
+}
+
+void RunLogic::clearProgress() {
+    if (running()) return;
+    progress_ = RunProgress{};
+    undelivered_.clear();
+    emit progressCleared();
 }
 
 std::vector<ProgressUpdate> RunLogic::takeUpdates() {

@@ -51,7 +51,7 @@ public:
     // under way, without a plan, devices or calibrations, for a plan out of reach and for
     // unusable choices or parameters; the reason names what is missing.
     Status start();
-    // Why a run is not possible now (devices, calibrations), or "".
+    // Why a run is not possible now (devices, calibrations, a plan out of reach), or "".
     std::string blockedReason() const;
     bool running() const;
     bool paused() const;
@@ -76,11 +76,9 @@ public:
 
     // The present (or last) run's progress, and the updates of the events since the last call.
     const RunProgress& progress() const { return progress_; }
-    // Forgets the last run's progress (a new scenario).
-    void clearProgress() {
-        progress_ = RunProgress{};
-        undelivered_.clear();
-    }
+    // Forgets the last run's progress (a new scenario, another plan: the last run's overlay,
+    // plots and counts were of the old one) and says so (progressCleared()). Not during a run.
+    void clearProgress();
     std::vector<ProgressUpdate> takeUpdates();
     // Told every step event takeUpdates() hands on, in order (the Slicer link, the BRP
     // endpoint); all of a run's before its finished().
@@ -100,8 +98,10 @@ signals:
     // The needle is aligned at the entry: insert `depthMm`? Answer with answerInsertion().
     void insertionRequested(double depthMm);
     void emergencyStopped();
+    // The last run's progress was forgotten (clearProgress()): the display clears what it drew.
+    void progressCleared();
 
-private:
+  private:
     Status refuse(const std::string& why);
     Status openSessionLog(const Plan& plan);
     void noteOperator(OperatorAction action, const std::string& detail = {});

@@ -134,7 +134,69 @@ vrcm::Plan outOfReach(const vrcm::Plan& p) {
     return far;
 }
 
+QString runBlockedText(MainWindow& w) {
+    auto* l = w.findChild<QLabel*>("runBlocked");
+    return l ? l->text() : QString();
+}
+
 }  // namespace
+
+// Issue 16 defect 5: a scenario whose plan was out of reach loaded without a word (refused only
+// at Run), and the view kept the last run's overlay and counts after the plan or scenario
+// changed.
+TEST(PlanningGui, APlanOutOfReachIsSaidWhenLoadedAndANewPlanClearsTheLastRun) {
+    QTemporaryDir dir;
+    ASSERT_TRUE(dir.isValid());
+    Window win("default");
+    MainWindow& w = win.w;
+    vrcm::PlanningPanel* p = w.planningPanel();
+    vrcm::Scene& scene = w.view()->scene();
+    const Vector3d e0 = p->entry(), t0 = p->target();
+
+    win.runToEnd();
+    ASSERT_NE(w.stepCountsText(), "steps: -");
+    ASSERT_NE(scene.statusText(), "") << "no overlay after the run";
+
+    // Enter on the unchanged fields is no change: the run stays shown.
+    w.showModule("Planning");
+    p->field(1, 2)->setFocus();
+    QTest::keyClick(p->field(1, 2), Qt::Key_Return);
+    EXPECT_NE(w.stepCountsText(), "steps: -");
+
+    // Another plan: the last run's overlay and counts go with the old plan.
+    typePlan(w, e0, t0 + Vector3d(2, 0, 0));
+    ASSERT_FALSE(p->messageIsError()) << p->message().toStdString();
+    EXPECT_EQ(w.stepCountsText(), "steps: -");
+    EXPECT_EQ(w.simTimeText(), "t = -");
+    EXPECT_EQ(scene.statusText(), "") << "the last run's overlay stayed with a new plan";
+    EXPECT_EQ(w.logic().run().progress().eventsShown(), 0);
+
+    // A run again, then a scenario whose plan is out of reach, opened from another panel.
+    win.runToEnd();
+    ASSERT_NE(w.stepCountsText(), "steps: -");
+    w.showModule("Results");
+    vrcm::Scenario far = vrcm::loadScenario("default");
+    far.name = "far";
+    const vrcm::Plan farPlan = outOfReach(w.logic().planning().plan());
+    far.plan.entryMm = farPlan.entryMm;
+    far.plan.targetMm = farPlan.targetMm;
+    const QString farPath = dir.filePath("far.json");
+    writeFile(farPath, vrcm::scenarioToJson(far));
+    openThroughDialog(w, "openScenarioAction", farPath);
+    ASSERT_EQ(w.scenario().name, "far");
+    const QString why = QString::fromStdString(w.logic().planning().reachProblem(farPlan));
+    ASSERT_FALSE(why.isEmpty()) << "the test's plan is within reach";
+    EXPECT_TRUE(win.logContains("The scenario's plan is out of reach: " + why)) << "not in the log";
+    EXPECT_TRUE(w.statusBar()->currentMessage().contains(why))
+        << w.statusBar()->currentMessage().toStdString();
+    EXPECT_TRUE(p->messageIsError());
+    EXPECT_TRUE(p->message().contains(why)) << p->message().toStdString();
+    EXPECT_TRUE(runBlockedText(w).contains("Plan out of reach")) << runBlockedText(w).toStdString();
+    EXPECT_EQ(w.stepCountsText(), "steps: -") << "the last run's counts stayed with a new scenario";
+    EXPECT_EQ(scene.statusText(), "");
+    // Run still refuses it.
+    EXPECT_NE(w.startRun(), "");
+}
 
 // Issue 16 defect 6: a refused plan file was said only inside the Planning panel and a key not
 // a plan's was ignored; errors stayed after Undo; an unchanged value was an undo step; the

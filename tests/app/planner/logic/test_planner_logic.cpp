@@ -504,3 +504,53 @@ TEST(PlannerLogic, ResumeDoesNotReplayThePausedTime) {
     run.stop();
     ASSERT_TRUE(waitFor([&] { return finished.count() == 1; }));
 }
+
+// Issue 16 defect 5: a scenario whose plan is out of reach loaded without a word (refused only
+// at Run), and the last run's progress (the view's overlay and counts) outlived its plan.
+TEST(PlannerLogic, APlanOutOfReachIsSaidAtLoadAndANewPlanForgetsTheLastRun) {
+    Station st;
+    RunLogic& run = st.logic.run();
+    ASSERT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    RunChoice c = run.choice();
+    c.confirmInsertion = false;
+    run.setChoice(c);
+    ASSERT_EQ(st.runToEnd().result.status, RunStatus::Ok);
+    ASSERT_TRUE(waitFor([&] { return !run.running(); }));
+    (void)run.takeUpdates();
+    ASSERT_GT(run.progress().eventsShown(), 0);
+
+    // The same plan again is no change: the run's progress stays.
+    QSignalSpy cleared(&run, &RunLogic::progressCleared);
+    const Plan before = st.logic.planning().plan();
+    st.logic.setPlan(before);
+    EXPECT_EQ(cleared.count(), 0);
+    EXPECT_GT(run.progress().eventsShown(), 0);
+    // Another plan: forgotten, and said (the display clears what it drew).
+    Plan moved = before;
+    moved.targetMm += Vector3d(2, 0, 0);
+    st.logic.setPlan(moved);
+    EXPECT_EQ(cleared.count(), 1);
+    EXPECT_EQ(run.progress().eventsShown(), 0);
+    EXPECT_EQ(run.progress().stepsText(), "");
+
+    // A scenario whose target is 989 mm from the entry, out of the patient: loaded (it is the
+    // scenario's), and said at once in the log; the Workflow's reason names it too.
+    Scenario far = loadScenario("default");
+    far.name = "far";
+    far.plan.targetMm =
+        far.plan.entryMm + 989.0 * (far.plan.entryMm - far.plan.targetMm).normalized();
+    Plan farPlan;
+    farPlan.entryMm = far.plan.entryMm;
+    farPlan.targetMm = far.plan.targetMm;
+    QTemporaryDir dir;
+    const std::string path = dir.filePath("far.json").toStdString();
+    std::ofstream(path) << scenarioToJson(far);
+    ASSERT_TRUE(st.logic.openScenario(path).ok());
+    const std::string why = st.logic.planning().reachProblem(farPlan);
+    ASSERT_FALSE(why.empty());
+    EXPECT_TRUE(st.log.contains("The scenario's plan is out of reach: " + why));
+    EXPECT_EQ(cleared.count(), 2) << "a new scenario forgets the last run too";
+    EXPECT_TRUE(st.logic.calibration().setIdealSelected(true).ok());
+    EXPECT_EQ(run.blockedReason(), "Plan out of reach (Planning): " + why);
+    EXPECT_FALSE(run.start().ok());
+}
