@@ -64,36 +64,73 @@ std::vector<AlignmentSolution> alignmentSolutions(const RobotSpec& r, const Plan
 }
 
 std::string planReachProblem(const RobotSpec& r, const Plan& plan) {
-    const double depth = plan.depthMm();
-    const Range& ins = r.insertion.limitsMm;
-    if (depth > ins.max)
-        return format("Target too deep: %.1f mm from the entry, but the insertion stage reaches %.1f mm.", depth, ins.max);
     const std::vector<AlignmentSolution> sols = alignmentSolutions(r, plan);
-    if (sols.empty())
-        return "No rotation of the rotation stage points the needle along this path.";
-    bool anyRotation = false;
+    const auto rotationOk = [](const AlignmentSolution& s) { return s.withinRotationLimits; };
+    const bool anyRotation = std::any_of(sols.begin(), sols.end(), rotationOk);
+    const std::string rotationProblem =
+        sols.empty()
+            ? "No rotation of the rotation stage points the needle along this path."
+            : format(
+                  "Path direction out of reach: aligning needs alpha %.1f / beta %.1f deg, outside "
+                  "the "
+                  "rotation stage's limits (alpha %.0f to %.0f deg, beta %.0f to %.0f deg).",
+                  sols[0].alphaDeg, sols[0].betaDeg, r.rotationStage.alphaLimitsDeg.min,
+                  r.rotationStage.alphaLimitsDeg.max, r.rotationStage.betaLimitsDeg.min,
+                  r.rotationStage.betaLimitsDeg.max);
+
+    // The insertion stage travels along the needle, so what it limits is the path's length.
+    // Whether that length is depth or sideways distance is told against the needle's axis with
+    // the rotation stage at zero (the robot's "straight down"): a target far to the side of the
+    // entry is out of reach for its lateral offset, and saying "too deep" would send the user
+    // looking in the wrong direction (issue 16).
+    const double length = plan.depthMm();
+    const Range& ins = r.insertion.limitsMm;
+    if (length > ins.max) {
+        const Vector3d down =
+            (r.baseToTracker.linear() * r.rcmToCarriage.linear() * simAxisInRcm(r)).normalized();
+        const Vector3d path = plan.targetMm - plan.entryMm;
+        const double deep = path.dot(down);
+        const double side = (path - deep * down).norm();
+        std::string why;
+        if (side > std::abs(deep))
+            why = format(
+                "Target too far to the side: it is %.1f mm from the entry (%.1f mm to the side, "
+                "%.1f mm "
+                "deep), but the insertion stage reaches %.1f mm along the needle.",
+                length, side, deep, ins.max);
+        else if (deep >= 0)
+            why = format(
+                "Target too deep: %.1f mm from the entry (%.1f mm deep, %.1f mm to the side), but "
+                "the "
+                "insertion stage reaches %.1f mm.",
+                length, deep, side, ins.max);
+        else
+            why = format(
+                "Target too far from the entry, and above it: %.1f mm away (%.1f mm against the "
+                "needle's direction, %.1f mm to the side), but the insertion stage reaches %.1f "
+                "mm.",
+                length, -deep, side, ins.max);
+        if (!anyRotation) why += " " + rotationProblem;
+        return why;
+    }
+    if (!anyRotation) return rotationProblem;
     double bestExcess = HUGE_VAL;
     std::string best;
     for (const AlignmentSolution& s : sols) {
         if (!s.withinRotationLimits) continue;
-        anyRotation = true;
         if (s.withinStageLimits) return {};
         for (int i = 0; i < 3; ++i) {
             const Range& lim = r.stage.limitsMm[static_cast<std::size_t>(i)];
             const double excess = std::max(lim.min - s.stageMm[i], s.stageMm[i] - lim.max);
             if (excess > 0 && excess < bestExcess) {
                 bestExcess = excess;
-                best = format("Entry out of the stage's reach: stage axis %d would have to go to %.1f mm "
-                           "(its range is %.0f to %.0f mm).",
-                           i + 1, s.stageMm[i], lim.min, lim.max);
+                best = format(
+                    "Entry out of the stage's reach: stage axis %d would have to go to %.1f mm "
+                    "(its range is %.0f to %.0f mm).",
+                    i + 1, s.stageMm[i], lim.min, lim.max);
             }
         }
     }
-    if (!anyRotation)
-        return format("Path direction out of reach: aligning needs alpha %.1f / beta %.1f deg, outside the "
-                   "rotation stage's limits (alpha %.0f to %.0f deg).",
-                   sols[0].alphaDeg, sols[0].betaDeg, r.rotationStage.alphaLimitsDeg.min,
-                   r.rotationStage.alphaLimitsDeg.max);
     return best;
 }
 

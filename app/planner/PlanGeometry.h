@@ -31,8 +31,11 @@ struct AlignmentSolution {
 // the entry. Empty when no rotation about x then y can do it.
 std::vector<AlignmentSolution> alignmentSolutions(const RobotSpec& robot, const Plan& plan);
 
-// "" when the plan is within reach, else one sentence saying what is out of reach and by how
-// much (naming the stage axis or the insertion range).
+// "" when the plan is within reach, else a sentence saying what is out of reach and by how
+// much: the insertion range (a path longer than it, named as too deep or too far to the side
+// by the path's parts along and across the needle's axis with the rotation stage at zero,
+// plus the rotation limits when those are exceeded too), the rotation stage's limits, or the
+// stage axis.
 std::string planReachProblem(const RobotSpec& robot, const Plan& plan);
 
 // The search space of the planner's heat map: the heuristic over the rotation stage's whole

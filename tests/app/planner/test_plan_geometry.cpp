@@ -103,6 +103,30 @@ TEST(PlanGeometry, ReachCheckFollowsTheLimits) {
     plan.targetMm.z() = -40 - 149.5;
     EXPECT_EQ(planReachProblem(s.robot, plan), "");
 
+    // A target 300 mm to the side of an 80 mm deep one: out of reach for its lateral offset, not
+    // its depth (issue 16 defect 13: it was refused as "too deep"); the sentence gives both parts.
+    plan.targetMm = Vector3d(300, 0, -40 - 80);
+    const std::string side = planReachProblem(s.robot, plan);
+    EXPECT_NE(side.find("too far to the side"), std::string::npos) << side;
+    EXPECT_EQ(side.find("too deep"), std::string::npos) << side;
+    EXPECT_NE(side.find("300.0 mm to the side"), std::string::npos) << side;
+    EXPECT_NE(side.find("80.0 mm deep"), std::string::npos) << side;
+    EXPECT_NE(side.find("150.0 mm"), std::string::npos) << side;
+    // Deep and a little to the side: still too deep, with the parts named.
+    plan.targetMm = Vector3d(30, 0, -40 - 180);
+    const std::string deep = planReachProblem(s.robot, plan);
+    EXPECT_NE(deep.find("Target too deep"), std::string::npos) << deep;
+    EXPECT_NE(deep.find("180.0 mm deep, 30.0 mm to the side"), std::string::npos) << deep;
+    // "Deep" is along the robot's needle axis at zero rotation, not the tracker's z: the same
+    // straight-down path with the robot's base turned on its side is sideways.
+    Scenario tilted = s;
+    tilted.robot.baseToTracker =
+        makePose(rotationFromAxisAngleDeg(Vector3d::UnitY(), 90), Vector3d::Zero());
+    plan.targetMm = Vector3d(0, 0, -40 - 200);
+    const std::string turned = planReachProblem(tilted.robot, plan);
+    EXPECT_NE(turned.find("too far to the side"), std::string::npos) << turned;
+    EXPECT_NE(turned.find("200.0 mm to the side"), std::string::npos) << turned;
+
     // A direction about 76 deg from straight down needs more rotation than +-30 deg allows.
     s.robot.rotationStage.betaLimitsDeg = Range{-30, 30};
     s.robot.rotationStage.alphaLimitsDeg = Range{-30, 30};
