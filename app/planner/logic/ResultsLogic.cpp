@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <ctime>
 
 #include "app/planner/logic/PlannerText.h"
@@ -13,7 +14,17 @@ namespace vrcm {
 
 namespace {
 
-nlohmann::json point(const Vector3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
+// A figure as exported: 9 significant digits, then the shortest text that reads back to that.
+constexpr int kDigits = 9;
+double tidy(double v) {
+    double out = v;
+    return std::isfinite(v) && parseNumber(significant(v, kDigits), out) ? out : v;
+}
+std::string number(double v) { return shortest(tidy(v)); }
+
+nlohmann::json point(const Vector3d& p) {
+    return nlohmann::json::array({tidy(p.x()), tidy(p.y()), tidy(p.z())});
+}
 
 }  // namespace
 
@@ -46,19 +57,37 @@ std::string ResultsLogic::toCsv(const std::vector<RunRecord>& records) {
     std::string out =
         "run,time,scenario,workflow,strategy,heuristic,calibration,status,converged,rotation_steps,"
         "coarse_rotation_steps,translation_steps,insertion_steps,initial_angle_error_deg,"
-        "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,sim_time_s,"
-        "compute_time_ms,message\n";
+        "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,"
+        "sim_time_s,compute_time_ms,message,"
+        "seed,entry_x_mm,entry_y_mm,entry_z_mm,target_x_mm,target_y_mm,target_z_mm\n";
     for (const RunRecord& rec : records) {
         const RunResult& r = rec.result;
-        const auto truth = [&](double v) { return r.haveTruth ? format("%.8g", v) : std::string(); };
-        const std::vector<std::string> f = {
-            std::to_string(rec.number), rec.when, csvField(r.scenario), toString(r.workflow), toString(r.strategy),
-            toString(r.heuristic), csvField(rec.calibration), toString(r.status), r.converged ? "true" : "false",
-            std::to_string(r.steps.rotation), std::to_string(r.steps.coarseRotation),
-            std::to_string(r.steps.translation), std::to_string(r.steps.insertion), truth(r.initialAngleErrorDeg),
-            truth(r.initialTargetDisplacementMm), truth(r.finalAngleErrorDeg), truth(r.finalEntryErrorMm),
-            truth(r.finalTargetDisplacementMm), format("%.8g", r.simTimeS), format("%.6g", r.computeTimeMs),
-            csvField(r.message)};
+        const auto truth = [&](double v) { return r.haveTruth ? number(v) : std::string(); };
+        std::vector<std::string> f = {std::to_string(rec.number),
+                                      rec.when,
+                                      csvField(r.scenario),
+                                      toString(r.workflow),
+                                      toString(r.strategy),
+                                      toString(r.heuristic),
+                                      csvField(rec.calibration),
+                                      toString(r.status),
+                                      r.converged ? "true" : "false",
+                                      std::to_string(r.steps.rotation),
+                                      std::to_string(r.steps.coarseRotation),
+                                      std::to_string(r.steps.translation),
+                                      std::to_string(r.steps.insertion),
+                                      truth(r.initialAngleErrorDeg),
+                                      truth(r.initialTargetDisplacementMm),
+                                      truth(r.finalAngleErrorDeg),
+                                      truth(r.finalEntryErrorMm),
+                                      truth(r.finalTargetDisplacementMm),
+                                      number(r.simTimeS),
+                                      significant(r.computeTimeMs, 6),
+                                      csvField(r.message)};
+        // What a reader needs to run it again: the seed (empty when none) and the plan.
+        f.push_back(rec.seed ? std::to_string(*rec.seed) : std::string());
+        for (const Vector3d& p : {rec.plan.entryMm, rec.plan.targetMm})
+            for (int i = 0; i < 3; ++i) f.push_back(number(p[i]));
         for (std::size_t i = 0; i < f.size(); ++i) out += (i ? "," : "") + f[i];
         out += '\n';
     }
@@ -81,17 +110,18 @@ std::string ResultsLogic::toJson(const std::vector<RunRecord>& records) {
         o["time"] = rec.when;
         if (!r.message.empty()) o["message"] = r.message;
         if (r.haveTruth) {
-            o["initial"] = {{"angle_error_deg", r.initialAngleErrorDeg},
-                            {"target_displacement_mm", r.initialTargetDisplacementMm}};
-            o["final"] = {{"angle_error_deg", r.finalAngleErrorDeg},
-                          {"entry_error_mm", r.finalEntryErrorMm},
-                          {"target_displacement_mm", r.finalTargetDisplacementMm}};
+            o["initial"] = {{"angle_error_deg", tidy(r.initialAngleErrorDeg)},
+                            {"target_displacement_mm", tidy(r.initialTargetDisplacementMm)}};
+            o["final"] = {{"angle_error_deg", tidy(r.finalAngleErrorDeg)},
+                          {"entry_error_mm", tidy(r.finalEntryErrorMm)},
+                          {"target_displacement_mm", tidy(r.finalTargetDisplacementMm)}};
         }
         o["steps"] = {{"rotation", r.steps.rotation}, {"translation", r.steps.translation},
                       {"insertion", r.steps.insertion}};
         o["plan"] = {{"entry_mm", point(rec.plan.entryMm)}, {"target_mm", point(rec.plan.targetMm)}};
-        o["sim_time_s"] = r.simTimeS;
-        o["compute_time_ms"] = r.computeTimeMs;
+        o["seed"] = rec.seed ? nlohmann::json(*rec.seed) : nlohmann::json(nullptr);
+        o["sim_time_s"] = tidy(r.simTimeS);
+        o["compute_time_ms"] = tidy(r.computeTimeMs);
         runs.push_back(o);
     }
     return nlohmann::json{{"runs", runs}}.dump(4) + "\n";

@@ -2,12 +2,17 @@
 // The session's history of runs, as the Results panel shows it and as it is exported. A record
 // is the run's own RunResult (control/workflow/RunTypes.h, the contract's metrics) plus what
 // the station adds: the run's number in the session, the local time it ended, the calibration
-// the controller used ("calibrated" or "ideal") and the plan it ran. Exports:
-//   CSV   one row per run (columns named in the header line; true errors empty without truth);
+// the controller used ("calibrated" or "ideal"), the plan it ran and the seed its simulated
+// world restarted with. Exports:
+//   CSV   one row per run (columns named in the header line; true errors empty without truth,
+//         the seed empty when the run's world did not restart with one);
 //   JSON  {"runs": [...]}, each run in the shape `vrcm run --json` prints (../shared/
-//         contract.md) plus heuristic, calibration, time, message and plan; "initial" and
-//         "final" only when the run had a ground truth.
+//         contract.md) plus heuristic, calibration, time, message, plan and seed (null when
+//         none); "initial" and "final" only when the run had a ground truth.
+// Numbers are written to 9 significant digits (sub-micrometre for any plan in a tracker's
+// volume), so a figure reads 0.118034, not its binary neighbour 0.11803399999999999.
 // Plain C++.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +28,9 @@ struct RunRecord {
     std::string calibration;   // "calibrated" or "ideal"
     Plan plan;
     std::string sessionLog;  // the run's session log (docs/session-log.md), "" when none
+    // The seed the simulated world restarted with for this run (Devices: "restart each run",
+    // where the devices offer a simulator); none when the world went on or is not simulated.
+    std::optional<unsigned long long> seed;
 };
 
 // The present local time as "HH:MM:SS".

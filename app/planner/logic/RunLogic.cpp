@@ -108,6 +108,10 @@ Status RunLogic::start() {
     setup.station.faults = scenario_.faults;  // the scenario's injected faults, if any
     if (recorder_) setup.station.observers.push_back(recorder_.get());
     runCalibration_ = calibration_.nameForRun();
+    // The seed goes with the run's record only when the world restarts with it (Station.h):
+    // otherwise the run went on from the previous run's world, which no seed reproduces.
+    runSeed_.reset();
+    if (setup.station.resetSimulator && hub.simulator()) runSeed_ = scenario_.seed;
     progress_.begin(plan, *params);
     if (!jobs_.startRun(setup)) {
         if (recorder_) recorder_->abandon();
@@ -260,6 +264,7 @@ void RunLogic::onFinished(const RunResult& r) {
                          recorder_->recordingPath() + ".");
         recorder_.reset();
     }
+    record.seed = runSeed_;
     results_.add(record);
     const bool ok = r.status == RunStatus::Ok;
     std::string summary = "Run " + std::to_string(runIndex_) + " " + toString(r.status) + ": " +

@@ -7,6 +7,7 @@
 #include <QObject>
 #include <QString>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,7 @@ signals:
     RunProgress progress_;
     int runIndex_ = 0;
     std::string runCalibration_;
+    std::optional<unsigned long long> runSeed_;
     long long estopMotions_ = -1;
     std::string sessionsFolder_;
     std::string sessionLogPath_;

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <QTemporaryDir>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -78,6 +79,67 @@ TEST(ResultsLogic, HistoryExportsAsCsvAndJson) {
 
     r.clear();
     EXPECT_TRUE(r.empty());
+}
+
+// Issue 16 defect 13: an export says which plan and seed each run had, and prints figures
+// without binary noise (0.11803399999999999 was written for 0.118034).
+TEST(ResultsLogic, ExportsCarryPlanAndSeedAndShortNumbers) {
+    RunRecord a;
+    a.number = 1;
+    a.result.scenario = "default";
+    a.result.status = RunStatus::Ok;
+    a.result.haveTruth = true;
+    a.result.finalTargetDisplacementMm = 0.11803399999999999;
+    a.result.finalAngleErrorDeg = 0.1 + 0.2;  // 0.30000000000000004
+    a.result.simTimeS = 11.400000000000002;
+    a.plan.entryMm = {7.844, 7.814, -89.316};
+    a.plan.targetMm = {14.816, 14.759 + 1e-15, -168.698};
+    a.seed = 42;
+    RunRecord b = a;
+    b.number = 2;
+    b.seed.reset();  // the world went on from run 1: no seed reproduces it
+    const std::vector<RunRecord> records = {a, b};
+
+    const std::string json = ResultsLogic::toJson(records);
+    EXPECT_EQ(json.find("0.11803399999999999"), std::string::npos) << json;
+    EXPECT_EQ(json.find("0.30000000000000004"), std::string::npos) << json;
+    EXPECT_EQ(json.find("11.400000000000002"), std::string::npos) << json;
+    EXPECT_NE(json.find("0.118034"), std::string::npos) << json;
+    EXPECT_NE(json.find("14.759,"), std::string::npos) << json;
+    const nlohmann::json runs = nlohmann::json::parse(json)["runs"];
+    EXPECT_EQ(runs[0]["seed"].get<unsigned long long>(), 42u);
+    EXPECT_TRUE(runs[1]["seed"].is_null());
+    EXPECT_DOUBLE_EQ(runs[0]["final"]["target_displacement_mm"].get<double>(), 0.118034);
+    EXPECT_DOUBLE_EQ(runs[0]["plan"]["entry_mm"][2].get<double>(), -89.316);
+    EXPECT_DOUBLE_EQ(runs[0]["plan"]["target_mm"][1].get<double>(), 14.759);
+
+    const std::vector<std::string> csv = lines(ResultsLogic::toCsv(records));
+    ASSERT_EQ(csv.size(), 3u);
+    // The columns by name, so a reader need not count them.
+    std::vector<std::string> names;
+    {
+        std::istringstream in(csv[0]);
+        for (std::string f; std::getline(in, f, ',');) names.push_back(f);
+    }
+    const auto column = [&](const std::string& row, const std::string& name) {
+        std::vector<std::string> fields;
+        std::istringstream in(row);
+        for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
+        if (!row.empty() && row.back() == ',') fields.emplace_back();
+        const auto at = std::find(names.begin(), names.end(), name);
+        EXPECT_NE(at, names.end()) << "no column " << name;
+        const auto i = std::size_t(at - names.begin());
+        return at == names.end() || i >= fields.size() ? std::string("?") : fields[i];
+    };
+    EXPECT_EQ(column(csv[1], "seed"), "42");
+    EXPECT_EQ(column(csv[2], "seed"), "");
+    EXPECT_EQ(column(csv[1], "entry_x_mm"), "7.844");
+    EXPECT_EQ(column(csv[1], "entry_z_mm"), "-89.316");
+    EXPECT_EQ(column(csv[1], "target_y_mm"), "14.759");
+    EXPECT_EQ(column(csv[1], "target_z_mm"), "-168.698");
+    EXPECT_EQ(column(csv[1], "target_displacement_mm"), "0.118034");
+    EXPECT_EQ(column(csv[1], "angle_error_deg"), "0.3");
+    EXPECT_EQ(column(csv[1], "sim_time_s"), "11.4");
 }
 
 TEST(ResultsLogic, TimeOfDayIsHoursMinutesSeconds) {
