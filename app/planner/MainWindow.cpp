@@ -236,10 +236,14 @@ void MainWindow::Impl::buildBottomDock() {
     bottomSplit->addWidget(log);
     bottomSplit->setStretchFactor(0, 5);
     bottomSplit->setStretchFactor(1, 2);
-    log->setMinimumWidth(260);
+    log->setMinimumWidth(200);
     bottomSplit->setMinimumHeight(210);
     plotsDock->setWidget(bottomSplit);
     w->addDockWidget(Qt::BottomDockWidgetArea, plotsDock);
+    // The module panel takes the left edge from the toolbar to the status bar, as Slicer's
+    // does: with the bottom dock under it too, a 1280x720 screen left its sections about 150
+    // px and cut Set plan off (issue 16 defect 12).
+    w->setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
     w->resizeDocks({plotsDock}, {250}, Qt::Vertical);
     w->resizeDocks({searchDock}, {290}, Qt::Horizontal);
 }

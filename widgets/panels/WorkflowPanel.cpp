@@ -7,8 +7,8 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLocale>
 #include <QPushButton>
-#include <QScrollArea>
 #include <QToolButton>
 #include <QVBoxLayout>
 
@@ -36,6 +36,27 @@ bool select(QComboBox* box, const QString& key) {
     box->setCurrentIndex(i);
     return true;
 }
+
+// `v` with at most `decimals` decimals and without trailing zeros or group separators.
+QString parameterText(double v, int decimals, const QLocale& locale) {
+    QString t = locale.toString(v, 'f', decimals);
+    t.remove(locale.groupSeparator());
+    if (t.contains(locale.decimalPoint())) {
+        while (t.endsWith(locale.zeroDigit())) t.chop(1);
+        if (t.endsWith(locale.decimalPoint())) t.chop(1);
+    }
+    return t;
+}
+
+// A spin box that shows its value with the digits it has and no more: "0.05 deg", not
+// "0.05000000 deg" (its decimals() bound what can be typed, not what is shown).
+class ParameterSpinBox : public QDoubleSpinBox {
+  public:
+    using QDoubleSpinBox::QDoubleSpinBox;
+    QString textFromValue(double value) const override {
+        return parameterText(value, decimals(), locale());
+    }
+};
 
 int decimalsFor(const ParameterField& f) {
     if (f.integer) return 0;
@@ -116,22 +137,19 @@ WorkflowPanel::WorkflowPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     prow->addStretch(1);
     prow->addWidget(restore);
     layout->addLayout(prow);
-    auto* scroll = new QScrollArea;
-    scroll->setWidgetResizable(true);
-    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-    scroll->setFrameShape(QFrame::StyledPanel);
-    scroll->setMinimumHeight(200);
-    d->paramsBox = scroll;
+    // The parameters take the rows they need; the module panel's own scroll area scrolls them
+    // (a nested scroll area showed about two rows at 1280x720; issue 16 defect 12).
     auto* inner = new QWidget;
+    inner->setObjectName("parameterList");
+    d->paramsBox = inner;
     d->paramsForm = new QFormLayout(inner);
+    d->paramsForm->setContentsMargins(0, 0, 0, 0);
     d->paramsForm->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
     d->paramsForm->setRowWrapPolicy(QFormLayout::WrapLongRows);
-    scroll->setWidget(inner);
-    scroll->setVisible(false);
-    layout->addWidget(scroll, 1);
-    connect(d->paramsToggle, &QToolButton::toggled, this, [this, layout](bool on) {
+    inner->setVisible(false);
+    layout->addWidget(inner);
+    connect(d->paramsToggle, &QToolButton::toggled, this, [this](bool on) {
         d->paramsBox->setVisible(on);
-        layout->setStretch(layout->count() - 1, on ? 0 : 1);
         d->paramsToggle->setArrowType(on ? Qt::DownArrow : Qt::RightArrow);
     });
     connect(restore, &QPushButton::clicked, this, &WorkflowPanel::restoreDefaults);
@@ -184,12 +202,14 @@ void WorkflowPanel::setStrategies(const QVector<ChoiceItem>& items) {
 void WorkflowPanel::setHeuristics(const QVector<ChoiceItem>& items) { fill(d->heuristic, items); }
 
 void WorkflowPanel::setParameterFields(const QVector<ParameterField>& fields) {
-    while (d->paramsForm->rowCount() > 0) d->paramsForm->removeRow(0);
+    takeParameterRows();
+    qDeleteAll(d->editors);
+    qDeleteAll(d->labels);
     d->editors.clear();
     d->labels.clear();
     d->fields = fields;
     for (const ParameterField& f : fields) {
-        auto* box = new QDoubleSpinBox;
+        auto* box = new ParameterSpinBox;
         box->setObjectName("param_" + f.key);
         box->setMinimumWidth(90);
         box->setDecimals(decimalsFor(f));
@@ -198,10 +218,16 @@ void WorkflowPanel::setParameterFields(const QVector<ParameterField>& fields) {
         if (f.integer) box->setSingleStep(1);
         else box->setSingleStep(std::max(std::pow(10.0, -box->decimals() + 1), std::abs(f.defaultValue) / 10.0));
         if (!f.unit.isEmpty()) box->setSuffix(" " + f.unit);
-        box->setToolTip(QString("%1\nRange %2 to %3, default %4").arg(f.help).arg(f.minValue).arg(f.maxValue).arg(f.defaultValue));
+        const QLocale here = box->locale();
+        const QString unit = f.unit.isEmpty() ? QString() : " " + f.unit;
+        box->setToolTip(QString("%1\nRange %2 to %3%4, default %5%4")
+                            .arg(f.help, parameterText(f.minValue, box->decimals(), here),
+                                 parameterText(f.maxValue, box->decimals(), here), unit,
+                                 parameterText(f.defaultValue, box->decimals(), here)));
         auto* label = new QLabel(f.label + ":");
         label->setToolTip(box->toolTip());
-        d->paramsForm->addRow(label, box);
+        label->setParent(d->paramsBox);
+        box->setParent(d->paramsBox);
         d->editors.insert(f.key, box);
         d->labels.insert(f.key, label);
     }
@@ -212,12 +238,24 @@ void WorkflowPanel::updateParameterVisibility() {
     const QString strategy = this->strategy();
     QStringList strategies;
     for (int i = 0; i < d->strategy->count(); ++i) strategies << d->strategy->itemData(i).toString();
+    // The form holds only the rows shown: a hidden row of a Qt 5 QFormLayout still takes its
+    // spacing, which left a gap where another strategy's parameters were.
+    takeParameterRows();
     for (const ParameterField& f : d->fields) {
         const QString prefix = f.key.section('.', 0, 0);
         const bool strategySpecific = f.key.contains('.') && strategies.contains(prefix);
         const bool show = !strategySpecific || prefix == strategy;
         d->editors[f.key]->setVisible(show);
         d->labels[f.key]->setVisible(show);
+        if (show) d->paramsForm->addRow(d->labels[f.key], d->editors[f.key]);
+    }
+}
+
+void WorkflowPanel::takeParameterRows() {
+    while (d->paramsForm->rowCount() > 0) {
+        const QFormLayout::TakeRowResult row = d->paramsForm->takeRow(0);
+        delete row.labelItem;  // the layout items, not the widgets: those stay the panel's
+        delete row.fieldItem;
     }
 }
 

@@ -86,6 +86,7 @@ signals:
 
 private:
     void updateParameterVisibility();
+    void takeParameterRows();
     struct Impl;
     std::unique_ptr<Impl> d;
 };

@@ -87,7 +87,9 @@ struct PlotsWidget::Impl {
         p.series->attachAxis(p.y);
         p.view = new QChartView(p.chart, parent);
         p.view->setRenderHint(QPainter::Antialiasing);
-        p.view->setMinimumSize(220, 150);
+        // Narrow enough that the three plots and the log fit beside the module panel on a
+        // 1280-pixel-wide screen (issue 16 defect 12).
+        p.view->setMinimumSize(170, 150);
     }
 
     void redraw(PlotState& p) {
