@@ -5,6 +5,7 @@
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QFrame>
 #include <QLabel>
 #include <QMenuBar>
 #include <QPointer>
@@ -19,9 +20,12 @@
 #include <QToolBox>
 #include <QVBoxLayout>
 
+#include <vtkVersionMacros.h>
+
 #include <cstdio>
 #include <functional>
 
+#include "app/Version.h"
 #include "app/planner/Diagnostics.h"
 #include "app/planner/controllers/CalibrationController.h"
 #include "app/planner/controllers/DevicesController.h"
@@ -103,6 +107,7 @@ struct MainWindow::Impl {
     QSplitter* bottomSplit = nullptr;
     QDockWidget *modulesDock = nullptr, *plotsDock = nullptr, *searchDock = nullptr;
     QAction* trueAxesAction = nullptr;
+    QAction *pauseAction = nullptr, *stopAction = nullptr;
     QLabel *stateLabel = nullptr, *stepsLabel = nullptr, *timeLabel = nullptr, *scenarioLabel = nullptr;
     StatusIndicator* trackerIndicator = nullptr;
 
@@ -129,6 +134,7 @@ struct MainWindow::Impl {
     void buildRunMenuAndToolbar();
     void buildViewMenu(QToolBar* toolbar);
     void buildHelpMenu();
+    void updateRunActions();
     void restoreSettings();
     void saveSettings();
     void finishScript(int exitCode, bool ranToEnd, const QString& why);
@@ -257,9 +263,21 @@ void MainWindow::Impl::buildStatusBar() {
     stepsLabel = statusLabel("stepCounts", "steps: -", "Robot motions of this run: rotation / translation / insertion");
     timeLabel = statusLabel("simTime", "t = -", "Device clock of this run (simulated time for the simulator)");
     scenarioLabel = new QLabel;
-    // Permanent widgets: a temporary message never hides them.
-    for (QWidget* x : std::initializer_list<QWidget*>{stateLabel, trackerIndicator, stepsLabel, timeLabel, scenarioLabel})
-        w->statusBar()->addPermanentWidget(x);
+    // Permanent widgets: a temporary message never hides them. Qt clips the message 2 px before
+    // the first of them, so without a gap it ran into the state ("...refusedIdle"): each is set
+    // off by a rule and a margin (issue 16 defect 13).
+    QStatusBar* bar = w->statusBar();
+    bar->setStyleSheet("QStatusBar::item { border: none; }");
+    for (QWidget* x : std::initializer_list<QWidget*>{stateLabel, trackerIndicator, stepsLabel,
+                                                      timeLabel, scenarioLabel}) {
+        auto* rule = new QFrame;
+        rule->setObjectName("statusSeparator");
+        rule->setFrameShape(QFrame::VLine);
+        rule->setFrameShadow(QFrame::Sunken);
+        bar->addPermanentWidget(rule);
+        x->setContentsMargins(6, 0, 6, 0);
+        bar->addPermanentWidget(x);
+    }
 }
 
 void MainWindow::Impl::buildControllers() {
@@ -368,10 +386,15 @@ void MainWindow::Impl::buildRunMenuAndToolbar() {
         if (!why.isEmpty()) w->statusBar()->showMessage(why, 8000);
     });
     runAct->setShortcut(QKeySequence("F5"));
+    runAct->setObjectName("runAction");
     QAction* pauseAct = run->addAction("&Pause / resume", w, [this] { workflowCtl->togglePause(); });
     pauseAct->setShortcut(QKeySequence("F6"));
+    pauseAct->setObjectName("pauseAction");
     QAction* stopAct = run->addAction("&Stop", w, [this] { logic.run().stop(); });
     stopAct->setShortcut(QKeySequence("Shift+F5"));
+    stopAct->setObjectName("stopAction");
+    pauseAction = pauseAct;
+    stopAction = stopAct;
     run->addSeparator();
     // Its keys are the key filter's (connectWindowSignals), not a shortcut: shown, not bound.
     run->addAction("&E-STOP\tF12", w, [this] { w->emergencyStop(); })->setObjectName("estopAction");
@@ -391,6 +414,21 @@ void MainWindow::Impl::buildRunMenuAndToolbar() {
     tb->addActions({runAct, pauseAct, stopAct});
     tb->addSeparator();
     buildViewMenu(tb);
+
+    // Pause and Stop only while there is something to pause or stop: Pause a run, Stop any job
+    // (a run, a calibration, a connection); they looked enabled when idle (issue 16 defect 13).
+    QObject::connect(&logic.jobs(), &RunController::jobChanged, w, [this] { updateRunActions(); });
+    QObject::connect(&logic.jobs(), &RunController::pausedChanged, w,
+                     [this] { updateRunActions(); });
+    updateRunActions();
+}
+
+void MainWindow::Impl::updateRunActions() {
+    const RunController::Job job = logic.jobs().job();
+    pauseAction->setEnabled(job == RunController::Job::Run);
+    stopAction->setEnabled(job != RunController::Job::None);
+    pauseAction->setText(job == RunController::Job::Run && logic.jobs().paused() ? "▶ Resume"
+                                                                                 : "❚❚ Pause");
 }
 
 void MainWindow::Impl::buildViewMenu(QToolBar* tb) {
@@ -422,11 +460,16 @@ void MainWindow::Impl::buildHelpMenu() {
     // Not modal (Dialogs.h): the run and the main window's E-STOP stay in reach beside them.
     help->addAction("&Keyboard shortcuts", w, [this] { dialogs.inform("keyboardShortcuts", "Keyboard shortcuts", kShortcutHelp); })
         ->setObjectName("shortcutsAction");
-    help->addAction("&About", w, [this] {
-            dialogs.inform("about", "About vrcm planner",
-                           "Virtual Remote Center of Motion needle placement (Boctor et al., 2004): "
-                           "plan, calibrate, and watch an unencoded robot align a needle under tracker guidance.");
-        })->setObjectName("aboutAction");
+    const QString about =
+        QString(
+            "vrcm planner %1\n\n"
+            "Virtual Remote Center of Motion needle placement (Boctor et al., 2004): plan, "
+            "calibrate, and watch an unencoded robot align a needle under tracker guidance."
+            "\n\nBuilt with Qt %2 (running on %3) and VTK %4.")
+            .arg(VRCM_VERSION, QT_VERSION_STR, qVersion(), VTK_VERSION);
+    help->addAction("&About", w,
+                    [this, about] { dialogs.inform("about", "About vrcm planner", about); })
+        ->setObjectName("aboutAction");
     help->addAction("&Diagnostics", w,
                     [this] {
                         // Live: the text follows the monitor's samples while the dialog is open.

@@ -56,21 +56,40 @@ DevicesController::DevicesController(ControllerContext ctx, DevicesPanel& panel,
     });
     connect(&dev, &DevicesLogic::connecting, this, [this] {
         panel_.setConnected(false);
+        panel_.trackerIndicator()->setToolTip({});  // a failure's reason goes with the failure
+        panel_.robotIndicator()->setToolTip({});
         panel_.setTrackerStatus(StatusIndicator::Level::Warning, "connecting...");
         panel_.setRobotStatus(StatusIndicator::Level::Warning, "connecting...");
     });
     connect(&dev, &DevicesLogic::connected, this, [this] {
         const DeviceHub& hub = ctx_.logic.devices().hub();
         panel_.setConnected(true);
+        panel_.trackerIndicator()->setToolTip({});
+        panel_.robotIndicator()->setToolTip({});
         panel_.setTrackerStatus(StatusIndicator::Level::Ok, "connected: " + qstr(hub.tracker()->toolName()));
         panel_.setRobotStatus(StatusIndicator::Level::Ok, "enabled");
         tracker_.setStatus(StatusIndicator::Level::Ok, "Tracker: connected");
     });
+    // Grey is "not connected" (nothing wrong: nobody asked, or the user disconnected); red is a
+    // fault: a connection that failed, a tracker that reports the tool missing (docs/gui.md).
+    // After a failure the dot of each device the error names is red with the reason as its
+    // tooltip (the error names every device that failed, DeviceHub::connect); the other one is
+    // grey, as nothing stays connected.
     connect(&dev, &DevicesLogic::connectFailed, this, [this](const QString& why) {
         panel_.setConnected(false);
-        panel_.setTrackerStatus(StatusIndicator::Level::Error, "not connected");
-        panel_.setRobotStatus(StatusIndicator::Level::Error, "not connected");
-        tracker_.setStatus(StatusIndicator::Level::Error, "Tracker: not connected");
+        const bool robot = why.startsWith("robot ");
+        const bool tracker = why.startsWith("tracker ") || why.contains("; and tracker ");
+        const bool both = robot == tracker;  // both named, or neither (e.g. a bad pair of URLs)
+        const auto show = [&why](StatusIndicator& dot, bool failed) {
+            dot.setStatus(failed ? StatusIndicator::Level::Error : StatusIndicator::Level::Off,
+                          failed ? "connection failed" : "disconnected");
+            dot.setToolTip(failed ? why : QString());
+        };
+        show(*panel_.trackerIndicator(), tracker || both);
+        show(*panel_.robotIndicator(), robot || both);
+        tracker_.setStatus(
+            tracker || both ? StatusIndicator::Level::Error : StatusIndicator::Level::Off,
+            tracker || both ? "Tracker: connection failed" : "Tracker: not connected");
         ctx_.message("Cannot connect: " + why, 8000);
     });
     connect(&dev, &DevicesLogic::disconnected, this, [this] {

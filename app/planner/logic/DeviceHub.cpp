@@ -135,8 +135,15 @@ DeviceHub::~DeviceHub() { disconnect(); }
 std::string DeviceHub::urlHelp() { return deviceUrlHelp(); }
 
 Status DeviceHub::connect(DeviceSet& devices) {
-    Status s = devices.connectRobot();
-    if (s) s = devices.connectTracker();
+    // The tracker is tried even when the robot failed: the user then learns of both problems at
+    // once, not of the second after fixing the first (issue 16 defect 13).
+    const Status robot = devices.connectRobot();
+    const Status tracker = devices.connectTracker();
+    Status s = robot;
+    if (!robot && !tracker)
+        s = Status::failure(robot.kind(), robot.message() + "; and " + tracker.message());
+    else if (robot)
+        s = tracker;
     if (s) s = devices.enableRobot();
     if (!s) devices.disconnect();
     return s;

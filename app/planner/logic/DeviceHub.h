@@ -109,8 +109,9 @@ public:
     DeviceHub();
     ~DeviceHub();
     // Any thread: connects a set made by the factory (the robot, which may reveal what it
-    // offers, then the tracker) and enables the robot; on failure nothing stays connected and
-    // the error names the device and its URL.
+    // offers, then the tracker, tried even when the robot failed) and enables the robot; on
+    // failure nothing stays connected and the error names each device that failed, with its
+    // URL ("robot igtl://...: ...; and tracker igtl://...: ...").
     static Status connect(DeviceSet& devices);
     // GUI thread: uses a connected set (replacing whatever was connected).
     void adopt(std::unique_ptr<DeviceSet> devices);
