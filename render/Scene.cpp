@@ -550,6 +550,7 @@ void Scene::clearNeedle() {
 }
 
 bool Scene::hasNeedle() const { return d->hasNeedle; }
+Vector3d Scene::needleTipMm() const { return d->needleTip; }
 
 void Scene::setSensorPose(const Pose& sensorToTracker) {
     vtkNew<vtkMatrix4x4> m;
@@ -648,6 +649,11 @@ void Scene::setInsertion(double depthMm, double plannedDepthMm) {
 void Scene::clearInsertion() {
     d->insertionText->SetInput("");
     d->insertionText->SetVisibility(false);
+}
+
+std::string Scene::insertionText() const {
+    const char* t = d->insertionText->GetInput();
+    return d->insertionText->GetVisibility() && t ? std::string(t) : std::string();
 }
 
 void Scene::setStatusText(const std::string& text) {

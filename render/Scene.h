@@ -64,6 +64,7 @@ public:
     void setNeedle(const Vector3d& tipMm, const Vector3d& baseMm);
     void clearNeedle();
     bool hasNeedle() const;
+    Vector3d needleTipMm() const;  // as drawn
     // The tracker sensor on the tool holder: a small box with its x, y, z axes (red, green,
     // blue), placed by its pose in the tracker frame.
     void setSensorPose(const Pose& sensorToTracker);
@@ -92,6 +93,7 @@ public:
     // bottom of the view. clearInsertion() hides it.
     void setInsertion(double depthMm, double plannedDepthMm);
     void clearInsertion();
+    std::string insertionText() const;  // "" when hidden
     // One or two lines at the top left of the view (workflow, phase, step).
     void setStatusText(const std::string& text);
     // What is shown there ("" when nothing).

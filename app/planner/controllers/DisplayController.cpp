@@ -5,7 +5,10 @@
 #include <QLabel>
 #include <QPixmap>
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
@@ -36,6 +39,8 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
         v_.plots.clear();
         v_.heatMap.clearPath();
         v_.scenario.setText(QString("Scenario: %1").arg(qstr(ctx_.logic.scenario().name)));
+        snapNeedle();
+        depthTo_.reset(), depthFrom_.reset(), depthShown_.reset(), depthPending_ = false;
         drawPlan();
         refreshStageAxes();
         drawNeedle();  // the needle at its start, so the camera takes it in
@@ -46,7 +51,7 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
     connect(&run, &RunLogic::choiceChanged, this, [this] { updateSearchSpace(); });
 
     connect(&dev, &DevicesLogic::connected, this, [this] {
-        drawnTip_ = Vector3d::Constant(NAN);
+        snapNeedle();  // another world: no motion to show
         refreshStageAxes();
     });
     connect(&dev, &DevicesLogic::disconnected, this, [this] { refreshStageAxes(); });
@@ -77,6 +82,7 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
         v_.heatMap.clearPath();  // the start point comes with the first update
         v_.view.scene().clearTrail();
         v_.view.scene().clearInsertion();
+        depthTo_.reset(), depthFrom_.reset(), depthShown_.reset(), depthPending_ = false;
         v_.estop.setLatched(false);
         showState("Running");
     });
@@ -147,7 +153,37 @@ void DisplayController::apply(const ProgressUpdate& u) {
     if (u.sample) v_.plots.addSample(u.sample->motions, u.sample->heuristic, u.sample->angleErrorDeg, u.sample->tipToEntryMm);
     if (u.pathPointDeg) v_.heatMap.appendPathPoint({u.pathPointDeg->x(), u.pathPointDeg->y()});
     if (u.trailPointMm) v_.view.scene().appendTrailPoint(*u.trailPointMm);
-    if (u.insertionDepthMm) v_.view.scene().setInsertion(*u.insertionDepthMm, ctx_.logic.run().progress().plannedDepthMm());
+    if (u.insertionDepthMm) {
+        // Shown as the needle is drawn there (drawNeedle); at once when no motion is animated.
+        depthTo_ = *u.insertionDepthMm;
+        depthPending_ = true;
+    }
+}
+
+namespace {
+constexpr double kViewSpeedMmPerS = 150.0;  // how fast a motion is drawn at real-time speed
+constexpr double kAnimateFromMm = 2.0;      // smaller moves are drawn at once
+constexpr double kMinAnimationMs = 150.0, kMaxAnimationMs = 600.0;
+constexpr double kFrameMs = 33.0;  // the display rate: animations shorter than a frame jump
+
+Vector3d lerp(const Vector3d& a, const Vector3d& b, double s) { return a + s * (b - a); }
+}  // namespace
+
+double DisplayController::animationFraction() const {
+    if (animMs_ <= 0.0) return 1.0;
+    const double f = std::min(1.0, animClock_.nsecsElapsed() / 1e6 / animMs_);
+    return f * f * (3.0 - 2.0 * f);  // eased in and out
+}
+
+void DisplayController::show(const DrawnNeedle& n) {
+    Scene& scene = v_.view.scene();
+    scene.setSensorPose(n.sensorToTracker);
+    if (n.rcmPointMm) scene.setRcmPoint(*n.rcmPointMm);
+    if (!shown_ || n.tipMm != shown_->tipMm || n.baseMm != shown_->baseMm) {
+        scene.setNeedle(n.tipMm, n.baseMm);
+        v_.view.requestRender();
+    }
+    shown_ = n;
 }
 
 void DisplayController::drawNeedle() {
@@ -158,16 +194,64 @@ void DisplayController::drawNeedle() {
             scene.clearNeedle();
             scene.clearSensor();
             scene.clearRcmPoint();
+            shown_.reset(), to_.reset();
+        }
+        if (depthPending_ && depthTo_) {
+            scene.setInsertion(*depthTo_, ctx_.logic.run().progress().plannedDepthMm());
+            depthShown_ = depthTo_;
+            depthPending_ = false;
         }
         return;
     }
-    scene.setSensorPose(n->sensorToTracker);
-    if (n->rcmPointMm) scene.setRcmPoint(*n->rcmPointMm);
-    if (n->tipMm != drawnTip_ || n->baseMm != drawnBase_) {
-        scene.setNeedle(n->tipMm, n->baseMm);
-        drawnTip_ = n->tipMm;
-        drawnBase_ = n->baseMm;
+    DrawnNeedle target{n->tipMm, n->baseMm, n->sensorToTracker, n->rcmPointMm};
+    const RunLogic& run = ctx_.logic.run();
+    const bool moved = !to_ || target.tipMm != to_->tipMm || target.baseMm != to_->baseMm;
+    if (moved) {
+        const double speed = ctx_.logic.devices().playbackSpeed();
+        const double move = shown_ ? std::max((target.tipMm - shown_->tipMm).norm(),
+                                              (target.baseMm - shown_->baseMm).norm())
+                                   : 0.0;
+        // A run's world before its first step (a restarted world) is a new world, not a motion.
+        const bool newWorld = !shown_ || !to_ || (run.running() && !run.progress().hasStart());
+        animMs_ = speed > 0.0 ? std::clamp(1000.0 * move / kViewSpeedMmPerS, kMinAnimationMs,
+                                           kMaxAnimationMs) /
+                                    speed
+                              : 0.0;
+        if (newWorld || move < kAnimateFromMm || animMs_ < kFrameMs) animMs_ = 0.0;
+        from_ = shown_ ? *shown_ : target;
+        to_ = target;
+        animClock_.restart();
+        if (depthPending_) {
+            depthFrom_ = animMs_ > 0.0 ? depthShown_.value_or(0.0) : *depthTo_;
+            depthPending_ = false;
+        }
+    } else if (depthPending_) {  // the readout changed without a motion drawn
+        depthFrom_ = depthTo_;
+        depthPending_ = false;
+    }
+    const double s = animationFraction();
+    DrawnNeedle now = *to_;
+    if (s < 1.0) {
+        now.tipMm = lerp(from_->tipMm, to_->tipMm, s);
+        now.baseMm = lerp(from_->baseMm, to_->baseMm, s);
+        if (from_->rcmPointMm && to_->rcmPointMm)
+            now.rcmPointMm = lerp(*from_->rcmPointMm, *to_->rcmPointMm, s);
+        const Eigen::Quaterniond q0(from_->sensorToTracker.linear()),
+            q1(to_->sensorToTracker.linear());
+        now.sensorToTracker.linear() = q0.slerp(s, q1).toRotationMatrix();
+        now.sensorToTracker.translation() =
+            lerp(from_->sensorToTracker.translation(), to_->sensorToTracker.translation(), s);
         v_.view.requestRender();
+    }
+    show(now);
+    if (depthTo_) {
+        const double d =
+            depthFrom_ && s < 1.0 ? *depthFrom_ + s * (*depthTo_ - *depthFrom_) : *depthTo_;
+        if (!depthShown_ || d != *depthShown_) {
+            scene.setInsertion(d, run.progress().plannedDepthMm());
+            depthShown_ = d;
+            v_.view.requestRender();
+        }
     }
 }
 

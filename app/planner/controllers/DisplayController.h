@@ -4,8 +4,10 @@
 // search space (heat map with the search path), the live plots, the E-STOP's latch and the
 // status bar's controller state, step counts and device time. A run's step events are drained
 // at the display rate (tick()), so a fast run costs no more to draw than a slow one.
+#include <QElapsedTimer>
 #include <QObject>
 #include <QString>
+#include <optional>
 
 #include "app/planner/controllers/ControllerContext.h"
 
@@ -51,9 +53,28 @@ private:
     void updateSearchSpace();
     void drawPlan();
 
+    // The needle as drawn. A motion is animated for the view only (issue 16, defect 8: each
+    // motion, a 50 mm approach or an 80 mm insertion, appeared as one new frame): from what is
+    // shown to the new pose at about kViewSpeedMmPerS over real time, divided by the playback
+    // speed, 150-600 ms; as fast as possible, a move under 2 mm and a new world jump. A new pose
+    // during an animation starts the next one from what is shown. The insertion readout follows
+    // the same animation, so it never says a depth before the needle is drawn there.
+    struct DrawnNeedle {
+        Vector3d tipMm = Vector3d::Zero(), baseMm = Vector3d::Zero();
+        Pose sensorToTracker = Pose::Identity();
+        std::optional<Vector3d> rcmPointMm;
+    };
+    void show(const DrawnNeedle& n);
+    double animationFraction() const;
+    void snapNeedle() { to_.reset(); }
+
     ControllerContext ctx_;
     Views v_;
-    Vector3d drawnTip_ = Vector3d::Constant(NAN), drawnBase_ = Vector3d::Constant(NAN);
+    std::optional<DrawnNeedle> shown_, from_, to_;
+    QElapsedTimer animClock_;
+    double animMs_ = 0.0;
+    std::optional<double> depthTo_, depthFrom_, depthShown_;
+    bool depthPending_ = false;
 };
 
 }  // namespace vrcm

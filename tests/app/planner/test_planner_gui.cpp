@@ -7,6 +7,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QElapsedTimer>
 #include <QImage>
 #include <QLabel>
 #include <QLineEdit>
@@ -25,8 +26,10 @@
 
 #include "app/planner/MainWindow.h"
 #include "app/planner/PlanGeometry.h"
+#include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DeviceHub.h"
 #include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/ResultsLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "devices/files/ScenarioFile.h"
@@ -271,6 +274,44 @@ TEST(PlannerGui, FullHybridRunDrivenThroughTheWidgets) {
     EXPECT_EQ(table->item(0, 0)->text(), "1");
     EXPECT_EQ(w.logic().results().records().size(), 1u);
     EXPECT_FALSE(undo->isEnabled());
+}
+
+// Issue 16, defect 8: at real-time speed a motion is drawn as a motion, not one new frame: the
+// largest step between two drawn frames stays well below the largest motion of the run (the
+// approach to the entry, tens of mm), and the insertion readout never runs ahead of the needle.
+TEST(PlannerGui, MotionsAreAnimatedAtRealTimeSpeed) {
+    Window win("table1-set1", 0);  // real time
+    MainWindow& w = win.w;
+    w.workflowPanel()->setWorkflow("align-move");
+    w.workflowPanel()->setConfirmInsertion(false);
+    ASSERT_TRUE(w.logic().calibration().setIdealSelected(true).ok());
+    QSignalSpy finished(&w, &MainWindow::runFinished);
+    ASSERT_EQ(w.startRun(), "");
+    const vrcm::Scene& scene = w.view()->scene();
+    const vrcm::DeviceHub& hub = w.devices();
+    Vector3d lastDrawn = scene.needleTipMm(), lastTrue = hub.truthSnapshot()->tipMm;
+    double maxDrawnStep = 0.0, maxTrueStep = 0.0;
+    bool readoutAhead = false;
+    QElapsedTimer t;
+    t.start();
+    while (finished.isEmpty() && t.elapsed() < 120000) {
+        QTest::qWait(5);
+        const Vector3d drawn = scene.needleTipMm(), truth = hub.truthSnapshot()->tipMm;
+        maxDrawnStep = std::max(maxDrawnStep, (drawn - lastDrawn).norm());
+        maxTrueStep = std::max(maxTrueStep, (truth - lastTrue).norm());
+        lastDrawn = drawn, lastTrue = truth;
+        // While the needle is drawn short of the entry-to-target line's end, the readout must
+        // not say the planned depth.
+        const std::string text = scene.insertionText();
+        const double planned = w.logic().planning().plan().depthMm();
+        if (!text.empty() && (drawn - w.logic().planning().plan().targetMm).norm() > 10.0 &&
+            text.find(QString::number(planned, 'f', 1).toStdString() + " / ") != std::string::npos)
+            readoutAhead = true;
+    }
+    ASSERT_EQ(finished.count(), 1);
+    EXPECT_GT(maxTrueStep, 30.0) << "the run had no large motion to draw";
+    EXPECT_LT(maxDrawnStep, 0.5 * maxTrueStep) << "a motion was drawn as a jump";
+    EXPECT_FALSE(readoutAhead) << "the readout said the planned depth before the needle got there";
 }
 
 TEST(PlannerGui, EstopButtonHaltsWithinOneMotion) {
