@@ -59,7 +59,7 @@ std::string ResultsLogic::toCsv(const std::vector<RunRecord>& records) {
         "coarse_rotation_steps,translation_steps,insertion_steps,initial_angle_error_deg,"
         "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,"
         "sim_time_s,compute_time_ms,message,"
-        "seed,entry_x_mm,entry_y_mm,entry_z_mm,target_x_mm,target_y_mm,target_z_mm\n";
+        "seed,entry_x_mm,entry_y_mm,entry_z_mm,target_x_mm,target_y_mm,target_z_mm,session_log\n";
     for (const RunRecord& rec : records) {
         const RunResult& r = rec.result;
         const auto truth = [&](double v) { return r.haveTruth ? number(v) : std::string(); };
@@ -88,6 +88,7 @@ std::string ResultsLogic::toCsv(const std::vector<RunRecord>& records) {
         f.push_back(rec.seed ? std::to_string(*rec.seed) : std::string());
         for (const Vector3d& p : {rec.plan.entryMm, rec.plan.targetMm})
             for (int i = 0; i < 3; ++i) f.push_back(number(p[i]));
+        f.push_back(csvField(rec.sessionLog));  // the run's whole record (docs/session-log.md)
         for (std::size_t i = 0; i < f.size(); ++i) out += (i ? "," : "") + f[i];
         out += '\n';
     }
@@ -120,6 +121,7 @@ std::string ResultsLogic::toJson(const std::vector<RunRecord>& records) {
                       {"insertion", r.steps.insertion}};
         o["plan"] = {{"entry_mm", point(rec.plan.entryMm)}, {"target_mm", point(rec.plan.targetMm)}};
         o["seed"] = rec.seed ? nlohmann::json(*rec.seed) : nlohmann::json(nullptr);
+        if (!rec.sessionLog.empty()) o["session_log"] = rec.sessionLog;
         o["sim_time_s"] = tidy(r.simTimeS);
         o["compute_time_ms"] = tidy(r.computeTimeMs);
         runs.push_back(o);

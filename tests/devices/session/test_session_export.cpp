@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "control/core/Text.h"
 #include "devices/DeviceFactory.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/files/SequenceFile.h"
@@ -128,6 +129,16 @@ TEST(SessionExport, StepsAndResultTables) {
     ASSERT_TRUE(result);
     EXPECT_EQ(result->rfind("run,time,scenario,workflow,strategy,heuristic,calibration,status,converged,", 0), 0u);
     EXPECT_NE(result->find(",table1-set2,hybrid,jacobian,cross,simulate,ok,true,"), std::string::npos) << *result;
+    // The planner's last columns too: the seed, the plan, the log itself.
+    EXPECT_NE(result->find(",seed,entry_x_mm,entry_y_mm,entry_z_mm,target_x_mm,target_y_mm,target_"
+                           "z_mm,session_log\n"),
+              std::string::npos)
+        << *result;
+    EXPECT_NE(result->find("," + std::to_string(log.scenario->seed) + "," +
+                           format("%.9g", log.plan->entryMm.x()) + ","),
+              std::string::npos)
+        << *result;
+    EXPECT_NE(result->find(log.path), std::string::npos) << *result;
     SessionLog cut = log;
     cut.result.reset();
     EXPECT_FALSE(sessionResultCsv(cut));

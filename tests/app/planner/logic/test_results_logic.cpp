@@ -95,9 +95,11 @@ TEST(ResultsLogic, ExportsCarryPlanAndSeedAndShortNumbers) {
     a.plan.entryMm = {7.844, 7.814, -89.316};
     a.plan.targetMm = {14.816, 14.759 + 1e-15, -168.698};
     a.seed = 42;
+    a.sessionLog = "/data/sessions/vrcm-planner-20261223-120000-run1.jsonl";
     RunRecord b = a;
     b.number = 2;
     b.seed.reset();  // the world went on from run 1: no seed reproduces it
+    b.sessionLog.clear();  // none recorded
     const std::vector<RunRecord> records = {a, b};
 
     const std::string json = ResultsLogic::toJson(records);
@@ -109,6 +111,8 @@ TEST(ResultsLogic, ExportsCarryPlanAndSeedAndShortNumbers) {
     const nlohmann::json runs = nlohmann::json::parse(json)["runs"];
     EXPECT_EQ(runs[0]["seed"].get<unsigned long long>(), 42u);
     EXPECT_TRUE(runs[1]["seed"].is_null());
+    EXPECT_EQ(runs[0]["session_log"].get<std::string>(), a.sessionLog);
+    EXPECT_FALSE(runs[1].contains("session_log"));
     EXPECT_DOUBLE_EQ(runs[0]["final"]["target_displacement_mm"].get<double>(), 0.118034);
     EXPECT_DOUBLE_EQ(runs[0]["plan"]["entry_mm"][2].get<double>(), -89.316);
     EXPECT_DOUBLE_EQ(runs[0]["plan"]["target_mm"][1].get<double>(), 14.759);
@@ -140,6 +144,8 @@ TEST(ResultsLogic, ExportsCarryPlanAndSeedAndShortNumbers) {
     EXPECT_EQ(column(csv[1], "target_displacement_mm"), "0.118034");
     EXPECT_EQ(column(csv[1], "angle_error_deg"), "0.3");
     EXPECT_EQ(column(csv[1], "sim_time_s"), "11.4");
+    EXPECT_EQ(column(csv[1], "session_log"), a.sessionLog);
+    EXPECT_EQ(column(csv[2], "session_log"), "");
 }
 
 TEST(ResultsLogic, TimeOfDayIsHoursMinutesSeconds) {
