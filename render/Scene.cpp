@@ -640,8 +640,13 @@ bool Scene::trueStageAxesVisible() const { return d->trueStageWanted; }
 // ---- text -------------------------------------------------------------------------------
 
 void Scene::setInsertion(double depthMm, double plannedDepthMm) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "Insertion  %.1f / %.1f mm", depthMm, plannedDepthMm);
+    char buf[128];
+    // Past the plan (the controller inserts to the target as measured): said, not hidden.
+    if (depthMm > plannedDepthMm + 0.05)
+        std::snprintf(buf, sizeof buf, "Insertion  %.1f / %.1f mm (%.1f mm past the plan)", depthMm,
+                      plannedDepthMm, depthMm - plannedDepthMm);
+    else
+        std::snprintf(buf, sizeof buf, "Insertion  %.1f / %.1f mm", depthMm, plannedDepthMm);
     d->insertionText->SetInput(buf);
     d->insertionText->SetVisibility(true);
 }

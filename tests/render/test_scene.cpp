@@ -260,6 +260,14 @@ TEST_F(SceneTest, InsertionDepthIsShown) {
         for (int y = 10; y < 50; ++y)
             if (diff(at(before, x, y), at(after, x, y)) > 0.3) ++changed;
     EXPECT_GT(changed, 50);
+    EXPECT_EQ(scene.insertionText(), "Insertion  42.5 / 80.0 mm");
+    // Deeper than planned is said (issue 16, defect 13: "84.4 / 84.3 mm" without comment).
+    scene.setInsertion(84.4, 84.3);
+    EXPECT_EQ(scene.insertionText(), "Insertion  84.4 / 84.3 mm (0.1 mm past the plan)");
+    scene.setInsertion(84.3, 84.3);
+    EXPECT_EQ(scene.insertionText(), "Insertion  84.3 / 84.3 mm");
+    scene.clearInsertion();
+    EXPECT_EQ(scene.insertionText(), "");
 }
 
 }  // namespace
