@@ -5,6 +5,7 @@
 
 #include "control/core/Text.h"
 #include "devices/files/Csv.h"
+#include "devices/files/ResultsTable.h"
 
 namespace vrcm {
 
@@ -97,67 +98,13 @@ std::string sessionStepsCsv(const SessionLog& log) {
 
 Result<std::string> sessionResultCsv(const SessionLog& log) {
     if (!log.result) return Error{ErrorKind::BadInput, log.path + ": the log holds no result (the run was cut short)"};
-    const RunResult& r = *log.result;
-    std::string out = row({"run",
-                           "time",
-                           "scenario",
-                           "workflow",
-                           "strategy",
-                           "heuristic",
-                           "calibration",
-                           "status",
-                           "converged",
-                           "rotation_steps",
-                           "coarse_rotation_steps",
-                           "translation_steps",
-                           "insertion_steps",
-                           "initial_angle_error_deg",
-                           "initial_target_displacement_mm",
-                           "angle_error_deg",
-                           "entry_error_mm",
-                           "target_displacement_mm",
-                           "sim_time_s",
-                           "compute_time_ms",
-                           "message",
-                           "seed",
-                           "entry_x_mm",
-                           "entry_y_mm",
-                           "entry_z_mm",
-                           "target_x_mm",
-                           "target_y_mm",
-                           "target_z_mm",
-                           "session_log"});
-    const auto truth = [&](double v) { return r.haveTruth ? format("%.8g", v) : std::string(); };
-    out += row({"1",
-                csvField(log.createdUtc),
-                csvField(r.scenario),
-                toString(r.workflow),
-                toString(r.strategy),
-                toString(r.heuristic),
-                csvField(log.calibration ? log.calibration->source : std::string()),
-                toString(r.status),
-                r.converged ? "true" : "false",
-                std::to_string(r.steps.rotation),
-                std::to_string(r.steps.coarseRotation),
-                std::to_string(r.steps.translation),
-                std::to_string(r.steps.insertion),
-                truth(r.initialAngleErrorDeg),
-                truth(r.initialTargetDisplacementMm),
-                truth(r.finalAngleErrorDeg),
-                truth(r.finalEntryErrorMm),
-                truth(r.finalTargetDisplacementMm),
-                format("%.8g", r.simTimeS),
-                format("%.6g", r.computeTimeMs),
-                csvField(r.message),
-                log.scenario ? std::to_string(log.scenario->seed) : std::string(),
-                log.plan ? format("%.9g", log.plan->entryMm.x()) : std::string(),
-                log.plan ? format("%.9g", log.plan->entryMm.y()) : std::string(),
-                log.plan ? format("%.9g", log.plan->entryMm.z()) : std::string(),
-                log.plan ? format("%.9g", log.plan->targetMm.x()) : std::string(),
-                log.plan ? format("%.9g", log.plan->targetMm.y()) : std::string(),
-                log.plan ? format("%.9g", log.plan->targetMm.z()) : std::string(),
-                csvField(log.path)});
-    return out;
+    ResultsTableRow row;
+    row.time = log.createdUtc;
+    row.calibration = log.calibration ? log.calibration->source : std::string();
+    if (log.scenario) row.seed = log.scenario->seed;
+    row.plan = log.plan;
+    row.sessionLog = log.path;
+    return resultsTableHeader() + resultsTableLine(*log.result, row);
 }
 
 }  // namespace vrcm

@@ -6,21 +6,15 @@
 #include <ctime>
 
 #include "app/planner/logic/PlannerText.h"
-#include "devices/files/AtomicFile.h"
 #include "control/core/Text.h"
-#include "devices/files/Csv.h"
+#include "devices/files/AtomicFile.h"
+#include "devices/files/ResultsTable.h"
 
 namespace vrcm {
 
 namespace {
 
-// A figure as exported: 9 significant digits, then the shortest text that reads back to that.
-constexpr int kDigits = 9;
-double tidy(double v) {
-    double out = v;
-    return std::isfinite(v) && parseNumber(significant(v, kDigits), out) ? out : v;
-}
-std::string number(double v) { return shortest(tidy(v)); }
+double tidy(double v) { return exportTidy(v); }
 
 nlohmann::json point(const Vector3d& p) {
     return nlohmann::json::array({tidy(p.x()), tidy(p.y()), tidy(p.z())});
@@ -54,44 +48,10 @@ std::size_t ResultsLogic::restoreCleared() {
 }
 
 std::string ResultsLogic::toCsv(const std::vector<RunRecord>& records) {
-    std::string out =
-        "run,time,scenario,workflow,strategy,heuristic,calibration,status,converged,rotation_steps,"
-        "coarse_rotation_steps,translation_steps,insertion_steps,initial_angle_error_deg,"
-        "initial_target_displacement_mm,angle_error_deg,entry_error_mm,target_displacement_mm,"
-        "sim_time_s,compute_time_ms,message,"
-        "seed,entry_x_mm,entry_y_mm,entry_z_mm,target_x_mm,target_y_mm,target_z_mm,session_log\n";
-    for (const RunRecord& rec : records) {
-        const RunResult& r = rec.result;
-        const auto truth = [&](double v) { return r.haveTruth ? number(v) : std::string(); };
-        std::vector<std::string> f = {std::to_string(rec.number),
-                                      rec.when,
-                                      csvField(r.scenario),
-                                      toString(r.workflow),
-                                      toString(r.strategy),
-                                      toString(r.heuristic),
-                                      csvField(rec.calibration),
-                                      toString(r.status),
-                                      r.converged ? "true" : "false",
-                                      std::to_string(r.steps.rotation),
-                                      std::to_string(r.steps.coarseRotation),
-                                      std::to_string(r.steps.translation),
-                                      std::to_string(r.steps.insertion),
-                                      truth(r.initialAngleErrorDeg),
-                                      truth(r.initialTargetDisplacementMm),
-                                      truth(r.finalAngleErrorDeg),
-                                      truth(r.finalEntryErrorMm),
-                                      truth(r.finalTargetDisplacementMm),
-                                      number(r.simTimeS),
-                                      significant(r.computeTimeMs, 6),
-                                      csvField(r.message)};
-        // What a reader needs to run it again: the seed (empty when none) and the plan.
-        f.push_back(rec.seed ? std::to_string(*rec.seed) : std::string());
-        for (const Vector3d& p : {rec.plan.entryMm, rec.plan.targetMm})
-            for (int i = 0; i < 3; ++i) f.push_back(number(p[i]));
-        f.push_back(csvField(rec.sessionLog));  // the run's whole record (docs/session-log.md)
-        for (std::size_t i = 0; i < f.size(); ++i) out += (i ? "," : "") + f[i];
-        out += '\n';
-    }
+    std::string out = resultsTableHeader();
+    for (const RunRecord& rec : records)
+        out += resultsTableLine(rec.result, {rec.number, rec.when, rec.calibration, rec.seed,
+                                             rec.plan, rec.sessionLog});
     return out;
 }
 

@@ -34,6 +34,7 @@
 #include "app/planner/logic/RunController.h"
 #include "devices/files/ScenarioFile.h"
 #include "render/Scene.h"
+#include "tests/app/planner/GuiTestSupport.h"
 #include "widgets/common/EStopButton.h"
 #include "widgets/panels/CalibrationPanel.h"
 #include "widgets/panels/PlanningPanel.h"
@@ -49,6 +50,9 @@ using vrcm::MainWindow;
 using vrcm::Vector3d;
 
 namespace {
+
+using vrcm::testing::typeInto;
+using vrcm::testing::typePlan;
 
 // Bounds on how long a condition may take to come true: generous safety nets so a broken
 // build fails instead of hanging; nothing is asserted about how long things take.
@@ -72,24 +76,6 @@ void selectData(QComboBox* box, const QString& key) {
     const int i = box->findData(key);
     ASSERT_GE(i, 0) << key.toStdString();
     box->setCurrentIndex(i);
-}
-
-void typeInto(QLineEdit* f, const QString& text) {
-    ASSERT_NE(f, nullptr);
-    f->setFocus();
-    f->selectAll();
-    QTest::keyClick(f, Qt::Key_Backspace);
-    QTest::keyClicks(f, text);
-}
-
-// Types a plan into the six fields and presses Enter.
-void typePlan(MainWindow& w, const Vector3d& e, const Vector3d& t) {
-    vrcm::PlanningPanel* p = w.planningPanel();
-    for (int a = 0; a < 3; ++a) {
-        typeInto(p->field(0, a), QString::number(e[a], 'f', 2));
-        typeInto(p->field(1, a), QString::number(t[a], 'f', 2));
-    }
-    QTest::keyClick(p->field(1, 2), Qt::Key_Return);
 }
 
 struct Window {

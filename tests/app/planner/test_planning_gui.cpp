@@ -30,6 +30,7 @@
 #include "devices/files/PlanFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "render/Scene.h"
+#include "tests/app/planner/GuiTestSupport.h"
 #include "widgets/panels/PlanningPanel.h"
 #include "widgets/panels/WorkflowPanel.h"
 #include "widgets/view/ViewWidget.h"
@@ -40,6 +41,9 @@ using vrcm::MainWindow;
 using vrcm::Vector3d;
 
 namespace {
+
+using vrcm::testing::typeInto;
+using vrcm::testing::typePlan;
 
 constexpr int kTimeoutMs = 120000;  // a safety net against hanging; nothing is timed
 
@@ -108,23 +112,6 @@ void writeFile(const QString& path, const std::string& text) {
     QFile f(path);
     ASSERT_TRUE(f.open(QIODevice::WriteOnly));
     f.write(text.data(), qint64(text.size()));
-}
-
-void typeInto(QLineEdit* f, const QString& text) {
-    ASSERT_NE(f, nullptr);
-    f->setFocus();
-    f->selectAll();
-    QTest::keyClick(f, Qt::Key_Backspace);
-    QTest::keyClicks(f, text);
-}
-
-void typePlan(MainWindow& w, const Vector3d& e, const Vector3d& t) {
-    vrcm::PlanningPanel* p = w.planningPanel();
-    for (int a = 0; a < 3; ++a) {
-        typeInto(p->field(0, a), QString::number(e[a], 'f', 2));
-        typeInto(p->field(1, a), QString::number(t[a], 'f', 2));
-    }
-    QTest::keyClick(p->field(1, 2), Qt::Key_Return);
 }
 
 // The plan of issue 16: the target 989 mm from the entry, on the outside of the patient.

@@ -103,11 +103,9 @@ inline Pose targetInImage(const Scenario& s) {
     return registration() * SlicerLink::needleFrame(plan.targetMm, plan.direction());
 }
 
-// START_UP, PLANNING, CALIBRATION + CLB, TARGETING + TGT (accepted), as the QA sequence does.
-inline void upToTarget(Navigation& nav, const Scenario& s) {
-    nav.command("0001", "START_UP");
-    nav.expectStatus(nav.next(kStatusLimitS), "START_UP", 1);
-    nav.command("0002", "PLANNING");
+// CALIBRATION + CLB, TARGETING + TGT (accepted, echoed as REACHABLE_TARGET), as the QA
+// sequence does.
+inline void registerAndTarget(Navigation& nav, const Scenario& s) {
     nav.command("0003", "CALIBRATION");
     nav.transform("CLB_0004", registration());
     nav.expectStatus(nav.next(kStatusLimitS), "CALIBRATION", 1);
@@ -119,6 +117,15 @@ inline void upToTarget(Navigation& nav, const Scenario& s) {
     EXPECT_EQ(reach.type, "TRANSFORM");
     EXPECT_EQ(reach.deviceName, "REACHABLE_TARGET");
     EXPECT_EQ(reach.content, makeTransform("x", targetInImage(s)).content);
+}
+
+// START_UP (its STATUS within startUpLimitS: it may calibrate or connect), PLANNING, then
+// registerAndTarget().
+inline void upToTarget(Navigation& nav, const Scenario& s, double startUpLimitS = kStatusLimitS) {
+    nav.command("0001", "START_UP");
+    nav.expectStatus(nav.next(startUpLimitS), "START_UP", 1);
+    nav.command("0002", "PLANNING");
+    registerAndTarget(nav, s);
 }
 
 }  // namespace vrcm::brptest

@@ -10,6 +10,7 @@
 
 #include "control/core/Text.h"
 #include "devices/DeviceFactory.h"
+#include "devices/files/ResultsTable.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/files/SequenceFile.h"
 #include "devices/session/SessionExport.h"
@@ -135,7 +136,7 @@ TEST(SessionExport, StepsAndResultTables) {
               std::string::npos)
         << *result;
     EXPECT_NE(result->find("," + std::to_string(log.scenario->seed) + "," +
-                           format("%.9g", log.plan->entryMm.x()) + ","),
+                           exportFigure(log.plan->entryMm.x()) + ","),
               std::string::npos)
         << *result;
     EXPECT_NE(result->find(log.path), std::string::npos) << *result;

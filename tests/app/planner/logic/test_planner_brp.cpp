@@ -76,18 +76,6 @@ void startUpOk(Navigation& nav) {
     nav.expectStatus(nav.next(30.0), "START_UP", 1);
 }
 
-// CALIBRATION + CLB, TARGETING + TGT (accepted), as the QA sequence does.
-void registerAndTarget(Navigation& nav, const Scenario& s) {
-    nav.command("0003", "CALIBRATION");
-    nav.transform("CLB_0004", registration());
-    nav.expectStatus(nav.next(kStatusLimitS), "CALIBRATION", 1);
-    nav.command("0005", "TARGETING");
-    nav.expectStatus(nav.next(kStatusLimitS), "TARGETING", 1);
-    nav.transform("TGT_0006", targetInImage(s));
-    nav.expectStatus(nav.next(kStatusLimitS), "TARGET", 1);
-    EXPECT_EQ(nav.next(kStatusLimitS).deviceName, "REACHABLE_TARGET");
-}
-
 // MOVE_TO_TARGET's CURRENT_POSITION messages until its STATUS (returned), then the last one.
 IgtlStatus moveToTarget(Navigation& nav, int& positions, IgtlMessage& last) {
     nav.command("0009", "MOVE_TO_TARGET");
@@ -134,9 +122,7 @@ TEST(PlannerBrp, NavigationTargetBecomesTheStationsPlanAndRun) {
     IgtlStatus done;
     IgtlMessage asked;
     st.navigate([&](Navigation& nav) {
-        startUpOk(nav);
-        nav.command("0002", "PLANNING");
-        registerAndTarget(nav, original);
+        upToTarget(nav, original, 30.0);
         done = moveToTarget(nav, positions, last);
         nav.send(makeGetTransform("CURRENT_POSITION"));
         asked = nav.next(kStatusLimitS);
