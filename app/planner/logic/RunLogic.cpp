@@ -253,13 +253,13 @@ void RunLogic::onFinished(const RunResult& r) {
     if (recorder_) {
         // The worker has ended: the log is complete. A write error met on the way is said here
         // (the run itself went on: recording never stops a robot).
+        const long long events = recorder_->events(), bytes = recorder_->bytes();  // open still
         const Status s = recorder_->commit();
         if (s) record.sessionLog = recorder_->path();
         if (log_)
             log_(s ? LogLevel::Info : LogLevel::Error,
-                 s ? "Session log written: " + recorder_->path() + " (" +
-                         std::to_string(recorder_->events()) + " events, " +
-                         std::to_string(recorder_->bytes() / 1024) + " KiB)."
+                 s ? "Session log written: " + recorder_->path() + " (" + std::to_string(events) +
+                         " events, " + std::to_string((bytes + 1023) / 1024) + " KiB)."
                    : "Session log incomplete: " + s.message() + "; what was written is in " +
                          recorder_->recordingPath() + ".");
         recorder_.reset();

@@ -254,6 +254,7 @@ TEST(PlannerLogic, EveryRunLeavesItsSessionLog) {
         confirmed = confirmed || o.action == OperatorAction::InsertionConfirmed;
     EXPECT_TRUE(confirmed) << "the operator's answer is in the log";
     EXPECT_TRUE(st.log.contains("Session log written: " + path));
+    EXPECT_FALSE(st.log.contains(" events, 0 KiB)")) << "the size was read after the log closed";
 
     // A folder that cannot be made (a file stands where it should be): refused, nothing moves.
     QFile blocker(dir.filePath("blocker"));
