@@ -92,6 +92,9 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
     connect(&run, &RunLogic::insertionRequested, this, [this] { showState("Waiting: confirm insertion"); });
     connect(&run, &RunLogic::finished, this, [this](const RunRecord& r) {
         drainRun();
+        // The run's own time, as Results and the exports give it (on a served world's clock the
+        // result is read a little after the last step).
+        v_.time.setText(QString("t = %1 s").arg(r.result.simTimeS, 0, 'f', 2));
         v_.plots.flush();
         showState(QString("Idle (last run: %1)").arg(toString(r.result.status)));
         ctx_.message(QString("Run %1: %2").arg(r.number).arg(toString(r.result.status)), 10000);
