@@ -119,6 +119,7 @@ struct MainWindow::Impl {
     SlicerController* slicerCtl = nullptr;
     DisplayController* display = nullptr;
     DiagnosticsMonitor* diagnostics = nullptr;
+    QPointer<EStopDialog> diagnosticsDialog;  // Help > Diagnostics while open
 
     explicit Impl(MainWindow* window) : w(window), dialogs(window, [window] { window->emergencyStop(); }) {}
 
@@ -163,6 +164,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
         {[this] { return d->logic.jobs().busy(); }, [this] { return d->view->renderCount(); },
          [this] { return d->view->renderMsTotal(); }, [this] { return d->view->renderMsMax(); }},
         this);
+    // Help > Diagnostics is live: its text follows the monitor's samples while it is open.
+    connect(d->diagnostics, &DiagnosticsMonitor::updated, this, [this] {
+        if (!d->diagnosticsDialog) return;
+        if (auto* text = d->diagnosticsDialog->findChild<QLabel*>("messageText"))
+            text->setText(diagnosticsReport());
+    });
     d->displayTimer.setInterval(kDisplayMs);
     connect(&d->displayTimer, &QTimer::timeout, this, [this] {
         QElapsedTimer t;
@@ -472,15 +479,8 @@ void MainWindow::Impl::buildHelpMenu() {
         ->setObjectName("aboutAction");
     help->addAction("&Diagnostics", w,
                     [this] {
-                        // Live: the text follows the monitor's samples while the dialog is open.
-                        QPointer<EStopDialog> dlg =
+                        diagnosticsDialog =
                             dialogs.inform("diagnostics", "Diagnostics", w->diagnosticsReport());
-                        QObject::connect(
-                            diagnostics, &DiagnosticsMonitor::updated, dlg, [this, dlg] {
-                                if (!dlg) return;
-                                if (auto* text = dlg->findChild<QLabel*>("messageText"))
-                                    text->setText(w->diagnosticsReport());
-                            });
                     })
         ->setObjectName("diagnosticsAction");
 }

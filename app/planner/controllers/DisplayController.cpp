@@ -34,13 +34,9 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
         const PlanningLogic& planning = ctx_.logic.planning();
         // The phantom: a skin patch through the scenario's entry, at right angles to its path.
         if (planning.haveSkin()) scene.setSkin(planning.skinPointMm(), planning.skinNormal());
-        scene.clearTrail();
-        scene.clearInsertion();
-        v_.plots.clear();
-        v_.heatMap.clearPath();
+        clearRunDrawing();
         v_.scenario.setText(QString("Scenario: %1").arg(qstr(ctx_.logic.scenario().name)));
         snapNeedle();
-        depthTo_.reset(), depthFrom_.reset(), depthShown_.reset(), depthPending_ = false;
         drawPlan();
         refreshStageAxes();
         drawNeedle();  // the needle at its start, so the camera takes it in
@@ -66,23 +62,15 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
 
     // Another plan or scenario: what the last run drew and counted was of the old one.
     connect(&run, &RunLogic::progressCleared, this, [this] {
-        v_.plots.clear();
-        v_.heatMap.clearPath();
-        Scene& scene = v_.view.scene();
-        scene.clearTrail();
-        scene.clearInsertion();
-        scene.setStatusText({});
+        clearRunDrawing();
+        v_.view.scene().setStatusText({});
         v_.steps.setText("steps: -");
         v_.time.setText("t = -");
         if (!ctx_.logic.jobs().busy()) showState("Idle");
         v_.view.requestRender();
     });
     connect(&run, &RunLogic::started, this, [this] {
-        v_.plots.clear();
-        v_.heatMap.clearPath();  // the start point comes with the first update
-        v_.view.scene().clearTrail();
-        v_.view.scene().clearInsertion();
-        depthTo_.reset(), depthFrom_.reset(), depthShown_.reset(), depthPending_ = false;
+        clearRunDrawing();  // the path's start point comes with the first update
         v_.estop.setLatched(false);
         showState("Running");
     });
@@ -127,6 +115,14 @@ void DisplayController::savePlotsImage() {
 }
 
 void DisplayController::showState(const QString& text) { v_.state.setText(text); }
+
+void DisplayController::clearRunDrawing() {
+    v_.plots.clear();
+    v_.heatMap.clearPath();
+    v_.view.scene().clearTrail();
+    v_.view.scene().clearInsertion();
+    depthTo_.reset(), depthFrom_.reset(), depthShown_.reset(), depthPending_ = false;
+}
 
 void DisplayController::tick() {
     if (ctx_.logic.run().running()) drainRun();

@@ -46,6 +46,8 @@ public:
 
 private:
     void showState(const QString& text);
+    // What a run drew: plots, search path, trail, insertion readout (a new run, plan or world).
+    void clearRunDrawing();
     void apply(const ProgressUpdate& u);
     void drainRun();
     void drawNeedle();

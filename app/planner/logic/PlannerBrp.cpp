@@ -59,8 +59,6 @@ PlannerBrp::~PlannerBrp() {
 
 void PlannerBrp::start() { server_->start(); }
 int PlannerBrp::port() const { return server_->port(); }
-bool PlannerBrp::clientConnected() const { return server_->clientConnected(); }
-BrpPhase PlannerBrp::phase() const { return protocol_->phase(); }
 
 template <typename T>
 std::optional<T> PlannerBrp::onGui(std::function<T()> f) {
@@ -254,15 +252,12 @@ void PlannerBrp::requestStop() {
 }
 
 void PlannerBrp::emergencyStop() {
-    {
-        std::lock_guard<std::mutex> lk(mu_);
-        estop_ = true;
-    }
     // The robot of the run under way first, from this thread (Robot::stop() may be called from
     // any thread while the controlling thread moves it; the hub keeps it while the run lasts),
     // then the station's E-STOP on the GUI thread (the run's emergency stop, the log, the view).
     {
         std::lock_guard<std::mutex> lk(mu_);
+        estop_ = true;
         if (runRobot_) runRobot_->stop();
     }
     QMetaObject::invokeMethod(

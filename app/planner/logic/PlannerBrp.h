@@ -48,8 +48,6 @@ class PlannerBrp : public QObject, public BrpBackend {
 
     void start();  // listens (throws a Network Failure)
     int port() const;
-    bool clientConnected() const;
-    BrpPhase phase() const;
 
     // GUI thread: the run's steps (the station's step observer), the needle while idle, the
     // scenario's robot (the reach check's model), the station's E-STOP.

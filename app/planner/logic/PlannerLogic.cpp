@@ -57,8 +57,7 @@ Status PlannerLogic::startBrpEndpoint(const std::string& hostPort) {
     stopBrpEndpoint();  // one endpoint at a time (a new one may want the same port)
     try {
         const BrpServerConfig cfg = brpServerConfig(hostPort);
-        const double depthMm =
-            haveScenario_ ? (scenario_.plan.targetMm - scenario_.plan.entryMm).norm() : 50.0;
+        const double depthMm = haveScenario_ ? planning_->plan().depthMm() : 50.0;
         auto brp = std::make_unique<PlannerBrp>(*this, cfg, depthMm);
         brp->setRobotModel(planning_->robot());
         brp->start();

@@ -113,7 +113,6 @@ public:
     Status startBrpEndpoint(const std::string& hostPort);
     void stopBrpEndpoint();
     int brpPort() const;  // 0 when not running
-    PlannerBrp* brpEndpoint() const { return brp_.get(); }
 
     std::optional<NeedleDrawing> needle() const;
     StageAxesDrawing stageAxes() const;

@@ -31,9 +31,7 @@ RunLogic::RunLogic(RunController& jobs, DevicesLogic& devices, CalibrationLogic&
     connect(&jobs_, &RunController::runFailed, this, [this](const QString& why) {
         // Refused on the worker before it began (unusable parameters, unreachable devices):
         // nothing to keep, as `vrcm run --record` keeps nothing for bad input.
-        if (recorder_) recorder_->abandon();
-        recorder_.reset();
-        sessionLogPath_.clear();
+        dropSessionLog();
         if (log_) log_(LogLevel::Error, "Run refused: " + why.toStdString());
         emit failed(why);
     });
@@ -114,9 +112,7 @@ Status RunLogic::start() {
     if (setup.station.resetSimulator && hub.simulator()) runSeed_ = scenario_.seed;
     progress_.begin(plan, *params);
     if (!jobs_.startRun(setup)) {
-        if (recorder_) recorder_->abandon();
-        recorder_.reset();
-        sessionLogPath_.clear();
+        dropSessionLog();
         return refuse("the controller is busy");
     }
     ++runIndex_;
@@ -134,6 +130,12 @@ Status RunLogic::start() {
         log_(LogLevel::Info, "Recording the session log " + sessionLogPath_ + ".");
     emit started();
     return {};
+}
+
+void RunLogic::dropSessionLog() {
+    if (recorder_) recorder_->abandon();
+    recorder_.reset();
+    sessionLogPath_.clear();
 }
 
 Status RunLogic::openSessionLog(const Plan& plan) {

@@ -105,6 +105,7 @@ signals:
   private:
     Status refuse(const std::string& why);
     Status openSessionLog(const Plan& plan);
+    void dropSessionLog();  // the run never began: its log is removed
     void noteOperator(OperatorAction action, const std::string& detail = {});
     void askInsertion();
     void onFinished(const RunResult& r);

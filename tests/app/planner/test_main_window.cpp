@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <QVTKOpenGLNativeWidget.h>
+#include <QAction>
 #include <QApplication>
 #include <QImage>
+#include <QLabel>
+#include <QRegularExpression>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
@@ -79,6 +82,30 @@ TEST(MainWindow, DrawsEntryAndTargetSpheres) {
     EXPECT_TRUE(window.saveScreenshot(out));
     QImage saved(out);
     EXPECT_EQ(saved.size(), window.size() * window.devicePixelRatioF());
+}
+
+// Help > Diagnostics follows the monitor while it is open (issue 16, defect 9): the idle
+// figures appear once the first second has been sampled.
+TEST(MainWindow, DiagnosticsDialogIsLive) {
+    vrcm::MainWindow w;
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+    QAction* open = w.findChild<QAction*>("diagnosticsAction");
+    ASSERT_NE(open, nullptr);
+    open->trigger();
+    QLabel* text = nullptr;
+    for (QWidget* top : QApplication::topLevelWidgets())
+        if (top->isVisible() && top->objectName() == "diagnostics")
+            text = top->findChild<QLabel*>("messageText");
+    ASSERT_NE(text, nullptr) << "the dialog did not open";
+    EXPECT_TRUE(QTest::qWaitFor(
+        [&] { return text->text().contains(QRegularExpression("idle: \\d+ s")); }, 10000))
+        << text->text().toStdString();
+    open->trigger();  // opened again: raised, still one dialog that follows
+    QTest::qWait(1200);
+    EXPECT_TRUE(text->text().contains("idle: ")) << text->text().toStdString();
+    for (QWidget* top : QApplication::topLevelWidgets())
+        if (top->objectName() == "diagnostics") top->close();
 }
 
 TEST(MainWindow, SpheresHiddenWithoutPlan) {
