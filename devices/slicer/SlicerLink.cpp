@@ -180,7 +180,10 @@ Pose SlicerLink::needleFrame(const Vector3d& tipMm, const Vector3d& direction) {
 }
 
 void SlicerLink::publishStep(const StepEvent& e) {
-    if (e.haveMeasurement) {
+    const bool trackerLost = e.finished && e.status == RunStatus::TrackerLost;
+    // A run that ended because the tracker was lost carries its last (stale) measurement: the
+    // needle goes out MISSING only, never first as a valid pose a client could read and keep.
+    if (e.haveMeasurement && !trackerLost) {
         // The sensor rides on the tool holder, not on the needle: the measured tip is where
         // the needle's tip would be at depth 0; the inserted depth carries it along the
         // needle, as the planner draws it (issue 12, defect 6).
@@ -188,7 +191,7 @@ void SlicerLink::publishStep(const StepEvent& e) {
             e.measuredTipMm + e.depthCommandedMm * e.measuredDirection.normalized();
         publishNeedle(needleFrame(tip, e.measuredDirection), ToolStatus::Ok, wallClockS());
     }
-    if (e.finished && e.status == RunStatus::TrackerLost) {
+    if (trackerLost) {
         publishNeedle(Pose::Identity(), ToolStatus::Missing, wallClockS());  // v2: the tool is lost
     }
     char buf[256];
