@@ -17,6 +17,7 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkPolyDataNormals.h>
+#include <vtkProp.h>
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
@@ -32,7 +33,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-
+#include <vector>
 namespace vrcm {
 
 namespace {
@@ -97,11 +98,6 @@ struct LabelledSphere {
         source->SetCenter(p.x(), p.y(), p.z());
         label->SetPosition(p.x(), p.y(), p.z());
     }
-    void setVisible(bool v) {
-        actor->SetVisibility(v);
-        label->SetVisibility(v);
-    }
-    bool visible() const { return actor->GetVisibility() != 0; }
 };
 
 // A tube along a segment.
@@ -187,12 +183,6 @@ struct StageArrows {
             labels[i]->SetPosition(tip.x(), tip.y(), tip.z());
         }
     }
-    void setVisible(bool v) {
-        for (int i = 0; i < 3; ++i) {
-            arrows[i]->SetVisibility(v);
-            labels[i]->SetVisibility(v);
-        }
-    }
 };
 
 }  // namespace
@@ -232,8 +222,20 @@ struct Scene::Impl {
     LabelledSphere rcm;
 
     StageArrows calibratedStage, trueStage;
-    bool trueStageWanted = false;
 
+    // What the user wants shown (the Data module) and what has something drawn; an actor is
+    // on when both are (sync()). The true stage axes start hidden (a View menu choice).
+    std::array<bool, kSceneItemCount> wanted = {true, true, true, true, true, true,
+                                                true, true, true, true, true, false};
+    std::array<bool, kSceneItemCount> present = {};
+    bool& want(SceneItem i) { return wanted[std::size_t(i)]; }
+    bool& has(SceneItem i) { return present[std::size_t(i)]; }
+    void set(SceneItem i, bool drawn) {
+        has(i) = drawn;
+        sync(i);
+    }
+    std::vector<vtkProp*> props(SceneItem i);
+    void sync(SceneItem i);
     bool alongView = false;
     void setAlongView(bool on);
 
@@ -247,13 +249,84 @@ struct Scene::Impl {
 
     void updateLegend() {
         std::string s;
-        if (calibratedStage.shown) s += "stage axes s1 s2 s3: calibrated (solid)";
-        if (trueStage.shown && trueStageWanted)
+        if (calibratedStage.shown && want(SceneItem::StageAxes))
+            s += "stage axes s1 s2 s3: calibrated (solid)";
+        if (trueStage.shown && want(SceneItem::TrueStageAxes))
             s += std::string(s.empty() ? "stage axes: " : "\n") + "true (pale)";
         legendText->SetInput(s.c_str());
         legendText->SetVisibility(!s.empty());
     }
 };
+
+const char* toString(SceneItem item) {
+    switch (item) {
+        case SceneItem::TrackerAxes:
+            return "Tracker axes";
+        case SceneItem::Entry:
+            return "Entry";
+        case SceneItem::Target:
+            return "Target";
+        case SceneItem::Trajectory:
+            return "Trajectory";
+        case SceneItem::Skin:
+            return "Skin";
+        case SceneItem::TargetPlane:
+            return "Target plane";
+        case SceneItem::Needle:
+            return "Needle";
+        case SceneItem::Sensor:
+            return "Sensor";
+        case SceneItem::Trail:
+            return "Tip trail";
+        case SceneItem::RcmPoint:
+            return "RCM point";
+        case SceneItem::StageAxes:
+            return "Stage axes";
+        case SceneItem::TrueStageAxes:
+            return "True stage axes";
+    }
+    return "?";
+}
+
+std::vector<vtkProp*> Scene::Impl::props(SceneItem i) {
+    switch (i) {
+        case SceneItem::TrackerAxes:
+            return {trackerAxes};
+        case SceneItem::Entry:
+            return {entry.actor, entry.label};
+        case SceneItem::Target:
+            return {target.actor, target.label};
+        case SceneItem::Trajectory:
+            return {path.actor};
+        case SceneItem::Skin:
+            return {skinActor};
+        case SceneItem::TargetPlane:
+            return {pickPlaneActor, pickPlaneGrid};
+        case SceneItem::Needle:
+            return {shaft.actor, tipSegment.actor, tipSphere};
+        case SceneItem::Sensor:
+            return {sensorBox, sensorAxes};
+        case SceneItem::Trail:
+            return {trailActor};
+        case SceneItem::RcmPoint:
+            return {rcm.actor, rcm.label};
+        case SceneItem::StageAxes:
+            return {calibratedStage.arrows[0], calibratedStage.arrows[1],
+                    calibratedStage.arrows[2], calibratedStage.labels[0],
+                    calibratedStage.labels[1], calibratedStage.labels[2]};
+        case SceneItem::TrueStageAxes:
+            return {trueStage.arrows[0], trueStage.arrows[1], trueStage.arrows[2],
+                    trueStage.labels[0], trueStage.labels[1], trueStage.labels[2]};
+    }
+    return {};
+}
+
+void Scene::Impl::sync(SceneItem i) {
+    // The tracker axes are always drawn; the views along a line hide them (setAlongView).
+    const bool on = i == SceneItem::TrackerAxes ? want(i) && !alongView : want(i) && has(i);
+    for (vtkProp* p : props(i)) p->SetVisibility(on);
+    if (i == SceneItem::StageAxes || i == SceneItem::TrueStageAxes) updateLegend();
+}
 
 Scene::Scene() : d(std::make_unique<Impl>()) {
     vtkRenderer* r = d->renderer;
@@ -460,18 +533,16 @@ void Scene::setPlan(const Vector3d& entryMm, const Vector3d& targetMm) {
     d->entry.place(entryMm);
     d->target.place(targetMm);
     d->path.place(entryMm, targetMm);
-    d->entry.setVisible(true);
-    d->target.setVisible(true);
-    d->path.actor->SetVisibility(true);
+    for (SceneItem i : {SceneItem::Entry, SceneItem::Target, SceneItem::Trajectory})
+        d->set(i, true);
 }
 
 void Scene::clearPlan() {
-    d->entry.setVisible(false);
-    d->target.setVisible(false);
-    d->path.actor->SetVisibility(false);
+    for (SceneItem i : {SceneItem::Entry, SceneItem::Target, SceneItem::Trajectory})
+        d->set(i, false);
 }
 
-bool Scene::hasPlan() const { return d->entry.visible(); }
+bool Scene::hasPlan() const { return d->has(SceneItem::Entry); }
 Vector3d Scene::planEntry() const { return d->entry.center; }
 Vector3d Scene::planTarget() const { return d->target.center; }
 
@@ -512,13 +583,13 @@ void Scene::setSkin(const Vector3d& centerMm, const Vector3d& outwardNormal, dou
     d->skinMesh->SetPoints(pts);
     d->skinMesh->SetPolys(polys);
     d->skinMesh->Modified();
-    d->skinActor->SetVisibility(true);
     d->hasSkin = true;
+    d->set(SceneItem::Skin, true);
 }
 
 void Scene::clearSkin() {
-    d->skinActor->SetVisibility(false);
     d->hasSkin = false;
+    d->set(SceneItem::Skin, false);
 }
 
 bool Scene::hasSkin() const { return d->hasSkin; }
@@ -536,17 +607,13 @@ void Scene::setNeedle(const Vector3d& tipMm, const Vector3d& baseMm) {
     d->tipSphereSource->SetCenter(tipMm.data());
     d->needleTip = tipMm;
     d->needleBase = baseMm;
-    d->shaft.actor->SetVisibility(true);
-    d->tipSegment.actor->SetVisibility(true);
-    d->tipSphere->SetVisibility(true);
     d->hasNeedle = true;
+    d->set(SceneItem::Needle, true);
 }
 
 void Scene::clearNeedle() {
-    d->shaft.actor->SetVisibility(false);
-    d->tipSegment.actor->SetVisibility(false);
-    d->tipSphere->SetVisibility(false);
     d->hasNeedle = false;
+    d->set(SceneItem::Needle, false);
 }
 
 bool Scene::hasNeedle() const { return d->hasNeedle; }
@@ -558,14 +625,10 @@ void Scene::setSensorPose(const Pose& sensorToTracker) {
         for (int c = 0; c < 4; ++c) m->SetElement(r, c, sensorToTracker.matrix()(r, c));
     d->sensorBox->SetUserMatrix(m);
     d->sensorAxes->SetUserMatrix(m);
-    d->sensorBox->SetVisibility(true);
-    d->sensorAxes->SetVisibility(true);
+    if (!d->has(SceneItem::Sensor)) d->set(SceneItem::Sensor, true);
 }
 
-void Scene::clearSensor() {
-    d->sensorBox->SetVisibility(false);
-    d->sensorAxes->SetVisibility(false);
-}
+void Scene::clearSensor() { d->set(SceneItem::Sensor, false); }
 
 // ---- trail, RCM -------------------------------------------------------------------------
 
@@ -580,7 +643,7 @@ void Scene::appendTrailPoint(const Vector3d& tipMm) {
     d->trailPoints->Modified();
     d->trailLines->Modified();
     d->trailData->Modified();
-    d->trailActor->SetVisibility(true);
+    if (!d->has(SceneItem::Trail)) d->set(SceneItem::Trail, true);
 }
 
 void Scene::clearTrail() {
@@ -589,53 +652,62 @@ void Scene::clearTrail() {
     d->trailPoints->Modified();
     d->trailLines->Modified();
     d->trailData->Modified();
-    d->trailActor->SetVisibility(false);
+    d->set(SceneItem::Trail, false);
 }
 
 int Scene::trailPointCount() const { return static_cast<int>(d->trailPoints->GetNumberOfPoints()); }
 
 void Scene::setRcmPoint(const Vector3d& pointMm) {
     d->rcm.place(pointMm);
-    d->rcm.setVisible(true);
+    if (!d->has(SceneItem::RcmPoint)) d->set(SceneItem::RcmPoint, true);
 }
 
-void Scene::clearRcmPoint() { d->rcm.setVisible(false); }
+void Scene::clearRcmPoint() { d->set(SceneItem::RcmPoint, false); }
 
 // ---- stage axes -------------------------------------------------------------------------
 
 void Scene::setCalibratedStageAxes(const Matrix3d& m, const Vector3d& originMm) {
     d->calibratedStage.place(m, originMm);
-    d->calibratedStage.setVisible(true);
     d->calibratedStage.shown = true;
-    d->updateLegend();
+    d->set(SceneItem::StageAxes, true);
 }
 
 void Scene::clearCalibratedStageAxes() {
-    d->calibratedStage.setVisible(false);
     d->calibratedStage.shown = false;
-    d->updateLegend();
+    d->set(SceneItem::StageAxes, false);
 }
 
 void Scene::setTrueStageAxes(const Matrix3d& m, const Vector3d& originMm) {
     d->trueStage.place(m, originMm);
     d->trueStage.shown = true;
-    d->trueStage.setVisible(d->trueStageWanted);
-    d->updateLegend();
+    d->set(SceneItem::TrueStageAxes, true);
 }
 
 void Scene::clearTrueStageAxes() {
-    d->trueStage.setVisible(false);
     d->trueStage.shown = false;
-    d->updateLegend();
+    d->set(SceneItem::TrueStageAxes, false);
 }
 
-void Scene::setTrueStageAxesVisible(bool visible) {
-    d->trueStageWanted = visible;
-    d->trueStage.setVisible(visible && d->trueStage.shown);
-    d->updateLegend();
+void Scene::setTrueStageAxesVisible(bool visible) { setVisible(SceneItem::TrueStageAxes, visible); }
+
+bool Scene::trueStageAxesVisible() const { return isVisible(SceneItem::TrueStageAxes); }
+
+// ---- visibility -------------------------------------------------------------------------
+
+void Scene::setVisible(SceneItem item, bool visible) {
+    d->want(item) = visible;
+    d->sync(item);
 }
 
-bool Scene::trueStageAxesVisible() const { return d->trueStageWanted; }
+bool Scene::isVisible(SceneItem item) const { return d->want(item); }
+
+bool Scene::isDrawn(SceneItem item) const { return item == SceneItem::TrackerAxes || d->has(item); }
+
+bool Scene::actorVisible(SceneItem item) const {
+    for (vtkProp* p : d->props(item))
+        if (p->GetVisibility()) return true;
+    return false;
+}
 
 // ---- text -------------------------------------------------------------------------------
 
@@ -675,7 +747,7 @@ std::string Scene::statusText() const {
 
 void Scene::Impl::setAlongView(bool on) {
     alongView = on;
-    trackerAxes->SetVisibility(!on);
+    sync(SceneItem::TrackerAxes);
     // Seen end-on, the path tube is a disc over the target: the view itself is the path.
     path.actor->GetProperty()->SetOpacity(on ? 0.0 : 1.0);
     sensorBox->GetProperty()->SetOpacity(on ? 0.1 : 1.0);
@@ -699,10 +771,10 @@ void Scene::resetCamera() {
     // Fit what the user works on (plan, skin, needle); the tracker axes only when nothing else
     // is shown, so a plan far from the tracker's origin is not drawn tiny.
     const bool other = hasPlan() || d->hasSkin || d->hasNeedle;
-    d->trackerAxes->SetVisibility(!other);
+    d->trackerAxes->SetVisibility(!other && d->want(SceneItem::TrackerAxes));
     double b[6];
     d->renderer->ComputeVisiblePropBounds(b);
-    d->trackerAxes->SetVisibility(true);
+    d->sync(SceneItem::TrackerAxes);
     if (b[0] <= b[1]) d->renderer->ResetCamera(b);
     else d->renderer->ResetCamera();
     cam->Zoom(1.15);
@@ -850,16 +922,12 @@ void Scene::setPickPlane(const Vector3d& pointMm, const Vector3d& normal, double
     d->pickPlaneMesh->SetPoints(pts);
     d->pickPlaneMesh->SetPolys(polys);
     d->pickPlaneMesh->Modified();
-    d->pickPlaneActor->SetVisibility(true);
-    d->pickPlaneGrid->SetVisibility(true);
+    d->set(SceneItem::TargetPlane, true);
 }
 
-void Scene::clearPickPlane() {
-    d->pickPlaneActor->SetVisibility(false);
-    d->pickPlaneGrid->SetVisibility(false);
-}
+void Scene::clearPickPlane() { d->set(SceneItem::TargetPlane, false); }
 
-bool Scene::hasPickPlane() const { return d->pickPlaneActor->GetVisibility() != 0; }
+bool Scene::hasPickPlane() const { return d->has(SceneItem::TargetPlane); }
 
 Scene::Handle Scene::handleAt(double displayX, double displayY, double tolerancePx) const {
     if (!hasPlan()) return Handle::None;
@@ -871,6 +939,8 @@ Scene::Handle Scene::handleAt(double displayX, double displayY, double tolerance
     Handle best = Handle::None;
     double bestDist = 0.0;
     for (auto [h, sphere] : {std::pair{Handle::Entry, &d->entry}, std::pair{Handle::Target, &d->target}}) {
+        // A hidden sphere is not there to grab.
+        if (!d->want(h == Handle::Entry ? SceneItem::Entry : SceneItem::Target)) continue;
         const Eigen::Vector2d c = worldToDisplay(sphere->center);
         const double radiusPx = (worldToDisplay(sphere->center + kSphereRadiusMm * up) - c).norm();
         const double dist = (c - click).norm();

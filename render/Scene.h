@@ -24,6 +24,24 @@ class vtkRenderer;
 
 namespace vrcm {
 
+// What the scene draws, item by item, as the Data module's tree lists them (docs/gui.md, Data).
+enum class SceneItem {
+    TrackerAxes,    // the tracker frame's axes
+    Entry,          // the plan's entry sphere and label
+    Target,         // the plan's target sphere and label
+    Trajectory,     // the planned path, entry to target
+    Skin,           // the phantom's skin patch
+    TargetPlane,    // the pickable plane (shown while placing a target)
+    Needle,         // the needle model: shaft, tip segment, tip bead
+    Sensor,         // the tracker sensor glyph (NeedleToTracker)
+    Trail,          // the tip's path over a run
+    RcmPoint,       // the robot's mechanical RCM point (simulation)
+    StageAxes,      // the calibrated stage axes (and their legend)
+    TrueStageAxes,  // the simulator's true stage axes (setTrueStageAxesVisible)
+};
+constexpr int kSceneItemCount = 12;
+const char* toString(SceneItem item);  // "Tracker axes", "Entry", ...
+
 class Scene {
 public:
     Scene();
@@ -85,8 +103,20 @@ public:
     void clearCalibratedStageAxes();
     void setTrueStageAxes(const Matrix3d& trackerPerCommandMm, const Vector3d& originMm);
     void clearTrueStageAxes();
+    // Same as setVisible(SceneItem::TrueStageAxes, visible).
     void setTrueStageAxesVisible(bool visible);
     bool trueStageAxesVisible() const;
+
+    // ---- visibility (the Data module's checkboxes) ---------------------------------------
+    // Whether the user wants an item shown. It stays so whatever is drawn afterwards: a set*()
+    // call (a run's redraw, a new plan or pose) draws a hidden item's data without showing it,
+    // and setVisible(item, true) shows what was drawn meanwhile. All are visible at first.
+    void setVisible(SceneItem item, bool visible);
+    bool isVisible(SceneItem item) const;
+    // Whether the item has something drawn (a plan, a needle pose, ...), visible or not.
+    bool isDrawn(SceneItem item) const;
+    // Whether any of its actors is on screen now (drawn, visible, not subdued by a view).
+    bool actorVisible(SceneItem item) const;
 
     // ---- text ----------------------------------------------------------------------------
     // Insertion depth along the needle as it happens, out of the planned depth; shown at the

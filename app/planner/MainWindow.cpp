@@ -24,10 +24,12 @@
 
 #include <cstdio>
 #include <functional>
+#include <iterator>
 
 #include "app/Version.h"
 #include "app/planner/Diagnostics.h"
 #include "app/planner/controllers/CalibrationController.h"
+#include "app/planner/controllers/DataController.h"
 #include "app/planner/controllers/DevicesController.h"
 #include "app/planner/controllers/DisplayController.h"
 #include "app/planner/controllers/PlanningController.h"
@@ -46,6 +48,7 @@
 #include "widgets/common/LogWidget.h"
 #include "widgets/common/StatusIndicator.h"
 #include "widgets/panels/CalibrationPanel.h"
+#include "widgets/panels/DataPanel.h"
 #include "widgets/panels/DevicesPanel.h"
 #include "widgets/panels/PlanningPanel.h"
 #include "widgets/panels/ResultsPanel.h"
@@ -64,7 +67,8 @@ const char* kModules[][2] = {{"Devices", "Scenario, tracker and robot"},
                              {"Planning", "Entry and target"},
                              {"Calibration", "Pivot, spin and stage calibrations"},
                              {"Workflow", "Workflow, strategy, parameters; Run, Pause, Stop"},
-                             {"Results", "Summary and history of runs; export"}};
+                             {"Results", "Summary and history of runs; export"},
+                             {"Data", "What the 3D view draws: show and hide each item"}};
 
 const char* kShortcutHelp =
     "F5  run the workflow\nF6  pause / resume\nShift+F5  stop\n"
@@ -100,6 +104,7 @@ struct MainWindow::Impl {
     CalibrationPanel* calibration = nullptr;
     WorkflowPanel* workflow = nullptr;
     ResultsPanel* results = nullptr;
+    DataPanel* data = nullptr;
     PlotsWidget* plots = nullptr;
     HeatMapWidget* heatMap = nullptr;
     LogWidget* log = nullptr;
@@ -116,6 +121,7 @@ struct MainWindow::Impl {
     CalibrationController* calibrationCtl = nullptr;
     WorkflowController* workflowCtl = nullptr;
     ResultsController* resultsCtl = nullptr;
+    DataController* dataCtl = nullptr;
     SlicerController* slicerCtl = nullptr;
     DisplayController* display = nullptr;
     DiagnosticsMonitor* diagnostics = nullptr;
@@ -177,6 +183,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
         d->display->tick();
         d->devicesCtl->refreshStatus();
         d->calibrationCtl->refreshProgress();
+        d->dataCtl->tick();
         d->diagnostics->noteTick(t.nsecsElapsed() / 1e6);
     });
     d->displayTimer.start();
@@ -209,8 +216,10 @@ void MainWindow::Impl::buildModulePanel() {
     calibration = new CalibrationPanel;
     workflow = new WorkflowPanel;
     results = new ResultsPanel;
-    QWidget* const panels[] = {devices, planning, calibration, workflow, results};
-    for (int i = 0; i < 5; ++i) {
+    data = new DataPanel;
+    QWidget* const panels[] = {devices, planning, calibration, workflow, results, data};
+    static_assert(std::size(panels) == std::size(kModules));
+    for (int i = 0; i < int(std::size(panels)); ++i) {
         modules->addItem(panels[i], kModules[i][0]);
         modules->setItemToolTip(i, kModules[i][1]);
     }
@@ -298,6 +307,7 @@ void MainWindow::Impl::buildControllers() {
     calibrationCtl = new CalibrationController(context(), *calibration);
     workflowCtl = new WorkflowController(context(), *workflow);
     resultsCtl = new ResultsController(context(), *results);
+    dataCtl = new DataController(context(), *data, *view, *trueAxesAction);
     slicerCtl =
         new SlicerController(context(), *planning, [this] { return workflowCtl->startRun(); });
 }
@@ -627,6 +637,7 @@ PlanningPanel* MainWindow::planningPanel() const { return d->planning; }
 CalibrationPanel* MainWindow::calibrationPanel() const { return d->calibration; }
 WorkflowPanel* MainWindow::workflowPanel() const { return d->workflow; }
 ResultsPanel* MainWindow::resultsPanel() const { return d->results; }
+DataPanel* MainWindow::dataPanel() const { return d->data; }
 PlotsWidget* MainWindow::plots() const { return d->plots; }
 HeatMapWidget* MainWindow::heatMap() const { return d->heatMap; }
 EStopButton* MainWindow::estopButton() const { return d->estop; }

@@ -1,6 +1,6 @@
 #pragma once
 // The planning and control station's main window, in the 3D Slicer manner: the module panel
-// on the left (E-STOP on top; sections Devices, Planning, Calibration, Workflow, Results),
+// on the left (E-STOP on top; sections Devices, Planning, Calibration, Workflow, Results, Data),
 // the 3D view in the centre, the alpha-beta search space on the right, the live plots and the
 // log at the bottom, the status bar (controller state, tracker status, step counts,
 // simulated time). It lays these out, builds the menus and the toolbar, and keeps the layout
@@ -18,6 +18,7 @@ class PlanningPanel;
 class CalibrationPanel;
 class WorkflowPanel;
 class ResultsPanel;
+class DataPanel;
 class PlotsWidget;
 class HeatMapWidget;
 class EStopButton;
@@ -76,6 +77,7 @@ public:
     CalibrationPanel* calibrationPanel() const;
     WorkflowPanel* workflowPanel() const;
     ResultsPanel* resultsPanel() const;
+    DataPanel* dataPanel() const;
     PlotsWidget* plots() const;
     HeatMapWidget* heatMap() const;
     EStopButton* estopButton() const;

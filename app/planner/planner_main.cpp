@@ -90,9 +90,11 @@ int main(int argc, char** argv) {
     QCommandLineOption autorunOpt("autorun", "Connect, calibrate and run the workflow without asking.");
     QCommandLineOption screenshotOpt("screenshot", "Save a capture of the window to OUT.png (after the run "
                                      "with --autorun).", "OUT.png");
-    QCommandLineOption moduleOpt("module", "Module section to show: Devices, Planning, Calibration, Workflow or "
-                                 "Results (with --autorun: in the capture after the run; default Results).",
-                                 "NAME");
+    QCommandLineOption moduleOpt(
+        "module",
+        "Module section to show: Devices, Planning, Calibration, Workflow, Results or "
+        "Data (with --autorun: in the capture after the run; default Results).",
+        "NAME");
     QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
                                "that ended ok, 1 for one that stopped, 2 for bad input).");
     QCommandLineOption slicerOpt(
@@ -154,8 +156,12 @@ int main(int argc, char** argv) {
     }
 
     const QString module = parser.value(moduleOpt);
-    if (!module.isEmpty() && !QStringList{"Devices", "Planning", "Calibration", "Workflow", "Results"}.contains(module)) {
-        std::fprintf(stderr, "vrcm-planner: --module: '%s' is not one of Devices, Planning, Calibration, Workflow, Results\n",
+    if (!module.isEmpty() &&
+        !QStringList{"Devices", "Planning", "Calibration", "Workflow", "Results", "Data"}.contains(
+            module)) {
+        std::fprintf(stderr,
+                     "vrcm-planner: --module: '%s' is not one of Devices, Planning, Calibration, "
+                     "Workflow, Results, Data\n",
                      qPrintable(module));
         return 2;
     }

@@ -276,3 +276,62 @@ int main(int argc, char** argv) {
     ::testing::InitGoogleTest(&argc, argv);
     return RUN_ALL_TESTS();
 }
+
+// The Data module's checkboxes (issue 16, Slicer habits): a hidden item stays hidden whatever is
+// drawn afterwards (a new plan, a needle pose, a run's trail), is not grabbed as a handle, and
+// shows what was drawn meanwhile once shown again; its pixels go with it.
+TEST_F(SceneTest, HiddenItemsStayHiddenWhenRedrawn) {
+    using vrcm::SceneItem;
+    const Vector3d tip(60, -40, 60), base(60, -40, 160);
+    scene.setPlan(entry, target);
+    scene.setNeedle(tip, base);
+    scene.resetCamera();
+    for (int i = 0; i < vrcm::kSceneItemCount; ++i)
+        EXPECT_EQ(scene.isVisible(SceneItem(i)), SceneItem(i) != SceneItem::TrueStageAxes)
+            << vrcm::toString(SceneItem(i));
+    const Eigen::Vector2d mid = project(0.5 * (tip + base));
+    const auto shown = grab();
+
+    scene.setVisible(SceneItem::Needle, false);
+    scene.setVisible(SceneItem::Target, false);
+    scene.setVisible(SceneItem::Trail, false);
+    scene.setVisible(SceneItem::Sensor, false);
+    EXPECT_FALSE(scene.actorVisible(SceneItem::Needle));
+    EXPECT_TRUE(scene.isDrawn(SceneItem::Needle));
+    const auto hidden = grab();
+    EXPECT_GT(diff(at(shown, mid.x(), mid.y()), at(hidden, mid.x(), mid.y())), 0.3)
+        << "the hidden needle is still drawn";
+
+    // What a run draws: a new pose, the plan again, the trail, the sensor.
+    const Vector3d tip2 = tip + Vector3d(5, 0, 0);
+    scene.setNeedle(tip2, base);
+    scene.setPlan(entry, target);
+    scene.appendTrailPoint(tip2);
+    scene.setSensorPose(vrcm::Pose::Identity());
+    for (SceneItem i :
+         {SceneItem::Needle, SceneItem::Target, SceneItem::Trail, SceneItem::Sensor}) {
+        EXPECT_FALSE(scene.actorVisible(i)) << vrcm::toString(i) << " shown again by a redraw";
+        EXPECT_TRUE(scene.isDrawn(i)) << vrcm::toString(i);
+    }
+    EXPECT_TRUE(scene.actorVisible(SceneItem::Entry));
+    EXPECT_TRUE(scene.hasPlan());  // hidden, not gone
+    // A hidden target is not there to grab; the entry still is.
+    const Eigen::Vector2d t = project(target), e = project(entry);
+    EXPECT_EQ(scene.handleAt(t.x(), t.y()), Scene::Handle::None);
+    EXPECT_EQ(scene.handleAt(e.x(), e.y()), Scene::Handle::Entry);
+    // The views along a line and back leave a hidden tracker frame hidden.
+    scene.setVisible(SceneItem::TrackerAxes, false);
+    scene.viewAlongPath();
+    scene.resetCamera();
+    EXPECT_FALSE(scene.actorVisible(SceneItem::TrackerAxes));
+
+    scene.setVisible(SceneItem::Needle, true);
+    EXPECT_TRUE(scene.actorVisible(SceneItem::Needle));
+    EXPECT_EQ(scene.needleTipMm(), tip2);
+    scene.setVisible(SceneItem::Trail, true);
+    EXPECT_TRUE(scene.actorVisible(SceneItem::Trail));
+    // Cleared while shown: nothing on screen, though wanted.
+    scene.clearTrail();
+    EXPECT_FALSE(scene.actorVisible(SceneItem::Trail));
+    EXPECT_TRUE(scene.isVisible(SceneItem::Trail));
+}

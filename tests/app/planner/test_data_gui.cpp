@@ -1,0 +1,144 @@
+// The Data section (issue 16, "Slicer habits"), under Xvfb: the tree of what the 3D view draws,
+// whose checkboxes show and hide each item through the render layer, and keep it hidden while a
+// run redraws the scene.
+#include <gtest/gtest.h>
+
+#include <QAction>
+#include <QComboBox>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QTest>
+#include <QTreeWidget>
+
+#include "app/planner/MainWindow.h"
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/RunLogic.h"
+#include "devices/files/ScenarioFile.h"
+#include "render/Scene.h"
+#include "widgets/panels/DataPanel.h"
+#include "widgets/panels/WorkflowPanel.h"
+#include "widgets/view/ViewWidget.h"
+
+Q_DECLARE_METATYPE(vrcm::RunResult)
+
+using vrcm::MainWindow;
+using vrcm::SceneItem;
+
+namespace {
+
+constexpr int kTimeoutMs = 120000;  // a safety net against hanging; nothing is timed
+
+struct Window {
+    MainWindow w;
+    explicit Window(const char* scenario = "default") {
+        w.resize(1280, 900);
+        w.show();
+        EXPECT_TRUE(QTest::qWaitForWindowExposed(&w));
+        w.setScenario(vrcm::loadScenario(scenario));
+        auto* speed = w.findChild<QComboBox*>("speedCombo");
+        speed->setCurrentIndex(speed->count() - 1);  // as fast as possible
+        w.showModule("Data");
+        QTest::qWait(50);
+    }
+    vrcm::Scene& scene() { return w.view()->scene(); }
+    vrcm::DataPanel& data() { return *w.dataPanel(); }
+    // A run to its end with the ideal calibrations, no insertion question.
+    void runToEnd() {
+        qRegisterMetaType<vrcm::RunResult>();
+        ASSERT_TRUE(w.logic().calibration().setIdealSelected(true).ok());
+        w.workflowPanel()->setConfirmInsertion(false);
+        QSignalSpy finished(&w, &MainWindow::runFinished);
+        ASSERT_EQ(w.startRun(), "");
+        ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
+        ASSERT_TRUE(QTest::qWaitFor([&] { return !w.logic().run().running(); }, kTimeoutMs));
+        QTest::qWait(300);  // display frames after the end
+    }
+};
+
+// The checkbox item of the tree whose text starts with `name`.
+QTreeWidgetItem* treeItem(QTreeWidget* t, const QString& name) {
+    for (QTreeWidgetItemIterator it(t); *it; ++it)
+        if ((*it)->text(0).startsWith(name)) return *it;
+    return nullptr;
+}
+
+}  // namespace
+
+TEST(DataGui, TreeListsWhatTheSceneDraws) {
+    Window win;
+    ASSERT_EQ(win.w.connectDevices(), "");  // the simulator: the needle and its sensor
+    QTest::qWait(400);                      // the section's refresh (a few hertz)
+    QTreeWidget* tree = win.data().sceneTree();
+    EXPECT_EQ(tree->topLevelItemCount(), vrcm::kSceneItemCount);
+    ASSERT_NE(tree, nullptr);
+    for (int i = 0; i < vrcm::kSceneItemCount; ++i) {
+        const auto item = SceneItem(i);
+        SCOPED_TRACE(vrcm::toString(item));
+        EXPECT_EQ(win.data().sceneItemChecked(i), win.scene().isVisible(item));
+        EXPECT_EQ(win.data().sceneItemDrawn(i), win.scene().isDrawn(item));
+    }
+    // The default scenario draws its plan and skin, the simulator the needle and the sensor.
+    for (SceneItem i : {SceneItem::Entry, SceneItem::Target, SceneItem::Trajectory, SceneItem::Skin,
+                        SceneItem::Needle, SceneItem::Sensor})
+        EXPECT_TRUE(win.data().sceneItemDrawn(int(i))) << vrcm::toString(i);
+    EXPECT_NE(treeItem(tree, "Needle model"), nullptr);
+    EXPECT_NE(treeItem(tree, "Sensor (NeedleToTracker)"), nullptr);
+}
+
+// A user unticks the needle, the sensor and the target in the tree: their actors go, and a run
+// (which redraws the needle every frame, the plan and the trail) does not bring them back;
+// ticking brings them back with what was drawn meanwhile.
+TEST(DataGui, HiddenItemStaysHiddenThroughARun) {
+    Window win;
+    QTreeWidget* tree = win.data().sceneTree();
+    for (const char* name : {"Needle model", "Sensor (NeedleToTracker)", "Target", "Tip trail"}) {
+        QTreeWidgetItem* it = treeItem(tree, name);
+        ASSERT_NE(it, nullptr) << name;
+        it->setCheckState(0, Qt::Unchecked);  // as a click on the checkbox does
+    }
+    for (SceneItem i :
+         {SceneItem::Needle, SceneItem::Sensor, SceneItem::Target, SceneItem::Trail}) {
+        EXPECT_FALSE(win.scene().isVisible(i)) << vrcm::toString(i);
+        EXPECT_FALSE(win.scene().actorVisible(i)) << vrcm::toString(i);
+    }
+    EXPECT_TRUE(win.scene().actorVisible(SceneItem::Entry));
+
+    win.runToEnd();
+    for (SceneItem i :
+         {SceneItem::Needle, SceneItem::Sensor, SceneItem::Target, SceneItem::Trail}) {
+        EXPECT_FALSE(win.scene().actorVisible(i)) << vrcm::toString(i) << " shown again by the run";
+        EXPECT_FALSE(win.data().sceneItemChecked(int(i))) << vrcm::toString(i);
+    }
+    EXPECT_TRUE(win.scene().isDrawn(SceneItem::Trail));  // the run drew its path, hidden
+
+    treeItem(tree, "Needle model")->setCheckState(0, Qt::Checked);
+    treeItem(tree, "Tip trail")->setCheckState(0, Qt::Checked);
+    EXPECT_TRUE(win.scene().actorVisible(SceneItem::Needle));
+    EXPECT_TRUE(win.scene().actorVisible(SceneItem::Trail));
+    EXPECT_GT(win.scene().trailPointCount(), 1);
+}
+
+// Hide all and Show all do every item; the true stage axes are the View menu's action's.
+TEST(DataGui, ShowHideAllAndTrueStageAxesFollowTheMenu) {
+    Window win;
+    QTest::mouseClick(win.w.findChild<QPushButton*>("hideAllItems"), Qt::LeftButton);
+    for (int i = 0; i < vrcm::kSceneItemCount; ++i) {
+        EXPECT_FALSE(win.scene().isVisible(SceneItem(i))) << vrcm::toString(SceneItem(i));
+        EXPECT_FALSE(win.scene().actorVisible(SceneItem(i))) << vrcm::toString(SceneItem(i));
+    }
+    QTest::mouseClick(win.w.findChild<QPushButton*>("showAllItems"), Qt::LeftButton);
+    for (SceneItem i : {SceneItem::Entry, SceneItem::Target, SceneItem::Trajectory, SceneItem::Skin,
+                        SceneItem::TrackerAxes})
+        EXPECT_TRUE(win.scene().actorVisible(i)) << vrcm::toString(i);
+
+    QAction* trueAxes = nullptr;
+    for (QAction* a : win.w.findChildren<QAction*>())
+        if (a->text() == "True stage axes") trueAxes = a;
+    ASSERT_NE(trueAxes, nullptr);
+    trueAxes->setChecked(false);
+    EXPECT_FALSE(win.data().sceneItemChecked(int(SceneItem::TrueStageAxes)));
+    win.data().setSceneItemChecked(int(SceneItem::TrueStageAxes), true);
+    EXPECT_TRUE(trueAxes->isChecked());
+    EXPECT_TRUE(win.scene().isVisible(SceneItem::TrueStageAxes));
+}
