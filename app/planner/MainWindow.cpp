@@ -34,6 +34,7 @@
 #include "app/planner/controllers/DisplayController.h"
 #include "app/planner/controllers/PlanningController.h"
 #include "app/planner/controllers/ResultsController.h"
+#include "app/planner/controllers/SessionController.h"
 #include "app/planner/controllers/SlicerController.h"
 #include "app/planner/controllers/WorkflowController.h"
 #include "app/planner/logic/CalibrationLogic.h"
@@ -42,6 +43,7 @@
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
 #include "app/planner/logic/ScriptedMode.h"
+#include "app/planner/logic/SessionReviewLogic.h"
 #include "widgets/common/EStopButton.h"
 #include "widgets/common/EStopDialog.h"
 #include "widgets/common/EStopKeyFilter.h"
@@ -52,6 +54,7 @@
 #include "widgets/panels/DevicesPanel.h"
 #include "widgets/panels/PlanningPanel.h"
 #include "widgets/panels/ResultsPanel.h"
+#include "widgets/panels/SessionPlayerBar.h"
 #include "widgets/panels/WorkflowPanel.h"
 #include "widgets/plots/HeatMapWidget.h"
 #include "widgets/plots/PlotsWidget.h"
@@ -78,7 +81,8 @@ const char* kShortcutHelp =
     "Ctrl+Z / Ctrl+Shift+Z  undo / redo a plan change\n\n"
     "Ctrl+R  reset the camera\nCtrl+1  look along the needle\nCtrl+2  look along the path\n"
     "Ctrl+T  show the true stage axes\n\nCtrl+D  connect the devices\nCtrl+O  open a scenario\n"
-    "Ctrl+L / Ctrl+S  load / save a plan\nCtrl+Shift+S  save a screenshot of the window";
+    "Ctrl+L / Ctrl+S  load / save a plan\nCtrl+Shift+L  open a session log for review\n"
+    "Ctrl+Shift+S  save a screenshot of the window";
 
 QLabel* statusLabel(const char* name, const QString& text, const QString& tip) {
     auto* l = new QLabel(text);
@@ -123,6 +127,10 @@ struct MainWindow::Impl {
     ResultsController* resultsCtl = nullptr;
     DataController* dataCtl = nullptr;
     SlicerController* slicerCtl = nullptr;
+    SessionController* sessionCtl = nullptr;
+    SessionPlayerBar* sessionBar = nullptr;
+    QToolBar* sessionToolbar = nullptr;
+    QAction* closeSessionAction = nullptr;
     DisplayController* display = nullptr;
     DiagnosticsMonitor* diagnostics = nullptr;
     QPointer<EStopDialog> diagnosticsDialog;  // Help > Diagnostics while open
@@ -306,10 +314,22 @@ void MainWindow::Impl::buildControllers() {
     planningCtl = new PlanningController(context(), *planning, *view);
     calibrationCtl = new CalibrationController(context(), *calibration);
     workflowCtl = new WorkflowController(context(), *workflow);
-    resultsCtl = new ResultsController(context(), *results);
+    resultsCtl = new ResultsController(
+        context(), *results, [this](const QString& p) { return sessionCtl->openSession(p); });
     dataCtl = new DataController(context(), *data, *view, *trueAxesAction);
     slicerCtl =
         new SlicerController(context(), *planning, [this] { return workflowCtl->startRun(); });
+    // File > Open session: the player bar under the views, as 3D Slicer's sequence browser.
+    sessionBar = new SessionPlayerBar;
+    sessionToolbar = new QToolBar("Session player", w);
+    sessionToolbar->setObjectName("SessionToolbar");
+    sessionToolbar->setMovable(false);
+    sessionToolbar->addWidget(sessionBar);
+    w->addToolBar(Qt::BottomToolBarArea, sessionToolbar);
+    closeSessionAction = new QAction("C&lose session", w);
+    closeSessionAction->setObjectName("closeSessionAction");
+    sessionCtl =
+        new SessionController(context(), *sessionBar, *sessionToolbar, *closeSessionAction);
 }
 
 void MainWindow::Impl::connectWindowSignals() {
@@ -358,6 +378,10 @@ void MainWindow::Impl::buildFileMenu() {
     file->addSeparator();
     item("Export results as CS&V...", "exportCsvAction", [this] { resultsCtl->exportHistory(false); });
     item("Export results as &JSON...", "exportJsonAction", [this] { resultsCtl->exportHistory(true); });
+    item("Open &session...", "openSessionAction", [this] {
+        sessionCtl->openSessionFile();
+    })->setShortcut(QKeySequence("Ctrl+Shift+L"));
+    file->addAction(closeSessionAction);
     item("Sessions &folder...", "sessionsFolderAction", [this] {
         // Where each run's session log goes (docs/session-log.md); the next run uses it.
         const QString now = QString::fromStdString(logic.run().sessionsFolder());
@@ -523,6 +547,7 @@ void MainWindow::Impl::restoreSettings() {
         w->resize(size);
     }
     w->restoreState(settings.value("windowState").toByteArray());
+    sessionToolbar->setVisible(logic.review().active());  // the player shows with a session only
     bottomSplit->restoreState(settings.value("bottomSplit").toByteArray());
     workflow->setWorkflow(settings.value("workflow", "hybrid").toString());
     workflow->setStrategy(settings.value("strategy", "jacobian").toString());
@@ -568,6 +593,10 @@ const Scenario& MainWindow::scenario() const { return d->logic.scenario(); }
 QString MainWindow::connectDevices() { return d->devicesCtl->connectDevices(); }
 
 QString MainWindow::startRun() { return d->workflowCtl->startRun(); }
+
+QString MainWindow::openSession(const QString& path) { return d->sessionCtl->openSession(path); }
+
+SessionPlayerBar* MainWindow::sessionPlayer() const { return d->sessionBar; }
 void MainWindow::emergencyStop() { d->logic.run().emergencyStop(); }
 bool MainWindow::running() const { return d->logic.run().running(); }
 

@@ -19,6 +19,7 @@ class CalibrationPanel;
 class WorkflowPanel;
 class ResultsPanel;
 class DataPanel;
+class SessionPlayerBar;
 class PlotsWidget;
 class HeatMapWidget;
 class EStopButton;
@@ -55,6 +56,9 @@ public:
     // Reads a calibration file (see logic/CalibrationStore.h); its parts count as accepted.
     // "" or the error naming the file and field.
     QString loadCalibration(const QString& path);
+    // File > Open session: plays a session log back in the views (logic/SessionReviewLogic.h);
+    // "" or the error naming the file and line.
+    QString openSession(const QString& path);
 
     // Scripted mode (vrcm-planner --autorun, logic/ScriptedMode.h): choose, connect,
     // calibrate (or ideal), run without insertion confirmation, then capture and report
@@ -78,6 +82,7 @@ public:
     WorkflowPanel* workflowPanel() const;
     ResultsPanel* resultsPanel() const;
     DataPanel* dataPanel() const;
+    SessionPlayerBar* sessionPlayer() const;
     PlotsWidget* plots() const;
     HeatMapWidget* heatMap() const;
     EStopButton* estopButton() const;

@@ -13,6 +13,7 @@
 #include "app/Version.h"
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/PlannerLogic.h"
+#include "app/planner/logic/SessionReviewLogic.h"
 #include "control/search/StrategyRegistry.h"
 #include "devices/brp/BrpServer.h"
 #include "devices/files/ScenarioFile.h"
@@ -111,9 +112,19 @@ int main(int argc, char** argv) {
         "profile",
         "At exit, print what the station cost on stderr: CPU use, 3D renders and "
         "display ticks, idle and during runs (as Help > Diagnostics shows them).");
+    // Not "--session": QApplication takes -session/--session for X11 session management.
+    QCommandLineOption sessionOpt("review",
+                                  "Open a session log for review, as File > Open session does "
+                                  "(docs/gui.md, \"Reviewing a session\").",
+                                  "LOG");
+    QCommandLineOption sessionTimeOpt("review-time",
+                                      "With --review: put the player's cursor at S seconds of the "
+                                      "session's device time.",
+                                      "S");
     parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt,
                        trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt, screenshotOpt,
-                       moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt});
+                       moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt, sessionOpt,
+                       sessionTimeOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
         std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
@@ -153,6 +164,25 @@ int main(int argc, char** argv) {
     if (!screenshot.isEmpty() && QFileInfo(screenshot).absoluteDir().exists() == false) {
         std::fprintf(stderr, "vrcm-planner: --screenshot: folder of '%s' does not exist\n", qPrintable(screenshot));
         return 2;
+    }
+
+    if (parser.isSet(sessionOpt) && parser.isSet(autorunOpt)) {
+        std::fprintf(
+            stderr,
+            "vrcm-planner: --review and --autorun cannot go together (a run closes the review)\n");
+        return 2;
+    }
+    double sessionTimeS = 0.0;
+    if (parser.isSet(sessionTimeOpt)) {
+        bool ok = false;
+        sessionTimeS = parser.value(sessionTimeOpt).toDouble(&ok);
+        if (!ok || !std::isfinite(sessionTimeS) || sessionTimeS < 0.0 ||
+            !parser.isSet(sessionOpt)) {
+            std::fprintf(stderr,
+                         "vrcm-planner: --review-time: '%s' must be seconds >= 0, with --review\n",
+                         qPrintable(parser.value(sessionTimeOpt)));
+            return 2;
+        }
     }
 
     const QString module = parser.value(moduleOpt);
@@ -197,6 +227,14 @@ int main(int argc, char** argv) {
     }
     window.show();
     window.setScenario(scenario);
+    if (parser.isSet(sessionOpt)) {
+        const QString why = window.openSession(parser.value(sessionOpt));
+        if (!why.isEmpty()) {
+            std::fprintf(stderr, "vrcm-planner: --review: %s\n", qPrintable(why));
+            return 2;
+        }
+        if (parser.isSet(sessionTimeOpt)) window.logic().review().seekTime(sessionTimeS);
+    }
     if (parser.isSet(brpOpt)) {  // after the scenario: its plan's depth places a target's entry
         if (const vrcm::Status s =
                 window.logic().startBrpEndpoint(parser.value(brpOpt).toStdString());

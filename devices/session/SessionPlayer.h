@@ -1,6 +1,6 @@
 #pragma once
 // Playing a session log (devices/session/SessionLog.h) back: the logic of the planner's
-// File > Open session (issue 15; the planner's menu and views are not wired to it yet): a
+// File > Open session (issue 15; the planner's app/planner/logic/SessionReviewLogic.h): a
 // cursor over the run's steps on the device clock, moved by a time slider (seek), step buttons
 // (one session step at a time) and play/pause (time advances by the wall time given to
 // advance(), times the speed; a display timer calls it). Plain C++, no Qt: a widget is to be a

@@ -78,9 +78,15 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     csv->setToolTip("Write the history as a CSV table");
     json->setToolTip("Write the history as JSON, one object per run as 'vrcm run --json' prints it");
     clear->setToolTip("Forget the history of this session (asks first; Undo clear brings it back)");
+    auto* review = new QPushButton("Review...");
+    review->setObjectName("reviewRun");
+    review->setToolTip(
+        "Play the selected run's session log back in the views (or double-click its row)");
+    review->setEnabled(false);
     row->addWidget(csv);
     row->addWidget(json);
     row->addStretch(1);
+    row->addWidget(review);
     layout->addLayout(row);
     // Clear on a row of its own, away from the exports (and the panel stays narrow).
     auto* clearRow = new QHBoxLayout;
@@ -92,6 +98,14 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent), d(std::make_uniqu
     connect(json, &QPushButton::clicked, this, &ResultsPanel::exportJsonRequested);
     connect(clear, &QPushButton::clicked, this, &ResultsPanel::clearRequested);
     connect(d->undoClear, &QPushButton::clicked, this, &ResultsPanel::undoClearRequested);
+    connect(d->table, &QTableWidget::itemSelectionChanged, this,
+            [this, review] { review->setEnabled(!d->table->selectedItems().isEmpty()); });
+    connect(review, &QPushButton::clicked, this, [this] {
+        if (!d->table->selectedItems().isEmpty())
+            emit reviewRequested(d->table->selectedItems().first()->row());
+    });
+    connect(d->table, &QTableWidget::cellDoubleClicked, this,
+            [this](int r, int) { emit reviewRequested(r); });
 }
 
 ResultsPanel::~ResultsPanel() = default;

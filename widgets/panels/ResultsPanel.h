@@ -35,6 +35,8 @@ signals:
     // Clear was pressed (nothing is cleared yet: the owner asks first), Undo clear was pressed.
     void clearRequested();
     void undoClearRequested();
+    // Review (or a double click on a row): play that run's session log back (File > Open session).
+    void reviewRequested(int row);
 
   private:
     struct Impl;

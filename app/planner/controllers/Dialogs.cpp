@@ -59,8 +59,8 @@ QString Dialogs::runFileDialog(const QString& title, const QString& start, const
     return path;
 }
 
-QString Dialogs::openPath(const QString& title, const QString& filter) {
-    return runFileDialog(title, lastFolder_, filter, FileChoice::Open);
+QString Dialogs::openPath(const QString& title, const QString& filter, const QString& start) {
+    return runFileDialog(title, start.isEmpty() ? lastFolder_ : start, filter, FileChoice::Open);
 }
 
 QString Dialogs::savePath(const QString& title, const QString& name, const QString& filter) {

@@ -24,8 +24,8 @@ public:
     // `emergencyStop` is what every dialog's E-STOP does.
     Dialogs(QWidget* parent, std::function<void()> emergencyStop);
 
-    // "" when cancelled.
-    QString openPath(const QString& title, const QString& filter);
+    // "" when cancelled. It opens in `start` when given, else in the folder last used.
+    QString openPath(const QString& title, const QString& filter, const QString& start = QString());
     QString savePath(const QString& title, const QString& name, const QString& filter);
     // An existing folder (or one made in the dialog), starting in `start`; "" when cancelled.
     QString folderPath(const QString& title, const QString& start);

@@ -1,6 +1,7 @@
 #include "app/planner/controllers/DisplayController.h"
 
 #include <QAction>
+#include <QFileInfo>
 #include <QImage>
 #include <QLabel>
 #include <QPixmap>
@@ -15,6 +16,7 @@
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
+#include "app/planner/logic/SessionReviewLogic.h"
 #include "widgets/common/EStopButton.h"
 #include "widgets/plots/HeatMapWidget.h"
 #include "widgets/plots/PlotsWidget.h"
@@ -30,20 +32,25 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
     DevicesLogic& dev = logic.devices();
 
     connect(&logic, &PlannerLogic::scenarioChanged, this, [this] {
-        Scene& scene = v_.view.scene();
-        const PlanningLogic& planning = ctx_.logic.planning();
-        // The phantom: a skin patch through the scenario's entry, at right angles to its path.
-        if (planning.haveSkin()) scene.setSkin(planning.skinPointMm(), planning.skinNormal());
-        clearRunDrawing();
-        v_.scenario.setText(QString("Scenario: %1").arg(qstr(ctx_.logic.scenario().name)));
-        snapNeedle();
-        drawPlan();
-        refreshStageAxes();
-        drawNeedle();  // the needle at its start, so the camera takes it in
-        scene.resetCamera();
+        drawStation();
+        v_.view.scene().resetCamera();
         v_.view.renderNow();
     });
     connect(&logic, &PlannerLogic::planChanged, this, [this] { drawPlan(); });
+
+    // File > Open session: the views show the session at its cursor until it closes.
+    SessionReviewLogic& review = logic.review();
+    connect(&review, &SessionReviewLogic::opened, this, [this] { drawReviewedSession(); });
+    connect(&review, &SessionReviewLogic::cursorMoved, this, [this] { drawReviewCursor(); });
+    connect(&review, &SessionReviewLogic::playingChanged, this, [this] { drawReviewCursor(); });
+    connect(&review, &SessionReviewLogic::closed, this, [this] {
+        drawStation();
+        v_.steps.setText("steps: -");
+        v_.time.setText("t = -");
+        v_.view.scene().setStatusText({});
+        if (!ctx_.logic.jobs().busy()) showState("Idle");
+        v_.view.renderNow();
+    });
     connect(&run, &RunLogic::choiceChanged, this, [this] { updateSearchSpace(); });
 
     connect(&dev, &DevicesLogic::connected, this, [this] {
@@ -127,7 +134,7 @@ void DisplayController::clearRunDrawing() {
 void DisplayController::tick() {
     if (ctx_.logic.run().running()) drainRun();
     ctx_.logic.devices().refreshTruth();
-    drawNeedle();
+    if (!ctx_.logic.review().active()) drawNeedle();  // else the session's needle stays drawn
     // A calibration's device time: that of the last sample it drew.
     if (ctx_.logic.calibration().running())
         if (const MonitoredTracker* t = ctx_.logic.devices().hub().tracker())
@@ -265,21 +272,101 @@ void DisplayController::refreshStageAxes() {
     v_.view.requestRender();
 }
 
-void DisplayController::drawPlan() {
+void DisplayController::drawStation() {
+    Scene& scene = v_.view.scene();
     const PlanningLogic& planning = ctx_.logic.planning();
+    // The phantom: a skin patch through the scenario's entry, at right angles to its path.
+    if (planning.haveSkin()) scene.setSkin(planning.skinPointMm(), planning.skinNormal());
+    clearRunDrawing();
+    v_.scenario.setText(QString("Scenario: %1").arg(qstr(ctx_.logic.scenario().name)));
+    v_.scenario.setToolTip({});
+    snapNeedle();
+    shown_.reset();
+    drawPlan();
+    refreshStageAxes();
+    drawNeedle();  // the needle at its start, so the camera takes it in
+}
+
+void DisplayController::drawPlan() {
+    if (ctx_.logic.review().active()) return;  // the session's plan is drawn
+    drawPlanOf(ctx_.logic.planning());
+    updateSearchSpace();
+}
+
+void DisplayController::drawPlanOf(const PlanningLogic& planning) {
     const Plan& p = planning.plan();
     v_.view.scene().setPlan(p.entryMm, p.targetMm);
     // The target plane: through the target, parallel to the skin at the entry.
     v_.view.setTargetPlane(p.targetMm, planning.skinNormal());
-    updateSearchSpace();
+    v_.view.requestRender();
+}
+
+void DisplayController::drawReviewedSession() {
+    const SessionReviewLogic& review = ctx_.logic.review();
+    const PlanningLogic& planning = review.planning();
+    Scene& scene = v_.view.scene();
+    clearRunDrawing();
+    snapNeedle();
+    shown_.reset();
+    if (planning.haveSkin()) scene.setSkin(planning.skinPointMm(), planning.skinNormal());
+    drawPlanOf(planning);
+    if (planning.haveScenario()) {
+        drawSearchSpace(planning, review.parameters().heuristic);
+    } else {
+        v_.heatMap.clearData();  // a session without its scenario: no robot model to map
+        v_.heatMap.setMarkers({}, "solutions");
+    }
+    v_.scenario.setText(QString("Session: %1").arg(QFileInfo(qstr(review.path())).fileName()));
+    v_.scenario.setToolTip(qstr(review.descriptionText()));
+    drawReviewCursor();
+}
+
+void DisplayController::drawReviewCursor() {
+    SessionReviewLogic& review = ctx_.logic.review();
+    if (!review.active()) return;
+    const SessionReviewLogic::Updates u = review.takeUpdates();
+    if (u.reset) clearRunDrawing();
+    for (const ProgressUpdate& p : u.updates) apply(p);
+    v_.plots.flush();
+    Scene& scene = v_.view.scene();
+    if (const std::optional<PlayerNeedle> n = review.needle()) {
+        scene.setNeedle(n->tipMm, n->baseMm);
+        if (n->sensorToTracker)
+            scene.setSensorPose(*n->sensorToTracker);
+        else
+            scene.clearSensor();
+    } else {
+        scene.clearNeedle();
+        scene.clearSensor();
+    }
+    scene.clearRcmPoint();
+    if (depthTo_)
+        scene.setInsertion(*depthTo_, review.progress().plannedDepthMm());
+    else
+        scene.clearInsertion();
+    depthShown_ = depthTo_, depthPending_ = false;
+    const RunProgress& p = review.progress();
+    if (p.last()) {
+        v_.steps.setText(qstr(p.stepsText()));
+        scene.setStatusText("Session review · " + p.captionText());
+    } else {
+        v_.steps.setText("steps: -");
+        scene.setStatusText("Session review · at the start");
+    }
+    v_.time.setText(QString("t = %1 s").arg(review.player().timeS(), 0, 'f', 2));
+    showState(review.playing() ? "Session: playing" : "Session: paused");
     v_.view.requestRender();
 }
 
 void DisplayController::updateSearchSpace() {
     const PlanningLogic& planning = ctx_.logic.planning();
-    if (!planning.haveScenario()) return;
-    const HeuristicKind kind =
-        heuristicFromString(ctx_.logic.run().choice().heuristic).value_or(HeuristicKind::Cross);
+    if (!planning.haveScenario() || ctx_.logic.review().active()) return;
+    drawSearchSpace(
+        planning,
+        heuristicFromString(ctx_.logic.run().choice().heuristic).value_or(HeuristicKind::Cross));
+}
+
+void DisplayController::drawSearchSpace(const PlanningLogic& planning, HeuristicKind kind) {
     const SearchSpace s = planning.searchSpace(kind);
     if (s.map.values.empty()) return;
     HeatMapData data;

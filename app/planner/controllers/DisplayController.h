@@ -21,6 +21,7 @@ class PlotsWidget;
 class HeatMapWidget;
 class EStopButton;
 struct ProgressUpdate;
+class PlanningLogic;
 
 class DisplayController : public QObject {
     Q_OBJECT
@@ -53,7 +54,15 @@ private:
     void drawNeedle();
     void refreshStageAxes();
     void updateSearchSpace();
+    void drawSearchSpace(const PlanningLogic& planning, HeuristicKind kind);
+    // The station's world, plan and needle (a new scenario, a session review closed).
+    void drawStation();
     void drawPlan();
+    void drawPlanOf(const PlanningLogic& planning);
+    // File > Open session: the session's plan and search space, then its cursor (its drawing so
+    // far, the needle there, the status texts); the live station's needle is not drawn.
+    void drawReviewedSession();
+    void drawReviewCursor();
 
     // The needle as drawn. A motion is animated for the view only (issue 16, defect 8: each
     // motion, a 50 mm approach or an 80 mm insertion, appeared as one new frame): from what is

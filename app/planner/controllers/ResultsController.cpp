@@ -6,14 +6,25 @@
 
 namespace vrcm {
 
-ResultsController::ResultsController(ControllerContext ctx, ResultsPanel& panel)
-    : QObject(&ctx.window), ctx_(ctx), panel_(panel) {
+ResultsController::ResultsController(ControllerContext ctx, ResultsPanel& panel,
+                                     std::function<QString(const QString&)> openSession)
+    : QObject(&ctx.window), ctx_(ctx), panel_(panel), openSession_(std::move(openSession)) {
     connect(&ctx_.logic.run(), &RunLogic::finished, this,
             [this](const RunRecord& r) { panel_.addResult(r.result, qstr(r.when), r.number); });
     connect(&panel_, &ResultsPanel::exportCsvRequested, this, [this] { exportHistory(false); });
     connect(&panel_, &ResultsPanel::exportJsonRequested, this, [this] { exportHistory(true); });
     connect(&panel_, &ResultsPanel::clearRequested, this, [this] { askClear(); });
     connect(&panel_, &ResultsPanel::undoClearRequested, this, [this] { undoClear(); });
+    connect(&panel_, &ResultsPanel::reviewRequested, this, [this](int row) {
+        const std::vector<RunRecord>& records = ctx_.logic.results().records();
+        if (row < 0 || row >= static_cast<int>(records.size())) return;
+        const RunRecord& r = records[static_cast<std::size_t>(row)];
+        if (r.sessionLog.empty()) {
+            ctx_.message(QString("Run %1 left no session log to review").arg(r.number), 8000);
+            return;
+        }
+        openSession_(qstr(r.sessionLog));
+    });
 }
 
 void ResultsController::askClear() {

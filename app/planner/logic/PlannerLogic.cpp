@@ -11,6 +11,7 @@
 #include "app/planner/logic/ResultsLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
+#include "app/planner/logic/SessionReviewLogic.h"
 #include "control/core/Text.h"
 #include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
@@ -23,6 +24,7 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
     const LogSink sink = [this](LogLevel level, const std::string& text) { log(level, text); };
     jobs_ = std::make_unique<RunController>();
     results_ = std::make_unique<ResultsLogic>();
+    review_ = std::make_unique<SessionReviewLogic>();
     planning_ = std::make_unique<PlanningLogic>();
     devices_ = std::make_unique<DevicesLogic>(*jobs_, sink);
     calibration_ = std::make_unique<CalibrationLogic>(*jobs_, *devices_, sink);
@@ -47,6 +49,10 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
     });
     connect(devices_.get(), &DevicesLogic::connectFailed, this, [this](const QString& why) {
         if (slicer_) slicer_->publishStatus("device-error", why.toStdString(), false);
+    });
+    // A run or a calibration shows the live station: a session under review closes first.
+    connect(jobs_.get(), &RunController::jobChanged, this, [this](RunController::Job job) {
+        if (job != RunController::Job::None) closeReview("a run or calibration started");
     });
     idleNeedleTimer_ = new QTimer(this);
     idleNeedleTimer_->setInterval(200);
@@ -260,11 +266,33 @@ PlannerLogic::~PlannerLogic() {
     devices_.reset();
 }
 
+void PlannerLogic::closeReview(const std::string& why) {
+    if (!review_->active()) return;
+    review_->close();
+    log(LogLevel::Info, "Session review closed (" + why + "): the live station is shown.");
+}
+
+Status PlannerLogic::openSession(const std::string& path) {
+    if (jobs_->busy()) {
+        log(LogLevel::Warning,
+            "A run or calibration is under way: the session " + path + " was not opened.");
+        return Status::refused("a run or calibration is under way");
+    }
+    const Status s = review_->open(path);
+    if (!s.ok()) {
+        log(LogLevel::Error, "Cannot open the session: " + s.error().message);
+        return s;
+    }
+    log(LogLevel::Info, "Session " + path + " opened: " + review_->descriptionText() + ".");
+    return s;
+}
+
 Status PlannerLogic::setScenario(const Scenario& s) {
     if (jobs_->busy()) {
         log(LogLevel::Warning, "A run or calibration is under way: the scenario was not changed.");
         return Status::refused("a run or calibration is under way");
     }
+    closeReview("another scenario was loaded");
     scenario_ = s;
     haveScenario_ = true;
     planning_->setScenario(s);
@@ -316,6 +344,7 @@ void PlannerLogic::setPlan(const Plan& plan) {
     planning_->setPlan(plan);
     // The last run's overlay and counts were of the old plan (issue 16 defect 5).
     if (changed) run_->clearProgress();
+    if (changed) closeReview("the plan changed");
     scenario_.plan.entryMm = plan.entryMm;
     scenario_.plan.targetMm = plan.targetMm;
     publishPlanToSlicer();

@@ -33,6 +33,7 @@ class PlanningLogic;
 class CalibrationLogic;
 class RunLogic;
 class ResultsLogic;
+class SessionReviewLogic;
 class SlicerLink;
 class PlannerBrp;
 
@@ -67,6 +68,15 @@ public:
     CalibrationLogic& calibration() const { return *calibration_; }
     RunLogic& run() const { return *run_; }
     ResultsLogic& results() const { return *results_; }
+    // File > Open session: a recorded run played back in the views (SessionReviewLogic.h).
+    SessionReviewLogic& review() const { return *review_; }
+
+    // Opens a session log for review: refused while a run or calibration is under way;
+    // BadInput or Io naming the file and line when it cannot be read (the open session, if
+    // any, stays). Logged either way. A run or calibration that starts closes the review.
+    Status openSession(const std::string& path);
+    // Closes the session under review, if any, saying why in the log.
+    void closeReview(const std::string& why);
 
     // Loads a scenario: its plan, its robot, the simulated devices rebuilt from it (when the
     // Devices URLs name the simulator), nothing calibrated. Refused while a job is under way.
@@ -133,6 +143,7 @@ signals:
     bool haveScenario_ = false;
     std::unique_ptr<RunController> jobs_;
     std::unique_ptr<ResultsLogic> results_;
+    std::unique_ptr<SessionReviewLogic> review_;
     std::unique_ptr<PlanningLogic> planning_;
     std::unique_ptr<DevicesLogic> devices_;
     std::unique_ptr<CalibrationLogic> calibration_;

@@ -4,6 +4,8 @@
 // process uses the test's own (Xvfb) display.
 #include <gtest/gtest.h>
 
+#include <QDir>
+#include <QDirIterator>
 #include <QFileInfo>
 #include <QImage>
 #include <QProcess>
@@ -78,6 +80,42 @@ TEST(PlannerScripted, BadInputExitsTwoAndWritesNothing) {
     o = runPlanner({"--serve-brp", "70000", "--quit-when-done"}, dir.filePath("config"));
     EXPECT_EQ(o.exitCode, 2);
     EXPECT_TRUE(o.stderrText.contains("--serve-brp")) << o.stderrText.toStdString();
+
+    o = runPlanner(
+        {"--review", dir.filePath("missing.jsonl"), "--screenshot", shot, "--quit-when-done"},
+        dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--review") && o.stderrText.contains("missing.jsonl"))
+        << o.stderrText.toStdString();
+    EXPECT_FALSE(QFileInfo::exists(shot));
+    o = runPlanner({"--review-time", "3", "--quit-when-done"}, dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--review-time")) << o.stderrText.toStdString();
+    o = runPlanner({"--review", dir.filePath("missing.jsonl"), "--autorun", "--quit-when-done"},
+                   dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--autorun")) << o.stderrText.toStdString();
+}
+
+// --review: the session log an autorun left, opened in a second planner with its cursor
+// mid-run, captured.
+TEST(PlannerScripted, ReviewOpensTheSessionLogAnAutorunLeft) {
+    QTemporaryDir dir;
+    Outcome o = runPlanner(
+        {"--scenario", "default", "--calibration", "ideal", "--autorun", "--quit-when-done"},
+        dir.filePath("config"));
+    ASSERT_EQ(o.exitCode, 0) << o.stderrText.toStdString();
+    QString log;
+    QDirIterator it(dir.filePath("config/data"), {"*.jsonl"}, QDir::Files,
+                    QDirIterator::Subdirectories);
+    if (it.hasNext()) log = it.next();
+    ASSERT_FALSE(log.isEmpty()) << "the autorun left no session log";
+    const QString shot = dir.filePath("review.png");
+    o = runPlanner(
+        {"--review", log, "--review-time", "2.5", "--screenshot", shot, "--quit-when-done"},
+        dir.filePath("config2"));
+    EXPECT_EQ(o.exitCode, 0) << o.stderrText.toStdString();
+    EXPECT_FALSE(QImage(shot).isNull()) << "no capture written";
 }
 
 // `--profile` (issue 16, defect 9): what the station cost, idle and during the run, on stderr at
