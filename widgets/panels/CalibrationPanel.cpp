@@ -1,12 +1,16 @@
 #include "widgets/panels/CalibrationPanel.h"
 
 #include <QButtonGroup>
+#include <QCoreApplication>
+#include <QEvent>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QScrollArea>
+#include <QTimer>
 #include <QVBoxLayout>
 
 namespace vrcm {
@@ -168,6 +172,30 @@ void CalibrationPanel::setResult(Kind kind, const QString& html, bool acceptable
     c.result->setText(html);
     c.progress->setValue(100);
     refresh();
+    revealResult(kind);
+}
+
+void CalibrationPanel::revealResult(Kind kind) {
+    // Once the new text is laid out (the label grows, the scroll area resizes the panel):
+    // the result and its Accept/Discard row in view. Issue 16 defect 13: the focus left the
+    // Run button as it was disabled for the run, the scroll area followed it down the panel,
+    // and the finished result stayed above the viewport.
+    QTimer::singleShot(0, this, [this, kind] {
+        QScrollArea* area = nullptr;
+        for (QWidget* p = parentWidget(); p && !area; p = p->parentWidget())
+            area = qobject_cast<QScrollArea*>(p);
+        if (!area || area->widget() != this) return;
+        // The new text's height now, not at the next layout pass: the panel's layout, then the
+        // scroll area's resizing of the panel to it.
+        layout()->activate();
+        QEvent relayout(QEvent::LayoutRequest);
+        QCoreApplication::sendEvent(area, &relayout);
+        const Card& c = d->cards[kind];
+        // The card if it fits; in any case the buttons, then the result's first lines.
+        area->ensureWidgetVisible(c.box, 0, 0);
+        area->ensureWidgetVisible(c.accept, 0, 6);
+        area->ensureWidgetVisible(c.result, 0, 6);
+    });
 }
 
 void CalibrationPanel::setAccepted(Kind kind, const QString& html) {

@@ -24,7 +24,8 @@ public:
     void setRunning(Kind kind, bool running);
     void setProgress(Kind kind, int percent);
     // A finished calibration: its result (rich text) awaits Accept or Discard. A refused one
-    // (acceptable = false) can only be discarded.
+    // (acceptable = false) can only be discarded. Where the panel sits in a scroll area, the
+    // result and its buttons are scrolled into view.
     void setResult(Kind kind, const QString& html, bool acceptable);
     // A calibration accepted without review (e.g. loaded from a file).
     void setAccepted(Kind kind, const QString& html);
@@ -59,6 +60,7 @@ signals:
 
 private:
     void refresh();
+    void revealResult(Kind kind);
     struct Impl;
     std::unique_ptr<Impl> d;
 };

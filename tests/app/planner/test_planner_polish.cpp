@@ -1,0 +1,119 @@
+// The planner's smaller defects of issue 16 (item 13) that a user sees at once, and Help >
+// User manual: a finished calibration's result is in view; the needle is drawn from the
+// network tracker's readings before any run; the run overlay leaves the tracker axes' labels
+// free; the heat map's title is whole; the manual opens from the Help menu and F1, shows
+// docs/gui.md and leaves the E-STOP keys working.
+#include <gtest/gtest.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QFile>
+#include <QFontMetricsF>
+#include <QLineEdit>
+#include <QProcess>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QScrollBar>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTextBrowser>
+
+#include "app/planner/MainWindow.h"
+#include "app/planner/logic/DeviceHub.h"
+#include "app/planner/logic/PlannerLogic.h"
+#include "devices/files/CalibrationFile.h"
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
+#include "render/Scene.h"
+#include "widgets/common/EStopButton.h"
+#include "widgets/common/EStopDialog.h"
+#include "widgets/panels/CalibrationPanel.h"
+#include "widgets/panels/WorkflowPanel.h"
+#include "widgets/plots/HeatMapWidget.h"
+#include "widgets/view/ViewWidget.h"
+
+Q_DECLARE_METATYPE(vrcm::RunResult)
+
+using vrcm::MainWindow;
+
+namespace {
+
+constexpr int kTimeoutMs = 120000;  // safety net only
+
+struct Window {
+    MainWindow w;
+    explicit Window(QSize size, const char* scenario = "default") {
+        w.resize(size);
+        w.show();
+        EXPECT_TRUE(QTest::qWaitForWindowExposed(&w));
+        w.activateWindow();  // keyboard focus and shortcuts need an active window
+        EXPECT_TRUE(QTest::qWaitForWindowActive(&w));
+        w.setScenario(vrcm::loadScenario(scenario));
+        QTest::qWait(50);
+    }
+};
+
+QScrollArea* enclosingScrollArea(QWidget* w) {
+    for (QWidget* p = w->parentWidget(); p; p = p->parentWidget())
+        if (auto* s = qobject_cast<QScrollArea*>(p)) return s;
+    return nullptr;
+}
+
+// Whether `c` lies wholly inside its scroll area's viewport.
+bool inView(QWidget* c) {
+    QScrollArea* scroll = enclosingScrollArea(c);
+    if (!scroll) return false;
+    const QRect r(c->mapTo(scroll->viewport(), QPoint(0, 0)), c->size());
+    return scroll->viewport()->rect().contains(r);
+}
+
+QWidget* visibleTopLevel(const char* name) {
+    for (QWidget* w : QApplication::topLevelWidgets())
+        if (w->isVisible() && w->objectName() == name) return w;
+    return nullptr;
+}
+
+}  // namespace
+
+// Issue 16 defect 13: "after a calibration the panel scrolls past the result". Run from the
+// panel at 1280x720 (the panel is taller than its viewport), the stage calibration's result and
+// its Accept button are in view when it finishes.
+TEST(PlannerPolish, AFinishedCalibrationIsShownInThePanel) {
+    qRegisterMetaType<vrcm::RunResult>();
+    Window win(QSize(1280, 720));
+    MainWindow& w = win.w;
+    w.showModule("Calibration");
+    QTest::qWait(50);
+    vrcm::CalibrationPanel* panel = w.calibrationPanel();
+    QScrollArea* scroll = enclosingScrollArea(panel);
+    ASSERT_NE(scroll, nullptr);
+    QSignalSpy finished(&w, &MainWindow::calibrationFinished);
+    using K = vrcm::CalibrationPanel;
+    for (const K::Kind kind : {K::Pivot, K::Stage}) {
+        SCOPED_TRACE(K::kindName(kind).toStdString());
+        QPushButton* run = panel->runButton(kind);
+        // The Run button in view, as the user scrolls to it.
+        scroll->ensureWidgetVisible(run, 0, 0);
+        QApplication::processEvents();
+        ASSERT_TRUE(inView(run));
+        finished.clear();
+        QTest::mouseClick(run, Qt::LeftButton);
+        ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
+        ASSERT_TRUE(finished.first().at(1).toBool()) << "calibration refused";
+        QTest::qWait(100);  // the new text laid out
+        auto* result = panel->findChild<QWidget*>("calibrationResult_" + K::kindName(kind));
+        ASSERT_NE(result, nullptr);
+        EXPECT_GT(result->height(), 20) << "no result text";
+        EXPECT_TRUE(inView(result))
+            << "the result at y " << result->mapTo(scroll->viewport(), QPoint(0, 0)).y() << ", "
+            << result->height() << " px high, in a " << scroll->viewport()->height()
+            << " px viewport scrolled to " << scroll->verticalScrollBar()->value();
+        QPushButton* accept = panel->acceptButton(kind);
+        EXPECT_TRUE(inView(accept))
+            << "Accept out of view: at y " << accept->mapTo(scroll->viewport(), QPoint(0, 0)).y()
+            << " in a " << scroll->viewport()->height() << " px viewport";
+        QTest::mouseClick(accept, Qt::LeftButton);
+    }
+}
