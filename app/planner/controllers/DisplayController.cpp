@@ -134,6 +134,7 @@ void DisplayController::clearRunDrawing() {
 void DisplayController::tick() {
     if (ctx_.logic.run().running()) drainRun();
     ctx_.logic.devices().refreshTruth();
+    ctx_.logic.devices().readTrackerWhileIdle();
     if (!ctx_.logic.review().active()) drawNeedle();  // else the session's needle stays drawn
     // A calibration's device time: that of the last sample it drew.
     if (ctx_.logic.calibration().running())

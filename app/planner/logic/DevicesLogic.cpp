@@ -120,4 +120,16 @@ void DevicesLogic::refreshTruth() {
     if (!jobs_.busy()) hub_.refreshTruth();
 }
 
+void DevicesLogic::readTrackerWhileIdle() {
+    MonitoredTracker* t = hub_.tracker();
+    if (jobs_.busy() || !t || hub_.truth()) return;
+    // Queued samples (a streaming tracker) up to the present: each was received before this
+    // call; the first one received after it (a polled tracker's answer) or none ends it.
+    const double started = monotonicNowS();
+    for (int i = 0; i < 10000; ++i) {
+        const std::optional<TrackerSample> s = t->nextSample(0.0);
+        if (!s || !(s->receivedAtS < started)) break;
+    }
+}
+
 }  // namespace vrcm

@@ -69,8 +69,17 @@ public:
     // On the GUI thread at the display rate: the truth snapshot is read again while no job
     // runs (during a job the worker, the controlling thread, keeps it current).
     void refreshTruth();
+    // On the GUI thread at the display rate, while no job runs: the tracker's newest reading
+    // (what has arrived, or one sample where the tracker answers only when asked), so that
+    // between runs the view draws the needle where the tracker sees it, the Slicer link sends
+    // it and the status shows the tool's state; during a job the worker reads the tracker.
+    // Only for devices without a ground truth (real ones, vrcm-sim-server --as-hardware):
+    // with one the needle is drawn from the truth, and reading a simulator's tracker would
+    // move its world's clock. Issue 16 defect 13: nothing read a network tracker between
+    // runs, so no needle was drawn until a run started.
+    void readTrackerWhileIdle();
 
-signals:
+  signals:
     void connecting();
     void connected();
     void connectFailed(const QString& why);

@@ -117,3 +117,85 @@ TEST(PlannerPolish, AFinishedCalibrationIsShownInThePanel) {
         QTest::mouseClick(accept, Qt::LeftButton);
     }
 }
+
+namespace {
+
+// vrcm-sim-server on 127.0.0.1, ports of its choosing (as tests/app/planner/test_planner_network).
+struct SimServer {
+    QTemporaryDir dir;
+    QProcess process;
+    QString trackerPort, robotPort;
+    explicit SimServer(const QStringList& extra = {}) {
+        const QString portFile = dir.filePath("ports");
+        process.setProgram(QString(VRCM_BINARY_DIR) + "/app/vrcm-sim-server");
+        process.setArguments(QStringList{"--scenario", "default", "--tracker-port", "0",
+                                         "--robot-port", "0", "--port-file", portFile, "--pace",
+                                         "realtime", "--quiet"} +
+                             extra);
+        process.start();
+        EXPECT_TRUE(process.waitForStarted(10000)) << process.errorString().toStdString();
+        EXPECT_TRUE(QTest::qWaitFor(
+            [&] {
+                QFile f(portFile);
+                if (!f.open(QIODevice::ReadOnly)) return false;
+                for (const QString& line : QString::fromUtf8(f.readAll()).split('\n')) {
+                    if (line.startsWith("tracker=")) trackerPort = line.mid(8).trimmed();
+                    if (line.startsWith("robot=")) robotPort = line.mid(6).trimmed();
+                }
+                return !trackerPort.isEmpty() && !robotPort.isEmpty();
+            },
+            kTimeoutMs));
+    }
+    ~SimServer() {
+        process.terminate();
+        process.waitForFinished(10000);
+    }
+};
+
+}  // namespace
+
+// Issue 16 defect 13: "no needle is drawn after connecting network devices until a run
+// starts". vrcm-sim-server served as hardware is (no ground truth across the wire: the needle
+// can only come from the tracker's readings and the tool calibration), connected by URL with
+// the tool calibration loaded: the idle view draws the needle where the tracker's last reading
+// and the tool put it, as it does on the in-process simulator, before any run.
+TEST(PlannerPolish, NetworkDevicesDrawTheNeedleWhileIdle) {
+    SimServer server({"--as-hardware"});
+    ASSERT_FALSE(server.trackerPort.isEmpty());
+    const vrcm::Scenario scenario = vrcm::loadScenario("default");
+    const vrcm::CalibrationFile truth =
+        vrcm::CalibrationFile::of(vrcm::idealCalibrations(vrcm::SimulatedWorld(scenario)));
+    const QString calPath = server.dir.filePath("calibration.json");
+    ASSERT_TRUE(vrcm::saveCalibrationFile(calPath.toStdString(), truth).ok());
+
+    Window win(QSize(1280, 900));
+    MainWindow& w = win.w;
+    QSignalSpy connected(&w, &MainWindow::devicesConnected);
+    w.showModule("Devices");
+    QTest::mouseClick(w.findChild<QPushButton*>("disconnectDevices"), Qt::LeftButton);
+    QTest::qWait(100);
+    vrcm::Scene& scene = w.view()->scene();
+    EXPECT_FALSE(scene.hasNeedle()) << "a needle without devices";
+    w.findChild<QLineEdit*>("trackerUrl")->setText("igtl://127.0.0.1:" + server.trackerPort);
+    w.findChild<QLineEdit*>("robotUrl")->setText("igtl://127.0.0.1:" + server.robotPort);
+    QTest::mouseClick(w.findChild<QPushButton*>("connectDevices"), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return connected.count() == 1; }, kTimeoutMs));
+    ASSERT_TRUE(connected.first().at(0).toBool())
+        << connected.first().at(1).toString().toStdString();
+    ASSERT_EQ(w.devices().truth(), nullptr) << "served as hardware: no ground truth";
+    ASSERT_EQ(w.loadCalibration(calPath), "");
+
+    ASSERT_TRUE(QTest::qWaitFor([&] { return scene.hasNeedle(); }, 5000))
+        << "no needle drawn while idle";
+    EXPECT_FALSE(w.running());
+    const std::optional<vrcm::TrackerSample> s = w.devices().tracker()->lastSample();
+    ASSERT_TRUE(s.has_value()) << "the tracker is not read while idle";
+    ASSERT_EQ(s->status, vrcm::ToolStatus::Ok);
+    // Where the reading and the tool put the tip (the served world does not move while idle).
+    const vrcm::Vector3d tip = s->sensorToTracker * *truth.tipInSensorMm;
+    // Drawn from a reading: a later one differs by the tracker's noise only.
+    EXPECT_LT((scene.needleTipMm() - tip).norm(), 10.0)
+        << "tip drawn at " << scene.needleTipMm().transpose() << ", the tracker says "
+        << tip.transpose();
+    w.close();
+}
