@@ -39,7 +39,17 @@ double niceStep(double range, int count) {
     return best;
 }
 
-constexpr int kLeft = 46, kRight = 74, kTop = 22, kBottom = 36;
+constexpr int kLeft = 46, kRight = 74, kBottom = 36;
+constexpr int kEdge = 4;  // the header's margin to the widget's edges
+
+// The header above the plot: the title (bold) and the markers' legend. The title takes the
+// widget's whole width (it was cut off at the plot's width, under the legend: issue 16 defect
+// 13); the legend shares its line when both fit, else it gets a line of its own, and a title
+// too long for the width wraps.
+struct Header {
+    QRectF title, legend;
+    double height = 0.0;  // from the widget's top to the plot's top
+};
 
 }  // namespace
 
@@ -51,6 +61,47 @@ struct HeatMapWidget::Impl {
     QVector<QPointF> path;
     QVector<QPointF> markers;
     QString markerLegend;
+
+    QFont smallFont(const QWidget& w) const {
+        QFont small = w.font();
+        small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1));
+        return small;
+    }
+    QFont titleFont(const QWidget& w) const {
+        QFont bold = smallFont(w);
+        bold.setBold(true);
+        return bold;
+    }
+    QString legendText() const {
+        return markerLegend.isEmpty() || markers.isEmpty()
+                   ? QString()
+                   : QString::fromUtf8("\u25CB ") + markerLegend;
+    }
+    Header header(const QWidget& w) const {
+        Header h;
+        const double width = std::max(10, w.width() - 2 * kEdge);
+        const QFontMetricsF tf(titleFont(w)), lf(smallFont(w));
+        const QString legend = legendText();
+        const double legendW = legend.isEmpty() ? 0.0 : lf.horizontalAdvance(legend);
+        const double lineH = std::max(tf.height(), lf.height());
+        double titleW = has && !data.title.isEmpty() ? tf.horizontalAdvance(data.title) : 0.0;
+        double titleH = lineH;
+        if (titleW > width) {  // wrapped over as many lines as it needs
+            titleH =
+                tf.boundingRect(QRectF(0, 0, width, 1e6), Qt::TextWordWrap, data.title).height();
+            titleW = width;
+        }
+        double y = 4.0;
+        const bool oneLine = legend.isEmpty() || titleW + 12.0 + legendW <= width;
+        h.title =
+            QRectF(kEdge, y, oneLine && !legend.isEmpty() ? width - legendW - 12.0 : width, titleH);
+        if (!legend.isEmpty()) {
+            if (!oneLine) y += titleH;
+            h.legend = QRectF(kEdge + width - legendW, y, legendW, lineH);
+        }
+        h.height = std::max(22.0, (oneLine ? y + titleH : y + lineH) + 4.0);
+        return h;
+    }
 
     double mapped(double v) const {
         if (!(vMax > vMin)) return 0.0;
@@ -127,8 +178,15 @@ QColor HeatMapWidget::colourFor(double value) const { return viridis(d->mapped(v
 QSize HeatMapWidget::sizeHint() const { return {340, 300}; }
 QSize HeatMapWidget::minimumSizeHint() const { return {220, 200}; }
 
+QRectF HeatMapWidget::titleRect() const { return d->header(*this).title; }
+QRectF HeatMapWidget::legendRect() const { return d->header(*this).legend; }
+QFont HeatMapWidget::titleFont() const { return d->titleFont(*this); }
+QString HeatMapWidget::title() const { return d->has ? d->data.title : QString(); }
+
 QRectF HeatMapWidget::plotRect() const {
-    const QRectF avail(kLeft, kTop, std::max(10, width() - kLeft - kRight), std::max(10, height() - kTop - kBottom));
+    const double top = d->header(*this).height;
+    const QRectF avail(kLeft, top, std::max(10, width() - kLeft - kRight),
+                       std::max(10.0, height() - top - kBottom));
     const HeatMapData& g = d->data;
     if (!d->has) return avail;
     const double aspect = (g.xMax - g.xMin) / (g.yMax - g.yMin);
@@ -153,8 +211,7 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     p.fillRect(rect(), palette().window());
     const QRectF plot = plotRect();
     const HeatMapData& g = d->data;
-    QFont small = font();
-    small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1));
+    const QFont small = d->smallFont(*this);
     p.setFont(small);
     const QColor ink = palette().windowText().color();
 
@@ -171,10 +228,9 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
     p.drawRect(plot);
 
     // Title.
-    QFont bold = small;
-    bold.setBold(true);
-    p.setFont(bold);
-    p.drawText(QRectF(plot.left(), plot.top() - kTop + 2, plot.width(), kTop - 4), Qt::AlignLeft | Qt::AlignVCenter, g.title);
+    const Header header = d->header(*this);
+    p.setFont(d->titleFont(*this));
+    p.drawText(header.title, Qt::AlignLeft | Qt::AlignVCenter | Qt::TextWordWrap, g.title);
     p.setFont(small);
 
     // Axes ticks and labels.
@@ -242,10 +298,9 @@ void HeatMapWidget::paintEvent(QPaintEvent*) {
         p.drawEllipse(dataToWidget(d->path.back()), 5, 5);
     }
     p.setClipping(false);
-    if (!d->markerLegend.isEmpty() && !d->markers.isEmpty()) {
+    if (const QString legend = d->legendText(); !legend.isEmpty()) {
         p.setPen(ink);
-        p.drawText(QRectF(plot.left(), plot.top() - kTop + 2, plot.width() + kRight - 4, kTop - 4),
-                   Qt::AlignRight | Qt::AlignVCenter, QString::fromUtf8("\u25CB ") + d->markerLegend);
+        p.drawText(header.legend, Qt::AlignRight | Qt::AlignVCenter, legend);
     }
 }
 

@@ -4,7 +4,9 @@
 // optional markers (e.g. the solutions). Values arrive through setters; the widget only
 // draws. Colours follow a perceptually uniform map (viridis), linear in the value, with a
 // labelled colour bar; one degree is as long across as up.
+#include <QFont>
 #include <QPointF>
+#include <QRectF>
 #include <QString>
 #include <QVector>
 #include <QWidget>
@@ -41,6 +43,14 @@ public:
     QPointF dataToWidget(const QPointF& p) const;
     // Colour the map gives a value (for tests).
     QColor colourFor(double value) const;
+    // The header above the plot, in widget coordinates: where the title is drawn (in
+    // titleFont(), word-wrapped only when the widget is too narrow for one line) and the
+    // markers' legend (empty without markers). They never overlap, and both lie inside the
+    // widget.
+    QRectF titleRect() const;
+    QRectF legendRect() const;
+    QFont titleFont() const;
+    QString title() const;  // "" without data
 
     QSize sizeHint() const override;
     QSize minimumSizeHint() const override;

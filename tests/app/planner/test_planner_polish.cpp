@@ -118,6 +118,42 @@ TEST(PlannerPolish, AFinishedCalibrationIsShownInThePanel) {
     }
 }
 
+// Issue 16 defect 13: "the distance heat-map title is cut off". The title fits the rectangle it
+// is drawn in, which lies inside the widget and clear of the legend, for both heuristics, at the
+// default layout and at 1280x720.
+TEST(PlannerPolish, HeatMapTitleIsWhole) {
+    for (const QSize size : {QSize(1440, 920), QSize(1280, 720)}) {
+        Window win(size);
+        MainWindow& w = win.w;
+        for (const char* heuristic : {"distance", "cross"}) {
+            SCOPED_TRACE(QString("%1x%2 %3")
+                             .arg(size.width())
+                             .arg(size.height())
+                             .arg(heuristic)
+                             .toStdString());
+            w.workflowPanel()->setHeuristic(heuristic);
+            QTest::qWait(30);
+            vrcm::HeatMapWidget* h = w.heatMap();
+            ASSERT_FALSE(h->title().isEmpty());
+            const QRectF title = h->titleRect();
+            const QFontMetricsF fm(h->titleFont());
+            const QRectF needed =
+                fm.boundingRect(QRectF(title.left(), title.top(), title.width(), 1e6),
+                                Qt::AlignLeft | Qt::TextWordWrap, h->title());
+            EXPECT_LE(needed.width(), title.width() + 0.5) << h->title().toStdString();
+            EXPECT_LE(needed.height(), title.height() + 0.5) << h->title().toStdString();
+            // One line at these sizes.
+            EXPECT_LE(fm.horizontalAdvance(h->title()), title.width() + 0.5)
+                << h->title().toStdString();
+            EXPECT_TRUE(QRectF(h->rect()).contains(title)) << "title outside the widget";
+            const QRectF legend = h->legendRect();
+            EXPECT_FALSE(legend.isEmpty()) << "the solutions' legend";
+            EXPECT_TRUE(QRectF(h->rect()).contains(legend));
+            EXPECT_FALSE(title.intersects(legend)) << "the legend over the title";
+        }
+    }
+}
+
 namespace {
 
 // vrcm-sim-server on 127.0.0.1, ports of its choosing (as tests/app/planner/test_planner_network).
