@@ -25,8 +25,9 @@ file(GLOB VRCM_APP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.h
   ${CMAKE_CURRENT_SOURCE_DIR}/planner/controllers/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/controllers/*.h)
 list(FILTER VRCM_APP_SOURCES EXCLUDE REGEX "(planner_main\\.cpp|PlanGeometry[^/]*)$")
-add_library(vrcm_app STATIC ${VRCM_APP_SOURCES})
-set_target_properties(vrcm_app PROPERTIES AUTOMOC ON)
+# manual.qrc: Help > User manual (docs/gui.md and its screenshots) built into the binary.
+add_library(vrcm_app STATIC ${VRCM_APP_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/planner/manual.qrc)
+set_target_properties(vrcm_app PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(vrcm_app PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(vrcm_app
   PUBLIC vrcm_planner_logic vrcm_widgets vrcm_devices vrcm_control Qt5::Widgets Qt5::Charts

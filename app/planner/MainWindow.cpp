@@ -28,6 +28,7 @@
 
 #include "app/Version.h"
 #include "app/planner/Diagnostics.h"
+#include "app/planner/UserManual.h"
 #include "app/planner/controllers/CalibrationController.h"
 #include "app/planner/controllers/DataController.h"
 #include "app/planner/controllers/DevicesController.h"
@@ -74,7 +75,7 @@ const char* kModules[][2] = {{"Devices", "Scenario, tracker and robot"},
                              {"Data", "What the 3D view draws: show and hide each item"}};
 
 const char* kShortcutHelp =
-    "F5  run the workflow\nF6  pause / resume\nShift+F5  stop\n"
+    "F1  the user manual\nF5  run the workflow\nF6  pause / resume\nShift+F5  stop\n"
     "F12 or Pause/Break  E-STOP, in every window and dialog\nEsc  cancel (a pick, a popup, a "
     "dialog)\n\n"
     "E  pick the entry on the skin\nT  pick the target on the target plane\n"
@@ -499,6 +500,12 @@ void MainWindow::Impl::buildViewMenu(QToolBar* tb) {
 void MainWindow::Impl::buildHelpMenu() {
     QMenu* help = w->menuBar()->addMenu("&Help");
     // Not modal (Dialogs.h): the run and the main window's E-STOP stay in reach beside them.
+    QAction* manual = help->addAction("&User manual", w, [this] {
+        dialogs.window("userManual", "vrcm planner - user manual", makeUserManualView,
+                       QSize(820, 680));
+    });
+    manual->setObjectName("userManualAction");
+    manual->setShortcut(QKeySequence(Qt::Key_F1));
     help->addAction("&Keyboard shortcuts", w, [this] { dialogs.inform("keyboardShortcuts", "Keyboard shortcuts", kShortcutHelp); })
         ->setObjectName("shortcutsAction");
     const QString about =

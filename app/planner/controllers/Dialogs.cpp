@@ -87,6 +87,24 @@ EStopDialog* Dialogs::inform(const QString& name, const QString& title, const QS
     return d;
 }
 
+EStopDialog* Dialogs::window(const QString& name, const QString& title,
+                             const std::function<QWidget*()>& make, QSize size) {
+    if (QPointer<EStopDialog>& open = open_[name]; open) {
+        open->raise();
+        open->activateWindow();
+        return open;
+    }
+    auto* d = wire(new EStopDialog(make(), parent_));
+    d->setObjectName(name);
+    d->setWindowTitle(title);
+    d->setAttribute(Qt::WA_DeleteOnClose);
+    d->setModal(false);
+    d->resize(size);
+    open_[name] = d;
+    d->show();
+    return d;
+}
+
 EStopDialog* Dialogs::warn(const QString& title, const QString& text) {
     EStopDialog* d = wire(EStopDialog::message(QStyle::SP_MessageBoxWarning, title, text, {{"ok", "OK", true}}, parent_));
     d->setObjectName("warning");

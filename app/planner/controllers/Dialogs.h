@@ -9,6 +9,7 @@
 //   (kept in the settings by the main window) and remember the folder of the file chosen. An
 //   existing file is only replaced after a question in the same kind of frame.
 #include <QPointer>
+#include <QSize>
 #include <QString>
 #include <functional>
 #include <map>
@@ -35,6 +36,10 @@ public:
     // A non-modal message named `name` (its objectName): shown, or raised if already open.
     EStopDialog* inform(const QString& name, const QString& title, const QString& text);
     EStopDialog* warn(const QString& title, const QString& text);
+    // A non-modal window named `name` around `content` (made by `make` only when it is not
+    // open already: then it is raised), e.g. the user manual.
+    EStopDialog* window(const QString& name, const QString& title,
+                        const std::function<QWidget*()>& make, QSize size);
     // A non-modal question: `answer` gets true for `yes`, false for `no` or a close.
     EStopDialog* ask(const QString& name, const QString& title, const QString& text, const QString& yes,
                      const QString& no, std::function<void(bool)> answer);

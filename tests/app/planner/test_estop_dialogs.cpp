@@ -68,6 +68,7 @@ const DialogCase kCases[] = {
     {"KeyboardShortcuts", "shortcutsAction", "keyboardShortcuts"},
     {"About", "aboutAction", "about"},
     {"Diagnostics", "diagnosticsAction", "diagnostics"},
+    {"UserManual", "userManualAction", "userManual"},
     {"ReplaceFileQuestion", "savePlanAction",
      "replaceFileQuestion"},                                     // saving over an existing file
     {"CalibrationWarning", "loadCalibrationAction", "warning"},  // a calibration file refused

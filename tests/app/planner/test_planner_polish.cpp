@@ -154,6 +154,58 @@ TEST(PlannerPolish, HeatMapTitleIsWhole) {
     }
 }
 
+// Help > User manual (issue 16, Slicer habits): docs/gui.md built in, in a window of its own
+// that is not modal; F1 opens it; F12 still stops the robot while it is open.
+TEST(PlannerPolish, UserManualFromTheHelpMenu) {
+    qRegisterMetaType<vrcm::RunResult>();
+    Window win(QSize(1280, 900));
+    MainWindow& w = win.w;
+    auto* action = w.findChild<QAction*>("userManualAction");
+    ASSERT_NE(action, nullptr);
+    EXPECT_EQ(action->shortcut(), QKeySequence(Qt::Key_F1));
+    // From the main window's keys.
+    QTest::keyClick(&w, Qt::Key_F1);
+    ASSERT_TRUE(QTest::qWaitFor([] { return visibleTopLevel("userManual") != nullptr; }, 5000));
+    auto* manual = qobject_cast<vrcm::EStopDialog*>(visibleTopLevel("userManual"));
+    ASSERT_NE(manual, nullptr) << "the manual's window has no E-STOP of its own";
+    EXPECT_FALSE(manual->isModal());
+    EXPECT_EQ(QApplication::activeModalWidget(), nullptr);
+    auto* text = manual->findChild<QTextBrowser*>("userManualText");
+    ASSERT_NE(text, nullptr);
+    const QString shown = text->toPlainText();
+    EXPECT_TRUE(shown.contains("The planning and control station"))
+        << shown.left(200).toStdString();
+    EXPECT_TRUE(shown.contains("E-STOP from every window"));
+    EXPECT_FALSE(shown.contains("## ")) << "Markdown shown as plain text";
+    // Once open, the menu raises the same window.
+    action->trigger();
+    int open = 0;
+    for (QWidget* top : QApplication::topLevelWidgets())
+        if (top->isVisible() && top->objectName() == "userManual") ++open;
+    EXPECT_EQ(open, 1);
+
+    // The main window stays usable: a run starts beside it, and F12 pressed in the manual stops it.
+    w.findChild<QComboBox*>("speedCombo")->setCurrentIndex(0);  // real time: still going
+    w.workflowPanel()->setWorkflow("hybrid");
+    w.workflowPanel()->setStrategy("fixed");
+    w.workflowPanel()->setConfirmInsertion(false);
+    w.calibrationPanel()->setIdealSelected(true);
+    QSignalSpy finished(&w, &MainWindow::runFinished);
+    ASSERT_EQ(w.startRun(), "");
+    ASSERT_TRUE(w.running());
+    manual->activateWindow();
+    QTest::qWait(50);
+    vrcm::GuardedRobot* robot = w.devices().robot();
+    ASSERT_NE(robot, nullptr);
+    QTest::keyClick(text, Qt::Key_F12);
+    EXPECT_NE(robot->state(), vrcm::DeviceState::Enabled)
+        << "F12 in the manual did not stop the robot";
+    ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
+    EXPECT_EQ(finished.first().at(0).value<vrcm::RunResult>().status, vrcm::RunStatus::Estop);
+    EXPECT_TRUE(visibleTopLevel("userManual") != nullptr) << "the manual closed with the E-STOP";
+    manual->close();
+}
+
 namespace {
 
 // vrcm-sim-server on 127.0.0.1, ports of its choosing (as tests/app/planner/test_planner_network).
