@@ -4,10 +4,12 @@
 #include <vtkArrowSource.h>
 #include <vtkAxesActor.h>
 #include <vtkBillboardTextActor3D.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCaptionActor2D.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCoordinate.h>
 #include <vtkCubeSource.h>
 #include <vtkLineSource.h>
 #include <vtkMatrix4x4.h>
@@ -247,6 +249,14 @@ struct Scene::Impl {
     vtkNew<vtkTextActor> insertionText;
     vtkNew<vtkTextActor> legendText;
 
+    std::string status;  // the status text as set (drawn as it is or one field per line)
+    vtkNew<vtkCallbackCommand> beforeRender;
+    // Where the status text goes for this render's camera (Scene::setStatusText).
+    void placeStatusText();
+    std::optional<DisplayBox> statusBox() const;
+    std::optional<DisplayBox> labelBox(int axis) const;
+    Vector3d labelPoint(int axis) const;
+
     void updateLegend() {
         std::string s;
         if (calibratedStage.shown && want(SceneItem::StageAxes))
@@ -477,6 +487,13 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     d->statusText->GetTextProperty()->SetBackgroundColor(0.05, 0.06, 0.08);
     d->statusText->GetTextProperty()->SetBackgroundOpacity(0.55);
     r->AddActor2D(d->statusText);
+
+    // Placed for each render's camera, before anything is drawn.
+    d->beforeRender->SetClientData(d.get());
+    d->beforeRender->SetCallback([](vtkObject*, unsigned long, void* impl, void*) {
+        static_cast<Impl*>(impl)->placeStatusText();
+    });
+    r->AddObserver(vtkCommand::StartEvent, d->beforeRender);
 
     styleLabel(d->insertionText->GetTextProperty(), kTipColor, 20);
     d->insertionText->GetTextProperty()->SetJustificationToCentered();
@@ -734,14 +751,90 @@ std::string Scene::insertionText() const {
 }
 
 void Scene::setStatusText(const std::string& text) {
+    d->status = text;
     d->statusText->SetInput(text.c_str());
     d->statusText->SetVisibility(!text.empty());
 }
 
 std::string Scene::statusText() const {
-    const char* t = d->statusText->GetInput();
-    return d->statusText->GetVisibility() && t ? std::string(t) : std::string();
+    return d->statusText->GetVisibility() ? d->status : std::string();
 }
+
+Vector3d Scene::Impl::labelPoint(int axis) const {
+    // vtkAxesActor attaches each label at its axis' tip, scaled by the normalized position.
+    double len[3], pos[3];
+    trackerAxes->GetTotalLength(len);
+    trackerAxes->GetNormalizedLabelPosition(pos);
+    Vector3d p = Vector3d::Zero();
+    p[axis] = len[axis] * pos[axis];
+    return p;
+}
+
+std::optional<Scene::DisplayBox> Scene::Impl::statusBox() const {
+    if (!statusText->GetVisibility() || !renderer->GetRenderWindow()) return std::nullopt;
+    // The text's box is relative to its anchor.
+    double b[4];
+    statusText->GetBoundingBox(renderer, b);
+    const double* at = statusText->GetPositionCoordinate()->GetComputedDoubleDisplayValue(renderer);
+    return DisplayBox{at[0] + b[0], at[0] + b[1], at[1] + b[2], at[1] + b[3]};
+}
+
+std::optional<Scene::DisplayBox> Scene::Impl::labelBox(int axis) const {
+    if (!trackerAxes->GetVisibility() || !renderer->GetRenderWindow()) return std::nullopt;
+    vtkCaptionActor2D* c = axis == 0   ? trackerAxes->GetXAxisCaptionActor2D()
+                           : axis == 1 ? trackerAxes->GetYAxisCaptionActor2D()
+                                       : trackerAxes->GetZAxisCaptionActor2D();
+    // The caption puts its text about the attachment point, on the side away from the axis
+    // (its own layout, up to about twice the text's height away): the box of the text's size
+    // and a margin every way round the point holds it.
+    const Vector3d w = labelPoint(axis);
+    renderer->SetWorldPoint(w.x(), w.y(), w.z(), 1.0);
+    renderer->WorldToDisplay();
+    double at[3];
+    renderer->GetDisplayPoint(at);
+    double size[2] = {0.0, 0.0};
+    c->GetTextActor()->GetSize(renderer, size);
+    const double pad = 12.0;
+    DisplayBox b;
+    b.x0 = at[0] - size[0] - pad;
+    b.x1 = at[0] + size[0] + pad;
+    b.y0 = at[1] - size[1] - pad;
+    b.y1 = at[1] + size[1] + pad;
+    return b;
+}
+
+void Scene::Impl::placeStatusText() {
+    if (!statusText->GetVisibility()) return;
+    // The fields of a line ("phase: done   step 7") one per line: a narrower box for a view
+    // too narrow for either corner (the window at 1280x720).
+    std::string narrow = status;
+    for (std::size_t i; (i = narrow.find("   ")) != std::string::npos;) narrow.replace(i, 3, "\n");
+    const auto place = [this](bool left, const std::string& text) {
+        statusText->SetInput(text.c_str());
+        statusText->GetTextProperty()->SetJustification(left ? VTK_TEXT_LEFT : VTK_TEXT_RIGHT);
+        statusText->SetPosition(left ? 0.015 : 0.985, 0.975);
+    };
+    const auto covers = [this] {
+        const std::optional<DisplayBox> s = statusBox();
+        if (!s) return false;
+        for (int a = 0; a < 3; ++a)
+            if (const std::optional<DisplayBox> l = labelBox(a); l && l->intersects(*s))
+                return true;
+        return false;
+    };
+    for (const std::string* text : {&status, &narrow})
+        for (const bool left : {true, false}) {
+            place(left, *text);
+            if (!covers()) return;
+        }
+    place(true, status);  // no place free of them: where it always was
+}
+
+std::optional<Scene::DisplayBox> Scene::statusTextBox() const { return d->statusBox(); }
+std::optional<Scene::DisplayBox> Scene::trackerAxisLabelBox(int axis) const {
+    return d->labelBox(axis);
+}
+Vector3d Scene::trackerAxisLabelPointMm(int axis) const { return d->labelPoint(axis); }
 
 // ---- camera -----------------------------------------------------------------------------
 

@@ -124,10 +124,27 @@ public:
     void setInsertion(double depthMm, double plannedDepthMm);
     void clearInsertion();
     std::string insertionText() const;  // "" when hidden
-    // One or two lines at the top left of the view (workflow, phase, step).
+    // A few lines at the top of the view (workflow, phase, step), fields within a line
+    // separated by three spaces: at the top left, or at the top right where the tracker axes'
+    // labels project into the top left, else one field per line in either corner (issue 16
+    // defect 13: it covered an axis label); chosen at each render for that render's camera.
     void setStatusText(const std::string& text);
     // What is shown there ("" when nothing).
     std::string statusText() const;
+
+    // Display boxes as last laid out (pixels, VTK's origin bottom left), for layout tests:
+    // the status text's (none when hidden) and each tracker axis label's (x, y, z; none when
+    // the axes are hidden), and the world point each label is attached to (tracker mm).
+    struct DisplayBox {
+        double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+        bool intersects(const DisplayBox& o) const {
+            return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+        }
+        bool contains(double x, double y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
+    };
+    std::optional<DisplayBox> statusTextBox() const;
+    std::optional<DisplayBox> trackerAxisLabelBox(int axis) const;
+    Vector3d trackerAxisLabelPointMm(int axis) const;
 
     // ---- camera --------------------------------------------------------------------------
     // Oblique overview fitted to everything shown.

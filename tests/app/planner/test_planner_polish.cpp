@@ -20,6 +20,14 @@
 #include <QTest>
 #include <QTextBrowser>
 
+#include <vtkAxesActor.h>
+#include <vtkCaptionActor2D.h>
+#include <vtkCoordinate.h>
+#include <vtkProp.h>
+#include <vtkPropCollection.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/DeviceHub.h"
 #include "app/planner/logic/PlannerLogic.h"
@@ -204,6 +212,70 @@ TEST(PlannerPolish, UserManualFromTheHelpMenu) {
     EXPECT_EQ(finished.first().at(0).value<vrcm::RunResult>().status, vrcm::RunStatus::Estop);
     EXPECT_TRUE(visibleTopLevel("userManual") != nullptr) << "the manual closed with the E-STOP";
     manual->close();
+}
+
+// Issue 16 defect 13: "the run overlay covers an axis label". After a run of the default
+// scenario at the default camera (the default window and 1280x720), the status overlay's box
+// holds neither the point a tracker axis label is attached to nor any part of the label's text
+// as VTK drew it.
+TEST(PlannerPolish, RunOverlayLeavesTheAxisLabelsFree) {
+    qRegisterMetaType<vrcm::RunResult>();
+    for (const QSize size : {QSize(1440, 920), QSize(1280, 720)}) {
+        SCOPED_TRACE(QString("%1x%2").arg(size.width()).arg(size.height()).toStdString());
+        Window win(size);
+        MainWindow& w = win.w;
+        w.findChild<QComboBox*>("speedCombo")
+            ->setCurrentIndex(w.findChild<QComboBox*>("speedCombo")->count() - 1);
+        w.workflowPanel()->setConfirmInsertion(false);
+        w.calibrationPanel()->setIdealSelected(true);
+        QSignalSpy finished(&w, &MainWindow::runFinished);
+        ASSERT_EQ(w.startRun(), "");
+        ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
+        vrcm::Scene& scene = w.view()->scene();
+        scene.resetCamera();
+        w.view()->renderNow();
+        w.view()->renderNow();  // the captions place their text during a render
+        ASSERT_FALSE(scene.statusText().empty()) << "no overlay after the run";
+        const std::optional<vrcm::Scene::DisplayBox> overlay = scene.statusTextBox();
+        ASSERT_TRUE(overlay.has_value());
+        // The tracker axes' labels as VTK drew them (their captions' text).
+        vtkRenderer* r = scene.renderer();
+        vtkAxesActor* axes = nullptr;
+        vtkPropCollection* props = r->GetViewProps();
+        props->InitTraversal();
+        for (vtkProp* p = props->GetNextProp(); p; p = props->GetNextProp())
+            if (auto* a = vtkAxesActor::SafeDownCast(p)) axes = a;
+        ASSERT_NE(axes, nullptr);
+        vtkCaptionActor2D* captions[3] = {axes->GetXAxisCaptionActor2D(),
+                                          axes->GetYAxisCaptionActor2D(),
+                                          axes->GetZAxisCaptionActor2D()};
+        for (int a = 0; a < 3; ++a) {
+            SCOPED_TRACE(captions[a]->GetCaption());
+            const Eigen::Vector2d at = scene.worldToDisplay(scene.trackerAxisLabelPointMm(a));
+            EXPECT_FALSE(overlay->contains(at.x(), at.y()))
+                << "label point at " << at.transpose() << " under the overlay " << overlay->x0
+                << ".." << overlay->x1 << " x " << overlay->y0 << ".." << overlay->y1;
+            double b[4];
+            vtkTextActor* text = captions[a]->GetTextActor();
+            text->GetBoundingBox(r, b);  // relative to the text's anchor
+            const double* anchor = text->GetPositionCoordinate()->GetComputedDoubleDisplayValue(r);
+            for (int k = 0; k < 4; ++k) b[k] += anchor[k / 2];
+            const vrcm::Scene::DisplayBox drawn{b[0], b[1], b[2], b[3]};
+            EXPECT_FALSE(drawn.intersects(*overlay))
+                << "label drawn at " << b[0] << ".." << b[1] << " x " << b[2] << ".." << b[3]
+                << " under the overlay " << overlay->x0 << ".." << overlay->x1 << " x "
+                << overlay->y0 << ".." << overlay->y1;
+            // The scene's own idea of the label's box holds what VTK drew.
+            const std::optional<vrcm::Scene::DisplayBox> own = scene.trackerAxisLabelBox(a);
+            ASSERT_TRUE(own.has_value());
+            EXPECT_TRUE(own->contains(b[0], b[2]) && own->contains(b[1], b[3]))
+                << "drawn " << b[0] << ".." << b[1] << " x " << b[2] << ".." << b[3]
+                << ", estimated " << own->x0 << ".." << own->x1 << " x " << own->y0 << ".."
+                << own->y1;
+        }
+        w.view()->grab().save(QString(VRCM_BINARY_DIR) +
+                              QString("/test-overlay-%1.png").arg(size.width()));
+    }
 }
 
 namespace {
