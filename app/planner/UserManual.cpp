@@ -2,7 +2,10 @@
 
 #include <QCursor>
 #include <QFile>
+#include <QTextBlock>
 #include <QTextBrowser>
+#include <QTextCursor>
+#include <QTextDocument>
 #include <QToolTip>
 #include <QUrl>
 
@@ -14,6 +17,7 @@ namespace vrcm {
 
 namespace {
 const char* kManualPath = ":/vrcm/manual/gui.md";
+constexpr int kImageWidthPx = 720;  // the window is 820 px wide (MainWindow's Help menu)
 }
 
 QString userManualMarkdown() {
@@ -34,6 +38,19 @@ QWidget* makeUserManualView() {
         browser->setPlainText("The user manual is missing from this build (docs/gui.md).");
     else
         browser->setMarkdown(markdown);
+    // The screenshots (1216 px wide) at the window's width, not beyond it.
+    QTextDocument* doc = browser->document();
+    for (QTextBlock b = doc->begin(); b.isValid(); b = b.next())
+        for (QTextBlock::iterator it = b.begin(); !it.atEnd(); ++it) {
+            const QTextFragment f = it.fragment();
+            if (!f.charFormat().isImageFormat()) continue;
+            QTextImageFormat image = f.charFormat().toImageFormat();
+            image.setWidth(kImageWidthPx);
+            QTextCursor c(doc);
+            c.setPosition(f.position());
+            c.setPosition(f.position() + f.length(), QTextCursor::KeepAnchor);
+            c.setCharFormat(image);
+        }
     QObject::connect(browser, &QTextBrowser::anchorClicked, browser, [browser](const QUrl& url) {
         if (url.scheme().isEmpty() && url.path().isEmpty() && url.hasFragment()) {
             browser->scrollToAnchor(url.fragment());

@@ -185,6 +185,8 @@ TEST(PlannerPolish, UserManualFromTheHelpMenu) {
         << shown.left(200).toStdString();
     EXPECT_TRUE(shown.contains("E-STOP from every window"));
     EXPECT_FALSE(shown.contains("## ")) << "Markdown shown as plain text";
+    QTest::qWait(100);  // laid out
+    EXPECT_EQ(text->horizontalScrollBar()->maximum(), 0) << "the screenshots wider than the window";
     // Once open, the menu raises the same window.
     action->trigger();
     int open = 0;
