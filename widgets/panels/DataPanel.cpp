@@ -1,6 +1,9 @@
 #include "widgets/panels/DataPanel.h"
 
+#include <QApplication>
 #include <QBrush>
+#include <QClipboard>
+#include <QFontDatabase>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -11,6 +14,7 @@
 #include <QTreeWidget>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <utility>
 
 namespace vrcm {
@@ -20,18 +24,27 @@ constexpr int kIdRole = Qt::UserRole + 1;
 constexpr int kNameRole = Qt::UserRole + 2;
 constexpr int kDrawnRole = Qt::UserRole + 3;
 
-// A view as tall as its rows: the module panel scrolls, the view inside it does not.
-void fitHeight(QAbstractItemView* v) {
-    v->setSizeAdjustPolicy(QAbstractScrollArea::AdjustToContents);
-    v->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);
-    v->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-    v->updateGeometry();
+// A tree as tall as its rows: the module panel scrolls, the tree inside it does not. A fixed
+// height, known at once (a height that follows the contents changes after the first paint, and
+// the panel's scroll area then scrolled by stale positions).
+void fitHeight(QTreeWidget* t) {
+    int rows = 0;
+    for (QTreeWidgetItemIterator it(t); *it; ++it) ++rows;
+    const int row = rows > 0 ? t->sizeHintForRow(0) : t->fontMetrics().height();
+    const int header = t->isHeaderHidden() ? 0 : t->header()->sizeHint().height();
+    t->setFixedHeight(std::max(rows, 1) * row + header + 2 * t->frameWidth());
+    t->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
 }
 }  // namespace
 
 struct DataPanel::Impl {
     QTreeWidget* scene = nullptr;
     QMap<int, QTreeWidgetItem*> sceneItems;
+    QTreeWidget* transforms = nullptr;
+    QVector<TransformRow> transformRows;
+    QLabel* matrix = nullptr;
+    QLabel* matrixCaption = nullptr;
+    QPushButton* copy = nullptr;
     bool filling = false;  // itemChanged from the owner's updates is not the user's
 };
 
@@ -79,6 +92,47 @@ DataPanel::DataPanel(QWidget* parent) : QWidget(parent), d(std::make_unique<Impl
     all->addStretch(1);
     sl->addLayout(all);
     layout->addWidget(sceneBox);
+
+    auto* transformBox = new QGroupBox("Transforms (child to parent, mm)");
+    auto* tl = new QVBoxLayout(transformBox);
+    d->transforms = new QTreeWidget;
+    d->transforms->setObjectName("transformTree");
+    d->transforms->setHeaderHidden(true);
+    d->transforms->setColumnCount(1);
+    d->transforms->setUniformRowHeights(true);
+    d->transforms->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    d->transforms->setToolTip(
+        "The transform hierarchy: each transform under the frame it maps "
+        "into. Select one to see its matrix.");
+    connect(d->transforms, &QTreeWidget::currentItemChanged, this,
+            [this] { showSelectedTransform(); });
+    tl->addWidget(d->transforms);
+    d->matrixCaption = new QLabel;
+    d->matrixCaption->setObjectName("transformCaption");
+    d->matrixCaption->setWordWrap(true);
+    d->matrixCaption->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    d->matrixCaption->setStyleSheet("QLabel { color: #445; }");
+    tl->addWidget(d->matrixCaption);
+    d->matrix = new QLabel;
+    d->matrix->setObjectName("transformMatrix");
+    d->matrix->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    d->matrix->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    d->matrix->setFrameShape(QFrame::StyledPanel);
+    d->matrix->setMargin(4);
+    d->matrix->setToolTip(
+        "The selected transform's 4x4 matrix (rotation and translation in mm); "
+        "read-only");
+    tl->addWidget(d->matrix);
+    auto* copyRow = new QHBoxLayout;
+    copyRow->addStretch(1);
+    d->copy = new QPushButton("Copy");
+    d->copy->setObjectName("copyTransform");
+    d->copy->setToolTip("Copy the matrix to the clipboard (four rows of four numbers)");
+    connect(d->copy, &QPushButton::clicked, this,
+            [this] { QApplication::clipboard()->setText(matrixText()); });
+    copyRow->addWidget(d->copy);
+    tl->addLayout(copyRow);
+    layout->addWidget(transformBox);
     layout->addStretch(1);
 }
 
@@ -86,6 +140,8 @@ DataPanel::~DataPanel() = default;
 
 void DataPanel::showEvent(QShowEvent* event) {
     QWidget::showEvent(event);
+    fitHeight(d->scene);  // with the style's final row height
+    fitHeight(d->transforms);
     emit shown();
 }
 
@@ -111,13 +167,17 @@ QTreeWidgetItem* DataPanel::sceneItem(int id) const { return d->sceneItems.value
 void DataPanel::updateSceneItem(int id, bool drawn, bool visible) {
     QTreeWidgetItem* item = sceneItem(id);
     if (!item) return;
+    // Called a few times a second: nothing changed, nothing repainted.
+    const Qt::CheckState state = visible ? Qt::Checked : Qt::Unchecked;
+    const QVariant was = item->data(0, kDrawnRole);
+    if (was.isValid() && was.toBool() == drawn && item->checkState(0) == state) return;
     d->filling = true;
     const QString name = item->data(0, kNameRole).toString();
     item->setText(0, drawn ? name : name + "  (not drawn)");
     item->setForeground(0, drawn ? palette().brush(QPalette::Text)
                                  : palette().brush(QPalette::Disabled, QPalette::Text));
     item->setData(0, kDrawnRole, drawn);
-    item->setCheckState(0, visible ? Qt::Checked : Qt::Unchecked);
+    item->setCheckState(0, state);
     d->filling = false;
 }
 
@@ -137,5 +197,71 @@ void DataPanel::setSceneItemChecked(int id, bool checked) {
 }
 
 QTreeWidget* DataPanel::sceneTree() const { return d->scene; }
+
+void DataPanel::setTransforms(const QVector<TransformRow>& rows) {
+    bool sameShape = rows.size() == d->transformRows.size();
+    for (int i = 0; sameShape && i < rows.size(); ++i)
+        sameShape = rows[i].name == d->transformRows[i].name &&
+                    rows[i].parent == d->transformRows[i].parent;
+    d->transformRows = rows;
+    if (!sameShape) {
+        const QString selected = selectedTransform();
+        const QSignalBlocker block(d->transforms);
+        d->transforms->clear();
+        QMap<QString, QTreeWidgetItem*> byName;
+        for (const TransformRow& r : rows) {
+            QTreeWidgetItem* parent = byName.value(r.parent, nullptr);
+            auto* item = parent ? new QTreeWidgetItem(parent, {r.name})
+                                : new QTreeWidgetItem(d->transforms, {r.name});
+            byName[r.name] = item;
+        }
+        d->transforms->expandAll();
+        fitHeight(d->transforms);
+        QTreeWidgetItem* keep = byName.value(selected, nullptr);
+        if (!keep && !rows.isEmpty())
+            keep = byName.value(rows.size() > 1 ? rows[1].name : rows[0].name);
+        d->transforms->setCurrentItem(keep);
+        for (QTreeWidgetItemIterator it(d->transforms); *it; ++it)
+            for (const TransformRow& r : rows)
+                if (r.name == (*it)->text(0)) (*it)->setToolTip(0, r.description);
+    }
+    showSelectedTransform();
+}
+
+void DataPanel::showSelectedTransform() {
+    const QString name = selectedTransform();
+    for (const TransformRow& r : d->transformRows) {
+        if (r.name != name) continue;
+        const QString caption =
+            QString("<b>%1</b>: %2<br><i>%3</i>")
+                .arg(r.name, r.description.toHtmlEscaped(), r.status.toHtmlEscaped());
+        if (d->matrixCaption->text() != caption) d->matrixCaption->setText(caption);
+        const QString m = r.matrix.isEmpty() ? QString("(no matrix: %1)").arg(r.status) : r.matrix;
+        if (d->matrix->text() != m) d->matrix->setText(m);
+        d->copy->setEnabled(!r.matrix.isEmpty());
+        return;
+    }
+    d->matrixCaption->setText({});
+    d->matrix->setText("(select a transform)");
+    d->copy->setEnabled(false);
+}
+
+QString DataPanel::selectedTransform() const {
+    const QTreeWidgetItem* item = d->transforms->currentItem();
+    return item ? item->text(0) : QString();
+}
+
+void DataPanel::selectTransform(const QString& name) {
+    for (QTreeWidgetItemIterator it(d->transforms); *it; ++it)
+        if ((*it)->text(0) == name) d->transforms->setCurrentItem(*it);
+}
+
+QString DataPanel::matrixText() const {
+    for (const TransformRow& r : d->transformRows)
+        if (r.name == selectedTransform()) return r.matrix;
+    return {};
+}
+
+QTreeWidget* DataPanel::transformTree() const { return d->transforms; }
 
 }  // namespace vrcm

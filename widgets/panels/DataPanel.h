@@ -1,16 +1,19 @@
 #pragma once
-// The Data section, where a 3D Slicer user looks for what is loaded: a list of what the 3D view
-// draws, each with a visibility checkbox, in the order plan, needle, robot, phantom and frame
-// (flat: at 1280x720 a tree with folders did not fit the panel), with Show all and Hide all.
-// The panel knows items by the integer ids its owner gives them and only reports what the user
-// asks (visibilityToggled); the owner shows and hides, then tells the panel what is drawn and
-// visible (updateSceneItem). No VTK here: the owner binds it to the
-// render layer.
+// The Data section, where a 3D Slicer user looks for what is loaded:
+//   - Scene: a list of what the 3D view draws, each with a visibility checkbox, in the order
+//     plan, needle, robot, phantom and frame (flat: at 1280x720 a tree with folders did not fit
+//     the panel), with Show all and Hide all. Items are known by the integer ids the owner gives
+//     them; the panel reports what the user asks (visibilityToggled), the owner shows and hides,
+//     then tells the panel what is drawn and visible (updateSceneItem).
+//   - Transforms: the transform hierarchy as a tree (the tracker at the root); the selected
+//     transform's 4x4 matrix (mm), read-only, with a Copy button.
+// No VTK here: the owner binds it to the render layer and the logic.
 #include <QString>
 #include <QVector>
 #include <QWidget>
 #include <memory>
 
+class QLabel;
 class QTreeWidget;
 class QTreeWidgetItem;
 
@@ -39,6 +42,23 @@ class DataPanel : public QWidget {
     void setSceneItemChecked(int id, bool checked);
     QTreeWidget* sceneTree() const;
 
+    // ---- the transform hierarchy ---------------------------------------------------------
+    struct TransformRow {
+        QString name;         // "NeedleToTracker"
+        QString parent;       // its parent's name; empty for the root
+        QString description;  // what it maps, where it comes from
+        QString status;       // "live: OK, ...", "no tracker connected", ...
+        QString matrix;       // four rows of text; empty while unknown
+    };
+    // The hierarchy now. The tree is rebuilt only when its names or nesting change (the
+    // selection and expansion stay); the selected transform's matrix and status follow.
+    void setTransforms(const QVector<TransformRow>& rows);
+    QString selectedTransform() const;
+    void selectTransform(const QString& name);
+    // What the matrix view shows for the selection (the text Copy puts on the clipboard).
+    QString matrixText() const;
+    QTreeWidget* transformTree() const;
+
   signals:
     void visibilityToggled(int id, bool visible);
     // The section came into view (the owner refreshes what it shows).
@@ -49,6 +69,7 @@ class DataPanel : public QWidget {
 
   private:
     QTreeWidgetItem* sceneItem(int id) const;
+    void showSelectedTransform();
     struct Impl;
     std::unique_ptr<Impl> d;
 };

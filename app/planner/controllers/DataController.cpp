@@ -2,6 +2,10 @@
 
 #include <QAction>
 
+#include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DeviceHub.h"
+#include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/TransformTree.h"
 #include "render/Scene.h"
 #include "widgets/panels/DataPanel.h"
 #include "widgets/view/ViewWidget.h"
@@ -58,6 +62,14 @@ DataController::DataController(ControllerContext ctx, DataPanel& panel, ViewWidg
     });
     connect(&trueAxes_, &QAction::toggled, this, [this] { refresh(); });
     connect(&panel_, &DataPanel::shown, this, [this] { refresh(); });
+    // What the hierarchy holds changes with these (the live pose follows in tick()).
+    connect(&ctx_.logic.calibration(), &CalibrationLogic::changed, this,
+            [this] { refreshTransforms(); });
+    connect(&ctx_.logic, &PlannerLogic::slicerInboundChanged, this,
+            [this] { refreshTransforms(); });
+    connect(&ctx_.logic.devices(), &DevicesLogic::connected, this, [this] { refreshTransforms(); });
+    connect(&ctx_.logic.devices(), &DevicesLogic::disconnected, this,
+            [this] { refreshTransforms(); });
     refresh();
 }
 
@@ -65,6 +77,23 @@ void DataController::refresh() {
     const Scene& scene = view_.scene();
     for (const Row& r : kRows)
         panel_.updateSceneItem(int(r.item), scene.isDrawn(r.item), scene.isVisible(r.item));
+    refreshTransforms();
+}
+
+void DataController::refreshTransforms() {
+    const PlannerLogic& logic = ctx_.logic;
+    TransformInputs in;
+    const MonitoredTracker* tracker = logic.devices().hub().tracker();
+    in.trackerConnected = tracker != nullptr;
+    if (tracker) in.sensor = tracker->lastSample();
+    in.calibration = &logic.calibration().store();
+    in.idealCalibration = logic.calibration().idealSelected();
+    in.registration = logic.slicerInbound().registration;
+    QVector<DataPanel::TransformRow> rows;
+    for (const TransformNode& n : transformTree(in))
+        rows.push_back({qstr(n.name), qstr(n.parent), qstr(n.description), qstr(n.status),
+                        n.matrix ? qstr(matrixText(*n.matrix)) : QString()});
+    panel_.setTransforms(rows);
 }
 
 void DataController::tick() {

@@ -3,8 +3,10 @@
 // Slicer's Data module shows a scene: the tree of what the 3D view draws, each item shown or
 // hidden through the render layer's visibility (render/Scene.h, SceneItem; a hidden item stays
 // hidden while runs redraw); the simulator's true stage axes through the View menu's action,
-// so the menu and the tree agree. Refreshed at a few hertz while the section is open (tick()),
-// not at all while it is closed.
+// so the menu and the tree agree; the transform hierarchy (logic/TransformTree.h) from the
+// tracker's last reading, the accepted calibrations and 3D Slicer's registration. Refreshed at
+// a few hertz while the section is open (tick(); the live NeedleToTracker with it), not at all
+// while it is closed.
 #include <QObject>
 
 #include "app/planner/controllers/ControllerContext.h"
@@ -25,6 +27,7 @@ class DataController : public QObject {
     void tick();
     // Everything the section shows, now.
     void refresh();
+    void refreshTransforms();
 
   private:
     ControllerContext ctx_;

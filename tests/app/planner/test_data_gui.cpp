@@ -1,10 +1,13 @@
-// The Data section (issue 16, "Slicer habits"), under Xvfb: the tree of what the 3D view draws,
+// The Data section (issue 16, "Slicer habits"), under Xvfb: the list of what the 3D view draws,
 // whose checkboxes show and hide each item through the render layer, and keep it hidden while a
-// run redraws the scene.
+// run redraws the scene; the transform hierarchy with the live NeedleToTracker.
 #include <gtest/gtest.h>
 
 #include <QAction>
+#include <QApplication>
+#include <QClipboard>
 #include <QComboBox>
+#include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QTest>
@@ -12,8 +15,10 @@
 
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/CalibrationLogic.h"
+#include "app/planner/logic/DeviceHub.h"
 #include "app/planner/logic/PlannerLogic.h"
 #include "app/planner/logic/RunLogic.h"
+#include "app/planner/logic/TransformTree.h"
 #include "devices/files/ScenarioFile.h"
 #include "render/Scene.h"
 #include "widgets/panels/DataPanel.h"
@@ -141,4 +146,61 @@ TEST(DataGui, ShowHideAllAndTrueStageAxesFollowTheMenu) {
     win.data().setSceneItemChecked(int(SceneItem::TrueStageAxes), true);
     EXPECT_TRUE(trueAxes->isChecked());
     EXPECT_TRUE(win.scene().isVisible(SceneItem::TrueStageAxes));
+}
+
+// The transform hierarchy: the tracker at the root, NeedleToTracker under it showing the
+// tracker's own last reading (live during a run, at the section's refresh), no ImageToTracker
+// before 3D Slicer sent one; Copy puts the matrix on the clipboard.
+TEST(DataGui, TransformTreeShowsTheTrackerReading) {
+    Window win;
+    QTreeWidget* tree = win.data().transformTree();
+    ASSERT_NE(tree, nullptr);
+    ASSERT_EQ(tree->topLevelItemCount(), 1);
+    EXPECT_EQ(tree->topLevelItem(0)->text(0), "Tracker");
+    QTreeWidgetItem* sensor = treeItem(tree, "NeedleToTracker");
+    ASSERT_NE(sensor, nullptr);
+    EXPECT_EQ(sensor->parent(), tree->topLevelItem(0));
+    EXPECT_EQ(treeItem(tree, "ImageToTracker"), nullptr) << "no registration has arrived";
+
+    win.w.findChild<QComboBox*>("speedCombo")->setCurrentIndex(0);  // real time: the run lasts
+    win.data().selectTransform("NeedleToTracker");
+    const QString before = win.data().matrixText();
+    qRegisterMetaType<vrcm::RunResult>();
+    ASSERT_TRUE(win.w.logic().calibration().setIdealSelected(true).ok());
+    win.w.workflowPanel()->setConfirmInsertion(false);
+    QSignalSpy finished(&win.w, &MainWindow::runFinished);
+    ASSERT_EQ(win.w.startRun(), "");
+    // Live: the matrix shown changes while the run moves the needle.
+    EXPECT_TRUE(QTest::qWaitFor(
+        [&] { return win.data().matrixText() != before && !win.data().matrixText().isEmpty(); },
+        kTimeoutMs));
+    win.w.emergencyStop();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !win.w.logic().run().running(); }, kTimeoutMs));
+    // The run's end brought Results to the front; the section refreshes when shown again.
+    win.w.showModule("Data");
+    QTest::qWait(100);
+
+    const vrcm::MonitoredTracker* tracker = win.w.devices().tracker();
+    ASSERT_NE(tracker, nullptr);
+    const std::optional<vrcm::TrackerSample> s = tracker->lastSample();
+    ASSERT_TRUE(s);
+    ASSERT_EQ(s->status, vrcm::ToolStatus::Ok);
+    EXPECT_EQ(win.data().matrixText(),
+              QString::fromStdString(vrcm::matrixText(s->sensorToTracker.matrix())));
+    auto* shown = win.w.findChild<QLabel*>("transformMatrix");
+    ASSERT_NE(shown, nullptr);
+    EXPECT_EQ(shown->text(), win.data().matrixText());
+    // The numbers are the pose's, in mm: its translation is the last column.
+    const QStringList rows = shown->text().split('\n');
+    ASSERT_EQ(rows.size(), 4);
+    EXPECT_NEAR(rows[0].split(' ', Qt::SkipEmptyParts).last().toDouble(),
+                s->sensorToTracker.translation().x(), 5e-4);
+
+    QTest::mouseClick(win.w.findChild<QPushButton*>("copyTransform"), Qt::LeftButton);
+    EXPECT_EQ(QApplication::clipboard()->text(), win.data().matrixText());
+
+    // The root selected: the identity.
+    win.data().selectTransform("Tracker");
+    EXPECT_EQ(win.data().matrixText(),
+              QString::fromStdString(vrcm::matrixText(Eigen::Matrix4d::Identity())));
 }

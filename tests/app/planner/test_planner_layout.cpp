@@ -141,7 +141,11 @@ TEST(PlannerLayout, EveryModulePanelControlIsVisibleAt1280x720) {
             int checked = 0;
             for (QWidget* c : panel->findChildren<QWidget*>()) {
                 if (!isControl(c) || !c->isVisibleTo(panel)) continue;
-                scroll->ensureWidgetVisible(c, 0, 0);
+                // The whole control (ensureWidgetVisible() brings only an item view's current
+                // item into view: a tree with a selection was checked by that row alone).
+                const QPoint at = c->mapTo(scroll->widget(), QPoint(0, 0));
+                scroll->ensureVisible(at.x() + c->width(), at.y() + c->height(), 0, 0);
+                scroll->ensureVisible(at.x(), at.y(), 0, 0);  // the top first, if it is taller
                 QApplication::processEvents();
                 const QRect inViewport(c->mapTo(viewport, QPoint(0, 0)), c->size());
                 const QRect inWindow(c->mapTo(&w, QPoint(0, 0)), c->size());
