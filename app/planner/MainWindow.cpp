@@ -317,7 +317,7 @@ void MainWindow::Impl::buildControllers() {
     workflowCtl = new WorkflowController(context(), *workflow);
     resultsCtl = new ResultsController(
         context(), *results, [this](const QString& p) { return sessionCtl->openSession(p); });
-    dataCtl = new DataController(context(), *data, *view, *trueAxesAction);
+    dataCtl = new DataController(context(), *data, *planning, *view, *trueAxesAction);
     slicerCtl =
         new SlicerController(context(), *planning, [this] { return workflowCtl->startRun(); });
     // File > Open session: the player bar under the views, as 3D Slicer's sequence browser.

@@ -11,6 +11,7 @@
 #include <QMap>
 #include <QPalette>
 #include <QPushButton>
+#include <QTableWidget>
 #include <QTreeWidget>
 #include <QVBoxLayout>
 
@@ -45,6 +46,10 @@ struct DataPanel::Impl {
     QLabel* matrix = nullptr;
     QLabel* matrixCaption = nullptr;
     QPushButton* copy = nullptr;
+    QTableWidget* points = nullptr;
+    QLabel* pointMessage = nullptr;
+    QVector<PointRow> pointRows;
+    bool pointEditing = true;
     bool filling = false;  // itemChanged from the owner's updates is not the user's
 };
 
@@ -133,6 +138,48 @@ DataPanel::DataPanel(QWidget* parent) : QWidget(parent), d(std::make_unique<Impl
     copyRow->addWidget(d->copy);
     tl->addLayout(copyRow);
     layout->addWidget(transformBox);
+
+    auto* pointBox = new QGroupBox("Points (tracker frame, mm)");
+    auto* pl = new QVBoxLayout(pointBox);
+    d->points = new QTableWidget(0, 5);
+    d->points->setObjectName("pointTable");
+    d->points->setHorizontalHeaderLabels({"Lock", "Name", "x", "y", "z"});
+    d->points->verticalHeader()->hide();
+    d->points->setSelectionMode(QAbstractItemView::SingleSelection);
+    d->points->setSelectionBehavior(QAbstractItemView::SelectItems);
+    d->points->setEditTriggers(QAbstractItemView::DoubleClicked |
+                               QAbstractItemView::EditKeyPressed |
+                               QAbstractItemView::AnyKeyPressed);
+    d->points->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    d->points->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    QHeaderView* h = d->points->horizontalHeader();
+    h->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+    h->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    for (int c = 2; c < 5; ++c) h->setSectionResizeMode(c, QHeaderView::Stretch);
+    d->points->setToolTip(
+        "Double-click a coordinate to edit it (Enter applies: checked as the "
+        "Planning panel checks, one undo step). A locked point cannot be moved.");
+    connect(d->points, &QTableWidget::itemChanged, this, [this](QTableWidgetItem* item) {
+        if (d->filling) return;
+        const int row = item->row(), col = item->column();
+        if (col == 0) {
+            emit lockToggled(row, item->checkState() == Qt::Checked);
+        } else if (col >= 2) {
+            const QString text = item->text();
+            emit pointEdited(row, col - 2, text);
+        }
+    });
+    // Trying to edit a locked point's cell: said, rather than nothing happening.
+    connect(d->points, &QTableWidget::itemDoubleClicked, this, [this](QTableWidgetItem* item) {
+        if (item->column() >= 2 && pointLocked(item->row()))
+            emit lockedPointEditAttempted(item->row());
+    });
+    pl->addWidget(d->points);
+    d->pointMessage = new QLabel;
+    d->pointMessage->setObjectName("pointMessage");
+    d->pointMessage->setWordWrap(true);
+    pl->addWidget(d->pointMessage);
+    layout->addWidget(pointBox);
     layout->addStretch(1);
 }
 
@@ -263,5 +310,86 @@ QString DataPanel::matrixText() const {
 }
 
 QTreeWidget* DataPanel::transformTree() const { return d->transforms; }
+
+void DataPanel::setPoints(const QVector<PointRow>& rows) {
+    d->filling = true;
+    d->pointRows = rows;
+    d->points->setRowCount(rows.size());
+    // Items are updated in place: this is called from the table's own itemChanged (an edit's
+    // answer), while the edited item is still in use.
+    const auto cell = [this](int r, int c) {
+        QTableWidgetItem* item = d->points->item(r, c);
+        if (!item) {
+            item = new QTableWidgetItem;
+            d->points->setItem(r, c, item);
+        }
+        return item;
+    };
+    for (int r = 0; r < rows.size(); ++r) {
+        const PointRow& p = rows[r];
+        QTableWidgetItem* lock = cell(r, 0);
+        lock->setFlags(Qt::ItemIsEnabled | Qt::ItemIsUserCheckable);
+        lock->setCheckState(p.locked ? Qt::Checked : Qt::Unchecked);
+        lock->setToolTip(QString("Lock %1: it cannot be edited here, in the Planning panel, or "
+                                 "picked or dragged in the 3D view")
+                             .arg(p.name));
+        QTableWidgetItem* name = cell(r, 1);
+        name->setText(QString("● %1").arg(p.name));
+        name->setFlags(Qt::ItemIsEnabled);
+        name->setForeground(QColor(p.colour));
+        for (int a = 0; a < 3; ++a) {
+            QTableWidgetItem* c = cell(r, 2 + a);
+            c->setText(QString::number(p.mm[a], 'f', 2));
+            c->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+            const bool editable = d->pointEditing && !p.locked;
+            c->setFlags(Qt::ItemIsEnabled | Qt::ItemIsSelectable |
+                        (editable ? Qt::ItemIsEditable : Qt::NoItemFlags));
+            c->setForeground(
+                palette().brush(p.locked ? QPalette::Disabled : QPalette::Active, QPalette::Text));
+            c->setToolTip(
+                p.locked ? QString("%1 is locked: untick Lock to edit it").arg(p.name)
+                         : QString("%1 %2 (mm): double-click to edit").arg(p.name, QChar('x' + a)));
+        }
+    }
+    int height =
+        d->points->horizontalHeader()->sizeHint().height() + 2 * d->points->frameWidth() + 2;
+    for (int r = 0; r < rows.size(); ++r) height += d->points->rowHeight(r);
+    d->points->setFixedHeight(height);
+    d->filling = false;
+}
+
+QTableWidget* DataPanel::pointTable() const { return d->points; }
+
+void DataPanel::editPoint(int row, int axis, const QString& text) {
+    if (row < 0 || row >= d->pointRows.size() || axis < 0 || axis > 2) return;
+    if (pointLocked(row)) {
+        emit lockedPointEditAttempted(row);
+        return;
+    }
+    if (QTableWidgetItem* c = d->points->item(row, 2 + axis))
+        c->setText(text);  // itemChanged reports it
+}
+
+void DataPanel::setPointLocked(int row, bool locked) {
+    if (QTableWidgetItem* c = d->points->item(row, 0))
+        c->setCheckState(locked ? Qt::Checked : Qt::Unchecked);
+}
+
+bool DataPanel::pointLocked(int row) const {
+    return row >= 0 && row < d->pointRows.size() && d->pointRows[row].locked;
+}
+
+void DataPanel::setPointEditingEnabled(bool enabled) {
+    d->pointEditing = enabled;
+    setPoints(d->pointRows);
+}
+
+void DataPanel::showPointMessage(const QString& text, bool error) {
+    d->pointMessage->setText(text);
+    d->pointMessage->setStyleSheet(error ? "QLabel { color: #c02020; font-weight: bold; }"
+                                         : "QLabel { color: #2a7a2a; }");
+}
+
+QString DataPanel::pointMessage() const { return d->pointMessage->text(); }
 
 }  // namespace vrcm

@@ -7,13 +7,20 @@
 //     then tells the panel what is drawn and visible (updateSceneItem).
 //   - Transforms: the transform hierarchy as a tree (the tracker at the root); the selected
 //     transform's 4x4 matrix (mm), read-only, with a Copy button.
+//   - Points: the plan's points as a Slicer Markups table (Lock, name, x y z in the tracker
+//     frame, mm), editable in place. An edit is reported (pointEdited), never applied here: the
+//     owner validates it and answers with the points as they now are (setPoints). A locked
+//     point's coordinates are not editable; trying says so (lockedPointEditAttempted).
 // No VTK here: the owner binds it to the render layer and the logic.
 #include <QString>
 #include <QVector>
 #include <QWidget>
 #include <memory>
 
+#include "control/geometry/Geometry.h"
+
 class QLabel;
+class QTableWidget;
 class QTreeWidget;
 class QTreeWidgetItem;
 
@@ -59,8 +66,32 @@ class DataPanel : public QWidget {
     QString matrixText() const;
     QTreeWidget* transformTree() const;
 
+    // ---- the point list ------------------------------------------------------------------
+    struct PointRow {
+        QString name;    // "Entry"
+        QString colour;  // its colour in the 3D view ("#33d94d")
+        Vector3d mm = Vector3d::Zero();
+        bool locked = false;
+    };
+    void setPoints(const QVector<PointRow>& rows);
+    QTableWidget* pointTable() const;
+    // Commits `text` into coordinate `axis` (0..2) of point `row`, as typing into its cell and
+    // pressing Enter does: pointEdited(), or for a locked point lockedPointEditAttempted().
+    void editPoint(int row, int axis, const QString& text);
+    // Ticks or unticks a point's Lock box as a click does (lockToggled follows).
+    void setPointLocked(int row, bool locked);
+    bool pointLocked(int row) const;
+    // The coordinate cells are not editable while a run goes on (the Lock boxes stay).
+    void setPointEditingEnabled(bool enabled);
+    // Under the table: the last edit's outcome.
+    void showPointMessage(const QString& text, bool error);
+    QString pointMessage() const;
+
   signals:
     void visibilityToggled(int id, bool visible);
+    void pointEdited(int row, int axis, const QString& text);
+    void lockToggled(int row, bool locked);
+    void lockedPointEditAttempted(int row);
     // The section came into view (the owner refreshes what it shows).
     void shown();
 

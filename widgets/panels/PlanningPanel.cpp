@@ -50,6 +50,8 @@ private:
 
 struct PlanningPanel::Impl {
     ReachCheck reach;
+    ReachCheck lock;
+    QLabel* names[2] = {};
     bool has = false;
     Vector3d entry = Vector3d::Zero(), target = Vector3d::Zero();
     QLineEdit* fields[2][3] = {};
@@ -85,6 +87,7 @@ PlanningPanel::PlanningPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
     for (int p = 0; p < 2; ++p) {
         auto* name = new QLabel(QString("<b><font color='%1'>●</font> %2</b>")
                                     .arg(p == 0 ? "#33d94d" : "#e63333", kPointNames[p]));
+        d->names[p] = name;
         grid->addWidget(name, p + 1, 0);
         for (int a = 0; a < 3; ++a) {
             auto* f = new QLineEdit;
@@ -198,6 +201,17 @@ PlanningPanel::PlanningPanel(QWidget* parent) : QWidget(parent), d(std::make_uni
 PlanningPanel::~PlanningPanel() = default;
 
 void PlanningPanel::setReachCheck(ReachCheck check) { d->reach = std::move(check); }
+void PlanningPanel::setLockCheck(ReachCheck check) { d->lock = std::move(check); }
+
+void PlanningPanel::showPointLocked(int point, bool locked) {
+    QLabel* name = d->names[point];
+    name->setText(QString("<b><font color='%1'>●</font> %2</b>%3")
+                      .arg(point == 0 ? "#33d94d" : "#e63333", kPointNames[point],
+                           locked ? " <span style='color:#8a6d00'>(locked)</span>" : ""));
+    name->setToolTip(locked ? QString("%1 is locked (Data > Points): unlock it there to move it.")
+                                  .arg(kPointNames[point])
+                            : QString());
+}
 
 QString PlanningPanel::parsePlanFields(const QStringList& texts, Vector3d& entryMm, Vector3d& targetMm) {
     if (texts.size() != 6) return "A plan needs six coordinates.";
@@ -250,7 +264,8 @@ bool PlanningPanel::applyTypedValues() {
     return requestPlan(e, t, "Type plan");
 }
 
-bool PlanningPanel::requestPlan(const Vector3d& entryMm, const Vector3d& targetMm, const QString& what) {
+bool PlanningPanel::requestPlan(const Vector3d& entryMm, const Vector3d& targetMm,
+                                const QString& what, EditKind kind) {
     if (!entryMm.allFinite() || !targetMm.allFinite()) {
         showMessage("The plan has a coordinate that is not a finite number.", true);
         return false;
@@ -260,8 +275,11 @@ bool PlanningPanel::requestPlan(const Vector3d& entryMm, const Vector3d& targetM
         return false;
     }
     const bool unchanged = d->has && entryMm == d->entry && targetMm == d->target;
-    if (d->reach) {
-        const QString why = d->reach(entryMm, targetMm);
+    const QString locked =
+        kind == EditKind::Edit && d->lock ? d->lock(entryMm, targetMm) : QString();
+    if (!locked.isEmpty() || d->reach) {
+        const QString why =
+            !locked.isEmpty() ? QString("%1: %2").arg(what, locked) : d->reach(entryMm, targetMm);
         if (!why.isEmpty()) {
             showMessage(why, true);
             // Show the accepted plan again (a drag may have moved a sphere).

@@ -2,8 +2,9 @@
 // The Planning section: the entry and target points (tracker frame, mm) typed in, picked in
 // the 3D view or dragged there; every change is validated and recorded on an undo stack.
 // Refused input (a field that is not a number, entry equal to target, a point the owner's
-// reach check rejects) leaves the plan unchanged and says why, naming the field. Shows the
-// plan's depth and direction. Loading and saving plan files is left to the owner (signals).
+// reach check rejects, a locked point moved by an edit) leaves the plan unchanged and says why,
+// naming the field or point. Shows the plan's depth and direction. Loading and saving plan files
+// is left to the owner (signals).
 #include <QString>
 #include <QWidget>
 #include <functional>
@@ -29,13 +30,21 @@ public:
     ~PlanningPanel() override;
 
     void setReachCheck(ReachCheck check);
+    // Asked before the reach check for an edit (EditKind::Edit: typed, picked, dragged, the
+    // point list's), not for a plan that replaces the whole (EditKind::Replace: a plan file,
+    // 3D Slicer's, a navigation target): "" or why the edit may not move a point (it is locked).
+    void setLockCheck(ReachCheck check);
+    enum class EditKind { Edit, Replace };
+    // Shows point 0 (entry) or 1 (target) as locked or not (a mark beside its name).
+    void showPointLocked(int point, bool locked);
     // The starting plan (e.g. a scenario's): applied without validation by the reach check
     // and without an undo entry; the undo history is cleared.
     void resetPlan(const Vector3d& entryMm, const Vector3d& targetMm);
     // Validates and applies a plan, recording one undo step named `what` (none when the plan
     // is the present one: "unchanged", true). Returns false and shows the reason when refused
     // (the plan is unchanged then).
-    bool requestPlan(const Vector3d& entryMm, const Vector3d& targetMm, const QString& what);
+    bool requestPlan(const Vector3d& entryMm, const Vector3d& targetMm, const QString& what,
+                     EditKind kind = EditKind::Edit);
     // Parses the six fields and requests the plan they describe ("Set plan" button, Enter).
     bool applyTypedValues();
 

@@ -27,6 +27,12 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
         p.targetMm = t;
         return qstr(ctx_.logic.planning().reachProblem(p));
     });
+    panel_.setLockCheck([this](const Vector3d& e, const Vector3d& t) -> QString {
+        Plan p;
+        p.entryMm = e;
+        p.targetMm = t;
+        return qstr(ctx_.logic.planning().lockProblem(p));
+    });
 
     // The panel accepted a plan: the logic's now (the display draws it).
     connect(&panel_, &PlanningPanel::planChanged, this, [this](const Eigen::Vector3d& e, const Eigen::Vector3d& t) {
@@ -51,10 +57,11 @@ PlanningController::PlanningController(ControllerContext ctx, PlanningPanel& pan
     connect(&ctx_.logic, &PlannerLogic::planChanged, this, [this] {
         const Plan& p = ctx_.logic.planning().plan();
         if (!panel_.hasPlan() || p.entryMm != panel_.entry() || p.targetMm != panel_.target())
-            panel_.requestPlan(p.entryMm, p.targetMm, "Navigation target");
+            panel_.requestPlan(p.entryMm, p.targetMm, "Navigation target",
+                               PlanningPanel::EditKind::Replace);
     });
 
-    connect(&panel_, &PlanningPanel::pickRequested, this, [this](int mode) { view_.setPickMode(pickMode(mode)); });
+    connect(&panel_, &PlanningPanel::pickRequested, this, [this](int mode) { setPick(mode); });
     connect(&view_, &ViewWidget::pickModeChanged, this, [this](ViewWidget::PickMode m) {
         panel_.showPickMode(pickIndex(m));
         if (m == ViewWidget::PickMode::Entry) ctx_.message("Click on the skin to place the entry", 6000);
@@ -105,7 +112,8 @@ void PlanningController::loadPlanFile() {
         refused(why);
         return;
     }
-    if (panel_.requestPlan(plan->entryMm, plan->targetMm, "Load plan"))
+    if (panel_.requestPlan(plan->entryMm, plan->targetMm, "Load plan",
+                           PlanningPanel::EditKind::Replace))
         ctx_.logic.log(LogLevel::Info, "Plan loaded from " + path.toStdString());
     else
         refused(panel_.message());
@@ -130,7 +138,22 @@ bool PlanningController::cancelPick() {
 }
 
 void PlanningController::togglePick(int mode) {
-    view_.setPickMode(view_.pickMode() == pickMode(mode) ? ViewWidget::PickMode::None : pickMode(mode));
+    setPick(view_.pickMode() == pickMode(mode) ? 0 : mode);
+}
+
+void PlanningController::setPick(int mode) {
+    const PlanPoint point = mode == 1 ? PlanPoint::Entry : PlanPoint::Target;
+    if (mode != 0 && ctx_.logic.planning().locked(point)) {
+        const QString why =
+            QString("Pick %1 refused: %2 is locked (Data > Points): unlock it to move it.")
+                .arg(mode == 1 ? "entry" : "target", toString(point));
+        panel_.showPickMode(pickIndex(view_.pickMode()));
+        panel_.showMessage(why, true);
+        ctx_.message(why, 8000);
+        ctx_.logic.log(LogLevel::Warning, why.toStdString());
+        return;
+    }
+    view_.setPickMode(pickMode(mode));
 }
 
 }  // namespace vrcm

@@ -1,8 +1,8 @@
 #pragma once
 // Binds the Planning panel and the 3D view's plan editing (pick modes, dragging the spheres)
-// to the plan: every change the panel accepts (after the logic's reach check) becomes the
-// logic's plan (which the display then draws); plan files are read and written through the
-// logic.
+// to the plan: every change the panel accepts (after the logic's lock and reach checks) becomes
+// the logic's plan (which the display then draws); plan files are read and written through the
+// logic. A pick of a locked point is refused when asked for, and said.
 #include <QObject>
 
 #include "app/planner/controllers/ControllerContext.h"
@@ -25,6 +25,9 @@ public:
     bool cancelPick();
 
   private:
+    // Enters a pick mode (0 none), unless it would move a locked point: then says so (panel and
+    // status bar) and leaves the mode as it was.
+    void setPick(int mode);
     ControllerContext ctx_;
     PlanningPanel& panel_;
     ViewWidget& view_;

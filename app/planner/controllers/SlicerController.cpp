@@ -81,7 +81,8 @@ void SlicerController::answer(bool use, const SlicerPlan& plan) {
         return;
     }
     ctx_.showModule("Planning");
-    if (planning_.requestPlan(plan.entryMm, plan.targetMm, "Plan from 3D Slicer")) {
+    if (planning_.requestPlan(plan.entryMm, plan.targetMm, "Plan from 3D Slicer",
+                              PlanningPanel::EditKind::Replace)) {
         ctx_.logic.log(LogLevel::Info, "Plan from 3D Slicer used (" + plan.frame + ").");
     } else {
         ctx_.logic.log(LogLevel::Warning,

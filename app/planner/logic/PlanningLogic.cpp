@@ -13,6 +13,19 @@ void PlanningLogic::setScenario(const Scenario& s) {
     skinNormal_ = haveSkin_ ? Vector3d(n.normalized()) : Vector3d::UnitZ();
 }
 
+const char* toString(PlanPoint p) { return p == PlanPoint::Entry ? "Entry" : "Target"; }
+
+std::string PlanningLogic::lockProblem(const Plan& plan) const {
+    for (PlanPoint p : {PlanPoint::Entry, PlanPoint::Target}) {
+        const Vector3d& now = p == PlanPoint::Entry ? plan_.entryMm : plan_.targetMm;
+        const Vector3d& next = p == PlanPoint::Entry ? plan.entryMm : plan.targetMm;
+        if (locked(p) && next != now)
+            return std::string(toString(p)) +
+                   " is locked: unlock it in Data > Points (its Lock box) to move it.";
+    }
+    return {};
+}
+
 std::string PlanningLogic::reachProblem(const Plan& plan) const {
     if (!haveScenario_) return {};
     return planReachProblem(robot_, plan);

@@ -15,6 +15,11 @@
 
 namespace vrcm {
 
+// The plan's points as the Data section's point list names them (in the manner of a Slicer
+// Markups list: Entry first, then Target).
+enum class PlanPoint { Entry = 0, Target = 1 };
+const char* toString(PlanPoint p);  // "Entry", "Target"
+
 struct SearchSpace {
     HeuristicMap map;                          // the heuristic over the alpha-beta range
     std::vector<AlignmentSolution> solutions;  // the right-way alignments (up to two)
@@ -35,6 +40,15 @@ public:
 
     // "" when the plan is within reach (or no scenario is loaded), else one sentence why not.
     std::string reachProblem(const Plan& plan) const;
+
+    // Locked points (the Data section's Lock boxes, as Slicer's Markups locks): the user's
+    // edits (typed in the Planning panel or the point list, picked, dragged) may not move them;
+    // a plan that replaces the whole (a plan file, 3D Slicer's, a navigation target) may. A new
+    // scenario keeps the locks. lockProblem() is "" when going from the present plan to `plan`
+    // moves no locked point, else one sentence naming the point.
+    void setLocked(PlanPoint p, bool locked) { locked_[int(p)] = locked; }
+    bool locked(PlanPoint p) const { return locked_[int(p)]; }
+    std::string lockProblem(const Plan& plan) const;
     // The search space of `heuristic` for the present plan (empty map without a scenario).
     SearchSpace searchSpace(HeuristicKind heuristic) const;
 
@@ -48,6 +62,7 @@ public:
 
 private:
     bool haveScenario_ = false;
+    bool locked_[2] = {false, false};
     RobotSpec robot_;
     Plan plan_;
     bool haveSkin_ = false;

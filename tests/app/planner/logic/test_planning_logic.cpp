@@ -44,3 +44,29 @@ TEST(PlanningLogic, ReachAndSearchSpaceOfTheScenario) {
     EXPECT_EQ(planning.skinPointMm(), s.plan.entryMm);
     EXPECT_LT((planning.stageAxesOriginMm() - origin0 - Vector3d(5, 0, 0)).norm(), 1e-9);
 }
+
+// The Data section's Lock boxes (issue 16, "Slicer habits"): an edit that moves a locked point is
+// refused, naming it; one that leaves it where it is, or moves only the other point, is not.
+TEST(PlanningLogic, LockedPointsRefuseEditsThatMoveThem) {
+    PlanningLogic planning;
+    planning.setScenario(loadScenario("default"));
+    Plan moved = planning.plan();
+    moved.targetMm += Vector3d(1, 0, 0);
+    EXPECT_EQ(planning.lockProblem(moved), "");
+    planning.setLocked(PlanPoint::Target, true);
+    EXPECT_TRUE(planning.locked(PlanPoint::Target));
+    EXPECT_FALSE(planning.locked(PlanPoint::Entry));
+    EXPECT_EQ(planning.lockProblem(moved).rfind("Target is locked", 0), 0u)
+        << planning.lockProblem(moved);
+    EXPECT_EQ(planning.lockProblem(planning.plan()), "");
+    Plan entryOnly = planning.plan();
+    entryOnly.entryMm += Vector3d(0, 1, 0);
+    EXPECT_EQ(planning.lockProblem(entryOnly), "");
+    planning.setLocked(PlanPoint::Entry, true);
+    EXPECT_EQ(planning.lockProblem(entryOnly).rfind("Entry is locked", 0), 0u);
+    // A new scenario keeps the locks.
+    planning.setScenario(loadScenario("default"));
+    EXPECT_TRUE(planning.locked(PlanPoint::Entry));
+    planning.setLocked(PlanPoint::Entry, false);
+    EXPECT_EQ(planning.lockProblem(entryOnly), "");
+}
