@@ -855,6 +855,31 @@ void Scene::Impl::setAlongView(bool on) {
 
 bool Scene::alongView() const { return d->alongView; }
 
+Scene::CameraPose Scene::camera() const {
+    vtkCamera* cam = d->renderer->GetActiveCamera();
+    CameraPose p;
+    double v[3];
+    cam->GetPosition(v);
+    p.positionMm = Vector3d(v[0], v[1], v[2]);
+    cam->GetFocalPoint(v);
+    p.focalPointMm = Vector3d(v[0], v[1], v[2]);
+    cam->GetViewUp(v);
+    p.viewUp = Vector3d(v[0], v[1], v[2]);
+    p.viewAngleDeg = cam->GetViewAngle();
+    return p;
+}
+
+void Scene::setCamera(const CameraPose& p) {
+    d->setAlongView(false);
+    vtkCamera* cam = d->renderer->GetActiveCamera();
+    cam->SetPosition(p.positionMm.x(), p.positionMm.y(), p.positionMm.z());
+    cam->SetFocalPoint(p.focalPointMm.x(), p.focalPointMm.y(), p.focalPointMm.z());
+    cam->SetViewUp(p.viewUp.x(), p.viewUp.y(), p.viewUp.z());
+    cam->SetViewAngle(p.viewAngleDeg);
+    cam->OrthogonalizeViewUp();
+    d->renderer->ResetCameraClippingRange();
+}
+
 void Scene::resetCamera() {
     d->setAlongView(false);
     vtkCamera* cam = d->renderer->GetActiveCamera();

@@ -149,6 +149,16 @@ public:
     // ---- camera --------------------------------------------------------------------------
     // Oblique overview fitted to everything shown.
     void resetCamera();
+    // Where the camera is (tracker frame, mm), as a scene file keeps it; setCamera() puts it
+    // back (the overview's subdued items restored, clipping range fitted).
+    struct CameraPose {
+        Vector3d positionMm = Vector3d::Zero();
+        Vector3d focalPointMm = Vector3d::Zero();
+        Vector3d viewUp = Vector3d::UnitZ();
+        double viewAngleDeg = 30.0;
+    };
+    CameraPose camera() const;
+    void setCamera(const CameraPose& pose);
     // From behind the needle base looking along the needle towards its tip (falls back to the
     // overview when no needle is shown).
     void viewAlongNeedle();

@@ -35,6 +35,7 @@
 #include "app/planner/controllers/DisplayController.h"
 #include "app/planner/controllers/PlanningController.h"
 #include "app/planner/controllers/ResultsController.h"
+#include "app/planner/controllers/SceneController.h"
 #include "app/planner/controllers/SessionController.h"
 #include "app/planner/controllers/SlicerController.h"
 #include "app/planner/controllers/WorkflowController.h"
@@ -129,6 +130,7 @@ struct MainWindow::Impl {
     DataController* dataCtl = nullptr;
     SlicerController* slicerCtl = nullptr;
     SessionController* sessionCtl = nullptr;
+    SceneController* sceneCtl = nullptr;
     SessionPlayerBar* sessionBar = nullptr;
     QToolBar* sessionToolbar = nullptr;
     QAction* closeSessionAction = nullptr;
@@ -331,6 +333,7 @@ void MainWindow::Impl::buildControllers() {
     closeSessionAction->setObjectName("closeSessionAction");
     sessionCtl =
         new SessionController(context(), *sessionBar, *sessionToolbar, *closeSessionAction);
+    sceneCtl = new SceneController(context(), *view, [this] { workflowCtl->pushChoice(); });
 }
 
 void MainWindow::Impl::connectWindowSignals() {
@@ -367,6 +370,9 @@ void MainWindow::Impl::buildFileMenu() {
         a->setObjectName(name);
         return a;
     };
+    item("Open sc&ene...", "openSceneAction", [this] { sceneCtl->openSceneFile(); });
+    item("Save scene as...", "saveSceneAction", [this] { sceneCtl->saveSceneFile(); });
+    file->addSeparator();
     item("&Open scenario...", "openScenarioAction", [this] { devicesCtl->openScenarioFile(); })->setShortcut(QKeySequence::Open);
     item("Save scenario &as...", "saveScenarioAction", [this] { devicesCtl->saveScenarioFile(); })
         ->setShortcut(QKeySequence("Ctrl+Shift+O"));
@@ -602,6 +608,12 @@ QString MainWindow::connectDevices() { return d->devicesCtl->connectDevices(); }
 QString MainWindow::startRun() { return d->workflowCtl->startRun(); }
 
 QString MainWindow::openSession(const QString& path) { return d->sessionCtl->openSession(path); }
+
+QString MainWindow::openScene(const QString& path) { return d->sceneCtl->openScene(path); }
+
+QString MainWindow::saveScene(const QString& path) { return d->sceneCtl->saveScene(path); }
+
+void MainWindow::reopenLastScene() { d->sceneCtl->reopenLastScene(); }
 
 SessionPlayerBar* MainWindow::sessionPlayer() const { return d->sessionBar; }
 void MainWindow::emergencyStop() { d->logic.run().emergencyStop(); }

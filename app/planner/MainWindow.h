@@ -59,6 +59,11 @@ public:
     // File > Open session: plays a session log back in the views (logic/SessionReviewLogic.h);
     // "" or the error naming the file and line.
     QString openSession(const QString& path);
+    // File > Open scene / Save scene as (devices/files/SceneFile.h): "" or the error. Either
+    // makes the file the last scene, which reopenLastScene() opens (at start).
+    QString openScene(const QString& path);
+    QString saveScene(const QString& path);
+    void reopenLastScene();
 
     // Scripted mode (vrcm-planner --autorun, logic/ScriptedMode.h): choose, connect,
     // calibrate (or ideal), run without insertion confirmation, then capture and report

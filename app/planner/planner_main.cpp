@@ -121,9 +121,15 @@ int main(int argc, char** argv) {
                                       "With --review: put the player's cursor at S seconds of the "
                                       "session's device time.",
                                       "S");
-    parser.addOptions({scenarioOpt, workflowOpt, strategyOpt, heuristicOpt, calibrationOpt,
-                       trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt, screenshotOpt,
-                       moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt, sessionOpt,
+    QCommandLineOption sceneOpt(
+        "scene",
+        "Open a scene file (File > Save scene as...): world, plan, devices, "
+        "calibrations, workflow, camera. Without --scene, --scenario, "
+        "--autorun or --review the last scene opened or saved is reopened.",
+        "FILE");
+    parser.addOptions({sceneOpt, scenarioOpt, workflowOpt, strategyOpt, heuristicOpt,
+                       calibrationOpt, trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt,
+                       screenshotOpt, moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt, sessionOpt,
                        sessionTimeOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
@@ -166,6 +172,12 @@ int main(int argc, char** argv) {
         return 2;
     }
 
+    if (parser.isSet(sceneOpt) && parser.isSet(scenarioOpt)) {
+        std::fprintf(stderr,
+                     "vrcm-planner: --scene and --scenario cannot go together (a scene holds its "
+                     "scenario)\n");
+        return 2;
+    }
     if (parser.isSet(sessionOpt) && parser.isSet(autorunOpt)) {
         std::fprintf(
             stderr,
@@ -227,6 +239,16 @@ int main(int argc, char** argv) {
     }
     window.show();
     window.setScenario(scenario);
+    if (parser.isSet(sceneOpt)) {
+        const QString why = window.openScene(parser.value(sceneOpt));
+        if (!why.isEmpty()) {
+            std::fprintf(stderr, "vrcm-planner: --scene: %s\n", qPrintable(why));
+            return 2;
+        }
+    } else if (!parser.isSet(scenarioOpt) && !parser.isSet(autorunOpt) &&
+               !parser.isSet(sessionOpt)) {
+        window.reopenLastScene();
+    }
     if (parser.isSet(sessionOpt)) {
         const QString why = window.openSession(parser.value(sessionOpt));
         if (!why.isEmpty()) {

@@ -1,12 +1,12 @@
 # Fuzz targets (issue 11, "Hardened parsers"): fuzz_<name>.cpp, one LLVMFuzzerTestOneInput each,
-# for the scenario reader, the calibration and plan files, the OpenIGTLink framing and metadata
+# for the scenario reader, the calibration, plan and scene files, the OpenIGTLink framing and metadata
 # decoder and the robot protocol's text. Each is built twice:
 #   fuzz_replay_<name>  with the project's compiler (gcc too), a CTest test fuzz.replay_<name>
 #                       that runs every input of corpus/<name> (the seed corpus) and
 #                       regressions/<name> (every crashing input fuzzing ever found) through it;
 #   fuzz_<name>         with VRCM_FUZZ=ON (clang), the libFuzzer executable that
 #                       scripts/dev.sh fuzz runs for a bounded time (target fuzz_all builds all).
-set(VRCM_FUZZ_TARGETS scenario calibration plan igtl_wire robot_protocol)
+set(VRCM_FUZZ_TARGETS scenario calibration plan scene igtl_wire robot_protocol)
 if(VRCM_FUZZ)
   add_custom_target(fuzz_all)
 endif()

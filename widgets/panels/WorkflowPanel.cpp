@@ -291,6 +291,7 @@ void WorkflowPanel::setParametersShown(bool shown) { d->paramsToggle->setChecked
 bool WorkflowPanel::confirmInsertion() const { return d->confirm->isChecked(); }
 void WorkflowPanel::setConfirmInsertion(bool confirm) { d->confirm->setChecked(confirm); }
 bool WorkflowPanel::insertAfterAlignment() const { return d->insert->isChecked(); }
+void WorkflowPanel::setInsertAfterAlignment(bool insert) { d->insert->setChecked(insert); }
 
 void WorkflowPanel::setRunState(RunState state) {
     d->state = state;

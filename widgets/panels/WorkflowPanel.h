@@ -68,6 +68,7 @@ public:
     bool confirmInsertion() const;
     void setConfirmInsertion(bool confirm);
     bool insertAfterAlignment() const;
+    void setInsertAfterAlignment(bool insert);
 
     void setRunState(RunState state);
     RunState runState() const;

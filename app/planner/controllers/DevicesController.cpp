@@ -103,6 +103,10 @@ DevicesController::DevicesController(ControllerContext ctx, DevicesPanel& panel,
     });
     connect(&ctx_.logic.jobs(), &RunController::jobChanged, this,
             [this](RunController::Job job) { panel_.setEditingEnabled(job == RunController::Job::None); });
+    connect(&ctx_.logic, &PlannerLogic::sceneApplied, this, [this] {
+        panel_.setUrls(qstr(ctx_.logic.devices().trackerUrl()),
+                       qstr(ctx_.logic.devices().robotUrl()));
+    });
 }
 
 QString DevicesController::connectDevices() {

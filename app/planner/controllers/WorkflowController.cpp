@@ -49,6 +49,8 @@ WorkflowController::WorkflowController(ControllerContext ctx, WorkflowPanel& pan
         panel_.setStrategy(qstr(c.strategy));
         panel_.setHeuristic(qstr(c.heuristic));
         panel_.setConfirmInsertion(c.confirmInsertion);
+        panel_.setInsertAfterAlignment(c.insert);
+        for (const auto& [key, value] : c.parameters) panel_.setParameterValue(qstr(key), value);
     });
     connect(&run, &RunLogic::refused, this, [this](const QString& why) { panel_.setRunBlockedReason(why); });
     connect(&run, &RunLogic::started, this, [this] {

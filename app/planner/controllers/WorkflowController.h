@@ -22,8 +22,11 @@ public:
     QString startRun();
     void togglePause();
 
-private:
+    // The panel's choice (workflow, strategy, heuristic, parameters, insertion) made the logic's
+    // (done at Run, and before a scene is saved).
     void pushChoice();
+
+  private:
     void updateBlockedReason();
     void askInsertion(double depthMm);
     void closeInsertionQuestion();

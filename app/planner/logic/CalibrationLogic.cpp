@@ -193,15 +193,24 @@ Status CalibrationLogic::load(const std::string& path) {
         if (log_) log_(LogLevel::Error, file.message());
         return file.status();
     }
-    store_.acceptFile(*file, fileNameOf(path));
+    accept(*file, fileNameOf(path));
+    if (log_) log_(LogLevel::Info, "Calibration loaded from " + path);
+    return {};
+}
+
+void CalibrationLogic::accept(const CalibrationFile& file, const std::string& source) {
+    store_.acceptFile(file, source);
     if (ideal_) {
         ideal_ = false;
         emit idealChanged(false);
     }
-    if (log_) log_(LogLevel::Info, "Calibration loaded from " + path);
     emit loaded();
     emit changed();
-    return {};
+}
+
+std::optional<CalibrationFile> CalibrationLogic::acceptedFile() const {
+    if (!store_.anyAccepted()) return std::nullopt;
+    return store_.toFile(devices_.hub().description());
 }
 
 Status CalibrationLogic::save(const std::string& path) const {

@@ -68,6 +68,11 @@ public:
     // file and field). Saving needs something accepted; the file says when, how, on what
     // devices and how well the calibrations were made.
     Status load(const std::string& path);
+    // The same for a calibration already read (a scene file's); `source` names it in the log
+    // and the panel ("scene.json").
+    void accept(const CalibrationFile& file, const std::string& source);
+    // The accepted parts as a calibration file (the scene file holds them); nullopt when none.
+    std::optional<CalibrationFile> acceptedFile() const;
     Status save(const std::string& path) const;
 
     const CalibrationStore& store() const { return store_; }

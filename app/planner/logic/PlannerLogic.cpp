@@ -9,10 +9,12 @@
 #include "app/planner/logic/PlannerText.h"
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/ResultsLogic.h"
+#include "app/planner/logic/RunChoices.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
 #include "app/planner/logic/SessionReviewLogic.h"
 #include "control/core/Text.h"
+#include "devices/DeviceFactory.h"
 #include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/slicer/SlicerLink.h"
@@ -285,6 +287,62 @@ Status PlannerLogic::openSession(const std::string& path) {
     }
     log(LogLevel::Info, "Session " + path + " opened: " + review_->descriptionText() + ".");
     return s;
+}
+
+StationScene PlannerLogic::scene() const {
+    StationScene s;
+    s.scenario = scenario_;
+    s.plan = planning_->plan();
+    s.trackerUrl = devices_->trackerUrl();
+    s.robotUrl = devices_->robotUrl();
+    s.calibration = calibration_->acceptedFile();
+    s.idealCalibration = calibration_->idealSelected();
+    const RunChoice& c = run_->choice();
+    s.workflow = {c.workflow, c.strategy, c.heuristic, c.parameters, c.insert, c.confirmInsertion};
+    return s;
+}
+
+Status PlannerLogic::applyScene(const StationScene& scene, const std::string& source) {
+    const auto refuse = [&](const std::string& why) {
+        log(LogLevel::Warning, "Scene " + source + " not opened: " + why);
+        return Status::refused(why);
+    };
+    if (jobs_->busy()) return refuse("a run or calibration is under way");
+    // Everything checked before anything changes.
+    if (const Result<DeviceUrl> u = parseDeviceUrl(scene.trackerUrl, DeviceRole::Tracker); !u)
+        return refuse("devices.tracker: " + u.message());
+    if (const Result<DeviceUrl> u = parseDeviceUrl(scene.robotUrl, DeviceRole::Robot); !u)
+        return refuse("devices.robot: " + u.message());
+    RunChoice choice;
+    choice.workflow = scene.workflow.workflow;
+    choice.strategy = scene.workflow.strategy;
+    choice.heuristic = scene.workflow.heuristic;
+    choice.parameters = scene.workflow.parameters;
+    choice.insert = scene.workflow.insert;
+    choice.confirmInsertion = scene.workflow.confirmInsertion;
+    if (const Result<RunParameters> p = runParametersFor(choice); !p)
+        return refuse("workflow: " + p.message());
+    PlanningLogic check;
+    check.setScenario(scene.scenario);
+    if ((scene.plan.targetMm - scene.plan.entryMm).norm() < 1e-6)
+        return refuse("plan: the entry and the target are the same point");
+    if (const std::string why = check.reachProblem(scene.plan); !why.empty())
+        return refuse("plan: " + why);
+
+    devices_->setUrls(scene.trackerUrl, scene.robotUrl);
+    const Status s = setScenario(scene.scenario);
+    if (!s.ok()) return s;
+    setPlan(scene.plan);
+    run_->setChoice(choice);
+    if (scene.calibration) calibration_->accept(*scene.calibration, source);
+    if (scene.idealCalibration) {
+        if (const Status i = calibration_->setIdealSelected(true); !i.ok())
+            log(LogLevel::Warning, "Scene " + source + ": the ideal calibration was chosen, but " +
+                                       i.message() + ": choose it again after connecting.");
+    }
+    log(LogLevel::Info, "Scene opened from " + source + ".");
+    emit sceneApplied();
+    return {};
 }
 
 Status PlannerLogic::setScenario(const Scenario& s) {

@@ -21,6 +21,7 @@
 #include "control/core/Error.h"
 #include "control/workflow/RunTypes.h"
 #include "devices/files/Scenario.h"
+#include "devices/files/SceneFile.h"
 #include "devices/slicer/SlicerInbound.h"
 
 class QTimer;
@@ -89,6 +90,17 @@ public:
     // The Devices panel's description of the loaded scenario (rich text).
     std::string scenarioDescriptionHtml() const;
 
+    // The whole scene (devices/files/SceneFile.h; File > Save scene / Open scene): the world,
+    // plan, device URLs, accepted calibrations (or the ideal choice) and the workflow choice;
+    // the camera is the view's to add.
+    StationScene scene() const;
+    // Applies a scene read from `source` (a file name, for the log): checked whole first (the
+    // devices' URLs, the plan's reach, the workflow choice), then applied; refused while a job
+    // is under way. On a refusal nothing changed. Simulated devices connect as with a scenario;
+    // network devices wait for Connect. The ideal choice stands only where the devices offer
+    // a ground truth (else the log says to choose it after connecting).
+    Status applyScene(const StationScene& scene, const std::string& source);
+
     // A plan the Planning panel accepted: it becomes the scenario's plan.
     void setPlan(const Plan& plan);
 
@@ -136,7 +148,9 @@ signals:
     void planChanged();
     void slicerInboundChanged();
     void slicerStartRequested();
-    void slicerHaltRequested();  // pause or stop came (after acting on it): drop any start question
+    void slicerHaltRequested();
+    void sceneApplied();  // applyScene() changed the station (the panels show what it set)  //
+                          // pause or stop came (after acting on it): drop any start question
 
   private:
     Scenario scenario_;

@@ -88,6 +88,18 @@ TEST(PlannerScripted, BadInputExitsTwoAndWritesNothing) {
     EXPECT_TRUE(o.stderrText.contains("--review") && o.stderrText.contains("missing.jsonl"))
         << o.stderrText.toStdString();
     EXPECT_FALSE(QFileInfo::exists(shot));
+    o = runPlanner({"--scene", dir.filePath("missing.vrcm-scene.json"), "--screenshot", shot,
+                    "--quit-when-done"},
+                   dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--scene") &&
+                o.stderrText.contains("missing.vrcm-scene.json"))
+        << o.stderrText.toStdString();
+    EXPECT_FALSE(QFileInfo::exists(shot));
+    o = runPlanner({"--scene", "a.json", "--scenario", "default", "--quit-when-done"},
+                   dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 2);
+    EXPECT_TRUE(o.stderrText.contains("--scenario")) << o.stderrText.toStdString();
     o = runPlanner({"--review-time", "3", "--quit-when-done"}, dir.filePath("config"));
     EXPECT_EQ(o.exitCode, 2);
     EXPECT_TRUE(o.stderrText.contains("--review-time")) << o.stderrText.toStdString();
