@@ -344,6 +344,9 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     r->SetBackground2(0.30, 0.33, 0.40);
     r->GradientBackgroundOn();
 
+    setImageOrientation(
+        std::nullopt);  // the marker: the tracker's x, y, z until an image is registered
+
     // Tracker frame: 50 mm axes labelled with the frame's name.
     d->trackerAxes->SetTotalLength(50, 50, 50);
     d->trackerAxes->SetShaftTypeToCylinder();
@@ -878,6 +881,34 @@ void Scene::setCamera(const CameraPose& p) {
     cam->SetViewAngle(p.viewAngleDeg);
     cam->OrthogonalizeViewUp();
     d->renderer->ResetCameraClippingRange();
+}
+
+void Scene::setImageOrientation(const std::optional<Matrix3d>& imageToTracker) {
+    vtkAxesActor* a = d->markerAxes;
+    const bool ras = imageToTracker.has_value();
+    a->SetXAxisLabelText(ras ? "R" : "x");
+    a->SetYAxisLabelText(ras ? "A" : "y");
+    a->SetZAxisLabelText(ras ? "S" : "z");
+    vtkNew<vtkMatrix4x4> m;  // identity
+    if (ras)
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) m->SetElement(r, c, (*imageToTracker)(r, c));
+    a->SetUserMatrix(m);
+    a->Modified();
+}
+
+std::string Scene::orientationLabels() const {
+    vtkAxesActor* a = d->markerAxes;
+    return std::string(a->GetXAxisLabelText()) + " " + a->GetYAxisLabelText() + " " +
+           a->GetZAxisLabelText();
+}
+
+Matrix3d Scene::orientationMatrix() const {
+    Matrix3d r = Matrix3d::Identity();
+    if (vtkMatrix4x4* m = d->markerAxes->GetUserMatrix())
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) r(i, j) = m->GetElement(i, j);
+    return r;
 }
 
 void Scene::resetCamera() {

@@ -159,6 +159,16 @@ public:
     };
     CameraPose camera() const;
     void setCamera(const CameraPose& pose);
+
+    // ---- orientation marker --------------------------------------------------------------
+    // The marker in the view's corner shows the tracker's x, y, z; once an image is registered
+    // (ImageToTracker, e.g. from 3D Slicer) it shows the image's anatomical axes instead, R, A
+    // and S (RAS: right, anterior, superior) turned as the registration turns them, as Slicer
+    // labels its views. nullopt: back to the tracker's axes.
+    void setImageOrientation(const std::optional<Matrix3d>& imageToTracker);
+    // "x y z" or "R A S"; the marker's rotation (identity for the tracker's axes).
+    std::string orientationLabels() const;
+    Matrix3d orientationMatrix() const;
     // From behind the needle base looking along the needle towards its tip (falls back to the
     // overview when no needle is shown).
     void viewAlongNeedle();

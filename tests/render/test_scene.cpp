@@ -335,3 +335,18 @@ TEST_F(SceneTest, HiddenItemsStayHiddenWhenRedrawn) {
     EXPECT_FALSE(scene.actorVisible(SceneItem::Trail));
     EXPECT_TRUE(scene.isVisible(SceneItem::Trail));
 }
+
+// The orientation marker: the tracker's x, y, z until an image is registered, then the image's
+// R, A, S turned as the registration turns them (issue 16, "Slicer habits").
+TEST_F(SceneTest, OrientationMarkerSaysRasOnceAnImageIsRegistered) {
+    EXPECT_EQ(scene.orientationLabels(), "x y z");
+    EXPECT_TRUE(scene.orientationMatrix().isIdentity(1e-12));
+    const vrcm::Matrix3d r =
+        Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    scene.setImageOrientation(r);
+    EXPECT_EQ(scene.orientationLabels(), "R A S");
+    EXPECT_LT((scene.orientationMatrix() - r).norm(), 1e-12);
+    scene.setImageOrientation(std::nullopt);
+    EXPECT_EQ(scene.orientationLabels(), "x y z");
+    EXPECT_TRUE(scene.orientationMatrix().isIdentity(1e-12));
+}

@@ -37,6 +37,13 @@ DisplayController::DisplayController(ControllerContext ctx, Views views)
         v_.view.renderNow();
     });
     connect(&logic, &PlannerLogic::planChanged, this, [this] { drawPlan(); });
+    // An image registered (ImageToTracker from 3D Slicer): the orientation marker says R, A, S.
+    connect(&logic, &PlannerLogic::slicerInboundChanged, this, [this] {
+        const auto& reg = ctx_.logic.slicerInbound().registration;
+        v_.view.scene().setImageOrientation(
+            reg ? std::optional<Matrix3d>(reg->imageToTracker.linear()) : std::nullopt);
+        v_.view.requestRender();
+    });
 
     // File > Open session: the views show the session at its cursor until it closes.
     SessionReviewLogic& review = logic.review();

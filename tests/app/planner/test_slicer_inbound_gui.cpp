@@ -16,8 +16,10 @@
 #include "app/planner/logic/RunLogic.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/igtl/IgtlWire.h"
+#include "render/Scene.h"
 #include "widgets/common/EStopDialog.h"
 #include "widgets/panels/PlanningPanel.h"
+#include "widgets/view/ViewWidget.h"
 
 using namespace vrcm;
 
@@ -86,6 +88,8 @@ TEST(SlicerInboundGui, ThePlanIsOfferedAndUsedOnlyWhenAccepted) {
     const QString text = q->findChild<QLabel*>("messageText")->text();
     EXPECT_TRUE(text.contains("Use the plan from 3D Slicer?"));
     EXPECT_TRUE(text.contains("no ImageToTracker: the points are tracker coordinates"));
+    EXPECT_EQ(w.view()->scene().orientationLabels(), "x y z")
+        << "no image registered: the tracker's axes";
     EXPECT_TRUE(text.contains("within reach")) << text.toStdString();
     EXPECT_EQ(panel->target(), t0);
     press(q, "no");
@@ -121,5 +125,12 @@ TEST(SlicerInboundGui, ThePlanIsOfferedAndUsedOnlyWhenAccepted) {
     press(s, "no");
     QTest::qWait(50);
     EXPECT_FALSE(logic.run().running());
+
+    // A registration arrives: the orientation marker says R, A, S, turned as the image is.
+    const Matrix3d r = Eigen::AngleAxisd(0.5, Vector3d::UnitZ()).toRotationMatrix();
+    sendIgtl(slicer, makeTransform("ImageToTracker", makePose(r, Vector3d(5, -3, 2))), 1.0);
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return w.view()->scene().orientationLabels() == "R A S"; }, 5000));
+    EXPECT_LT((w.view()->scene().orientationMatrix() - r).norm(), 1e-4);
     logic.stopSlicerLink();
 }
