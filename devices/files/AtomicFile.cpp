@@ -2,8 +2,18 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 namespace vrcm {
+
+Result<std::string> readTextFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Error{ErrorKind::Io, "cannot read " + path};
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) return Error{ErrorKind::Io, "cannot read " + path};
+    return text.str();
+}
 
 Status writeFileAtomically(const std::string& path, const std::string& bytes) {
     const std::string tmp = path + ".tmp-vrcm";

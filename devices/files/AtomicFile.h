@@ -1,7 +1,8 @@
 #pragma once
-// Writing a file so that a failure never leaves a partial one: the text goes to a temporary
-// file beside the target, which is then renamed over it. Every output file of the station
-// (CSV, JSON, PNG bytes, scenario exports, calibration and plan files) is written this way.
+// Reading a file whole, and writing a file so that a failure never leaves a partial one: the text
+// goes to a temporary file beside the target, which is then renamed over it. Every output file of
+// the station (CSV, JSON, PNG bytes, scenario exports, calibration and plan files) is written this
+// way.
 #include <string>
 #include <utility>
 #include <vector>
@@ -9,6 +10,10 @@
 #include "control/core/Error.h"
 
 namespace vrcm {
+
+// The whole of a (text) file, as the station's readers take it; Io "cannot read PATH" when it
+// cannot be opened or read.
+Result<std::string> readTextFile(const std::string& path);
 
 // Io error naming the path when the file cannot be written; nothing is left behind then.
 Status writeFileAtomically(const std::string& path, const std::string& bytes);

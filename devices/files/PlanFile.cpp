@@ -3,8 +3,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
@@ -70,12 +68,9 @@ Result<Plan> parsePlanFile(const std::string& text, const std::string& origin) {
 }
 
 Result<Plan> loadPlanFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{ErrorKind::Io, "cannot read " + path};
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) return Error{ErrorKind::Io, "cannot read " + path};
-    return parsePlanFile(text.str(), std::filesystem::path(path).filename().string());
+    const Result<std::string> text = readTextFile(path);
+    if (!text) return text.error();
+    return parsePlanFile(*text, std::filesystem::path(path).filename().string());
 }
 
 std::string planFileToJson(const Plan& p) {

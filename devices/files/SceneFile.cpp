@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -173,12 +172,9 @@ Result<StationScene> parseSceneFile(const std::string& jsonText, const std::stri
 }
 
 Result<StationScene> loadSceneFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{ErrorKind::Io, "cannot read " + path};
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) return Error{ErrorKind::Io, "cannot read " + path};
-    return parseSceneFile(text.str(), std::filesystem::path(path).filename().string());
+    const Result<std::string> text = readTextFile(path);
+    if (!text) return text.error();
+    return parseSceneFile(*text, std::filesystem::path(path).filename().string());
 }
 
 std::string sceneFileToJson(const StationScene& s) {

@@ -79,7 +79,7 @@ QString SessionController::openSession(const QString& path) {
         return why;
     }
     const SessionReviewLogic& r = ctx_.logic.review();
-    ctx_.message(QString("Session opened: %1 steps over %2 s; play, step or drag the slider")
+    ctx_.message(QString("Session opened: %1 frames, %2 s")
                      .arg(r.player().frames())
                      .arg(r.player().durationS(), 0, 'f', 2),
                  10000);

@@ -57,17 +57,7 @@ struct Window {
     }
     vrcm::Scene& scene() { return w.view()->scene(); }
     vrcm::DataPanel& data() { return *w.dataPanel(); }
-    // A run to its end with the ideal calibrations, no insertion question.
-    void runToEnd() {
-        qRegisterMetaType<vrcm::RunResult>();
-        ASSERT_TRUE(w.logic().calibration().setIdealSelected(true).ok());
-        w.workflowPanel()->setConfirmInsertion(false);
-        QSignalSpy finished(&w, &MainWindow::runFinished);
-        ASSERT_EQ(w.startRun(), "");
-        ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
-        ASSERT_TRUE(QTest::qWaitFor([&] { return !w.logic().run().running(); }, kTimeoutMs));
-        QTest::qWait(300);  // display frames after the end
-    }
+    void runToEnd() { vrcm::testing::runToEndIdeal(w, 300); }
 };
 
 // The checkbox item of the tree whose text starts with `name`.

@@ -16,12 +16,13 @@
 #include <QTemporaryDir>
 #include <QTest>
 
-#include "app/planner/logic/PlannerLogic.h"
-#include "app/planner/logic/DeviceHub.h"
 #include "app/planner/MainWindow.h"
+#include "app/planner/logic/DeviceHub.h"
+#include "app/planner/logic/PlannerLogic.h"
 #include "devices/files/CalibrationFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
+#include "tests/app/planner/GuiTestSupport.h"
 #include "widgets/panels/CalibrationPanel.h"
 #include "widgets/panels/DevicesPanel.h"
 #include "widgets/panels/ResultsPanel.h"
@@ -43,15 +44,9 @@ TEST(PlannerNetwork, HybridRunOnDevicesChosenByUrl) {
     server.start();
     ASSERT_TRUE(server.waitForStarted(10000)) << server.errorString().toStdString();
     QString trackerPort, robotPort;
-    ASSERT_TRUE(QTest::qWaitFor([&] {
-        QFile f(portFile);
-        if (!f.open(QIODevice::ReadOnly)) return false;
-        for (const QString& line : QString::fromUtf8(f.readAll()).split('\n')) {
-            if (line.startsWith("tracker=")) trackerPort = line.mid(8).trimmed();
-            if (line.startsWith("robot=")) robotPort = line.mid(6).trimmed();
-        }
-        return !trackerPort.isEmpty() && !robotPort.isEmpty();
-    }, kTimeoutMs));
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return vrcm::testing::readServedPorts(portFile, trackerPort, robotPort); },
+        kTimeoutMs));
 
     // The true tool and stage of the scenario, as a calibration file.
     const vrcm::Scenario scenario = vrcm::loadScenario("default");

@@ -35,6 +35,7 @@
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 #include "render/Scene.h"
+#include "tests/app/planner/GuiTestSupport.h"
 #include "widgets/common/EStopButton.h"
 #include "widgets/common/EStopDialog.h"
 #include "widgets/panels/CalibrationPanel.h"
@@ -297,15 +298,7 @@ struct SimServer {
         process.start();
         EXPECT_TRUE(process.waitForStarted(10000)) << process.errorString().toStdString();
         EXPECT_TRUE(QTest::qWaitFor(
-            [&] {
-                QFile f(portFile);
-                if (!f.open(QIODevice::ReadOnly)) return false;
-                for (const QString& line : QString::fromUtf8(f.readAll()).split('\n')) {
-                    if (line.startsWith("tracker=")) trackerPort = line.mid(8).trimmed();
-                    if (line.startsWith("robot=")) robotPort = line.mid(6).trimmed();
-                }
-                return !trackerPort.isEmpty() && !robotPort.isEmpty();
-            },
+            [&] { return vrcm::testing::readServedPorts(portFile, trackerPort, robotPort); },
             kTimeoutMs));
     }
     ~SimServer() {

@@ -65,17 +65,7 @@ struct Window {
             if (l.at(1).toString().contains(text)) return true;
         return false;
     }
-    // A run to its end with the ideal calibrations, no insertion question.
-    void runToEnd() {
-        qRegisterMetaType<vrcm::RunResult>();
-        ASSERT_TRUE(w.logic().calibration().setIdealSelected(true).ok());
-        w.workflowPanel()->setConfirmInsertion(false);
-        QSignalSpy finished(&w, &MainWindow::runFinished);
-        ASSERT_EQ(w.startRun(), "");
-        ASSERT_TRUE(QTest::qWaitFor([&] { return finished.count() == 1; }, kTimeoutMs));
-        ASSERT_TRUE(QTest::qWaitFor([&] { return !w.logic().run().running(); }, kTimeoutMs));
-        QTest::qWait(100);  // a display frame
-    }
+    void runToEnd() { vrcm::testing::runToEndIdeal(w, 100); }
 };
 
 QWidget* visibleTopLevel(const char* name) {
