@@ -40,13 +40,7 @@ Status SessionReviewLogic::open(const std::string& path) {
     } else if (l.plan) {
         planning_->setPlan(*l.plan);
     }
-    progress_ = RunProgress{};
-    progress_.begin(plan, l.params.value_or(RunParameters{}));
-    const Eigen::Vector2d start = player_->startAnglesDeg();
-    progress_.setStart(start.x(), start.y());
-    applied_ = -1;
-    pending_ = Updates{};
-    pending_.reset = true;
+    restartProgress(plan, l.params.value_or(RunParameters{}));
     player_->seekFrame(-1);
     emit opened();
     emit cursorMoved();
@@ -68,19 +62,32 @@ void SessionReviewLogic::close() {
 
 bool SessionReviewLogic::truncated() const { return active() && player_->log().truncated; }
 
-void SessionReviewLogic::moved(int frameBefore, double timeBefore) {
+void SessionReviewLogic::restartProgress(const Plan& plan, const RunParameters& params) {
+    progress_ = RunProgress{};
+    progress_.begin(plan, params);
+    const Eigen::Vector2d start = player_->startAnglesDeg();
+    progress_.setStart(start.x(), start.y());
+    applied_ = -1;
+    pending_ = Updates{};
+    pending_.reset = true;
+}
+
+void SessionReviewLogic::moveCursor(const std::function<void(SessionPlayer&)>& move) {
+    if (!active()) return;
+    const bool wasPlaying = playing();
+    const int frameBefore = player_->frame();
+    const double timeBefore = player_->timeS();
+    move(*player_);
+    if (wasPlaying && !player_->playing()) {  // a step paused it, or playback reached the end
+        timer_->stop();
+        emit playingChanged(false);
+    }
     const int f = player_->frame();
     if (f < applied_) {
         // Back in time: the drawing is rebuilt from the session's start.
         const Plan plan = progress_.plan();
         const RunParameters params = progress_.parameters();
-        progress_ = RunProgress{};
-        progress_.begin(plan, params);
-        const Eigen::Vector2d start = player_->startAnglesDeg();
-        progress_.setStart(start.x(), start.y());
-        applied_ = -1;
-        pending_ = Updates{};
-        pending_.reset = true;
+        restartProgress(plan, params);
     }
     for (int k = applied_ + 1; k <= f; ++k)
         pending_.updates.push_back(
@@ -90,54 +97,25 @@ void SessionReviewLogic::moved(int frameBefore, double timeBefore) {
 }
 
 void SessionReviewLogic::seekFrame(int k) {
-    if (!active()) return;
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->seekFrame(k);
-    moved(f, t);
+    moveCursor([k](SessionPlayer& p) { p.seekFrame(k); });
 }
 
 void SessionReviewLogic::seekTime(double tS) {
-    if (!active()) return;
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->seekTime(tS);
-    moved(f, t);
+    moveCursor([tS](SessionPlayer& p) { p.seekTime(tS); });
 }
 
 void SessionReviewLogic::stepForward() {
-    if (!active()) return;
-    const bool was = playing();
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->stepForward();  // pauses
-    if (was) {
-        timer_->stop();
-        emit playingChanged(false);
-    }
-    moved(f, t);
+    moveCursor([](SessionPlayer& p) { p.stepForward(); });  // pauses
 }
 
 void SessionReviewLogic::stepBack() {
-    if (!active()) return;
-    const bool was = playing();
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->stepBack();
-    if (was) {
-        timer_->stop();
-        emit playingChanged(false);
-    }
-    moved(f, t);
+    moveCursor([](SessionPlayer& p) { p.stepBack(); });  // pauses
 }
 
 void SessionReviewLogic::play(double speed) {
     if (!active() || player_->frames() == 0) return;
     if (speed > 0.0) speed_ = speed;
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->play(speed_);
-    moved(f, t);  // from the start when it was at the end
+    moveCursor([this](SessionPlayer& p) { p.play(speed_); });  // from the start when at the end
     wall_.restart();
     timer_->start();
     emit playingChanged(true);
@@ -163,14 +141,7 @@ void SessionReviewLogic::tick() {
     if (!playing()) return;
     const double wallS = static_cast<double>(wall_.nsecsElapsed()) / 1e9;
     wall_.restart();
-    const int f = player_->frame();
-    const double t = player_->timeS();
-    player_->advance(wallS);
-    moved(f, t);
-    if (!player_->playing()) {  // the end
-        timer_->stop();
-        emit playingChanged(false);
-    }
+    moveCursor([wallS](SessionPlayer& p) { p.advance(wallS); });  // stops at the end
 }
 
 SessionReviewLogic::Updates SessionReviewLogic::takeUpdates() {

@@ -10,6 +10,7 @@
 // QtCore only: the Session player bar is a view of it, the tests drive it without a display.
 #include <QElapsedTimer>
 #include <QObject>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -86,7 +87,12 @@ class SessionReviewLogic : public QObject {
     void playingChanged(bool playing);
 
   private:
-    void moved(int frameBefore, double timeBefore);
+    // The progress from the session's start: the display's drawing is rebuilt (reset).
+    void restartProgress(const Plan& plan, const RunParameters& params);
+    // Moves the player's cursor by `move`, then brings the progress to the new frame (rebuilt
+    // when it went back), reports cursorMoved() when it moved and playingChanged(false) when
+    // playback stopped (a step, or the end).
+    void moveCursor(const std::function<void(SessionPlayer&)>& move);
     void tick();
 
     std::string path_;
