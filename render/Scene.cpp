@@ -11,6 +11,11 @@
 #include <vtkCellData.h>
 #include <vtkCoordinate.h>
 #include <vtkCubeSource.h>
+#include <vtkImageActor.h>
+#include <vtkImageData.h>
+#include <vtkImageMapper3D.h>
+#include <vtkImageProperty.h>
+#include <vtkImageReslice.h>
 #include <vtkLineSource.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
@@ -36,6 +41,10 @@
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include "render/SliceScene.h"
+#include "render/detail/VolumeImage.h"
+
 namespace vrcm {
 
 namespace {
@@ -225,10 +234,18 @@ struct Scene::Impl {
 
     StageArrows calibratedStage, trueStage;
 
+    // The image's three orthogonal slices (setVolumeSlices).
+    std::shared_ptr<const Volume> sliceVolume;
+    vtkSmartPointer<vtkImageData> sliceImage;
+    std::array<vtkNew<vtkImageReslice>, 3> sliceReslice;
+    std::array<vtkNew<vtkImageActor>, 3> sliceActor;
+    Pose imageToTracker = Pose::Identity();
+    void placeVolumeSlices(const Vector3d& crosshairRas);
+
     // What the user wants shown (the Data module) and what has something drawn; an actor is
     // on when both are (sync()). The true stage axes start hidden (a View menu choice).
-    std::array<bool, kSceneItemCount> wanted = {true, true, true, true, true, true,
-                                                true, true, true, true, true, false};
+    std::array<bool, kSceneItemCount> wanted = {true, true, true, true, true,  true, true,
+                                                true, true, true, true, false, true};
     std::array<bool, kSceneItemCount> present = {};
     bool& want(SceneItem i) { return wanted[std::size_t(i)]; }
     bool& has(SceneItem i) { return present[std::size_t(i)]; }
@@ -294,6 +311,8 @@ const char* toString(SceneItem item) {
             return "Stage axes";
         case SceneItem::TrueStageAxes:
             return "True stage axes";
+        case SceneItem::VolumeSlices:
+            return "Volume slices";
     }
     return "?";
 }
@@ -327,6 +346,8 @@ std::vector<vtkProp*> Scene::Impl::props(SceneItem i) {
         case SceneItem::TrueStageAxes:
             return {trueStage.arrows[0], trueStage.arrows[1], trueStage.arrows[2],
                     trueStage.labels[0], trueStage.labels[1], trueStage.labels[2]};
+        case SceneItem::VolumeSlices:
+            return {sliceActor[0], sliceActor[1], sliceActor[2]};
     }
     return {};
 }
@@ -401,6 +422,17 @@ Scene::Scene() : d(std::make_unique<Impl>()) {
     setColor(d->tipSphere, kTipColor);
     d->tipSphere->GetProperty()->SetAmbient(0.5);
     r->AddActor(d->tipSphere);
+
+    // The image's slices (setVolumeSlices): grey, unlit, hidden until a volume is given.
+    for (int i = 0; i < 3; ++i) {
+        d->sliceReslice[i]->SetInputData(detail::makePlaceholderImage(-1e4));
+        d->sliceActor[i]->GetMapper()->SetInputConnection(d->sliceReslice[i]->GetOutputPort());
+        d->sliceActor[i]->GetProperty()->SetInterpolationTypeToLinear();
+        d->sliceActor[i]->GetProperty()->SetColorWindow(350.0);
+        d->sliceActor[i]->GetProperty()->SetColorLevel(40.0);
+        d->sliceActor[i]->SetVisibility(false);
+        r->AddViewProp(d->sliceActor[i]);
+    }
 
     // Sensor glyph: a 10 x 10 x 4 mm box with 16 mm axes (x red, y green, z blue).
     vtkNew<vtkCubeSource> box;
@@ -1100,5 +1132,59 @@ Scene::Handle Scene::handleAt(double displayX, double displayY, double tolerance
     }
     return best;
 }
+
+void Scene::Impl::placeVolumeSlices(const Vector3d& crosshairRas) {
+    if (!sliceVolume) return;
+    const SliceOrientation orientations[3] = {SliceOrientation::Axial, SliceOrientation::Sagittal,
+                                              SliceOrientation::Coronal};
+    const double pixelMm = std::max(1.0, sliceVolume->spacingMm.minCoeff());
+    for (int i = 0; i < 3; ++i) {
+        const SlicePlane axes = slicePlane(orientations[i], 0.0, std::nullopt, std::nullopt);
+        const SlicePlane plane =
+            slicePlane(orientations[i], axes.normal.dot(crosshairRas), std::nullopt, std::nullopt);
+        detail::configureReslice(sliceReslice[i], *sliceVolume, plane, pixelMm, -1e4);
+        const Eigen::Matrix4d m = imageToTracker.matrix() * detail::sliceToRas(plane);
+        vtkNew<vtkMatrix4x4> vm;
+        for (int row = 0; row < 4; ++row)
+            for (int col = 0; col < 4; ++col) vm->SetElement(row, col, m(row, col));
+        sliceActor[i]->SetUserMatrix(vm);
+    }
+}
+
+void Scene::setVolumeSlices(std::shared_ptr<const Volume> volume, const Pose& imageToTracker,
+                            const Vector3d& crosshairRas) {
+    if (!volume || volume->voxelCount() == 0 || volume->voxels.size() != volume->voxelCount()) {
+        clearVolumeSlices();
+        return;
+    }
+    if (volume != d->sliceVolume) {
+        d->sliceVolume = std::move(volume);
+        d->sliceImage = detail::makeVtkImage(*d->sliceVolume);
+        for (auto& r : d->sliceReslice) r->SetInputData(d->sliceImage);
+    }
+    d->imageToTracker = imageToTracker;
+    d->placeVolumeSlices(crosshairRas);
+    d->set(SceneItem::VolumeSlices, true);
+}
+
+void Scene::setVolumeSlicesCrosshair(const Vector3d& crosshairRas) {
+    d->placeVolumeSlices(crosshairRas);
+}
+
+void Scene::setVolumeSlicesWindowLevel(double window, double level) {
+    for (auto& a : d->sliceActor) {
+        a->GetProperty()->SetColorWindow(std::max(window, 1e-3));
+        a->GetProperty()->SetColorLevel(level);
+    }
+}
+
+void Scene::clearVolumeSlices() {
+    d->sliceVolume.reset();
+    d->sliceImage = nullptr;
+    for (auto& r : d->sliceReslice) r->SetInputData(detail::makePlaceholderImage(-1e4));
+    d->set(SceneItem::VolumeSlices, false);
+}
+
+bool Scene::hasVolumeSlices() const { return d->sliceVolume != nullptr; }
 
 }  // namespace vrcm

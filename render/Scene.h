@@ -18,6 +18,7 @@
 #include <string>
 
 #include "control/geometry/Geometry.h"
+#include "control/image/Volume.h"
 
 class vtkRenderWindow;
 class vtkRenderer;
@@ -38,8 +39,9 @@ enum class SceneItem {
     RcmPoint,       // the robot's mechanical RCM point (simulation)
     StageAxes,      // the calibrated stage axes (and their legend)
     TrueStageAxes,  // the simulator's true stage axes (setTrueStageAxesVisible)
+    VolumeSlices,   // the image's axial, sagittal and coronal slices (setVolumeSlices)
 };
-constexpr int kSceneItemCount = 12;
+constexpr int kSceneItemCount = 13;
 const char* toString(SceneItem item);  // "Tracker axes", "Entry", ...
 
 class Scene {
@@ -106,6 +108,20 @@ public:
     // Same as setVisible(SceneItem::TrueStageAxes, visible).
     void setTrueStageAxesVisible(bool visible);
     bool trueStageAxesVisible() const;
+
+    // ---- the image's slices --------------------------------------------------------------
+    // The volume's axial, sagittal and coronal planes through `crosshairRas` (image RAS, as the
+    // slice views show them, render/SliceScene.h) drawn at their physical place in the tracker
+    // frame: each slice's actor carries imageToTracker * sliceToRas, so an oblique grid is
+    // resampled exactly. Grey, with the window/level of setVolumeSlicesWindowLevel (default
+    // 350/40, Slicer's CT-Abdomen). The voxels are copied once here.
+    void setVolumeSlices(std::shared_ptr<const Volume> volume, const Pose& imageToTracker,
+                         const Vector3d& crosshairRas);
+    // Moves the three planes through a new crosshair (cheap: no copy of the voxels).
+    void setVolumeSlicesCrosshair(const Vector3d& crosshairRas);
+    void setVolumeSlicesWindowLevel(double window, double level);
+    void clearVolumeSlices();
+    bool hasVolumeSlices() const;
 
     // ---- visibility (the Data module's checkboxes) ---------------------------------------
     // Whether the user wants an item shown. It stays so whatever is drawn afterwards: a set*()

@@ -43,6 +43,8 @@ const Row kRows[] = {
     {SceneItem::TargetPlane, "Target plane (while picking)",
      "The plane a target is picked on (Edit > Pick target)"},
     {SceneItem::TrackerAxes, "Tracker axes", "The tracker frame's x, y, z axes"},
+    {SceneItem::VolumeSlices, "Volume slices",
+     "The image's axial, sagittal and coronal slices at the crosshair, placed by the registration"},
 };
 
 }  // namespace
