@@ -114,7 +114,7 @@ public:
     // slice views show them, render/SliceScene.h) drawn at their physical place in the tracker
     // frame: each slice's actor carries imageToTracker * sliceToRas, so an oblique grid is
     // resampled exactly. Grey, with the window/level of setVolumeSlicesWindowLevel (default
-    // 350/40, Slicer's CT-Abdomen). The voxels are copied once here.
+    // 350/40, Slicer's CT-Abdomen). The scene holds the shared volume; its voxels are not copied.
     void setVolumeSlices(std::shared_ptr<const Volume> volume, const Pose& imageToTracker,
                          const Vector3d& crosshairRas);
     // Moves the three planes through a new crosshair (cheap: no copy of the voxels).

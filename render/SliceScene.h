@@ -76,8 +76,8 @@ class SliceScene {
     vtkRenderer* renderer() const;
 
     // ---- the volume -----------------------------------------------------------------------
-    // Converted once (voxels copied); the view keeps its orientation and moves its offset into
-    // the new volume's range, centred when it was outside.
+    // Shown without copying the voxels (the view holds the shared volume); the crosshair goes to
+    // the volume's centre and the orthogonal views' slices through it; the orientation stays.
     void setVolume(std::shared_ptr<const Volume> volume);
     void clearVolume();
     bool hasVolume() const;

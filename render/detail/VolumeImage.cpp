@@ -18,10 +18,11 @@ vtkSmartPointer<vtkImageData> makeVtkImage(const Volume& volume) {
     image->SetDimensions(volume.size[0], volume.size[1], volume.size[2]);
     image->SetSpacing(volume.spacingMm.x(), volume.spacingMm.y(), volume.spacingMm.z());
     image->SetOrigin(0, 0, 0);
+    // No copy: the array points at the volume's voxels (save = 1: VTK never frees or writes
+    // them); the caller keeps the volume alive as long as the image.
     vtkNew<vtkFloatArray> scalars;
     scalars->SetNumberOfComponents(1);
-    scalars->SetNumberOfTuples(vtkIdType(volume.voxels.size()));
-    std::copy(volume.voxels.begin(), volume.voxels.end(), scalars->GetPointer(0));
+    scalars->SetArray(const_cast<float*>(volume.voxels.data()), vtkIdType(volume.voxels.size()), 1);
     scalars->SetName("voxels");
     image->GetPointData()->SetScalars(scalars);
     return image;

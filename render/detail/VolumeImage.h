@@ -20,6 +20,7 @@ class vtkImageReslice;
 
 namespace vrcm::detail {
 
+// The image shares the volume's voxels (no copy): keep the volume alive while it is used.
 vtkSmartPointer<vtkImageData> makeVtkImage(const Volume& volume);
 // A 1-voxel image of `value`: the input of a reslice while no volume is shown (a reslice with
 // no input makes VTK log an error at each render).

@@ -243,6 +243,32 @@ TEST_F(SliceSceneTest, PathDrawnAlongAndAcross) {
     EXPECT_FALSE(scene.handleAt(at, 10.0));
 }
 
+// The live needle: its shaft in cyan where it lies in the slice, its tip white; faint where off.
+TEST_F(SliceSceneTest, NeedleDrawnWithItsTip) {
+    const vrcm::PhantomDesign& d = axialPhantom().design;
+    scene.setVolume(axialPhantom().volume);
+    scene.setOrientation(SliceOrientation::Axial);
+    scene.setCrosshair(d.targetRas);
+    scene.setCrosshairVisible(false);
+    const Vector3d base = d.targetRas + Vector3d(-30, 50, 0),
+                   tip = d.targetRas + Vector3d(-10, 20, 0);
+    scene.setNeedle(std::make_pair(base, tip));
+    Pixels img = grab(window);
+    const Eigen::Vector3d cyan = color(SliceScene::kNeedleColor);
+    EXPECT_LT((img.at(scene.rasToDisplay(0.5 * (base + tip))) - cyan).cwiseAbs().maxCoeff(), 0.12);
+    EXPECT_GT(img.at(scene.rasToDisplay(tip)).minCoeff(), 0.9);  // white
+    // Tilted out of the slice: the in-slab part solid near the tip, the far part faint.
+    const Vector3d high = base + Vector3d(0, 0, 30);
+    scene.setNeedle(std::make_pair(high, tip));
+    img = grab(window);
+    const Eigen::Vector3d far = img.at(scene.rasToDisplay(high + 0.3 * (tip - high)));
+    EXPECT_GT((far - cyan).cwiseAbs().maxCoeff(), 0.2) << "faint off the slice";
+    EXPECT_GT(far.z(), far.x() + 0.1) << "but drawn";
+    scene.setNeedle(std::nullopt);
+    img = grab(window);
+    EXPECT_GT((img.at(scene.rasToDisplay(0.5 * (base + tip))) - cyan).cwiseAbs().maxCoeff(), 0.2);
+}
+
 // Points off the slice fade, then vanish; handles are found by their display position.
 TEST_F(SliceSceneTest, HandlesAndFading) {
     const vrcm::PhantomDesign& d = axialPhantom().design;
