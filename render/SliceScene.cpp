@@ -217,6 +217,17 @@ struct SliceScene::Impl {
     double offset = 0.0;
     SlicePlane plane;
     double extent[4] = {-100, 100, -100, 100};  // u0 u1 v0 v1 of what the camera fits
+    double zoom = 1.0;
+    Eigen::Vector2d pan = Eigen::Vector2d::Zero();  // of the view's centre from the extent's, mm
+    // The plane point (u, v) under a display point for the present camera.
+    Eigen::Vector2d displayToPlane(const Eigen::Vector2d& px) const {
+        fitCamera();
+        renderer->SetDisplayPoint(px.x(), px.y(), 0.0);
+        renderer->DisplayToWorld();
+        double w[4];
+        renderer->GetWorldPoint(w);
+        return {w[0] / w[3], w[1] / w[3]};
+    }
 
     Vector3d cross = Vector3d::Zero();
     bool crossVisible = true;
@@ -420,15 +431,16 @@ void SliceScene::Impl::fitCamera() const {
     if (!window) return;
     const int* size = window->GetSize();
     const double w = std::max(1, size[0]), h = std::max(1, size[1]);
-    const double cu = 0.5 * (extent[0] + extent[1]), cv = 0.5 * (extent[2] + extent[3]);
+    const double cu = 0.5 * (extent[0] + extent[1]) + pan.x(),
+                 cv = 0.5 * (extent[2] + extent[3]) + pan.y();
     const double halfU = 0.5 * (extent[1] - extent[0]), halfV = 0.5 * (extent[3] - extent[2]);
-    const double scale = 1.04 * std::max(halfV, halfU * h / w);
+    const double scale = 1.04 * std::max(halfV, halfU * h / w) / zoom;
     vtkCamera* cam = renderer->GetActiveCamera();
     cam->ParallelProjectionOn();
     cam->SetFocalPoint(cu, cv, 0.0);
     cam->SetPosition(cu, cv, kCameraDistance);
     cam->SetViewUp(0, 1, 0);
-    cam->SetParallelScale(std::max(scale, 1.0));
+    cam->SetParallelScale(std::max(scale, 0.5));
     cam->SetClippingRange(1.0, 2.0 * kCameraDistance);
 }
 
@@ -502,6 +514,8 @@ void SliceScene::setVolume(std::shared_ptr<const Volume> volume) {
     d->image = detail::makeVtkImage(*d->volume);
     d->reslice->SetInputData(d->image);
     d->pixelMm = std::max(0.1, d->volume->spacingMm.minCoeff());
+    d->zoom = 1.0;
+    d->pan.setZero();
     // The crosshair at the volume's centre, the orthogonal planes through it.
     const Vector3d half(0.5 * (d->volume->size[0] - 1), 0.5 * (d->volume->size[1] - 1),
                         0.5 * (d->volume->size[2] - 1));
@@ -522,7 +536,38 @@ void SliceScene::clearVolume() {
 
 bool SliceScene::hasVolume() const { return d->volume != nullptr; }
 
+void SliceScene::zoomBy(double factor, const std::optional<Eigen::Vector2d>& aboutDisplayPx) {
+    if (!(factor > 0.0) || !std::isfinite(factor)) return;
+    const double newZoom = std::clamp(d->zoom * factor, 0.25, 64.0);
+    factor = newZoom / d->zoom;
+    if (aboutDisplayPx && d->window) {
+        // Keep the point under the cursor: the centre moves towards it by (1 - 1/factor).
+        const Eigen::Vector2d p = d->displayToPlane(*aboutDisplayPx);
+        const Eigen::Vector2d c(0.5 * (d->extent[0] + d->extent[1]) + d->pan.x(),
+                                0.5 * (d->extent[2] + d->extent[3]) + d->pan.y());
+        d->pan += (p - c) * (1.0 - 1.0 / factor);
+    }
+    d->zoom = newZoom;
+    d->fitCamera();
+}
+
+double SliceScene::zoom() const { return d->zoom; }
+
+void SliceScene::panDisplay(const Eigen::Vector2d& fromPx, const Eigen::Vector2d& toPx) {
+    if (!d->window) return;
+    d->pan -= d->displayToPlane(toPx) - d->displayToPlane(fromPx);
+    d->fitCamera();
+}
+
+void SliceScene::resetView() {
+    d->zoom = 1.0;
+    d->pan.setZero();
+    d->fitCamera();
+}
+
 void SliceScene::setOrientation(SliceOrientation o) {
+    d->zoom = 1.0;
+    d->pan.setZero();
     d->orientation = o;
     d->plane = slicePlane(o, 0.0, d->entry, d->target);
     d->offset = d->pathView() ? 0.0 : d->clampOffset(d->plane.normal.dot(d->cross));

@@ -100,6 +100,16 @@ class SliceScene {
     Vector3d crosshair() const;
     void setCrosshairVisible(bool visible);
 
+    // ---- zoom and pan ------------------------------------------------------------------------
+    // The view fits the volume's section (zoom 1, no pan) until zoomed or panned; a new
+    // orientation or volume fits again. zoomBy keeps the plane point under `aboutDisplayPx` where
+    // it is on screen (the view's centre when none).
+    void zoomBy(double factor, const std::optional<Eigen::Vector2d>& aboutDisplayPx = std::nullopt);
+    double zoom() const;
+    // Moves the view so that the content under display point `fromPx` comes under `toPx`.
+    void panDisplay(const Eigen::Vector2d& fromPx, const Eigen::Vector2d& toPx);
+    void resetView();
+
     // ---- window / level ---------------------------------------------------------------------
     void setWindowLevel(double window, double level);
     void setWindowPreset(WindowPreset preset);

@@ -269,6 +269,62 @@ TEST_F(SliceSceneTest, NeedleDrawnWithItsTip) {
     EXPECT_GT((img.at(scene.rasToDisplay(0.5 * (base + tip))) - cyan).cwiseAbs().maxCoeff(), 0.2);
 }
 
+// The grid's storage order does not matter: the phantom stored with i reversed (direction column
+// negated, a left-handed grid) shows the same slices, pixel for pixel, in every orientation.
+TEST_F(SliceSceneTest, FlippedGridShowsTheSameSlices) {
+    const vrcm::Volume& a = *axialPhantom().volume;
+    auto flipped = std::make_shared<vrcm::Volume>(a);
+    flipped->directionLps.col(0) *= -1.0;
+    flipped->originLps = a.ijkToLps(Vector3d(a.size[0] - 1, 0, 0));
+    for (int k = 0; k < a.size[2]; ++k)
+        for (int j = 0; j < a.size[1]; ++j)
+            for (int i = 0; i < a.size[0]; ++i)
+                flipped->voxels[flipped->index(i, j, k)] = a.at(a.size[0] - 1 - i, j, k);
+    ASSERT_TRUE(flipped->validate().ok());
+    const Vector3d at = axialPhantom().design.targetRas + Vector3d(7, 3, 2);
+    scene.setCrosshairVisible(false);
+    for (SliceOrientation o :
+         {SliceOrientation::Axial, SliceOrientation::Sagittal, SliceOrientation::Coronal}) {
+        scene.setVolume(axialPhantom().volume);
+        scene.setOrientation(o);
+        scene.setCrosshair(at);
+        const Pixels one = grab(window);
+        scene.setVolume(flipped);
+        scene.setOrientation(o);
+        scene.setCrosshair(at);
+        const Pixels two = grab(window);
+        ASSERT_EQ(one.rgb.size(), two.rgb.size());
+        int worst = 0;
+        for (std::size_t i = 0; i < one.rgb.size(); ++i)
+            worst = std::max(worst, std::abs(int(one.rgb[i]) - int(two.rgb[i])));
+        EXPECT_LE(worst, 2) << toString(o);
+    }
+}
+
+// Zoom keeps the point under the cursor, pan moves the content with the mouse, R fits again.
+TEST_F(SliceSceneTest, ZoomAndPan) {
+    const vrcm::PhantomDesign& d = axialPhantom().design;
+    scene.setVolume(axialPhantom().volume);
+    scene.setCrosshair(d.targetRas);
+    window->Render();
+    const Vector3d a = d.targetRas, b = d.targetRas + Vector3d(20, 0, 0);
+    const double before = (scene.rasToDisplay(a) - scene.rasToDisplay(b)).norm();
+    const Eigen::Vector2d cursor(140, 300);
+    const Vector3d under = *scene.displayToRas(cursor);
+    scene.zoomBy(2.0, cursor);
+    EXPECT_DOUBLE_EQ(scene.zoom(), 2.0);
+    EXPECT_LT((*scene.displayToRas(cursor) - under).norm(), 1e-6);
+    EXPECT_NEAR((scene.rasToDisplay(a) - scene.rasToDisplay(b)).norm(), 2 * before, 1e-6);
+    const Vector3d grabbed = *scene.displayToRas({200, 200});
+    scene.panDisplay({200, 200}, {260, 170});
+    EXPECT_LT((*scene.displayToRas({260, 170}) - grabbed).norm(), 1e-6);
+    scene.resetView();
+    EXPECT_NEAR((scene.rasToDisplay(a) - scene.rasToDisplay(b)).norm(), before, 1e-6);
+    scene.zoomBy(3.0);
+    scene.setOrientation(SliceOrientation::Coronal);
+    EXPECT_DOUBLE_EQ(scene.zoom(), 1.0);
+}
+
 // Points off the slice fade, then vanish; handles are found by their display position.
 TEST_F(SliceSceneTest, HandlesAndFading) {
     const vrcm::PhantomDesign& d = axialPhantom().design;

@@ -137,6 +137,14 @@ TEST_P(SliceViewsTest, WheelScrollsBySpacing) {
     EXPECT_NEAR(axial.scene().sliceOffsetMm(), before + 2 * step, 1e-9);
     QTest::keyClick(w, Qt::Key_Down);
     EXPECT_NEAR(axial.scene().sliceOffsetMm(), before + step, 1e-9);
+    // Ctrl + wheel zooms instead.
+    QWheelEvent zoom(c, QPointF(w->mapToGlobal(c.toPoint())), QPoint(), QPoint(0, 120),
+                     Qt::NoButton, Qt::ControlModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(w, &zoom);
+    EXPECT_NEAR(axial.scene().sliceOffsetMm(), before + step, 1e-9);
+    EXPECT_NEAR(axial.scene().zoom(), 1.2, 1e-9);
+    QTest::keyClick(w, Qt::Key_R);
+    EXPECT_DOUBLE_EQ(axial.scene().zoom(), 1.0);
     // The slider follows.
     const auto [lo, hi] = axial.scene().sliceRange();
     (void)hi;

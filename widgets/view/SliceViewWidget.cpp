@@ -11,6 +11,7 @@
 #include <QKeyEvent>
 #include <QLabel>
 #include <QMouseEvent>
+#include <QShowEvent>
 #include <QSlider>
 #include <QTimer>
 #include <QVBoxLayout>
@@ -41,7 +42,8 @@ struct SliceViewWidget::Impl {
     bool editing = true;
     int wheelRemainder = 0;
 
-    enum class Drag { None, Handle, Crosshair, WindowLevel } drag = Drag::None;
+    enum class Drag { None, Handle, Crosshair, WindowLevel, Pan } drag = Drag::None;
+    Eigen::Vector2d panFrom = Eigen::Vector2d::Zero();
     SliceScene::Handle handle;
     Vector3d dragFrom = Vector3d::Zero(), dragNow = Vector3d::Zero();
     QPointF dragStart;
@@ -140,7 +142,16 @@ void SliceViewWidget::setEditingEnabled(bool enabled) {
     if (!enabled && d->drag == Impl::Drag::Handle) d->drag = Impl::Drag::None;
 }
 
+void SliceViewWidget::showEvent(QShowEvent* event) {
+    QWidget::showEvent(event);
+    requestRender();
+}
+
 void SliceViewWidget::renderNow() {
+    if (!isVisible()) {
+        d->renderPending = true;
+        return;
+    }
     d->renderPending = false;
     ++d->renders;
     d->window->Render();
@@ -194,6 +205,12 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
 
     if (type == QEvent::Wheel) {
         auto* we = static_cast<QWheelEvent*>(event);
+        if (we->modifiers() & Qt::ControlModifier) {  // zoom about the cursor
+            const double notches = we->angleDelta().y() / 120.0;
+            s.zoomBy(std::pow(1.2, notches), widgetToDisplay(we->position()));
+            requestRender();
+            return true;
+        }
         d->wheelRemainder += we->angleDelta().y();
         const int steps = d->wheelRemainder / 120;
         d->wheelRemainder -= steps * 120;
@@ -209,6 +226,11 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
         int steps = 0;
         if (ke->key() == Qt::Key_Up || ke->key() == Qt::Key_PageUp) steps = 1;
         if (ke->key() == Qt::Key_Down || ke->key() == Qt::Key_PageDown) steps = -1;
+        if (ke->key() == Qt::Key_R && ke->modifiers() == Qt::NoModifier) {  // Slicer's reset view
+            s.resetView();
+            requestRender();
+            return true;
+        }
         if (steps == 0) return false;
         s.scroll(steps);
         sceneChanged();
@@ -235,6 +257,11 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
             d->dragStart = me->localPos();
             d->w0 = s.window();
             d->l0 = s.level();
+            return true;
+        }
+        if (me->button() == Qt::MiddleButton) {
+            d->drag = Impl::Drag::Pan;
+            d->panFrom = disp;
             return true;
         }
         if (me->button() != Qt::LeftButton) return true;
@@ -271,6 +298,12 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
             s.setWindowLevel(std::max(1.0, d->w0 + delta.x() * k), d->l0 - delta.y() * k);
             requestRender();
             emit windowLevelChanged(s.window(), s.level());
+            return true;
+        }
+        if (d->drag == Impl::Drag::Pan) {
+            s.panDisplay(d->panFrom, disp);
+            d->panFrom = disp;
+            requestRender();
             return true;
         }
         const std::optional<Vector3d> ras = s.displayToRas(disp);

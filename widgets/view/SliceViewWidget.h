@@ -13,7 +13,8 @@
 //     (crosshairMoved);
 //   - right drag, or Ctrl + left drag, sets window/level: right/left widens/narrows the window,
 //     up/down raises/lowers the level (Slicer's window/level mouse mode uses left drag; here the
-//     left button is for picking and the crosshair).
+//     left button is for picking and the crosshair);
+//   - Ctrl + wheel zooms about the cursor, middle drag pans, R fits the view again (Slicer's).
 // Renders are coalesced to the display rate (requestRender); nothing renders on its own.
 #include <QImage>
 #include <QWidget>
@@ -45,6 +46,7 @@ class SliceViewWidget : public QWidget {
     PickMode pickMode() const;
     void setEditingEnabled(bool enabled);  // dragging handles (off while a run goes on)
 
+    // A hidden view does not render; it renders when shown.
     void renderNow();
     void requestRender();
     long long renderCount() const;
@@ -68,6 +70,7 @@ class SliceViewWidget : public QWidget {
 
   protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
+    void showEvent(QShowEvent* event) override;
 
   private:
     struct Impl;
