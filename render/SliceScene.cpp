@@ -251,7 +251,35 @@ struct SliceScene::Impl {
     vtkNew<vtkCornerAnnotation> corners;
     vtkNew<vtkCallbackCommand> beforeRender;
 
+    bool rotateToVolume = false;
     bool pathView() const { return isPathView(orientation); }
+    // The plane at an offset: the orientation's, or (rotateToVolume, orthogonal views) the grid
+    // axes nearest to its axes, as Slicer's "Rotate to volume plane".
+    SlicePlane planeAt(double o) const {
+        SlicePlane p = slicePlane(orientation, o, entry, target);
+        if (!rotateToVolume || !volume || pathView()) return p;
+        const Matrix3d dir = volume->ijkToRas().block<3, 3>(0, 0).colwise().normalized();
+        bool used[3] = {false, false, false};
+        auto nearest = [&](const Vector3d& want) {
+            int best = 0;
+            double bestDot = -1.0;
+            for (int i = 0; i < 3; ++i) {
+                const double dd = std::abs(dir.col(i).dot(want));
+                if (!used[i] && dd > bestDot) {
+                    bestDot = dd;
+                    best = i;
+                }
+            }
+            used[best] = true;
+            const Vector3d axis = dir.col(best);
+            return Vector3d(axis.dot(want) >= 0 ? axis : Vector3d(-axis));
+        };
+        p.normal = nearest(p.normal);
+        p.up = nearest(p.up);
+        p.right = nearest(p.right);
+        p.origin = o * p.normal;
+        return p;
+    }
     Vector3d base() const {
         return pathView() && entry && target && (*target - *entry).norm() > 1e-6 ? *target
                                                                                  : Vector3d::Zero();
@@ -327,7 +355,7 @@ struct SliceScene::Impl {
 };
 
 void SliceScene::Impl::update() {
-    plane = slicePlane(orientation, offset, entry, target);
+    plane = planeAt(offset);
     if (volume) {
         detail::configureReslice(reslice, *volume, plane, pixelMm, double(-1e4));
         imageActor->SetVisibility(true);
@@ -520,9 +548,9 @@ void SliceScene::setVolume(std::shared_ptr<const Volume> volume) {
     const Vector3d half(0.5 * (d->volume->size[0] - 1), 0.5 * (d->volume->size[1] - 1),
                         0.5 * (d->volume->size[2] - 1));
     d->cross = d->volume->ijkToRas(half);
-    d->plane = slicePlane(d->orientation, 0.0, d->entry, d->target);
+    d->plane = d->planeAt(0.0);
     d->offset = d->pathView() ? 0.0 : d->plane.normal.dot(d->cross);
-    d->plane = slicePlane(d->orientation, d->offset, d->entry, d->target);
+    d->plane = d->planeAt(d->offset);
     d->offset = d->clampOffset(d->offset);
     d->update();
 }
@@ -569,12 +597,20 @@ void SliceScene::setOrientation(SliceOrientation o) {
     d->zoom = 1.0;
     d->pan.setZero();
     d->orientation = o;
-    d->plane = slicePlane(o, 0.0, d->entry, d->target);
+    d->plane = d->planeAt(0.0);
     d->offset = d->pathView() ? 0.0 : d->clampOffset(d->plane.normal.dot(d->cross));
     d->update();
 }
 
 SliceOrientation SliceScene::orientation() const { return d->orientation; }
+
+void SliceScene::setRotateToVolumePlane(bool on) {
+    if (d->rotateToVolume == on) return;
+    d->rotateToVolume = on;
+    setOrientation(d->orientation);
+}
+
+bool SliceScene::rotateToVolumePlane() const { return d->rotateToVolume; }
 SlicePlane SliceScene::plane() const { return d->plane; }
 
 void SliceScene::setSliceOffsetMm(double offsetMm) {

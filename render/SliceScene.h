@@ -85,6 +85,12 @@ class SliceScene {
     // ---- plane ------------------------------------------------------------------------------
     void setOrientation(SliceOrientation o);
     SliceOrientation orientation() const;
+    // Slicer's "Rotate to volume plane": the axial, sagittal and coronal views turned onto the
+    // grid axes nearest to theirs, so an oblique acquisition is seen in its own planes (no
+    // resampling across slices); the edge letters give the nearest patient axes. Off by default
+    // (the patient planes, as Slicer shows a volume).
+    void setRotateToVolumePlane(bool on);
+    bool rotateToVolumePlane() const;
     SlicePlane plane() const;
     void setSliceOffsetMm(double offsetMm);  // clamped to sliceRange() when a volume is shown
     double sliceOffsetMm() const;

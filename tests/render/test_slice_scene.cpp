@@ -208,6 +208,38 @@ TEST_F(SliceSceneTest, OrientationLettersFollowSlicer) {
     EXPECT_EQ(vrcm::nearestPatientAxisLetter(Vector3d(0.2, -0.9, 0.3)), "P");
 }
 
+// (c) "Rotate to volume plane" on the 25-degree oblique grid: each view lies in the grid's own
+// planes (normal along a grid axis, steps of its spacing), its letters the nearest patient axes.
+TEST_F(SliceSceneTest, RotateToVolumePlaneOnAnObliqueGrid) {
+    const vrcm::Volume& v = *obliquePhantom().volume;
+    scene.setVolume(obliquePhantom().volume);
+    scene.setRotateToVolumePlane(true);
+    const Eigen::Matrix3d dir = v.ijkToRas().block<3, 3>(0, 0).colwise().normalized();
+    struct Want {
+        SliceOrientation o;
+        int normalAxis;  // the grid axis (i, j, k) nearest the view's normal
+        const char *left, *top;
+    };
+    for (const Want& w :
+         {Want{SliceOrientation::Axial, 2, "R", "A"}, Want{SliceOrientation::Sagittal, 0, "A", "S"},
+          Want{SliceOrientation::Coronal, 1, "R", "S"}}) {
+        scene.setOrientation(w.o);
+        const vrcm::SlicePlane p = scene.plane();
+        EXPECT_NEAR(std::abs(p.normal.dot(dir.col(w.normalAxis))), 1.0, 1e-12) << toString(w.o);
+        EXPECT_NEAR(p.right.dot(p.up), 0.0, 1e-12);
+        EXPECT_GT(std::acos(std::abs(p.normal.dot(slicePlane(w.o, 0, {}, {}).normal))), 0.1)
+            << "turned off the patient plane";
+        EXPECT_DOUBLE_EQ(scene.sliceStepMm(), v.spacingMm[w.normalAxis]);
+        EXPECT_EQ(scene.edgeLetters().left, w.left) << toString(w.o);
+        EXPECT_EQ(scene.edgeLetters().top, w.top) << toString(w.o);
+        window->Render();
+        const Eigen::Vector2d px(200, 150);
+        EXPECT_LT((scene.rasToDisplay(*scene.displayToRas(px)) - px).norm(), 1e-6);
+    }
+    scene.setRotateToVolumePlane(false);
+    EXPECT_NEAR(scene.plane().normal.dot(Vector3d(0, 1, 0)), 1.0, 1e-12);  // coronal again
+}
+
 // (d) The planned path: the whole line on the view along it, a dot at the target across it.
 TEST_F(SliceSceneTest, PathDrawnAlongAndAcross) {
     const vrcm::PhantomDesign& d = obliquePhantom().design;

@@ -41,6 +41,18 @@ SliceViewsWidget::SliceViewsWidget(QWidget* parent) : QWidget(parent), d(std::ma
            "CT-Lung 1400/-500; Auto: 1st to 99th percentile"));
     bar->addWidget(d->preset);
     bar->addSpacing(12);
+    auto* rotate = new QCheckBox(tr("Rotate to volume plane"), this);
+    rotate->setObjectName("rotateToVolumePlane");
+    rotate->setToolTip(tr("Show an oblique acquisition in its own planes (3D Slicer's option)"));
+    bar->addWidget(rotate);
+    connect(rotate, &QCheckBox::toggled, this, [this](bool on) {
+        for (int i = 0; i < 3; ++i) {
+            d->views[std::size_t(i)]->scene().setRotateToVolumePlane(on);
+            d->views[std::size_t(i)]->scene().setCrosshair(d->views[0]->scene().crosshair());
+            d->views[std::size_t(i)]->sceneChanged();
+        }
+    });
+    bar->addSpacing(12);
     d->pathShown = new QCheckBox(tr("Path view:"), this);
     d->pathShown->setObjectName("pathViewShown");
     bar->addWidget(d->pathShown);
