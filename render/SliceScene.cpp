@@ -252,6 +252,7 @@ struct SliceScene::Impl {
     vtkNew<vtkCallbackCommand> beforeRender;
 
     bool rotateToVolume = false;
+    bool frozen = false;
     bool pathView() const { return isPathView(orientation); }
     // The plane at an offset: the orientation's, or (rotateToVolume, orthogonal views) the grid
     // axes nearest to its axes, as Slicer's "Rotate to volume plane".
@@ -355,7 +356,7 @@ struct SliceScene::Impl {
 };
 
 void SliceScene::Impl::update() {
-    plane = planeAt(offset);
+    if (!frozen) plane = planeAt(offset);
     if (volume) {
         detail::configureReslice(reslice, *volume, plane, pixelMm, double(-1e4));
         imageActor->SetVisibility(true);
@@ -611,6 +612,14 @@ void SliceScene::setRotateToVolumePlane(bool on) {
 }
 
 bool SliceScene::rotateToVolumePlane() const { return d->rotateToVolume; }
+
+void SliceScene::setPlaneFrozen(bool frozen) {
+    if (d->frozen == frozen) return;
+    d->frozen = frozen;
+    d->update();
+}
+
+bool SliceScene::planeFrozen() const { return d->frozen; }
 SlicePlane SliceScene::plane() const { return d->plane; }
 
 void SliceScene::setSliceOffsetMm(double offsetMm) {

@@ -91,6 +91,11 @@ class SliceScene {
     // (the patient planes, as Slicer shows a volume).
     void setRotateToVolumePlane(bool on);
     bool rotateToVolumePlane() const;
+    // While frozen, a new plan does not move the path views' plane (the widget freezes it while
+    // the user drags the entry or target in a path view, so the view does not turn under the
+    // mouse); unfreezing applies the plan's plane.
+    void setPlaneFrozen(bool frozen);
+    bool planeFrozen() const;
     SlicePlane plane() const;
     void setSliceOffsetMm(double offsetMm);  // clamped to sliceRange() when a volume is shown
     double sliceOffsetMm() const;

@@ -191,6 +191,35 @@ TEST_P(SliceViewsTest, WindowLevelDragAndHandleDrag) {
     EXPECT_LT((*views.view(1).scene().planTarget() - to).norm(), 1e-9) << "the other views follow";
 }
 
+// Dragging the target in the along-path view: the view does not turn under the mouse; on the
+// drop it turns to the new path, which lies in it, entry on top.
+TEST_P(SliceViewsTest, PathViewHoldsStillWhileDragging) {
+    const PhantomDesign& d = phantom(GetParam()).design;
+    views.setPathViewVisible(true);
+    views.setPathViewOrientation(SliceOrientation::AlongPath);
+    views.setPlan(d.entryRas, d.targetRas);
+    SliceViewWidget& path = views.view(3);
+    QTest::qWait(50);
+    path.renderNow();
+    const SlicePlane before = path.scene().plane();
+    QWidget* w = path.interactionWidget();
+    const Vector3d dest = before.toRas(before.right.dot(d.targetRas - before.origin) + 15.0,
+                                       before.up.dot(d.targetRas - before.origin));
+    Vector3d dragged = Vector3d::Zero();
+    QObject::connect(&views, &SliceViewsWidget::handleDragged,
+                     [&](const SliceScene::Handle&, const Eigen::Vector3d& r) { dragged = r; });
+    sendMouse(w, QEvent::MouseButtonPress, widgetPoint(path, d.targetRas), Qt::LeftButton,
+              Qt::LeftButton);
+    sendMouse(w, QEvent::MouseMove, widgetPoint(path, dest), Qt::NoButton, Qt::LeftButton);
+    EXPECT_LT((dragged - dest).norm(), 1.0);
+    EXPECT_LT((path.scene().plane().up - before.up).norm(), 1e-12) << "turned while dragging";
+    sendMouse(w, QEvent::MouseButtonRelease, widgetPoint(path, dest), Qt::LeftButton, Qt::NoButton);
+    const SlicePlane after = path.scene().plane();
+    EXPECT_LT((after.up + (dragged - d.entryRas).normalized()).norm(), 1e-9)
+        << "up is target to entry";
+    EXPECT_NEAR(path.scene().distanceToPlaneMm(d.entryRas), 0.0, 1e-9);
+}
+
 // The capture shows the slice: the lesion's grey at the target with W/L 400/40.
 TEST_P(SliceViewsTest, CaptureShowsTheLesion) {
     const PhantomDesign& d = phantom(GetParam()).design;

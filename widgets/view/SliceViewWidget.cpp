@@ -283,6 +283,7 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
                     d->dragFrom = s.fiducials()[std::size_t(h->index)].second;
                 d->dragNow = d->dragFrom;
                 d->vtkWidget->setCursor(Qt::ClosedHandCursor);
+                s.setPlaneFrozen(true);  // a path view does not turn under the mouse
                 return true;
             }
         }
@@ -339,6 +340,8 @@ bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {
         d->drag = Impl::Drag::None;
         if (was == Impl::Drag::Handle) {
             d->vtkWidget->setCursor(Qt::ArrowCursor);
+            s.setPlaneFrozen(false);
+            sceneChanged();
             if ((d->dragNow - d->dragFrom).norm() > 0.0)
                 emit handleDropped(d->handle, d->dragFrom, d->dragNow);
         }
