@@ -166,6 +166,7 @@ TEST_P(SliceViewsTest, WindowLevelDragAndHandleDrag) {
     EXPECT_GT(axial.scene().window(), w0);
     EXPECT_DOUBLE_EQ(views.view(1).scene().window(), axial.scene().window());
     EXPECT_DOUBLE_EQ(views.view(2).scene().level(), axial.scene().level());
+    EXPECT_EQ(views.windowLevel(), std::make_pair(axial.scene().window(), axial.scene().level()));
 
     views.setPlan(d.entryRas, d.targetRas);
     axial.renderNow();
@@ -218,6 +219,19 @@ TEST_P(SliceViewsTest, PathViewHoldsStillWhileDragging) {
     EXPECT_LT((after.up + (dragged - d.entryRas).normalized()).norm(), 1e-9)
         << "up is target to entry";
     EXPECT_NEAR(path.scene().distanceToPlaneMm(d.entryRas), 0.0, 1e-9);
+}
+
+// The row arrangement puts the views side by side, left to right.
+TEST_P(SliceViewsTest, RowArrangement) {
+    views.setArrangement(SliceViewsWidget::Arrangement::Row);
+    QTest::qWait(50);
+    EXPECT_EQ(views.view(0).y(), views.view(1).y());
+    EXPECT_EQ(views.view(1).y(), views.view(2).y());
+    EXPECT_LT(views.view(0).x(), views.view(1).x());
+    EXPECT_LT(views.view(1).x(), views.view(2).x());
+    views.setArrangement(SliceViewsWidget::Arrangement::Grid);
+    QTest::qWait(50);
+    EXPECT_GT(views.view(2).y(), views.view(0).y());
 }
 
 // The capture shows the slice: the lesion's grey at the target with W/L 400/40.

@@ -17,11 +17,31 @@ struct SliceViewsWidget::Impl {
     QComboBox* pathKind = nullptr;
     QCheckBox* pathShown = nullptr;
     PickMode pickMode = PickMode::None;
+    QGridLayout* grid = nullptr;
+    Arrangement arrangement = Arrangement::Grid;
     template <class F>
     void each(F f) {
         for (SliceViewWidget* v : views) f(*v);
     }
 };
+
+void SliceViewsWidget::setArrangement(Arrangement a) {
+    d->arrangement = a;
+    for (SliceViewWidget* v : d->views) d->grid->removeWidget(v);
+    for (int i = 0; i < kViewCount; ++i) {
+        if (a == Arrangement::Row)
+            d->grid->addWidget(d->views[std::size_t(i)], 0, i);
+        else
+            d->grid->addWidget(d->views[std::size_t(i)], i / 2, i % 2);
+    }
+}
+
+SliceViewsWidget::Arrangement SliceViewsWidget::arrangement() const { return d->arrangement; }
+
+std::pair<double, double> SliceViewsWidget::windowLevel() const {
+    const SliceScene& s = d->views[0]->scene();
+    return {s.window(), s.level()};
+}
 
 SliceViewsWidget::SliceViewsWidget(QWidget* parent) : QWidget(parent), d(std::make_unique<Impl>()) {
     auto* layout = new QVBoxLayout(this);
@@ -64,7 +84,7 @@ SliceViewsWidget::SliceViewsWidget(QWidget* parent) : QWidget(parent), d(std::ma
     bar->addStretch(1);
     layout->addLayout(bar);
 
-    auto* grid = new QGridLayout;
+    auto* grid = d->grid = new QGridLayout;
     grid->setContentsMargins(0, 0, 0, 0);
     grid->setSpacing(2);
     d->views[0] = new SliceViewWidget(SliceOrientation::Axial, "#f34a33", this);

@@ -38,11 +38,16 @@ class SliceViewsWidget : public QWidget {
     void setCrosshair(const Vector3d& ras);
     Vector3d crosshair() const;
     void setWindowLevel(double window, double level);
+    std::pair<double, double> windowLevel() const;
     void setWindowPreset(WindowPreset preset);  // also sets the combo
     // The fourth view, and whether it shows AlongPath or AcrossPath (the combo).
     void setPathViewVisible(bool visible);
     bool pathViewVisible() const;
     void setPathViewOrientation(SliceOrientation o);  // AlongPath or AcrossPath
+    // 2 x 2 (axial, sagittal / coronal, path: Slicer's four-up) or all in one row.
+    enum class Arrangement { Grid, Row };
+    void setArrangement(Arrangement a);
+    Arrangement arrangement() const;
     void requestRender();
 
   signals:
