@@ -2,10 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <optional>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "control/core/Text.h"
+#include "devices/files/AtomicFile.h"
+#include "devices/files/StrictJson.h"
 
 namespace vrcm {
 
@@ -161,6 +167,203 @@ std::vector<Vector3d> touchFiducials(const PhantomDesign& d, double touchErrorRm
         out.push_back(d.imageToTracker * f.ras + sigma * e);
     }
     return out;
+}
+
+}  // namespace vrcm
+
+namespace vrcm {
+
+std::vector<Vector3d> fiducialsInTracker(const PhantomDesign& d) {
+    std::vector<Vector3d> out;
+    out.reserve(d.fiducials.size());
+    for (const PhantomFiducial& f : d.fiducials) out.push_back(d.imageToTracker * f.ras);
+    return out;
+}
+
+namespace {
+
+using Json = StrictJsonValue;
+
+// Reads the manifest's members, the first problem kept (later reads are no-ops).
+struct ManifestReader {
+    std::string origin;
+    std::optional<Error> error;
+
+    const Json* at(const Json& parent, const std::string& path, const char* key) {
+        if (error) return nullptr;
+        if (!parent.is_object() || !parent.contains(key)) {
+            fail(jsonPathJoin(path, key), "missing");
+            return nullptr;
+        }
+        return &parent[key];
+    }
+    void fail(const std::string& path, const std::string& what) {
+        if (!error) error = Error{ErrorKind::BadInput, origin + ": " + path + ": " + what};
+    }
+    double number(const Json& parent, const std::string& path, const char* key) {
+        const Json* v = at(parent, path, key);
+        if (!v) return 0.0;
+        if (!v->is_number() || !std::isfinite(v->get<double>())) {
+            fail(jsonPathJoin(path, key), "expected a finite number");
+            return 0.0;
+        }
+        return v->get<double>();
+    }
+    std::string text(const Json& parent, const std::string& path, const char* key) {
+        const Json* v = at(parent, path, key);
+        if (!v) return {};
+        if (!v->is_string()) {
+            fail(jsonPathJoin(path, key), "expected a string");
+            return {};
+        }
+        return v->get<std::string>();
+    }
+    Vector3d vec(const Json& parent, const std::string& path, const char* key) {
+        const Json* v = at(parent, path, key);
+        Vector3d out = Vector3d::Zero();
+        if (!v) return out;
+        if (!v->is_array() || v->size() != 3) {
+            fail(jsonPathJoin(path, key), "expected 3 numbers");
+            return out;
+        }
+        for (std::size_t i = 0; i < 3; ++i) {
+            if (!(*v)[i].is_number() || !std::isfinite((*v)[i].get<double>())) {
+                fail(jsonPathJoin(path, key), "expected 3 finite numbers");
+                return Vector3d::Zero();
+            }
+            out[static_cast<int>(i)] = (*v)[i].get<double>();
+        }
+        return out;
+    }
+    const Json& object(const Json& parent, const std::string& path, const char* key) {
+        static const Json empty = Json::object();
+        const Json* v = at(parent, path, key);
+        if (!v) return empty;
+        if (!v->is_object()) {
+            fail(jsonPathJoin(path, key), "expected an object");
+            return empty;
+        }
+        return *v;
+    }
+};
+
+}  // namespace
+
+Result<PhantomDesign> parsePhantomManifest(const std::string& text, const std::string& origin) {
+    Result<Json> parsed = parseStrictJson(text, origin);
+    if (!parsed) return parsed.error();
+    const Json& j = *parsed;
+    ManifestReader m{origin, std::nullopt};
+    if (!j.is_object())
+        return Error{ErrorKind::BadInput,
+                     origin + ": expected a JSON object (a vrcm phantom.json)"};
+    PhantomDesign d;
+    d.scenario = m.text(j, "", "scenario");
+    const Json* seed = m.at(j, "", "seed");
+    if (seed && !seed->is_number_unsigned()) m.fail("seed", "expected a non-negative integer");
+    if (seed && seed->is_number_unsigned()) d.options.seed = seed->get<unsigned long long>();
+    const Json& opts = m.object(j, "", "options");
+    d.options.obliqueDeg = m.number(opts, "options", "oblique_deg");
+    d.options.spacingMm = m.vec(opts, "options", "spacing_mm");
+    d.options.noiseHu = m.number(opts, "options", "noise_hu");
+    const Json& hu = m.object(j, "", "hu");
+    d.hu.air = m.number(hu, "hu", "air");
+    d.hu.skin = m.number(hu, "hu", "skin");
+    d.hu.fat = m.number(hu, "hu", "fat");
+    d.hu.tissue = m.number(hu, "hu", "tissue");
+    d.hu.lesion = m.number(hu, "hu", "lesion");
+    d.hu.fiducial = m.number(hu, "hu", "fiducial");
+    const Json& box = m.object(j, "", "box");
+    d.boxCentreRas = m.vec(box, "box", "centre_ras_mm");
+    d.boxSizeMm = m.vec(box, "box", "size_mm");
+    d.skinMm = m.number(box, "box", "skin_mm");
+    d.fatMm = m.number(box, "box", "fat_mm");
+    const Json& lesion = m.object(j, "", "lesion");
+    d.lesionCentreRas = m.vec(lesion, "lesion", "centre_ras_mm");
+    d.lesionRadiusMm = m.number(lesion, "lesion", "radius_mm");
+    d.fiducialRadiusMm = m.number(j, "", "fiducial_radius_mm");
+    if (const Json* fid = m.at(j, "", "fiducials")) {
+        if (!fid->is_array()) m.fail("fiducials", "expected an array");
+        for (std::size_t i = 0; fid->is_array() && i < fid->size(); ++i) {
+            const std::string path = jsonPathIndex("fiducials", i);
+            PhantomFiducial f;
+            f.label = m.text((*fid)[i], path, "label");
+            f.ras = m.vec((*fid)[i], path, "ras_mm");
+            d.fiducials.push_back(f);
+        }
+    }
+    const Json& plan = m.object(j, "", "plan");
+    d.entryRas = m.vec(plan, "plan", "entry_ras_mm");
+    d.targetRas = m.vec(plan, "plan", "target_ras_mm");
+    const Json& pose = m.object(j, "", "image_to_tracker");
+    const Vector3d t = m.vec(pose, "image_to_tracker", "translation_mm");
+    const Json& rot = m.object(pose, "image_to_tracker", "rotation");
+    const Vector3d axis = m.vec(rot, "image_to_tracker.rotation", "axis");
+    const double angleDeg = m.number(rot, "image_to_tracker.rotation", "angle_deg");
+    if (!m.error && axis.norm() == 0.0 && angleDeg != 0.0)
+        m.fail("image_to_tracker.rotation.axis", "a zero axis with a non-zero angle");
+    const Matrix3d R = axis.norm() > 0.0
+                           ? Matrix3d(Eigen::AngleAxisd(degToRad(angleDeg), axis.normalized()))
+                           : Matrix3d::Identity();
+    d.imageToTracker = makePose(R, t);
+    const Json& grid = m.object(j, "", "grid");
+    d.grid.spacingMm = m.vec(grid, "grid", "spacing_mm");
+    if (const Json* size = m.at(grid, "grid", "size")) {
+        if (!size->is_array() || size->size() != 3) m.fail("grid.size", "expected 3 integers");
+        for (std::size_t i = 0; !m.error && i < 3; ++i) {
+            if (!(*size)[i].is_number_unsigned() || (*size)[i].get<unsigned long long>() > 100000)
+                m.fail("grid.size", "expected 3 integers 0-100000");
+            else
+                d.grid.size[i] = static_cast<int>((*size)[i].get<unsigned long long>());
+        }
+    }
+    if (const Json* ijk = m.at(grid, "grid", "ijk_to_lps")) {
+        Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+        if (!ijk->is_array() || ijk->size() != 4)
+            m.fail("grid.ijk_to_lps", "expected a 4x4 matrix");
+        for (std::size_t r = 0; !m.error && r < 4; ++r) {
+            const Json& row = (*ijk)[r];
+            if (!row.is_array() || row.size() != 4) {
+                m.fail("grid.ijk_to_lps", "expected a 4x4 matrix");
+                break;
+            }
+            for (std::size_t c = 0; c < 4; ++c) {
+                if (!row[c].is_number() || !std::isfinite(row[c].get<double>())) {
+                    m.fail("grid.ijk_to_lps", "expected a 4x4 matrix of finite numbers");
+                    break;
+                }
+                M(static_cast<int>(r), static_cast<int>(c)) = row[c].get<double>();
+            }
+        }
+        if (!m.error) {
+            for (int c = 0; c < 3; ++c) {
+                const double s = d.grid.spacingMm[c];
+                if (!(s > 0.0)) {
+                    m.fail("grid.spacing_mm", "expected positive spacings");
+                    break;
+                }
+                d.grid.directionLps.col(c) = M.block<3, 1>(0, c) / s;
+            }
+            d.grid.originLps = M.block<3, 1>(0, 3);
+        }
+    }
+    if (m.error) return *m.error;
+    if (!(d.lesionRadiusMm > 0.0))
+        return Error{ErrorKind::BadInput,
+                     origin + ": lesion.radius_mm: expected a positive number"};
+    if (d.fiducials.empty())
+        return Error{ErrorKind::BadInput, origin + ": fiducials: the phantom has none"};
+    return d;
+}
+
+Result<PhantomDesign> readPhantomManifest(const std::string& path) {
+    std::error_code ec;
+    const bool folder = std::filesystem::is_directory(path, ec);
+    const std::string file =
+        folder ? (std::filesystem::path(path) / "phantom.json").string() : path;
+    Result<std::string> text = readTextFile(file);
+    if (!text) return text.error();
+    return parsePhantomManifest(*text, file);
 }
 
 }  // namespace vrcm

@@ -1,8 +1,9 @@
 #pragma once
 // The embedded phantom: a CT-like box phantom placed in a scenario's world so that its
 // suggested plan (entry on the skin, target at the lesion centre) maps exactly onto the
-// scenario's entry and target. `vrcm phantom` writes it as files; the simulated world
-// (phase B) puts the same design inside the tracker frame. Plain C++ and Eigen.
+// scenario's entry and target. `vrcm phantom` writes it as files; in simulation the same design
+// is part of the world (`vrcm run --plan` measures the needle against its lesion; a simulated
+// person touches its fiducials, fiducialsInTracker). Plain C++ and Eigen.
 //
 // The design, in image RAS (mm; the box's axes are the patient axes R, A, S):
 //   - a box of soft tissue (45 HU) under a 2 mm skin (60 HU) and an 8 mm fat layer (-90 HU),
@@ -77,5 +78,19 @@ Volume renderPhantom(const PhantomDesign& design);
 // imageToTracker applied, plus isotropic Gaussian error of 3-D RMS touchErrorRmsMm (per-axis
 // SD touchErrorRmsMm / sqrt(3)), seeded.
 std::vector<Vector3d> touchFiducials(const PhantomDesign& design, double touchErrorRmsMm, unsigned long long seed);
+
+// The true fiducial centres in the tracker frame, imageToTracker * ras (no touch error): where a
+// simulated person puts the tool's tip to digitise them (HandHeldTouchMotion::pointMm,
+// devices/session/PointDigitising.h), in the order of design.fiducials.
+std::vector<Vector3d> fiducialsInTracker(const PhantomDesign& design);
+
+// phantom.json (the manifest devices/images/PhantomFiles.h writes) read back: the design with its
+// grid's geometry (no voxels; renderPhantom gives them). `path` is the file or the folder holding
+// it. Members the design does not use are ignored; a missing or malformed one is refused
+// (BadInput naming the file and the field, Io when the file cannot be read), as is an
+// image_to_tracker that is not a rotation.
+Result<PhantomDesign> parsePhantomManifest(const std::string& text,
+                                           const std::string& origin = "phantom.json");
+Result<PhantomDesign> readPhantomManifest(const std::string& path);
 
 }  // namespace vrcm

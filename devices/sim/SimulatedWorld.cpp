@@ -106,9 +106,11 @@ SimulatedWorld::SimulatedWorld(const Scenario& scenario, std::optional<unsigned 
       dropoutRng_(makeStream(seed_, 2)),
       executionRng_(makeStream(seed_, 3)),
       handRng_(makeStream(seed_, 4)),
+      touchRng_(makeStream(seed_, 6)),
       distortion_(scenario_.tracker,
-                  scenario_.tracker.distortion ? makeStream(scenario_.tracker.distortion->seed.value_or(seed_), 5)
-                                               : std::mt19937_64()) {
+                  scenario_.tracker.distortion
+                      ? makeStream(scenario_.tracker.distortion->seed.value_or(seed_), 5)
+                      : std::mt19937_64()) {
     if (scenario_.tracker.jitterCorrelationS > 0)
         jitterRho_ = std::exp(-1.0 / (scenario_.tracker.rateHz * scenario_.tracker.jitterCorrelationS));
     Epoch e;
@@ -148,8 +150,7 @@ void SimulatedWorld::prune() {
     while (history_.size() > 1 && history_[1].tS <= tOldest) history_.pop_front();
 }
 
-void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+SimulatedWorld::Epoch SimulatedWorld::handHeldEpoch(Mode mode, double rangeDeg) const {
     Epoch e = history_.back();
     e.tS = clock_.nowS();
     const ToolCalibration tool = [&] {
@@ -166,12 +167,42 @@ void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg) {
     e.axisInSensor = tool.axisInSensor();
     e.mode = mode;
     e.handRangeDeg = rangeDeg;
+    return e;
+}
+
+void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Epoch e = handHeldEpoch(mode, rangeDeg);
     if (mode == Mode::Pivot) divot_ = e.handCenter * e.tipInSensor;
     pushEpoch(e);
 }
 
 void SimulatedWorld::beginHandHeldPivot(const HandHeldPivotMotion& m) { beginHandHeld(Mode::Pivot, m.maxTiltDeg); }
 void SimulatedWorld::beginHandHeldSpin(const HandHeldSpinMotion& m) { beginHandHeld(Mode::Spin, m.maxSpinDeg); }
+
+void SimulatedWorld::beginHandHeldTouch(const HandHeldTouchMotion& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Epoch e = handHeldEpoch(Mode::Touch, 0.0);
+    // The same 10 draws for every touch, whatever its values (negative or non-finite amounts
+    // count as 0), so one touch's values do not change the next one's numbers.
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    Vector3d offset, tiltAxis, driftDir;
+    for (int a = 0; a < 3; ++a) offset[a] = normal(touchRng_);
+    for (int a = 0; a < 3; ++a) tiltAxis[a] = normal(touchRng_);
+    const double tiltU = uniform(touchRng_);
+    for (int a = 0; a < 3; ++a) driftDir[a] = normal(touchRng_);
+    const auto amount = [](double v) { return std::isfinite(v) && v > 0.0 ? v : 0.0; };
+    const double tiltRad = degToRad(std::min(amount(m.maxTiltDeg), 180.0)) * std::cbrt(tiltU);
+    const Vector3d axis = tiltAxis.norm() > 0 ? Vector3d(tiltAxis.normalized()) : Vector3d::UnitZ();
+    e.touchRotation = expRotation(tiltRad * axis) * e.handCenter.linear();
+    e.touchTip = m.pointMm + amount(m.touchErrorRmsMm) / std::sqrt(3.0) * offset;
+    e.tremorSigmaMm = amount(m.tremorMm) / std::sqrt(3.0);
+    e.driftMmPerS = amount(m.driftMmPerS) *
+                    (driftDir.norm() > 0 ? Vector3d(driftDir.normalized()) : Vector3d::UnitX());
+    touchTip_ = e.touchTip;
+    pushEpoch(e);
+}
 
 void SimulatedWorld::endHandHeld() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -189,6 +220,11 @@ bool SimulatedWorld::handHeld() const {
 Vector3d SimulatedWorld::divotPointMm() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return divot_;
+}
+
+Vector3d SimulatedWorld::touchTipMm() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return touchTip_;
 }
 
 long long SimulatedWorld::samplesDrawn() const {
@@ -329,6 +365,12 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
             const Matrix3d R = expRotation(angle * axis) * e.handCenter.linear();
             const Vector3d divot = e.handCenter * e.tipInSensor;
             truth = makePose(R, divot - R * e.tipInSensor);
+        } else if (e.mode == Mode::Touch) {
+            // The pose fixed when the touch began, the drift since then, the sample's tremor
+            // (the hand stream's three normals, drawn for every sample anyway).
+            const Vector3d tip =
+                e.touchTip + (tAcquired - e.tS) * e.driftMmPerS + e.tremorSigmaMm * hw;
+            truth = makePose(e.touchRotation, tip - e.touchRotation * e.tipInSensor);
         } else {
             const double phi = degToRad(e.handRangeDeg) * (2.0 * hu - 1.0);
             Pose spin = Pose::Identity();

@@ -29,10 +29,11 @@
 // unit variance, lag-1 correlation rho, from the same white draws w_k.
 //
 // Randomness: one seed drives everything through separate std::mt19937_64 streams (tracker
-// noise, dropouts, execution errors, hand-held motions; the distortion field's coefficients,
-// drawn once from the field seed, when there is a field). Every sample index draws the same
-// numbers (1 dropout, 6 noise, 4 hand-motion) whether it is returned or skipped, so sample k's
-// noise depends only on the seed and k (and, with AR(1) jitter, on the draws before it); the
+// noise, dropouts, execution errors, hand-held motions, the touches' per-touch draws (10 per
+// touch: offset, tilt, drift direction, whatever the motion's values); the distortion field's
+// coefficients, drawn once from the field seed, when there is a field). Every sample index draws
+// the same numbers (1 dropout, 6 noise, 4 hand-motion) whether it is returned or skipped, so sample
+// k's noise depends only on the seed and k (and, with AR(1) jitter, on the draws before it); the
 // error-model extensions draw nothing per sample, so with them off every stream is exactly
 // as before they existed. The same scenario, seed and sequence of calls give bit-identical
 // results. (A read after more than 2^17 unread samples restarts the sample streams from the
@@ -133,13 +134,18 @@ public:
 
     // HandHeldMotion (devices/HandHeldMotion.h): the simulated person. A motion starts now and
     // lasts until endHandHeld(), which puts the tool back on the robot exactly as it was
-    // mounted; each tracker sample acquired meanwhile sees a new random pose of the tool.
+    // mounted; each tracker sample acquired meanwhile sees a new random pose of the tool (a
+    // touch: the pose fixed when it began, with the sample's tremor and the drift so far).
     void beginHandHeldPivot(const HandHeldPivotMotion& m = {}) override;
     void beginHandHeldSpin(const HandHeldSpinMotion& m = {}) override;
+    void beginHandHeldTouch(const HandHeldTouchMotion& m) override;
     void endHandHeld() override;
     bool handHeld() const;
     // The divot point of the present (or last) hand-held pivot motion, tracker frame.
     Vector3d divotPointMm() const;
+    // Where the tip of the present (or last) touch truly rests when it begins (pointMm plus the
+    // touch error; tremor and drift come on top), tracker frame.
+    Vector3d touchTipMm() const;
 
     // Number of tracker samples drawn so far (returned or skipped).
     long long samplesDrawn() const;
@@ -161,7 +167,7 @@ private:
     friend class SimulatedTracker;
     friend class SimulatedRobot;
 
-    enum class Mode { Robot, Pivot, Spin };
+    enum class Mode { Robot, Pivot, Spin, Touch };
     struct Epoch {
         double tS = 0.0;         // effective from this simulated time
         JointValues joints;
@@ -170,11 +176,19 @@ private:
         Vector3d tipInSensor = Vector3d::Zero();
         Vector3d axisInSensor = Vector3d::UnitZ();
         double handRangeDeg = 0.0;
+        // Touch: the tool's pose when the touch began (its tip at touchTip), the per-sample
+        // tremor SD per axis and the drift velocity (mm/s).
+        Matrix3d touchRotation = Matrix3d::Identity();
+        Vector3d touchTip = Vector3d::Zero();
+        double tremorSigmaMm = 0.0;
+        Vector3d driftMmPerS = Vector3d::Zero();
     };
 
     const Epoch& epochAt(double tS) const;       // requires mutex_
     void pushEpoch(const Epoch& e);               // requires mutex_
     void prune();                                 // requires mutex_
+    // The hand-held epoch that starts now (the tool's mounted pose, its true tip), not pushed.
+    Epoch handHeldEpoch(Mode mode, double rangeDeg) const;  // requires mutex_
     void beginHandHeld(Mode mode, double rangeDeg);
     std::optional<TrackerSample> nextSample(double timeoutS);
     // Executes a motion to `target` (already checked) over step_time_s; handles stop().
@@ -190,8 +204,9 @@ private:
     mutable std::mutex mutex_;
     std::deque<Epoch> history_;  // increasing tS; back() is the present state
     Vector3d divot_ = Vector3d::Zero();
+    Vector3d touchTip_ = Vector3d::Zero();
 
-    std::mt19937_64 noiseRng_, dropoutRng_, executionRng_, handRng_;
+    std::mt19937_64 noiseRng_, dropoutRng_, executionRng_, handRng_, touchRng_;
     std::normal_distribution<double> noiseNormal_{0.0, 1.0};
     std::normal_distribution<double> executionNormal_{0.0, 1.0};
     std::normal_distribution<double> handNormal_{0.0, 1.0};

@@ -131,6 +131,9 @@ std::optional<Vector3d> Simulation::worldPointReadAs(const Vector3d& readingMm) 
 double Simulation::nowS() const { return world()->clock().nowS(); }
 void Simulation::beginHandHeldPivot(const HandHeldPivotMotion& m) { world()->beginHandHeldPivot(m); }
 void Simulation::beginHandHeldSpin(const HandHeldSpinMotion& m) { world()->beginHandHeldSpin(m); }
+void Simulation::beginHandHeldTouch(const HandHeldTouchMotion& m) {
+    world()->beginHandHeldTouch(m);
+}
 void Simulation::endHandHeld() { world()->endHandHeld(); }
 
 }  // namespace vrcm

@@ -62,6 +62,7 @@ public:
     // HandHeldMotion (the present world's simulated person)
     void beginHandHeldPivot(const HandHeldPivotMotion& m) override;
     void beginHandHeldSpin(const HandHeldSpinMotion& m) override;
+    void beginHandHeldTouch(const HandHeldTouchMotion& m) override;
     void endHandHeld() override;
 
 private:
