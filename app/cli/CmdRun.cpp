@@ -2,29 +2,143 @@
 //   vrcm run --scenario FILE [--workflow W] [--strategy S] [--heuristic H]
 //            [--calibration simulate|ideal|FILE] [--seed N] [--param KEY=VALUE ...] [--json]
 //            [--tracker URL] [--robot URL] [--slicer-link [HOST:]PORT] [--record FILE]
+//            [--plan FILE [--registration ImageToTracker.tfm] [--phantom DIR]]
 // The devices come from the device factory (devices/DeviceFactory.h), the run from the
 // station builder (devices/session/Station.h), as in the planner. With --json stdout is
 // exactly one JSON object with the contract's fields. Exit codes: 0 ok, 1 a run that stopped
 // (any other status), 2 bad input (one message on stderr, nothing on stdout). --record FILE writes
 // the session log (devices/session/SessionLog.h, docs/session-log.md): FILE.recording while the
 // run goes on, renamed to FILE when it is over; nothing when the run never started.
+// --plan FILE replaces the scenario's plan: a plan file (tracker frame) or an image plan (Slicer
+// markups, image RAS) with --registration ImageToTracker.tfm; then the JSON gains "image": the
+// plan and the final tip in image RAS, and, in simulation, against the phantom of the world
+// (the scenario's own, or --phantom DIR): the distance to the lesion and the registration's
+// error at the target (docs/images.md, "Image plans drive runs").
 #include <cstdio>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "app/Version.h"
 #include "app/cli/Options.h"
 #include "app/cli/RunReport.h"
+#include "control/core/Text.h"
 #include "devices/DeviceFactory.h"
+#include "devices/files/AtomicFile.h"
 #include "devices/files/CalibrationFile.h"
+#include "devices/files/ItkTransformFile.h"
+#include "devices/files/MarkupsFile.h"
+#include "devices/files/PlanFile.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/phantom/Phantom.h"
 #include "devices/session/SessionLog.h"
 #include "devices/session/Station.h"
 #include "devices/slicer/SlicerLink.h"
 #include "devices/studies/Study.h"
 
 namespace vrcm::cli {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// An image plan's run: the plan in image RAS, the registration that maps it, and the world's
+// phantom (its true placement and lesion) when there is one.
+struct ImageRun {
+    ImagePlan plan;
+    std::string registrationFile;
+    Pose imageToTracker = Pose::Identity();
+    std::optional<PhantomDesign> phantom;  // the truth: absent when the world has none
+    std::string phantomSource;             // "scenario" or the --phantom DIR
+};
+
+// The run's plan from --plan (and --registration): a markups file is an image plan and needs
+// the registration; any other file is a plan file in the tracker frame, which must not have one.
+Plan planFromArgs(const std::string& planArg, const std::string& registrationArg,
+                  std::optional<ImageRun>& image) {
+    const std::string text = readTextFile(planArg).value();
+    const Json j = Json::parse(text, nullptr, false);
+    const bool markups = j.is_object() && (j.contains("markups") || j.contains("@schema"));
+    if (!markups) {
+        if (!registrationArg.empty())
+            badArgs("--registration maps an image plan (Slicer markups, image RAS), but " +
+                    planArg +
+                    " is a plan file in the tracker frame: leave --registration out, or give the "
+                    "plan as markups");
+        return parsePlanFile(text, planArg).value();
+    }
+    if (registrationArg.empty())
+        badArgs("--plan " + planArg +
+                " is an image plan (Slicer markups, image RAS): give --registration "
+                "ImageToTracker.tfm (vrcm register "
+                "--out) to map it into the tracker frame");
+    const std::vector<Markups> m = parseMarkupsJson(text, planArg).value();
+    ImageRun run;
+    run.plan = imagePlanFromMarkups(m, planArg).value();
+    run.registrationFile = registrationArg;
+    run.imageToTracker = readRigidTransformFile(registrationArg).value();
+    image = run;
+    return trackerPlan(run.plan, run.imageToTracker);
+}
+
+Json vec3(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+Json matrixJson(const Pose& p) {
+    Json m = Json::array();
+    for (int r = 0; r < 4; ++r) m.push_back(Json::array({p(r, 0), p(r, 1), p(r, 2), p(r, 3)}));
+    return m;
+}
+std::string v3(const Vector3d& v) { return format("(%.2f, %.2f, %.2f)", v.x(), v.y(), v.z()); }
+
+// The image figures of a finished run (`last`: its final step event, when it made one).
+struct ImageFigures {
+    std::optional<Vector3d> tipRas;      // the station's belief: measured tip, inverse registration
+    std::optional<Vector3d> trueTipRas;  // the true tip through the true placement
+    double distanceToLesionMm = 0.0, treMm = 0.0;
+    bool inside = false;
+};
+
+ImageFigures imageFigures(const ImageRun& img, const std::optional<StepEvent>& last) {
+    ImageFigures f;
+    if (last && last->haveMeasurement) {
+        const Vector3d tip =
+            last->measuredTipMm + last->depthCommandedMm * last->measuredDirection.normalized();
+        f.tipRas = img.imageToTracker.inverse() * tip;
+    }
+    if (img.phantom && last && last->haveTruth) {
+        const PhantomDesign& d = *img.phantom;
+        f.trueTipRas = d.imageToTracker.inverse() * last->trueTipMm;
+        f.distanceToLesionMm = (*f.trueTipRas - d.lesionCentreRas).norm();
+        f.inside = f.distanceToLesionMm <= d.lesionRadiusMm;
+    }
+    if (img.phantom)
+        f.treMm = (img.imageToTracker * img.plan.targetRas -
+                   img.phantom->imageToTracker * img.plan.targetRas)
+                      .norm();
+    return f;
+}
+
+Json imageJson(const ImageRun& img, const ImageFigures& f) {
+    Json j{
+        {"plan_ras_mm", {{"entry", vec3(img.plan.entryRas)}, {"target", vec3(img.plan.targetRas)}}},
+        {"registration",
+         {{"file", img.registrationFile}, {"matrix", matrixJson(img.imageToTracker)}}},
+        {"final_tip_ras_mm", f.tipRas ? vec3(*f.tipRas) : Json(nullptr)}};
+    if (f.trueTipRas) {
+        const PhantomDesign& d = *img.phantom;
+        j["true_final_tip_ras_mm"] = vec3(*f.trueTipRas);
+        j["distance_to_lesion_mm"] = f.distanceToLesionMm;
+        j["target_registration_error_mm"] = f.treMm;
+        j["phantom"] = {{"source", img.phantomSource},
+                        {"lesion_centre_ras_mm", vec3(d.lesionCentreRas)},
+                        {"lesion_radius_mm", d.lesionRadiusMm},
+                        {"inside_lesion", f.inside}};
+    }
+    return j;
+}
+
+}  // namespace
 
 int cmdRun(const Args& args) {
     std::string scenarioArg;
@@ -34,7 +148,10 @@ int cmdRun(const Args& args) {
     std::optional<unsigned long long> seed;
     bool json = false;
     std::string trackerUrl = "sim", robotUrl = "sim", slicerLink, record;
+    std::string planArg, registrationArg, phantomArg;
     Scenario scenario;
+    std::optional<Plan> plan;       // --plan: instead of the scenario's
+    std::optional<ImageRun> image;  // --plan markups with --registration
     try {
         Options o("run", "Usage: vrcm run --scenario NAME|FILE [options]",
                   "Runs one needle placement in the simulated world and reports the contract's metrics\n"
@@ -74,32 +191,85 @@ int cmdRun(const Args& args) {
                "export-sequence and report read it (docs/session-log.md)",
                record)
             .nonEmpty();
+        o.text("--plan", "FILE",
+               "the plan instead of the scenario's: a plan file (entry_mm,\n"
+               "target_mm: tracker frame) or Slicer markups (.mrk.json: a Line\n"
+               "entry -> target, or points labelled entry and target) in image\n"
+               "RAS, which need --registration (docs/images.md)",
+               planArg)
+            .nonEmpty();
+        o.text("--registration", "FILE",
+               "ImageToTracker (.tfm, as Slicer and vrcm register --out write it)\n"
+               "mapping a markups --plan into the tracker frame",
+               registrationArg)
+            .nonEmpty();
+        o.text("--phantom", "DIR",
+               "the phantom in the simulated world, for an image plan's true\n"
+               "figures: DIR/phantom.json (vrcm phantom --out DIR); default: the\n"
+               "scenario's own phantom",
+               phantomArg)
+            .nonEmpty();
         o.footer("Exit codes: 0 ok, 1 the run stopped (status says why), 2 bad input.");
         if (!o.parse(args)) return 0;
         if (const Status s = validate(params); !s) badArgs(s.message());
         scenario = loadScenario(scenarioArg);
+        if (!planArg.empty()) {
+            plan = planFromArgs(planArg, registrationArg, image);
+        } else if (!registrationArg.empty()) {
+            badArgs("--registration maps an image plan: give the plan with --plan FILE.mrk.json");
+        }
+        if (!phantomArg.empty() && !image)
+            badArgs(
+                "--phantom gives an image plan's truth: give the plan with --plan FILE.mrk.json "
+                "and --registration");
+        if (image && !phantomArg.empty()) {
+            image->phantom = readPhantomManifest(phantomArg).value();
+            image->phantomSource = phantomArg;
+        } else if (image) {
+            // The world's phantom is the scenario's (designPhantom is deterministic from its plan);
+            // a scenario whose plan makes none has no image truth.
+            PhantomOptions po;
+            po.seed = scenario.seed;
+            Result<PhantomDesign> d = designPhantom(scenario, po);
+            if (d) {
+                image->phantom = *d;
+                image->phantomSource = "scenario";
+            } else {
+                std::fprintf(
+                    stderr,
+                    "vrcm run: no phantom in the world of scenario %s (%s): no image truth\n",
+                    scenario.name.c_str(), oneLine(d.message()).c_str());
+            }
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm run: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
     }
 
     StationRun run;
+    std::optional<StepEvent> lastEvent;
     std::unique_ptr<SessionRecorder> recorder;
     try {
         std::unique_ptr<SlicerLink> link;
+        StationSetup setup = StationSetup::forScenario(scenario, params);
+        if (plan) setup.plan = *plan;
+        // The last step event: the final tip as measured and as true, for the image figures.
         std::function<void(const StepEvent&)> onEvent;
+        if (image) onEvent = [&lastEvent](const StepEvent& e) { lastEvent = e; };
         if (!slicerLink.empty()) {
             link = std::make_unique<SlicerLink>(slicerLinkConfig(slicerLink));
             link->start();
             std::fprintf(stderr, "vrcm run: Slicer link on port %d\n", link->port());
-            link->publishPlan(scenario.plan.entryMm, scenario.plan.targetMm);
-            onEvent = [&link](const StepEvent& e) { link->publishStep(e); };
+            link->publishPlan(setup.plan.entryMm, setup.plan.targetMm);
+            onEvent = [&link, &lastEvent](const StepEvent& e) {
+                lastEvent = e;
+                link->publishStep(e);
+            };
         }
         DeviceContext context;
         context.scenario = scenario;
         context.seed = seed;
         std::unique_ptr<DeviceSet> devices = makeDevices(trackerUrl, robotUrl, context).value();
-        StationSetup setup = StationSetup::forScenario(scenario, params);
         setup.calibration = calibration;
         setup.seed = seed;
         // A served simulator must serve this very scenario; real devices (no simulator) take
@@ -144,8 +314,16 @@ int cmdRun(const Args& args) {
     const RunReport report = reportRun(r);
     const std::string& status = report.status;
     const std::string& message = report.message;
+    const std::optional<ImageFigures> figures =
+        image ? std::optional<ImageFigures>(imageFigures(*image, lastEvent)) : std::nullopt;
     if (json) {
-        std::printf("%s\n", report.json.c_str());
+        if (image) {
+            Json j = Json::parse(report.json);
+            j["image"] = imageJson(*image, *figures);
+            std::printf("%s\n", j.dump().c_str());
+        } else {
+            std::printf("%s\n", report.json.c_str());
+        }
     } else {
         std::printf("scenario %s, workflow %s, strategy %s, heuristic %s, calibration %s\n",
                     scenario.name.c_str(), toString(r.workflow), toString(r.strategy),
@@ -166,6 +344,21 @@ int cmdRun(const Args& args) {
             r.haveTruth ? "" : " (measured)");
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
+        if (image) {
+            const ImageFigures& f = *figures;
+            std::printf("image       plan entry %s, target %s mm RAS through %s\n",
+                        v3(image->plan.entryRas).c_str(), v3(image->plan.targetRas).c_str(),
+                        image->registrationFile.c_str());
+            std::printf("            final tip %s mm RAS as measured (inverse registration)\n",
+                        f.tipRas ? v3(*f.tipRas).c_str() : "unknown");
+            if (f.trueTipRas)
+                std::printf(
+                    "            true tip %s mm RAS, %.3f mm from the lesion centre (radius %.1f "
+                    "mm: %s); "
+                    "registration error at the target %.3f mm (phantom: %s)\n",
+                    v3(*f.trueTipRas).c_str(), f.distanceToLesionMm, image->phantom->lesionRadiusMm,
+                    f.inside ? "inside" : "outside", f.treMm, image->phantomSource.c_str());
+        }
     }
     if (!report.ok && !message.empty() && json)
         std::fprintf(stderr, "vrcm run: %s: %s\n", status.c_str(), oneLine(message).c_str());
