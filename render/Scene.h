@@ -8,7 +8,8 @@
 //   - the trail of the tip over a run, the robot's mechanical RCM point;
 //   - the Cartesian stage axes as calibrated and, toggleable, as they truly are (simulation);
 //   - the phantom's skin, a smooth patch through the entry (see setSkin);
-//   - the insertion depth as it happens, and a short status line.
+//   - the insertion depth as it happens, and a short status line;
+//   - the image's axial, sagittal and coronal slices at their registered place (setVolumeSlices).
 // Camera presets (reset, along the needle, along the path) and picking (the world point
 // under a display point on the skin or on any plane; which plan sphere is under the cursor).
 // VTK stays behind a pimpl so that including this header costs nothing; the Qt side only

@@ -153,8 +153,8 @@ class SliceScene {
     std::string cornerText(int corner) const;
 
     // ---- picking ------------------------------------------------------------------------------
-    // The point of the current slice plane under a display point (none before the window has a
-    // size or when no volume is shown).
+    // The point of the current slice plane under a display point (none before attach() or while
+    // the window has no size; a volume is not needed).
     std::optional<Vector3d> displayToRas(const Eigen::Vector2d& displayPx) const;
     // Where a RAS point projects (along the normal) on the display.
     Eigen::Vector2d rasToDisplay(const Vector3d& ras) const;
