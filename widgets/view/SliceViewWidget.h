@@ -17,6 +17,7 @@
 //   - Ctrl + wheel zooms about the cursor, middle drag pans, R fits the view again (Slicer's).
 // Renders are coalesced to the display rate (requestRender); nothing renders on its own.
 #include <QImage>
+#include <QMetaType>
 #include <QWidget>
 #include <memory>
 
@@ -28,6 +29,7 @@ class SliceViewWidget : public QWidget {
     Q_OBJECT
   public:
     enum class PickMode { None, Entry, Target, Fiducial };
+    Q_ENUM(PickMode)
 
     // colorTag: Slicer's bar colours, e.g. "#f34a33" red (axial), "#edd54c" yellow (sagittal),
     // "#6ebe49" green (coronal).
@@ -78,3 +80,6 @@ class SliceViewWidget : public QWidget {
 };
 
 }  // namespace vrcm
+
+// For queued connections and QSignalSpy (Eigen::Vector3d is the receiver's to declare).
+Q_DECLARE_METATYPE(vrcm::SliceScene::Handle)
