@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "control/registration/PointRegistration.h"
+#include "devices/DeviceFactory.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/phantom/Phantom.h"
 #include "devices/session/PointDigitising.h"
@@ -305,4 +306,29 @@ TEST(PointDigitising, PhantomFiducialsDigitisedAndRegisteredGiveItsPlacement) {
     const RigidRegistration reg = registerPointsRigid(image, touched).value();
     EXPECT_LT(reg.freMm, 1e-6);
     EXPECT_LT((reg.movingToFixed.matrix() - d.imageToTracker.matrix()).norm(), 1e-6);
+}
+
+TEST(PointDigitising, ThroughADeviceSetAsThePlannerRunsIt) {
+    // What a station offers (DeviceSet::handHeld(), trackerModel(), clock(), truth()): the
+    // simulation forwards the touch to its present world.
+    DeviceContext ctx;
+    ctx.scenario = quiet(loadScenario("default"));
+    std::unique_ptr<DeviceSet> devices = makeDevices("sim", "sim", ctx).value();
+    ASSERT_TRUE(devices->connectTracker().ok());
+    ASSERT_NE(devices->handHeld(), nullptr);
+    DigitiseOptions o;
+    o.touch = still(Vector3d(-20, 30, -120), 1.0);
+    const DigitiseResult r = digitisePoint(devices->tracker(), devices->handHeld(),
+                                           devices->truth()->trueTool().tipInSensorMm, o,
+                                           devices->trackerModel(), devices->clock());
+    ASSERT_TRUE(r.ok()) << r.status.message();
+    EXPECT_GT((r.point.pointMm - Vector3d(-20, 30, -120)).norm(), 1e-3);  // the touch error
+    EXPECT_LT((r.point.pointMm - Vector3d(-20, 30, -120)).norm(), 5.0);
+    EXPECT_LT(r.point.rmsSpreadMm, 0.2);  // tremor only
+    // Back on the holder: the tracker sees the mounted pose again.
+    const std::optional<TrackerSample> after = devices->tracker().nextSample(1.0);
+    ASSERT_TRUE(after && after->status == ToolStatus::Ok);
+    EXPECT_LT(
+        (after->sensorToTracker.matrix() - devices->truth()->sensorToTracker().matrix()).norm(),
+        1e-9);
 }
