@@ -99,16 +99,18 @@ struct ImageFigures {
     bool inside = false;
 };
 
-ImageFigures imageFigures(const ImageRun& img, const std::optional<StepEvent>& last) {
+// `trueTipMm`: the true tip at the end (ground truth), absent without it.
+ImageFigures imageFigures(const ImageRun& img, const std::optional<StepEvent>& last,
+                          const std::optional<Vector3d>& trueTipMm) {
     ImageFigures f;
     if (last && last->haveMeasurement) {
         const Vector3d tip =
             last->measuredTipMm + last->depthCommandedMm * last->measuredDirection.normalized();
         f.tipRas = img.imageToTracker.inverse() * tip;
     }
-    if (img.phantom && last && last->haveTruth) {
+    if (img.phantom && trueTipMm) {
         const PhantomDesign& d = *img.phantom;
-        f.trueTipRas = d.imageToTracker.inverse() * last->trueTipMm;
+        f.trueTipRas = d.imageToTracker.inverse() * *trueTipMm;
         f.distanceToLesionMm = (*f.trueTipRas - d.lesionCentreRas).norm();
         f.inside = f.distanceToLesionMm <= d.lesionRadiusMm;
     }
@@ -248,6 +250,7 @@ int cmdRun(const Args& args) {
 
     StationRun run;
     std::optional<StepEvent> lastEvent;
+    std::optional<Vector3d> trueTipMm;  // the true tip when the run is over (ground truth)
     std::unique_ptr<SessionRecorder> recorder;
     try {
         std::unique_ptr<SlicerLink> link;
@@ -285,6 +288,8 @@ int cmdRun(const Args& args) {
             setup.observers.push_back(recorder.get());
         }
         run = runStation(*devices, setup, onEvent).value();
+        // Also a run refused at calibration (no step event) has its untouched needle's tip.
+        if (run.result.haveTruth && devices->truth()) trueTipMm = devices->truth()->tipInTracker();
         devices->disconnect();
         if (recorder) recorder->commit().orThrow();
     } catch (const std::exception& e) {  // unusable parameters, devices, files or Slicer port
@@ -315,7 +320,8 @@ int cmdRun(const Args& args) {
     const std::string& status = report.status;
     const std::string& message = report.message;
     const std::optional<ImageFigures> figures =
-        image ? std::optional<ImageFigures>(imageFigures(*image, lastEvent)) : std::nullopt;
+        image ? std::optional<ImageFigures>(imageFigures(*image, lastEvent, trueTipMm))
+              : std::nullopt;
     if (json) {
         if (image) {
             Json j = Json::parse(report.json);
