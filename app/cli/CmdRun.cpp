@@ -33,6 +33,7 @@
 #include "devices/files/PlanFile.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/phantom/Phantom.h"
+#include "devices/session/ImagePlanFigures.h"
 #include "devices/session/SessionLog.h"
 #include "devices/session/Station.h"
 #include "devices/slicer/SlicerLink.h"
@@ -91,51 +92,23 @@ Json matrixJson(const Pose& p) {
 }
 std::string v3(const Vector3d& v) { return format("(%.2f, %.2f, %.2f)", v.x(), v.y(), v.z()); }
 
-// The image figures of a finished run (`last`: its final step event, when it made one).
-struct ImageFigures {
-    std::optional<Vector3d> tipRas;      // the station's belief: measured tip, inverse registration
-    std::optional<Vector3d> trueTipRas;  // the true tip through the true placement
-    double distanceToLesionMm = 0.0, treMm = 0.0;
-    bool inside = false;
-};
-
-// `trueTipMm`: the true tip at the end (ground truth), absent without it.
-ImageFigures imageFigures(const ImageRun& img, const std::optional<StepEvent>& last,
-                          const std::optional<Vector3d>& trueTipMm) {
-    ImageFigures f;
-    if (last && last->haveMeasurement) {
-        const Vector3d tip =
-            last->measuredTipMm + last->depthCommandedMm * last->measuredDirection.normalized();
-        f.tipRas = img.imageToTracker.inverse() * tip;
-    }
-    if (img.phantom && trueTipMm) {
-        const PhantomDesign& d = *img.phantom;
-        f.trueTipRas = d.imageToTracker.inverse() * *trueTipMm;
-        f.distanceToLesionMm = (*f.trueTipRas - d.lesionCentreRas).norm();
-        f.inside = f.distanceToLesionMm <= d.lesionRadiusMm;
-    }
-    if (img.phantom)
-        f.treMm = (img.imageToTracker * img.plan.targetRas -
-                   img.phantom->imageToTracker * img.plan.targetRas)
-                      .norm();
-    return f;
-}
-
-Json imageJson(const ImageRun& img, const ImageFigures& f) {
+// The "image" member: always the plan, the registration and the station's tip; the truth's
+// figures with ground truth and a phantom (docs/images.md).
+Json imageJson(const ImageRun& img, const ImagePlanFigures& f) {
     Json j{
         {"plan_ras_mm", {{"entry", vec3(img.plan.entryRas)}, {"target", vec3(img.plan.targetRas)}}},
         {"registration",
          {{"file", img.registrationFile}, {"matrix", matrixJson(img.imageToTracker)}}},
-        {"final_tip_ras_mm", f.tipRas ? vec3(*f.tipRas) : Json(nullptr)}};
-    if (f.trueTipRas) {
+        {"final_tip_ras_mm", f.finalTipRas ? vec3(*f.finalTipRas) : Json(nullptr)}};
+    if (f.trueFinalTipRas && f.distanceToLesionMm && f.targetRegistrationErrorMm) {
         const PhantomDesign& d = *img.phantom;
-        j["true_final_tip_ras_mm"] = vec3(*f.trueTipRas);
-        j["distance_to_lesion_mm"] = f.distanceToLesionMm;
-        j["target_registration_error_mm"] = f.treMm;
+        j["true_final_tip_ras_mm"] = vec3(*f.trueFinalTipRas);
+        j["distance_to_lesion_mm"] = *f.distanceToLesionMm;
+        j["target_registration_error_mm"] = *f.targetRegistrationErrorMm;
         j["phantom"] = {{"source", img.phantomSource},
                         {"lesion_centre_ras_mm", vec3(d.lesionCentreRas)},
                         {"lesion_radius_mm", d.lesionRadiusMm},
-                        {"inside_lesion", f.inside}};
+                        {"inside_lesion", f.insideLesion}};
     }
     return j;
 }
@@ -319,9 +292,10 @@ int cmdRun(const Args& args) {
     const RunReport report = reportRun(r);
     const std::string& status = report.status;
     const std::string& message = report.message;
-    const std::optional<ImageFigures> figures =
-        image ? std::optional<ImageFigures>(imageFigures(*image, lastEvent, trueTipMm))
-              : std::nullopt;
+    std::optional<ImagePlanFigures> figures;
+    if (image)
+        figures = imagePlanFigures(image->plan, image->imageToTracker, lastEvent,
+                                   image->phantom ? &*image->phantom : nullptr, trueTipMm);
     if (json) {
         if (image) {
             Json j = Json::parse(report.json);
@@ -351,19 +325,20 @@ int cmdRun(const Args& args) {
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
         if (image) {
-            const ImageFigures& f = *figures;
+            const ImagePlanFigures& f = *figures;
             std::printf("image       plan entry %s, target %s mm RAS through %s\n",
                         v3(image->plan.entryRas).c_str(), v3(image->plan.targetRas).c_str(),
                         image->registrationFile.c_str());
             std::printf("            final tip %s mm RAS as measured (inverse registration)\n",
-                        f.tipRas ? v3(*f.tipRas).c_str() : "unknown");
-            if (f.trueTipRas)
+                        f.finalTipRas ? v3(*f.finalTipRas).c_str() : "unknown");
+            if (f.trueFinalTipRas && f.distanceToLesionMm && f.targetRegistrationErrorMm)
                 std::printf(
                     "            true tip %s mm RAS, %.3f mm from the lesion centre (radius %.1f "
                     "mm: %s); "
                     "registration error at the target %.3f mm (phantom: %s)\n",
-                    v3(*f.trueTipRas).c_str(), f.distanceToLesionMm, image->phantom->lesionRadiusMm,
-                    f.inside ? "inside" : "outside", f.treMm, image->phantomSource.c_str());
+                    v3(*f.trueFinalTipRas).c_str(), *f.distanceToLesionMm,
+                    image->phantom->lesionRadiusMm, f.insideLesion ? "inside" : "outside",
+                    *f.targetRegistrationErrorMm, image->phantomSource.c_str());
         }
     }
     if (!report.ok && !message.empty() && json)
