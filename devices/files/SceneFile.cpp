@@ -65,6 +65,104 @@ struct Reader {
     }
 };
 
+Result<SceneImage> readImage(const Reader& r, const StrictJsonValue& im) {
+    SceneImage out;
+    if (auto e = r.keys(
+            im, "image",
+            {"volume", "dicom_series", "sample_phantom", "fiducials", "plan", "registration"}))
+        return *e;
+    if (im.contains("volume"))
+        if (auto e = r.text(im, "image", "volume", out.volume)) return *e;
+    if (im.contains("dicom_series"))
+        if (auto e = r.text(im, "image", "dicom_series", out.dicomSeries)) return *e;
+    if (auto e = r.flag(im, "image", "sample_phantom", out.samplePhantom)) return *e;
+    if (out.samplePhantom && !out.volume.empty())
+        return r.bad("image", "a sample phantom and a volume file cannot both be set");
+    if (im.contains("fiducials")) {
+        const StrictJsonValue& list = im["fiducials"];
+        if (!list.is_array()) return r.bad("image.fiducials", "expected an array");
+        std::set<std::string> labels;
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string path = "image.fiducials[" + std::to_string(i) + "]";
+            if (auto e = r.keys(list[i], path, {"label", "ras_mm", "tracker_mm"})) return *e;
+            SceneFiducial f;
+            if (auto e = r.text(list[i], path, "label", f.label)) return *e;
+            if (f.label.empty()) return r.bad(path + ".label", "must not be empty");
+            if (!labels.insert(f.label).second)
+                return r.bad(path + ".label", "'" + f.label + "' is used twice");
+            if (!list[i].contains("ras_mm")) return r.bad(path + ".ras_mm", "missing");
+            if (auto e = r.point(list[i]["ras_mm"], path + ".ras_mm", f.ras)) return *e;
+            if (list[i].contains("tracker_mm") && !list[i]["tracker_mm"].is_null()) {
+                Vector3d t;
+                if (auto e = r.point(list[i]["tracker_mm"], path + ".tracker_mm", t)) return *e;
+                f.trackerMm = t;
+            }
+            out.fiducials.push_back(f);
+        }
+    }
+    if (im.contains("plan") && !im["plan"].is_null()) {
+        const StrictJsonValue& p = im["plan"];
+        if (auto e = r.keys(p, "image.plan", {"entry_ras_mm", "target_ras_mm", "on_image"}))
+            return *e;
+        for (const char* k : {"entry_ras_mm", "target_ras_mm"})
+            if (p.contains(k) && !p[k].is_null()) {
+                Vector3d v;
+                if (auto e = r.point(p[k], jsonPathJoin("image.plan", k), v)) return *e;
+                (std::string(k) == "entry_ras_mm" ? out.entryRas : out.targetRas) = v;
+            }
+        if (auto e = r.flag(p, "image.plan", "on_image", out.planOnImage)) return *e;
+        if (out.entryRas && out.targetRas && (*out.entryRas - *out.targetRas).norm() < 1e-6)
+            return r.bad("image.plan", "entry and target coincide");
+    }
+    if (im.contains("registration") && !im["registration"].is_null()) {
+        const StrictJsonValue& g = im["registration"];
+        const std::string path = "image.registration";
+        if (auto e = r.keys(g, path, {"image_to_tracker", "source", "created", "fre_mm", "points"}))
+            return *e;
+        SceneRegistration reg;
+        if (!g.contains("image_to_tracker")) return r.bad(path + ".image_to_tracker", "missing");
+        const StrictJsonValue& m = g["image_to_tracker"];
+        const std::string mp = path + ".image_to_tracker";
+        if (!m.is_array() || m.size() != 4) return r.bad(mp, "expected 4 rows of 4 numbers");
+        Eigen::Matrix4d mat;
+        for (std::size_t i = 0; i < 4; ++i) {
+            if (!m[i].is_array() || m[i].size() != 4)
+                return r.bad(mp, "expected 4 rows of 4 numbers");
+            for (std::size_t j = 0; j < 4; ++j) {
+                if (!m[i][j].is_number()) return r.bad(mp, "expected 4 rows of 4 numbers");
+                mat(int(i), int(j)) = m[i][j].get<double>();
+            }
+        }
+        const Matrix3d R = mat.topLeftCorner<3, 3>();
+        if (!mat.allFinite() || mat.topRightCorner<3, 1>().cwiseAbs().maxCoeff() > kMaxCoordinateMm)
+            return r.bad(mp, "must be finite, the translation within [-100000, 100000] mm");
+        if ((mat.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-12)
+            return r.bad(mp, "the last row must be 0 0 0 1");
+        if ((R.transpose() * R - Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+            R.determinant() < 0.0)
+            return r.bad(mp,
+                         "is not a rigid transform (its rotation part must be a rotation to 1e-6)");
+        reg.imageToTracker.linear() = R;
+        reg.imageToTracker.translation() = mat.topRightCorner<3, 1>();
+        if (auto e = r.text(g, path, "source", reg.source)) return *e;
+        if (auto e = r.text(g, path, "created", reg.created)) return *e;
+        if (g.contains("fre_mm") && !g["fre_mm"].is_null()) {
+            if (!g["fre_mm"].is_number() || !(g["fre_mm"].get<double>() >= 0.0) ||
+                !std::isfinite(g["fre_mm"].get<double>()))
+                return r.bad(path + ".fre_mm", "expected a finite number >= 0");
+            reg.freMm = g["fre_mm"].get<double>();
+        }
+        if (g.contains("points")) {
+            if (!g["points"].is_number_integer() || g["points"].get<long long>() < 0 ||
+                g["points"].get<long long>() > 10000)
+                return r.bad(path + ".points", "expected an integer within [0, 10000]");
+            reg.points = int(g["points"].get<long long>());
+        }
+        out.registration = reg;
+    }
+    return out;
+}
+
 }  // namespace
 
 Result<StationScene> parseSceneFile(const std::string& jsonText, const std::string& origin) {
@@ -74,7 +172,7 @@ Result<StationScene> parseSceneFile(const std::string& jsonText, const std::stri
     const Reader r{origin};
     if (auto e = r.keys(doc, "",
                         {"schema", "version", "scenario", "plan", "devices", "calibration",
-                         "ideal_calibration", "workflow", "camera"}))
+                         "ideal_calibration", "workflow", "camera", "image"}))
         return *e;
     std::string schema, version;
     if (auto e = r.text(doc, "", "schema", schema)) return *e;
@@ -168,6 +266,11 @@ Result<StationScene> parseSceneFile(const std::string& jsonText, const std::stri
         }
         s.camera = cam;
     }
+    if (doc.contains("image") && !doc["image"].is_null()) {
+        auto image = readImage(r, doc["image"]);
+        if (!image) return image.error();
+        s.image = *image;
+    }
     return s;
 }
 
@@ -202,6 +305,45 @@ std::string sceneFileToJson(const StationScene& s) {
                          {"focal_point_mm", vec(s.camera->focalPointMm)},
                          {"view_up", vec(s.camera->viewUp)},
                          {"view_angle_deg", s.camera->viewAngleDeg}};
+    }
+    if (s.image) {
+        const SceneImage& im = *s.image;
+        nlohmann::ordered_json j;
+        j["volume"] = im.volume;
+        if (!im.dicomSeries.empty()) j["dicom_series"] = im.dicomSeries;
+        j["sample_phantom"] = im.samplePhantom;
+        j["fiducials"] = nlohmann::ordered_json::array();
+        for (const auto& f : im.fiducials) {
+            nlohmann::ordered_json fj;
+            fj["label"] = f.label;
+            fj["ras_mm"] = vec(f.ras);
+            fj["tracker_mm"] = f.trackerMm ? nlohmann::ordered_json(vec(*f.trackerMm))
+                                           : nlohmann::ordered_json(nullptr);
+            j["fiducials"].push_back(fj);
+        }
+        nlohmann::ordered_json p;
+        p["entry_ras_mm"] = im.entryRas ? nlohmann::ordered_json(vec(*im.entryRas))
+                                        : nlohmann::ordered_json(nullptr);
+        p["target_ras_mm"] = im.targetRas ? nlohmann::ordered_json(vec(*im.targetRas))
+                                          : nlohmann::ordered_json(nullptr);
+        p["on_image"] = im.planOnImage;
+        j["plan"] = p;
+        if (im.registration) {
+            const Eigen::Matrix4d m = im.registration->imageToTracker.matrix();
+            nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+            for (int i = 0; i < 4; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2), m(i, 3)});
+            nlohmann::ordered_json g;
+            g["image_to_tracker"] = rows;
+            g["source"] = im.registration->source;
+            g["created"] = im.registration->created;
+            g["fre_mm"] = im.registration->freMm ? nlohmann::ordered_json(*im.registration->freMm)
+                                                 : nlohmann::ordered_json(nullptr);
+            g["points"] = im.registration->points;
+            j["registration"] = g;
+        } else {
+            j["registration"] = nullptr;
+        }
+        doc["image"] = j;
     }
     return doc.dump(2) + "\n";
 }

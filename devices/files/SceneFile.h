@@ -10,14 +10,17 @@
 //    "ideal_calibration": false,             the devices' ground truth stood for the calibrations
 //    "workflow": {"workflow", "strategy", "heuristic", "parameters": {KEY: number},
 //                 "insert", "confirm_insertion"},
-//    "camera": {"position_mm", "focal_point_mm", "view_up", "view_angle_deg"}}   optional
+//    "camera": {"position_mm", "focal_point_mm", "view_up", "view_angle_deg"},  optional
+//    "image": {...}}                         optional (1.1): the volume, fiducials, the plan on
+//                                            the image and the registration ImageToTracker
 // Strict as every file of the station (devices/files/StrictJson.h): a key that is not one of
 // these is refused naming it, so is a wrong type or a newer major version; the embedded
 // scenario and calibration are read by their own readers (their refusals name the field,
 // prefixed "scenario." / "calibration."). Whether the plan is within reach, the URLs
 // connectable, the choice runnable is the planner's to check when it applies the scene.
-// A registration is not part of a scene: it holds for one set-up of one patient and comes from
-// the navigation software each time.
+// The registration is saved with where it came from and when (as Slicer's scene keeps its
+// transforms); it holds only while the patient or phantom has not moved relative to the
+// tracker, which the planner says when it restores one.
 #include <map>
 #include <optional>
 #include <string>
@@ -31,7 +34,7 @@ namespace vrcm {
 
 constexpr const char* kSceneSchema = "vrcm-scene";
 constexpr int kSceneMajor = 1;
-constexpr int kSceneMinor = 0;
+constexpr int kSceneMinor = 1;
 
 struct SceneCamera {
     Vector3d positionMm = Vector3d(0, 0, 500);
@@ -49,6 +52,32 @@ struct SceneWorkflow {
     bool confirmInsertion = true;
 };
 
+struct SceneFiducial {
+    std::string label;
+    Vector3d ras = Vector3d::Zero();    // image RAS, mm
+    std::optional<Vector3d> trackerMm;  // where it was touched, tracker frame
+};
+
+struct SceneRegistration {
+    Pose imageToTracker = Pose::Identity();  // rigid (checked on reading)
+    std::string source;                      // how it was made
+    std::string created;                     // ISO 8601 UTC
+    std::optional<double> freMm;
+    int points = 0;
+};
+
+// The Image module's state (issue 14): volume file (or the scenario's sample phantom), the
+// fiducials, the plan on the image and the registration.
+struct SceneImage {
+    std::string volume;          // a volume file or DICOM folder; "" for none or the sample phantom
+    std::string dicomSeries;     // the series chosen in a folder of several
+    bool samplePhantom = false;  // the scenario's generated CT phantom (devices/phantom)
+    std::vector<SceneFiducial> fiducials;
+    std::optional<Vector3d> entryRas, targetRas;
+    bool planOnImage = false;
+    std::optional<SceneRegistration> registration;
+};
+
 struct StationScene {
     Scenario scenario;
     Plan plan;
@@ -57,6 +86,7 @@ struct StationScene {
     bool idealCalibration = false;
     SceneWorkflow workflow;
     std::optional<SceneCamera> camera;
+    std::optional<SceneImage> image;
 };
 
 // `origin` (a file name) prefixes messages. BadInput for content.

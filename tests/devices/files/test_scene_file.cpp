@@ -5,6 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "devices/files/ScenarioFile.h"
 #include "devices/files/SceneFile.h"
@@ -116,10 +119,10 @@ TEST(SceneFile, BadInputIsRefusedNamingTheField) {
     EXPECT_NE(refusal(edited("\"vrcm-scene\"", "\"vrcm-session-log\""))
                   .find("schema: 'vrcm-session-log' is not a vrcm scene"),
               std::string::npos);
-    EXPECT_NE(refusal(edited("\"version\": \"1.0\"", "\"version\": \"2.0\""))
+    EXPECT_NE(refusal(edited("\"version\": \"1.1\"", "\"version\": \"2.0\""))
                   .find("newer than this vrcm reads"),
               std::string::npos);
-    EXPECT_NE(refusal(edited("\"version\": \"1.0\"", "\"version\": \"one\""))
+    EXPECT_NE(refusal(edited("\"version\": \"1.1\"", "\"version\": \"one\""))
                   .find("version: 'one' is not MAJOR.MINOR"),
               std::string::npos);
     EXPECT_NE(refusal(edited("\"confirm_insertion\"", "\"confirm_insert\""))
@@ -153,4 +156,87 @@ TEST(SceneFile, BadInputIsRefusedNamingTheField) {
     EXPECT_NE(
         refusal("{\"schema\": \"vrcm-scene\", \"version\": \"1.0\"}").find("scenario: missing"),
         std::string::npos);
+}
+
+// Scene format 1.1: the Image module's state (issue 14; the registration, issue 16).
+TEST(SceneFile, TheImagePartRoundTripsAndARegistrationMustBeRigid) {
+    StationScene a = example();
+    SceneImage im;
+    im.volume = "/data/ct/phantom.nrrd";
+    im.fiducials = {{"F-1", Vector3d(10.5, -20.25, 30.0), Vector3d(1.0, 2.0, 3.0)},
+                    {"F-2", Vector3d(-10.0, 5.0, 1.0 / 3.0), std::nullopt}};
+    im.entryRas = Vector3d(0.0, 80.0, 0.0);
+    im.targetRas = Vector3d(0.0, 20.0, 5.0);
+    im.planOnImage = true;
+    SceneRegistration reg;
+    reg.imageToTracker = makePose(rotationFromAxisAngleDeg(Vector3d(1, 2, 3).normalized(), 33.0),
+                                  Vector3d(100.0, -50.0, 1.0 / 7.0));
+    reg.source = "fiducial registration (7 points)";
+    reg.created = "2026-12-23T19:40:00Z";
+    reg.freMm = 0.42;
+    reg.points = 7;
+    im.registration = reg;
+    a.image = im;
+    const std::string text = sceneFileToJson(a);
+    EXPECT_NE(text.find("\"version\": \"1.1\""), std::string::npos);
+    const Result<StationScene> r = parseSceneFile(text, "scene.json");
+    ASSERT_TRUE(r.ok()) << r.message();
+    ASSERT_TRUE(r->image.has_value());
+    const SceneImage& b = *r->image;
+    EXPECT_EQ(b.volume, im.volume);
+    EXPECT_FALSE(b.samplePhantom);
+    ASSERT_EQ(b.fiducials.size(), 2u);
+    EXPECT_EQ(b.fiducials[0].label, "F-1");
+    EXPECT_EQ(b.fiducials[0].ras, im.fiducials[0].ras);
+    EXPECT_EQ(*b.fiducials[0].trackerMm, *im.fiducials[0].trackerMm);
+    EXPECT_FALSE(b.fiducials[1].trackerMm.has_value());
+    EXPECT_EQ(b.fiducials[1].ras, im.fiducials[1].ras) << "exactly";
+    EXPECT_EQ(*b.entryRas, *im.entryRas);
+    EXPECT_EQ(*b.targetRas, *im.targetRas);
+    EXPECT_TRUE(b.planOnImage);
+    ASSERT_TRUE(b.registration.has_value());
+    EXPECT_EQ(b.registration->imageToTracker.matrix(), reg.imageToTracker.matrix()) << "exactly";
+    EXPECT_EQ(b.registration->source, reg.source);
+    EXPECT_EQ(b.registration->created, reg.created);
+    EXPECT_EQ(*b.registration->freMm, 0.42);
+    EXPECT_EQ(b.registration->points, 7);
+
+    // A 1.0 scene (no image) is still read; one without the key has no image.
+    std::string old = sceneFileToJson(example());
+    old.replace(old.find("\"version\": \"1.1\""), 16, "\"version\": \"1.0\"");
+    const Result<StationScene> r0 = parseSceneFile(old, "old.json");
+    ASSERT_TRUE(r0.ok()) << r0.message();
+    EXPECT_FALSE(r0->image.has_value());
+
+    // Refusals name the field.
+    const auto with = [&](const std::string& from, const std::string& to) {
+        std::string t = text;
+        const std::size_t at = t.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        if (at != std::string::npos) t.replace(at, from.size(), to);
+        return t;
+    };
+    EXPECT_NE(refusal(with("\"source\": \"fiducial", "\"sauce\": \"fiducial"))
+                  .find("image.registration.sauce: unknown key"),
+              std::string::npos);
+    EXPECT_NE(refusal(with("\"label\": \"F-2\"", "\"label\": \"F-1\""))
+                  .find("image.fiducials[1].label: 'F-1' is used twice"),
+              std::string::npos);
+    EXPECT_NE(refusal(with("\"sample_phantom\": false", "\"sample_phantom\": true"))
+                  .find("image: a sample phantom and a volume file cannot both be set"),
+              std::string::npos);
+    // A scaled matrix (first element doubled) is not a registration; nor a reflection.
+    for (const double factor : {2.0, -1.0}) {
+        nlohmann::json doc = nlohmann::json::parse(text);
+        auto& row = doc["image"]["registration"]["image_to_tracker"][0];
+        row[0] = factor * row[0].get<double>();
+        if (factor < 0) {
+            row[1] = -row[1].get<double>();
+            row[2] = -row[2].get<double>();
+        }
+        EXPECT_NE(refusal(doc.dump(2))
+                      .find("image.registration.image_to_tracker: is not a rigid transform"),
+                  std::string::npos)
+            << factor;
+    }
 }
