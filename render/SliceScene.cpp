@@ -483,8 +483,12 @@ void SliceScene::Impl::updateAnnotations() {
     std::snprintf(wl, sizeof wl, "W %.0f  L %.0f", window_, level_);
     cornerText[0] = wl;
     cornerText[1] = "RAS, mm";
+    // Upper left only: the upper edge's letter sits in the middle of the top, and a narrow view
+    // (a third of the window) has no room for text in both upper corners beside it.
     cornerText[2] = std::string(toString(orientation)) + "  " + positionText();
-    cornerText[3] = volume && !volume->source.description.empty() ? volume->source.description : "";
+    if (volume && !volume->source.description.empty())
+        cornerText[2] += "\n" + volume->source.description;
+    cornerText[3] = "";
     for (int i = 0; i < 4; ++i) corners->SetText(i, cornerText[i].c_str());
 }
 
@@ -509,7 +513,7 @@ SliceScene::SliceScene() : d(std::make_unique<Impl>()) {
     const double white[3] = {1, 1, 1};
     d->needleTip.build(r, white);
 
-    d->corners->SetMaximumFontSize(15);
+    d->corners->SetMaximumFontSize(13);
     d->corners->SetLinearFontScaleFactor(2);
     d->corners->SetNonlinearFontScaleFactor(1);
     d->corners->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
@@ -681,8 +685,12 @@ double SliceScene::level() const { return d->level_; }
 
 void SliceScene::setPlan(const std::optional<Vector3d>& entry,
                          const std::optional<Vector3d>& target) {
+    const bool hadPlan = d->entry && d->target;
     d->entry = entry;
     d->target = target;
+    // A path view without a plan shows the axial plane (its offset clamped to the volume's
+    // axial range); once the plan is whole it goes through the path, offset 0.
+    if (d->pathView() && !hadPlan && entry && target) d->offset = 0.0;
     d->update();
 }
 

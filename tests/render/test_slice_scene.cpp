@@ -241,6 +241,25 @@ TEST_F(SliceSceneTest, RotateToVolumePlaneOnAnObliqueGrid) {
 }
 
 // (d) The planned path: the whole line on the view along it, a dot at the target across it.
+// A path view that got its volume before its plan (the planner opens a volume, then its
+// plan): it showed the axial fallback's clamped offset and no path once the plan came.
+TEST_F(SliceSceneTest, APathViewGoesThroughThePathOnceThePlanArrives) {
+    const vrcm::PhantomDesign& d = obliquePhantom().design;
+    scene.setOrientation(SliceOrientation::AlongPath);
+    scene.setVolume(obliquePhantom().volume);
+    scene.setSliceOffsetMm(scene.sliceRange().first +
+                           5.0);  // the fallback scrolled (or clamped) off 0
+    ASSERT_GT(std::abs(scene.sliceOffsetMm()), 3.0);
+    scene.setPlan(d.entryRas, d.targetRas);
+    scene.setCrosshairVisible(false);
+    EXPECT_DOUBLE_EQ(scene.sliceOffsetMm(), 0.0);
+    Pixels img = grab(window);
+    const Vector3d mid = 0.5 * (d.entryRas + d.targetRas);
+    EXPECT_LT(
+        (img.at(scene.rasToDisplay(mid)) - color(SliceScene::kPathColor)).cwiseAbs().maxCoeff(),
+        0.12);
+}
+
 TEST_F(SliceSceneTest, PathDrawnAlongAndAcross) {
     const vrcm::PhantomDesign& d = obliquePhantom().design;
     scene.setVolume(obliquePhantom().volume);
