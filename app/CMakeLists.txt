@@ -19,7 +19,7 @@ target_include_directories(vrcm_planner_logic PUBLIC ${PROJECT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR})  # app/Version.h (the session log names the version)
 target_link_libraries(vrcm_planner_logic
   PUBLIC vrcm_plan_geometry vrcm_devices vrcm_control Qt5::Core
-  PRIVATE nlohmann_json::nlohmann_json vrcm_warnings)
+  PRIVATE vrcm_images nlohmann_json::nlohmann_json vrcm_warnings)
 
 file(GLOB VRCM_APP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.h

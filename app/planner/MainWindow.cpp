@@ -33,6 +33,7 @@
 #include "app/planner/controllers/DataController.h"
 #include "app/planner/controllers/DevicesController.h"
 #include "app/planner/controllers/DisplayController.h"
+#include "app/planner/controllers/ImageController.h"
 #include "app/planner/controllers/PlanningController.h"
 #include "app/planner/controllers/ResultsController.h"
 #include "app/planner/controllers/SceneController.h"
@@ -54,12 +55,14 @@
 #include "widgets/panels/CalibrationPanel.h"
 #include "widgets/panels/DataPanel.h"
 #include "widgets/panels/DevicesPanel.h"
+#include "widgets/panels/ImagePanel.h"
 #include "widgets/panels/PlanningPanel.h"
 #include "widgets/panels/ResultsPanel.h"
 #include "widgets/panels/SessionPlayerBar.h"
 #include "widgets/panels/WorkflowPanel.h"
 #include "widgets/plots/HeatMapWidget.h"
 #include "widgets/plots/PlotsWidget.h"
+#include "widgets/view/SliceViewsWidget.h"
 #include "widgets/view/ViewWidget.h"
 
 namespace vrcm {
@@ -68,12 +71,14 @@ namespace {
 
 constexpr int kDisplayMs = 33;  // display rate: about 30 updates per second
 
-const char* kModules[][2] = {{"Devices", "Scenario, tracker and robot"},
-                             {"Planning", "Entry and target"},
-                             {"Calibration", "Pivot, spin and stage calibrations"},
-                             {"Workflow", "Workflow, strategy, parameters; Run, Pause, Stop"},
-                             {"Results", "Summary and history of runs; export"},
-                             {"Data", "What the 3D view draws: show and hide each item"}};
+const char* kModules[][2] = {
+    {"Devices", "Scenario, tracker and robot"},
+    {"Planning", "Entry and target"},
+    {"Image", "CT/MR volume, plan on the image, fiducial registration to the tracker"},
+    {"Calibration", "Pivot, spin and stage calibrations"},
+    {"Workflow", "Workflow, strategy, parameters; Run, Pause, Stop"},
+    {"Results", "Summary and history of runs; export"},
+    {"Data", "What the 3D view draws: show and hide each item"}};
 
 const char* kShortcutHelp =
     "F1  the user manual\nF5  run the workflow\nF6  pause / resume\nShift+F5  stop\n"
@@ -111,6 +116,9 @@ struct MainWindow::Impl {
     WorkflowPanel* workflow = nullptr;
     ResultsPanel* results = nullptr;
     DataPanel* data = nullptr;
+    ImagePanel* image = nullptr;
+    SliceViewsWidget* slices = nullptr;
+    QSplitter* centralSplit = nullptr;
     PlotsWidget* plots = nullptr;
     HeatMapWidget* heatMap = nullptr;
     LogWidget* log = nullptr;
@@ -128,6 +136,7 @@ struct MainWindow::Impl {
     WorkflowController* workflowCtl = nullptr;
     ResultsController* resultsCtl = nullptr;
     DataController* dataCtl = nullptr;
+    ImageController* imageCtl = nullptr;
     SlicerController* slicerCtl = nullptr;
     SessionController* sessionCtl = nullptr;
     SceneController* sceneCtl = nullptr;
@@ -165,7 +174,19 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
     setObjectName("MainWindow");
     d->view = new ViewWidget(this);
     d->view->setToolTip({});
-    setCentralWidget(d->view);
+    // 3D Slicer's conventional layout once a volume is open: the 3D view above, the axial,
+    // sagittal and coronal slice views below (hidden while there is no volume).
+    d->slices = new SliceViewsWidget(this);
+    d->slices->setObjectName("sliceViews");
+    d->slices->hide();
+    d->centralSplit = new QSplitter(Qt::Vertical, this);
+    d->centralSplit->setObjectName("centralSplit");
+    d->centralSplit->addWidget(d->view);
+    d->centralSplit->addWidget(d->slices);
+    d->centralSplit->setStretchFactor(0, 1);
+    d->centralSplit->setStretchFactor(1, 1);
+    d->centralSplit->setChildrenCollapsible(false);
+    setCentralWidget(d->centralSplit);
     d->buildModulePanel();
     d->buildSearchDock();
     d->buildBottomDock();
@@ -195,6 +216,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), d(std::make_uniqu
         d->devicesCtl->refreshStatus();
         d->calibrationCtl->refreshProgress();
         d->dataCtl->tick();
+        d->imageCtl->tick();
         d->diagnostics->noteTick(t.nsecsElapsed() / 1e6);
     });
     d->displayTimer.start();
@@ -228,12 +250,16 @@ void MainWindow::Impl::buildModulePanel() {
     workflow = new WorkflowPanel;
     results = new ResultsPanel;
     data = new DataPanel;
-    QWidget* const panels[] = {devices, planning, calibration, workflow, results, data};
+    image = new ImagePanel;
+    QWidget* const panels[] = {devices, planning, image, calibration, workflow, results, data};
     static_assert(std::size(panels) == std::size(kModules));
     for (int i = 0; i < int(std::size(panels)); ++i) {
         modules->addItem(panels[i], kModules[i][0]);
         modules->setItemToolTip(i, kModules[i][1]);
     }
+    // Tabs close together: seven sections leave the open one its height on a 1280x720 screen
+    // (the style's spacing of 6 px between tabs cost a section 35 px).
+    if (modules->layout()) modules->layout()->setSpacing(1);
     ll->addWidget(modules, 1);
     left->setMinimumWidth(370);
     modulesDock->setWidget(left);
@@ -320,6 +346,11 @@ void MainWindow::Impl::buildControllers() {
     resultsCtl = new ResultsController(
         context(), *results, [this](const QString& p) { return sessionCtl->openSession(p); });
     dataCtl = new DataController(context(), *data, *planning, *view, *trueAxesAction);
+    imageCtl = new ImageController(context(), *image, *planning, *slices, *view, [this](bool show) {
+        if (show == slices->isVisible()) return;
+        slices->setVisible(show);
+        if (show) centralSplit->setSizes({centralSplit->height() / 2, centralSplit->height() / 2});
+    });
     slicerCtl =
         new SlicerController(context(), *planning, [this] { return workflowCtl->startRun(); });
     // File > Open session: the player bar under the views, as 3D Slicer's sequence browser.
@@ -377,6 +408,12 @@ void MainWindow::Impl::buildFileMenu() {
     item("Save scenario &as...", "saveScenarioAction", [this] { devicesCtl->saveScenarioFile(); })
         ->setShortcut(QKeySequence("Ctrl+Shift+O"));
     file->addSeparator();
+    item("Open &volume...", "openVolumeAction", [this] {
+        imageCtl->openVolume();
+    })->setShortcut(QKeySequence("Ctrl+I"));
+    item("Open sample &phantom", "openSamplePhantomAction",
+         [this] { imageCtl->openSamplePhantom(); });
+    file->addSeparator();
     item("&Load plan...", "loadPlanAction", [this] { planningCtl->loadPlanFile(); })->setShortcut(QKeySequence("Ctrl+L"));
     item("Sa&ve plan...", "savePlanAction", [this] { planningCtl->savePlanFile(); })->setShortcut(QKeySequence::Save);
     file->addSeparator();
@@ -419,7 +456,11 @@ void MainWindow::Impl::buildEditMenu() {
     edit->addAction("Pick &target on the target plane", w, [this] { planningCtl->togglePick(2); })
         ->setShortcut(QKeySequence("T"));
     // Esc cancels, as in every desktop program (the E-STOP keys are F12 and Pause/Break).
-    edit->addAction("&Cancel pick", w, [this] { planningCtl->cancelPick(); })
+    edit->addAction("&Cancel pick", w,
+                    [this] {
+                        planningCtl->cancelPick();
+                        imageCtl->cancelPick();
+                    })
         ->setShortcut(QKeySequence(Qt::Key_Escape));
 }
 
@@ -569,7 +610,10 @@ void MainWindow::Impl::restoreSettings() {
     workflow->setParametersShown(settings.value("parametersShown", false).toBool());
     devices->setSpeed(settings.value("speed", 1.0).toDouble());
     trueAxesAction->setChecked(settings.value("showTrueStageAxes", true).toBool());
-    modules->setCurrentIndex(settings.value("module", 1).toInt());
+    // By name: an index would point elsewhere once a module is added.
+    const QString module = settings.value("moduleName", "Planning").toString();
+    for (int i = 0; i < modules->count(); ++i)
+        if (modules->itemText(i) == module) modules->setCurrentIndex(i);
 }
 
 void MainWindow::Impl::saveSettings() {
@@ -586,7 +630,7 @@ void MainWindow::Impl::saveSettings() {
     if (!scripted) settings.setValue("speed", devices->speed());
     settings.setValue("showTrueStageAxes", trueAxesAction->isChecked());
     settings.setValue("parametersShown", workflow->parametersShown());
-    settings.setValue("module", modules->currentIndex());
+    settings.setValue("moduleName", modules->itemText(modules->currentIndex()));
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
@@ -613,7 +657,9 @@ QString MainWindow::openScene(const QString& path) { return d->sceneCtl->openSce
 
 QString MainWindow::saveScene(const QString& path) { return d->sceneCtl->saveScene(path); }
 
-void MainWindow::reopenLastScene() { d->sceneCtl->reopenLastScene(); }
+bool MainWindow::reopenLastScene() { return d->sceneCtl->reopenLastScene(); }
+
+void MainWindow::openSamplePhantom() { d->imageCtl->openSamplePhantom(); }
 
 SessionPlayerBar* MainWindow::sessionPlayer() const { return d->sessionBar; }
 void MainWindow::emergencyStop() { d->logic.run().emergencyStop(); }

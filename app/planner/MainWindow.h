@@ -63,7 +63,11 @@ public:
     // makes the file the last scene, which reopenLastScene() opens (at start).
     QString openScene(const QString& path);
     QString saveScene(const QString& path);
-    void reopenLastScene();
+    // True when the last scene was opened.
+    bool reopenLastScene();
+    // File > Open sample phantom: the scenario's CT phantom in the Image module (issue 14's
+    // first-run experience: what the planner shows when it has no last scene).
+    void openSamplePhantom();
 
     // Scripted mode (vrcm-planner --autorun, logic/ScriptedMode.h): choose, connect,
     // calibrate (or ideal), run without insertion confirmation, then capture and report

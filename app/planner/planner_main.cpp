@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
                                      "with --autorun).", "OUT.png");
     QCommandLineOption moduleOpt(
         "module",
-        "Module section to show: Devices, Planning, Calibration, Workflow, Results or "
+        "Module section to show: Devices, Planning, Image, Calibration, Workflow, Results or "
         "Data (with --autorun: in the capture after the run; default Results).",
         "NAME");
     QCommandLineOption quitOpt("quit-when-done", "Quit after the scripted actions (exit code 0 for a run "
@@ -124,13 +124,18 @@ int main(int argc, char** argv) {
     QCommandLineOption sceneOpt(
         "scene",
         "Open a scene file (File > Save scene as...): world, plan, devices, "
-        "calibrations, workflow, camera. Without --scene, --scenario, "
-        "--autorun or --review the last scene opened or saved is reopened.",
+        "calibrations, workflow, camera, image. Without --scene, --scenario, "
+        "--autorun or --review the last scene opened or saved is reopened (none: the sample "
+        "phantom is opened).",
         "FILE");
-    parser.addOptions({sceneOpt, scenarioOpt, workflowOpt, strategyOpt, heuristicOpt,
-                       calibrationOpt, trackerOpt, robotOpt, seedOpt, speedOpt, autorunOpt,
-                       screenshotOpt, moduleOpt, quitOpt, slicerOpt, brpOpt, profileOpt, sessionOpt,
-                       sessionTimeOpt});
+    QCommandLineOption phantomOpt(
+        "sample-phantom",
+        "Open the scenario's CT sample phantom in the Image module (its fiducials and suggested "
+        "plan; what a start without a last scene shows anyway).");
+    parser.addOptions({phantomOpt,   sceneOpt,       scenarioOpt,   workflowOpt, strategyOpt,
+                       heuristicOpt, calibrationOpt, trackerOpt,    robotOpt,    seedOpt,
+                       speedOpt,     autorunOpt,     screenshotOpt, moduleOpt,   quitOpt,
+                       slicerOpt,    brpOpt,         profileOpt,    sessionOpt,  sessionTimeOpt});
     // parse() rather than process(): bad input must exit with 2 (process() exits with 1).
     if (!parser.parse(QCoreApplication::arguments())) {
         std::fprintf(stderr, "vrcm-planner: %s\n", qPrintable(parser.errorText()));
@@ -199,12 +204,13 @@ int main(int argc, char** argv) {
 
     const QString module = parser.value(moduleOpt);
     if (!module.isEmpty() &&
-        !QStringList{"Devices", "Planning", "Calibration", "Workflow", "Results", "Data"}.contains(
-            module)) {
-        std::fprintf(stderr,
-                     "vrcm-planner: --module: '%s' is not one of Devices, Planning, Calibration, "
-                     "Workflow, Results, Data\n",
-                     qPrintable(module));
+        !QStringList{"Devices", "Planning", "Image", "Calibration", "Workflow", "Results", "Data"}
+             .contains(module)) {
+        std::fprintf(
+            stderr,
+            "vrcm-planner: --module: '%s' is not one of Devices, Planning, Image, Calibration, "
+            "Workflow, Results, Data\n",
+            qPrintable(module));
         return 2;
     }
 
@@ -247,7 +253,11 @@ int main(int argc, char** argv) {
         }
     } else if (!parser.isSet(scenarioOpt) && !parser.isSet(autorunOpt) &&
                !parser.isSet(sessionOpt)) {
-        window.reopenLastScene();
+        // The first run (no last scene): the sample phantom with its fiducials and plan, so
+        // that planning on an image is what a new user sees first (issue 14).
+        if (!window.reopenLastScene()) window.openSamplePhantom();
+    } else if (parser.isSet(phantomOpt)) {
+        window.openSamplePhantom();
     }
     if (parser.isSet(sessionOpt)) {
         const QString why = window.openSession(parser.value(sessionOpt));

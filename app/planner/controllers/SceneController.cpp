@@ -74,16 +74,18 @@ QString SceneController::saveScene(const QString& path) {
     return {};
 }
 
-void SceneController::reopenLastScene() {
+bool SceneController::reopenLastScene() {
     const QString last = QSettings().value(kLastSceneKey).toString();
-    if (last.isEmpty()) return;
+    if (last.isEmpty()) return false;
     if (!QFileInfo::exists(last)) {
         ctx_.logic.log(LogLevel::Warning, "The last scene " + last.toStdString() +
                                               " is gone: starting on the default.");
         QSettings().remove(kLastSceneKey);
-        return;
+        return false;
     }
-    if (!openScene(last).isEmpty()) QSettings().remove(kLastSceneKey);
+    if (openScene(last).isEmpty()) return true;
+    QSettings().remove(kLastSceneKey);
+    return false;
 }
 
 }  // namespace vrcm

@@ -24,7 +24,8 @@ class SceneController : public QObject {
     QString saveScene(const QString& path);
     // At start: the last scene opened or saved, if there is one; a scene that no longer opens
     // is said in the log and forgotten (the station starts on its default).
-    void reopenLastScene();
+    // True when a last scene was opened.
+    bool reopenLastScene();
 
   private:
     ControllerContext ctx_;

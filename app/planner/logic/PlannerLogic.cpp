@@ -5,6 +5,7 @@
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/ImageLogic.h"
 #include "app/planner/logic/PlannerBrp.h"
 #include "app/planner/logic/PlannerText.h"
 #include "app/planner/logic/PlanningLogic.h"
@@ -17,6 +18,7 @@
 #include "devices/DeviceFactory.h"
 #include "devices/files/AtomicFile.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/session/PointDigitising.h"
 #include "devices/slicer/SlicerLink.h"
 
 namespace vrcm {
@@ -31,6 +33,8 @@ PlannerLogic::PlannerLogic(QObject* parent) : QObject(parent) {
     devices_ = std::make_unique<DevicesLogic>(*jobs_, sink);
     calibration_ = std::make_unique<CalibrationLogic>(*jobs_, *devices_, sink);
     run_ = std::make_unique<RunLogic>(*jobs_, *devices_, *calibration_, *planning_, *results_, scenario_, sink);
+    image_ = std::make_unique<ImageLogic>(sink);
+    run_->setPlanCheck([this] { return image_->runProblem(); });
     run_->setStepObserver([this](const StepEvent& e) {
         if (slicer_) slicer_->publishStep(e);
         if (brp_) brp_->onStep(e);
@@ -299,6 +303,7 @@ StationScene PlannerLogic::scene() const {
     s.idealCalibration = calibration_->idealSelected();
     const RunChoice& c = run_->choice();
     s.workflow = {c.workflow, c.strategy, c.heuristic, c.parameters, c.insert, c.confirmInsertion};
+    s.image = image_->sceneImage();
     return s;
 }
 
@@ -328,12 +333,19 @@ Status PlannerLogic::applyScene(const StationScene& scene, const std::string& so
         return refuse("plan: the entry and the target are the same point");
     if (const std::string why = check.reachProblem(scene.plan); !why.empty())
         return refuse("plan: " + why);
+    std::optional<ImageLogic::PreparedScene> image;
+    if (scene.image) {
+        auto prepared = image_->prepareScene(*scene.image, scene.scenario);
+        if (!prepared) return refuse(prepared.message());
+        image = std::move(prepared).value();
+    }
 
     devices_->setUrls(scene.trackerUrl, scene.robotUrl);
     const Status s = setScenario(scene.scenario);
     if (!s.ok()) return s;
     setPlan(scene.plan);
     run_->setChoice(choice);
+    if (image) image_->applyScene(std::move(*image), source);
     if (scene.calibration) calibration_->accept(*scene.calibration, source);
     if (scene.idealCalibration) {
         if (const Status i = calibration_->setIdealSelected(true); !i.ok())
@@ -358,6 +370,7 @@ Status PlannerLogic::setScenario(const Scenario& s) {
     run_->clearProgress();
     devices_->setScenario(s);
     if (brp_) brp_->setRobotModel(planning_->robot());
+    image_->newWorld();
     log(LogLevel::Info, "Scenario '" + s.name + "' loaded.");
     // Said now, not first at Run (issue 16 defect 5): a plan out of reach cannot be run.
     if (const std::string why = planning_->reachProblem(planning_->plan()); !why.empty())
@@ -403,6 +416,7 @@ void PlannerLogic::setPlan(const Plan& plan) {
     // The last run's overlay and counts were of the old plan (issue 16 defect 5).
     if (changed) run_->clearProgress();
     if (changed) closeReview("the plan changed");
+    if (changed) image_->followStationPlan(plan);
     scenario_.plan.entryMm = plan.entryMm;
     scenario_.plan.targetMm = plan.targetMm;
     publishPlanToSlicer();
@@ -417,6 +431,7 @@ std::optional<NeedleDrawing> PlannerLogic::needle() const {
         n.baseMm = t->baseMm;
         n.sensorToTracker = t->sensorToTracker;
         n.rcmPointMm = t->rcmToTracker.translation();
+        n.truth = true;
         return n;
     }
     const CalibrationStore& cal = calibration_->store();
@@ -430,6 +445,79 @@ std::optional<NeedleDrawing> PlannerLogic::needle() const {
     n.baseMm = tool.baseInTracker(s->sensorToTracker) + along;
     n.sensorToTracker = s->sensorToTracker;
     return n;
+}
+
+Status PlannerLogic::touchFiducial(int index) {
+    const auto refuse = [this](const std::string& why) {
+        log(LogLevel::Warning, "Touch refused: " + why);
+        return Status::refused(why);
+    };
+    if (jobs_->busy()) return refuse("a run or calibration is under way");
+    if (index < 0 || index >= int(image_->fiducials().size())) return refuse("no such fiducial");
+    if (!devices_->isConnected()) return refuse("connect the devices first (Devices panel)");
+    DeviceHub& hub = devices_->hub();
+    const GroundTruth* truth = hub.truth();
+    std::optional<Vector3d> tip = calibration_->store().tip;
+    std::string tipFrom = "the accepted pivot calibration";
+    if (calibration_->idealSelected() && truth) {
+        tip = truth->trueTool().tipInSensorMm;
+        tipFrom = "the ideal calibration";
+    }
+    if (!tip)
+        return refuse(
+            "the needle tip is not calibrated: run and accept the pivot calibration (Calibration), "
+            "or "
+            "choose the ideal calibration in simulation");
+    HandHeldMotion* hand = hub.handHeld();
+    DigitiseOptions options;
+    if (hand) {
+        const std::optional<Vector3d> where = image_->simulatedTouchPoint(index);
+        if (!where)
+            return refuse(
+                "the simulated world holds only the sample phantom: its person can touch only the "
+                "sample "
+                "phantom's fiducials (File > Open sample phantom)");
+        options.touch.pointMm = *where;
+    }
+    MonitoredTracker* tracker = hub.tracker();
+    GuardedRobot* robot = hub.robot();
+    const TrackerSpec* model = hub.trackerModel();
+    const Clock* clock = hub.clock();
+    const std::string label = image_->fiducials()[std::size_t(index)].label;
+    touching_ = index;
+    log(LogLevel::Info, "Touching " + label + ": hold the needle tip on it (" + tipFrom + ").");
+    emit touchStarted(index);
+    const Vector3d tipInSensor = *tip;
+    const bool started = jobs_->startBackground(
+        [=]() -> std::function<void()> {
+            const DigitiseResult r =
+                digitisePoint(*tracker, hand, tipInSensor, options, model, clock);
+            return [this, index, label, r] {
+                touching_ = -1;
+                if (!r.ok()) {
+                    log(LogLevel::Warning, "Touch of " + label + " refused: " + r.status.message());
+                    emit touchFinished(index, false, QString::fromStdString(r.status.message()));
+                    return;
+                }
+                char b[160];
+                std::snprintf(b, sizeof b, "touched (%d samples, spread %.2f mm RMS, SE %.3f mm)",
+                              r.point.samplesUsed, r.point.rmsSpreadMm, r.point.standardErrorMm);
+                // The fiducial list may have changed meanwhile: the label finds it.
+                const auto& list = image_->fiducials();
+                for (int i = 0; i < int(list.size()); ++i)
+                    if (list[std::size_t(i)].label == label)
+                        image_->setTrackerPoint(i, r.point.pointMm, b);
+                log(LogLevel::Info, label + " " + b + ".");
+                emit touchFinished(index, true, QString::fromStdString(b));
+            };
+        },
+        robot);
+    if (!started) {
+        touching_ = -1;
+        emit touchFinished(index, false, "the worker is busy");
+        return refuse("the worker is busy");
+    }
+    return {};
 }
 
 StageAxesDrawing PlannerLogic::stageAxes() const {

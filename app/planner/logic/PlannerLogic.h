@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "app/planner/logic/NeedleDrawing.h"
 #include "app/planner/logic/PlannerLog.h"
 #include "control/core/Error.h"
 #include "control/workflow/RunTypes.h"
@@ -35,18 +36,9 @@ class CalibrationLogic;
 class RunLogic;
 class ResultsLogic;
 class SessionReviewLogic;
+class ImageLogic;
 class SlicerLink;
 class PlannerBrp;
-
-// The needle as the view draws it: from the ground truth where the devices offer one (with
-// the sensor and the RCM point; the hub's snapshot, safe on the GUI thread during a job), or
-// from the last OK tracker sample and the accepted tool calibration. Tracker frame.
-struct NeedleDrawing {
-    Vector3d tipMm = Vector3d::Zero();
-    Vector3d baseMm = Vector3d::Zero();
-    Pose sensorToTracker = Pose::Identity();
-    std::optional<Vector3d> rcmPointMm;  // truth only
-};
 
 // The Cartesian stage axes as the view draws them (directions only, beside the entry): the
 // true ones (where the devices offer a ground truth), and those the controller would use
@@ -71,6 +63,8 @@ public:
     ResultsLogic& results() const { return *results_; }
     // File > Open session: a recorded run played back in the views (SessionReviewLogic.h).
     SessionReviewLogic& review() const { return *review_; }
+    // The Image module: a volume, the plan on it, fiducials and the registration (ImageLogic.h).
+    ImageLogic& image() const { return *image_; }
 
     // Opens a session log for review: refused while a run or calibration is under way;
     // BadInput or Io naming the file and line when it cannot be read (the open session, if
@@ -136,6 +130,16 @@ public:
     void stopBrpEndpoint();
     int brpPort() const;  // 0 when not running
 
+    // Touches fiducial `index` of the Image module with the calibrated needle (issue 14): on the
+    // worker, digitisePoint (devices/session/PointDigitising.h) reads the tracker at the tip (the
+    // accepted pivot calibration, or the true tip with the ideal calibration) and averages the
+    // samples, refusing while the tool moves or is not seen; in simulation the simulated person
+    // holds the tip on the sample phantom's true fiducial. Refused at once (Status) while a job
+    // is under way, without devices or a tip calibration, or in simulation for a fiducial the
+    // simulated world does not hold. touchFinished() tells the outcome; the log says it too.
+    Status touchFiducial(int index);
+    bool touching() const { return touching_ >= 0; }
+
     std::optional<NeedleDrawing> needle() const;
     StageAxesDrawing stageAxes() const;
 
@@ -149,6 +153,8 @@ signals:
     void slicerInboundChanged();
     void slicerStartRequested();
     void slicerHaltRequested();
+    void touchStarted(int index);
+    void touchFinished(int index, bool ok, const QString& text);
     void sceneApplied();  // applyScene() changed the station (the panels show what it set)  //
                           // pause or stop came (after acting on it): drop any start question
 
@@ -158,6 +164,7 @@ signals:
     std::unique_ptr<RunController> jobs_;
     std::unique_ptr<ResultsLogic> results_;
     std::unique_ptr<SessionReviewLogic> review_;
+    std::unique_ptr<ImageLogic> image_;
     std::unique_ptr<PlanningLogic> planning_;
     std::unique_ptr<DevicesLogic> devices_;
     std::unique_ptr<CalibrationLogic> calibration_;
@@ -165,6 +172,7 @@ signals:
     std::unique_ptr<SlicerLink> slicer_;
     std::unique_ptr<PlannerBrp> brp_;
     QTimer* idleNeedleTimer_ = nullptr;
+    int touching_ = -1;  // the fiducial being touched
     void publishPlanToSlicer();
     // Between runs (5 Hz while the Slicer link or the BRP endpoint is on): the needle as the
     // view draws it, to Slicer and as the BRP CURRENT_POSITION (a run's steps stream it during

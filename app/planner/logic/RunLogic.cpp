@@ -63,6 +63,8 @@ std::string RunLogic::blockedReason() const {
     if (std::string missing = calibration_.missingText(); !missing.empty()) return missing;
     if (const std::string reach = planning_.reachProblem(planning_.plan()); !reach.empty())
         return "Plan out of reach (Planning): " + reach;
+    if (planCheck_)
+        if (std::string problem = planCheck_(); !problem.empty()) return problem;
     return {};
 }
 
@@ -73,6 +75,8 @@ Status RunLogic::start() {
     if (!calibration_.ready()) return refuse(calibration_.missingText());
     const Plan plan = planning_.plan();
     if (const std::string reach = planning_.reachProblem(plan); !reach.empty()) return refuse(reach);
+    if (planCheck_)
+        if (const std::string problem = planCheck_(); !problem.empty()) return refuse(problem);
     const Result<RunParameters> params = runParametersFor(choice_);
     if (!params) return refuse(params.message());
     if (const Status s = devices_.prepareRun(); !s) return refuse(s.message());

@@ -83,6 +83,9 @@ public:
     std::vector<ProgressUpdate> takeUpdates();
     // Told every step event takeUpdates() hands on, in order (the Slicer link, the BRP
     // endpoint); all of a run's before its finished().
+    // A further check of the plan before a run ("" when it may run, else why not): the Image
+    // module's (a plan on an image that is not registered to the tracker may not run).
+    void setPlanCheck(std::function<std::string()> check) { planCheck_ = std::move(check); }
     void setStepObserver(std::function<void(const StepEvent&)> observer) {
         stepObserver_ = std::move(observer);
     }
@@ -118,6 +121,7 @@ signals:
     const Scenario& scenario_;
     LogSink log_;
     std::function<void(const StepEvent&)> stepObserver_;
+    std::function<std::string()> planCheck_;
     std::vector<ProgressUpdate> undelivered_;  // taken when the run ended, for the display
     RunChoice choice_;
     RunProgress progress_;

@@ -121,7 +121,8 @@ TEST(PlannerLayout, EveryModulePanelControlIsVisibleAt1280x720) {
         w.workflowPanel()->setParametersShown(true);  // the longest panel, all its rows
         auto* modules = w.findChild<QToolBox*>("modules");
         ASSERT_NE(modules, nullptr);
-        ASSERT_EQ(modules->count(), 6);  // Devices, Planning, Calibration, Workflow, Results, Data
+        ASSERT_EQ(modules->count(),
+                  7);  // Devices, Planning, Image, Calibration, Workflow, Results, Data
         for (int i = 0; i < modules->count(); ++i) {
             SCOPED_TRACE(modules->itemText(i).toStdString());
             modules->setCurrentIndex(i);
