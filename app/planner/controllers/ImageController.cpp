@@ -190,7 +190,10 @@ ImageController::ImageController(ControllerContext ctx, ImagePanel& panel, Plann
     // After a run on an image plan: where the tip ended, on the image (issue 14).
     connect(&ctx_.logic.run(), &RunLogic::finished, this, [this](const RunRecord& record) {
         if (record.result.steps.insertion == 0) return;
-        const std::string line = ctx_.logic.image().finalTipReport(ctx_.logic.needle());
+        std::optional<Eigen::Vector3d> trueTip;
+        if (const auto n = ctx_.logic.needle(); n && n->truth) trueTip = n->tipMm;
+        const std::string line =
+            ctx_.logic.image().finalTipReport(ctx_.logic.run().progress().last(), trueTip);
         if (line.empty()) return;
         ctx_.logic.log(LogLevel::Info, line);
         ctx_.message(qstr(line), 10000);

@@ -10,6 +10,7 @@
 #include "devices/files/ItkTransformFile.h"
 #include "devices/files/MarkupsFile.h"
 #include "devices/images/VolumeIo.h"
+#include "devices/session/ImagePlanFigures.h"
 
 namespace vrcm {
 
@@ -555,23 +556,25 @@ void ImageLogic::newWorld() {
     }
 }
 
-std::string ImageLogic::finalTipReport(const std::optional<NeedleDrawing>& needle) const {
-    if (!volume_ || !registration_ || !needle) return "";
-    const Vector3d tipRas = registration_->imageToTracker.inverse() * needle->tipMm;
-    std::string line = "Final tip on the image: R " + mm(tipRas.x()) + ", A " + mm(tipRas.y()) +
-                       ", S " + mm(tipRas.z()) + " mm (through the registration)";
-    if (target_) line += ", " + mm((tipRas - *target_).norm(), 2) + " mm from the planned target";
-    if (phantom_ && needle->truth) {  // the simulator's truth: the phantom's true placement
-        const Vector3d trueRas = phantom_->imageToTracker.inverse() * needle->tipMm;
-        line += "; truly " + mm((trueRas - phantom_->lesionCentreRas).norm(), 2) +
-                " mm from the lesion centre (the phantom's true placement; registration error at "
-                "the target " +
-                mm(target_ ? (registration_->imageToTracker * *target_ -
-                              phantom_->imageToTracker * *target_)
-                                 .norm()
-                           : 0.0,
-                   2) +
-                " mm)";
+std::string ImageLogic::finalTipReport(const std::optional<StepEvent>& lastEvent,
+                                       const std::optional<Vector3d>& trueTipMm) const {
+    if (!volume_ || !registration_ || !haveImagePlan()) return "";
+    // The same figures as `vrcm run --plan` reports (devices/session/ImagePlanFigures.h).
+    const ImagePlanFigures f =
+        imagePlanFigures(ImagePlan{*entry_, *target_}, registration_->imageToTracker, lastEvent,
+                         phantom_ ? &*phantom_ : nullptr, trueTipMm);
+    if (!f.finalTipRas) return "";
+    const Vector3d& tip = *f.finalTipRas;
+    std::string line = "Final tip on the image: R " + mm(tip.x()) + ", A " + mm(tip.y()) + ", S " +
+                       mm(tip.z()) + " mm (measured, through the registration), " +
+                       mm((tip - *target_).norm(), 2) + " mm from the planned target";
+    if (f.distanceToLesionMm) {
+        line += "; truly " + mm(*f.distanceToLesionMm, 2) + " mm from the lesion centre (" +
+                (f.insideLesion ? "inside" : "outside") +
+                " the lesion; the phantom's true placement)";
+        if (f.targetRegistrationErrorMm)
+            line +=
+                ", registration error at the target " + mm(*f.targetRegistrationErrorMm, 2) + " mm";
     }
     return line + ".";
 }

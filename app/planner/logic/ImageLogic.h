@@ -20,7 +20,6 @@
 #include <string>
 #include <vector>
 
-#include "app/planner/logic/NeedleDrawing.h"
 #include "app/planner/logic/PlannerLog.h"
 #include "control/core/Error.h"
 #include "control/image/Volume.h"
@@ -157,11 +156,13 @@ class ImageLogic : public QObject {
     // nothing moved since it was made.
     void applyScene(PreparedScene prepared, const std::string& source);
 
-    // After a run: where the needle's tip ended on the image (through the registration) and,
-    // for the sample phantom in simulation, how far its true tip is from the lesion centre
-    // through the phantom's true placement. "" without a volume, registration or needle.
-    // `needle` is the station's needle drawing (truth where the devices offer it).
-    std::string finalTipReport(const std::optional<NeedleDrawing>& needle) const;
+    // After a run: where the needle's tip ended on the image as the station measured it
+    // (through the registration) and, for the sample phantom in simulation, how far its true tip
+    // is from the lesion centre through the phantom's true placement (ImagePlanFigures.h, as
+    // `vrcm run --plan` reports them). "" without a volume, registration, image plan or reading.
+    // `lastEvent`: the run's last step; `trueTipMm`: the true tip (with ground truth).
+    std::string finalTipReport(const std::optional<StepEvent>& lastEvent,
+                               const std::optional<Vector3d>& trueTipMm) const;
 
     // "" when a run may start as far as the image is concerned, else one sentence why not.
     std::string runProblem() const;
