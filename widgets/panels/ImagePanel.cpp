@@ -140,7 +140,7 @@ ImagePanel::ImagePanel(QWidget* parent) : QWidget(parent), d(std::make_unique<Im
     d->table->horizontalHeader()->setMinimumSectionSize(20);
     d->table->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     d->table->horizontalHeaderItem(4)->setText("Touch");
-    d->table->horizontalHeaderItem(5)->setText("Resid.");
+    d->table->horizontalHeaderItem(5)->setText("Res.");
     d->table->setMinimumHeight(150);
     fl->addWidget(d->table);
     auto* fb1 = new QHBoxLayout;
@@ -256,13 +256,12 @@ void ImagePanel::setFiducials(const QVector<FiducialRow>& rows) {
     d->table->setRowCount(rows.size());
     for (int i = 0; i < rows.size(); ++i) {
         const FiducialRow& r = rows[i];
-        const QString cells[6] = {
-            r.label,
-            coord(r.ras.x()),
-            coord(r.ras.y()),
-            coord(r.ras.z()),
-            r.touched ? "yes" : "-",
-            r.residualMm ? QString::number(*r.residualMm, 'f', 2) + " mm" : "-"};
+        const QString cells[6] = {r.label,
+                                  coord(r.ras.x()),
+                                  coord(r.ras.y()),
+                                  coord(r.ras.z()),
+                                  r.touched ? "yes" : "-",
+                                  r.residualMm ? QString::number(*r.residualMm, 'f', 2) : "-"};
         for (int c = 0; c < 6; ++c) {
             auto* item = d->table->item(i, c);
             if (!item) {

@@ -146,6 +146,9 @@ ImageController::ImageController(ControllerContext ctx, ImagePanel& panel, Plann
     connect(&image, &ImageLogic::fiducialsChanged, this, &ImageController::refresh);
     connect(&image, &ImageLogic::registrationChanged, this, [this] {
         pushStationPlan("Plan on the image, registered");
+        // Registered: the views go back to the target (the touches moved them from bead to bead).
+        if (const auto t = ctx_.logic.image().targetRas(); t && ctx_.logic.image().registration())
+            slices_.setCrosshair(*t);
         refresh();
     });
     // The station's plan from elsewhere: the image plan follows (PlannerLogic::setPlan), and

@@ -4,6 +4,7 @@
 
 #include "app/planner/logic/CalibrationLogic.h"
 #include "app/planner/logic/DevicesLogic.h"
+#include "app/planner/logic/ImageLogic.h"
 #include "app/planner/logic/PlannerLogic.h"
 #include "app/planner/logic/RunController.h"
 #include "app/planner/logic/RunLogic.h"
@@ -39,6 +40,16 @@ ScriptedMode::ScriptedMode(PlannerLogic& logic, QObject* parent) : QObject(paren
             [this](const QString& why) { push(Input::JobFailed, why.toStdString()); });
     connect(&logic_.run(), &RunLogic::refused, this, [this](const QString& why) { push(Input::Refused, why.toStdString()); });
     connect(&logic_.run(), &RunLogic::failed, this, [this](const QString& why) { push(Input::Refused, why.toStdString()); });
+    connect(&logic_, &PlannerLogic::touchFinished, this,
+            [this](int index, bool ok, const QString& text) {
+                if (!active()) return;
+                if (!ok) {
+                    push(Input::Refused, "touching the fiducials: " + text.toStdString());
+                    return;
+                }
+                QMetaObject::invokeMethod(
+                    this, [this, index] { touchNext(index + 1); }, Qt::QueuedConnection);
+            });
     connect(&logic_.run(), &RunLogic::finished, this, [this](const RunRecord& r) {
         const RunStatus s = r.result.status;
         push(Input::RunFinished, {}, s == RunStatus::Ok ? 0 : s == RunStatus::BadInput ? 2 : 1);
@@ -141,8 +152,33 @@ void ScriptedMode::calibrate(State state) {
 }
 
 void ScriptedMode::startRun() {
+    // A plan on the sample phantom that is not registered yet: the simulated person touches
+    // every fiducial first, then the image is registered (as an operator does in the Image
+    // module); a real device set has no person to play, and the run's refusal says why.
+    ImageLogic& image = logic_.image();
+    if (!image.registration() && image.planOnImage() && image.simulatedPhantom() &&
+        logic_.devices().hub().handHeld()) {
+        emit showModuleRequested("Image");
+        touchNext(0);
+        return;
+    }
     emit showModuleRequested("Workflow");
     (void)logic_.run().start();  // a refusal comes back through RunLogic::refused()
+}
+
+void ScriptedMode::touchNext(int index) {
+    ImageLogic& image = logic_.image();
+    if (index >= int(image.fiducials().size())) {
+        if (const Status s = image.registerFiducials(); !s) {
+            push(Input::Refused, "registration: " + s.message());
+            return;
+        }
+        startRun();
+        return;
+    }
+    if (const Status s = logic_.touchFiducial(index); !s)
+        push(Input::Refused, "touching the fiducials: " + s.message());
+    // touchFinished() goes on with the next one.
 }
 
 }  // namespace vrcm

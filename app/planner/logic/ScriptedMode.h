@@ -2,7 +2,9 @@
 // The scripted mode (vrcm-planner --autorun) executed on the planner's logic: the state
 // machine of ScriptedRun.h fed with the logic's signals (devices connected, a calibration
 // ended, the run ended, something refused) and its actions carried out on the logic
-// (connect, calibrate and accept, start the run without asking before insertion). Inputs are
+// (connect, calibrate and accept, start the run without asking before insertion; with a plan
+// on the sample phantom not registered yet, the simulated person touches every fiducial and
+// the image is registered first). Inputs are
 // queued and taken one at a time from the event loop, after every other receiver of the
 // signal that caused them (so the panels show a result before the script accepts it). The
 // window shows what the script asks (showModuleRequested) and captures at the end (finished).
@@ -48,6 +50,8 @@ private:
     void take(ScriptedRun::Input input, const std::string& why, int runExitCode);
     void calibrate(ScriptedRun::State state);
     void startRun();
+    // The sample phantom's fiducials touched one by one, then registered, then the run.
+    void touchNext(int index);
 
     PlannerLogic& logic_;
     ScriptedRun machine_;

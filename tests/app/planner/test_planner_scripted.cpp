@@ -56,6 +56,20 @@ TEST(PlannerScripted, AutorunWritesTheCaptureAndExitsOk) {
     EXPECT_GE(img.height(), 600);
 }
 
+// Issue 14: a plan on the sample phantom runs only once registered. The script has the
+// simulated person touch every fiducial and registers the image first: exit 0 (a refused run
+// would exit 1), and the log it wrote is of the run on the image plan.
+TEST(PlannerScripted, AutorunOnTheSamplePhantomTouchesRegistersAndRuns) {
+    QTemporaryDir dir;
+    const QString shot = dir.filePath("phantom.png");
+    const Outcome o =
+        runPlanner({"--scenario", "default", "--sample-phantom", "--calibration", "ideal",
+                    "--autorun", "--module", "Image", "--screenshot", shot, "--quit-when-done"},
+                   dir.filePath("config"));
+    EXPECT_EQ(o.exitCode, 0) << o.stderrText.toStdString();
+    EXPECT_FALSE(QImage(shot).isNull()) << "no capture written";
+}
+
 TEST(PlannerScripted, BadInputExitsTwoAndWritesNothing) {
     QTemporaryDir dir;
     const QString shot = dir.filePath("never.png");
