@@ -411,6 +411,7 @@ void MainWindow::Impl::buildFileMenu() {
     item("Open &volume...", "openVolumeAction", [this] {
         imageCtl->openVolume();
     })->setShortcut(QKeySequence("Ctrl+I"));
+    item("Open &DICOM folder...", "openDicomFolderAction", [this] { imageCtl->openDicomFolder(); });
     item("Open sample &phantom", "openSamplePhantomAction",
          [this] { imageCtl->openSamplePhantom(); });
     file->addSeparator();
@@ -660,6 +661,8 @@ QString MainWindow::saveScene(const QString& path) { return d->sceneCtl->saveSce
 bool MainWindow::reopenLastScene() { return d->sceneCtl->reopenLastScene(); }
 
 void MainWindow::openSamplePhantom() { d->imageCtl->openSamplePhantom(); }
+
+void MainWindow::openVolume(const QString& path) { d->imageCtl->openVolumePath(path); }
 
 SessionPlayerBar* MainWindow::sessionPlayer() const { return d->sessionBar; }
 void MainWindow::emergencyStop() { d->logic.run().emergencyStop(); }

@@ -68,6 +68,8 @@ public:
     // File > Open sample phantom: the scenario's CT phantom in the Image module (issue 14's
     // first-run experience: what the planner shows when it has no last scene).
     void openSamplePhantom();
+    // File > Open volume with `path` chosen (a DICOM folder of several series asks which).
+    void openVolume(const QString& path);
 
     // Scripted mode (vrcm-planner --autorun, logic/ScriptedMode.h): choose, connect,
     // calibrate (or ideal), run without insertion confirmation, then capture and report

@@ -1,5 +1,15 @@
 #include "app/planner/controllers/Dialogs.h"
 
+#include <QVBoxLayout>
+
+#include <QPushButton>
+
+#include <QListWidget>
+
+#include <QLabel>
+
+#include <QDialogButtonBox>
+
 #include <QFileDialog>
 #include <QFileInfo>
 
@@ -125,6 +135,35 @@ EStopDialog* Dialogs::ask(const QString& name, const QString& title, const QStri
         if (answer) answer(r == QDialog::Accepted);
     });
     d->show();
+    return d;
+}
+
+EStopDialog* Dialogs::choose(const QString& name, const QString& title, const QString& text,
+                             const QStringList& items, const QString& yes,
+                             std::function<void(int)> chosen) {
+    auto* content = new QWidget;
+    auto* layout = new QVBoxLayout(content);
+    auto* label = new QLabel(text);
+    label->setWordWrap(true);
+    layout->addWidget(label);
+    auto* list = new QListWidget;
+    list->setObjectName("choices");
+    list->addItems(items);
+    if (!items.isEmpty()) list->setCurrentRow(0);
+    layout->addWidget(list, 1);
+    auto* buttons = new QDialogButtonBox;
+    QPushButton* ok = buttons->addButton(yes, QDialogButtonBox::AcceptRole);
+    ok->setObjectName("choose");
+    buttons->addButton(QDialogButtonBox::Cancel)->setObjectName("cancel");
+    layout->addWidget(buttons);
+    EStopDialog* d = window(
+        name, title, [content] { return content; }, QSize(560, 320));
+    QObject::connect(buttons, &QDialogButtonBox::accepted, d, &QDialog::accept);
+    QObject::connect(buttons, &QDialogButtonBox::rejected, d, &QDialog::reject);
+    QObject::connect(list, &QListWidget::itemDoubleClicked, d, &QDialog::accept);
+    QObject::connect(d, &QDialog::finished, d, [list, chosen](int r) {
+        if (r == QDialog::Accepted && chosen && list->currentRow() >= 0) chosen(list->currentRow());
+    });
     return d;
 }
 

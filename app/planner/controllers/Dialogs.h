@@ -11,6 +11,7 @@
 #include <QPointer>
 #include <QSize>
 #include <QString>
+#include <QStringList>
 #include <functional>
 #include <map>
 
@@ -43,8 +44,13 @@ public:
     // A non-modal question: `answer` gets true for `yes`, false for `no` or a close.
     EStopDialog* ask(const QString& name, const QString& title, const QString& text, const QString& yes,
                      const QString& no, std::function<void(bool)> answer);
+    // A non-modal choice of one of `items` (a list; the first selected): `chosen` gets its
+    // index for `yes` (or a double click), and is not called for a cancel or a close.
+    EStopDialog* choose(const QString& name, const QString& title, const QString& text,
+                        const QStringList& items, const QString& yes,
+                        std::function<void(int)> chosen);
 
-private:
+  private:
     EStopDialog* wire(EStopDialog* d);
     enum class FileChoice { Open, Save, Folder };
     QString runFileDialog(const QString& title, const QString& start, const QString& filter,

@@ -237,15 +237,40 @@ void ImageController::openVolume() {
     const QString path = ctx_.dialogs.openPath(
         "Open a volume",
         "Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mha *.mhd *.dcm);;DICOM (*.dcm);;All files (*)");
-    if (path.isEmpty()) return;
-    // A DICOM file stands for its folder's series (several series: the reader names them).
-    const Status s = ctx_.logic.image().openVolume(path.toStdString());
-    if (!s) {
-        ctx_.dialogs.warn("Volume not opened", qstr(s.message()));
+    if (!path.isEmpty()) openVolumePath(path);
+}
+
+void ImageController::openDicomFolder() {
+    if (ctx_.logic.jobs().busy())
+        return refused("A run or calibration is under way: no volume is opened now.");
+    const QString folder = ctx_.dialogs.folderPath("Open a DICOM folder", QString());
+    if (!folder.isEmpty()) openVolumePath(folder);
+}
+
+void ImageController::openVolumePath(const QString& path) {
+    const auto open = [this, path](const std::string& series) {
+        const Status s = ctx_.logic.image().openVolume(path.toStdString(), series);
+        if (!s) {
+            ctx_.dialogs.warn("Volume not opened", qstr(s.message()));
+            return;
+        }
+        ctx_.showModule("Image");
+        ctx_.message("Volume opened: " + QFileInfo(path).fileName(), 5000);
+    };
+    // A DICOM file stands for its folder's series; a folder of several series: the user picks.
+    auto series = ctx_.logic.image().dicomSeriesIn(path.toStdString());
+    if (!series) {
+        ctx_.dialogs.warn("Volume not opened", qstr(series.message()));
         return;
     }
-    ctx_.showModule("Image");
-    ctx_.message("Volume opened: " + QFileInfo(path).fileName(), 5000);
+    if (series->size() <= 1) return open("");
+    QStringList items;
+    for (const auto& s : *series) items << qstr(s.text);
+    const auto uids = *series;
+    ctx_.dialogs.choose("dicomSeriesChoice", "Choose a DICOM series",
+                        QFileInfo(path).fileName() + " holds " + QString::number(items.size()) +
+                            " series: open which one?",
+                        items, "Open", [open, uids](int i) { open(uids[std::size_t(i)].uid); });
 }
 
 void ImageController::openSamplePhantom() {

@@ -41,6 +41,9 @@ class ImageController : public QObject {
     // File > Open volume and the sample phantom (the menu's and the panel's).
     void openVolume();
     void openSamplePhantom();
+    void openDicomFolder();
+    // A volume file or DICOM folder (several series: a choice first).
+    void openVolumePath(const QString& path);
     // Records a touch of fiducial `row` on the worker (refused, with the reason in the log
     // and the status bar, when the tool tip is not calibrated or a job is under way).
     void touchFiducial(int row);

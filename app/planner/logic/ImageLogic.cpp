@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <sstream>
 
 #include "control/image/FiducialDetection.h"
@@ -129,6 +130,30 @@ Status ImageLogic::openSamplePhantom(const Scenario& scenario, const PhantomOpti
             " fiducials and the suggested plan (lesion centre as target). Register it to the "
             "tracker (touch the fiducials) before a run.");
     return Status::success();
+}
+
+Result<std::vector<ImageLogic::DicomSeriesChoice>> ImageLogic::dicomSeriesIn(
+    const std::string& path) const {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    std::string folder;
+    if (fs::is_directory(path, ec))
+        folder = path;
+    else if (fs::path(path).extension() == ".dcm" || fs::path(path).extension() == ".DCM")
+        folder = fs::path(path).parent_path().string();
+    if (folder.empty()) return std::vector<DicomSeriesChoice>{};
+    auto list = listDicomSeries(folder);
+    if (!list) return list.status();
+    std::vector<DicomSeriesChoice> out;
+    int n = 0;
+    for (const auto& s : *list) {
+        std::string text = std::to_string(++n) + ": " + (s.modality.empty() ? "?" : s.modality);
+        if (!s.description.empty()) text += ", " + s.description;
+        if (s.seriesNumber >= 0) text += " (series " + std::to_string(s.seriesNumber) + ")";
+        text += ", " + std::to_string(s.files) + " files";
+        out.push_back({s.uid, text});
+    }
+    return out;
 }
 
 void ImageLogic::closeVolume() {

@@ -71,6 +71,14 @@ class ImageLogic : public QObject {
     // (simulatedPhantom()), so touching its fiducials touches their true places.
     Status openSamplePhantom(const Scenario& scenario, const PhantomOptions& options = {});
     void closeVolume();
+    // The DICOM series a folder (or the folder of a .dcm file) holds, for the user to choose
+    // from when there are several: their UIDs and one line each ("2: CT, Abdomen 1.0 mm, 240
+    // files"). An empty list for a path that is neither a folder nor a .dcm file.
+    struct DicomSeriesChoice {
+        std::string uid;
+        std::string text;
+    };
+    Result<std::vector<DicomSeriesChoice>> dicomSeriesIn(const std::string& path) const;
     bool haveVolume() const { return volume_ != nullptr; }
     std::shared_ptr<const Volume> volume() const { return volume_; }
     // One line: source, size, spacing, modality, orientation.

@@ -7,11 +7,14 @@
 
 #include <QAction>
 #include <QComboBox>
+#include <QListWidget>
 #include <QMouseEvent>
 #include <QPushButton>
 #include <QStatusBar>
 #include <QTableWidget>
+#include <QTemporaryDir>
 #include <QTest>
+#include <filesystem>
 
 #include "app/planner/MainWindow.h"
 #include "app/planner/logic/CalibrationLogic.h"
@@ -20,7 +23,10 @@
 #include "app/planner/logic/PlanningLogic.h"
 #include "app/planner/logic/RunLogic.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/images/VolumeIo.h"
+#include "devices/phantom/Phantom.h"
 #include "tests/app/planner/GuiTestSupport.h"
+#include "widgets/common/EStopDialog.h"
 #include "widgets/view/SliceViewsWidget.h"
 
 using vrcm::MainWindow;
@@ -179,4 +185,48 @@ TEST(ImageGui, PhantomPickTargetOnAxialTouchRegisterRunAndThePathOnTheSlices) {
     // After the insertion the live needle lies along the path on that view.
     QTest::qWait(200);
     EXPECT_GE(countAlong(vrcm::SliceScene::kNeedleColor), 2) << "the needle drawn on the slice";
+}
+
+// Issue 14: "pick the series when there are several". A DICOM folder holding two series opens
+// only after the user chose one (a non-modal choice with its own E-STOP); the one chosen is
+// the one read.
+TEST(ImageGui, ADicomFolderOfTwoSeriesAsksWhichToOpen) {
+    QTemporaryDir dir;
+    ASSERT_TRUE(dir.isValid());
+    auto design = vrcm::designPhantom(vrcm::loadScenario("default"), {});
+    ASSERT_TRUE(design.ok());
+    vrcm::Volume v = vrcm::renderPhantom(*design);
+    const std::string merged = dir.filePath("merged").toStdString();
+    std::filesystem::create_directories(merged);
+    std::string uids[2];
+    for (int k = 0; k < 2; ++k) {
+        vrcm::DicomSeriesWriteOptions o;
+        o.studyUid = "2.25.1001";
+        o.frameOfReferenceUid = "2.25.1002";
+        o.seriesUid = uids[k] = "2.25.200" + std::to_string(k);
+        o.instanceUidRoot = "2.25.300" + std::to_string(k);
+        o.seriesNumber = k + 1;
+        o.seriesDescription = k == 0 ? "first series" : "second series";
+        const std::string folder = dir.filePath(QString("s%1").arg(k)).toStdString();
+        ASSERT_TRUE(vrcm::writeDicomSeries(v, folder, o).ok());
+        for (const auto& f : std::filesystem::directory_iterator(folder))
+            std::filesystem::rename(
+                f.path(), merged + "/s" + std::to_string(k) + "-" + f.path().filename().string());
+    }
+    Shown s;
+    s.w.openVolume(QString::fromStdString(merged));
+    EXPECT_FALSE(s.image().haveVolume()) << "nothing opened before the choice";
+    auto* choice = s.w.findChild<vrcm::EStopDialog*>("dicomSeriesChoice");
+    ASSERT_NE(choice, nullptr);
+    auto* list = choice->findChild<QListWidget*>("choices");
+    ASSERT_NE(list, nullptr);
+    ASSERT_EQ(list->count(), 2);
+    EXPECT_TRUE(list->item(1)->text().contains("second series"))
+        << list->item(1)->text().toStdString();
+    EXPECT_NE(choice->estopButton(), nullptr);
+    list->setCurrentRow(1);
+    QTest::mouseClick(choice->findChild<QPushButton*>("choose"), Qt::LeftButton);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return s.image().haveVolume(); }, 30000));
+    EXPECT_EQ(s.image().volume()->source.seriesUid, uids[1]);
+    EXPECT_EQ(s.image().volume()->source.format, "DICOM");
 }
