@@ -1,5 +1,7 @@
 #include "widgets/view/SliceViewWidget.h"
 
+#include "widgets/view/RenderCapture.h"
+
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkImageData.h>
@@ -181,21 +183,7 @@ QPointF SliceViewWidget::displayToWidget(const Eigen::Vector2d& p) const {
 
 QImage SliceViewWidget::captureSlice() {
     renderNow();
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(d->window);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->Update();
-    vtkImageData* img = grab->GetOutput();
-    int dims[3];
-    img->GetDimensions(dims);
-    QImage out(dims[0], dims[1], QImage::Format_RGB888);
-    auto* px = static_cast<unsigned char*>(img->GetScalarPointer());
-    for (int y = 0; y < dims[1]; ++y) {  // VTK's rows start at the bottom, QImage's at the top
-        const unsigned char* src = px + static_cast<size_t>(dims[1] - 1 - y) * dims[0] * 3;
-        std::copy(src, src + dims[0] * 3, out.scanLine(y));
-    }
-    return out;
+    return captureRenderWindow(d->window);
 }
 
 bool SliceViewWidget::eventFilter(QObject* watched, QEvent* event) {

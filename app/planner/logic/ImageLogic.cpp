@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "control/image/FiducialDetection.h"
+#include "devices/files/CalibrationFile.h"
 #include "devices/files/ItkTransformFile.h"
 #include "devices/files/MarkupsFile.h"
 #include "devices/images/VolumeIo.h"
@@ -55,15 +56,6 @@ Markups fiducialMarkups(const std::vector<ImageFiducial>& list, bool tracker) {
 }
 
 }  // namespace
-
-std::string isoNowUtc() {
-    const std::time_t now = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&now, &tm);
-    char b[32];
-    std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return b;
-}
 
 ImageLogic::ImageLogic(LogSink log, QObject* parent) : QObject(parent), log_(std::move(log)) {}
 ImageLogic::~ImageLogic() = default;
@@ -418,7 +410,7 @@ Status ImageLogic::registerFiducials() {
     r.points = int(p->labels.size());
     r.freMm = p->result.freMm;
     r.source = "fiducial registration (" + std::to_string(r.points) + " points)";
-    r.created = isoNowUtc();
+    r.created = utcTimestamp();
     lastFleMm_ = p->result.fleEstimateMm;
     registration_ = r;
     std::string text =
@@ -454,7 +446,7 @@ Status ImageLogic::loadRegistration(const std::string& path) {
     StationRegistration r;
     r.imageToTracker = *pose;
     r.source = "file " + path;
-    r.created = isoNowUtc();
+    r.created = utcTimestamp();
     setRegistration(r);
     say(LogLevel::Info, "Registration loaded from " + path + " (ImageToTracker).");
     return Status::success();

@@ -199,7 +199,4 @@ class ImageLogic : public QObject {
     void setVolume(Volume v, std::optional<PhantomDesign> phantom);
 };
 
-// Now as ISO 8601 UTC ("2026-12-23T19:40:12Z").
-std::string isoNowUtc();
-
 }  // namespace vrcm
