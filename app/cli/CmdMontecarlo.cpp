@@ -5,6 +5,7 @@
 // Prints mean, sd, median and 95th percentile of the angle error, entry error, target
 // displacement, steps and simulated time; writes a histogram PNG (and, on request, one CSV
 // row per trial). A progress bar goes to stderr.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -118,6 +119,17 @@ int cmdMontecarlo(const Args& args) {
 
     std::map<std::string, int> statuses;
     for (const RunResult& r : m.runs) statuses[toString(r.status)]++;
+    // The excursion bound over every trial, whatever its status (a run that stopped may have
+    // left the bound before it did): the worst true and estimated excursions at the skin and
+    // the number of trials whose true excursion exceeded the bound (docs/controller.md).
+    double worstTrue = 0.0, worstEstimated = 0.0;
+    int exceeding = 0;
+    for (const RunResult& r : m.runs) {
+        worstTrue = std::max(worstTrue, r.maxExcursionMm);
+        worstEstimated = std::max(worstEstimated, r.maxEstimatedExcursionMm);
+        if (r.maxExcursionMm > r.excursionBoundMm) ++exceeding;
+    }
+    const bool virtualRcm = !m.runs.empty() && m.runs.front().haveVirtualRcm;
     if (json) {
         nlohmann::ordered_json j;
         j["scenario"] = scenario.name;
@@ -139,6 +151,10 @@ int cmdMontecarlo(const Args& args) {
         j["wall_time_s"] = m.wallTimeS;
         j["threads"] = m.threads;
         j["png"] = png;
+        j["safety"] = {{"bound_mm", params.excursionBoundMm},
+                       {"max_excursion_mm", worstTrue},
+                       {"max_estimated_excursion_mm", worstEstimated},
+                       {"trials_exceeding_bound", exceeding}};
         std::printf("%s\n", j.dump().c_str());
         return 0;
     }
@@ -162,6 +178,14 @@ int cmdMontecarlo(const Args& args) {
     row("translation steps", m.translationSteps);
     row("simulated time (s)", m.simTimeS);
     row("controller compute (ms)", m.computeTimeMs);
+    if (virtualRcm)
+        std::printf(
+            "\nsafety (all trials): bound %.3f mm; worst excursion %.3f mm true, %.3f mm "
+            "estimated; %d of %ld trials exceeded the bound\n",
+            params.excursionBoundMm, worstTrue, worstEstimated, exceeding, trials);
+    else
+        std::printf("\nsafety (all trials): bound %.3f mm; no Virtual RCM phase: excursion 0 mm\n",
+                    params.excursionBoundMm);
     std::printf("\nhistograms: %s%s%s\n", png.c_str(), csv.empty() ? "" : ", per-trial CSV: ", csv.c_str());
     return 0;
 }

@@ -322,6 +322,19 @@ int cmdRun(const Args& args) {
             "mm%s\n",
             r.finalAngleErrorDeg, r.finalEntryErrorMm, r.finalTargetDisplacementMm,
             r.haveTruth ? "" : " (measured)");
+        if (!r.haveVirtualRcm)
+            std::printf("safety      bound %.3f mm; no Virtual RCM phase: excursion 0 mm\n",
+                        r.excursionBoundMm);
+        else if (r.haveTruth)
+            std::printf(
+                "safety      bound %.3f mm; max excursion %.3f mm true (%s), %.3f mm estimated\n",
+                r.excursionBoundMm, r.maxExcursionMm,
+                r.maxExcursionMm <= r.excursionBoundMm ? "within" : "EXCEEDS the bound",
+                r.maxEstimatedExcursionMm);
+        else
+            std::printf(
+                "safety      bound %.3f mm; max excursion %.3f mm estimated (no ground truth)\n",
+                r.excursionBoundMm, r.maxEstimatedExcursionMm);
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
         if (image) {

@@ -362,9 +362,16 @@ void PlacementWorkflow::readAfterRotation() {
     read(phaseSamples());
 }
 
+void PlacementWorkflow::noteExcursion(const TrackerReading& r) {
+    if (phase().kind != WorkflowPhase::Kind::Align || phase().freeSpace) return;
+    maxEstimatedExcursionMm_ =
+        std::max(maxEstimatedExcursionMm_, (tipOf(r) - plan_.entryMm).norm());
+}
+
 void PlacementWorkflow::takeRotationReading() {
     const TrackerReading& r = reading_;
     const Vector3d tip = tipOf(r);
+    noteExcursion(r);
     excursion_.observe(pendingRotation_, tip - tipBeforeRotation_,
                        std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_));
     last_ = r;
@@ -390,6 +397,7 @@ void PlacementWorkflow::commandCompensation() { move(plan_.entryMm - tipOf(after
 void PlacementWorkflow::readAfterCompensation() { read(phaseSamples()); }
 
 void PlacementWorkflow::takeCompensationReading() {
+    noteExcursion(reading_);
     last_ = mergedAfterTranslation(afterRotation_, reading_);
     lastFinal_ = readingIsFinal();
     strategy_->observe(x_, evaluate(last_));
@@ -401,6 +409,7 @@ void PlacementWorkflow::commandRecentring() { move(pendingMove_); }
 void PlacementWorkflow::readAfterRecentring() { read(phaseSamples()); }
 
 void PlacementWorkflow::takeRecentringReading() {
+    noteExcursion(reading_);
     last_ = mergedAfterTranslation(last_, reading_);
     lastFinal_ = readingIsFinal();
     strategy_->reevaluate(evaluate(last_));
@@ -570,6 +579,9 @@ WorkflowProgress PlacementWorkflow::progress() const {
     g.betaCommandedDeg = x_(1);
     g.depthCommandedMm = depthMm_;
     g.alignmentEnded = alignmentEnded_;
+    g.holdingEntry = state_ != WorkflowState::Done && phase().kind == WorkflowPhase::Kind::Align &&
+                     !phase().freeSpace;
+    g.maxEstimatedExcursionMm = maxEstimatedExcursionMm_;
     return g;
 }
 

@@ -145,6 +145,9 @@ private:
     int corrections_ = 0;
     bool converged_ = false;
     bool alignmentEnded_ = false;
+    // Largest measured tip-to-entry distance in the phases that hold the tip at the entry.
+    double maxEstimatedExcursionMm_ = 0.0;
+    void noteExcursion(const TrackerReading& r);
     WorkflowRequest finished_;
 };
 

@@ -246,6 +246,16 @@ struct RunResult {
     double finalTargetDisplacementMm = 0.0;    // |true tip - target| after insertion
     double simTimeS = 0.0;
     double computeTimeMs = 0.0;
+    // The excursion bound at the skin (`vrcm run --json` "safety", docs/controller.md): over the
+    // phases that hold the tip at the entry while rotating (Virtual RCM's and Hybrid's fine
+    // alignment), the largest distance of the tip from the entry. haveVirtualRcm: the workflow
+    // has such a phase (Align/Move has none: both figures stay 0). The estimated one is the
+    // controller's (its readings through its calibration); the true one comes from the
+    // GroundTruth, at the end of every motion of those phases (meaningful only with haveTruth).
+    double excursionBoundMm = 0.0;  // RunParameters::excursionBoundMm of the run
+    bool haveVirtualRcm = false;
+    double maxEstimatedExcursionMm = 0.0;
+    double maxExcursionMm = 0.0;
 };
 
 }  // namespace vrcm

@@ -86,6 +86,10 @@ struct WorkflowProgress {
     double betaCommandedDeg = 0.0;
     double depthCommandedMm = 0.0;
     bool alignmentEnded = false;      // true once alignment is over (entry error is final)
+    // The current phase holds the tip at the entry while rotating (an alignment at the entry),
+    // and the largest tip-to-entry distance the controller measured in such phases so far.
+    bool holdingEntry = false;
+    double maxEstimatedExcursionMm = 0.0;
 };
 
 class Workflow {

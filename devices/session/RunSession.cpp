@@ -1,6 +1,7 @@
 #include "devices/session/RunSession.h"
 
 #include "control/sensing/PoseAverage.h"
+#include "control/workflow/WorkflowPhases.h"
 #include "devices/Clock.h"
 
 #include <algorithm>
@@ -299,6 +300,7 @@ struct RunSession::Impl {
         const WorkflowProgress g = workflow->progress();
         result.steps = g.steps;
         result.steps.samples = samples;
+        result.maxEstimatedExcursionMm = g.maxEstimatedExcursionMm;
         result.simTimeS = now() - t0;
         result.computeTimeMs = computeS * 1e3;
         if (truth) {
@@ -329,6 +331,9 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
     r.heuristic = params.heuristic;
     r.status = RunStatus::Running;
     r.haveTruth = truth != nullptr;
+    r.excursionBoundMm = params.excursionBoundMm;
+    for (const WorkflowPhase& ph : workflowPhases(params.workflow, params, 0.0))
+        if (ph.kind == WorkflowPhase::Kind::Align && !ph.freeSpace) r.haveVirtualRcm = true;
     if (truth) {
         const Vector3d u0 = truth->axisInTracker();
         r.initialAngleErrorDeg = angleErrorDeg(u0, d_->truthPlan);
@@ -358,6 +363,7 @@ RunResult RunSession::result() const {
         const WorkflowProgress g = d_->workflow->progress();
         r.steps = g.steps;
         r.steps.samples = d_->samples;
+        r.maxEstimatedExcursionMm = g.maxEstimatedExcursionMm;
         r.simTimeS = d_->now() - d_->t0;
         r.computeTimeMs = d_->computeS * 1e3;
     }
@@ -418,7 +424,16 @@ StepEvent RunSession::step() {
         d.halt(toString(q.kind));
         return d.last;
     }
+    // The true excursion at the skin: the tip's distance from the true entry at the end of
+    // every motion of a phase that holds the tip at the entry (after a rotation, before its
+    // compensation, is the worst moment). The simulator moves the joints linearly: in between,
+    // the tip follows an arc close to its chord, along which the distance from a point is
+    // convex, so it exceeds the larger end value by at most the arc's sagitta.
+    const bool holding = motion && d.truth && d.workflow->progress().holdingEntry;
     const WorkflowOutcome o = d.execute(q);
+    if (holding)
+        d.result.maxExcursionMm = std::max(d.result.maxExcursionMm,
+                                           (d.truth->tipInTracker() - d.truthPlan.entryMm).norm());
     if (motion) d.safety->motionEnded(o.motion);
     if (d.stop.load() == kNoStop && q.kind == RequestKind::ReadTracker &&
         (o.reading.ok || d.safetyReading.nonFinite > 0) && !d.safety->observe(d.safetyReading)) {

@@ -30,7 +30,18 @@ o = json.loads('''$single''')
 assert f[1] == "7" and f[2] == o["status"]
 assert int(f[6]) == o["steps"]["rotation"]
 assert abs(float(f[14]) - o["final"]["target_displacement_mm"]) < 1e-9 * (1 + o["final"]["target_displacement_mm"])
+# The summary's safety: the worst over the trials, so no less than this trial's.
+m = json.loads('''$out''')["safety"]
+assert list(m.keys()) == ["bound_mm", "max_excursion_mm", "max_estimated_excursion_mm", "trials_exceeding_bound"], m
+assert m["bound_mm"] == 2 and m["max_excursion_mm"] >= o["safety"]["max_excursion_mm"] > 0, (m, o["safety"])
+assert m["max_estimated_excursion_mm"] >= o["safety"]["max_estimated_excursion_mm"]
+assert m["trials_exceeding_bound"] == 0 if m["max_excursion_mm"] <= 2 else m["trials_exceeding_bound"] > 0, m
 PY
+# A bound made deliberately tight (seed 1: 0.955 mm true against 0.8, as vrcm run shows), and the summary says so.
+out=$("$vrcm" montecarlo --scenario default --trials 1 --seed 1 --workflow virtual-rcm \
+      --param excursionBoundMm=0.8 --png "$tmp/v.png" 2>/dev/null) || fail "tiny bound exited $?"
+grep -q "^safety (all trials): bound 0.800 mm; worst excursion 0.9[0-9]* mm true, [0-9.]* mm estimated; 1 of 1 trials exceeded the bound" <<<"$out" || fail "tiny bound text: $out"
 out=$("$vrcm" montecarlo --scenario default --trials 4 --workflow align-move --strategy fixed --calibration ideal --png "$tmp/a.png" 2>/dev/null) || fail "text mode exited $?"
 grep -q "angle error (deg)" <<<"$out" || fail "text table: $out"
+grep -q "^safety (all trials): bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move safety: $out"
 echo "montecarlo_cli: ok"

@@ -12,7 +12,11 @@ check() {  # $1 = JSON text, $2 = expected workflow, $3 = expected strategy
   python3 - "$2" "$3" <<PY || fail "contract check failed for: $1"
 import json, sys
 o = json.loads('''$1''')
-assert list(o.keys()) == ["scenario","workflow","strategy","status","converged","initial","steps","final","sim_time_s","compute_time_ms"], list(o.keys())
+assert list(o.keys()) == ["scenario","workflow","strategy","status","converged","initial","steps","final","sim_time_s","compute_time_ms","safety"], list(o.keys())
+sf = o["safety"]
+assert list(sf.keys()) == ["bound_mm","max_excursion_mm","max_estimated_excursion_mm"], sf
+for v in sf.values(): assert isinstance(v, (int, float)) and v >= 0, sf
+if sys.argv[1] == "align-move": assert sf["max_excursion_mm"] == 0 and sf["max_estimated_excursion_mm"] == 0, sf
 assert list(o["initial"].keys()) == ["angle_error_deg","target_displacement_mm"]
 assert list(o["steps"].keys()) == ["rotation","translation","insertion"]
 assert list(o["final"].keys()) == ["angle_error_deg","entry_error_mm","target_displacement_mm"]
@@ -49,7 +53,7 @@ check "$out" hybrid jacobian
 python3 -c "import json,sys; o=json.load(sys.stdin); assert o['steps']['rotation'] <= 10 and o['final']['angle_error_deg'] < 0.5, o" <<<"$out" || fail "default run: $out"
 
 # Same seed, same run (compute time is wall clock and may differ).
-strip() { sed -e 's/,"compute_time_ms":[^}]*}$/}/'; }
+strip() { sed -E 's/,"compute_time_ms":[^,}]*//'; }
 a=$("$vrcm" run --scenario table1-set2 --seed 9 --json | strip)
 b=$("$vrcm" run --scenario table1-set2 --seed 9 --json | strip)
 c=$("$vrcm" run --scenario table1-set2 --seed 10 --json | strip)
@@ -68,6 +72,17 @@ out=$("$vrcm" run --scenario "$tmp/blind.json" --calibration ideal --json 2>"$tm
 [ $rc -eq 1 ] || fail "tracker-lost run exited $rc, expected 1"
 check "$out" hybrid jacobian
 [ "$(field '["status"]' <<<"$out")" = tracker-lost ] || fail "status: $out"
+
+# The excursion bound: the default bound and the true excursion within it on the default
+# scenario; a bound made deliberately tight for the simulated calibration's error is reported as exceeded, figures as they are.
+out=$("$vrcm" run --scenario default --workflow virtual-rcm --calibration ideal --seed 1 --json) || fail "virtual-rcm exited $?"
+python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==2 and 0<s['max_excursion_mm']<=2 and s['max_estimated_excursion_mm']>0, s" <<<"$out" || fail "safety: $out"
+out=$("$vrcm" run --scenario default --workflow virtual-rcm --seed 1 --param excursionBoundMm=0.8 --json)
+python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==0.8 and s['max_excursion_mm']>0.8, s" <<<"$out" || fail "tiny bound: $out"
+out=$("$vrcm" run --scenario default --workflow virtual-rcm --seed 1 --param excursionBoundMm=0.8)
+grep -q "^safety      bound 0.800 mm; max excursion [0-9.]* mm true (EXCEEDS the bound)" <<<"$out" || fail "tiny bound text: $out"
+out=$("$vrcm" run --scenario default --workflow align-move --calibration ideal --seed 1) || fail "align-move text exited $?"
+grep -q "^safety      bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move text: $out"
 
 # Without --json: a readable summary.
 out=$("$vrcm" run --scenario table1-set3 --strategy adaptive) || fail "text run exited $?"

@@ -27,6 +27,11 @@ RunResult finishedRun() {
     r.finalTargetDisplacementMm = 0.75;
     r.simTimeS = 0.5;
     r.computeTimeMs = 0.125;
+    r.haveTruth = true;
+    r.haveVirtualRcm = true;
+    r.excursionBoundMm = 2.0;
+    r.maxExcursionMm = 1.5;
+    r.maxEstimatedExcursionMm = 1.25;
     return r;
 }
 
@@ -35,12 +40,25 @@ TEST(RunReport, AFiniteRunIsReportedWithTheContractsFieldsInOrder) {
     EXPECT_TRUE(rep.ok);
     EXPECT_TRUE(rep.converged);
     EXPECT_EQ(rep.status, "ok");
-    EXPECT_EQ(rep.json,
-              R"({"scenario":"table1-set1","workflow":"hybrid","strategy":"jacobian","status":"ok","converged":true,)"
-              R"("initial":{"angle_error_deg":15.5,"target_displacement_mm":21.75},)"
-              R"("steps":{"rotation":9,"translation":3,"insertion":1},)"
-              R"("final":{"angle_error_deg":0.25,"entry_error_mm":0.5,"target_displacement_mm":0.75},)"
-              R"("sim_time_s":0.5,"compute_time_ms":0.125})");
+    EXPECT_EQ(
+        rep.json,
+        R"({"scenario":"table1-set1","workflow":"hybrid","strategy":"jacobian","status":"ok","converged":true,)"
+        R"("initial":{"angle_error_deg":15.5,"target_displacement_mm":21.75},)"
+        R"("steps":{"rotation":9,"translation":3,"insertion":1},)"
+        R"("final":{"angle_error_deg":0.25,"entry_error_mm":0.5,"target_displacement_mm":0.75},)"
+        R"("sim_time_s":0.5,"compute_time_ms":0.125,)"
+        R"("safety":{"bound_mm":2.0,"max_excursion_mm":1.5,"max_estimated_excursion_mm":1.25}})");
+}
+
+// Without ground truth (network devices) there is no true excursion: the key is omitted
+// (contract, Additions 2026-12-15); the bound and the controller's own figure stay.
+TEST(RunReport, WithoutTruthTheTrueExcursionIsOmitted) {
+    RunResult r = finishedRun();
+    r.haveTruth = false;
+    const RunReport rep = reportRun(r);
+    EXPECT_NE(rep.json.find(R"("safety":{"bound_mm":2.0,"max_estimated_excursion_mm":1.25}})"),
+              std::string::npos)
+        << rep.json;
 }
 
 TEST(RunReport, AnInfiniteFigureIsNullAndTheRunIsNotOk) {

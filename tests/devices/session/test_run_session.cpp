@@ -141,6 +141,73 @@ TEST(RunSession, ExcursionBoundHoldsAtEveryStepWithTrackerNoise) {
     }
 }
 
+// The excursion report (RunResult's excursion figures, `vrcm run --json` "safety"). With a
+// noise-free tracker and the true tool calibration the controller's tip is the true tip: both
+// come from the same pose, so they differ by rounding only (coordinates of a few hundred mm,
+// a handful of operations and a 3-sample mean of identical poses: about 1e-13 mm), and the true
+// figure (taken at the end of every motion of the fine phase) and the estimated one (taken from
+// the reading after each of those motions) see the same poses. 1e-9 mm is far above rounding
+// and far below any real difference.
+TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
+    Scenario sc = loadScenario("default");
+    sc.tracker.positionRmsMm = 0.0;
+    sc.tracker.orientationRmsDeg = 0.0;
+    for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
+        RunParameters p;
+        p.workflow = w;
+        double worstAfterFine = 0.0;  // ground truth after every step from the fine phase on
+        bool near = false;
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, 3, [&](const StepEvent& e) {
+                                if (e.phase == "fine") near = true;
+                                if (near && e.steps.insertion == 0)
+                                    worstAfterFine = std::max(worstAfterFine, e.trueTipToEntryMm);
+                            }).result;
+        SCOPED_TRACE(toString(w));
+        ASSERT_EQ(r.status, RunStatus::Ok) << r.message;
+        EXPECT_TRUE(r.haveVirtualRcm);
+        EXPECT_EQ(r.excursionBoundMm, p.excursionBoundMm);
+        EXPECT_GT(r.maxExcursionMm, 0.0);
+        EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+        EXPECT_NEAR(r.maxExcursionMm, r.maxEstimatedExcursionMm, 1e-9);
+        // Its samples are a subset of the steps' (every motion ends a step).
+        EXPECT_LE(r.maxExcursionMm, worstAfterFine + 1e-12);
+    }
+}
+
+// A bound too tight for the calibration's error: with simulated calibrations (FOB noise) the
+// tool tip is off by about a millimetre, which a 0.8 mm bound cannot absorb; the figures are
+// reported as they are, the true one above the bound included (nothing is clipped to it).
+TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsTiny) {
+    const Scenario sc = loadScenario("default");
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    p.excursionBoundMm = 0.8;
+    double worst = 0.0;
+    bool fine = false;
+    const RunResult r =
+        runSimulated(sc, p, CalibrationMode::Simulate, 1, [&](const StepEvent& e) {
+            if (e.phase == "fine") fine = true;
+            if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
+                worst = std::max(worst, e.trueTipToEntryMm);
+        }).result;
+    EXPECT_EQ(r.excursionBoundMm, 0.8);
+    EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
+    EXPECT_GT(r.maxEstimatedExcursionMm, 0.0);
+    EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
+}
+
+TEST(RunSession, AlignMoveHasNoExcursionAtTheSkin) {
+    const Scenario sc = loadScenario("default");
+    RunParameters p;
+    p.workflow = WorkflowKind::AlignMove;
+    const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
+    ASSERT_EQ(r.status, RunStatus::Ok) << r.message;
+    EXPECT_FALSE(r.haveVirtualRcm);
+    EXPECT_EQ(r.excursionBoundMm, p.excursionBoundMm);
+    EXPECT_EQ(r.maxExcursionMm, 0.0);
+    EXPECT_EQ(r.maxEstimatedExcursionMm, 0.0);
+}
+
 TEST(RunSession, DropoutsAreSkippedAndPermanentLossEndsTheRun) {
     Scenario sc = loadScenario("default");
     RunParameters p;
