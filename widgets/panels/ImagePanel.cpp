@@ -127,7 +127,7 @@ ImagePanel::ImagePanel(QWidget* parent) : QWidget(parent), d(std::make_unique<Im
     auto* fl = new QVBoxLayout(fidBox);
     d->table = new QTableWidget(0, 6);
     d->table->setObjectName("fiducialTable");
-    d->table->setHorizontalHeaderLabels({"Label", "R", "A", "S", "Touched", "Residual"});
+    d->table->setHorizontalHeaderLabels({"Label", "R", "A", "S", "Touch", "Res."});
     d->table->horizontalHeaderItem(5)->setToolTip(
         "Distance (mm) between the touched point and the image point "
         "mapped by the registration");
@@ -139,8 +139,6 @@ ImagePanel::ImagePanel(QWidget* parent) : QWidget(parent), d(std::make_unique<Im
     d->table->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
     d->table->horizontalHeader()->setMinimumSectionSize(20);
     d->table->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-    d->table->horizontalHeaderItem(4)->setText("Touch");
-    d->table->horizontalHeaderItem(5)->setText("Res.");
     d->table->setMinimumHeight(150);
     fl->addWidget(d->table);
     auto* fb1 = new QHBoxLayout;
