@@ -1,11 +1,7 @@
 #!/usr/bin/env bash
 # vrcm calibrate pivot|spin|stage: --json prints exactly the contract's object; an ideal
 # tracker recovers the truth; --trials reports error statistics; bad input exits 2.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to check the JSON"
 
 keys() { python3 -c 'import json,sys; o=json.load(sys.stdin); print(",".join(o.keys()))'; }
@@ -44,16 +40,6 @@ assert o["trials"]==5 and o["refused"]==0
 for k in ("mean","sd","min","max"): assert o["tip_error_mm"][k] < 1e-6, o' <<<"$out" || fail "ideal trials: $out"
 out=$("$vrcm" calibrate spin --scenario table1-set1 --trials 4) || fail "text trials exited $?"
 grep -q "axis_error_deg" <<<"$out" || fail "text trials: $out"
-
-expect_bad() {
-  local frag="$1"; shift
-  local stdout rc err
-  stdout=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-  [ -z "$stdout" ] || fail "'$*' wrote to stdout: $stdout"
-  grep -qF -- "$frag" <<<"$err" || fail "'$*' message was '$err', expected '$frag'"
-}
 expect_bad "unknown calibration 'pivto'" calibrate pivto --scenario default
 expect_bad "--scenario is required" calibrate pivot
 expect_bad "--seed needs a non-negative integer" calibrate pivot --scenario default --seed -1

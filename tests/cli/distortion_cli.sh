@@ -2,11 +2,7 @@
 # vrcm distortion: a CSV row per field scale and workflow, two PNG plots, the summary table
 # (or one JSON object); bad input exits 2 with one message. Also vrcm table1 --tracker-preset:
 # the run's tracker model and the magnitude check beside the article's ranges.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 out=$("$vrcm" distortion --trials 1 --scales 0,1 --pairs 20 --calibration ideal --threads 2 \
       --csv "$tmp/d.csv" --png "$tmp/a.png" --displacement-png "$tmp/d.png" 2>"$tmp/err") || fail "distortion exited $?: $(cat "$tmp/err")"
@@ -25,15 +21,6 @@ json=$("$vrcm" distortion --trials 1 --scales 1 --pairs 10 --calibration ideal -
        --png "$tmp/j1.png" --displacement-png "$tmp/j2.png" 2>/dev/null) || fail "--json exited $?"
 python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["tracker"]=="fob-2004-field" and len(j["points"])==1 and j["degrades_least"] in ("align-move","virtual-rcm","hybrid")' "$json" \
   || fail "--json: $json"
-
-expect_bad() {
-  local want="$1"; shift
-  stdout=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-  [ -z "$stdout" ] || fail "'$*' wrote to stdout: $stdout"
-  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "'$*' wrote more than one line: $(cat "$tmp/err")"
-  grep -qF -- "$want" "$tmp/err" || fail "'$*': message was '$(cat "$tmp/err")'"
-}
 expect_bad "has no field" distortion --tracker-preset fob-2004
 expect_bad "unknown tracker preset" distortion --tracker-preset nope
 expect_bad "--scales" distortion --scales 1,-2

@@ -2,11 +2,7 @@
 # vrcm export-sequence LOG: the tracker stream as a PLUS sequence metafile (MetaIO header with no
 # pixels, one frame per recorded tracker sample: Seq_FrameNNNN_NeedleToTrackerTransform, its
 # TransformStatus and Timestamp), the step trace and the result as CSV; bad input writes nothing.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to check the files"
 
 "$vrcm" run --scenario table1-set1 --seed 5 --record "$tmp/a.jsonl" >/dev/null || fail "record"

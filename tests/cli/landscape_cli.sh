@@ -1,11 +1,7 @@
 #!/usr/bin/env bash
 # vrcm landscape: CSV over the whole alpha-beta grid, heat map and sweep PNGs, written without
 # an X display (the command selects Qt's offscreen platform itself).
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 png_size() { python3 -c "import struct,sys; d=open(sys.argv[1],'rb').read(24); assert d[:8]==b'\x89PNG\r\n\x1a\n'; print(*struct.unpack('>II', d[16:24]))" "$1"; }
 
 out=$(cd "$tmp" && env -u DISPLAY -u QT_QPA_PLATFORM "$vrcm" landscape --scenario table1-set1 --step 5) || fail "landscape exited $?"

@@ -1,11 +1,7 @@
 #!/usr/bin/env bash
 # vrcm montecarlo: statistics over seeded runs, a histogram PNG, a per-trial CSV, a progress
 # bar on stderr; trial i is the run with seed SEED + i.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 out=$(env -u DISPLAY "$vrcm" montecarlo --scenario table1-set2 --trials 12 --seed 4 --threads 2 --json \
       --png "$tmp/h.png" --csv "$tmp/t.csv" 2>"$tmp/err") || fail "montecarlo exited $?"

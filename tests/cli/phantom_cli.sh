@@ -3,11 +3,7 @@
 # manifest), one JSON object with --json, the same bytes for the same inputs and other bytes for
 # another seed, an oblique grid when asked; bad input exits 2 with one message on stderr,
 # nothing on stdout and no folder.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 json_get() {  # $1 = file, $2 = python expression on d
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"
@@ -52,17 +48,6 @@ diff -r "$tmp/q" "$tmp/r" > /dev/null || fail "rewrite differs"
   || fail "oblique exited $?"
 python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['grid']['obliquity_deg'] > 10, d['grid']" \
   "$tmp/o.json" || fail "not oblique"
-
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
-}
 expect_bad "--out is required" phantom
 expect_bad "--oblique" phantom --out "$tmp/bad1" --oblique 90
 expect_bad "--spacing" phantom --out "$tmp/bad2" --spacing 1,2

@@ -3,11 +3,7 @@
 # ImageToTracker (FRE and TRE small), writes a .tfm in Slicer's form, prints one JSON object with
 # --json; a swapped pair is warned about; --max-fre exits 1 without a file; bad input exits 2
 # with one message on stderr, nothing on stdout and no file.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 "$vrcm" phantom --out "$tmp/p" --spacing 2,2,3 --json > "$tmp/p.json" || fail "phantom exited $?"
 target=$(python3 -c "import json,sys; print(','.join(repr(x) for x in json.load(open(sys.argv[1]))['plan']['target_ras_mm']))" "$tmp/p.json")
@@ -56,17 +52,6 @@ assert w and \"'F-2' and 'F-5'\" in w[0]['message'], r['warnings']" "$tmp/s.json
 python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['status']=='fre-too-high' and r['output'] is None" \
   "$tmp/m.json" || fail "max-fre json: $(cat "$tmp/m.json")"
 [ -e "$tmp/U.tfm" ] && fail "a file was written above --max-fre"
-
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
-}
 expect_bad "--image-fiducials is required" register --tracker-fiducials "$G"
 expect_bad "nope.mrk.json" register --image-fiducials "$tmp/nope.mrk.json" --tracker-fiducials "$G" --out "$tmp/V.tfm"
 expect_bad "--target" register --image-fiducials "$F" --tracker-fiducials "$G" --target 1,2

@@ -4,11 +4,7 @@
 # registration made from it drives a run to the lesion (phantom -> digitise -> register -> run);
 # a noise-free tracker with the true tip recovers the placement; the same seed gives the same
 # bytes; bad input exits 2 with one message, nothing on stdout and no file.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 D="$tmp/p"
 "$vrcm" phantom --out "$D" --spacing 3,3,3 --json > "$tmp/p.json" || fail "phantom exited $?"
@@ -71,15 +67,7 @@ out=$("$vrcm" register --digitise --image-fiducials "$D/fiducials.mrk.json") || 
 grep -q "^Digitised 7 fiducials" <<<"$out" || fail "text: $out"
 grep -q "F-1 .* mm from the bead" <<<"$out" || fail "text: $out"
 
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
+after_bad() {  # nothing of a refused command may exist
   [ -e "$tmp/bad.tfm" ] && fail "'$*' wrote the registration"
   [ -e "$tmp/bad.mrk.json" ] && fail "'$*' wrote the tracker list"
   return 0

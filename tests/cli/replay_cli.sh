@@ -4,11 +4,7 @@
 # both commands (exit 1); a truncated log is replayed up to the cut; a newer major version and
 # an unknown what-if key are bad input (exit 2, one message, nothing on stdout); --what-if
 # re-runs the recorded simulated run with another setting beside the recorded result.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to edit the logs"
 
 "$vrcm" run --scenario table1-set2 --seed 3 --record "$tmp/a.jsonl" >/dev/null || fail "record"

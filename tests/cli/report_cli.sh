@@ -3,11 +3,7 @@
 # fetched) and the PNGs it embeds; then checked as a person would: rendered in headless
 # Chromium (when installed) and the screenshot must show the plots (coloured plot lines, not a
 # blank or text-only page). Bad input: exit 2, one message, no folder.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to check the page"
 
 "$vrcm" run --scenario table1-set2 --seed 3 --record "$tmp/a.jsonl" >/dev/null || fail "record"

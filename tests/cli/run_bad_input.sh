@@ -1,22 +1,8 @@
 #!/usr/bin/env bash
 # vrcm run (and the other study commands) with bad input: exit 2, exactly one message on
 # stderr naming the problem, nothing on stdout, no output file.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$(cd "$tmp" && "$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
-}
+. "$(dirname "$0")/lib.bash"
+bad_cwd="$tmp"  # a refused command writes nothing in its working directory
 
 expect_bad "--scenario is required" run --json
 expect_bad "--workflow" run --scenario default --workflow align_move --json

@@ -2,11 +2,7 @@
 # vrcm run --calibration FILE: a calibration file (docs/calibration-format.md) made from the
 # calibrations `vrcm calibrate` prints is used as it reads: the run converges, differs from a
 # run with the ideal calibration only by the calibration errors, and bad files are bad input.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to write the file"
 
 "$vrcm" calibrate spin --scenario table1-set1 --seed 4 --json >"$tmp/spin.json" || fail "calibrate spin"
@@ -40,17 +36,6 @@ again=$("$vrcm" run --scenario table1-set1 --seed 4 --calibration "$tmp/cal.json
 # The text output names the source.
 "$vrcm" run --scenario table1-set1 --seed 4 --calibration "$tmp/cal.json" | grep -qF "calibration $tmp/cal.json" \
   || fail "the text output does not name the calibration file"
-
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
-}
 expect_bad "stage.matrix" run --scenario table1-set1 --calibration "$tmp/tool-only.json" --json
 expect_bad "cannot open file" run --scenario table1-set1 --calibration "$tmp/none.json" --json
 echo '{"tool": {"tip_in_sensor_mm": [0, 0]}}' >"$tmp/bad.json"

@@ -5,11 +5,7 @@
 # registration turned by 5 degrees moves the true tip off the lesion by what its error says;
 # --phantom DIR is the world's phantom; a plan file in the tracker frame runs as the scenario's
 # plan; the refusals exit 2 with one line on stderr, nothing on stdout and no file.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 D="$tmp/p"
 "$vrcm" phantom --out "$D" --spacing 2,2,3 --json > "$tmp/p.json" || fail "phantom exited $?"
@@ -144,15 +140,7 @@ def same(x, y, path):
 same(a, b, '')
 PY
 
-expect_bad() {  # $1 = text the message must contain, rest = arguments
-  local want="$1"; shift
-  local out err rc
-  out=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2 (stderr: $err)"
-  [ -z "$out" ] || fail "'$*' wrote to stdout: $out"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*': expected one message, got: $err"
-  grep -qF -- "$want" <<<"$err" || fail "'$*': message '$err' does not mention '$want'"
+after_bad() {  # nothing of a refused command may exist
   [ -e "$tmp/rec.json" ] && fail "'$*' wrote the session log"
   return 0
 }

@@ -1,11 +1,7 @@
 #!/usr/bin/env bash
 # vrcm run: with --json stdout is exactly one JSON object with the contract's fields in the
 # contract's order; metrics come from ground truth; exit 0 ok / 1 stopped; same seed, same run.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to check the JSON"
 
 check() {  # $1 = JSON text, $2 = expected workflow, $3 = expected strategy

@@ -3,11 +3,7 @@
 # run (every JSON field but compute_time_ms, which is wall-clock controller time, equals the
 # unrecorded run's); FILE.recording while it runs, FILE after; a gzip log holds the same lines;
 # a run that never starts (bad input, unwritable log) leaves no file and exits 2.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 command -v python3 >/dev/null || fail "python3 is needed to check the JSON"
 
 same_run() {  # $1, $2 = JSON results: equal but for compute_time_ms

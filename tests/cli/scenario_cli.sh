@@ -2,11 +2,7 @@
 # vrcm scenario list|show|export: the built-ins are listed and shown, export writes a file
 # that reads back identically, and bad input exits 2 with one message naming the field and
 # leaves no file behind.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 out=$("$vrcm" scenario list) || fail "list exited $?"
 for n in default skewed table1-set1 table1-set2 table1-set3; do
@@ -27,17 +23,6 @@ cmp -s "$tmp/a.json" "$tmp/b.json" || fail "stdout and --output differ"
 cmp -s "$tmp/a.json" "$tmp/c.json" || fail "export does not read back identically"
 grep -q '"dropout_probability": 0' "$tmp/a.json" || fail "export lacks defaulted fields"
 "$vrcm" scenario show "$tmp/b.json" | grep -q "Scenario skewed" || fail "show FILE"
-
-expect_bad() {  # expect_bad <message fragment> <args...>
-  local frag="$1"; shift
-  local stdout rc err
-  stdout=$("$vrcm" "$@" 2>"$tmp/err"); rc=$?
-  err=$(cat "$tmp/err")
-  [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-  [ -z "$stdout" ] || fail "'$*' wrote to stdout: $stdout"
-  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "'$*' wrote more than one line: $err"
-  grep -qF -- "$frag" <<<"$err" || fail "'$*' message was '$err', expected '$frag'"
-}
 
 sed 's/"axes": \[\[[^]]*\], \[[^]]*\], \[[^]]*\]\]/"axes": [[1, 0, 0], [0, 1, 0], [1, 1, 0]]/' "$tmp/a.json" > "$tmp/coplanar.json"
 grep -q '\[1, 1, 0\]' "$tmp/coplanar.json" || fail "test setup: sed did not replace the axes"

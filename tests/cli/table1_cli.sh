@@ -1,11 +1,7 @@
 #!/usr/bin/env bash
 # vrcm table1: the article's layout with its numbers beside ours, and a CSV with one row per
 # set and workflow.
-set -u
-vrcm="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/lib.bash"
 
 out=$("$vrcm" table1 --trials 2 --csv "$tmp/t.csv" --calibration ideal 2>"$tmp/err") || fail "table1 exited $?"
 for want in "Set I" "Set II" "Set III" "Align/Move" "Virtual RCM" "Hybrid" "17 / 1" "35 / 35" "66+3 / 3" \
