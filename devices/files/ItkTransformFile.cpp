@@ -1,9 +1,11 @@
 #include "devices/files/ItkTransformFile.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
-#include <regex>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -97,6 +99,31 @@ Result<std::string> slurp(const std::string& path) {
 
 std::string number(double v) { return shortest(v == 0.0 ? 0.0 : v); }
 
+bool allOf(const std::string& s, int (*pred)(int)) {
+    if (s.empty()) return false;
+    for (const char c : s)
+        if (!pred(static_cast<unsigned char>(c))) return false;
+    return true;
+}
+
+// ITK's transform type: <Class>_<double|float>_<dim>_<dim>, the class alphanumeric. (Split by
+// hand: std::regex draws GCC -Wmaybe-uninitialized warnings from its own headers.)
+struct TransformType {
+    std::string className, inputDim, outputDim;
+};
+std::optional<TransformType> parseTransformType(const std::string& value) {
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    for (std::size_t us; (us = value.find('_', start)) != std::string::npos; start = us + 1)
+        parts.push_back(value.substr(start, us - start));
+    parts.push_back(value.substr(start));
+    if (parts.size() != 4 || !allOf(parts[0], ::isalnum) ||
+        (parts[1] != "double" && parts[1] != "float") || !allOf(parts[2], ::isdigit) ||
+        !allOf(parts[3], ::isdigit))
+        return std::nullopt;
+    return TransformType{parts[0], parts[2], parts[3]};
+}
+
 }  // namespace
 
 Eigen::Matrix4d flipLpsRas(const Eigen::Matrix4d& m) {
@@ -106,7 +133,6 @@ Eigen::Matrix4d flipLpsRas(const Eigen::Matrix4d& m) {
 }
 
 Result<Eigen::Matrix4d> parseItkTransformText(const std::string& text, const std::string& origin) {
-    static const std::regex name("^([A-Za-z0-9]+)_(double|float)_([0-9]+)_([0-9]+)$");
     std::vector<Entry> entries;
     std::istringstream in(text);
     std::string raw;
@@ -120,15 +146,15 @@ Result<Eigen::Matrix4d> parseItkTransformText(const std::string& text, const std
             return Error{ErrorKind::BadInput, origin + ": line " + std::to_string(lineNo) + ": expected 'Name: value'"};
         const std::string key = trim(line.substr(0, colon)), value = trim(line.substr(colon + 1));
         if (key == "Transform") {
-            std::smatch mt;
-            if (!std::regex_match(value, mt, name))
+            const std::optional<TransformType> type = parseTransformType(value);
+            if (!type)
                 return Error{ErrorKind::BadInput, origin + ": line " + std::to_string(lineNo) + ": transform type '" +
                                                       value + "' is not <Class>_<double|float>_<dim>_<dim>"};
-            if (mt[3] != "3" || mt[4] != "3")
+            if (type->inputDim != "3" || type->outputDim != "3")
                 return Error{ErrorKind::BadInput, origin + ": line " + std::to_string(lineNo) + ": " + value +
                                                       " is not a 3-D transform"};
             Entry e;
-            e.className = mt[1];
+            e.className = type->className;
             e.line = lineNo;
             entries.push_back(e);
         } else if (key == "Parameters" || key == "FixedParameters") {
