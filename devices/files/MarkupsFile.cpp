@@ -4,7 +4,6 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -130,6 +129,29 @@ Markups parseMarkup(const Json& m, const std::string& origin, const std::string&
     return out;
 }
 
+bool digits(const std::string& s) {
+    return !s.empty() &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// Slicer's schema URL, any prefix: ...markups-schema-v1.<minor>.<patch>.json, then any '#'s,
+// case-insensitive. (By hand: std::regex draws GCC -Wmaybe-uninitialized warnings from its own
+// headers.)
+bool isMarkupsSchema(std::string s) {
+    s = lower(s);
+    while (!s.empty() && s.back() == '#') s.pop_back();
+    const std::string suffix = ".json", stem = "markups-schema-v1.";
+    if (s.size() < suffix.size() || s.compare(s.size() - suffix.size(), suffix.size(), suffix) != 0)
+        return false;
+    s.resize(s.size() - suffix.size());
+    const std::size_t at = s.rfind(stem);  // the version holds no letters: only the last can match
+    if (at == std::string::npos) return false;
+    const std::string version = s.substr(at + stem.size());
+    const std::size_t dot = version.find('.');
+    return dot != std::string::npos && digits(version.substr(0, dot)) &&
+           digits(version.substr(dot + 1));
+}
+
 std::vector<Markups> parseDocument(const std::string& text, const std::string& origin) {
     // Strict and bounded like every file of the station (devices/files/StrictJson.h): size, NUL
     // bytes, nesting and duplicate keys are refused before any field is read.
@@ -139,9 +161,8 @@ std::vector<Markups> parseDocument(const std::string& text, const std::string& o
     if (!j.is_object()) throw Bad{origin + ": expected a JSON object (a Slicer markups file)"};
     if (!j.contains("@schema") || !j["@schema"].is_string())
         throw Bad{origin + ": no \"@schema\": not a Slicer markups file"};
-    static const std::regex accepted(".*markups-schema-v1\\.[0-9]+\\.[0-9]+\\.json#*$");
     const std::string schema = j["@schema"].get<std::string>();
-    if (!std::regex_match(lower(schema), accepted))
+    if (!isMarkupsSchema(schema))
         throw Bad{origin + ": @schema '" + schema + "' is not a Slicer markups schema (markups-schema-v1.x.y.json)"};
     if (!j.contains("markups")) throw Bad{origin + ": the required \"markups\" array is missing"};
     const Json& ms = j["markups"];

@@ -171,6 +171,17 @@ TEST(MarkupsFile, PlansFromALineOrLabelledPoints) {
     EXPECT_NE(p.message().find("no plan"), std::string::npos) << p.message();
 }
 
+TEST(MarkupsFile, AcceptsEverySlicerSchemaVersionUrl) {
+    for (const char* schema :
+         {"https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/"
+          "Resources/Schema/markups-schema-v1.0.3.json#",
+          "markups-schema-v1.12.0.json", "X/MARKUPS-SCHEMA-V1.0.0.JSON##",
+          "a/markups-schema-v1.0.3.json/markups-schema-v1.2.3.json"}) {
+        const std::string text = std::string(R"({"@schema": ")") + schema + R"(", "markups": []})";
+        EXPECT_TRUE(parseMarkupsJson(text, "m.mrk.json").ok()) << schema;
+    }
+}
+
 TEST(MarkupsFile, RefusesWhatTheSchemaRefusesNamingTheField) {
     const std::string head = R"({"@schema": "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#", "markups": )";
     struct Case {
@@ -178,20 +189,38 @@ TEST(MarkupsFile, RefusesWhatTheSchemaRefusesNamingTheField) {
     } cases[] = {
         {"not json", "malformed JSON at line 1"},
         {std::string(80000, '[') + std::string(80000, ']'), "nested deeper than"},
-        {R"({"@schema": "x/markups-schema-v1.0.3.json#", "@schema": "y", "markups": []})", "key given twice"},
+        {R"({"@schema": "x/markups-schema-v1.0.3.json#", "@schema": "y", "markups": []})",
+         "key given twice"},
         {R"({"markups": []})", "no \"@schema\""},
-        {R"({"@schema": "https://example.org/other-schema.json", "markups": []})", "not a Slicer markups schema"},
+        {R"({"@schema": "https://example.org/other-schema.json", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v2.0.3.json#", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v1.0.json", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v1.0.3.4.json", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v1..3.json", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v1.0.3.json#x", "markups": []})",
+         "not a Slicer markups schema"},
+        {R"({"@schema": "x/markups-schema-v1.0.3a.json", "markups": []})",
+         "not a Slicer markups schema"},
         {R"({"@schema": "x/markups-schema-v1.0.3.json#"})", "\"markups\" array is missing"},
         {head + R"([{"coordinateSystem": "LPS"}]})", "markups[0]: the required \"type\""},
         {head + R"([{"type": "Sphere"}]})", "markups[0].type: unknown markup type 'Sphere'"},
-        {head + R"([{"type": "Fiducial", "coordinateSystem": "IJK"}]})", "markups[0].coordinateSystem"},
+        {head + R"([{"type": "Fiducial", "coordinateSystem": "IJK"}]})",
+         "markups[0].coordinateSystem"},
         {head + R"([{"type": "Fiducial", "coordinateUnits": "um"}]})", "coordinates must be in mm"},
         {head + R"([{"type": "Fiducial", "controlPoints": [{"position": [1, 2]}]}]})",
          "markups[0].controlPoints[0].position: expected 3 numbers"},
-        {head + R"([{"type": "Fiducial", "controlPoints": [{"position": [1, 2, 3], "positionStatus": "maybe"}]}]})",
+        {head +
+             R"([{"type": "Fiducial", "controlPoints": [{"position": [1, 2, 3], "positionStatus": "maybe"}]}]})",
          "controlPoints[0].positionStatus"},
-        {head + R"([{"type": "Fiducial", "controlPoints": [{"label": 7}]}]})", "controlPoints[0].label: expected a string"},
-        {head + R"([{"type": "Fiducial", "locked": "no"}]})", "markups[0].locked: expected true or false"},
+        {head + R"([{"type": "Fiducial", "controlPoints": [{"label": 7}]}]})",
+         "controlPoints[0].label: expected a string"},
+        {head + R"([{"type": "Fiducial", "locked": "no"}]})",
+         "markups[0].locked: expected true or false"},
     };
     for (const Case& c : cases) {
         const Result<std::vector<Markups>> r = parseMarkupsJson(c.text, "m.mrk.json");
