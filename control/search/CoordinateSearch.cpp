@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "control/search/StrategyRegistry.h"
 
@@ -9,10 +10,17 @@ namespace vrcm {
 
 namespace {
 Joint2 unit(int j) { return j == 0 ? Joint2(1.0, 0.0) : Joint2(0.0, 1.0); }
+constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 CoordinateSearch::CoordinateSearch(const StepLaw& law, double toleranceDeg)
-    : law_(law), tolerance_(toleranceDeg) {}
+    : law_(law), tolerance_(toleranceDeg) {
+    forgetSides();
+}
+
+void CoordinateSearch::forgetSides() {
+    for (auto& j : sideF_) j[0] = j[1] = kUnknown;
+}
 
 double CoordinateSearch::incrementDeg(int j) const {
     return law_.incrementDeg(j, bestAngle_, noiseDeg_);
@@ -35,18 +43,39 @@ void CoordinateSearch::start(const Joint2& x, const Evaluation& e) {
     trialJoint_ = -1;
     returning_ = false;
     stuck_ = false;
+    tried_[0] = tried_[1] = false;
+    forgetSides();
 }
 
 void CoordinateSearch::beginPhase(const Joint2& x, const Evaluation& e, double toleranceDeg, bool) {
     tolerance_ = toleranceDeg;
     const StepLaw before = law_;
     const int d0 = dir_[0], d1 = dir_[1];
+    double sides[2][2];
+    for (int j = 0; j < 2; ++j) sides[j][0] = sideF_[j][0], sides[j][1] = sideF_[j][1];
     start(x, e);
     law_.resumeFrom(before);
-    if (law_.keepsDirections()) {
+    if (law_.keepsDirections() || law_.stop() == StepLaw::Stop::OnePass) {
         dir_[0] = d0;
         dir_[1] = d1;
     }
+    if (law_.stop() != StepLaw::Stop::OnePass) return;
+    // One pass: each joint toward the side its failed trials showed lower (a side that was
+    // not tried counts as unknown; one failed side points to the other), the joint whose
+    // sides differ most first. The values keep their meaning across the phases: both
+    // heuristics fall with the misalignment.
+    double spread[2] = {0.0, 0.0};
+    for (int j = 0; j < 2; ++j) {
+        const double plus = sides[j][0], minus = sides[j][1];
+        if (std::isnan(plus) && std::isnan(minus)) continue;
+        if (std::isnan(plus) || std::isnan(minus)) {
+            dir_[j] = std::isnan(plus) ? 1 : -1;
+            continue;
+        }
+        dir_[j] = plus < minus ? 1 : -1;
+        spread[j] = std::isfinite(plus - minus) ? std::abs(plus - minus) : 0.0;
+    }
+    nextJoint_ = spread[1] > spread[0] ? 1 : 0;
 }
 
 StrategyDecision CoordinateSearch::decide() {
@@ -85,6 +114,10 @@ StrategyDecision CoordinateSearch::decideNext() {
             if (bestAngle_ <= tol || (spent(0) && spent(1))) return endAtBest();
             return trial(nextJoint_);
         }
+        case StepLaw::Stop::OnePass: {
+            if (tried_[0] && tried_[1]) return endAtBest();
+            return trial(tried_[nextJoint_] ? 1 - nextJoint_ : nextJoint_);
+        }
         case StepLaw::Stop::NoJointImproves:
             for (;;) {
                 if (failMask_[0] == 3 && failMask_[1] == 3) {
@@ -118,6 +151,8 @@ void CoordinateSearch::acceptTrial(const Joint2& x, const Evaluation& e) {
     bestF_ = e.objective;
     bestAngle_ = e.angleDeg;
     ++accepts_;
+    tried_[j] = true;
+    forgetSides();
     failMask_[j] = 0;
     if (failMask_[1 - j] != 3) failMask_[1 - j] = 0;
     fails_[0] = fails_[1] = 0;
@@ -125,10 +160,12 @@ void CoordinateSearch::acceptTrial(const Joint2& x, const Evaluation& e) {
     nextJoint_ = 1 - j;
 }
 
-void CoordinateSearch::failTrial() {
+void CoordinateSearch::failTrial(double objective) {
     const int j = trialJoint_;
     trialJoint_ = -1;
     if (j < 0) return;
+    tried_[j] = true;
+    sideF_[j][dir_[j] > 0 ? 0 : 1] = objective;
     failMask_[j] |= dir_[j] > 0 ? 1 : 2;
     dir_[j] = -dir_[j];
     if (failMask_[j] == 3) acceptsAtSettle_[j] = accepts_;
@@ -149,7 +186,7 @@ void CoordinateSearch::observe(const Joint2& x, const Evaluation& e) {
         const double t = span.squaredNorm() > 0.0 ? (x - best_).dot(span) / span.squaredNorm() : 0.0;
         if (!returning_ && trialJoint_ >= 0 && t >= 0.5 && !(e.objective < bestF_)) {
             inTransit_ = false;
-            failTrial();
+            failTrial(e.objective);
             return;
         }
         if (!returning_ && trialJoint_ >= 0 && t > 0.0 && e.objective < bestF_) {
@@ -171,7 +208,7 @@ void CoordinateSearch::observe(const Joint2& x, const Evaluation& e) {
     if (e.objective < bestF_)
         acceptTrial(x, e);
     else
-        failTrial();
+        failTrial(e.objective);
 }
 
 void CoordinateSearch::reevaluate(const Evaluation& e) {
@@ -192,7 +229,7 @@ void CoordinateSearch::refused() {
         law_.stopRefining();
         return;
     }
-    failTrial();
+    failTrial(std::numeric_limits<double>::infinity());
 }
 
 // ---- registrations ------------------------------------------------------------------------

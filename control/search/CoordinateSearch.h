@@ -14,6 +14,12 @@
 // reading there replaces the old one; a refused return ends the search where the robot is.
 // A refused trial counts as a worsening one.
 //
+// A resumed phase whose law says onePass (the constant law in Hybrid's fine phase) takes one
+// trial per joint: toward the side whose failed trial from the present best showed the lower
+// value (both sides failed when the previous phase ended; the optimum lies toward the lower
+// one), the joint whose two sides differ most first; then it returns to the best point if
+// the robot is not there. A joint with no such record keeps its last direction.
+//
 // With a fixed increment the number of rotation steps grows in proportion to the initial
 // misalignment (about |d alpha| + |d beta| over delta, plus a few trials).
 #include "control/search/SearchStrategy.h"
@@ -49,7 +55,9 @@ private:
     StrategyDecision endAtBest();
     bool spent(int joint) const;
     void acceptTrial(const Joint2& x, const Evaluation& e);
-    void failTrial();
+    // A worsening (or refused: +infinity) trial with the objective it showed.
+    void failTrial(double objective);
+    void forgetSides();
 
     StepLaw law_;
     double tolerance_ = 0.0;
@@ -62,6 +70,10 @@ private:
     int failMask_[2] = {0, 0};       // bit 0: + failed, bit 1: - failed (from the current best)
     int fails_[2] = {0, 0};          // failures in a row since the best last moved
     long acceptsAtSettle_[2] = {-1, -1};
+    // The objective a failed trial of joint j showed from the present best, [j][0] in +,
+    // [j][1] in - (NaN: not tried since the best last moved).
+    double sideF_[2][2];
+    bool tried_[2] = {false, false};  // onePass: the joint's trial of this phase was made
     long accepts_ = 0;
     int nextJoint_ = 0;
     int trialJoint_ = -1;            // joint of the trial under way, -1 none

@@ -15,10 +15,15 @@ StepLaw StepLaw::constant(double incrementDeg, int halvings) {
     s.floorDeg = s.ceilingDeg = incrementDeg;
     s.refinements = halvings;
     // Hybrid's fine phase resumes the same search at half the increment from where the
-    // coarse phase ended (the article's fine phase takes a few small Virtual RCM steps).
+    // coarse phase ended and takes one trial per joint (the article's fine phase: a few small
+    // Virtual RCM steps, "+2" or "+3" rotations in Table I). The coarse phase ended with both
+    // directions of both joints failed at delta, so the optimum lies within about delta/2 of
+    // the best point, on the side of the lower failed trial: one trial of delta/2 there leaves
+    // at most delta/4 per joint, what a full search at delta/2 would leave.
     s.phaseScale = 0.5;
     s.keepDirections = false;
     s.stop = Stop::NoJointImproves;
+    s.phaseStop = Stop::OnePass;
     return StepLaw(s);
 }
 
@@ -38,6 +43,7 @@ StepLaw StepLaw::adaptive(const AdaptiveParameters& p) {
     // Directions that improved last are likely still right.
     s.keepDirections = true;
     s.stop = Stop::AtTolerance;
+    s.phaseStop = Stop::AtTolerance;
     return StepLaw(s);
 }
 
@@ -67,6 +73,7 @@ void StepLaw::restart() {
     refinementsLeft_ = spec_.refinements;
     m_[0] = m_[1] = 1.0;
     first_[0] = first_[1] = true;
+    resumed_ = false;
 }
 
 void StepLaw::resumeFrom(const StepLaw& before) {
@@ -74,6 +81,7 @@ void StepLaw::resumeFrom(const StepLaw& before) {
     scale_ = before.scale_ * spec_.phaseScale;
     refinementsLeft_ = before.refinementsLeft_;
     first_[0] = first_[1] = false;
+    resumed_ = true;
 }
 
 void StepLaw::improved(int j) {

@@ -21,7 +21,11 @@
 //     failed from the present best and neither joint has seen the best move since; with
 //     refinements left the steps are halved and the search resumes instead;
 //   atTolerance: the search ends when theta <= max(tolerance, floorDeg, 2 noise) or when
-//     both joints keep failing (twice in a row at the floor, or eight times in a row).
+//     both joints keep failing (twice in a row at the floor, or eight times in a row);
+//   onePass (the constant law's rule in a resumed phase, Hybrid's fine phase): one trial of
+//     each joint, toward the side the previous phase's failed trials showed lower, kept if it
+//     improves; 2 rotations, 3 when the last trial fails and the robot returns (Table I's
+//     "+2", "+3").
 // Either way the search commands a return to the best point before it reports done.
 #include <string>
 
@@ -50,26 +54,27 @@ struct AdaptiveParameters {
 
 class StepLaw {
 public:
-    enum class Stop { NoJointImproves, AtTolerance };
+  enum class Stop { NoJointImproves, AtTolerance, OnePass };
 
-    struct Spec {
-        double floorDeg = 1.0;
-        double ceilingDeg = 1.0;
-        double firstDeg = 1e300;      // cap on the first trial of each joint
-        bool noiseFloor = false;
-        double gainNear = 1.0;        // lambda(0)
-        double gainFar = 1.0;         // lambda(infinity), <= gainNear
-        double gainSlope = 0.0;       // -d lambda / d theta at 0 (per degree)
-        double growFactor = 1.0;
-        double shrinkFactor = 1.0;
-        int refinements = 0;          // halvings when no joint improves (noJointImproves)
-        double phaseScale = 1.0;      // step scale when a new phase resumes the search
-        bool keepDirections = false;  // a new phase resumes with the directions that last worked
-        Stop stop = Stop::NoJointImproves;
+  struct Spec {
+      double floorDeg = 1.0;
+      double ceilingDeg = 1.0;
+      double firstDeg = 1e300;  // cap on the first trial of each joint
+      bool noiseFloor = false;
+      double gainNear = 1.0;   // lambda(0)
+      double gainFar = 1.0;    // lambda(infinity), <= gainNear
+      double gainSlope = 0.0;  // -d lambda / d theta at 0 (per degree)
+      double growFactor = 1.0;
+      double shrinkFactor = 1.0;
+      int refinements = 0;          // halvings when no joint improves (noJointImproves)
+      double phaseScale = 1.0;      // step scale when a new phase resumes the search
+      bool keepDirections = false;  // a new phase resumes with the directions that last worked
+      Stop stop = Stop::NoJointImproves;
+      Stop phaseStop = Stop::NoJointImproves;  // the rule of a resumed phase (resumeFrom)
     };
 
     // The article's fixed increment delta (deg), halved `halvings` times after convergence;
-    // a new phase (Hybrid's fine phase) resumes at half the step, directions reset.
+    // a new phase (Hybrid's fine phase) resumes at half the step for one pass (onePass).
     static StepLaw constant(double incrementDeg, int halvings);
     // The article's suggested "large initial step, adapted as the solution is approached";
     // a new phase keeps the directions.
@@ -77,7 +82,8 @@ public:
 
     explicit StepLaw(const Spec& spec);
     const Spec& spec() const { return spec_; }
-    Stop stop() const { return spec_.stop; }
+    // The stopping rule in force: the law's own, or its phaseStop once resumeFrom() was called.
+    Stop stop() const { return resumed_ ? spec_.phaseStop : spec_.stop; }
     bool keepsDirections() const { return spec_.keepDirections; }
 
     double gain(double thetaDeg) const;
@@ -88,7 +94,7 @@ public:
     // The length of the next trial of `joint` at misalignment theta with reading noise (deg).
     double incrementDeg(int joint, double thetaDeg, double noiseDeg) const;
 
-    void restart();                          // the search starts: multipliers 1, full step
+    void restart();  // the search starts: multipliers 1, full step, own rule
     void resumeFrom(const StepLaw& before);  // a new phase resumes what `before` reached
     void improved(int joint);
     void worsened(int joint);
@@ -101,6 +107,7 @@ private:
     int refinementsLeft_ = 0;
     double m_[2] = {1.0, 1.0};
     bool first_[2] = {true, true};
+    bool resumed_ = false;
 };
 
 }  // namespace vrcm

@@ -63,6 +63,44 @@ TEST(FixedStrategy, StepsGrowInProportionToTheMisalignment) {
     }
 }
 
+// The article's Hybrid fine phase: a few Virtual RCM steps after the coarse alignment (Table I:
+// "+2", "+2", "+3"). The fixed search resumes at half the increment with one trial per joint
+// toward the side the coarse phase's failed trials showed lower: 2 rotations, 3 when the
+// last trial fails and the robot returns. Noise-free on random robots, and the fine phase
+// must not leave the needle worse than the coarse one did.
+TEST(FixedStrategy, HybridFinePhaseTakesTwoOrThreeRotations) {
+    std::mt19937_64 rng(41);
+    int improved = 0;
+    const int n = 24;
+    for (int trial = 0; trial < n; ++trial) {
+        ModelRobot w;
+        Plan plan;
+        randomGeometry(rng, w, plan, 10.0, 60.0);
+        RunParameters p;
+        p.workflow = WorkflowKind::Hybrid;
+        p.strategy = StrategyName("fixed");
+        std::unique_ptr<Workflow> wf = makeWorkflow(plan, w.idealKnowledge(), p);
+        int fine = 0, rotationsSeen = 0;
+        double coarseAngle = -1.0;
+        // Called after every motion with the phase that commanded it.
+        const DriveLog log =
+            drive(*wf, w, plan, [&](const std::string& phase, const ModelRobot& m) {
+                const int r = wf->progress().steps.rotation;
+                if (r > rotationsSeen && phase != "coarse") ++fine;
+                if (phase == "coarse") coarseAngle = angleBetweenDeg(m.axis(), plan.direction());
+                rotationsSeen = r;
+            });
+        ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+        EXPECT_EQ(fine, wf->progress().steps.rotation - wf->progress().steps.coarseRotation);
+        EXPECT_GE(fine, 2) << "trial " << trial;
+        EXPECT_LE(fine, 3) << "trial " << trial;
+        EXPECT_LE(log.angleAtEndDeg, coarseAngle + 1e-9) << "trial " << trial;
+        if (log.angleAtEndDeg < coarseAngle - 1e-9) ++improved;
+    }
+    // The trial toward the lower side improves more often than not.
+    EXPECT_GT(improved, n / 2);
+}
+
 TEST(FixedStrategy, HalvingRefinesTheSolution) {
     ModelRobot w;
     Plan plan;
@@ -266,12 +304,16 @@ TEST(StepLaw, RefinementsHalveAndANewPhaseResumesAsTheLawSays) {
     EXPECT_EQ(c.incrementDeg(0, 10.0, 0.0), 0.5);
     EXPECT_FALSE(c.refine());
     EXPECT_EQ(c.incrementDeg(0, 10.0, 0.0), 0.5);
-    // Hybrid's fine phase: the constant law resumes at half of where it was.
+    // Hybrid's fine phase: the constant law resumes at half of where it was, for one pass.
     StepLaw fine = StepLaw::constant(2.0, 2);
+    EXPECT_EQ(fine.stop(), StepLaw::Stop::NoJointImproves);
     fine.resumeFrom(c);
     EXPECT_EQ(fine.incrementDeg(0, 10.0, 0.0), 0.25);
     EXPECT_FALSE(fine.refine());
     EXPECT_FALSE(fine.keepsDirections());
+    EXPECT_EQ(fine.stop(), StepLaw::Stop::OnePass);
+    fine.restart();
+    EXPECT_EQ(fine.stop(), StepLaw::Stop::NoJointImproves);
     // The adaptive law resumes at full scale without the first-step cap.
     AdaptiveParameters ap;
     ap.initialDeg = 1.0;
@@ -281,6 +323,7 @@ TEST(StepLaw, RefinementsHalveAndANewPhaseResumesAsTheLawSays) {
     b.resumeFrom(a);
     EXPECT_GT(b.incrementDeg(0, 40.0, 0.0), 1.0);
     EXPECT_TRUE(b.keepsDirections());
+    EXPECT_EQ(b.stop(), StepLaw::Stop::AtTolerance);
 }
 
 TEST(CoordinateSearch, FixedAndAdaptiveAreOneSearchWithTwoLaws) {

@@ -196,6 +196,40 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsTiny) {
     EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
 }
 
+// The article's own search on Table I's three sets, noise-free (exact tracker, exact motions,
+// the true tool and stage): Hybrid's fine phase takes Table I's "+2"/"+3" rotations, and
+// Virtual RCM, which turns by the same increments with a compensation after each, needs about
+// Align/Move's rotations (Table I: equal); the excursion bound may shorten the first steps
+// near the patient while the levers are not yet known, which is all the difference allowed.
+TEST(RunSession, FixedSearchOnTable1SetsMatchesTheArticlesStepStructure) {
+    for (const char* name : {"table1-set1", "table1-set2", "table1-set3"}) {
+        SCOPED_TRACE(name);
+        Scenario sc = loadScenario(name);
+        sc.tracker.positionRmsMm = 0.0;
+        sc.tracker.orientationRmsDeg = 0.0;
+        sc.robot.stage.executionError = 0.0;
+        sc.robot.rotationStage.executionError = 0.0;
+        int rotations[3] = {0, 0, 0};
+        for (WorkflowKind w : allWorkflows()) {
+            RunParameters p;
+            p.workflow = w;
+            p.strategy = StrategyName("fixed");
+            const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
+            ASSERT_EQ(r.status, RunStatus::Ok) << toString(w) << ": " << r.message;
+            rotations[static_cast<int>(w)] = r.steps.rotation;
+            if (w == WorkflowKind::Hybrid) {
+                const int fine = r.steps.rotation - r.steps.coarseRotation;
+                EXPECT_GE(fine, 2);
+                EXPECT_LE(fine, 3);
+            }
+        }
+        const int alignMove = rotations[static_cast<int>(WorkflowKind::AlignMove)];
+        const int virtualRcm = rotations[static_cast<int>(WorkflowKind::VirtualRcm)];
+        EXPECT_LE(virtualRcm, 1.3 * alignMove) << "align/move " << alignMove;
+        EXPECT_GE(virtualRcm, alignMove - 2) << "align/move " << alignMove;
+    }
+}
+
 TEST(RunSession, AlignMoveHasNoExcursionAtTheSkin) {
     const Scenario sc = loadScenario("default");
     RunParameters p;
