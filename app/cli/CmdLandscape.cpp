@@ -9,6 +9,11 @@
 // (no compensation, so the off-fulcrum tip moves as alpha and beta change; d is in the CSV).
 // The grid covers alpha, beta in [-180, 180] deg (the whole rotation space, beyond the joint
 // limits). Wrong-way points (needle base toward the target) are flagged in the CSV.
+// The sweeps (0.25 deg steps) go to --sweep-csv (alpha, beta, value, wrong_way, local_min:
+// 1 right-way minimum, -1 wrong-way minimum, 0 none); their plot shades each sweep's wrong-way
+// alpha ranges and labels only the right-way minima "min" (a wrong-way minimum is discarded
+// by the search), and the summary prints each sweep's lowest right-way minimum beside the
+// article's (about 0.3 at beta = 5 deg and 0.55 at beta = 50 deg, for its own geometry).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +30,7 @@
 namespace vrcm::cli {
 
 int cmdLandscape(const Args& args) {
-    std::string scenarioArg, csv, png, sweepPng;
+    std::string scenarioArg, csv, png, sweepPng, sweepCsv;
     HeuristicKind kind = HeuristicKind::Cross;
     bool raw = false;
     double step = 2.0;
@@ -49,6 +54,9 @@ int cmdLandscape(const Args& args) {
         o.text("--csv", "FILE", "default landscape-SCENARIO-HEURISTIC.csv", csv);
         o.text("--png", "FILE", "heat map, default landscape-SCENARIO-HEURISTIC.png", png);
         o.text("--sweep-png", "FILE", "alpha sweeps, default landscape-SCENARIO-HEURISTIC-sweep.png", sweepPng);
+        o.text("--sweep-csv", "FILE",
+               "alpha sweeps with minima, default landscape-SCENARIO-HEURISTIC-sweep.csv",
+               sweepCsv);
         if (!o.parse(args)) return 0;
         if (raw && kind != HeuristicKind::Cross) badArgs("--raw applies to the cross heuristic only");
         scenario = loadScenario(scenarioArg);
@@ -60,6 +68,7 @@ int cmdLandscape(const Args& args) {
     if (csv.empty()) csv = stem + ".csv";
     if (png.empty()) png = stem + ".png";
     if (sweepPng.empty()) sweepPng = stem + "-sweep.png";
+    if (sweepCsv.empty()) sweepCsv = stem + "-sweep.csv";
 
     // Figure 6's meaning (control/heuristic/HeuristicMap.h): the distance metric with the
     // stage fixed where it puts the tip on the entry at the start angles, no compensation.
@@ -95,22 +104,66 @@ int cmdLandscape(const Args& args) {
     // Local minima of the grid (8-neighbourhood, periodic), the lowest first.
     const std::vector<MapMinimum> minima = localMinima(map, true);
 
-    // Alpha sweeps at beta = 5 and 50 deg, 0.25 deg resolution.
+    // Alpha sweeps at beta = 5 and 50 deg, 0.25 deg resolution (the article's Figure 5). The
+    // article's figure shows the normalised cross product; its curves' minima are about 0.3
+    // and 0.55 for its own geometry (../shared/method.md).
+    struct Sweep {
+        double betaDeg = 0.0;
+        double articleMin = 0.0;
+        HeuristicMap map;
+        std::vector<MapMinimum> minima;
+        MapMinimum right;
+    };
+    std::vector<Sweep> sweepRows;
     std::vector<LineSeries> sweeps;
-    std::vector<double> sweepMin;
+    std::vector<LineDecoration> sweepMarks;
     const std::vector<double> sweepAxis = axisByStep(-180.0, 0.25, 1441);
-    for (double beta : {5.0, 50.0}) {
-        const HeuristicMap sweep = heuristicMap(needle, plan, spec, sweepAxis, {beta});
+    std::ostringstream ss;
+    ss.precision(12);
+    ss << "alpha_deg,beta_deg,"
+       << (kind == HeuristicKind::Cross ? (raw ? "cross_raw_mm2" : "cross_normalised")
+                                        : "d_normal_mm")
+       << ",wrong_way,local_min\n";
+    for (const auto& [beta, article] :
+         {std::pair<double, double>{5.0, 0.3}, std::pair<double, double>{50.0, 0.55}}) {
+        Sweep w;
+        w.betaDeg = beta;
+        w.articleMin = article;
+        w.map = heuristicMap(needle, plan, spec, sweepAxis, {beta});
+        w.minima = sweepMinima(w.map, 0, true);
+        w.right = lowestRightWay(w.minima);
         LineSeries s;
         s.x = sweepAxis;
-        s.y = sweep.values;
-        double mn = HUGE_VAL;
-        for (double y : s.y) mn = std::min(mn, y);
-        char full[96];
-        std::snprintf(full, sizeof full, "beta = %g deg (min %.3g)", beta, mn);
+        s.y = w.map.values;
+        LineDecoration d;
+        d.shaded = w.map.wrongWay;
+        char full[160];
+        if (std::isfinite(w.right.value))
+            std::snprintf(full, sizeof full, "beta = %g deg (min %.3g at alpha %.1f)", beta,
+                          w.right.value, w.right.alphaDeg);
+        else
+            std::snprintf(full, sizeof full, "beta = %g deg (no right-way minimum)", beta);
         s.name = full;
-        sweepMin.push_back(mn);
+        std::snprintf(full, sizeof full, "beta = %g deg: wrong way (band)", beta);
+        d.shadedName = full;
+        for (const MapMinimum& m : w.minima) {
+            if (m.wrongWay) continue;  // discarded by the search: no "min" label
+            char label[64];
+            std::snprintf(label, sizeof label, "min %.3g", m.value);
+            d.marks.push_back({m.alphaDeg, m.value, label});
+        }
+        std::vector<int> flag(sweepAxis.size(), 0);
+        for (const MapMinimum& m : w.minima) {
+            const auto it = std::find(sweepAxis.begin(), sweepAxis.end(), m.alphaDeg);
+            if (it != sweepAxis.end())
+                flag[static_cast<size_t>(it - sweepAxis.begin())] = m.wrongWay ? -1 : 1;
+        }
+        for (size_t i = 0; i < sweepAxis.size(); ++i)
+            ss << sweepAxis[i] << ',' << beta << ',' << w.map.values[i] << ','
+               << (w.map.wrongWay[i] ? 1 : 0) << ',' << flag[i] << '\n';
         sweeps.push_back(std::move(s));
+        sweepMarks.push_back(std::move(d));
+        sweepRows.push_back(std::move(w));
     }
 
     const std::string what = kind == HeuristicKind::Distance
@@ -121,10 +174,11 @@ int cmdLandscape(const Args& args) {
     for (const MapMinimum& x : minima) (x.wrongWay ? wrongMarks : marks).emplace_back(x.alphaDeg, x.betaDeg);
     try {
         writeFileAtomically(csv, os.str()).orThrow();
+        writeFileAtomically(sweepCsv, ss.str()).orThrow();
         writeHeatMapPng(png, axis, axis, map.values, scenario.name + ": " + what + " over alpha and beta",
                         "alpha (deg)", "beta (deg)", what, marks, wrongMarks);
         writeLinePlotPng(sweepPng, sweeps, scenario.name + ": " + what + " versus alpha",
-                         "alpha (deg)", what);
+                         "alpha (deg)", what, sweepMarks);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vrcm landscape: %s\n", vrcm::oneLine(e.what()).c_str());
         return 2;
@@ -135,8 +189,25 @@ int cmdLandscape(const Args& args) {
     for (const MapMinimum& x : minima)
         std::printf("  alpha %7.1f  beta %7.1f  value %.4g%s\n", x.alphaDeg, x.betaDeg, x.value,
                     x.wrongWay ? "  (wrong way: discarded)" : "");
-    std::printf("alpha sweep minima: beta = 5 deg: %.4g, beta = 50 deg: %.4g\n", sweepMin[0], sweepMin[1]);
-    std::printf("files: %s, %s, %s\n", csv.c_str(), png.c_str(), sweepPng.c_str());
+    // The sweeps' minima; the article's values are for the normalised cross product.
+    const bool comparable = kind == HeuristicKind::Cross && !raw;
+    std::printf("alpha sweeps (Figure 5; the plot shades each sweep's wrong-way range):\n");
+    for (const Sweep& w : sweepRows) {
+        if (std::isfinite(w.right.value))
+            std::printf("  beta = %g deg: right-way minimum %.4g at alpha %.2f", w.betaDeg,
+                        w.right.value, w.right.alphaDeg);
+        else
+            std::printf("  beta = %g deg: no right-way minimum", w.betaDeg);
+        if (comparable) std::printf(" (article: about %.2g for its geometry)", w.articleMin);
+        std::printf("\n");
+        for (const MapMinimum& m : w.minima)
+            if (m.wrongWay)
+                std::printf(
+                    "    wrong-way minimum %.4g at alpha %.2f (discarded, not a solution)\n",
+                    m.value, m.alphaDeg);
+    }
+    std::printf("files: %s, %s, %s, %s\n", csv.c_str(), png.c_str(), sweepPng.c_str(),
+                sweepCsv.c_str());
     return 0;
 }
 

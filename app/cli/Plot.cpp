@@ -457,7 +457,11 @@ void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
 
 void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& series,
                       const std::string& title, const std::string& xLabel,
-                      const std::string& yLabel) {
+                      const std::string& yLabel, const std::vector<LineDecoration>& decorations) {
+    static const LineDecoration none;
+    auto deco = [&](size_t k) -> const LineDecoration& {
+        return k < decorations.size() ? decorations[k] : none;
+    };
     ensureGui();
     double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = 0.0, y1 = -HUGE_VAL;
     for (const LineSeries& s : series)
@@ -479,6 +483,33 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
     drawAxes(p, a, xLabel, yLabel, true);
     static const QColor colors[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44), QColor(214, 39, 40)};
     p.setClipRect(a.r);
+    // Shaded x ranges first, behind every line: each run of shaded points as a band over the
+    // cells of its points (half-way to the neighbours), in a pale version of the series'
+    // colour, the k-th series' band in the k-th horizontal strip so that overlaps stay legible.
+    bool anyShade = false;
+    for (size_t k = 0; k < series.size(); ++k) {
+        const LineSeries& s = series[k];
+        const LineDecoration& d = deco(k);
+        const size_t n = std::min(s.x.size(), d.shaded.size());
+        const double stripH = a.r.height() / std::max<size_t>(1, series.size());
+        for (size_t i = 0; i < n;) {
+            if (!d.shaded[i]) {
+                ++i;
+                continue;
+            }
+            size_t j = i;
+            while (j + 1 < n && d.shaded[j + 1]) ++j;
+            const double lo = i > 0 ? 0.5 * (s.x[i - 1] + s.x[i]) : s.x[i];
+            const double hi = j + 1 < s.x.size() ? 0.5 * (s.x[j] + s.x[j + 1]) : s.x[j];
+            QColor c = colors[k % 4];
+            c.setAlpha(45);
+            p.fillRect(QRectF(QPointF(a.px(lo), a.r.top() + stripH * k),
+                              QPointF(a.px(hi), a.r.top() + stripH * (k + 1))),
+                       c);
+            anyShade = true;
+            i = j + 1;
+        }
+    }
     for (size_t k = 0; k < series.size(); ++k) {
         QPainterPath path;
         bool pen = false;
@@ -495,12 +526,34 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
         p.setBrush(Qt::NoBrush);
         p.drawPath(path);
     }
+    // Labelled points: a filled dot on the line and its label above it.
+    {
+        QFont mf = p.font();
+        mf.setPointSizeF(9.5);
+        p.setFont(mf);
+        for (size_t k = 0; k < series.size(); ++k)
+            for (const LineDecoration::Mark& m : deco(k).marks) {
+                if (!std::isfinite(m.x) || !std::isfinite(m.y)) continue;
+                const QPointF c(a.px(m.x), a.py(m.y));
+                p.setPen(QPen(Qt::black, 1.2));
+                p.setBrush(colors[k % 4]);
+                p.drawEllipse(c, 5.5, 5.5);
+                p.setPen(Qt::black);
+                const QRectF tr(c.x() - 110, c.y() - 30, 220, 20);
+                p.fillRect(tr.adjusted(62, 3, -62, -3), QColor(255, 255, 255, 170));
+                p.drawText(tr, Qt::AlignHCenter | Qt::AlignVCenter, q(m.label));
+            }
+    }
     p.setClipping(false);
     // Legend, top right inside the plot.
     QFont f = p.font();
     f.setPointSizeF(10);
     p.setFont(f);
-    const double lw = 300, lh = 22.0 * series.size() + 10;
+    std::vector<size_t> shadeRows;
+    for (size_t k = 0; anyShade && k < series.size(); ++k)
+        if (!deco(k).shadedName.empty()) shadeRows.push_back(k);
+    const double lw = shadeRows.empty() ? 300 : 340,
+                 lh = 22.0 * (series.size() + shadeRows.size()) + 10;
     const QRectF box(a.r.right() - lw - 10, a.r.top() + 10, lw, lh);
     p.setPen(QPen(QColor(120, 120, 120), 1));
     p.setBrush(QColor(255, 255, 255, 230));
@@ -511,6 +564,16 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
         p.drawLine(QPointF(box.left() + 10, y), QPointF(box.left() + 40, y));
         p.setPen(Qt::black);
         p.drawText(QRectF(box.left() + 48, y - 10, lw - 55, 20), Qt::AlignLeft | Qt::AlignVCenter, q(series[k].name));
+    }
+    for (size_t r = 0; r < shadeRows.size(); ++r) {
+        const size_t k = shadeRows[r];
+        const double y = box.top() + 16 + 22.0 * (series.size() + r);
+        QColor c = colors[k % 4];
+        c.setAlpha(70);
+        p.fillRect(QRectF(box.left() + 10, y - 7, 30, 14), c);
+        p.setPen(Qt::black);
+        p.drawText(QRectF(box.left() + 48, y - 10, lw - 55, 20), Qt::AlignLeft | Qt::AlignVCenter,
+                   q(deco(k).shadedName));
     }
     p.end();
     save(img, path);

@@ -16,6 +16,19 @@ struct LineSeries {
     bool points = false;  // report plots: markers only (entry, target, start, end)
 };
 
+// What writeLinePlotPng draws with the series of the same index: x ranges shaded in the
+// series' colour (shaded[i]: the cell of the series' point i, e.g. where the needle points the
+// wrong way), named in the legend by shadedName, and labelled points on the line.
+struct LineDecoration {
+    std::vector<char> shaded;
+    std::string shadedName;
+    struct Mark {
+        double x = 0.0, y = 0.0;
+        std::string label;
+    };
+    std::vector<Mark> marks;
+};
+
 // Report plots (linePlotPng, heatMapPng): size, a logarithmic y axis (non-positive values are
 // left out), equal scales on both axes (a plan view), and whether the y axis starts at 0.
 struct PlotOptions {
@@ -44,7 +57,8 @@ void writeHeatMapPng(const std::string& path, const std::vector<double>& xs,
 
 void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& series,
                       const std::string& title, const std::string& xLabel,
-                      const std::string& yLabel);
+                      const std::string& yLabel,
+                      const std::vector<LineDecoration>& decorations = {});
 
 // The PNG bytes of a line plot, for a page that embeds them (vrcm report). Up to six series,
 // each in its own colour; NaN values break a line.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vrcm {
 
@@ -90,6 +91,41 @@ std::vector<MapMinimum> localMinima(const HeuristicMap& m, bool periodic, double
     std::sort(minima.begin(), minima.end(), [](const MapMinimum& x, const MapMinimum& y) { return x.value < y.value; });
     if (minima.size() > maxCount) minima.resize(maxCount);
     return minima;
+}
+
+std::vector<MapMinimum> sweepMinima(const HeuristicMap& m, int row, bool periodic) {
+    std::vector<MapMinimum> minima;
+    const int na = m.nAlpha();
+    if (row < 0 || row >= m.nBeta() || na == 0) return minima;
+    const int n = periodic ? na - 1 : na;  // the repeated last point is not a candidate
+    if (n <= 0) return minima;
+    auto value = [&](int i) {
+        if (periodic) i = (i % n + n) % n;
+        return m.at(i, row);
+    };
+    auto inside = [&](int i) { return periodic || (i >= 0 && i < n); };
+    for (int i = 0; i < n; ++i) {
+        const double v = value(i);
+        // A flat run counts once, at its first point: skip a point equal to its predecessor.
+        if (inside(i - 1) && value(i - 1) == v) continue;
+        int j = i + 1;
+        while (inside(j) && j < i + n && value(j) == v) ++j;  // end of the flat run
+        const bool leftHigher = !inside(i - 1) || value(i - 1) > v;
+        const bool rightHigher = !inside(j) || j >= i + n || value(j) > v;
+        if (leftHigher && rightHigher && (inside(i - 1) || inside(j)))
+            minima.push_back(
+                {m.alphaDeg[static_cast<std::size_t>(i)], m.betaDeg[static_cast<std::size_t>(row)],
+                 v, m.wrongWay[static_cast<std::size_t>(row) * m.alphaDeg.size() + i] != 0});
+    }
+    return minima;
+}
+
+MapMinimum lowestRightWay(const std::vector<MapMinimum>& minima) {
+    MapMinimum best;
+    best.value = std::numeric_limits<double>::quiet_NaN();
+    for (const MapMinimum& x : minima)
+        if (!x.wrongWay && !(x.value >= best.value)) best = x;
+    return best;
 }
 
 }  // namespace vrcm

@@ -69,4 +69,13 @@ struct MapMinimum {
 std::vector<MapMinimum> localMinima(const HeuristicMap& map, bool periodic, double fraction = 0.25,
                                     std::size_t maxCount = 12);
 
+// An alpha sweep (the article's Figure 5): the local minima along alpha of row `betaIndex`
+// (a point no higher than both neighbours and lower than at least one, or the lowest of a
+// flat run; `periodic`: the axis spans 360 deg and its last point repeats the first), in
+// alpha order, each with its wrong-way flag. A wrong-way minimum is where the needle points
+// base toward the target: the search discards it, so it is no "minimum" of the alignment.
+std::vector<MapMinimum> sweepMinima(const HeuristicMap& map, int betaIndex, bool periodic);
+// The lowest right-way minimum of a sweep's minima; NaN value when every one is wrong-way.
+MapMinimum lowestRightWay(const std::vector<MapMinimum>& minima);
+
 }  // namespace vrcm

@@ -6,6 +6,7 @@
 // the cross product's four zeros, two of them wrong-way.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/heuristic/HeuristicMap.h"
@@ -133,4 +134,45 @@ TEST(HeuristicMap, FullGridShowsFourCrossProductMinimaTwoWrongWay) {
     for (std::size_t i = 1; i < minima.size(); ++i) EXPECT_LE(minima[i - 1].value, minima[i].value);
     // Without periodicity the grid's edges count as borders, not as neighbours.
     EXPECT_GE(localMinima(m, false, 0.05).size(), minima.size());
+}
+
+// The article's Figure 5: alpha sweeps of the cross product. Each sweep over the full circle
+// has a right-way minimum (near the planned alpha) and a wrong-way one about 180 deg away
+// (the needle's base toward the target): only the right-way one is an alignment, and it is
+// the lowest right-way minimum, even where the wrong-way one is lower.
+TEST(HeuristicMap, AlphaSweepMinimaFlagTheWrongWayOnes) {
+    const Needle n;
+    const Plan plan = planFor(n, 20.0, 30.0, Vector3d(0, 0, 10));
+    const NeedleAtAngles f = [&n](double a, double b) { return n.at(a, b); };
+    const std::vector<double> alpha = axisByStep(-180, 0.25, 1441);
+    for (double beta : {5.0, 50.0}) {
+        SCOPED_TRACE(beta);
+        const HeuristicMap m = heuristicMap(f, plan, {}, alpha, {beta});
+        const std::vector<MapMinimum> minima = sweepMinima(m, 0, true);
+        ASSERT_EQ(minima.size(), 2u);
+        int wrong = 0;
+        for (const MapMinimum& x : minima) {
+            wrong += x.wrongWay;
+            EXPECT_EQ(x.betaDeg, beta);
+            // A minimum of the sampled curve: no neighbour is lower.
+            const auto it = std::find(alpha.begin(), alpha.end(), x.alphaDeg);
+            ASSERT_NE(it, alpha.end());
+            const std::size_t i = static_cast<std::size_t>(it - alpha.begin());
+            EXPECT_LE(x.value, m.values[(i + 1) % 1440]);
+            EXPECT_LE(x.value, m.values[(i + 1439) % 1440]);
+            // Right way means the needle points toward the target there.
+            EXPECT_EQ(x.wrongWay, n.axis(x.alphaDeg, beta).dot(plan.direction()) < 0.0);
+        }
+        EXPECT_EQ(wrong, 1);
+        const MapMinimum right = lowestRightWay(minima);
+        EXPECT_FALSE(right.wrongWay);
+        EXPECT_LT(std::abs(right.alphaDeg - 20.0), 30.0);  // beside the planned alpha
+        // The value there is the sine of the smallest angle to the path along this sweep.
+        double best = 1.0;
+        for (std::size_t i = 0; i < alpha.size(); ++i)
+            if (!m.wrongWay[i]) best = std::min(best, m.values[i]);
+        EXPECT_EQ(right.value, best);
+    }
+    // Without a right-way minimum the lowest is NaN, never a wrong-way one.
+    EXPECT_TRUE(std::isnan(lowestRightWay({MapMinimum{0, 0, 0.1, true}}).value));
 }
