@@ -101,28 +101,6 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
     return m;
 }
 
-// The calibration floor of the sensing parameters (RunTypes.h, SensingParameters::floorMm /
-// floorDeg) where they ask for it (negative): the pivot's tip and the spin's axis standard
-// errors the run's calibrations report (the simulated procedures; a file's spin_error_deg;
-// ideal: 0), combined in quadrature with the tracker model's static field (its RMS), which no
-// averaging removes either. Unknown parts count 0; a floor of 0 leaves the absolute targets.
-void resolveCalibrationFloor(SensingParameters& s, const CalibrationReport& cal,
-                             const TrackerSpec* tracker) {
-    double mm = 0.0, deg = 0.0;
-    if (cal.procedures) {
-        mm = cal.procedures->pivot.fit.tipStandardErrorMm;
-        deg = cal.procedures->spin.fit.errorDeg;
-    } else if (cal.file && cal.file->provenance.spinErrorDeg) {
-        deg = *cal.file->provenance.spinErrorDeg;
-    }
-    if (tracker && tracker->distortion) {
-        mm = std::hypot(mm, tracker->distortion->positionRmsMm);
-        deg = std::hypot(deg, tracker->distortion->orientationRmsDeg);
-    }
-    if (s.floorMm < 0) s.floorMm = std::isfinite(mm) ? mm : 0.0;
-    if (s.floorDeg < 0) s.floorDeg = std::isfinite(deg) ? deg : 0.0;
-}
-
 // "WHAT, which these devices (DESCRIPTION) WHY"
 Error lacking(const DeviceSet& devices, const std::string& what, const std::string& why) {
     return Error{ErrorKind::BadInput, what + ", which these devices (" + devices.description() + ") " + why};
@@ -294,7 +272,6 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
         const TrackerSpec* model = devices.trackerModel();
         params.sensing.jitterCorrelationS = model ? model->jitterCorrelationS : 0.0;
     }
-    resolveCalibrationFloor(params.sensing, run.calibration_, devices.trackerModel());
     const SafetyModel safety = safetyModelOf(setup, params, run.calibration_, devices);
     try {
         run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, params,
