@@ -48,6 +48,9 @@ Evaluation evaluateHeuristic(HeuristicKind kind, const Pose& sensorToTracker, co
     e.needle = measureNeedle(sensorToTracker, k);
     const Vector3d u = e.needle.direction();
     e.wrongWay = isWrongWay(kind, e.needle, plan);
+    e.haveOrientation = true;
+    e.orientation = sensorToTracker.linear();
+    e.orientationSigmaDeg = rotationStdErrDeg;
     // Per-axis standard errors of the mean pose.
     const double sigmaT = positionStdErrMm / std::sqrt(3.0);
     const double sigmaPhi = degToRad(rotationStdErrDeg) / std::sqrt(3.0);
@@ -56,6 +59,7 @@ Evaluation evaluateHeuristic(HeuristicKind kind, const Pose& sensorToTracker, co
         e.value = crossProductNormalised(e.needle, plan);
         e.objective = e.wrongWay ? 2.0 - e.value : e.value;
         e.residual = u - w;
+        e.aim = w;
         e.residualSigma = sigmaPhi;
         const double first = sigmaPoseModel(HeuristicFunction::CrossNormalised, sensorToTracker,
                                             k, plan, positionStdErrMm, rotationStdErrDeg);
@@ -67,6 +71,7 @@ Evaluation evaluateHeuristic(HeuristicKind kind, const Pose& sensorToTracker, co
         e.value = needleLineToTargetDistance(e.needle, plan);
         e.objective = e.wrongWay ? 2.0 * v.norm() - e.value : e.value;
         e.residual = v - v.dot(u) * u;
+        e.aim = v.norm() > 0.0 ? Vector3d(v.normalized()) : u;
         const Vector3d lever = e.needle.tipMm - sensorToTracker.translation();
         const double sigmaTip = std::sqrt(sigmaT * sigmaT + sigmaPhi * sigmaPhi * lever.squaredNorm());
         e.residualSigma = std::sqrt(sigmaTip * sigmaTip + sigmaPhi * sigmaPhi * v.squaredNorm());

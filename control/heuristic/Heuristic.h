@@ -52,6 +52,15 @@ struct Evaluation {
     // angle(u, tip -> target).
     double angleDeg = 0.0;
     NeedleMeasurement needle;
+    // The reading's sensor orientation (sensor to tracker) with its RMS standard error (deg),
+    // and the needle direction the heuristic's zero asks for (cross: the path w; distance: tip
+    // -> target): what a strategy that identifies the rotation joints from the motions it saw
+    // needs (control/search/JacobianStrategy.h). haveOrientation is false for an evaluation
+    // not made from a reading.
+    bool haveOrientation = false;
+    Matrix3d orientation = Matrix3d::Identity();
+    double orientationSigmaDeg = 0.0;
+    Vector3d aim = Vector3d::Zero();
 };
 
 // Evaluates `kind` at a reading (mean sensorToTracker pose) whose mean has the given standard

@@ -1,24 +1,42 @@
 #pragma once
-// Uncalibrated visual servoing (Jagersand; Broyden) with the tracker as the sensor. The
-// feature is the heuristic's residual vector r (cross: u - w, the needle direction minus the
-// path direction; distance: the perpendicular from the target to the needle line), a
-// function of the commanded joints x = (alpha, beta) whose model nobody knows.
+// Uncalibrated visual servoing with the tracker as the sensor. The feature is the needle
+// direction u (what the heuristic's zero asks of it, the aim a*: cross: the path direction w;
+// distance: tip -> target) and the heuristic's residual vector r (cross: u - w; distance: the
+// perpendicular from the target to the needle line), functions of the commanded joints
+// x = (alpha, beta) whose model nobody gives the strategy.
 //
-// - Two probing motions (alpha, then beta, of size p) give the first Jacobian columns
-//   J = [dr/dalpha, dr/dbeta] (3 x 2) by finite differences. p = clamp(estimated angle error,
-//   10 noise standard errors, probeDeg).
-// - Every later motion s with observed change y = r' - r updates J by Broyden's rank-one rule
-//   J <- J + (y - J s) s^T / (s^T s), unless |J s| is below four noise standard errors (the
-//   difference would be mostly noise).
-// - The step is damped Gauss-Newton (Levenberg): dx = -(J^T J + mu I)^-1 J^T r,
-//   mu = damping * trace(J^T J) / 2, shortened to the trust radius. The trust radius doubles
-//   (up to trustRadiusDeg) after a move that lowered the objective and halves after one that
-//   did not; three failures in a row re-probe the Jacobian.
-// - Converged when |dx| < max(tolerance, noiseFactor * sigma_x), sigma_x = the residual's
-//   standard error over the smallest singular value of J (what the reading can resolve) —
-//   unless the reading still shows a misalignment well above its noise and that step, which
-//   means the Jacobian is wrong (noisy or shortened probes): then it is probed again (three
-//   times per phase at most).
+// Rotation-joint model (when the evaluations carry the reading's orientation, as every
+// workflow's do): the tracker shows the whole sensor orientation R, and two revolute joints
+// in series act on it as R(x_k + d) = Rot(a, s_a d_alpha) Rot(R_k b, s_b d_beta) R_k, with a
+// the alpha axis (fixed in the tracker frame), b the beta axis (fixed in the sensor frame)
+// and s_a, s_b the stages' unknown scales. The six numbers are identified from what the
+// robot did, never from the kinematics:
+// - Two probing motions (alpha, then beta, of size p = clamp(angle error, 10 noise standard
+//   errors, probeDeg)) give them in closed form: the axis-angle of R' R^T.
+// - After every later motion they are refitted (Levenberg-Marquardt) to every motion seen
+//   since the start, in every phase: translations do not turn the sensor, so the model stays
+//   valid across Hybrid's phases and for either heuristic, and the fine phase never re-probes.
+// - The step solves the model for u = a* in closed form (beta turns u onto the cone about a
+//   that contains a*, alpha turns it onto a*; of the two solutions the shorter), shortened to
+//   the trust radius (halved after a move that did not lower the objective; three such in a
+//   row re-probe). One solve lands within the execution error of the motion; the next
+//   corrects that.
+// - Converged when the step is below max(tolerance, noiseFactor * sigma_x), sigma_x = the
+//   angle's standard error over the smallest singular value of du/dx (what the reading can
+//   resolve): no further rotation when what is left is below what the reading can see. A
+//   step shorter than finalReadingDeg that this reading cannot place within the tolerance
+//   (noiseFactor * sigma_x > tolerance) asks for the phase's final reading first
+//   (StrategyDecision::finalReadingFirst): the last correction is made once, from it.
+// Without orientations (an evaluation not made from a reading) it is Broyden's method on r:
+// the probes give J = [dr/dalpha, dr/dbeta] by finite differences, every later motion s with
+// observed change y updates it, J <- J + (y - J s) s^T / (s^T s), unless |J s| is below four
+// noise standard errors; the step is damped Gauss-Newton dx = -(J^T J + mu I)^-1 J^T r,
+// mu = damping * trace(J^T J) / 2, with the same trust radius and convergence rule (sigma_r
+// over the smallest singular value of J). In both, a short step while the reading still shows
+// a misalignment well above its noise means a wrong model: it is probed again (three times
+// per phase at most).
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "control/search/SearchStrategy.h"
@@ -31,6 +49,8 @@ struct JacobianParameters {
     double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
     double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
     double noiseFactor = 4.0;     // [0, 10] ... or below this many standard errors of the reading
+    double finalReadingDeg = 2.0;  // [0, 90] a model step below this that the reading cannot
+                                   // place within the tolerance waits for the final reading
 };
 
 // The registration of the strategy "jacobian" (control/search/StrategyRegistry.h).
@@ -50,8 +70,11 @@ public:
 
     bool haveJacobian() const { return stage_ == Stage::Servo; }
     const Eigen::Matrix<double, 3, 2>& jacobian() const { return J_; }  // per degree
+    // The identified rotation-joint model (valid once both probes were seen with orientations).
+    bool haveJointModel() const { return model_.valid; }
+    int probesTaken() const { return probes_; }
 
-private:
+  private:
     enum class Stage { ProbeAlpha, AwaitAlpha, ProbeBeta, AwaitBeta, Servo };
     double probeSize() const;
     // Probes joint j (0 alpha, 1 beta) from x_ and awaits its reading.
@@ -59,6 +82,27 @@ private:
     // The reading at x_: residual, objective and their noise.
     void take(const Evaluation& e);
     Joint2 gaussNewtonStep(double* resolutionDeg) const;
+
+    // The rotation-joint model and the motions it is fitted to.
+    struct JointModel {
+        bool valid = false;
+        Vector3d a = Vector3d::UnitX();  // alpha axis, tracker frame
+        Vector3d b = Vector3d::UnitY();  // beta axis, sensor frame
+        double sa = 1.0, sb = 1.0;       // true deg per commanded deg
+    };
+    struct Seen {
+        Joint2 x;
+        Matrix3d R;
+        double sigmaRad;
+        bool afterMismatch;  // reached by a motion the readings did not see
+    };
+    // R after the commanded increment d from orientation R.
+    static Matrix3d predict(const JointModel& m, const Matrix3d& R, const Joint2& d);
+    void record(const Joint2& x, const Evaluation& e);
+    void fitModel();
+    // The model's step onto the aim from the latest reading; resolution as gaussNewtonStep's.
+    bool modelStep(Joint2* dx, double* resolutionDeg) const;
+    bool useModel() const { return model_.valid && haveOrientation_; }
     JacobianParameters p_;
     double tolerance_ = 0.0;
     Stage stage_ = Stage::ProbeAlpha;
@@ -74,7 +118,16 @@ private:
     int reprobes_ = 0;
     int probeSign_[2] = {1, 1};
     double lastProbe_ = 0.0;
-    bool awaitingServo_ = false;
+    int probes_ = 0;
+    JointModel model_;
+    std::vector<Seen> seen_;
+    bool haveOrientation_ = false;
+    Matrix3d R_ = Matrix3d::Identity();
+    Vector3d aim_ = Vector3d::Zero();
+    Vector3d u_ = Vector3d::Zero();
+    bool otherSolution_ = false;  // after a refused model step: the other of the two solutions
+    int modelRefusals_ = 0;       // refused model steps in this phase
+    bool fullProbes_ = false;     // probes of probeDeg after repeated failures
 };
 
 }  // namespace vrcm

@@ -28,6 +28,10 @@ using Joint2 = Eigen::Vector2d;  // (alpha, beta), commanded degrees
 struct StrategyDecision {
     bool done = false;
     Joint2 targetDeg = Joint2::Zero();
+    // The step is a last correction that this reading cannot place within the tolerance: in a
+    // verified phase whose reading is not final-size yet, the workflow first takes the final
+    // reading (reevaluate) and asks again, so that the correction is made once.
+    bool finalReadingFirst = false;
 };
 
 class SearchStrategy {

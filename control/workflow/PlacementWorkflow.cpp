@@ -315,6 +315,11 @@ void PlacementWorkflow::decideAlignment() {
         converged_ = true;
         return push(WorkflowInput::PhaseDone);
     }
+    if (d.finalReadingFirst && phase().verified && !lastFinal_ &&
+        verifications_ < kMaxVerifications) {
+        ++verifications_;
+        return push(WorkflowInput::Verify);
+    }
     Joint2 delta = d.targetDeg - x_;
     const double len = delta.norm();
     if (!std::isfinite(len)) return end(RunStatus::NotConverged, "the search diverged");

@@ -92,10 +92,110 @@ def with_plan(s, i):
     s["plan"] = {"entry_mm": [round(x, 3) for x in entry], "target_mm": [round(x, 3) for x in target]}
     return s
 
+def needle_axis(s, alpha, beta):
+    """The true needle axis (base to tip, tracker frame) at true rotation-stage angles."""
+    rb = s["robot"]
+    st = rb["rotation_stage"]["start_deg"]
+    saved = (st["alpha"], st["beta"])
+    st["alpha"], st["beta"] = alpha, beta
+    _, ax = start_needle(s)
+    st["alpha"], st["beta"] = saved
+    return ax
+
+def angle_deg(a, b):
+    return math.degrees(math.atan2(math.sqrt(sum(x * x for x in cross(a, b))),
+                                   sum(x * y for x, y in zip(a, b))))
+
+def with_misalignment(s, i, lo, hi):
+    """The plan's path along the needle axis at a reachable pair of rotation-stage angles
+    (within the limits less 5 deg) whose axis is lo..hi deg from the start axis: the initial
+    misalignment is drawn uniformly from [lo, hi]."""
+    r = random.Random(3000 + i)
+    tip, ax = start_needle(s)
+    rs = s["robot"]["rotation_stage"]
+    a0, b0 = rs["start_deg"]["alpha"], rs["start_deg"]["beta"]
+    lim = rs["limits_deg"]
+    lo_a, hi_a = lim["alpha"][0] + 5, lim["alpha"][1] - 5
+    lo_b, hi_b = lim["beta"][0] + 5, lim["beta"][1] - 5
+    want = r.uniform(lo, hi)
+    for _ in range(1000):
+        phi = r.uniform(0, 2 * math.pi)
+        da, db = math.cos(phi), math.sin(phi)
+        # The longest joint-space ray from the start in direction phi within the limits.
+        tmax = min((hi_a - a0) / da if da > 0 else (lo_a - a0) / da if da < 0 else 1e9,
+                   (hi_b - b0) / db if db > 0 else (lo_b - b0) / db if db < 0 else 1e9)
+        f = lambda t: angle_deg(ax, needle_axis(s, a0 + t * da, b0 + t * db)) - want
+        if f(tmax) < 0:
+            continue
+        t0, t1 = 0.0, tmax
+        for _ in range(60):
+            tm = 0.5 * (t0 + t1)
+            if f(tm) < 0:
+                t0 = tm
+            else:
+                t1 = tm
+        d = needle_axis(s, a0 + t1 * da, b0 + t1 * db)
+        break
+    else:
+        sys.exit("make_random_scenarios: no reachable direction %.1f deg from the start of robot %d"
+                 % (want, i))
+    entry = add(add(tip, [r.uniform(-20, 20), r.uniform(-20, 20), r.uniform(-20, 20)]),
+                [30 * x for x in ax])
+    # The skin is the plane through the entry perpendicular to the path: the start tip stays
+    # clear of it by more than a large rotation swings the tip (the needle is well away from
+    # the patient at the start, whatever the misalignment).
+    clearance = 40 + 100 * math.sin(math.radians(angle_deg(ax, d)))
+    ahead = sum(x * y for x, y in zip(sub(entry, tip), d))
+    if ahead < clearance:
+        entry = add(entry, [(clearance - ahead) * x for x in d])
+    target = add(entry, [80 * x for x in d])
+    s["plan"] = {"entry_mm": [round(x, 3) for x in entry], "target_mm": [round(x, 3) for x in target]}
+    return s, angle_deg(ax, d)
+
+USAGE = """usage: make_random_scenarios.py [OUT_DIR] [--indices A-B] [--misalignment-deg LO HI]
+
+Without options: the checked-in robots random-1..3 (plans tilted 15-35 deg from the start).
+--indices A-B          write random-A .. random-B instead (use indices far from the checked-in
+                       ones, e.g. 5000-5015, for robots the controller was never tuned on)
+--misalignment-deg LO HI
+                       the plan's path along a reachable needle axis whose angle from the start
+                       axis is drawn uniformly from [LO, HI] deg (0 <= LO <= HI <= 85); each
+                       robot's angle is written to OUT_DIR/misalignment.csv"""
+
 if __name__ == "__main__":
-    out = sys.argv[1] if len(sys.argv) > 1 else "."
-    for i in (1, 2, 3):
-        s = with_plan(make(i), i)
+    args = sys.argv[1:]
+    out, indices, mis = ".", (1, 2, 3), None
+    try:
+        while args:
+            a = args.pop(0)
+            if a == "--indices":
+                lo_i, hi_i = (int(x) for x in args.pop(0).split("-"))
+                if not 0 <= lo_i <= hi_i:
+                    raise ValueError("--indices: A-B with 0 <= A <= B")
+                indices = range(lo_i, hi_i + 1)
+            elif a == "--misalignment-deg":
+                mis = (float(args.pop(0)), float(args.pop(0)))
+                if not 0 <= mis[0] <= mis[1] <= 85:
+                    raise ValueError("--misalignment-deg: LO HI with 0 <= LO <= HI <= 85")
+            elif a in ("-h", "--help"):
+                print(USAGE)
+                sys.exit(0)
+            elif a.startswith("-"):
+                raise ValueError("unknown option " + a)
+            else:
+                out = a
+    except (ValueError, IndexError) as e:
+        sys.exit("make_random_scenarios: %s\n%s" % (e or "missing value", USAGE))
+    rows = []
+    for i in indices:
+        if mis is None:
+            s = with_plan(make(i), i)
+        else:
+            s, angle = with_misalignment(make(i), i, *mis)
+            rows.append("random-%d.json,%.3f\n" % (i, angle))
         with open("%s/random-%d.json" % (out, i), "w") as f:
             json.dump(s, f, indent=2)
             f.write("\n")
+    if rows:
+        with open("%s/misalignment.csv" % out, "w") as f:
+            f.write("scenario,initial_misalignment_deg\n" + "".join(rows))

@@ -202,6 +202,9 @@ TEST(WorkflowStateMachine, BetweenStepsTheMachineWaitsForTheRequestItIssued) {
         const Plan plan = simplePlan(w);
         RunParameters p;
         p.workflow = wk;
+        // Noise-free, the jacobian strategy's coarse solve lands on the path and Hybrid's fine
+        // phase has nothing to rotate (no compensation): the adaptive search visits every state.
+        if (wk == WorkflowKind::Hybrid) p.strategy = StrategyName("adaptive");
         PlacementWorkflow wf(plan, w.idealKnowledge(), p);
         std::set<S> visited;
         std::vector<std::string> phases;

@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "control/search/JacobianStrategy.h"
 #include "control/workflow/PlacementWorkflow.h"
 #include "tests/control/workflow/test_workflow_model.h"
 
@@ -150,7 +151,11 @@ TEST(WorkflowConvergence, ExcursionBoundHoldsAtEveryStepNearTheEntry) {
                                  std::to_string(bound) + " trial " + std::to_string(trial));
                     ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
                     EXPECT_LE(worst, bound);
-                    EXPECT_GT(worst, 0.0);
+                    // Noise-free, Hybrid/jacobian's coarse solve lands on the path: its fine
+                    // phase has nothing to rotate.
+                    if (!(wk == WorkflowKind::Hybrid && sk == StrategyName("jacobian"))) {
+                        EXPECT_GT(worst, 0.0);
+                    }
                 }
             }
         }
@@ -172,4 +177,121 @@ TEST(WorkflowConvergence, JacobianHybridNeedsFewRotationsUpTo60Degrees) {
         EXPECT_LT(log.angleAtEndDeg, *getParameter(p, "jacobian.toleranceDeg") * 10);
     }
     EXPECT_LE(worst, 10);
+}
+
+// ---- the Jacobian strategy's rotation-joint model (issue 10: rotation commands) ------------
+
+namespace {
+
+// A random robot whose path is 75-80 deg from the start axis, reachable within +-85 deg of
+// both joints and within 80 commanded degrees of the start (from wherever the two probes
+// end, two commands of maxStepDeg 45).
+void largeMisalignment(std::mt19937_64& rng, ModelRobot& w, Plan& plan) {
+    randomGeometry(rng, w, plan, 5.0, 60.0);
+    std::uniform_real_distribution<double> u(-85.0, 85.0);
+    for (;;) {
+        const double a = u(rng), b = u(rng);
+        const double angle = angleBetweenDeg(w.axisAt(0, 0), w.axisAt(a, b));
+        const double joints = std::hypot(a / w.rotScale(0), b / w.rotScale(1));
+        if (angle < 75.0 || angle > 80.0 || joints > 80.0) continue;
+        plan.targetMm = plan.entryMm + 80.0 * w.axisAt(a, b);
+        return;
+    }
+}
+
+const JacobianStrategy& jacobianOf(const PlacementWorkflow& wf) {
+    return dynamic_cast<const JacobianStrategy&>(wf.strategy());
+}
+
+}  // namespace
+
+TEST(JacobianJointModel, NoiseFreeConvergesInTheFloorOfThreeRotations) {
+    // Exact readings, exact joints: the two probes identify the joint model exactly and one
+    // solve lands on the path (one command: maxStepDeg raised above the joint distance).
+    // Hybrid's fine phase starts with the coarse phase's model and needs no rotation.
+    std::mt19937_64 rng(21);
+    for (int trial = 0; trial < 12; ++trial) {
+        ModelRobot w0;
+        Plan plan;
+        const double angle = randomGeometry(rng, w0, plan, 5.0, 60.0);
+        for (WorkflowKind wk : {WorkflowKind::AlignMove, WorkflowKind::Hybrid}) {
+            for (HeuristicKind hk : allHeuristics()) {
+                if (wk == WorkflowKind::AlignMove && hk == HeuristicKind::Distance) continue;
+                ModelRobot w = w0;
+                RunParameters p = tightParameters(wk, StrategyName("jacobian"), hk);
+                p.maxStepDeg = 90.0;
+                PlacementWorkflow wf(plan, w.idealKnowledge(), p);
+                const DriveLog log = drive(wf, w, plan);
+                const std::string what = std::string(toString(wk)) + "/" + toString(hk) +
+                                         " trial " + std::to_string(trial) + " angle " +
+                                         std::to_string(angle);
+                ASSERT_EQ(log.finished.status, RunStatus::Ok)
+                    << what << ": " << log.finished.message;
+                EXPECT_EQ(log.rotations, 3) << what;
+                EXPECT_EQ(jacobianOf(wf).probesTaken(), 2) << what;
+                EXPECT_TRUE(jacobianOf(wf).haveJointModel()) << what;
+                EXPECT_LT(log.angleAtEndDeg, 1e-6) << what;
+            }
+        }
+    }
+}
+
+TEST(JacobianJointModel, HybridFineStartsWithTheCoarseModel) {
+    // Noisy readings, execution errors: the fine phase (either heuristic) never probes again;
+    // every probe is taken in the coarse phase.
+    std::mt19937_64 rng(22);
+    for (int trial = 0; trial < 10; ++trial) {
+        ModelRobot w0;
+        Plan plan;
+        randomGeometry(rng, w0, plan, 10.0, 50.0);
+        w0.execError = 0.01;
+        w0.positionRmsMm = 0.25;
+        w0.orientationRmsDeg = 0.15;
+        for (HeuristicKind hk : allHeuristics()) {
+            ModelRobot w = w0;
+            w.rng.seed(100 + trial);
+            RunParameters p;
+            p.heuristic = hk;
+            PlacementWorkflow wf(plan, w.idealKnowledge(), p);
+            int fineProbes = -1;
+            const DriveLog log =
+                drive(wf, w, plan, [&](const std::string& phase, const ModelRobot&) {
+                    if (phase == "approach" && fineProbes < 0)
+                        fineProbes = jacobianOf(wf).probesTaken();
+                });
+            ASSERT_EQ(log.finished.status, RunStatus::Ok) << log.finished.message;
+            EXPECT_EQ(fineProbes, 2) << "trial " << trial;
+            EXPECT_EQ(jacobianOf(wf).probesTaken(), 2) << "trial " << trial << " " << toString(hk);
+            EXPECT_LE(log.rotations, 5) << "trial " << trial << " " << toString(hk);
+        }
+    }
+}
+
+TEST(JacobianJointModel, EightyDegreesInAtMostFiveRotations) {
+    // 75-80 deg from the start: two probes and two commands of at most maxStepDeg (45) land
+    // exactly when noise-free; with 1 % execution error one correction more.
+    std::mt19937_64 rng(23);
+    for (int trial = 0; trial < 10; ++trial) {
+        ModelRobot w0;
+        Plan plan;
+        largeMisalignment(rng, w0, plan);
+        for (double exec : {0.0, 0.01}) {
+            for (WorkflowKind wk : {WorkflowKind::AlignMove, WorkflowKind::Hybrid}) {
+                ModelRobot w = w0;
+                w.execError = exec;
+                w.rng.seed(200 + trial);
+                RunParameters p;
+                p.workflow = wk;
+                if (exec == 0.0) set(p, "jacobian.toleranceDeg", 1e-8);
+                PlacementWorkflow wf(plan, w.idealKnowledge(), p);
+                const DriveLog log = drive(wf, w, plan);
+                const std::string what = std::string(toString(wk)) + " exec " +
+                                         std::to_string(exec) + " trial " + std::to_string(trial);
+                ASSERT_EQ(log.finished.status, RunStatus::Ok)
+                    << what << ": " << log.finished.message;
+                EXPECT_LE(log.rotations, exec == 0.0 ? 4 : 5) << what;
+                EXPECT_LT(log.angleAtEndDeg, exec == 0.0 ? 1e-6 : 0.05) << what;
+            }
+        }
+    }
 }

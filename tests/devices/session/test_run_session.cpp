@@ -155,6 +155,9 @@ TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
     for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
         RunParameters p;
         p.workflow = w;
+        // Noise-free, the jacobian strategy's coarse solve lands on the path and Hybrid's fine
+        // phase would not rotate at all: the adaptive search's fine steps displace the tip.
+        if (w == WorkflowKind::Hybrid) p.strategy = StrategyName("adaptive");
         double worstAfterFine = 0.0;  // ground truth after every step from the fine phase on
         bool near = false;
         const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, 3, [&](const StepEvent& e) {
