@@ -459,10 +459,16 @@ SafetyInput SafetySupervisor::judgeMotionKind() {
                                    predicted.norm(), dp.norm(), kSafetySigma * sigmaP);
                 return SafetyInput::Mismatch;
             }
-            if (dRot > kSafetySigma * sigmaR + 1e-6) {
-                why_ = format("a stage move turned the sensor by %.3f deg (a translation leaves the orientation; "
-                                   "the readings resolve %.3f deg)",
-                                   dRot, kSafetySigma * sigmaR);
+            // A translation leaves the true orientation, but a distorted field reads another
+            // orientation bias at the new place: up to twice its static error.
+            const double turnAllowed =
+                kSafetySigma * sigmaR + 2.0 * std::max(0.0, model_.trackerStaticErrorDeg) + 1e-6;
+            if (model_.trackerStaticErrorDeg >= 0.0 && dRot > turnAllowed) {
+                why_ = format(
+                    "a stage move turned the sensor by %.3f deg (a translation leaves the "
+                    "orientation; "
+                    "the readings and the tracker's static error allow %.3f deg)",
+                    dRot, turnAllowed);
                 return SafetyInput::Mismatch;
             }
             return SafetyInput::Agrees;

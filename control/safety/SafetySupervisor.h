@@ -72,6 +72,9 @@ struct SafetyModel {
     // A static error of the tracker (field distortion): bounds the error of a measured
     // displacement by twice this (mm); negative: unknown (local metal).
     double trackerStaticErrorMm = 0.0;
+    // Its orientation part (deg): a translation may turn the reported orientation by twice this;
+    // negative: unknown (local metal), and a stage move's turn is not judged.
+    double trackerStaticErrorDeg = 0.0;
 };
 
 // The model of a run with nothing known of the devices: the plan, the calibrations and the

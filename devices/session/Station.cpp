@@ -91,6 +91,10 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
         // A smooth field errs by a few times its RMS at most (three: the tail of its Gaussian);
         // a local metal source has no such bound near its core.
         m.trackerStaticErrorMm = tracker->metal ? -1.0 : tracker->distortion ? 3.0 * tracker->distortion->positionRmsMm : 0.0;
+        m.trackerStaticErrorDeg = tracker->metal ? -1.0
+                                  : tracker->distortion
+                                      ? 3.0 * tracker->distortion->orientationRmsDeg
+                                      : 0.0;
     }
     if (cal.source.kind == CalibrationSource::Kind::Ideal) {
         m.stageResidualMm = 0.0;

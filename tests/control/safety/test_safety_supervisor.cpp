@@ -204,6 +204,36 @@ TEST(SafetySupervisor, MismatchJumpAndInvalidHalt) {
     }
 }
 
+// A distorted field reads another orientation bias after a stage move: the turn that allows is
+// twice the tracker's static orientation error; beyond it, or with a field free of distortion,
+// a turn is a mismatch; with an unknown static error (local metal) it is not judged.
+TEST(SafetySupervisor, AStageMoveMayTurnTheReadingByTheFieldsOrientationError) {
+    std::mt19937 rng(11);
+    auto afterMove = [&](double staticDeg, double turnDeg) {
+        SafetyModel m = model();
+        m.trackerStaticErrorDeg = staticDeg;
+        SafetySupervisor s(m);
+        EXPECT_TRUE(s.observe(readingAt(sensorAt(kStart), rng, m)));
+        EXPECT_TRUE(s.allow(stageMove(Vector3d(20, 10, 0))));
+        s.motionEnded(MotionOutcome::Completed);
+        const Matrix3d turn =
+            Eigen::AngleAxisd(degToRad(turnDeg), Vector3d::UnitY()).toRotationMatrix();
+        const Vector3d moved = kStart + m.knowledge.stageMatrix * Vector3d(20, 10, 0);
+        const bool ok = s.observe(readingAt(sensorAt(moved, turn), rng, m));
+        return std::make_pair(ok, s.message());
+    };
+    auto r = afterMove(1.5, 1.0);
+    EXPECT_TRUE(r.first) << r.second;
+    r = afterMove(0.0, 1.0);
+    EXPECT_FALSE(r.first);
+    EXPECT_NE(r.second.find("turned the sensor"), std::string::npos) << r.second;
+    r = afterMove(1.5, 5.0);
+    EXPECT_FALSE(r.first);
+    EXPECT_NE(r.second.find("static error allow"), std::string::npos) << r.second;
+    r = afterMove(-1.0, 5.0);
+    EXPECT_TRUE(r.first) << r.second;
+}
+
 TEST(SafetySupervisor, BeforeAMotionLimitsStepsAndTheNoGoRegion) {
     const SafetyModel m = model();
     std::mt19937 rng(9);
