@@ -2,6 +2,14 @@
 // that would break a message across lines, numbers outside the documented ranges (the
 // simulator must never be made to hang or overflow), and the calibration file's types and
 // ranges. Every refusal is one BadInput line naming the field.
+
+// GCC 12 warns -Wmaybe-uninitialized inside <regex>'s own std::function when this file is built
+// with -O2 and the sanitizers: a false positive in the library headers, not in this test (the
+// station's own code reads its files without <regex>). GCC judges a warning by the pragmas in force
+// where the header's code is, so this comes before the first include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <gtest/gtest.h>
 
 #include <fstream>

@@ -1,6 +1,14 @@
 // A session log's exports (devices/session/SessionExport.h): the PLUS sequence metafile has the
 // MetaIO header, PLUS's per-frame field names, one frame per tracker sample with its status and
 // timestamp, and re-reads to the same poses; the CSV tables have their rows.
+
+// GCC 12 warns -Wmaybe-uninitialized inside <regex>'s own std::function when this file is built
+// with -O2 and the sanitizers: a false positive in the library headers, not in this test (the
+// station's own code reads its files without <regex>). GCC judges a warning by the pragmas in force
+// where the header's code is, so this comes before the first include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <gtest/gtest.h>
 
 #include <cstdio>
