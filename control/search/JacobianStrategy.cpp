@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "control/geometry/Geometry.h"
 #include "control/search/StrategyRegistry.h"
 
 namespace vrcm {
@@ -18,8 +19,9 @@ namespace {
 // The relative execution error the model fit allows each motion (docs/controller.md).
 constexpr double kExecutionFraction = 0.01;
 
-Matrix3d rot(const Vector3d& axis, double angleRad) {
-    return Eigen::AngleAxisd(angleRad, axis.normalized()).toRotationMatrix();
+// The rotation by the rotation vector v (|v| radians about v).
+Matrix3d rotationByVector(const Vector3d& v) {
+    return Eigen::AngleAxisd(v.norm(), v.normalized()).toRotationMatrix();
 }
 
 Vector3d logMap(const Matrix3d& R) {
@@ -110,7 +112,8 @@ Joint2 JacobianStrategy::gaussNewtonStep(double* resolutionDeg) const {
 // ---- the rotation-joint model ---------------------------------------------------------------
 
 Matrix3d JacobianStrategy::predict(const JointModel& m, const Matrix3d& R, const Joint2& d) {
-    return rot(m.a, degToRad(m.sa * d(0))) * rot(R * m.b, degToRad(m.sb * d(1))) * R;
+    return rotationFromAxisAngleDeg(m.a, m.sa * d(0)) *
+           rotationFromAxisAngleDeg(R * m.b, m.sb * d(1)) * R;
 }
 
 void JacobianStrategy::record(const Joint2& x, const Evaluation& e) {
@@ -163,10 +166,10 @@ void JacobianStrategy::fitModel() {
         Vector3d e1, e2;
         tangents(m.a, &e1, &e2);
         const Vector3d va = d(0) * e1 + d(1) * e2;
-        q.a = va.norm() > 0.0 ? Vector3d((rot(va, va.norm()) * m.a).normalized()) : m.a;
+        q.a = va.norm() > 0.0 ? Vector3d((rotationByVector(va) * m.a).normalized()) : m.a;
         tangents(m.b, &e1, &e2);
         const Vector3d vb = d(2) * e1 + d(3) * e2;
-        q.b = vb.norm() > 0.0 ? Vector3d((rot(vb, vb.norm()) * m.b).normalized()) : m.b;
+        q.b = vb.norm() > 0.0 ? Vector3d((rotationByVector(vb) * m.b).normalized()) : m.b;
         q.sa = m.sa + d(4);
         q.sb = m.sb + d(5);
         return q;
@@ -319,7 +322,7 @@ void JacobianStrategy::observe(const Joint2& x, const Evaluation& e) {
                 J_.col(1) = y / s(1);
                 if (oriented) {
                     // The beta motion seen through the alpha motion that came with it.
-                    const Matrix3d Ra = rot(model_.a, degToRad(model_.sa * s(0)));
+                    const Matrix3d Ra = rotationFromAxisAngleDeg(model_.a, model_.sa * s(0));
                     const Vector3d v = logMap(Ra.transpose() * e.orientation * Rold.transpose());
                     if (v.norm() > 0.0) {
                         model_.b = Rold.transpose() * v.normalized() * (s(1) > 0.0 ? 1.0 : -1.0);
