@@ -543,7 +543,7 @@ void SessionRecorder::onDevices(const SessionDevices& d) {
     write("devices", j.dump());
 }
 
-void SessionRecorder::onPlan(const Plan& plan, const RunParameters& params) {
+void SessionRecorder::onPlan(const Plan& plan) {
     Json p;
     p["entry_mm"] = vec(plan.entryMm);
     p["target_mm"] = vec(plan.targetMm);
@@ -556,15 +556,23 @@ void SessionRecorder::onPlan(const Plan& plan, const RunParameters& params) {
         p["registration"] = r;
     }
     write("plan", p.dump());
+}
+
+void SessionRecorder::onParameters(const RunParameters& used, const RunParameters& requested) {
     Json q;
-    q["workflow"] = toString(params.workflow);
-    q["strategy"] = toString(params.strategy);
-    q["heuristic"] = toString(params.heuristic);
-    q["insert"] = params.insert;
-    Json values = Json::object();
-    for (const ParameterInfo& info : runParameterInfo())
-        if (std::optional<double> v = getParameter(params, info.key)) values[info.key] = num(*v);
+    q["workflow"] = toString(used.workflow);
+    q["strategy"] = toString(used.strategy);
+    q["heuristic"] = toString(used.heuristic);
+    q["insert"] = used.insert;
+    Json values = Json::object(), asked = Json::object();
+    for (const ParameterInfo& info : runParameterInfo()) {
+        const std::optional<double> v = getParameter(used, info.key);
+        if (v) values[info.key] = num(*v);
+        const std::optional<double> r = getParameter(requested, info.key);
+        if (r && (!v || !(*r == *v))) asked[info.key] = num(*r);
+    }
     q["values"] = values;
+    if (!asked.empty()) q["requested"] = asked;
     write("parameters", q.dump());
 }
 
@@ -807,6 +815,17 @@ void parseEvent(SessionLog& log, const Json& j, int seq, const std::string& wher
             }
         }
         log.params = p;
+        RunParameters asked = p;
+        if (j.contains("requested")) {
+            const Json& values = robj(j, "requested", where);
+            for (auto it = values.begin(); it != values.end(); ++it) {
+                if (!it->is_number())
+                    bad(where, "requested parameter '" + it.key() + "' is not a number");
+                const Status s = setParameter(asked, it.key(), it->get<double>());
+                if (!s) log.unknownParameters.push_back(it.key() + " (" + s.message() + ")");
+            }
+        }
+        log.requestedParams = asked;
         single(K::Parameters);
     } else if (type == "calibration") {
         LoggedCalibration c;

@@ -33,7 +33,7 @@ namespace vrcm {
 
 constexpr const char* kSessionLogSchema = "vrcm-session-log";
 constexpr int kSessionLogMajor = 1;
-constexpr int kSessionLogMinor = 0;
+constexpr int kSessionLogMinor = 1;
 
 // A registration the plan was made through (image to tracker), when there is one.
 struct SessionRegistration {
@@ -78,8 +78,9 @@ public:
     Status status() const;
 
     void onDevices(const SessionDevices& d) override;
-    void onPlan(const Plan& plan, const RunParameters& params) override;
+    void onPlan(const Plan& plan) override;
     void onCalibration(const CalibrationReport& report) override;
+    void onParameters(const RunParameters& used, const RunParameters& requested) override;
     void onStart(const SessionStart& s) override;
     void onSample(const TrackerSample& s, SampleUse use) override;
     void onReading(const TrackerReading& r, double timeS) override;
@@ -173,7 +174,10 @@ struct SessionLog {
     std::optional<SessionDevices> devices;
     std::optional<Plan> plan;
     std::optional<SessionRegistration> registration;
-    std::optional<RunParameters> params;
+    std::optional<RunParameters> params;  // as the run used them
+    // As the run was asked for them: `params` with the recorded "requested" values (1.1; the
+    // resolved ones), the parameters a re-run on other devices or calibrations starts from.
+    std::optional<RunParameters> requestedParams;
     std::vector<std::string> unknownParameters;  // recorded keys today's controller lacks
     std::optional<LoggedCalibration> calibration;
     std::optional<SessionStart> start;

@@ -6,13 +6,14 @@
 // hook in the same way without copying code into callers.
 //
 // Order of the calls for one run (the station's, then the session's):
-//   onDevices, onPlan, onCalibration                 prepareRun, before the session exists
+//   onDevices, onPlan, onCalibration, onParameters   prepareRun, before the session exists
 //   onStart                                          the session's first step
 //   { onSample* onReading | onMotion } onDecision onStep   one session step each
 //   onOperator                                       whenever the operator acts (any thread)
 //   onEvent                                          extension events (issue 10, 11, ...)
 //   onResult                                         once, when the run is over
-// A run refused at calibration has onDevices, onPlan, onCalibration and onResult only.
+// A run refused at calibration has onDevices, onPlan, onCalibration, onParameters and onResult
+// only.
 //
 // Threads: every call but onOperator and onEvent comes on the controlling thread (the CLI's,
 // the planner's worker). onOperator and onEvent may come from any thread (Stop and E-STOP come
@@ -82,8 +83,13 @@ class SessionObserver {
 public:
     virtual ~SessionObserver() = default;
     virtual void onDevices(const SessionDevices&) {}
-    virtual void onPlan(const Plan&, const RunParameters&) {}
+    virtual void onPlan(const Plan&) {}
     virtual void onCalibration(const CalibrationReport&) {}
+    // The parameters the run uses (`used`: every "from the devices" value resolved from the
+    // calibration report and the devices, devices/session/Station.h resolveRunParameters) and
+    // those it was asked for (`requested`); after onCalibration, since what is resolved may
+    // come from it. A run refused at calibration uses what it was asked for.
+    virtual void onParameters(const RunParameters& /*used*/, const RunParameters& /*requested*/) {}
     virtual void onStart(const SessionStart&) {}
     virtual void onSample(const TrackerSample&, SampleUse) {}
     virtual void onReading(const TrackerReading&, double /*timeS*/) {}

@@ -150,7 +150,9 @@ Result<WhatIfReport> whatIf(const SessionLog& log, const std::vector<std::pair<s
     if (!log.result) return whatIfBad(log, "the recorded run has no result (the log ends early): nothing to compare");
     WhatIfReport rep;
     rep.recorded = *log.result;
-    rep.recordedParams = *log.params;
+    // As asked for: a re-run resolves what comes from the devices and calibrations again (a
+    // what-if calibration has its own).
+    rep.recordedParams = log.requestedParams ? *log.requestedParams : *log.params;
     rep.changes = changes;
     rep.seed = log.devices && log.devices->simulator ? log.devices->simulator->seed : log.scenario->seed;
     std::string calibration = log.calibration->source;

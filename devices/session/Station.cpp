@@ -105,6 +105,20 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
     return m;
 }
 
+}  // namespace
+
+RunParameters resolveRunParameters(const RunParameters& requested,
+                                   const CalibrationReport& /*calibration*/,
+                                   const TrackerSpec* trackerModel) {
+    RunParameters p = requested;
+    // The jitter's correlation time: the simulator's jitter_correlation_s; none known elsewhere.
+    if (p.sensing.jitterCorrelationS < 0)
+        p.sensing.jitterCorrelationS = trackerModel ? trackerModel->jitterCorrelationS : 0.0;
+    return p;
+}
+
+namespace {
+
 // "WHAT, which these devices (DESCRIPTION) WHY"
 Error lacking(const DeviceSet& devices, const std::string& what, const std::string& why) {
     return Error{ErrorKind::BadInput, what + ", which these devices (" + devices.description() + ") " + why};
@@ -248,13 +262,18 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
         if (SimulatorControl* sim = devices.simulator()) d.simulator = sim->info();
         for (SessionObserver* ob : setup.observers) {
             ob->onDevices(d);
-            ob->onPlan(setup.plan, setup.params);
+            ob->onPlan(setup.plan);
         }
     }
     if (Status s = devices.enableRobot(); !s) return s;
     Result<CalibrationReport> cal = calibrate(devices, setup.calibration, setup.calibrationOptions, &tracker, &robot);
     if (!cal) return cal.error();
-    for (SessionObserver* ob : setup.observers) ob->onCalibration(*cal);
+    const RunParameters params =
+        cal->ok() ? resolveRunParameters(setup.params, *cal, devices.trackerModel()) : setup.params;
+    for (SessionObserver* ob : setup.observers) {
+        ob->onCalibration(*cal);
+        ob->onParameters(params, setup.params);
+    }
     if (Status s = devices.connectTracker(); !s) return s;
     const std::optional<Plan> truthPlan = truthPlanOf(setup, devices.truth());
     if (!truthPlan) {
@@ -270,12 +289,6 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup) {
         return run;
     }
     const CalibrationSet& c = run.calibration_.calibration;
-    RunParameters params = setup.params;
-    if (params.sensing.jitterCorrelationS < 0) {
-        // "From the tracker model": the simulator's jitter_correlation_s; none known elsewhere.
-        const TrackerSpec* model = devices.trackerModel();
-        params.sensing.jitterCorrelationS = model ? model->jitterCorrelationS : 0.0;
-    }
     const SafetyModel safety = safetyModelOf(setup, params, run.calibration_, devices);
     try {
         run.session_ = std::make_unique<RunSession>(tracker, robot, setup.plan, c.tool, c.stage, params,

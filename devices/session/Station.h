@@ -169,6 +169,16 @@ public:
 
 Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 
+// The parameters a run uses: `requested` with every value that asks to be taken from the
+// devices or the calibrations (a negative sentinel, RunTypes.h) resolved from the run's
+// calibration report and the tracker's model (nullptr: none known; DeviceSet::trackerModel()).
+// prepareRun uses it and tells the observers both (the session log records what was used), so a
+// hand-made assembly that wants the station's run calls it too. Today:
+//   sensing.jitterCorrelationS < 0   the model's jitter_correlation_s, else 0
+RunParameters resolveRunParameters(const RunParameters& requested,
+                                   const CalibrationReport& calibration,
+                                   const TrackerSpec* trackerModel);
+
 // prepareRun and run(), for one-shot callers (the CLI, the study engines).
 struct StationRun {
     RunResult result;

@@ -53,7 +53,7 @@ out=$("$vrcm" replay "$tmp/c2.jsonl"); rc=$?
 grep -q "the log ends early (no result event after line 20" <<<"$out" || fail "cut between lines not noted: $out"
 
 # Bad input: a newer major version, a what-if key that does not exist, a missing file.
-sed '1s/"version":"1.0"/"version":"2.0"/' "$tmp/a.jsonl" >"$tmp/d.jsonl"
+sed '1s/"version":"1\.[0-9]*"/"version":"2.0"/' "$tmp/a.jsonl" >"$tmp/d.jsonl"
 for args in "$tmp/d.jsonl" "$tmp/a.jsonl --what-if strategie=fixed" "$tmp/none.jsonl"; do
   out=$("$vrcm" replay $args 2>"$tmp/err"); rc=$?
   [ $rc -eq 2 ] || fail "'$args' exited $rc"

@@ -26,13 +26,18 @@ for w in align-move virtual-rcm hybrid; do
 import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 head = lines[0]
-assert head["type"] == "session" and head["schema"] == "vrcm-session-log" and head["version"] == "1.0", head
+assert head["type"] == "session" and head["schema"] == "vrcm-session-log" and head["version"] == "1.1", head
 assert head["program"] == "vrcm run", head
 assert [l["seq"] for l in lines] == list(range(len(lines)))
 types = [l["type"] for l in lines]
 for t in ("scenario", "devices", "plan", "parameters", "calibration", "start", "decision", "sample", "reading", "motion", "step", "result"):
     assert t in types, t
 assert types[-1] == "result"
+# The parameters as the run used them, after the calibration they are resolved from.
+assert types.index("parameters") > types.index("calibration"), types[:8]
+par = lines[types.index("parameters")]
+assert par["values"]["sensing.jitterCorrelationS"] >= 0, par
+assert par["requested"]["sensing.jitterCorrelationS"] == -1, par
 res, run = lines[-1], json.loads(sys.argv[2])
 for k in ("status", "converged", "steps", "final", "initial"):
     assert all(res[k][x] == run[k][x] for x in run[k]) if isinstance(run[k], dict) else res[k] == run[k], k

@@ -280,7 +280,7 @@ TEST(SessionLog, VersionsAndForeignFiles) {
     std::vector<std::string> ls = lines(readAll(path));
     nlohmann::json header = nlohmann::json::parse(ls[0]);
     EXPECT_EQ(header["schema"], "vrcm-session-log");
-    EXPECT_EQ(header["version"], "1.0");
+    EXPECT_EQ(header["version"], "1.1");
 
     // A newer major version: refused, saying so.
     header["version"] = "2.0";
@@ -442,5 +442,38 @@ TEST(SessionLog, WhatIfReRunsTheRecordedSimulatedRun) {
     Result<WhatIfReport> range = whatIf(log, {{"sensing.samples", "0"}});
     ASSERT_FALSE(range);
     EXPECT_NE(range.message().find("sensing.samples"), std::string::npos);
+    std::remove(path.c_str());
+}
+
+// The log records the parameters the run used, after the calibration they may be resolved from,
+// and what was asked for where that differs: replay decides on the values the run decided on,
+// and a what-if re-run starts from what was asked for (so its own calibration resolves them).
+TEST(SessionLog, TheParametersAreRecordedAsTheRunUsedThem) {
+    Scenario sc = loadScenario("table1-set1");
+    sc.tracker = trackerPreset("fob-2004-field");  // jitter correlated in time
+    ASSERT_GT(sc.tracker.jitterCorrelationS, 0.0);
+    RunParameters p;
+    p.workflow = WorkflowKind::Hybrid;
+    ASSERT_LT(p.sensing.jitterCorrelationS, 0.0);  // "from the tracker model"
+    const std::string path = tempPath("resolved.jsonl");
+    recordRun(sc, p, path, 5);
+    const SessionLog log = readSessionLog(path).value();
+    ASSERT_TRUE(log.params && log.requestedParams);
+    EXPECT_EQ(log.params->sensing.jitterCorrelationS, sc.tracker.jitterCorrelationS);
+    EXPECT_EQ(log.requestedParams->sensing.jitterCorrelationS, p.sensing.jitterCorrelationS);
+    EXPECT_EQ(log.requestedParams->workflow, WorkflowKind::Hybrid);
+    int calibrationAt = -1, parametersAt = -1;
+    for (int k = 0; k < static_cast<int>(log.order.size()); ++k) {
+        if (log.order[k].kind == SessionLog::Kind::Calibration) calibrationAt = k;
+        if (log.order[k].kind == SessionLog::Kind::Parameters) parametersAt = k;
+    }
+    EXPECT_GT(calibrationAt, 0);
+    EXPECT_GT(parametersAt, calibrationAt);
+    const std::string text = readAll(path);
+    EXPECT_NE(text.find("\"requested\":{\"sensing.jitterCorrelationS\":-1"), std::string::npos)
+        << text.substr(0, 3000);
+    Result<ReplayReport> rep = replayDecisions(log);
+    ASSERT_TRUE(rep) << rep.message();
+    EXPECT_TRUE(rep->identical());
     std::remove(path.c_str());
 }

@@ -87,16 +87,21 @@ TEST(Station, OnTheSimulatorItIsTheHandMadeAssembly) {
             world.connectAndEnable();
             CalibrationSet cal;
             double calTime = 0.0;
+            CalibrationReport report;
             if (kind == CalibrationSource::Kind::Simulate) {
                 const CalibrationRun rep = runSimulatedCalibrations(world);
                 ASSERT_TRUE(rep.ok()) << rep.status.message();
                 cal = rep.calibration;
                 calTime = rep.simTimeS;
+                report.procedures = rep;
             } else {
                 cal = idealCalibrations(world);
             }
-            RunSession byHand(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, p, &world,
-                              &world.clock(), sc.name);
+            report.calibration = cal;
+            // The parameters as the station resolves them from the calibrations and the model.
+            const RunParameters used = resolveRunParameters(p, report, &sc.tracker);
+            RunSession byHand(world.tracker(), world.robot(), planOf(sc), cal.tool, cal.stage, used,
+                              &world, &world.clock(), sc.name);
             const RunResult expected = byHand.run();
 
             std::unique_ptr<DeviceSet> devices = simDevices(sc, 3);
