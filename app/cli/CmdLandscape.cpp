@@ -144,7 +144,7 @@ int cmdLandscape(const Args& args) {
         else
             std::snprintf(full, sizeof full, "beta = %g deg (no right-way minimum)", beta);
         s.name = full;
-        std::snprintf(full, sizeof full, "beta = %g deg: wrong way (band)", beta);
+        std::snprintf(full, sizeof full, "beta = %g deg: wrong way (discarded)", beta);
         d.shadedName = full;
         for (const MapMinimum& m : w.minima) {
             if (m.wrongWay) continue;  // discarded by the search: no "min" label

@@ -483,15 +483,16 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
     drawAxes(p, a, xLabel, yLabel, true);
     static const QColor colors[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44), QColor(214, 39, 40)};
     p.setClipRect(a.r);
-    // Shaded x ranges first, behind every line: each run of shaded points as a band over the
-    // cells of its points (half-way to the neighbours), in a pale version of the series'
-    // colour, the k-th series' band in the k-th horizontal strip so that overlaps stay legible.
+    // Shaded x ranges: each run of shaded points marked by a strip of the series' colour along
+    // the top of the plot (the k-th series' strip below the (k-1)-th), over the cells of its
+    // points (half-way to the neighbours); the line itself is drawn thin and dashed there, so
+    // the curve says where it is not to be read as a solution without covering the others.
     bool anyShade = false;
+    const double strip = 9.0;
     for (size_t k = 0; k < series.size(); ++k) {
         const LineSeries& s = series[k];
         const LineDecoration& d = deco(k);
         const size_t n = std::min(s.x.size(), d.shaded.size());
-        const double stripH = a.r.height() / std::max<size_t>(1, series.size());
         for (size_t i = 0; i < n;) {
             if (!d.shaded[i]) {
                 ++i;
@@ -502,29 +503,45 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
             const double lo = i > 0 ? 0.5 * (s.x[i - 1] + s.x[i]) : s.x[i];
             const double hi = j + 1 < s.x.size() ? 0.5 * (s.x[j] + s.x[j + 1]) : s.x[j];
             QColor c = colors[k % 4];
-            c.setAlpha(45);
-            p.fillRect(QRectF(QPointF(a.px(lo), a.r.top() + stripH * k),
-                              QPointF(a.px(hi), a.r.top() + stripH * (k + 1))),
+            c.setAlpha(150);
+            p.fillRect(QRectF(QPointF(a.px(lo), a.r.top() + 2 + (strip + 2) * k),
+                              QPointF(a.px(hi), a.r.top() + 2 + (strip + 2) * k + strip)),
                        c);
             anyShade = true;
             i = j + 1;
         }
     }
     for (size_t k = 0; k < series.size(); ++k) {
-        QPainterPath path;
-        bool pen = false;
-        for (size_t i = 0; i < series[k].x.size() && i < series[k].y.size(); ++i) {
-            if (!std::isfinite(series[k].y[i])) {
-                pen = false;
+        const LineSeries& s = series[k];
+        const std::vector<char>& shaded = deco(k).shaded;
+        // Two paths: the plain part and the shaded part, each broken where the other begins
+        // (they share the joining segment's end points, so the curve stays continuous).
+        QPainterPath plain, marked;
+        int last = -1;  // 0 plain, 1 marked, -1 pen up
+        QPointF prev;
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.y[i])) {
+                last = -1;
                 continue;
             }
-            const QPointF pt(a.px(series[k].x[i]), a.py(series[k].y[i]));
-            if (pen) path.lineTo(pt); else path.moveTo(pt);
-            pen = true;
+            const QPointF pt(a.px(s.x[i]), a.py(s.y[i]));
+            const int now = i < shaded.size() && shaded[i] ? 1 : 0;
+            QPainterPath& path = now ? marked : plain;
+            if (last == now) {
+                path.lineTo(pt);
+            } else {
+                path.moveTo(last == -1 ? pt : prev);
+                if (last != -1) path.lineTo(pt);
+            }
+            last = now;
+            prev = pt;
         }
-        p.setPen(QPen(colors[k % 4], 2.2));
         p.setBrush(Qt::NoBrush);
-        p.drawPath(path);
+        p.setPen(QPen(colors[k % 4], 2.2));
+        p.drawPath(plain);
+        QPen dashed(colors[k % 4], 1.6, Qt::DashLine);
+        p.setPen(dashed);
+        p.drawPath(marked);
     }
     // Labelled points: a filled dot on the line and its label above it.
     {
@@ -554,7 +571,9 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
         if (!deco(k).shadedName.empty()) shadeRows.push_back(k);
     const double lw = shadeRows.empty() ? 300 : 340,
                  lh = 22.0 * (series.size() + shadeRows.size()) + 10;
-    const QRectF box(a.r.right() - lw - 10, a.r.top() + 10, lw, lh);
+    const double below =
+        anyShade ? (strip + 2) * static_cast<double>(series.size()) : 0.0;  // the strips
+    const QRectF box(a.r.right() - lw - 10, a.r.top() + 10 + below, lw, lh);
     p.setPen(QPen(QColor(120, 120, 120), 1));
     p.setBrush(QColor(255, 255, 255, 230));
     p.drawRect(box);
@@ -569,8 +588,10 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
         const size_t k = shadeRows[r];
         const double y = box.top() + 16 + 22.0 * (series.size() + r);
         QColor c = colors[k % 4];
-        c.setAlpha(70);
-        p.fillRect(QRectF(box.left() + 10, y - 7, 30, 14), c);
+        c.setAlpha(150);
+        p.fillRect(QRectF(box.left() + 10, y - 8, 30, 5), c);
+        p.setPen(QPen(colors[k % 4], 1.6, Qt::DashLine));
+        p.drawLine(QPointF(box.left() + 10, y + 3), QPointF(box.left() + 40, y + 3));
         p.setPen(Qt::black);
         p.drawText(QRectF(box.left() + 48, y - 10, lw - 55, 20), Qt::AlignLeft | Qt::AlignVCenter,
                    q(deco(k).shadedName));

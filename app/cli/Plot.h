@@ -16,9 +16,10 @@ struct LineSeries {
     bool points = false;  // report plots: markers only (entry, target, start, end)
 };
 
-// What writeLinePlotPng draws with the series of the same index: x ranges shaded in the
-// series' colour (shaded[i]: the cell of the series' point i, e.g. where the needle points the
-// wrong way), named in the legend by shadedName, and labelled points on the line.
+// What writeLinePlotPng draws with the series of the same index: x ranges marked (shaded[i]:
+// the cell of the series' point i, e.g. where the needle points the wrong way) by a strip in
+// the series' colour along the top of the plot and the line drawn dashed there, named in the
+// legend by shadedName; and labelled points on the line.
 struct LineDecoration {
     std::vector<char> shaded;
     std::string shadedName;
