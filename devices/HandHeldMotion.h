@@ -12,10 +12,17 @@
 namespace vrcm {
 
 struct HandHeldPivotMotion {
-    // The needle tip stays in a divot at the tip's present position; the tool's orientation is
-    // the present one rotated by a random rotation whose angle is uniform in volume up to
-    // maxTiltDeg (random axis).
+    // The needle tip stays in a divot at the tip's present position. With maxTwistDeg and
+    // minTiltDeg both 0 (the "ball" motion, these defaults), the tool's orientation is the present
+    // one rotated by a random rotation whose angle is uniform in volume up to maxTiltDeg (random
+    // axis): most poses lie near the middle of the ball and carry little information on the tip.
+    // Otherwise (the "sweep" motion, what CalibrationOptions asks for) the person sweeps the
+    // shaft around the divot and twists it: per sample, the shaft is tilted from its present
+    // direction by an angle uniform in [minTiltDeg, maxTiltDeg] towards a random azimuth, and the
+    // tool is turned about its own shaft by an angle uniform in [-maxTwistDeg, maxTwistDeg].
     double maxTiltDeg = 30.0;
+    double minTiltDeg = 0.0;
+    double maxTwistDeg = 0.0;
 };
 struct HandHeldSpinMotion {
     // The tool spins about the needle's present line (through the tip, along the axis) by a

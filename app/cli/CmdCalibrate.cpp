@@ -115,12 +115,17 @@ Json resultJson(const std::string& kind, const RunOutcome& o) {
     Json m = Json::array(), axes = Json::array();
     for (int r = 0; r < 3; ++r) m.push_back(Json::array({f.matrix(r, 0), f.matrix(r, 1), f.matrix(r, 2)}));
     for (const Vector3d& a : f.axesInTracker) axes.push_back(vec(a));
-    return Json{{"matrix", m},
-                {"axes_in_tracker", axes},
-                {"scale", vec(f.scale)},
-                {"inter_axis_angles_deg", vec(f.interAxisAnglesDeg)},
-                {"residual_rms_mm", f.residualRmsMm},
-                {"condition_number", f.conditionNumber}};
+    Json j{{"matrix", m},
+           {"axes_in_tracker", axes},
+           {"scale", vec(f.scale)},
+           {"inter_axis_angles_deg", vec(f.interAxisAnglesDeg)},
+           {"residual_rms_mm", f.residualRmsMm},
+           {"condition_number", f.conditionNumber},
+           {"moves", f.moves},
+           {"across_residual_rms_mm", f.acrossResidualRmsMm},
+           {"along_relative_rms", f.alongRelativeRms}};
+    addWarning(j, o.stage.residuals);
+    return j;
 }
 
 void printCheck(const char* what, const ResidualCheck& c, const char* unit) {
@@ -159,8 +164,12 @@ void printText(const std::string& kind, const Scenario& s, unsigned long long se
                         f.axesInTracker[i].y(), f.axesInTracker[i].z(), f.scale[static_cast<int>(i)]);
         std::printf("  angles between axes: 1-2 %.3f, 1-3 %.3f, 2-3 %.3f deg\n", f.interAxisAnglesDeg[0],
                     f.interAxisAnglesDeg[1], f.interAxisAnglesDeg[2]);
-        std::printf("  residual RMS %.3f mm, condition number %.4f, %d stations, %d stage motions\n",
-                    f.residualRmsMm, f.conditionNumber, f.stations, o.stage.motions);
+        std::printf(
+            "  residual RMS %.3f mm (across the moves %.3f mm; along them %.2f %% of the move), "
+            "condition "
+            "number %.4f, %d stations, %d moves fitted, %d stage motions\n",
+            f.residualRmsMm, f.acrossResidualRmsMm, 100.0 * f.alongRelativeRms, f.conditionNumber,
+            f.stations, f.moves, o.stage.motions);
         printCheck("stage", o.stage.residuals, "mm");
     }
 }
@@ -175,13 +184,17 @@ int cmdCalibrate(const Args& args) {
     Scenario s;
     try {
         Options o("calibrate", "Usage: vrcm calibrate pivot|spin|stage --scenario NAME|FILE [--seed N] [--json] [--trials N]");
-        o.positional("calibration",
-                     "pivot   tip in a divot, tool pivoted by hand: tip offset (sensor frame), pivot point\n"
-                     "spin    tool spun about its shaft: needle axis (sensor frame, base to tip); runs\n"
-                     "        the pivot calibration first to orient the axis\n"
-                     "stage   the robot moves the stage +-40 mm per axis: the matrix M (tracker mm per\n"
-                     "        commanded mm), axis directions, scales, inter-axis angles",
-                     kind, {"pivot", "spin", "stage"})
+        o.positional(
+             "calibration",
+             "pivot   tip in a divot, tool pivoted by hand: tip offset (sensor frame), pivot "
+             "point\n"
+             "spin    tool spun about its shaft: needle axis (sensor frame, base to tip); runs\n"
+             "        the pivot calibration first to orient the axis\n"
+             "stage   the robot moves the stage out +-40 mm along each axis and back: the matrix "
+             "M\n"
+             "        (tracker mm per commanded mm) fitted from each move's displacement, axis\n"
+             "        directions, scales, inter-axis angles",
+             kind, {"pivot", "spin", "stage"})
             .required();
         o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();
         o.seed("--seed", "N", "seed (default: the scenario's)", seedArg);
@@ -225,8 +238,9 @@ int cmdCalibrate(const Args& args) {
     }
 
     // Trials: errors against the ground truth.
-    Stats tipErr, pivotErr, rmsErr, axisErr, reportedErr, mDirErr, mScaleErr, mErr, resid, cond;
-    int refused = 0;
+    Stats tipErr, pivotErr, rmsErr, axisErr, reportedErr, mDirErr, mScaleErr, mErr, resid, cond,
+        ratio;
+    int refused = 0, warned = 0;
     std::string lastRefusal;
     for (unsigned long long t = 0; t < trials; ++t) {
         const RunOutcome o = runOnce(s, kind, seed + t);
@@ -235,6 +249,11 @@ int cmdCalibrate(const Args& args) {
             lastRefusal = o.status.message();
             continue;
         }
+        const ResidualCheck& check = kind == "pivot"  ? o.pivotCheck
+                                     : kind == "spin" ? o.spinCheck
+                                                      : o.stage.residuals;
+        if (check.jitterResidual > 0.0) ratio.add(check.ratio());
+        if (check.warned()) ++warned;
         if (kind == "pivot") {
             tipErr.add((o.pivot.tipInSensorMm - o.truth.tipInSensorMm).norm());
             pivotErr.add((o.pivot.pivotPointMm - o.divot).norm());
@@ -272,6 +291,10 @@ int cmdCalibrate(const Args& args) {
         j["residual_rms_mm"] = resid.json();
         j["condition_number"] = cond.json();
     }
+    // The residual check over the trials: its ratio (residual / what the jitter leaves) and how
+    // many trials warned.
+    j["residual_ratio"] = ratio.json();
+    j["warnings"] = warned;
     if (json) {
         std::printf("%s\n", j.dump().c_str());
     } else {
@@ -284,6 +307,8 @@ int cmdCalibrate(const Args& args) {
             std::printf("  %-28s %12.5g %12.5g %12.5g %12.5g\n", it.key().c_str(), v["mean"].get<double>(),
                         v["sd"].get<double>(), v["min"].get<double>(), v["max"].get<double>());
         }
+        std::printf("  residual check: %d of %llu trials warned\n", warned,
+                    trials - static_cast<unsigned long long>(refused));
         if (refused) std::printf("  last refusal: %s\n", lastRefusal.c_str());
     }
     return refused == static_cast<int>(trials) ? 1 : 0;

@@ -16,6 +16,13 @@
 
 namespace vrcm {
 
+// One stage move of the per-move fit: what was commanded and what the tracked point did.
+struct StageMove {
+    Vector3d commandedMm = Vector3d::Zero();  // commanded increment dq (commanded mm)
+    Vector3d displacementMm =
+        Vector3d::Zero();  // measured displacement p_after - p_before, tracker frame
+};
+
 struct StageStation {
     Vector3d commandedMm = Vector3d::Zero();  // commanded position relative to the start
     Vector3d positionMm = Vector3d::Zero();   // mean tracked position, tracker frame
@@ -39,9 +46,39 @@ struct StageAxisCalibrationResult {
     double conditionNumber = 0.0;                // of M (sigma_max / sigma_min)
     int stations = 0;
     Vector3d originMm = Vector3d::Zero();        // c
+    // Per-move fit only (calibrateStageAxesFromMoves; zero from the station fit):
+    int moves = 0;
+    // The residual's part that an execution error cannot explain: per move, its component
+    // orthogonal to M_i dq_i for every axis i the move commanded (for a single-axis move: across
+    // the move). RMS over the moves, mm (3-D).
+    double acrossResidualRmsMm = 0.0;
+    // What white station noise of per-axis variance v leaves there: E across^2 = v *
+    // acrossNoiseGain (exact for independent stations measured before and after each move in
+    // sequence, see calibrateStageAxesFromMoves); and how many independent components it has (for
+    // the check).
+    double acrossNoiseGain = 0.0;
+    int acrossComponents = 0;
+    // RMS over the single-axis moves of the residual along the move relative to its length:
+    // the execution error (plus the jitter's share), an estimate of robot.stage.execution_error.
+    double alongRelativeRms = 0.0;
 };
 
 StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& stations,
                                               const StageAxisCalibrationOptions& options = {});
+
+// The per-move fit (issue 10): each move's measured displacement against its own command,
+//     d_k = M dq_k (+ M diag(dq_k) e_k + noise),       M = D Q^T (Q Q^T)^-1,
+// with Q = [dq_1 .. dq_K], D = [d_1 .. d_K]. An open-loop execution error e_k (per move and axis,
+// zero mean) enters only its own move, so it neither accumulates along the pattern (as it does in
+// the station fit, where every station carries the errors of all moves before it) nor leaks into
+// the other axes' columns: a single-axis move's error lies along its own column. The moves must
+// be consecutive (move k from the measurement k to k + 1), as runStageAxisCalibration makes them,
+// for acrossNoiseGain: with station noise of per-axis variance v, the residuals are
+// r = (I - H) B eps (H the hat matrix of Q^T, B the K x (K+1) difference matrix), so
+// E |across_k|^2 = v [(I - H) B B^T (I - H)]_kk (3 - a_k), a_k the axes move k commands.
+// Refused as calibrateStageAxes refuses: fewer than 3 moves, a pattern that does not span three
+// dimensions, a degenerate measured motion.
+StageAxisCalibrationResult calibrateStageAxesFromMoves(
+    const std::vector<StageMove>& moves, const StageAxisCalibrationOptions& options = {});
 
 }  // namespace vrcm

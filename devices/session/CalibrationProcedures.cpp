@@ -100,6 +100,7 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
         returnToStart();
         r.fit = StageAxisCalibrationResult{};
         r.fit.stations = static_cast<int>(r.stations.size());
+        r.fit.moves = static_cast<int>(r.moves.size());
         r.fit.status = Status::failure(
             kind,
             why + (r.returnedToStart ? "" : "; the stage could not be returned to its start"));
@@ -112,39 +113,57 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
     Result<Vector3d> p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
     if (!p) return finish(p.error().kind, "stage: " + p.message());
     r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
+    Vector3d last = *p;
+    // One move from the last measurement, measured after it: a station and a move.
+    auto moveAndMeasure = [&](const Vector3d& dq,
+                              const Vector3d& station) -> std::optional<MotionResult> {
+        ++r.motions;
+        const MotionResult m = robot.moveStage(dq);
+        if (!m.ok()) return m;
+        offset = station;
+        notBefore = m.completedAtS + opt.settleS;
+        p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
+        if (!p) return std::nullopt;
+        r.stations.push_back({station, *p, opt.samplesPerStation});
+        r.moves.push_back({dq, *p - last});
+        last = *p;
+        return m;
+    };
 
-    for (int axis = 0; axis < 3; ++axis) {
-        for (int sign : {+1, -1}) {
-            for (double amp = opt.stepMm; amp >= opt.minStepMm; amp *= 0.5) {
-                Vector3d station = Vector3d::Zero();
-                station[axis] = sign * amp;
-                ++r.motions;
-                const MotionResult m = robot.moveStage(station - offset);
-                if (m.outcome == MotionOutcome::RefusedLimit) continue;
-                if (!m.ok())
-                    return finish(
-                        m.outcome == MotionOutcome::RefusedFault ? ErrorKind::Fault
-                                                                 : ErrorKind::Refused,
-                        std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
-                offset = station;
-                notBefore = m.completedAtS + opt.settleS;
-                p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
-                if (!p) return finish(p.error().kind, "stage: " + p.message());
-                r.stations.push_back({station, *p, opt.samplesPerStation});
-                break;
+    const int rounds = std::max(opt.rounds, 1);
+    for (int round = 0; round < rounds; ++round)
+        for (int axis = 0; axis < 3; ++axis) {
+            for (int sign : {+1, -1}) {
+                for (double amp = opt.stepMm; amp >= opt.minStepMm; amp *= 0.5) {
+                    Vector3d station = Vector3d::Zero();
+                    station[axis] = sign * amp;
+                    // Out along one axis and straight back: single-axis moves, each measured.
+                    std::optional<MotionResult> m = moveAndMeasure(station, station);
+                    if (!m) return finish(p.error().kind, "stage: " + p.message());
+                    if (m->outcome == MotionOutcome::RefusedLimit) continue;
+                    if (!m->ok())
+                        return finish(m->outcome == MotionOutcome::RefusedFault
+                                          ? ErrorKind::Fault
+                                          : ErrorKind::Refused,
+                                      std::string("stage: motion ") + toString(m->outcome) + ": " +
+                                          m->reason);
+                    m = moveAndMeasure(-station, Vector3d::Zero());
+                    if (!m) return finish(p.error().kind, "stage: " + p.message());
+                    if (!m->ok())
+                        return finish(m->outcome == MotionOutcome::RefusedFault
+                                          ? ErrorKind::Fault
+                                          : ErrorKind::Refused,
+                                      std::string("stage: motion ") + toString(m->outcome) + ": " +
+                                          m->reason);
+                    break;
+                }
             }
         }
-    }
-    // Back to the start, measured again (execution errors and drift show in the residual).
     returnToStart();
     if (!r.returnedToStart)
         return finish(ErrorKind::Refused, "stage: the return to the start was refused");
-    if (r.motions > 0) {
-        p = measureStation(tracker, opt, notBefore, r.samplesSkipped);
-        if (!p) return finish(p.error().kind, "stage: " + p.message());
-        r.stations.push_back({Vector3d::Zero(), *p, opt.samplesPerStation});
-    }
-    r.fit = calibrateStageAxes(r.stations, opt.fit);
+    r.fit = calibrateStageAxesFromMoves(r.moves, opt.fit);
+    r.fit.stations = static_cast<int>(r.stations.size());
     return r;
 }
 
@@ -210,16 +229,26 @@ ResidualCheck spinResidualCheck(const SpinCalibrationResult& f, const TrackerSpe
 }
 
 ResidualCheck stageResidualCheck(const StageAxisCalibrationResult& f, int samplesPerStation, const TrackerSpec& m) {
+    // Station means of n_eff effective samples: per-axis variance sigma_p^2 / (3 n_eff).
     const double neff = ar1EffectiveSamples(std::max(samplesPerStation, 1), lag1(m));
-    const double j3 = 3.0 * f.stations;
-    const double dof = j3 > 12.0 ? (j3 - 12.0) / j3 : 1.0;
-    const double expected = m.positionRmsMm * std::sqrt(dof / neff);
-    // Reported, never warned: the stage's open-loop execution errors (the steppers encode
-    // nothing) raise its residual as a field does, so a large ratio alone does not say which.
-    ResidualCheck c;
-    c.residual = f.residualRmsMm;
-    c.jitterResidual = expected;
-    return c;
+    const double v = m.positionRmsMm * m.positionRmsMm / 3.0 / neff;
+    if (f.moves == 0 || f.acrossNoiseGain <= 0.0) {
+        // A station fit (no per-move figures): reported, never judged; its open-loop execution
+        // errors raise the residual as a field does.
+        ResidualCheck c;
+        c.residual = f.residualRmsMm;
+        const double j3 = 3.0 * f.stations;
+        c.jitterResidual = m.positionRmsMm * std::sqrt((j3 > 12.0 ? (j3 - 12.0) / j3 : 1.0) / neff);
+        return c;
+    }
+    // Only the residual across the moves is judged: an execution error moves the stage along
+    // the axes it commanded, so it cannot explain that part; the jitter and a position-dependent
+    // field (straight moves read as bent ones) can.
+    return judge(
+        f.acrossResidualRmsMm, std::sqrt(v * f.acrossNoiseGain),
+        residualWarningRatio(f.acrossComponents), 0.02, "stage (across the moves)", "mm",
+        "the measured moves bend in a way neither the jitter nor execution errors (which act along "
+        "the moves) explain: its error depends on where the sensor is (field distortion)");
 }
 
 std::vector<std::string> CalibrationRun::warnings() const {

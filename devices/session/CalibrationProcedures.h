@@ -92,25 +92,30 @@ SpinProcedureResult runSpinCalibration(Tracker& tracker, const Vector3d& tipInSe
                                        const SpinCalibrationOptions& fitOptions = {},
                                        const PoseCollectionOptions& collect = {});
 
-// Stage: the robot (Enabled, tool on the holder, away from the patient) moves the stage to
-// stations +-stepMm along each axis from where it is, and back; at each station the mean of
-// samplesPerStation OK readings acquired after the motion completed (plus settleS) is taken.
-// A station the robot refuses at a limit is retried at half the amplitude, down to
-// minStepMm, then dropped; the pattern keeps both directions of an axis when it can. The stage
-// is commanded back to where it started in every case (commanded increments sum to zero; with
-// open-loop execution errors the true position may differ by those errors). Motions are
-// counted in `motions`.
+// Stage: the robot (Enabled, tool on the holder, away from the patient) moves the stage out
+// along each axis by +stepMm and straight back, then by -stepMm and back (`rounds` times), and
+// the mean of samplesPerStation OK readings acquired after each motion completed (plus settleS)
+// is taken before and after every move. Each move's measured displacement is fitted against its
+// own command (calibrateStageAxesFromMoves: open-loop execution errors do not accumulate, and a
+// single-axis move's error stays in its own column). A move the robot refuses at a limit is
+// retried at half the amplitude, down to minStepMm, then dropped. The stage is commanded back to
+// where it started in every case (commanded increments sum to zero; with open-loop execution
+// errors the true position may differ by those errors). Motions are counted in `motions`.
+// Before issue 10 the pattern visited stations +-stepMm along each axis one after the other and
+// fitted the stations' positions (calibrateStageAxes), 40 samples a station.
 struct StageProcedureOptions {
     double stepMm = 40.0;
     double minStepMm = 2.0;
-    int samplesPerStation = 40;
+    int samplesPerStation = 25;
+    int rounds = 1;
     double settleS = 0.0;
     PoseCollectionOptions collect;
     StageAxisCalibrationOptions fit;
 };
 struct StageProcedureResult {
     StageAxisCalibrationResult fit;
-    std::vector<StageStation> stations;
+    std::vector<StageStation> stations;  // every measurement, at its commanded offset
+    std::vector<StageMove> moves;        // every measured move, in order (what the fit uses)
     int motions = 0;              // stage motions commanded (accepted or refused)
     bool returnedToStart = false;  // the commanded offset is back to zero
     int samplesSkipped = 0;
@@ -124,9 +129,16 @@ StageCalibration makeStageCalibration(const StageAxisCalibrationResult& fit);
 // ---- the station's calibrations ----------------------------------------------------------
 
 struct CalibrationOptions {
-    int pivotPoses = 200;
+    // The pivot: 400 poses of a sweep (the shaft tilted 20-45 deg from where it was, towards every
+    // side, and the tool rolled up to half a turn either way about its shaft, tip in the divot).
+    // Before issue 10 it was 200 poses of the "ball" motion up to 30 deg (HandHeldPivotMotion{}):
+    // the tip's standard error is sigma / sqrt(sum (R_k - mean R)^T (R_k - mean R)), and poses
+    // spread over the cone's rim and rolled about the shaft make that sum about 5 times larger
+    // per pose (docs/controller.md, "Calibration floor").
+    int pivotPoses = 400;
     int spinPoses = 100;
-    HandHeldPivotMotion pivotMotion;  // what a simulated person does (ignored without one)
+    HandHeldPivotMotion pivotMotion{45.0, 20.0,
+                                    180.0};  // what a simulated person does (ignored without one)
     HandHeldSpinMotion spinMotion;
     PivotCalibrationOptions pivot;    // maxRmsErrorMm is replaced when autoThresholds applies
     SpinCalibrationOptions spin;

@@ -167,17 +167,27 @@ SimulatedWorld::Epoch SimulatedWorld::handHeldEpoch(Mode mode, double rangeDeg) 
     e.axisInSensor = tool.axisInSensor();
     e.mode = mode;
     e.handRangeDeg = rangeDeg;
+    e.handSweep = false;
+    e.handMinTiltDeg = 0.0;
+    e.handTwistDeg = 0.0;
     return e;
 }
 
-void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg) {
+void SimulatedWorld::beginHandHeld(Mode mode, double rangeDeg, const HandHeldPivotMotion* pivot) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const Epoch e = handHeldEpoch(mode, rangeDeg);
+    Epoch e = handHeldEpoch(mode, rangeDeg);
+    if (pivot && (pivot->minTiltDeg > 0.0 || pivot->maxTwistDeg > 0.0)) {
+        e.handSweep = true;
+        e.handMinTiltDeg = std::clamp(pivot->minTiltDeg, 0.0, std::max(pivot->maxTiltDeg, 0.0));
+        e.handTwistDeg = std::clamp(pivot->maxTwistDeg, 0.0, 180.0);
+    }
     if (mode == Mode::Pivot) divot_ = e.handCenter * e.tipInSensor;
     pushEpoch(e);
 }
 
-void SimulatedWorld::beginHandHeldPivot(const HandHeldPivotMotion& m) { beginHandHeld(Mode::Pivot, m.maxTiltDeg); }
+void SimulatedWorld::beginHandHeldPivot(const HandHeldPivotMotion& m) {
+    beginHandHeld(Mode::Pivot, m.maxTiltDeg, &m);
+}
 void SimulatedWorld::beginHandHeldSpin(const HandHeldSpinMotion& m) { beginHandHeld(Mode::Spin, m.maxSpinDeg); }
 
 void SimulatedWorld::beginHandHeldTouch(const HandHeldTouchMotion& m) {
@@ -358,11 +368,29 @@ std::optional<TrackerSample> SimulatedWorld::nextSample(double timeoutS) {
         if (e.mode == Mode::Robot) {
             truth = simSensorToTracker(scenario_.robot, e.joints);
         } else if (e.mode == Mode::Pivot) {
-            // Orientation: random axis, angle uniform in volume up to the maximum tilt; the tip
-            // stays in the divot.
-            const double angle = degToRad(e.handRangeDeg) * std::cbrt(hu);
-            const Vector3d axis = hw.norm() > 0 ? Vector3d(hw.normalized()) : Vector3d::UnitZ();
-            const Matrix3d R = expRotation(angle * axis) * e.handCenter.linear();
+            // The tip stays in the divot. Ball: random axis, angle uniform in volume up to the
+            // maximum tilt. Sweep: the shaft tilted towards a uniform azimuth (from hw's first two
+            // normals) by a tilt uniform in [min, max] (from the third, through the normal CDF),
+            // the tool twisted about its shaft by a uniform angle (from hu).
+            Matrix3d R;
+            if (e.handSweep) {
+                const Vector3d u = e.axisInSensor.normalized();
+                const Vector3d p = (std::abs(u.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY())
+                                       .cross(u)
+                                       .normalized();
+                const Vector3d q = u.cross(p);
+                const double azimuth = std::atan2(hw[1], hw[0]);
+                const double uTilt = 0.5 * std::erfc(-hw[2] / std::sqrt(2.0));
+                const double tilt =
+                    degToRad(e.handMinTiltDeg + (e.handRangeDeg - e.handMinTiltDeg) * uTilt);
+                const double twist = degToRad(e.handTwistDeg) * (2.0 * hu - 1.0);
+                const Vector3d tiltAxis = std::cos(azimuth) * p + std::sin(azimuth) * q;
+                R = e.handCenter.linear() * expRotation(tilt * tiltAxis) * expRotation(twist * u);
+            } else {
+                const double angle = degToRad(e.handRangeDeg) * std::cbrt(hu);
+                const Vector3d axis = hw.norm() > 0 ? Vector3d(hw.normalized()) : Vector3d::UnitZ();
+                R = expRotation(angle * axis) * e.handCenter.linear();
+            }
             const Vector3d divot = e.handCenter * e.tipInSensor;
             truth = makePose(R, divot - R * e.tipInSensor);
         } else if (e.mode == Mode::Touch) {

@@ -176,6 +176,10 @@ private:
         Vector3d tipInSensor = Vector3d::Zero();
         Vector3d axisInSensor = Vector3d::UnitZ();
         double handRangeDeg = 0.0;
+        // Pivot "sweep" motion (HandHeldPivotMotion): the least tilt and the largest twist.
+        bool handSweep = false;
+        double handMinTiltDeg = 0.0;
+        double handTwistDeg = 0.0;
         // Touch: the tool's pose when the touch began (its tip at touchTip), the per-sample
         // tremor SD per axis and the drift velocity (mm/s).
         Matrix3d touchRotation = Matrix3d::Identity();
@@ -189,7 +193,7 @@ private:
     void prune();                                 // requires mutex_
     // The hand-held epoch that starts now (the tool's mounted pose, its true tip), not pushed.
     Epoch handHeldEpoch(Mode mode, double rangeDeg) const;  // requires mutex_
-    void beginHandHeld(Mode mode, double rangeDeg);
+    void beginHandHeld(Mode mode, double rangeDeg, const HandHeldPivotMotion* pivot = nullptr);
     std::optional<TrackerSample> nextSample(double timeoutS);
     // Executes a motion to `target` (already checked) over step_time_s; handles stop().
     MotionResult executeMotion(std::unique_lock<std::mutex>& lock, const JointValues& target,

@@ -116,6 +116,62 @@ TEST(CalibrationProcedures, NoisyPivotMatchesTheNoiseModel) {
     EXPECT_NEAR(errRatio / trials, 1.07, 0.33);
 }
 
+TEST(CalibrationProcedures, SweptPivotMeetsItsPredictedUncertaintyAndHalvesTheOldOne) {
+    // The station's pivot (400 poses swept over a 20-45 deg cone and rolled about the shaft)
+    // against the old one (200 poses uniform in a 30 deg ball), fob-2004, 100 seeds each.
+    // (1) Prediction: the tip's first-order covariance for isotropic position noise of per-axis
+    // variance s^2 is s^2 (sum_k (R_k - mean R)^T (R_k - mean R))^-1 (the tip block of the
+    // normal matrix's inverse: its Schur complement), with s^2 = E|e|^2 / 3 from the noise model
+    // (position rms^2 + (2/3) rot^2 |tip|^2, the rotation part treated as isotropic). Over the
+    // trials, mean |err|^2 / predicted^2 is 1 (chi-square, 3 dof: sd 0.08 for 100 trials; bound
+    // 0.3 leaves room for the rotation noise's anisotropy and the 3-sigma trimming). (2) The
+    // predicted tip uncertainty is at most half the old procedure's, and so is the RMS error.
+    const Scenario s = loadScenario("default");
+    const double rot = degToRad(s.tracker.orientationRmsDeg);
+    struct Stats {
+        double chi = 0, err2 = 0, pred2 = 0;
+    };
+    auto run = [&](const CalibrationOptions& o, unsigned seed0) {
+        Stats st;
+        const int trials = 100;
+        for (int t = 0; t < trials; ++t) {
+            SimulatedWorld w(s, seed0 + static_cast<unsigned>(t));
+            w.connectAndEnable();
+            const PivotProcedureResult p = simulatePivotCalibration(w, o);
+            EXPECT_TRUE(p.fit.ok()) << p.fit.status.message();
+            const Vector3d truth = w.trueTool().tipInSensorMm;
+            const double s2 = (s.tracker.positionRmsMm * s.tracker.positionRmsMm +
+                               2.0 / 3.0 * rot * rot * truth.squaredNorm()) /
+                              3.0;
+            // The poses themselves are not returned; the same world re-seeded replays them.
+            SimulatedWorld replay(s, seed0 + static_cast<unsigned>(t));
+            replay.connectAndEnable();
+            replay.beginHandHeldPivot(o.pivotMotion);
+            const PoseCollection c = collectPoses(replay.tracker(), o.pivotPoses);
+            Matrix3d mean = Matrix3d::Zero();
+            for (const Pose& q : c.poses) mean += q.linear();
+            mean /= static_cast<double>(c.poses.size());
+            Matrix3d info = Matrix3d::Zero();
+            for (const Pose& q : c.poses)
+                info += (q.linear() - mean).transpose() * (q.linear() - mean);
+            const double pred2 = s2 * info.inverse().trace();
+            const double err2 = (p.fit.tipInSensorMm - truth).squaredNorm();
+            st.chi += err2 / pred2 / trials;
+            st.err2 += err2 / trials;
+            st.pred2 += pred2 / trials;
+        }
+        return st;
+    };
+    CalibrationOptions old;
+    old.pivotPoses = 200;
+    old.pivotMotion = HandHeldPivotMotion{};
+    const Stats now = run(CalibrationOptions{}, 4000), before = run(old, 4000);
+    EXPECT_NEAR(now.chi, 1.0, 0.3);
+    EXPECT_NEAR(before.chi, 1.0, 0.3);
+    EXPECT_LT(std::sqrt(now.pred2), 0.5 * std::sqrt(before.pred2));
+    EXPECT_LT(std::sqrt(now.err2), 0.5 * std::sqrt(before.err2));
+}
+
 TEST(CalibrationProcedures, NoisySpinMatchesItsReportedError) {
     // Axis error^2 / reported error^2: chi-square with 2 dof per trial, 60 trials: sd 0.13.
     const Scenario s = loadScenario("table1-set2");
@@ -136,27 +192,107 @@ TEST(CalibrationProcedures, NoisySpinMatchesItsReportedError) {
 
 TEST(CalibrationProcedures, NoisyStageMatchesTheLeastSquaresPrediction) {
     // Without execution errors every station's mean position has per-axis variance
-    // sigma^2 / K (sigma = rms / sqrt(3), K samples), so E|dM|_F^2 = 3 sigma^2 / K tr((X^T X)^-1)_qq
-    // for the pattern X actually used. chi-square with 9 dof per trial, 40 trials: sd 0.075.
+    // v = sigma^2 / K (sigma = rms / sqrt(3), K samples); the per-move fit's error is
+    // (Q^T Q)^-1 Q^T B eps per tracker axis (B the difference matrix of consecutive stations), so
+    // E|dM|_F^2 = 3 v tr((Q^T Q)^-1 Q^T B B^T Q (Q^T Q)^-1) for the moves actually made. chi-square
+    // with 9 dof per trial, 40 trials: sd 0.075. The across-the-moves residual meets its own
+    // prediction v * acrossNoiseGain (12 moves: 18 components per trial, sd of the mean ratio
+    // 0.04).
     Scenario s = loadScenario("skewed");
     s.robot.stage.executionError = 0;
     const StageProcedureOptions opt;
-    double ratio = 0;
+    double ratio = 0, across = 0;
     const int trials = 40;
     for (int t = 0; t < trials; ++t) {
         SimulatedWorld w(s, 3000 + static_cast<unsigned>(t));
         w.connectAndEnable();
         const StageProcedureResult r = simulateStageCalibration(w);
         ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
-        Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
-        for (const StageStation& st : r.stations) {
-            const Eigen::Vector4d x(st.commandedMm.x(), st.commandedMm.y(), st.commandedMm.z(), 1.0);
-            N += x * x.transpose();
+        const int K = static_cast<int>(r.moves.size());
+        ASSERT_EQ(K, 12);
+        Eigen::MatrixXd Q(K, 3), B = Eigen::MatrixXd::Zero(K, K + 1);
+        for (int k = 0; k < K; ++k) {
+            Q.row(k) = r.moves[static_cast<std::size_t>(k)].commandedMm.transpose();
+            B(k, k) = -1;
+            B(k, k + 1) = 1;
         }
-        const double sigma2 = s.tracker.positionRmsMm * s.tracker.positionRmsMm / 3.0 / opt.samplesPerStation;
-        ratio += (r.fit.matrix - w.stageMatrix()).squaredNorm() / (3 * sigma2 * N.inverse().topLeftCorner<3, 3>().trace());
+        const Eigen::Matrix3d N = (Q.transpose() * Q).inverse();
+        const double v =
+            s.tracker.positionRmsMm * s.tracker.positionRmsMm / 3.0 / opt.samplesPerStation;
+        const double pred = 3 * v * (N * Q.transpose() * B * B.transpose() * Q * N).trace();
+        ratio += (r.fit.matrix - w.stageMatrix()).squaredNorm() / pred / trials;
+        across += r.fit.acrossResidualRmsMm * r.fit.acrossResidualRmsMm /
+                  (v * r.fit.acrossNoiseGain) / trials;
     }
-    EXPECT_NEAR(ratio / trials, 1.0, 0.35);
+    EXPECT_NEAR(ratio, 1.0, 0.35);
+    EXPECT_NEAR(across, 1.0, 0.2);
+}
+
+TEST(CalibrationProcedures, PerMoveStageFitIsUnbiasedUnderAccumulatingExecutionError) {
+    // A noise-free tracker and 2 % open-loop execution error per move and axis: every station
+    // carries the errors of all the moves before it. The per-move fit sees each move's own error
+    // only, along its own axis: the directions are exact and each axis's scale is off by the mean
+    // of its moves' errors, e_i ~ N(0, sigma_e^2 / 4) (4 moves of equal length per axis), so
+    // (scale error)^2 / (sigma_e^2 / 4) is chi-square with 1 dof (3 axes x 100 trials: sd of the
+    // mean 0.08) and the mean scale error is 0 within 4 standard errors. The station fit of the
+    // same measurements (calibrateStageAxes, the procedure before issue 10) regresses the
+    // stations on the commanded offsets, whose true values drifted: its errors exceed that model.
+    Scenario s = noiseFree(loadScenario("skewed"));
+    const double sigmaE = 0.02;
+    s.robot.stage.executionError = sigmaE;
+    const int trials = 100;
+    double chiMoves = 0, chiStations = 0, meanErr = 0, maxDirMoves = 0;
+    for (int t = 0; t < trials; ++t) {
+        SimulatedWorld w(s, 7000 + static_cast<unsigned>(t));
+        w.connectAndEnable();
+        const StageProcedureResult r = simulateStageCalibration(w);
+        ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
+        const StageAxisCalibrationResult old = calibrateStageAxes(r.stations);
+        ASSERT_TRUE(old.ok()) << old.status.message();
+        const Matrix3d M = w.stageMatrix();
+        for (int i = 0; i < 3; ++i) {
+            const double e = r.fit.scale[i] / M.col(i).norm() - 1.0;
+            const double eOld = old.scale[i] / M.col(i).norm() - 1.0;
+            chiMoves += e * e / (sigmaE * sigmaE / 4.0) / (3.0 * trials);
+            chiStations += eOld * eOld / (sigmaE * sigmaE / 4.0) / (3.0 * trials);
+            meanErr += e / (3.0 * trials);
+            maxDirMoves = std::max(maxDirMoves, angleBetweenDeg(r.fit.matrix.col(i), M.col(i)));
+        }
+    }
+    EXPECT_LT(maxDirMoves, 1e-5);
+    EXPECT_NEAR(chiMoves, 1.0, 0.35);
+    EXPECT_LT(std::abs(meanErr), 4.0 * sigmaE / 2.0 / std::sqrt(3.0 * trials));
+    EXPECT_GT(chiStations, 1.5) << "the station fit's errors within the per-move model";
+}
+
+TEST(CalibrationProcedures, StageWarnsUnderDistortionNotUnderJitterOrExecutionError) {
+    // The stage's residual across its moves: a plain preset (white jitter) with execution errors
+    // stays within the jitter's share; a field preset's or a metal source's straight moves read
+    // as bent ones and warn. 20 seeds each.
+    auto warnings = [](Scenario s) {
+        int warned = 0;
+        for (unsigned t = 0; t < 20; ++t) {
+            SimulatedWorld w(s, 9000 + t);
+            w.connectAndEnable();
+            const StageProcedureResult r = simulateStageCalibration(w);
+            EXPECT_TRUE(r.fit.ok()) << r.fit.status.message();
+            if (r.residuals.warned()) ++warned;
+        }
+        return warned;
+    };
+    for (const char* preset : {"fob-2004", "aurora-6dof", "polaris-vega"}) {
+        Scenario s = loadScenario("table1-set1");  // execution error 0.005
+        s.tracker = trackerPreset(preset);
+        s.robot.stage.executionError = 0.02;
+        EXPECT_LE(warnings(s), 1) << preset;
+    }
+    Scenario metal = loadScenario("table1-set1");
+    metal.tracker = trackerPreset("aurora-6dof");
+    MetalSpec
+        m;  // 1 mm at 100 mm, 80 mm beside where the sensor starts (the pattern reaches 40 mm)
+    m.positionMm = SimulatedWorld(metal).sensorToTracker().translation() + Vector3d(80, 0, 0);
+    metal.tracker.metal = m;
+    EXPECT_GE(warnings(metal), 18);
 }
 
 TEST(CalibrationProcedures, PivotWithoutPivotingIsRefused) {
@@ -177,7 +313,7 @@ TEST(CalibrationProcedures, DropoutsAreSkippedNotUsed) {
     const CalibrationRun rep = runSimulatedCalibrations(w);
     ASSERT_TRUE(rep.ok()) << rep.status.message();
     EXPECT_GT(rep.pivot.samplesSkipped, 30);
-    EXPECT_EQ(rep.pivot.fit.posesUsed, 200);
+    EXPECT_EQ(rep.pivot.fit.posesUsed, CalibrationOptions{}.pivotPoses);
     EXPECT_LT((rep.pivot.fit.tipInSensorMm - w.trueTool().tipInSensorMm).norm(), 1e-6);
     EXPECT_LT((rep.stage.fit.matrix - w.stageMatrix()).norm(), 1e-6);
 }
@@ -250,7 +386,7 @@ TEST(CalibrationProcedures, StageBlockedEverywhereIsRankDeficientAndStillReturns
     w.connectAndEnable();
     const StageProcedureResult r = simulateStageCalibration(w);
     EXPECT_FALSE(r.fit.ok());
-    EXPECT_NE(r.fit.status.message().find("too few stations"), std::string::npos)
+    EXPECT_NE(r.fit.status.message().find("too few stage moves"), std::string::npos)
         << r.fit.status.message();
     EXPECT_TRUE(r.returnedToStart);
     EXPECT_EQ(w.joints().stageMm, Vector3d::Zero());
