@@ -333,9 +333,9 @@ TEST(PlanFrame, WithoutAFieldBothFramesGiveTheSameRun) {
 
 TEST(CalibrationUnderDistortion, PivotResidualsWarnOnlyWithAField) {
     // Jitter alone: the residual is what the model predicts, ratio 1 within the RMS's spread
-    // (AR(1) jitter of rho 0.82: ~200 poses are worth ~20, sd ~ 1 / sqrt(2 * 3 * 20) = 9 %;
-    // the warning sits at four of those, 1.36), so no warning; the same jitter with
-    // fob-2004-field's static field: the residual rises above that (1.37-1.69 for these seeds,
+    // (AR(1) jitter of rho 0.82: the station's 400 poses are worth ~40, sd ~ 1 / sqrt(2 * 3 * 40)
+    // = 6 %; the warning sits at four of those or at the 1.3 floor), so no warning; the same jitter
+    // with fob-2004-field's static field: the residual rises above that (1.37-1.69 for these seeds,
     // the field's non-linear part over the pivot's span), a warning naming the field.
     Scenario jitterOnly = loadScenario("table1-set1");
     jitterOnly.tracker = trackerPreset("fob-2004-field");
@@ -349,7 +349,7 @@ TEST(CalibrationUnderDistortion, PivotResidualsWarnOnlyWithAField) {
         const PivotProcedureResult pa = simulatePivotCalibration(a, CalibrationOptions{});
         const PivotProcedureResult pb = simulatePivotCalibration(b, CalibrationOptions{});
         ASSERT_GT(pa.residuals.jitterResidual, 0.0);
-        EXPECT_GT(pa.residuals.warningRatio, 1.3);
+        EXPECT_GE(pa.residuals.warningRatio, kDistortionWarningRatio);
         EXPECT_LT(pa.residuals.warningRatio, 1.45);
         EXPECT_NEAR(pa.residuals.ratio(), 1.0, pa.residuals.warningRatio - 1.0) << "seed " << seed;
         EXPECT_FALSE(pa.residuals.warned()) << pa.residuals.warning;
@@ -360,8 +360,8 @@ TEST(CalibrationUnderDistortion, PivotResidualsWarnOnlyWithAField) {
 
 TEST(CalibrationUnderDistortion, TodaysPresetsNeverWarn) {
     // White jitter, no field: pivot and spin residuals are the jitter's (ratio 1 within about
-    // four standard deviations of the RMS); the stage's ratio is reported but never warned (table1-set1's open-loop execution
-    // errors raise it well above 1 with the quieter trackers).
+    // four standard deviations of the RMS); nor does the stage's residual across its moves
+    // (table1-set1's open-loop execution errors act along the moves and are not judged).
     for (const char* preset : {"fob-2004", "aurora-6dof", "polaris-vega"}) {
         Scenario s = loadScenario("table1-set1");
         s.tracker = trackerPreset(preset);
@@ -370,7 +370,7 @@ TEST(CalibrationUnderDistortion, TodaysPresetsNeverWarn) {
         const CalibrationRun run = runSimulatedCalibrations(w, CalibrationOptions{});
         ASSERT_TRUE(run.ok()) << run.status.message();
         EXPECT_TRUE(run.warnings().empty()) << preset << ": " << run.warnings().front();
-        // White jitter: ~200 pivot poses (sd 3 %), 50 spin pairs (sd 7 %): the 1.3 floor rules.
+        // White jitter: 400 pivot poses (sd 2 %), 50 spin pairs (sd 7 %): the 1.3 floor rules.
         EXPECT_EQ(run.pivot.residuals.warningRatio, kDistortionWarningRatio) << preset;
         EXPECT_NEAR(run.pivot.residuals.ratio(), 1.0, 0.15) << preset;
         EXPECT_NEAR(run.spin.residuals.ratio(), 1.0, 0.25) << preset;
