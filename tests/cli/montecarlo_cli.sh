@@ -33,10 +33,20 @@ assert m["bound_mm"] == 2 and m["max_excursion_mm"] >= o["safety"]["max_excursio
 assert m["max_estimated_excursion_mm"] >= o["safety"]["max_estimated_excursion_mm"]
 assert m["trials_exceeding_bound"] == 0 if m["max_excursion_mm"] <= 2 else m["trials_exceeding_bound"] > 0, m
 PY
-# A bound made deliberately tight (seed 1: 0.955 mm true against 0.8, as vrcm run shows), and the summary says so.
-out=$("$vrcm" montecarlo --scenario default --trials 1 --seed 1 --workflow virtual-rcm \
-      --param excursionBoundMm=0.8 --png "$tmp/v.png" 2>/dev/null) || fail "tiny bound exited $?"
-grep -q "^safety (all trials): bound 0.800 mm; worst excursion 0.9[0-9]* mm true, [0-9.]* mm estimated; 1 of 1 trials exceeded the bound" <<<"$out" || fail "tiny bound text: $out"
+# A true excursion the controller cannot see (run_json.sh: a tracker field uniform over the
+# working volume reads every point 5 mm off, which no calibration and no averaging removes, so
+# the true tip sits about 5 mm from the entry the controller holds its estimate on), and the
+# summary says so: the worst true excursion over the 2 mm bound, the estimate within it.
+"$vrcm" scenario export default > "$tmp/offset.json" || fail "scenario export"
+python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+s['name'] = 'default-offset'
+s['tracker']['distortion'] = {'position_rms_mm': 5, 'orientation_rms_deg': 0, 'correlation_length_mm': 10000, 'seed': 1}
+json.dump(s, open(sys.argv[1], 'w'))" "$tmp/offset.json" || fail "could not write the offset scenario"
+out=$("$vrcm" montecarlo --scenario "$tmp/offset.json" --trials 2 --seed 1 --workflow virtual-rcm \
+      --png "$tmp/v.png" 2>/dev/null) || fail "unseen offset exited $?"
+grep -q "^safety (all trials): bound 2.000 mm; worst excursion [2-9]\.[0-9]* mm true, [01]\.[0-9]* mm estimated; 2 of 2 trials exceeded the bound" <<<"$out" || fail "unseen offset text: $out"
 out=$("$vrcm" montecarlo --scenario default --trials 4 --workflow align-move --strategy fixed --calibration ideal --png "$tmp/a.png" 2>/dev/null) || fail "text mode exited $?"
 grep -q "angle error (deg)" <<<"$out" || fail "text table: $out"
 grep -q "^safety (all trials): bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move safety: $out"

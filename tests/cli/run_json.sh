@@ -70,13 +70,31 @@ check "$out" hybrid jacobian
 [ "$(field '["status"]' <<<"$out")" = tracker-lost ] || fail "status: $out"
 
 # The excursion bound: the default bound and the true excursion within it on the default
-# scenario; a bound made deliberately tight for the simulated calibration's error is reported as exceeded, figures as they are.
+# scenario. Then a true excursion the controller cannot see, to show that max_excursion_mm is the
+# ground truth and is reported as exceeding the bound, not clipped to it: a static tracker field
+# that is uniform over the working volume (correlation length 10 m: it varies by about
+# 5 mm * 300 / 10000 = 0.15 mm across the 300 mm volume) reads every point |b| = its RMS = 5 mm
+# off. No calibration sees it (a uniform offset cancels in pivot, spin and stage) and no reading
+# averages it away, so while the controller holds its estimated tip on the (world) entry, the
+# true tip is |b| from it: X >= |b| - Y - (tip calibration error, reading noise and the field's
+# variation: under 1 mm), far above the 2 mm bound, while the estimate Y stays within it.
 out=$("$vrcm" run --scenario default --workflow virtual-rcm --calibration ideal --seed 1 --json) || fail "virtual-rcm exited $?"
 python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==2 and 0<s['max_excursion_mm']<=2 and s['max_estimated_excursion_mm']>0, s" <<<"$out" || fail "safety: $out"
-out=$("$vrcm" run --scenario default --workflow virtual-rcm --seed 1 --param excursionBoundMm=0.8 --json)
-python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==0.8 and s['max_excursion_mm']>0.8, s" <<<"$out" || fail "tiny bound: $out"
-out=$("$vrcm" run --scenario default --workflow virtual-rcm --seed 1 --param excursionBoundMm=0.8)
-grep -q "^safety      bound 0.800 mm; max excursion [0-9.]* mm true (EXCEEDS the bound)" <<<"$out" || fail "tiny bound text: $out"
+"$vrcm" scenario export default > "$tmp/offset.json" || fail "scenario export"
+python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+s['name'] = 'default-offset'
+s['tracker']['distortion'] = {'position_rms_mm': 5, 'orientation_rms_deg': 0, 'correlation_length_mm': 10000, 'seed': 1}
+json.dump(s, open(sys.argv[1], 'w'))" "$tmp/offset.json" || fail "could not write the offset scenario"
+out=$("$vrcm" run --scenario "$tmp/offset.json" --workflow virtual-rcm --seed 1 --json) || fail "offset run exited $?"
+python3 -c "
+import json, sys
+s = json.load(sys.stdin)['safety']
+assert s['bound_mm'] == 2 and s['max_estimated_excursion_mm'] <= 2 and s['max_excursion_mm'] > 2, s
+assert s['max_excursion_mm'] >= 5 - s['max_estimated_excursion_mm'] - 1, s" <<<"$out" || fail "unseen offset: $out"
+out=$("$vrcm" run --scenario "$tmp/offset.json" --workflow virtual-rcm --seed 1)
+grep -q "^safety      bound 2.000 mm; max excursion [0-9.]* mm true (EXCEEDS the bound)" <<<"$out" || fail "unseen offset text: $out"
 out=$("$vrcm" run --scenario default --workflow align-move --calibration ideal --seed 1) || fail "align-move text exited $?"
 grep -q "^safety      bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move text: $out"
 

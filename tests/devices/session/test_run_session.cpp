@@ -177,14 +177,25 @@ TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
     }
 }
 
-// A bound too tight for the calibration's error: with simulated calibrations (FOB noise) the
-// tool tip is off by about a millimetre, which a 0.8 mm bound cannot absorb; the figures are
-// reported as they are, the true one above the bound included (nothing is clipped to it).
-TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsTiny) {
-    const Scenario sc = loadScenario("default");
+// A true excursion the controller cannot see: the figures are reported as they are, the true one
+// above the bound included (nothing is clipped to it, and it is not the estimate). A static field
+// uniform over the working volume (correlation length 10 m: it varies by about 5 * 300 / 10000 =
+// 0.15 mm across the 300 mm volume) reads every point |b| = its RMS = 5 mm off; no calibration sees
+// it (a uniform offset cancels in pivot, spin and stage) and no reading averages it away, so while
+// the controller holds its estimated tip on the (world) entry the true tip is |b| from it:
+// X >= |b| - Y - (tip calibration error, reading noise, the field's variation: under 1 mm), far
+// above the 2 mm bound. (Before issue 10's better pivot this test used the simulated calibration's
+// tip error against a 0.8 mm bound; that error is now about 0.17 mm and no longer exceeds it.)
+TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
+    Scenario sc = loadScenario("default");
+    DistortionSpec uniform;
+    uniform.positionRmsMm = 5.0;
+    uniform.orientationRmsDeg = 0.0;
+    uniform.correlationLengthMm = 10000.0;
+    uniform.seed = 1;
+    sc.tracker.distortion = uniform;
     RunParameters p;
     p.workflow = WorkflowKind::VirtualRcm;
-    p.excursionBoundMm = 0.8;
     double worst = 0.0;
     bool fine = false;
     const RunResult r =
@@ -193,9 +204,11 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsTiny) {
             if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
                 worst = std::max(worst, e.trueTipToEntryMm);
         }).result;
-    EXPECT_EQ(r.excursionBoundMm, 0.8);
+    EXPECT_EQ(r.excursionBoundMm, p.excursionBoundMm);
     EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
+    EXPECT_GE(r.maxExcursionMm, uniform.positionRmsMm - r.maxEstimatedExcursionMm - 1.0);
     EXPECT_GT(r.maxEstimatedExcursionMm, 0.0);
+    EXPECT_LE(r.maxEstimatedExcursionMm, r.excursionBoundMm);
     EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
 }
 
