@@ -59,7 +59,8 @@ struct SafetyModel {
     // dq_i (1 + e_i), e_i ~ N(0, sigma^2)); negative: unknown.
     double stageExecutionError = -1.0;
     double rotationExecutionError = -1.0;
-    // The stage calibration's 3-D RMS fit residual (mm) and the half-span of its pattern (mm):
+    // The stage calibration's 3-D RMS fit residual of a position (mm; a per-move fit's residual
+    // of a displacement divided by sqrt(2)) and the half-span of its pattern (mm):
     // the matrix's relative error is taken as residual / span. 0: an exact (ideal) matrix;
     // negative: unknown.
     double stageResidualMm = -1.0;

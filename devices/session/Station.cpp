@@ -99,7 +99,10 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
     if (cal.source.kind == CalibrationSource::Kind::Ideal) {
         m.stageResidualMm = 0.0;
     } else if (cal.procedures) {
-        m.stageResidualMm = cal.procedures->stage.fit.residualRmsMm;
+        // The model takes a position's residual (a displacement errs by sqrt(2) of it); the
+        // per-move fit's residual is already a displacement's, the difference of two measurements.
+        const StageAxisCalibrationResult& fit = cal.procedures->stage.fit;
+        m.stageResidualMm = fit.moves > 0 ? fit.residualRmsMm / std::sqrt(2.0) : fit.residualRmsMm;
         m.stageSpanMm = setup.calibrationOptions.stage.stepMm;
     }
     return m;
