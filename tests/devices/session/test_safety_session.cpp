@@ -8,6 +8,8 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "devices/DeviceFactory.h"
 #include "devices/ForwardingDevices.h"
@@ -56,15 +58,22 @@ class CountingRobot : public RobotWrapper {
     using RobotWrapper::RobotWrapper;
     MotionResult moveStage(const Vector3d& dq) override {
         ++motions;
-        if (stuckAfter >= 0 && motions > stuckAfter)
+        if (stuckAfter >= 0 && motions > stuckAfter) {
+            unmoved.push_back({RequestKind::MoveStage, dq.norm()});
             return RobotWrapper::moveStage(Vector3d::Zero());
+        }
         return RobotWrapper::moveStage(dq);
     }
     MotionResult rotate(double a, double b) override {
         ++motions;
-        if (stuckAfter >= 0 && motions > stuckAfter) return RobotWrapper::rotate(0, 0);
+        if (stuckAfter >= 0 && motions > stuckAfter) {
+            unmoved.push_back({RequestKind::Rotate, std::hypot(a, b)});
+            return RobotWrapper::rotate(0, 0);
+        }
         return RobotWrapper::rotate(a, b);
     }
+    // The motions commanded while stuck: kind and size (mm, deg), in order.
+    std::vector<std::pair<RequestKind, double>> unmoved;
     MotionResult insert(double d) override {
         ++motions;
         return RobotWrapper::insert(d);
@@ -150,13 +159,22 @@ TEST(SafetySession, ARobotThatStopsMovingHaltsWithMotionMismatch) {
         b.setup.robot = &robot;
         Result<PreparedRun> run = prepareRun(*b.devices, b.setup);
         ASSERT_TRUE(run) << run.message();
-        robot.stuckAfter = robot.motions.load() + 3;  // three of the run's motions, then nothing moves
-        const int start = robot.motions.load();
+        robot.stuckAfter =
+            robot.motions.load() + 3;  // three of the run's motions, then nothing moves
         const RunResult r = run->run();
         EXPECT_EQ(r.status, RunStatus::MotionMismatch) << r.message;
-        // Near the patient the first rotations are below what the readings resolve (a 0.46 deg
-        // step under FOB noise); the first one the readings would show halts the run.
-        EXPECT_LE(robot.motions.load() - start, 3 + 4) << r.message;
+        // Near the patient the first motions may be below what the readings resolve (a fraction
+        // of a degree under FOB noise), so how many pass unseen depends on the path; but the
+        // motion that halts is the first one as large: no motion of its kind at least as large
+        // went unseen before it.
+        ASSERT_FALSE(robot.unmoved.empty());
+        const auto [kind, size] = robot.unmoved.back();
+        for (size_t k = 0; k + 1 < robot.unmoved.size(); ++k) {
+            if (robot.unmoved[k].first == kind) {
+                EXPECT_LT(robot.unmoved[k].second, size)
+                    << "motion " << k << " of the stuck robot went unseen, " << r.message;
+            }
+        }
     }
 }
 
