@@ -58,6 +58,7 @@ void JacobianStrategy::start(const Joint2& x, const Evaluation& e) {
     otherSolution_ = false;
     modelRefusals_ = 0;
     fullProbes_ = false;
+    pending_ = lastCorrection_ = Correction{};
     record(x, e);
 }
 
@@ -71,6 +72,7 @@ void JacobianStrategy::beginPhase(const Joint2& x, const Evaluation& e, double t
     reprobes_ = 0;
     modelRefusals_ = 0;
     otherSolution_ = false;
+    pending_ = lastCorrection_ = Correction{};
     if (useModel()) {
         // Translations do not turn the sensor: the joint model holds whatever the heuristic.
         stage_ = Stage::Servo;
@@ -278,6 +280,16 @@ StrategyDecision JacobianStrategy::decide() {
     }
     const double tol = std::max(tolerance_, p_.noiseFactor * resolution);
     const double len = dx.norm();
+    if (useModel() && lastCorrection_.made) {
+        // The last correction was placed by a reading that resolved it: what it leaves is its
+        // execution error and that reading's error, below what a reading resolves. A step
+        // within the noise of the two readings (and twice that execution error) is the same
+        // misalignment seen again, not a new one: converged.
+        const double noise = std::hypot(lastCorrection_.resolutionDeg, resolution);
+        if (len < std::max(tol, p_.noiseFactor * noise +
+                                    2.0 * kExecutionFraction * lastCorrection_.lengthDeg))
+            return {true, x_};
+    }
     if (!(len >= tol)) {
         // A short step is only convergence if the reading agrees: a model corrupted by
         // noisy or shortened probes can predict a tiny step while the needle is still far off.
@@ -291,6 +303,11 @@ StrategyDecision JacobianStrategy::decide() {
     if (len > trust_ && (!useModel() || trust_ < p_.trustRadiusDeg)) dx *= trust_ / len;
     StrategyDecision d{false, x_ + dx};
     d.finalReadingFirst = useModel() && len < p_.finalReadingDeg && tol > tolerance_;
+    // A last correction (shorter than finalReadingDeg) whose predicted residual, its execution
+    // error plus this reading's error, is below what this reading resolves.
+    pending_ = {
+        useModel() && len < p_.finalReadingDeg && kExecutionFraction * len + resolution < tol, len,
+        resolution};
     return d;
 }
 
@@ -339,6 +356,8 @@ void JacobianStrategy::observe(const Joint2& x, const Evaluation& e) {
         case Stage::ProbeAlpha:
         case Stage::ProbeBeta: break;
         case Stage::Servo: {
+            lastCorrection_ = pending_;
+            pending_ = Correction{};
             const double ss = s.squaredNorm();
             const double noise = 4.0 * std::sqrt(2.0) * std::max(sigmaR_, e.residualSigma);
             if (ss > 0.0 && (J_ * s).norm() > noise) J_ += (y - J_ * s) * s.transpose() / ss;

@@ -26,7 +26,10 @@
 //   resolve): no further rotation when what is left is below what the reading can see. A
 //   step shorter than finalReadingDeg that this reading cannot place within the tolerance
 //   (noiseFactor * sigma_x > tolerance) asks for the phase's final reading first
-//   (StrategyDecision::finalReadingFirst): the last correction is made once, from it.
+//   (StrategyDecision::finalReadingFirst): the last correction is made once, from it. After
+//   a last correction of length L whose predicted residual (0.01 L + sigma_x) is below what
+//   its reading resolves, a step within noiseFactor times the two readings' noise (plus
+//   0.02 L) is the same misalignment seen again: converged.
 // Without orientations (an evaluation not made from a reading) it is Broyden's method on r:
 // the probes give J = [dr/dalpha, dr/dbeta] by finite differences, every later motion s with
 // observed change y updates it, J <- J + (y - J s) s^T / (s^T s), unless |J s| is below four
@@ -44,7 +47,7 @@
 namespace vrcm {
 
 struct JacobianParameters {
-    double probeDeg = 4.0;        // [0.01, 30] size of each probing motion (coarse / free space)
+    double probeDeg = 10.0;       // [0.01, 30] size of each probing motion (coarse / free space)
     double trustRadiusDeg = 40.0; // [0.01, 90] initial and maximal trust radius of one step
     double damping = 1e-3;        // [0, 1] Levenberg damping, relative to trace(J^T J) / 2
     double toleranceDeg = 0.01;   // [1e-9, 10] converged when the next step is below this
@@ -128,6 +131,14 @@ public:
     bool otherSolution_ = false;  // after a refused model step: the other of the two solutions
     int modelRefusals_ = 0;       // refused model steps in this phase
     bool fullProbes_ = false;     // probes of probeDeg after repeated failures
+    // A model correction that the reading it came from resolved (decide(), docs/controller.md).
+    struct Correction {
+        bool made = false;
+        double lengthDeg = 0.0;
+        double resolutionDeg = 0.0;  // that reading's sigma_x
+    };
+    Correction pending_;         // the step decide() returned
+    Correction lastCorrection_;  // the step observe() saw made
 };
 
 }  // namespace vrcm

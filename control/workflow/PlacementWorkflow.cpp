@@ -323,7 +323,9 @@ void PlacementWorkflow::decideAlignment() {
     Joint2 delta = d.targetDeg - x_;
     const double len = delta.norm();
     if (!std::isfinite(len)) return end(RunStatus::NotConverged, "the search diverged");
-    if (len > p_.maxStepDeg) delta *= p_.maxStepDeg / len;
+    // maxStepDeg caps each joint's motion in one command (the safety supervisor's limit).
+    const double largest = delta.cwiseAbs().maxCoeff();
+    if (largest > p_.maxStepDeg) delta *= p_.maxStepDeg / largest;
     if (!phase().freeSpace) {
         // Near the patient: the tip's excursion before compensation stays under the bound.
         const double offset = (tipOf(last_) - plan_.entryMm).norm() + 2.0 * tipStdErrMm(last_);

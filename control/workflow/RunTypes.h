@@ -117,7 +117,7 @@ struct RunParameters {
     // is not yet observed, its step is limited to excursionBoundMm / (safety * maxLeverMm) rad.
     double maxLeverMm = 200.0;            // [1, 2000]
     double excursionSafetyFactor = 1.25;  // [1, 10] margin on the estimated lever
-    double maxStepDeg = 45.0;             // [0.01, 90] cap on one rotation command (free space)
+    double maxStepDeg = 90.0;             // [0.01, 90] cap on each joint in one rotation command
     // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.
     double coarseToleranceDeg = 1.0;      // [1e-6, 20]
     // The tip counts as at the entry within this distance (approach and final check).

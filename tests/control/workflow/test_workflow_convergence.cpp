@@ -184,8 +184,7 @@ TEST(WorkflowConvergence, JacobianHybridNeedsFewRotationsUpTo60Degrees) {
 namespace {
 
 // A random robot whose path is 75-80 deg from the start axis, reachable within +-85 deg of
-// both joints and within 80 commanded degrees of the start (from wherever the two probes
-// end, two commands of maxStepDeg 45).
+// both joints and within 80 commanded degrees of the start (more than 45 deg of joint motion).
 void largeMisalignment(std::mt19937_64& rng, ModelRobot& w, Plan& plan) {
     randomGeometry(rng, w, plan, 5.0, 60.0);
     std::uniform_real_distribution<double> u(-85.0, 85.0);
@@ -268,8 +267,8 @@ TEST(JacobianJointModel, HybridFineStartsWithTheCoarseModel) {
 }
 
 TEST(JacobianJointModel, EightyDegreesInAtMostFiveRotations) {
-    // 75-80 deg from the start: two probes and two commands of at most maxStepDeg (45) land
-    // exactly when noise-free; with 1 % execution error one correction more.
+    // 75-80 deg from the start: two probes and one solve (maxStepDeg 90 per joint does not
+    // split it) land exactly when noise-free; with 1 % execution error corrections follow.
     std::mt19937_64 rng(23);
     for (int trial = 0; trial < 10; ++trial) {
         ModelRobot w0;
@@ -292,6 +291,36 @@ TEST(JacobianJointModel, EightyDegreesInAtMostFiveRotations) {
                 EXPECT_LE(log.rotations, exec == 0.0 ? 4 : 5) << what;
                 EXPECT_LT(log.angleAtEndDeg, exec == 0.0 ? 1e-6 : 0.05) << what;
             }
+        }
+    }
+}
+
+TEST(JacobianJointModel, NoisyPathsAboveFortyFiveDegreesInAtMostFiveRotations) {
+    // 75-80 deg from the start (more than 45 deg of joint motion), tracker noise and 1 %
+    // execution error: two probes, one solve, at most two corrections. The last correction
+    // is not followed by another one within the noise of the readings. The end is within
+    // what the readings resolve: the final reading (400 samples of 0.15 deg RMS) has a
+    // standard error of 0.0075 deg; convergence allows noiseFactor (4) times that of two
+    // readings (0.042 deg) plus three of the reading's own (0.023 deg).
+    std::mt19937_64 rng(24);
+    for (int trial = 0; trial < 12; ++trial) {
+        ModelRobot w0;
+        Plan plan;
+        largeMisalignment(rng, w0, plan);
+        w0.execError = 0.01;
+        w0.positionRmsMm = 0.25;
+        w0.orientationRmsDeg = 0.15;
+        for (WorkflowKind wk : {WorkflowKind::AlignMove, WorkflowKind::Hybrid}) {
+            ModelRobot w = w0;
+            w.rng.seed(300 + trial);
+            RunParameters p;
+            p.workflow = wk;
+            PlacementWorkflow wf(plan, w.idealKnowledge(), p);
+            const DriveLog log = drive(wf, w, plan);
+            const std::string what = std::string(toString(wk)) + " trial " + std::to_string(trial);
+            ASSERT_EQ(log.finished.status, RunStatus::Ok) << what << ": " << log.finished.message;
+            EXPECT_LE(log.rotations, 5) << what;
+            EXPECT_LT(log.angleAtEndDeg, 0.065) << what;
         }
     }
 }
