@@ -130,6 +130,13 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
         return m;
     };
 
+    // A move the robot did not complete ends the calibration, saying why.
+    auto motionFailed = [&](const MotionResult& m) {
+        return finish(
+            m.outcome == MotionOutcome::RefusedFault ? ErrorKind::Fault : ErrorKind::Refused,
+            std::string("stage: motion ") + toString(m.outcome) + ": " + m.reason);
+    };
+
     const int rounds = std::max(opt.rounds, 1);
     for (int round = 0; round < rounds; ++round)
         for (int axis = 0; axis < 3; ++axis) {
@@ -141,20 +148,10 @@ StageProcedureResult runStageAxisCalibration(Tracker& tracker, Robot& robot, con
                     std::optional<MotionResult> m = moveAndMeasure(station, station);
                     if (!m) return finish(p.error().kind, "stage: " + p.message());
                     if (m->outcome == MotionOutcome::RefusedLimit) continue;
-                    if (!m->ok())
-                        return finish(m->outcome == MotionOutcome::RefusedFault
-                                          ? ErrorKind::Fault
-                                          : ErrorKind::Refused,
-                                      std::string("stage: motion ") + toString(m->outcome) + ": " +
-                                          m->reason);
+                    if (!m->ok()) return motionFailed(*m);
                     m = moveAndMeasure(-station, Vector3d::Zero());
                     if (!m) return finish(p.error().kind, "stage: " + p.message());
-                    if (!m->ok())
-                        return finish(m->outcome == MotionOutcome::RefusedFault
-                                          ? ErrorKind::Fault
-                                          : ErrorKind::Refused,
-                                      std::string("stage: motion ") + toString(m->outcome) + ": " +
-                                          m->reason);
+                    if (!m->ok()) return motionFailed(*m);
                     break;
                 }
             }

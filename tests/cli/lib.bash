@@ -27,3 +27,17 @@ expect_bad() {
   if declare -F after_bad >/dev/null; then after_bad "$@"; fi
   return 0
 }
+
+# offset_scenario FILE: the default scenario with a tracker field uniform over the working
+# volume (5 mm RMS, correlation length 10 m): every point reads about 5 mm off, which no
+# calibration sees and no averaging removes, so the true tip sits that far from the entry the
+# controller holds its estimate on (an excursion the controller cannot see).
+offset_scenario() {
+  "$vrcm" scenario export default > "$1" || fail "scenario export"
+  python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+s['name'] = 'default-offset'
+s['tracker']['distortion'] = {'position_rms_mm': 5, 'orientation_rms_deg': 0, 'correlation_length_mm': 10000, 'seed': 1}
+json.dump(s, open(sys.argv[1], 'w'))" "$1" || fail "could not write the offset scenario"
+}

@@ -37,13 +37,7 @@ PY
 # working volume reads every point 5 mm off, which no calibration and no averaging removes, so
 # the true tip sits about 5 mm from the entry the controller holds its estimate on), and the
 # summary says so: the worst true excursion over the 2 mm bound, the estimate within it.
-"$vrcm" scenario export default > "$tmp/offset.json" || fail "scenario export"
-python3 -c "
-import json, sys
-s = json.load(open(sys.argv[1]))
-s['name'] = 'default-offset'
-s['tracker']['distortion'] = {'position_rms_mm': 5, 'orientation_rms_deg': 0, 'correlation_length_mm': 10000, 'seed': 1}
-json.dump(s, open(sys.argv[1], 'w'))" "$tmp/offset.json" || fail "could not write the offset scenario"
+offset_scenario "$tmp/offset.json"
 out=$("$vrcm" montecarlo --scenario "$tmp/offset.json" --trials 2 --seed 1 --workflow virtual-rcm \
       --png "$tmp/v.png" 2>/dev/null) || fail "unseen offset exited $?"
 grep -q "^safety (all trials): bound 2.000 mm; worst excursion [2-9]\.[0-9]* mm true, [01]\.[0-9]* mm estimated; 2 of 2 trials exceeded the bound" <<<"$out" || fail "unseen offset text: $out"

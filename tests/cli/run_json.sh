@@ -80,13 +80,7 @@ check "$out" hybrid jacobian
 # variation: under 1 mm), far above the 2 mm bound, while the estimate Y stays within it.
 out=$("$vrcm" run --scenario default --workflow virtual-rcm --calibration ideal --seed 1 --json) || fail "virtual-rcm exited $?"
 python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==2 and 0<s['max_excursion_mm']<=2 and s['max_estimated_excursion_mm']>0, s" <<<"$out" || fail "safety: $out"
-"$vrcm" scenario export default > "$tmp/offset.json" || fail "scenario export"
-python3 -c "
-import json, sys
-s = json.load(open(sys.argv[1]))
-s['name'] = 'default-offset'
-s['tracker']['distortion'] = {'position_rms_mm': 5, 'orientation_rms_deg': 0, 'correlation_length_mm': 10000, 'seed': 1}
-json.dump(s, open(sys.argv[1], 'w'))" "$tmp/offset.json" || fail "could not write the offset scenario"
+offset_scenario "$tmp/offset.json"
 out=$("$vrcm" run --scenario "$tmp/offset.json" --workflow virtual-rcm --seed 1 --json) || fail "offset run exited $?"
 python3 -c "
 import json, sys
