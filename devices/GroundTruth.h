@@ -25,6 +25,9 @@ public:
     virtual ~GroundTruth() = default;
     // The robot-mounted sensor: T_tracker_sensor of the contract.
     virtual Pose sensorToTracker() const = 0;
+    // The sensor's pose as the tracker reads it without its jitter: through the tracker's
+    // static distortion (devices/sim/TrackerDistortion.h) where it has one, else the pose.
+    virtual Pose sensorAsRead() const { return sensorToTracker(); }
     // The rotated RCM frame, T_base * Trans(S q) * T_arm * Rx(alpha) * Ry(beta).
     virtual Pose rcmToTracker() const = 0;
     // Needle tip and base at the current depth, and the unit axis base -> tip.

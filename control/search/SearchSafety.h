@@ -1,53 +1,133 @@
 #pragma once
 // Safety near the patient: while the tip is at the entry, every rotation increment displaces
 // the tip (it is off the fulcrum) until the compensating Cartesian move brings it back. This
-// estimator bounds that excursion from what the tracker has shown, never from the kinematics:
-// for each joint j the lever k_j (tip mm per commanded degree) is an upper confidence bound,
-//   k_j = (sum |dtip_i| + 2 sqrt(sum sigma_i^2)) / sum |dtheta_j,i|,
-// over that joint's single-joint moves i, sigma_i the standard error of the measured
-// displacement (a small noisy probe can show less than the tip really moved; two standard
-// errors cover that). For a rotation about a fixed axis the lever is the tip's distance from
-// that axis, the same at every angle, so all observations pool. A move mostly along one joint
-// (the other's predicted share below a quarter) counts for that joint with the upper bound
-// |dtip| + k_other |d_other|. Any other combined move whose
-// displacement exceeds k_a |da| + k_b |db| by more than two standard errors raises both
-// levers by the excess ratio. A joint whose lever has not been observed yet counts with the
-// prior bound maxLeverMm (per radian); a combined move with one lever unknown gives that one
-// the upper bound |dtip| + k_known |d_known|.
+// estimator bounds that displacement from what the tracker has shown, never from the
+// kinematics, with the rotation stage's geometry as the model (docs/controller.md, "Safety
+// near the patient"):
+//
+// The stage is Rx(alpha) Ry(beta) about the RCM point, the tip a fixed point p of the RCM
+// frame. Beta turns the tip about an axis that turns with it: its lever k_beta (tip mm per
+// commanded degree) is the same at every pose. Alpha turns the tip about a fixed axis, but the
+// tip's distance from that axis depends on beta:
+//     k_alpha(beta)^2 = s_a^2 (p_y^2 + (p_z cos b - p_x sin b)^2),   b = s_b beta (+ offset),
+// so that between two poses |k_alpha(beta)^2 - k_alpha(beta')^2| <= D |sin(s_b (beta - beta'))|
+// with D = s_a^2 (p_x^2 + p_z^2) = (s_a / s_b)^2 k_beta^2 (s_j the stage's true degrees per
+// commanded degree, measured here from the sensor's own rotation). Neither lever depends on
+// alpha.
+//
+// Each joint's squared lever is the pooled, noise-corrected upper confidence bound over its
+// single-joint moves i (measured displacement m_i, its 3-D standard error sigma_i, commanded
+// angle a_i):
+//     k^2 = (sum (m_i^2 - sigma_i^2 + a_i^2 drift_i) + 2 sqrt(sum var_i)) / sum a_i^2,
+// m_i^2 - sigma_i^2 being unbiased for the true squared displacement (the plain |m_i| of a
+// small noisy move mostly measures the noise), var_i = 4 m_i^2 sigma_i^2 / 3 + 2 sigma_i^4 / 3
+// its variance, and drift_i = D |sin(s_b (beta - beta_i))| (alpha only; D and s_b as upper
+// bounds, the prior's squared lever while beta's lever or scale is unknown). A move mostly
+// along one joint (the other's predicted share below a quarter) counts for that joint with the
+// upper bound |dtip| + k_other |d_other|. Any other combined move whose displacement exceeds
+// k_a |da| + k_b |db| by more than two standard errors raises both levers by the excess ratio.
+// A joint whose lever has not been observed yet counts with the prior bound maxLeverMm (per
+// radian).
+//
 // A proposed increment is shortened (scaled, keeping its direction) so that
-//   offset + safety * (k_a |da| + k_b |db|) <= bound,
-// offset being the tip's present distance from the entry plus two standard errors.
+//     |t - E| + margin.offset + safety * (k_a |da| + k_b |db|) + margin.perDeg * |d|_1 <= bound,
+// |t - E| the measured distance of the tip from the entry (PlacementWorkflow). The bound is on
+// the true tip's excursion from the point of the skin it rests on: the true point that the
+// tracker and the calibrations read as the entry at the pose the motion starts from (the
+// entry itself for an exact tool and a tracker without a static field). What lies between the
+// measured and the true tip there is of two kinds (ExcursionMargin, docs/controller.md):
+//  - the reading's jitter (two standard errors of the tip, in `offset`);
+//  - the static errors (the tool calibration's, the tracker's field), which are the same at
+//    the same pose: they shift the resting point, not the excursion from it; what they add to
+//    a motion is their CHANGE over it, bounded per degree turned (`perDeg`).
+// k_a is taken at the worse end of the move's beta interval.
+#include <string>
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "control/geometry/Geometry.h"
 
 namespace vrcm {
 
+// What may lie between the measured and the true tip (3-D standard errors, mm) and the margin
+// they make near the patient. The static error of the measured tip at a pose is
+//     s = b(p_s) + r(p_s) x R p + R delta
+// (b, r the field's position and orientation errors at the sensor's position p_s, p the tip
+// in the sensor frame, R the sensor's orientation, delta the tool calibration's tip error).
+// Between two poses a rotation theta (rad) apart whose sensor positions are d apart,
+//     |Delta s| <= theta (sigma_tool + sigma_static) + 2 sigma_static d / L    (RMS)
+// with sigma_static^2 = rms(b)^2 + (2/3) rms(r)^2 |p|^2 the tip's static error and L the
+// field's correlation length: a smooth field's error changes by rms(b) d / L over d (its
+// rotation part, a derivative field, by sqrt(3) rms(r) d / L), and a fixed error vector turns
+// by at most theta |.|. Over a rotation of the tip's excursion e, the sensor moves by at most
+// d <= e + theta |p|. Without a known length (L <= 0) two poses' field errors count as
+// independent (sqrt(2) sigma_static).
+struct ExcursionMargin {
+    static constexpr double kSigmas = 2.0;
+    double readingMm = 0.0;       // the reading's standard error of the tip
+    double toolMm = 0.0;          // the tool calibration's standard error of the tip (delta)
+    double staticMm = 0.0;        // the tracker's static error at the tip (sigma_static)
+    double staticLengthMm = 0.0;  // L, the distance over which it changes
+    double leverMm = 0.0;         // |p|, the tip's distance from the sensor
+    double boundMm = 0.0;         // e's bound (the excursion bound)
+    double safety = 1.0;          // true degrees per commanded degree, upper bound
+    // kSigmas (reading + the static change of a zero step: the sensor moving by e).
+    double offsetMm() const;
+    // kSigmas times the static change per commanded degree (|da| + |db|).
+    double perDegMm() const;
+    // The offset with an infinitely long reading: when it alone fills the bound no step is safe.
+    double floorMm() const;
+    // "2 x (reading 0.20 + field 0.02) mm + 2 x (tool calibration 0.58 + ...) mm/rad"
+    std::string describe() const;
+};
+
 class ExcursionEstimator {
 public:
     ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor);
 
-    // A rotation of (dAlpha, dBeta) commanded degrees moved the measured tip by dTipMm, known
-    // to sigmaMm (3-D standard error of the difference of the two readings).
-    void observe(const Eigen::Vector2d& dThetaDeg, const Vector3d& dTipMm, double sigmaMm = 0.0);
-    bool leverKnown(int joint) const { return known_[joint]; }
-    double leverMmPerDeg(int joint) const { return k_[joint] * scale_; }
-    // safety * (k_a |da| + k_b |db|); a lever not observed yet counts as the prior bound.
-    double predictedExcursionMm(const Eigen::Vector2d& dThetaDeg) const;
-    // The longest multiple t in [0, 1] of dTheta allowed with the tip `offsetMm` from the
-    // entry now; returns t * dTheta.
-    Eigen::Vector2d clip(const Eigen::Vector2d& dThetaDeg, double offsetMm) const;
+    // A rotation of (dAlpha, dBeta) commanded degrees, begun at commanded beta betaDeg, moved
+    // the measured tip by dTipMm, known to sigmaMm (3-D standard error of the difference of
+    // the two readings), and turned the sensor by rotatedDeg, known to rotatedSigmaDeg.
+    void observe(const Eigen::Vector2d& dThetaDeg, double betaDeg, const Vector3d& dTipMm,
+                 double sigmaMm = 0.0, double rotatedDeg = -1.0, double rotatedSigmaDeg = 0.0);
+    bool leverKnown(int joint) const { return !obs_[joint].empty(); }
+    // Upper bound of the joint's lever (tip mm per commanded degree) at commanded beta; the
+    // prior while the joint is unobserved.
+    double leverMmPerDeg(int joint, double betaDeg) const;
+    // safety * (k_a |da| + k_b |db|) + perDegMm (|da| + |db|), k_a the larger over
+    // [beta, beta + dBeta].
+    double predictedExcursionMm(const Eigen::Vector2d& dThetaDeg, double betaDeg,
+                                double perDegMm = 0.0) const;
+    // The longest multiple t in [0, 1] of dTheta allowed with the tip `offsetMm` (reading
+    // margin included) from the entry now and the static change perDegMm; returns t * dTheta.
+    Eigen::Vector2d clip(const Eigen::Vector2d& dThetaDeg, double betaDeg, double offsetMm,
+                         double perDegMm = 0.0) const;
     double boundMm() const { return bound_; }
+    // The joint's scale (true degrees per commanded degree) as measured from the sensor's
+    // rotation: upper (upper = true) or lower confidence bound; negative when not measured.
+    double scaleBound(int joint, bool upper) const;
 
-private:
+  private:
+    struct Observation {
+        double angleDeg;  // |commanded angle|
+        double y;         // m^2 - sigma^2
+        double var;       // its variance
+        double betaDeg;   // commanded beta at the move (alpha: where it was measured)
+    };
+    double squaredLever(int joint, double betaLo, double betaHi) const;
+    double lever(int joint, double betaLo, double betaHi) const;
+    void add(int joint, double moved, double sigma, double angle, double betaDeg);
+
     double bound_;
     double priorLever_;  // mm per degree
     double safety_;
-    double sumTip_[2] = {0.0, 0.0};
-    double sumAngle_[2] = {0.0, 0.0};
-    double sumVar_[2] = {0.0, 0.0};
-    double k_[2] = {0.0, 0.0};
-    bool known_[2] = {false, false};
+    std::vector<Observation> obs_[2];
+    // Sensor rotation per commanded degree from every move: the two axes are perpendicular,
+    // so phi^2 = s_a^2 da^2 + s_b^2 db^2 (first order); least squares in (s_a^2, s_b^2).
+    Eigen::Matrix2d rotA_ = Eigen::Matrix2d::Zero();     // sum x x^T, x = (da^2, db^2)
+    Eigen::Matrix2d rotVarA_ = Eigen::Matrix2d::Zero();  // sum var_i x x^T
+    Eigen::Vector2d rotB_ = Eigen::Vector2d::Zero();     // sum x (phi^2 - sigma^2)
     double scale_ = 1.0;
 };
 

@@ -207,7 +207,20 @@ void PlacementWorkflow::end(RunStatus status, std::string why) {
 
 int PlacementWorkflow::phaseSamples() const {
     if (verifying_) return p_.sensing.finalSamples;
-    return phase().freeSpace ? p_.sensing.samples : p_.sensing.fineSamples;
+    return phase().freeSpace ? p_.sensing.samples
+                             : std::max(p_.sensing.fineSamples, fineSamplesNow_);
+}
+
+ExcursionMargin PlacementWorkflow::excursionMargin(const TrackerReading& r) const {
+    ExcursionMargin m;
+    m.readingMm = tipStdErrMm(r);
+    m.toolMm = std::max(0.0, p_.toolTipUncertaintyMm);
+    m.staticMm = std::max(0.0, p_.trackerStaticErrorMm);
+    m.staticLengthMm = std::max(0.0, p_.trackerStaticLengthMm);
+    m.leverMm = k_.tipInSensorMm.norm();
+    m.boundMm = p_.excursionBoundMm;
+    m.safety = p_.excursionSafetyFactor;
+    return m;
 }
 
 HeuristicKind PlacementWorkflow::phaseHeuristic() const {
@@ -327,22 +340,36 @@ void PlacementWorkflow::decideAlignment() {
     const double largest = delta.cwiseAbs().maxCoeff();
     if (largest > p_.maxStepDeg) delta *= p_.maxStepDeg / largest;
     if (!phase().freeSpace) {
-        // Near the patient: the tip's excursion before compensation stays under the bound.
-        const double offset = (tipOf(last_) - plan_.entryMm).norm() + 2.0 * tipStdErrMm(last_);
-        const Joint2 safe = excursion_.clip(delta, offset);
+        // Near the patient: the tip's excursion before compensation stays under the bound,
+        // with the margin for what the readings cannot resolve (docs/controller.md).
+        const ExcursionMargin margin = excursionMargin(last_);
+        const double distance = (tipOf(last_) - plan_.entryMm).norm();
+        const double offset = distance + margin.offsetMm();
+        const Joint2 safe = excursion_.clip(delta, x_(1), offset, margin.perDegMm());
         const bool starved = p_.excursionBoundMm - offset < 0.25 * p_.excursionBoundMm ||
                              safe.norm() < 1e-3 * delta.norm();
         if (starved) {
-            // No room left: bring the tip back onto the entry first.
+            // Little room left: bring the tip back onto the entry, and read longer from now on
+            // (the reading's share of the margin shrinks), before rotating on.
             const Vector3d err = plan_.entryMm - tipOf(last_);
-            if (err.norm() > entryTolerance(last_) && recentrings_ < kMaxRecentrings) {
+            // What no reading, however long, can shrink.
+            const bool hopeless = margin.floorMm() >= p_.excursionBoundMm;
+            const bool longer = !hopeless && phaseSamples() < p_.sensing.finalSamples;
+            const bool off = err.norm() > entryTolerance(last_);
+            if (!hopeless && (off || longer) && (recentrings_ < kMaxRecentrings || longer)) {
                 ++recentrings_;
+                if (longer) fineSamplesNow_ = std::min(p_.sensing.finalSamples, 2 * phaseSamples());
                 pendingMove_ = err;
                 return push(WorkflowInput::Recentre);
             }
-            if (safe.norm() <= 0.0)
-                return end(RunStatus::NotConverged,
-                           "the excursion bound leaves no room to rotate at this noise level");
+            if (safe.norm() <= 0.0 || hopeless)
+                return end(
+                    RunStatus::NotConverged,
+                    format(
+                        "no safe rotation step exists: the excursion bound %.2f mm is taken up by "
+                        "the tip's measured distance from the entry %.2f mm and the margin %s, "
+                        "with %d-sample readings at the skin",
+                        p_.excursionBoundMm, distance, margin.describe().c_str(), phaseSamples()));
         }
         recentrings_ = 0;
         delta = safe;
@@ -354,6 +381,8 @@ void PlacementWorkflow::decideAlignment() {
 void PlacementWorkflow::commandRotation() {
     tipBeforeRotation_ = tipOf(last_);
     tipStdErrBeforeRotation_ = tipStdErrMm(last_);
+    rotationBeforeRotation_ = last_.sensorToTracker.linear();
+    rotationStdErrBeforeRotation_ = last_.rotationStdErrDeg;
     ++counts_.rotation;
     if (phase().freeSpace) ++counts_.coarseRotation;
     WorkflowRequest q;
@@ -379,8 +408,12 @@ void PlacementWorkflow::takeRotationReading() {
     const TrackerReading& r = reading_;
     const Vector3d tip = tipOf(r);
     noteExcursion(r);
-    excursion_.observe(pendingRotation_, tip - tipBeforeRotation_,
-                       std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_));
+    const double turned =
+        radToDeg(Eigen::AngleAxisd(r.sensorToTracker.linear() * rotationBeforeRotation_.transpose())
+                     .angle());
+    excursion_.observe(pendingRotation_, x_(1) - pendingRotation_(1), tip - tipBeforeRotation_,
+                       std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_), turned,
+                       std::hypot(r.rotationStdErrDeg, rotationStdErrBeforeRotation_));
     last_ = r;
     lastFinal_ = readingIsFinal();
     if (!phase().freeSpace && (tip - plan_.entryMm).norm() > entryTolerance(r)) {
@@ -437,6 +470,7 @@ void PlacementWorkflow::takeVerification() {
 
 void PlacementWorkflow::advancePhase() {
     ++phaseIndex_;
+    fineSamplesNow_ = 0;
     verifying_ = false;
     lastFinal_ = false;
     verifications_ = 0;

@@ -90,6 +90,9 @@ private:
     Vector3d axisOf(const TrackerReading& r) const;
     double tipStdErrMm(const TrackerReading& r) const;
     double entryTolerance(const TrackerReading& r) const;
+    // What may lie between the measured and the true tip near the patient: the reading's,
+    // the tool calibration's and the tracker's static error (SearchSafety.h).
+    ExcursionMargin excursionMargin(const TrackerReading& r) const;
     // The tip's distance from the entry plus two standard errors: what the insert check and
     // the re-approach compare with the acceptance threshold (excursionBoundMm).
     double entryUpperBoundMm(const TrackerReading& r) const;
@@ -136,6 +139,11 @@ private:
     Vector3d pendingMove_ = Vector3d::Zero();
     Vector3d tipBeforeRotation_ = Vector3d::Zero();
     double tipStdErrBeforeRotation_ = 0.0;
+    Matrix3d rotationBeforeRotation_ = Matrix3d::Identity();
+    double rotationStdErrBeforeRotation_ = 0.0;
+    // Near the patient: the longer readings taken once the margin left too little room (0: the
+    // phase's own sample size).
+    int fineSamplesNow_ = 0;
     double depthMm_ = 0.0;
     double pendingDepth_ = 0.0;
     StepCounts counts_;

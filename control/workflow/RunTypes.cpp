@@ -151,6 +151,18 @@ const std::vector<Entry>& workflowEntries() {
                     "prior bound on the tip's distance from a rotation axis (first steps)"),
         VRCM_DOUBLE("excursionSafetyFactor", excursionSafetyFactor, "Excursion safety factor", "",
                     1, 10, "margin on the estimated tip lever"),
+        VRCM_DOUBLE("toolTipUncertaintyMm", toolTipUncertaintyMm, "Tool tip uncertainty", "mm", -1,
+                    50,
+                    "standard error of the calibrated tip in the excursion margin (-1: from the "
+                    "calibration)"),
+        VRCM_DOUBLE("trackerStaticErrorMm", trackerStaticErrorMm, "Tracker static error", "mm", -1,
+                    50,
+                    "static tracker error at the tip, 3-D RMS, in the excursion margin (-1: from "
+                    "the tracker model)"),
+        VRCM_DOUBLE("trackerStaticLengthMm", trackerStaticLengthMm, "Tracker static error length",
+                    "mm", -1, 100000,
+                    "distance over which the static error changes (0: unknown, -1: from the "
+                    "tracker model)"),
         VRCM_DOUBLE("maxStepDeg", maxStepDeg, "Maximum rotation step", "deg", 0.01, 90,
                     "cap on each joint's motion in one rotation command"),
         VRCM_DOUBLE("coarseToleranceDeg", coarseToleranceDeg, "Coarse tolerance", "deg", 1e-6, 20,

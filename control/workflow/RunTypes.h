@@ -117,6 +117,15 @@ struct RunParameters {
     // is not yet observed, its step is limited to excursionBoundMm / (safety * maxLeverMm) rad.
     double maxLeverMm = 200.0;            // [1, 2000]
     double excursionSafetyFactor = 1.25;  // [1, 10] margin on the estimated lever
+    // The static errors in the excursion margin (negative: resolved by the station from the
+    // calibration and the tracker model, 0 where nothing is known; docs/controller.md, "Safety
+    // near the patient"): the calibrated tool tip's standard error (the pivot fit's; 0 for the
+    // true tool), the tracker's static error at the tip (a field's 3-D RMS) and the distance
+    // over which that error changes (the field's correlation length; 0: unknown, two poses'
+    // errors independent). They shift where the tip rests; a motion suffers their change.
+    double toolTipUncertaintyMm = -1.0;   // [-1, 50]
+    double trackerStaticErrorMm = -1.0;   // [-1, 50]
+    double trackerStaticLengthMm = -1.0;  // [-1, 100000]
     double maxStepDeg = 90.0;             // [0.01, 90] cap on each joint in one rotation command
     // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.
     double coarseToleranceDeg = 1.0;      // [1e-6, 20]

@@ -42,6 +42,7 @@ struct RunSession::Impl {
     Robot& robot;
     Plan plan;
     Plan truthPlan;  // the plan in the undistorted world: what the metrics measure against
+    ToolCalibration tool;  // the controller's, for the point of the skin the tip rests on
     RunParameters params;
     const GroundTruth* truth;
     const Clock* clock;
@@ -321,6 +322,7 @@ RunSession::RunSession(Tracker& tracker, Robot& robot, const Plan& plan, const T
                        std::optional<Plan> truthPlan, std::optional<SafetyModel> safety)
     : d_(std::make_unique<Impl>(tracker, robot, plan, params, truth, clock)) {
     if (truthPlan) d_->truthPlan = *truthPlan;
+    d_->tool = tool;
     d_->safety = std::make_unique<SafetySupervisor>(
         safety ? *safety : safetyModelFor(plan, knowledgeFrom(tool, stage), params));
     d_->workflow = makeWorkflow(plan, knowledgeFrom(tool, stage), params);  // Failure: BadInput
@@ -424,16 +426,23 @@ StepEvent RunSession::step() {
         d.halt(toString(q.kind));
         return d.last;
     }
-    // The true excursion at the skin: the tip's distance from the true entry at the end of
-    // every motion of a phase that holds the tip at the entry (after a rotation, before its
-    // compensation, is the worst moment). The simulator moves the joints linearly: in between,
-    // the tip follows an arc close to its chord, along which the distance from a point is
-    // convex, so it exceeds the larger end value by at most the arc's sagitta.
+    // The true excursion at the skin: the true tip's distance, at the end of every motion of a
+    // phase that holds the tip at the entry (after a rotation, before its compensation, is the
+    // worst moment), from the point of the skin it rested on when the motion began: the true
+    // point which the tracker's static error (its field, no jitter) and the calibrated tool
+    // read as the entry at that pose (the entry itself for the true tool and a tracker
+    // without a field). The simulator moves the joints linearly: in between, the tip follows
+    // an arc close to its chord, along which the distance from a point is convex, so it
+    // exceeds the larger end value by at most the arc's sagitta.
     const bool holding = motion && d.truth && d.workflow->progress().holdingEntry;
+    Vector3d restingOn = Vector3d::Zero();
+    if (holding)
+        restingOn = d.plan.entryMm -
+                    (d.tool.tipInTracker(d.truth->sensorAsRead()) - d.truth->tipInTracker());
     const WorkflowOutcome o = d.execute(q);
     if (holding)
-        d.result.maxExcursionMm = std::max(d.result.maxExcursionMm,
-                                           (d.truth->tipInTracker() - d.truthPlan.entryMm).norm());
+        d.result.maxExcursionMm =
+            std::max(d.result.maxExcursionMm, (d.truth->tipInTracker() - restingOn).norm());
     if (motion) d.safety->motionEnded(o.motion);
     if (d.stop.load() == kNoStop && q.kind == RequestKind::ReadTracker &&
         (o.reading.ok || d.safetyReading.nonFinite > 0) && !d.safety->observe(d.safetyReading)) {

@@ -110,13 +110,47 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
 
 }  // namespace
 
+namespace {
+// The excursion margin's static terms (RunParameters::toolTipUncertaintyMm,
+// trackerStaticErrorMm, trackerStaticLengthMm), where the run leaves them to the station
+// (negative): the pivot fit's standard error of the tip (0 for the true tool; 0, unknown, for
+// a calibration file), and the tracker model's static field as the tip reads it, its position
+// error b at the sensor and its orientation error r over the sensor-to-tip lever p (the part
+// perpendicular to the lever, 2/3 of it in the mean),
+//     sigma_static = sqrt(b^2 + (2/3) (r |p|)^2),  b, r the field's 3-D RMS (mm, rad),
+// with the field's correlation length as the distance over which it changes. A local metal
+// source has no such bound near its core and is not included.
+void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
+                            const TrackerSpec* model) {
+    if (params.toolTipUncertaintyMm < 0.0) {
+        params.toolTipUncertaintyMm = 0.0;
+        if (cal.source.kind != CalibrationSource::Kind::Ideal && cal.procedures)
+            params.toolTipUncertaintyMm = cal.procedures->pivot.fit.tipStandardErrorMm;
+    }
+    const bool field = model && model->distortion;
+    if (params.trackerStaticErrorMm < 0.0) {
+        params.trackerStaticErrorMm = 0.0;
+        if (field) {
+            const double b = model->distortion->positionRmsMm;
+            const double r = degToRad(model->distortion->orientationRmsDeg) *
+                             cal.calibration.tool.tipInSensorMm.norm();
+            params.trackerStaticErrorMm = std::sqrt(b * b + 2.0 / 3.0 * r * r);
+        }
+    }
+    if (params.trackerStaticLengthMm < 0.0)
+        params.trackerStaticLengthMm = field ? model->distortion->correlationLengthMm : 0.0;
+}
+
+}  // namespace
+
 RunParameters resolveRunParameters(const RunParameters& requested,
-                                   const CalibrationReport& /*calibration*/,
+                                   const CalibrationReport& calibration,
                                    const TrackerSpec* trackerModel) {
     RunParameters p = requested;
     // The jitter's correlation time: the simulator's jitter_correlation_s; none known elsewhere.
     if (p.sensing.jitterCorrelationS < 0)
         p.sensing.jitterCorrelationS = trackerModel ? trackerModel->jitterCorrelationS : 0.0;
+    resolveExcursionMargin(p, calibration, trackerModel);
     return p;
 }
 

@@ -175,6 +175,9 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 // prepareRun uses it and tells the observers both (the session log records what was used), so a
 // hand-made assembly that wants the station's run calls it too. Today:
 //   sensing.jitterCorrelationS < 0   the model's jitter_correlation_s, else 0
+//   toolTipUncertaintyMm < 0         the pivot fit's tip standard error (0: ideal or a file)
+//   trackerStaticErrorMm < 0         the model's field at the tip, else 0 (docs/controller.md)
+//   trackerStaticLengthMm < 0        the model's field correlation length, else 0
 RunParameters resolveRunParameters(const RunParameters& requested,
                                    const CalibrationReport& calibration,
                                    const TrackerSpec* trackerModel);

@@ -288,6 +288,11 @@ ToolCalibration SimulatedWorld::trueTool() const {
     return t;
 }
 
+Pose SimulatedWorld::sensorAsRead() const {
+    const Pose truth = sensorToTracker();
+    return distortion_.active() ? distortion_.apply(truth) : truth;
+}
+
 std::optional<Vector3d> SimulatedWorld::worldPointReadAs(const Vector3d& readingMm) const {
     return distortion_.worldPointReadAs(readingMm);
 }

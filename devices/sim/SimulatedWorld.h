@@ -152,6 +152,7 @@ public:
 
     // GroundTruth
     Pose sensorToTracker() const override;
+    Pose sensorAsRead() const override;
     Pose rcmToTracker() const override;
     Vector3d tipInTracker() const override;
     Vector3d baseInTracker() const override;

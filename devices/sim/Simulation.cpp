@@ -118,6 +118,7 @@ void Simulation::restartPacing() {
 }
 
 Pose Simulation::sensorToTracker() const { return world()->sensorToTracker(); }
+Pose Simulation::sensorAsRead() const { return world()->sensorAsRead(); }
 Pose Simulation::rcmToTracker() const { return world()->rcmToTracker(); }
 Vector3d Simulation::tipInTracker() const { return world()->tipInTracker(); }
 Vector3d Simulation::baseInTracker() const { return world()->baseInTracker(); }

@@ -49,6 +49,7 @@ public:
 
     // GroundTruth (the present world's)
     Pose sensorToTracker() const override;
+    Pose sensorAsRead() const override;
     Pose rcmToTracker() const override;
     Vector3d tipInTracker() const override;
     Vector3d baseInTracker() const override;

@@ -152,7 +152,18 @@ def with_misalignment(s, i, lo, hi):
     s["plan"] = {"entry_mm": [round(x, 3) for x in entry], "target_mm": [round(x, 3) for x in target]}
     return s, angle_deg(ax, d)
 
+def vary(s, i, beta, preset):
+    """Study options on top of make(i): a large |beta| start (the alpha lever changes with beta)
+    and a tracker preset. Own seed, so make(i) stays as is when they are not given."""
+    r = random.Random(7000 + i)
+    if beta:
+        s["robot"]["rotation_stage"]["start_deg"]["beta"] = round(r.choice([-1, 1]) * r.uniform(*beta), 3)
+    if preset:
+        s["tracker"] = {"preset": preset}
+    return s
+
 USAGE = """usage: make_random_scenarios.py [OUT_DIR] [--indices A-B] [--misalignment-deg LO HI]
+                                 [--start-beta LO HI] [--preset NAME]
 
 Without options: the checked-in robots random-1..3 (plans tilted 15-35 deg from the start).
 --indices A-B          write random-A .. random-B instead (use indices far from the checked-in
@@ -160,11 +171,14 @@ Without options: the checked-in robots random-1..3 (plans tilted 15-35 deg from 
 --misalignment-deg LO HI
                        the plan's path along a reachable needle axis whose angle from the start
                        axis is drawn uniformly from [LO, HI] deg (0 <= LO <= HI <= 85); each
-                       robot's angle is written to OUT_DIR/misalignment.csv"""
+                       robot's angle is written to OUT_DIR/misalignment.csv
+--start-beta LO HI     start beta of random sign with |beta| drawn from [LO, HI] deg
+                       (0 <= LO <= HI <= 85; the alpha lever changes with beta)
+--preset NAME          every robot's tracker preset (default: cycles fob/aurora/polaris)"""
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    out, indices, mis = ".", (1, 2, 3), None
+    out, indices, mis, beta, preset = ".", (1, 2, 3), None, None, None
     try:
         while args:
             a = args.pop(0)
@@ -177,6 +191,12 @@ if __name__ == "__main__":
                 mis = (float(args.pop(0)), float(args.pop(0)))
                 if not 0 <= mis[0] <= mis[1] <= 85:
                     raise ValueError("--misalignment-deg: LO HI with 0 <= LO <= HI <= 85")
+            elif a == "--start-beta":
+                beta = (float(args.pop(0)), float(args.pop(0)))
+                if not 0 <= beta[0] <= beta[1] <= 85:
+                    raise ValueError("--start-beta: LO HI with 0 <= LO <= HI <= 85")
+            elif a == "--preset":
+                preset = args.pop(0)
             elif a in ("-h", "--help"):
                 print(USAGE)
                 sys.exit(0)
@@ -188,10 +208,11 @@ if __name__ == "__main__":
         sys.exit("make_random_scenarios: %s\n%s" % (e or "missing value", USAGE))
     rows = []
     for i in indices:
+        s = vary(make(i), i, beta, preset)
         if mis is None:
-            s = with_plan(make(i), i)
+            s = with_plan(s, i)
         else:
-            s, angle = with_misalignment(make(i), i, *mis)
+            s, angle = with_misalignment(s, i, *mis)
             rows.append("random-%d.json,%.3f\n" % (i, angle))
         with open("%s/random-%d.json" % (out, i), "w") as f:
             json.dump(s, f, indent=2)

@@ -199,7 +199,7 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
     double worst = 0.0;
     bool fine = false;
     const RunResult r =
-        runSimulated(sc, p, CalibrationMode::Simulate, 1, [&](const StepEvent& e) {
+        runSimulated(sc, p, CalibrationMode::Ideal, 1, [&](const StepEvent& e) {
             if (e.phase == "fine") fine = true;
             if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
                 worst = std::max(worst, e.trueTipToEntryMm);
@@ -209,6 +209,32 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
     EXPECT_GE(r.maxExcursionMm, uniform.positionRmsMm - r.maxEstimatedExcursionMm - 1.0);
     EXPECT_GT(r.maxEstimatedExcursionMm, 0.0);
     EXPECT_LE(r.maxEstimatedExcursionMm, r.excursionBoundMm);
+    EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
+}
+
+// A controller told a wrong prior (maxLeverMm 1: the tip 1 mm from the rotation axes, where it
+// is about 40 mm off) takes its first rotation of each joint at the skin as if it barely moved
+// the tip: the true excursion passes the bound and is reported as it is (nothing is clipped to
+// it). Noise-free with the true tool, the resting point is the entry, so the steps' own truth
+// show it too.
+TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsBroken) {
+    Scenario sc = loadScenario("default");
+    sc.tracker.positionRmsMm = 0.0;
+    sc.tracker.orientationRmsDeg = 0.0;
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    p.maxLeverMm = 1.0;
+    double worst = 0.0;
+    bool fine = false;
+    const RunResult r =
+        runSimulated(sc, p, CalibrationMode::Ideal, 1, [&](const StepEvent& e) {
+            if (e.phase == "fine") fine = true;
+            if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
+                worst = std::max(worst, e.trueTipToEntryMm);
+        }).result;
+    EXPECT_EQ(r.excursionBoundMm, 2.0);
+    EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
+    EXPECT_GT(r.maxEstimatedExcursionMm, r.excursionBoundMm);
     EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "control/search/SearchSafety.h"
 #include "control/sensing/PoseAverage.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/session/RunSession.h"
@@ -98,6 +99,72 @@ TEST(TrackerField, RmsOverTheWorkingVolumeIsThePresets) {
             EXPECT_NEAR(std::sqrt(b2 / N), d.positionRmsMm, 0.03 * d.positionRmsMm) << name << " seed " << seed;
             EXPECT_NEAR(radToDeg(std::sqrt(r2 / N)), d.orientationRmsDeg, 0.03 * d.orientationRmsDeg)
                 << name << " seed " << seed;
+        }
+    }
+}
+
+// The excursion margin's static part (control/search/SearchSafety.h, ExcursionMargin): the
+// measured tip's static error s (the field seen at the sensor, over the sensor-to-tip lever) is
+// as large as the field, but what a motion at the skin suffers is its CHANGE between the pose
+// before and the pose after: a rotation theta about the tip with the tip moved by e. The margin
+// bounds that change by theta sigma_s + 2 sigma_s (e + theta |p|) / L, sigma_s =
+// sqrt(b^2 + (2/3) (r |p|)^2); the field's own change must stay within it (RMS over many poses
+// and fields) at every step size, and be far below the static error itself for small steps.
+TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBounds) {
+    for (const char* name : {"fob-2004-field", "aurora-6dof-field", "polaris-vega-field"}) {
+        const TrackerSpec t = trackerPreset(name);
+        const DistortionSpec& d = *t.distortion;
+        for (double stepDeg : {0.25, 1.0, 4.0, 16.0}) {
+            double change2 = 0.0, model2 = 0.0, static2 = 0.0, sigma2 = 0.0;
+            for (unsigned long long seed = 1; seed <= 8; ++seed) {
+                const TrackerDistortion f(t, stream(seed));
+                std::mt19937_64 rng(seed + 1000);
+                std::uniform_real_distribution<double> u(-0.4 * d.volumeSizeMm,
+                                                         0.4 * d.volumeSizeMm);
+                std::uniform_real_distribution<double> lever(40.0, 160.0), exc(0.0, 2.0);
+                std::normal_distribution<double> n(0, 1);
+                auto unit = [&] { return Vector3d(n(rng), n(rng), n(rng)).normalized(); };
+                for (int i = 0; i < 400; ++i) {
+                    const Vector3d p = lever(rng) * unit();  // the tip in the sensor frame
+                    const Pose before =
+                        makePose(Eigen::AngleAxisd(3.0 * n(rng), unit()).toRotationMatrix(),
+                                 d.volumeCenterMm + Vector3d(u(rng), u(rng), u(rng)));
+                    const Vector3d tip = before * p;
+                    // Turn about the tip by the step, then move the tip by e.
+                    const Matrix3d turn =
+                        Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
+                    const double e = exc(rng);
+                    Pose after = makePose(turn * before.linear(),
+                                          tip + e * unit() - turn * before.linear() * p);
+                    const auto s = [&](const Pose& truth) -> Vector3d {
+                        return f.apply(truth) * p - truth * p;
+                    };
+                    ExcursionMargin m;
+                    m.staticMm = std::sqrt(
+                        d.positionRmsMm * d.positionRmsMm +
+                        2.0 / 3.0 * std::pow(degToRad(d.orientationRmsDeg) * p.norm(), 2));
+                    m.staticLengthMm = d.correlationLengthMm;
+                    m.leverMm = p.norm();
+                    m.boundMm = e;
+                    const double model =
+                        (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
+                    change2 += (s(after) - s(before)).squaredNorm();
+                    model2 += model * model;
+                    static2 += s(before).squaredNorm();
+                    sigma2 += m.staticMm * m.staticMm;
+                }
+            }
+            SCOPED_TRACE(std::string(name) + ", step " + std::to_string(stepDeg) + " deg");
+            // The model's sigma_s is the static error's RMS (2 % for sampling)...
+            EXPECT_NEAR(std::sqrt(static2 / sigma2), 1.0, 0.1);
+            // ...and the change stays within the margin's bound, which is not loose by more than
+            // a factor of 5 (triangle inequalities over three terms).
+            EXPECT_LE(change2, model2);
+            EXPECT_GE(change2, model2 / 25.0);
+            // A quarter-degree step suffers a few percent of the static error.
+            if (stepDeg < 0.5) {
+                EXPECT_LT(change2, 0.01 * static2);
+            }
         }
     }
 }

@@ -1,0 +1,129 @@
+// The excursion bound at the skin against ground truth (RunResult::maxExcursionMm: the true
+// tip's distance, at the end of every motion of the Virtual RCM phases, from the point of the
+// skin it rested on when the motion began) on
+// robots where the alpha lever changes with beta (large beta, tip off the fulcrum in every
+// direction), with simulated and ideal calibrations and white and field trackers; the reason a
+// run gives when no safe step exists; few samples per reading converging with smaller steps.
+#include <gtest/gtest.h>
+
+#include "devices/files/ScenarioFile.h"
+#include "devices/sim/SimulatedWorld.h"
+#include "devices/studies/Study.h"
+
+using namespace vrcm;
+
+namespace {
+
+// The skewed robot (non-orthogonal scaled stage, rotated arm and sensor) with the rotation
+// stage started at a large beta, the tip off the fulcrum sideways, and a plan `tiltDeg` off the
+// start axis (entry 30 mm ahead of the tip).
+Scenario largeBeta(double betaDeg, const std::string& preset, double tiltDeg = 25.0) {
+    Scenario sc = loadScenario("skewed");
+    sc.robot.rotationStage.startBetaDeg = betaDeg;
+    sc.robot.rotationStage.startAlphaDeg = -10.0;
+    sc.robot.needle.tipMm = Vector3d(7.0, -6.0, -42.0);
+    sc.robot.needle.baseMm = Vector3d(-3.0, 4.0, 58.0);
+    sc.tracker = trackerPreset(preset);
+    SimulatedWorld world(sc, 1);
+    const Vector3d tip = world.tipInTracker(), axis = world.axisInTracker();
+    const Vector3d perp = axis.cross(Vector3d(0.3, -0.8, 0.5)).normalized();
+    sc.plan.entryMm = tip + 30.0 * axis + Vector3d(4.0, -3.0, 2.0);
+    sc.plan.targetMm = sc.plan.entryMm + 80.0 * (Eigen::AngleAxisd(degToRad(tiltDeg), perp) * axis);
+    return sc;
+}
+
+}  // namespace
+
+TEST(ExcursionBound, HoldsOnLargeBetaRobotsForBothCalibrations) {
+    int fine = 0;
+    for (double beta : {-62.0, 58.0}) {
+        for (const char* preset : {"fob-2004", "aurora-6dof", "polaris-vega-field"}) {
+            const Scenario sc = largeBeta(beta, preset);
+            for (CalibrationMode cal : {CalibrationMode::Simulate, CalibrationMode::Ideal}) {
+                for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
+                    for (const StrategyName& st : allStrategies()) {
+                        RunParameters p;
+                        p.workflow = w;
+                        p.strategy = st;
+                        const RunResult r = runSimulated(sc, p, cal, 3).result;
+                        SCOPED_TRACE(std::string(preset) + " beta " + std::to_string(beta) + " " +
+                                     toString(w) + " " + toString(st) +
+                                     (cal == CalibrationMode::Ideal ? " ideal" : " simulate") +
+                                     ": " + toString(r.status) + " " + r.message);
+                        EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+                        if (r.maxExcursionMm > 0.0) ++fine;
+                    }
+                }
+            }
+        }
+    }
+    // The runs did reach the skin (a bound kept by never rotating there would prove nothing).
+    EXPECT_GE(fine, 60);
+}
+
+// No room at all: a static error of unknown extent (0.3 mm, no correlation length: two poses'
+// errors independent) takes 2 sqrt(2) 0.3 = 0.85 mm of a 0.5 mm bound whatever the step. The
+// run ends not-converged before any rotation at the skin and says why, with the numbers.
+TEST(ExcursionBound, NoSafeStepEndsWithTheReason) {
+    Scenario sc = largeBeta(40.0, "ideal");
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    p.excursionBoundMm = 0.5;
+    p.trackerStaticErrorMm = 0.3;
+    p.trackerStaticLengthMm = 0.0;
+    const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, 1).result;
+    EXPECT_EQ(r.status, RunStatus::NotConverged);
+    EXPECT_NE(r.message.find("no safe rotation step exists"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("excursion bound 0.50 mm"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("tracker static error 0.30"), std::string::npos) << r.message;
+    EXPECT_EQ(r.steps.rotation, 0);
+    EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+}
+
+// A tracker with a static field (fob-2004-field: 2.54 mm RMS, far more than the bound) puts
+// the tip's resting point off the entry, but a rotation at the skin suffers only the field's
+// change over the step: Virtual RCM and Hybrid converge, and the excursion from the point the
+// tip rests on stays within the bound.
+TEST(ExcursionBound, AFieldTrackerConvergesWithinTheBound) {
+    for (const char* name : {"table1-set1", "table1-set3"}) {
+        Scenario sc = loadScenario(name);
+        sc.tracker = trackerPreset("fob-2004-field");
+        for (WorkflowKind w : {WorkflowKind::VirtualRcm, WorkflowKind::Hybrid}) {
+            for (unsigned long long seed : {1ull, 2ull}) {
+                RunParameters p;
+                p.workflow = w;
+                const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
+                SCOPED_TRACE(std::string(name) + " " + toString(w) + " seed " +
+                             std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+                EXPECT_EQ(r.status, RunStatus::Ok);
+                EXPECT_GT(r.maxExcursionMm, 0.0);
+                EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+            }
+        }
+    }
+}
+
+// Few samples per reading (FOB noise, 30 / 15): the reading's share of the margin leaves little
+// room, so the run reads longer and rotates in smaller steps instead of giving up.
+TEST(ExcursionBound, FewSamplesConvergeWithSmallerSteps) {
+    const Scenario sc = loadScenario("default");
+    int ok = 0, trials = 0, rotationsFew = 0, rotationsDefault = 0;
+    for (unsigned long long seed = 1; seed <= 6; ++seed) {
+        RunParameters p;
+        p.workflow = WorkflowKind::VirtualRcm;
+        const RunResult d = runSimulated(sc, p, CalibrationMode::Ideal, seed).result;
+        p.sensing.samples = 30;
+        p.sensing.fineSamples = 15;
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, seed).result;
+        ++trials;
+        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+        EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+        if (r.status == RunStatus::Ok && d.status == RunStatus::Ok) {
+            ++ok;
+            rotationsFew += r.steps.rotation;
+            rotationsDefault += d.steps.rotation;
+        }
+    }
+    EXPECT_EQ(ok, trials);
+    EXPECT_GE(rotationsFew, rotationsDefault);
+}
