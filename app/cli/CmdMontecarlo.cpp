@@ -121,13 +121,16 @@ int cmdMontecarlo(const Args& args) {
     for (const RunResult& r : m.runs) statuses[toString(r.status)]++;
     // The excursion bound over every trial, whatever its status (a run that stopped may have
     // left the bound before it did): the worst true and estimated excursions at the skin and
-    // the number of trials whose true excursion exceeded the bound (docs/controller.md).
-    double worstTrue = 0.0, worstEstimated = 0.0;
-    int exceeding = 0;
+    // the number of trials whose true excursion exceeded the bound, both from the true entry
+    // (X) and from the point the tip rested on (what the controller bounds; docs/controller.md).
+    double worstTrue = 0.0, worstFromRest = 0.0, worstEstimated = 0.0;
+    int exceeding = 0, exceedingFromRest = 0;
     for (const RunResult& r : m.runs) {
         worstTrue = std::max(worstTrue, r.maxExcursionMm);
+        worstFromRest = std::max(worstFromRest, r.maxExcursionFromRestMm);
         worstEstimated = std::max(worstEstimated, r.maxEstimatedExcursionMm);
         if (r.maxExcursionMm > r.excursionBoundMm) ++exceeding;
+        if (r.maxExcursionFromRestMm > r.excursionBoundMm) ++exceedingFromRest;
     }
     const bool virtualRcm = !m.runs.empty() && m.runs.front().haveVirtualRcm;
     if (json) {
@@ -154,7 +157,9 @@ int cmdMontecarlo(const Args& args) {
         j["safety"] = {{"bound_mm", params.excursionBoundMm},
                        {"max_excursion_mm", worstTrue},
                        {"max_estimated_excursion_mm", worstEstimated},
-                       {"trials_exceeding_bound", exceeding}};
+                       {"trials_exceeding_bound", exceeding},
+                       {"max_excursion_from_rest_mm", worstFromRest},
+                       {"trials_exceeding_bound_from_rest", exceedingFromRest}};
         std::printf("%s\n", j.dump().c_str());
         return 0;
     }
@@ -181,8 +186,10 @@ int cmdMontecarlo(const Args& args) {
     if (virtualRcm)
         std::printf(
             "\nsafety (all trials): bound %.3f mm; worst excursion %.3f mm true, %.3f mm "
-            "estimated; %d of %ld trials exceeded the bound\n",
-            params.excursionBoundMm, worstTrue, worstEstimated, exceeding, trials);
+            "estimated; %d of %ld trials exceeded the bound; from the point the tip rested on: "
+            "worst %.3f mm true, %d of %ld trials exceeded the bound\n",
+            params.excursionBoundMm, worstTrue, worstEstimated, exceeding, trials, worstFromRest,
+            exceedingFromRest, trials);
     else
         std::printf("\nsafety (all trials): bound %.3f mm; no Virtual RCM phase: excursion 0 mm\n",
                     params.excursionBoundMm);

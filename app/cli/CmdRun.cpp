@@ -327,10 +327,12 @@ int cmdRun(const Args& args) {
                         r.excursionBoundMm);
         else if (r.haveTruth)
             std::printf(
-                "safety      bound %.3f mm; max excursion %.3f mm true (%s), %.3f mm estimated\n",
+                "safety      bound %.3f mm; max excursion %.3f mm true (%s), %.3f mm estimated; "
+                "from the point the tip rested on %.3f mm true (%s)\n",
                 r.excursionBoundMm, r.maxExcursionMm,
                 r.maxExcursionMm <= r.excursionBoundMm ? "within" : "EXCEEDS the bound",
-                r.maxEstimatedExcursionMm);
+                r.maxEstimatedExcursionMm, r.maxExcursionFromRestMm,
+                r.maxExcursionFromRestMm <= r.excursionBoundMm ? "within" : "EXCEEDS the bound");
         else
             std::printf(
                 "safety      bound %.3f mm; max excursion %.3f mm estimated (no ground truth)\n",

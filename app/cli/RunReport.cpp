@@ -41,12 +41,14 @@ RunReport reportRun(const RunResult& r) {
     j["status"] = rep.status;
     j["converged"] = rep.converged;
     // The excursion bound (contract, Additions 2026-12-15; docs/controller.md): appended, every
-    // other member as before. Without ground truth the true figure is omitted; a run with no
-    // Virtual RCM phase (Align/Move) reports 0 for both figures.
+    // other member as before, the excursion from the resting point after the contract's three.
+    // Without ground truth the true figures are omitted; a run with no Virtual RCM phase
+    // (Align/Move) reports 0 for every figure.
     Json safety;
     safety["bound_mm"] = r.excursionBoundMm;
     if (r.haveTruth) safety["max_excursion_mm"] = r.maxExcursionMm;
     safety["max_estimated_excursion_mm"] = r.maxEstimatedExcursionMm;
+    if (r.haveTruth) safety["max_excursion_from_rest_mm"] = r.maxExcursionFromRestMm;
     for (auto& [key, value] : safety.items())
         if (!std::isfinite(value.get<double>())) value = nullptr;
     j["safety"] = safety;

@@ -258,13 +258,19 @@ struct RunResult {
     // The excursion bound at the skin (`vrcm run --json` "safety", docs/controller.md): over the
     // phases that hold the tip at the entry while rotating (Virtual RCM's and Hybrid's fine
     // alignment), the largest distance of the tip from the entry. haveVirtualRcm: the workflow
-    // has such a phase (Align/Move has none: both figures stay 0). The estimated one is the
-    // controller's (its readings through its calibration); the true one comes from the
-    // GroundTruth, at the end of every motion of those phases (meaningful only with haveTruth).
+    // has such a phase (Align/Move has none: the figures stay 0). The estimated one is the
+    // controller's (its readings through its calibration); the true ones come from the
+    // GroundTruth, at the end of every motion of those phases (meaningful only with haveTruth):
+    // maxExcursionMm from the true entry (the contract's X: it includes the tracker's static
+    // error and the tool calibration's at the entry, which no tracker reading can see), and
+    // maxExcursionFromRestMm from the point of the skin the tip rested on when the motion began
+    // (the true point the tracker and the calibrated tool read as the entry there): what the
+    // controller bounds.
     double excursionBoundMm = 0.0;  // RunParameters::excursionBoundMm of the run
     bool haveVirtualRcm = false;
     double maxEstimatedExcursionMm = 0.0;
     double maxExcursionMm = 0.0;
+    double maxExcursionFromRestMm = 0.0;
 };
 
 }  // namespace vrcm

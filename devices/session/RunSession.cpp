@@ -426,23 +426,30 @@ StepEvent RunSession::step() {
         d.halt(toString(q.kind));
         return d.last;
     }
-    // The true excursion at the skin: the true tip's distance, at the end of every motion of a
-    // phase that holds the tip at the entry (after a rotation, before its compensation, is the
-    // worst moment), from the point of the skin it rested on when the motion began: the true
-    // point which the tracker's static error (its field, no jitter) and the calibrated tool
-    // read as the entry at that pose (the entry itself for the true tool and a tracker
-    // without a field). The simulator moves the joints linearly: in between, the tip follows
-    // an arc close to its chord, along which the distance from a point is convex, so it
-    // exceeds the larger end value by at most the arc's sagitta.
+    // The true excursion at the skin, at the end of every motion of a phase that holds the tip
+    // at the entry (after a rotation, before its compensation, is the worst moment), two ways:
+    //  - X (maxExcursionMm, the contract's): the true tip's distance from the true entry;
+    //  - from rest (maxExcursionFromRestMm): its distance from the point of the skin it rested
+    //    on when the motion began, the true point which the tracker's static error (its field,
+    //    no jitter) and the calibrated tool read as the entry at that pose. That is what the
+    //    controller bounds; X adds the static errors at the entry, which no tracker reading
+    //    can see. For the true tool and a tracker without a field the two are the same.
+    // The simulator moves the joints linearly: in between, the tip follows an arc close to its
+    // chord, along which the distance from a point is convex, so it exceeds the larger end
+    // value by at most the arc's sagitta.
     const bool holding = motion && d.truth && d.workflow->progress().holdingEntry;
     Vector3d restingOn = Vector3d::Zero();
     if (holding)
         restingOn = d.plan.entryMm -
                     (d.tool.tipInTracker(d.truth->sensorAsRead()) - d.truth->tipInTracker());
     const WorkflowOutcome o = d.execute(q);
-    if (holding)
+    if (holding) {
+        const Vector3d tip = d.truth->tipInTracker();
         d.result.maxExcursionMm =
-            std::max(d.result.maxExcursionMm, (d.truth->tipInTracker() - restingOn).norm());
+            std::max(d.result.maxExcursionMm, (tip - d.truthPlan.entryMm).norm());
+        d.result.maxExcursionFromRestMm =
+            std::max(d.result.maxExcursionFromRestMm, (tip - restingOn).norm());
+    }
     if (motion) d.safety->motionEnded(o.motion);
     if (d.stop.load() == kNoStop && q.kind == RequestKind::ReadTracker &&
         (o.reading.ok || d.safetyReading.nonFinite > 0) && !d.safety->observe(d.safetyReading)) {

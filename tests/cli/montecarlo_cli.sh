@@ -28,19 +28,23 @@ assert int(f[6]) == o["steps"]["rotation"]
 assert abs(float(f[14]) - o["final"]["target_displacement_mm"]) < 1e-9 * (1 + o["final"]["target_displacement_mm"])
 # The summary's safety: the worst over the trials, so no less than this trial's.
 m = json.loads('''$out''')["safety"]
-assert list(m.keys()) == ["bound_mm", "max_excursion_mm", "max_estimated_excursion_mm", "trials_exceeding_bound"], m
+assert list(m.keys()) == ["bound_mm", "max_excursion_mm", "max_estimated_excursion_mm", "trials_exceeding_bound",
+                          "max_excursion_from_rest_mm", "trials_exceeding_bound_from_rest"], m
 assert m["bound_mm"] == 2 and m["max_excursion_mm"] >= o["safety"]["max_excursion_mm"] > 0, (m, o["safety"])
 assert m["max_estimated_excursion_mm"] >= o["safety"]["max_estimated_excursion_mm"]
 assert m["trials_exceeding_bound"] == 0 if m["max_excursion_mm"] <= 2 else m["trials_exceeding_bound"] > 0, m
+assert m["max_excursion_from_rest_mm"] >= o["safety"]["max_excursion_from_rest_mm"] > 0, (m, o["safety"])
+assert m["trials_exceeding_bound_from_rest"] == 0 if m["max_excursion_from_rest_mm"] <= 2 else m["trials_exceeding_bound_from_rest"] > 0, m
 PY
 # A true excursion the controller cannot see (run_json.sh: a tracker field uniform over the
 # working volume reads every point 5 mm off, which no calibration and no averaging removes, so
 # the true tip sits about 5 mm from the entry the controller holds its estimate on), and the
-# summary says so: the worst true excursion over the 2 mm bound, the estimate within it.
+# summary says so: the worst true excursion over the 2 mm bound, the estimate within it, and the
+# excursion from the point the tip rested on (what the controller bounds) within it too.
 offset_scenario "$tmp/offset.json"
 out=$("$vrcm" montecarlo --scenario "$tmp/offset.json" --trials 2 --seed 1 --workflow virtual-rcm \
       --png "$tmp/v.png" 2>/dev/null) || fail "unseen offset exited $?"
-grep -q "^safety (all trials): bound 2.000 mm; worst excursion [2-9]\.[0-9]* mm true, [01]\.[0-9]* mm estimated; 2 of 2 trials exceeded the bound" <<<"$out" || fail "unseen offset text: $out"
+grep -q "^safety (all trials): bound 2.000 mm; worst excursion [2-9]\.[0-9]* mm true, [01]\.[0-9]* mm estimated; 2 of 2 trials exceeded the bound; from the point the tip rested on: worst [01]\.[0-9]* mm true, 0 of 2 trials exceeded the bound$" <<<"$out" || fail "unseen offset text: $out"
 out=$("$vrcm" montecarlo --scenario default --trials 4 --workflow align-move --strategy fixed --calibration ideal --png "$tmp/a.png" 2>/dev/null) || fail "text mode exited $?"
 grep -q "angle error (deg)" <<<"$out" || fail "text table: $out"
 grep -q "^safety (all trials): bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move safety: $out"

@@ -10,9 +10,9 @@ import json, sys
 o = json.loads('''$1''')
 assert list(o.keys()) == ["scenario","workflow","strategy","status","converged","initial","steps","final","sim_time_s","compute_time_ms","safety"], list(o.keys())
 sf = o["safety"]
-assert list(sf.keys()) == ["bound_mm","max_excursion_mm","max_estimated_excursion_mm"], sf
+assert list(sf.keys()) == ["bound_mm","max_excursion_mm","max_estimated_excursion_mm","max_excursion_from_rest_mm"], sf
 for v in sf.values(): assert isinstance(v, (int, float)) and v >= 0, sf
-if sys.argv[1] == "align-move": assert sf["max_excursion_mm"] == 0 and sf["max_estimated_excursion_mm"] == 0, sf
+if sys.argv[1] == "align-move": assert sf["max_excursion_mm"] == 0 and sf["max_estimated_excursion_mm"] == 0 and sf["max_excursion_from_rest_mm"] == 0, sf
 assert list(o["initial"].keys()) == ["angle_error_deg","target_displacement_mm"]
 assert list(o["steps"].keys()) == ["rotation","translation","insertion"]
 assert list(o["final"].keys()) == ["angle_error_deg","entry_error_mm","target_displacement_mm"]
@@ -77,18 +77,22 @@ check "$out" hybrid jacobian
 # off. No calibration sees it (a uniform offset cancels in pivot, spin and stage) and no reading
 # averages it away, so while the controller holds its estimated tip on the (world) entry, the
 # true tip is |b| from it: X >= |b| - Y - (tip calibration error, reading noise and the field's
-# variation: under 1 mm), far above the 2 mm bound, while the estimate Y stays within it.
+# variation: under 1 mm), far above the 2 mm bound, while the estimate Y stays within it. The
+# excursion from the point the tip rested on (max_excursion_from_rest_mm: the true point read
+# as the entry, |b| off it) is what the controller bounds, and it stays within the bound. With
+# the true tool and no field the two true figures are the same.
 out=$("$vrcm" run --scenario default --workflow virtual-rcm --calibration ideal --seed 1 --json) || fail "virtual-rcm exited $?"
-python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==2 and 0<s['max_excursion_mm']<=2 and s['max_estimated_excursion_mm']>0, s" <<<"$out" || fail "safety: $out"
+python3 -c "import json,sys; s=json.load(sys.stdin)['safety']; assert s['bound_mm']==2 and 0<s['max_excursion_mm']<=2 and s['max_estimated_excursion_mm']>0 and abs(s['max_excursion_from_rest_mm']-s['max_excursion_mm'])<1e-9, s" <<<"$out" || fail "safety: $out"
 offset_scenario "$tmp/offset.json"
 out=$("$vrcm" run --scenario "$tmp/offset.json" --workflow virtual-rcm --seed 1 --json) || fail "offset run exited $?"
 python3 -c "
 import json, sys
 s = json.load(sys.stdin)['safety']
 assert s['bound_mm'] == 2 and s['max_estimated_excursion_mm'] <= 2 and s['max_excursion_mm'] > 2, s
-assert s['max_excursion_mm'] >= 5 - s['max_estimated_excursion_mm'] - 1, s" <<<"$out" || fail "unseen offset: $out"
+assert s['max_excursion_mm'] >= 5 - s['max_estimated_excursion_mm'] - 1, s
+assert 0 < s['max_excursion_from_rest_mm'] <= 2, s" <<<"$out" || fail "unseen offset: $out"
 out=$("$vrcm" run --scenario "$tmp/offset.json" --workflow virtual-rcm --seed 1)
-grep -q "^safety      bound 2.000 mm; max excursion [0-9.]* mm true (EXCEEDS the bound)" <<<"$out" || fail "unseen offset text: $out"
+grep -q "^safety      bound 2.000 mm; max excursion [0-9.]* mm true (EXCEEDS the bound), [0-9.]* mm estimated; from the point the tip rested on [01]\.[0-9]* mm true (within)" <<<"$out" || fail "unseen offset text: $out"
 out=$("$vrcm" run --scenario default --workflow align-move --calibration ideal --seed 1) || fail "align-move text exited $?"
 grep -q "^safety      bound 2.000 mm; no Virtual RCM phase" <<<"$out" || fail "align-move text: $out"
 

@@ -32,6 +32,7 @@ RunResult finishedRun() {
     r.excursionBoundMm = 2.0;
     r.maxExcursionMm = 1.5;
     r.maxEstimatedExcursionMm = 1.25;
+    r.maxExcursionFromRestMm = 1.375;
     return r;
 }
 
@@ -47,10 +48,11 @@ TEST(RunReport, AFiniteRunIsReportedWithTheContractsFieldsInOrder) {
         R"("steps":{"rotation":9,"translation":3,"insertion":1},)"
         R"("final":{"angle_error_deg":0.25,"entry_error_mm":0.5,"target_displacement_mm":0.75},)"
         R"("sim_time_s":0.5,"compute_time_ms":0.125,)"
-        R"("safety":{"bound_mm":2.0,"max_excursion_mm":1.5,"max_estimated_excursion_mm":1.25}})");
+        R"("safety":{"bound_mm":2.0,"max_excursion_mm":1.5,"max_estimated_excursion_mm":1.25,)"
+        R"("max_excursion_from_rest_mm":1.375}})");
 }
 
-// Without ground truth (network devices) there is no true excursion: the key is omitted
+// Without ground truth (network devices) there is no true excursion: the keys are omitted
 // (contract, Additions 2026-12-15); the bound and the controller's own figure stay.
 TEST(RunReport, WithoutTruthTheTrueExcursionIsOmitted) {
     RunResult r = finishedRun();

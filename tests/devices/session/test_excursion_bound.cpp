@@ -1,6 +1,7 @@
-// The excursion bound at the skin against ground truth (RunResult::maxExcursionMm: the true
-// tip's distance, at the end of every motion of the Virtual RCM phases, from the point of the
-// skin it rested on when the motion began) on
+// The excursion bound at the skin against ground truth (RunResult::maxExcursionFromRestMm: the
+// true tip's distance, at the end of every motion of the Virtual RCM phases, from the point of
+// the skin it rested on when the motion began, which is what the controller bounds; and
+// RunResult::maxExcursionMm, the contract's X from the true entry, where the two coincide) on
 // robots where the alpha lever changes with beta (large beta, tip off the fulcrum in every
 // direction), with simulated and ideal calibrations and white and field trackers; the reason a
 // run gives when no safe step exists; few samples per reading converging with smaller steps.
@@ -50,8 +51,12 @@ TEST(ExcursionBound, HoldsOnLargeBetaRobotsForBothCalibrations) {
                                      toString(w) + " " + toString(st) +
                                      (cal == CalibrationMode::Ideal ? " ideal" : " simulate") +
                                      ": " + toString(r.status) + " " + r.message);
-                        EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
-                        if (r.maxExcursionMm > 0.0) ++fine;
+                        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
+                        // The true tool and no field: the tip rests on the entry itself.
+                        if (cal == CalibrationMode::Ideal && !sc.tracker.distortion) {
+                            EXPECT_NEAR(r.maxExcursionMm, r.maxExcursionFromRestMm, 1e-9);
+                        }
+                        if (r.maxExcursionFromRestMm > 0.0) ++fine;
                     }
                 }
             }
@@ -77,13 +82,15 @@ TEST(ExcursionBound, NoSafeStepEndsWithTheReason) {
     EXPECT_NE(r.message.find("excursion bound 0.50 mm"), std::string::npos) << r.message;
     EXPECT_NE(r.message.find("tracker static error 0.30"), std::string::npos) << r.message;
     EXPECT_EQ(r.steps.rotation, 0);
-    EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+    EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
 }
 
 // A tracker with a static field (fob-2004-field: 2.54 mm RMS, far more than the bound) puts
 // the tip's resting point off the entry, but a rotation at the skin suffers only the field's
 // change over the step: Virtual RCM and Hybrid converge, and the excursion from the point the
-// tip rests on stays within the bound.
+// tip rests on stays within the bound. (The contract's X, from the true entry, includes the
+// field's error at the entry, which no tracker-only controller can see: it may exceed the bound
+// by about that error.)
 TEST(ExcursionBound, AFieldTrackerConvergesWithinTheBound) {
     for (const char* name : {"table1-set1", "table1-set3"}) {
         Scenario sc = loadScenario(name);
@@ -96,8 +103,8 @@ TEST(ExcursionBound, AFieldTrackerConvergesWithinTheBound) {
                 SCOPED_TRACE(std::string(name) + " " + toString(w) + " seed " +
                              std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
                 EXPECT_EQ(r.status, RunStatus::Ok);
-                EXPECT_GT(r.maxExcursionMm, 0.0);
-                EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+                EXPECT_GT(r.maxExcursionFromRestMm, 0.0);
+                EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
             }
         }
     }
@@ -117,7 +124,9 @@ TEST(ExcursionBound, FewSamplesConvergeWithSmallerSteps) {
         const RunResult r = runSimulated(sc, p, CalibrationMode::Ideal, seed).result;
         ++trials;
         SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+        // Ideal calibration, no field: the two true figures are the same.
         EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
+        EXPECT_NEAR(r.maxExcursionFromRestMm, r.maxExcursionMm, 1e-9);
         if (r.status == RunStatus::Ok && d.status == RunStatus::Ok) {
             ++ok;
             rotationsFew += r.steps.rotation;

@@ -172,6 +172,8 @@ TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
         EXPECT_GT(r.maxExcursionMm, 0.0);
         EXPECT_LE(r.maxExcursionMm, p.excursionBoundMm);
         EXPECT_NEAR(r.maxExcursionMm, r.maxEstimatedExcursionMm, 1e-9);
+        // The true tool and no field: the tip rests on the entry itself.
+        EXPECT_NEAR(r.maxExcursionFromRestMm, r.maxExcursionMm, 1e-9);
         // Its samples are a subset of the steps' (every motion ends a step).
         EXPECT_LE(r.maxExcursionMm, worstAfterFine + 1e-12);
     }
@@ -186,6 +188,8 @@ TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
 // X >= |b| - Y - (tip calibration error, reading noise, the field's variation: under 1 mm), far
 // above the 2 mm bound. (Before issue 10's better pivot this test used the simulated calibration's
 // tip error against a 0.8 mm bound; that error is now about 0.17 mm and no longer exceeds it.)
+// The excursion from the point the tip rested on (the true point read as the entry, |b| off it)
+// is what the controller bounds: it stays within the bound.
 TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
     Scenario sc = loadScenario("default");
     DistortionSpec uniform;
@@ -209,14 +213,16 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
     EXPECT_GE(r.maxExcursionMm, uniform.positionRmsMm - r.maxEstimatedExcursionMm - 1.0);
     EXPECT_GT(r.maxEstimatedExcursionMm, 0.0);
     EXPECT_LE(r.maxEstimatedExcursionMm, r.excursionBoundMm);
+    EXPECT_GT(r.maxExcursionFromRestMm, 0.0);
+    EXPECT_LE(r.maxExcursionFromRestMm, r.excursionBoundMm);
     EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
 }
 
 // A controller told a wrong prior (maxLeverMm 1: the tip 1 mm from the rotation axes, where it
 // is about 40 mm off) takes its first rotation of each joint at the skin as if it barely moved
 // the tip: the true excursion passes the bound and is reported as it is (nothing is clipped to
-// it). Noise-free with the true tool, the resting point is the entry, so the steps' own truth
-// show it too.
+// it). Noise-free with the true tool, the resting point is the entry: the excursion from it is
+// X, and the steps' own truth show it too.
 TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsBroken) {
     Scenario sc = loadScenario("default");
     sc.tracker.positionRmsMm = 0.0;
@@ -235,6 +241,7 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsBroken) {
     EXPECT_EQ(r.excursionBoundMm, 2.0);
     EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
     EXPECT_GT(r.maxEstimatedExcursionMm, r.excursionBoundMm);
+    EXPECT_NEAR(r.maxExcursionFromRestMm, r.maxExcursionMm, 1e-9);
     EXPECT_GE(worst, r.maxExcursionMm - 1e-12);
 }
 
@@ -281,6 +288,7 @@ TEST(RunSession, AlignMoveHasNoExcursionAtTheSkin) {
     EXPECT_FALSE(r.haveVirtualRcm);
     EXPECT_EQ(r.excursionBoundMm, p.excursionBoundMm);
     EXPECT_EQ(r.maxExcursionMm, 0.0);
+    EXPECT_EQ(r.maxExcursionFromRestMm, 0.0);
     EXPECT_EQ(r.maxEstimatedExcursionMm, 0.0);
 }
 
