@@ -17,8 +17,11 @@ namespace {
 
 // The skewed robot (non-orthogonal scaled stage, rotated arm and sensor) with the rotation
 // stage started at a large beta, the tip off the fulcrum sideways, and a plan `tiltDeg` off the
-// start axis (entry 30 mm ahead of the tip).
-Scenario largeBeta(double betaDeg, const std::string& preset, double tiltDeg = 25.0) {
+// start axis (entry 30 mm ahead of the tip), tilted about axis × (0, -1, 0): the alignment
+// walks beta far enough for alpha's lever to change by more than the safety factor covers (a
+// lever pooled over every beta, without the drift term, lets the true excursion reach 3.5 mm
+// here).
+Scenario largeBeta(double betaDeg, const std::string& preset, double tiltDeg = 40.0) {
     Scenario sc = loadScenario("skewed");
     sc.robot.rotationStage.startBetaDeg = betaDeg;
     sc.robot.rotationStage.startAlphaDeg = -10.0;
@@ -27,7 +30,7 @@ Scenario largeBeta(double betaDeg, const std::string& preset, double tiltDeg = 2
     sc.tracker = trackerPreset(preset);
     SimulatedWorld world(sc, 1);
     const Vector3d tip = world.tipInTracker(), axis = world.axisInTracker();
-    const Vector3d perp = axis.cross(Vector3d(0.3, -0.8, 0.5)).normalized();
+    const Vector3d perp = axis.cross(Vector3d(0.0, -1.0, 0.0)).normalized();
     sc.plan.entryMm = tip + 30.0 * axis + Vector3d(4.0, -3.0, 2.0);
     sc.plan.targetMm = sc.plan.entryMm + 80.0 * (Eigen::AngleAxisd(degToRad(tiltDeg), perp) * axis);
     return sc;
