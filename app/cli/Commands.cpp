@@ -17,6 +17,7 @@ int cmdPropagate(const Args& args);
 int cmdPhantom(const Args& args);
 int cmdRegister(const Args& args);
 int cmdDistortion(const Args& args);
+int cmdTimeBudget(const Args& args);
 int cmdReplay(const Args& args);
 int cmdExportSequence(const Args& args);
 int cmdReport(const Args& args);
@@ -38,6 +39,9 @@ const std::vector<Command>& commands() {
         {"register", "fiducial registration image to tracker (FRE, residuals, TRE)", cmdRegister},
         {"distortion", "accuracy against the tracker's field distortion (CSV, plots)",
          cmdDistortion},
+        {"timebudget",
+         "the sensing's time budget: procedure time against accuracy per tracker (CSV, plot)",
+         cmdTimeBudget},
         {"replay", "a session log against today's controller; what-if re-runs", cmdReplay},
         {"export-sequence", "a session log as a PLUS/Slicer sequence metafile and CSV",
          cmdExportSequence},

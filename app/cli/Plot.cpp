@@ -153,8 +153,11 @@ std::string pngBytes(const QImage& img) {
     return std::string(png.constData(), static_cast<std::size_t>(png.size()));
 }
 
-const QColor kSeriesColors[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44),
-                                QColor(214, 39, 40),  QColor(148, 103, 189), QColor(140, 86, 75)};
+const QColor kSeriesColors[] = {QColor(31, 119, 180),  QColor(255, 127, 14),  QColor(44, 160, 44),
+                                QColor(214, 39, 40),   QColor(148, 103, 189), QColor(140, 86, 75),
+                                QColor(227, 119, 194), QColor(60, 60, 60),    QColor(188, 189, 34),
+                                QColor(23, 190, 207)};
+constexpr std::size_t kSeriesColorCount = sizeof kSeriesColors / sizeof kSeriesColors[0];
 
 // Axes of the report plots: as drawAxes, with decades on a logarithmic y axis (a.y0, a.y1 are
 // then log10 values).
@@ -208,7 +211,7 @@ void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
     p.setClipRect(a.r.adjusted(-8, -8, 8, 8));
     for (size_t k = 0; k < series.size(); ++k) {
         const LineSeries& s = series[k];
-        const QColor c = kSeriesColors[k % 6];
+        const QColor c = kSeriesColors[k % kSeriesColorCount];
         if (s.points) {
             for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
                 const double y = yOf(s.y[i]);
@@ -266,7 +269,7 @@ void drawLegend(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
     p.drawRect(box);
     for (size_t k = 0; k < series.size(); ++k) {
         const double y = box.top() + 16 + 22.0 * k;
-        const QColor c = kSeriesColors[k % 6];
+        const QColor c = kSeriesColors[k % kSeriesColorCount];
         if (series[k].points) {
             p.setPen(QPen(Qt::black, 1.5));
             p.setBrush(c);
@@ -598,6 +601,30 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
     }
     p.end();
     save(img, path);
+}
+
+void writeStackedPng(const std::string& path, const std::vector<std::string>& pngs) {
+    ensureGui();
+    std::vector<QImage> images;
+    int w = 0, h = 0;
+    for (const std::string& b : pngs) {
+        QImage img;
+        if (!img.loadFromData(reinterpret_cast<const uchar*>(b.data()), static_cast<int>(b.size()),
+                              "PNG"))
+            throw Failure(ErrorKind::Io, "cannot decode a PNG image");
+        w = std::max(w, img.width());
+        h += img.height();
+        images.push_back(img);
+    }
+    QImage out = canvas(std::max(w, 1), std::max(h, 1));
+    QPainter p(&out);
+    int y = 0;
+    for (const QImage& img : images) {
+        p.drawImage(0, y, img);
+        y += img.height();
+    }
+    p.end();
+    save(out, path);
 }
 
 void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,

@@ -61,7 +61,7 @@ void writeLinePlotPng(const std::string& path, const std::vector<LineSeries>& se
                       const std::string& yLabel,
                       const std::vector<LineDecoration>& decorations = {});
 
-// The PNG bytes of a line plot, for a page that embeds them (vrcm report). Up to six series,
+// The PNG bytes of a line plot, for a page that embeds them (vrcm report). Up to ten series,
 // each in its own colour; NaN values break a line.
 std::string linePlotPng(const std::vector<LineSeries>& series, const std::string& title,
                         const std::string& xLabel, const std::string& yLabel,
@@ -74,6 +74,9 @@ std::string heatMapPng(const std::vector<double>& xs, const std::vector<double>&
                        const std::string& xLabel, const std::string& yLabel,
                        const std::string& colorLabel, const std::vector<LineSeries>& overlay,
                        const PlotOptions& options = {});
+
+// PNG images (e.g. from linePlotPng) one below the other, as one PNG file.
+void writeStackedPng(const std::string& path, const std::vector<std::string>& pngs);
 
 // A grid of histograms (2 columns), one per panel, with the median marked.
 void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,

@@ -30,6 +30,9 @@ constexpr int kMaxVerifications = 3;  // final-size readings confirming one alig
 constexpr int kMaxRecentrings = 3;    // moves back onto the entry in a row when out of room
 constexpr int kMaxRefusals = 3;       // refused rotations in a row before the run ends: limit
 constexpr int kMaxDepthCorrections = 1;
+// A step within this many standard errors of the reading it comes from carries more than a tenth
+// of noise: it is taken from a reading refined to the calibration floor (refinesBeforeStep).
+constexpr double kRefineWithinSigmas = 10.0;
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -56,6 +59,28 @@ TrackerReading mergedAfterTranslation(const TrackerReading& before, const Tracke
     c.rotationStdErrDeg = combinedStdErr(before.rotationStdErrDeg, r.rotationStdErrDeg);
     c.samplesUsed = before.samplesUsed + r.samplesUsed;
     return c;
+}
+
+// Two readings at the same pose (no motion between them): one reading of all their samples.
+TrackerReading mergedSamePose(const TrackerReading& before, const TrackerReading& r) {
+    TrackerReading c = mergedAfterTranslation(before, r);
+    const double wa = std::max(1, before.samplesUsed), wb = std::max(1, r.samplesUsed);
+    c.sensorToTracker.translation() =
+        (wa * before.sensorToTracker.translation() + wb * r.sensorToTracker.translation()) /
+        (wa + wb);
+    c.positionStdErrMm = combinedStdErr(before.positionStdErrMm, r.positionStdErrMm);
+    return c;
+}
+
+// A standard error nothing more is needed for (the targets' range ends at 10).
+constexpr double kAnyStdErr = 1e3;
+
+// What a new reading must reach so that, combined with what is known (standard error `known`
+// from `knownSamples` samples), the whole reaches `target`: 1/b^2 = 1/target^2 - 1/known^2.
+double stillNeeded(double target, double known, int knownSamples) {
+    if (knownSamples < 2) return target;  // one sample knows no scatter
+    if (known <= target) return kAnyStdErr;
+    return 1.0 / std::sqrt(1.0 / (target * target) - 1.0 / (known * known));
 }
 
 WorkflowInput beginVerdict(const WorkflowPhase& phase) {
@@ -258,16 +283,38 @@ Evaluation PlacementWorkflow::evaluate(const TrackerReading& r) {
     return lastEval_;
 }
 
-void PlacementWorkflow::read(int samples) {
-    requestedSamples_ = samples;
+PlacementWorkflow::ReadRole PlacementWorkflow::phaseRole() const {
+    return phase().freeSpace ? ReadRole::Search : ReadRole::Entry;
+}
+
+void PlacementWorkflow::read(int samples, ReadRole role, const TrackerReading* known,
+                             bool knownPosition) {
+    const SensingParameters& s = p_.sensing;
+    requestedFinal_ = role == ReadRole::Final;
     WorkflowRequest q;
     q.kind = RequestKind::ReadTracker;
+    if (role == ReadRole::Check) samples = std::min(samples, s.minSamples);
     q.samples = samples;
-    q.minSamples = std::min(p_.sensing.minSamples, samples);
-    const bool fin = samples >= p_.sensing.finalSamples;
-    q.targetStdErrDeg = fin ? p_.sensing.targetStdErrDeg : p_.sensing.fineStdErrDeg;
-    q.targetStdErrMm = fin ? p_.sensing.targetStdErrMm : p_.sensing.fineStdErrMm;
-    q.timeoutS = p_.sensing.timeoutS;
+    q.minSamples = std::min(s.minSamples, samples);
+    const bool fin = role == ReadRole::Final;
+    double deg = fin ? s.targetStdErrDeg : s.fineStdErrDeg;
+    double mm = fin ? s.targetStdErrMm : s.fineStdErrMm;
+    if ((role == ReadRole::Entry || fin) && floorRule()) {
+        // The calibration floor: the axis's standard error is sqrt(2/3) of the rotation's (the
+        // two of its three components that tilt the axis). A reading at the entry is sized by the
+        // tip (the compensation, the excursion bound); the axis is refined where it decides the
+        // result (refinesBeforeStep, the verification).
+        if (s.floorDeg > 0.0)
+            deg = std::max(deg, s.floorFraction * s.floorDeg / std::sqrt(2.0 / 3.0));
+        if (s.floorMm > 0.0) mm = std::max(mm, s.floorFraction * s.floorMm);
+    }
+    if (known) {
+        deg = stillNeeded(deg, known->rotationStdErrDeg, known->samplesUsed);
+        if (knownPosition) mm = stillNeeded(mm, known->positionStdErrMm, known->samplesUsed);
+    }
+    q.targetStdErrDeg = deg;
+    q.targetStdErrMm = mm;
+    q.timeoutS = s.timeoutS;
     request_ = q;
     issued_ = true;
 }
@@ -293,7 +340,7 @@ void PlacementWorkflow::finish(RunStatus s, std::string why) {
 
 // ---- actions: start and alignment ---------------------------------------------------------
 
-void PlacementWorkflow::requestFirstReading() { read(phaseSamples()); }
+void PlacementWorkflow::requestFirstReading() { read(phaseSamples(), phaseRole()); }
 
 void PlacementWorkflow::takeFirstReading() {
     last_ = reading_;
@@ -321,8 +368,13 @@ void PlacementWorkflow::decideAlignment() {
     const StrategyDecision d = strategy_->decide();
     if (d.done) {
         if (!phase().verified) return push(WorkflowInput::PhaseDone);
+        // A pose reached by a step taken from a refined reading needs no refinement of its own:
+        // the step's error is that reading's, and this one shows nothing worth correcting.
         if (!lastFinal_ && verifications_ < kMaxVerifications) {
             ++verifications_;
+            // The axis's error is then the refined reading's that commanded the step: only the tip
+            // (the entry, the insertion depth) is refined here.
+            verifyTipOnly_ = floorRule() && stepFromFinal_;
             return push(WorkflowInput::Verify);
         }
         converged_ = true;
@@ -336,6 +388,13 @@ void PlacementWorkflow::decideAlignment() {
     Joint2 delta = d.targetDeg - x_;
     const double len = delta.norm();
     if (!std::isfinite(len)) return end(RunStatus::NotConverged, "the search diverged");
+    if (refinesBeforeStep()) {
+        // Near the end a step may be the last: it carries the error of the reading it is taken
+        // from, so that reading is refined to the floor first (docs/controller.md).
+        ++verifications_;
+        verifyTipOnly_ = false;
+        return push(WorkflowInput::Verify);
+    }
     // maxStepDeg caps each joint's motion in one command (the safety supervisor's limit).
     const double largest = delta.cwiseAbs().maxCoeff();
     if (largest > p_.maxStepDeg) delta *= p_.maxStepDeg / largest;
@@ -378,7 +437,20 @@ void PlacementWorkflow::decideAlignment() {
     push(WorkflowInput::Rotate);
 }
 
+bool PlacementWorkflow::floorRule() const {
+    return p_.sensing.floorFraction > 0.0 &&
+           (p_.sensing.floorDeg > 0.0 || p_.sensing.floorMm > 0.0);
+}
+
+bool PlacementWorkflow::refinesBeforeStep() const {
+    if (!floorRule() || !phase().verified || lastFinal_ || verifications_ >= kMaxVerifications ||
+        !haveEval_)
+        return false;
+    return lastEval_.angleDeg < kRefineWithinSigmas * lastEval_.angleSigmaDeg;
+}
+
 void PlacementWorkflow::commandRotation() {
+    stepFromFinal_ = lastFinal_;
     tipBeforeRotation_ = tipOf(last_);
     tipStdErrBeforeRotation_ = tipStdErrMm(last_);
     rotationBeforeRotation_ = last_.sensorToTracker.linear();
@@ -395,7 +467,7 @@ void PlacementWorkflow::commandRotation() {
 
 void PlacementWorkflow::readAfterRotation() {
     x_ += pendingRotation_;
-    read(phaseSamples());
+    read(phaseSamples(), phaseRole());
 }
 
 void PlacementWorkflow::noteExcursion(const TrackerReading& r) {
@@ -434,7 +506,9 @@ void PlacementWorkflow::takeRotationRefusal() {
 
 void PlacementWorkflow::commandCompensation() { move(plan_.entryMm - tipOf(afterRotation_)); }
 
-void PlacementWorkflow::readAfterCompensation() { read(phaseSamples()); }
+void PlacementWorkflow::readAfterCompensation() {
+    read(phaseSamples(), phaseRole(), &afterRotation_);
+}
 
 void PlacementWorkflow::takeCompensationReading() {
     noteExcursion(reading_);
@@ -446,7 +520,7 @@ void PlacementWorkflow::takeCompensationReading() {
 
 void PlacementWorkflow::commandRecentring() { move(pendingMove_); }
 
-void PlacementWorkflow::readAfterRecentring() { read(phaseSamples()); }
+void PlacementWorkflow::readAfterRecentring() { read(phaseSamples(), phaseRole(), &last_); }
 
 void PlacementWorkflow::takeRecentringReading() {
     noteExcursion(reading_);
@@ -456,10 +530,14 @@ void PlacementWorkflow::takeRecentringReading() {
     decideAlignment();
 }
 
-void PlacementWorkflow::requestVerification() { read(p_.sensing.finalSamples); }
+// The samples already taken at this pose count: the verification adds what they lack.
+void PlacementWorkflow::requestVerification() {
+    read(p_.sensing.finalSamples, ReadRole::Final, &last_, true);
+    if (verifyTipOnly_) request_.targetStdErrDeg = kAnyStdErr;
+}
 
 void PlacementWorkflow::takeVerification() {
-    last_ = reading_;
+    last_ = mergedSamePose(last_, reading_);
     lastFinal_ = true;
     verifying_ = true;
     strategy_->reevaluate(evaluate(last_));
@@ -473,6 +551,7 @@ void PlacementWorkflow::advancePhase() {
     fineSamplesNow_ = 0;
     verifying_ = false;
     lastFinal_ = false;
+    stepFromFinal_ = false;
     verifications_ = 0;
     entryMoves_ = 0;
     reapproaching_ = false;
@@ -504,11 +583,15 @@ void PlacementWorkflow::commandEntryMove() {
 }
 
 void PlacementWorkflow::readAfterEntryMove() {
-    read(phase().finalReadings ? p_.sensing.finalSamples : phaseSamples());
+    // A translation: the orientation is the one already read.
+    if (phase().finalReadings)
+        read(p_.sensing.finalSamples, ReadRole::Final, &last_);
+    else
+        read(phaseSamples(), phaseRole(), &last_);
 }
 
 void PlacementWorkflow::takeEntryReading() {
-    last_ = reading_;
+    last_ = mergedAfterTranslation(last_, reading_);
     lastFinal_ = readingIsFinal();
     evaluate(last_);
     checkEntry();
@@ -556,7 +639,11 @@ void PlacementWorkflow::commandInsertion() {
 
 void PlacementWorkflow::readAfterInsertion() {
     depthMm_ += pendingDepth_;
-    read(p_.sensing.fineSamples);
+    // The sensor rides on the holder, which the insertion does not move: this reading cannot
+    // see the depth. It is the safety supervisor's check that the holder stood still during
+    // the insertion (and the depth check's that the needle's line did not move), so it takes
+    // the fewest samples that check needs: minSamples.
+    read(p_.sensing.fineSamples, ReadRole::Check);
 }
 
 void PlacementWorkflow::checkDepth() {

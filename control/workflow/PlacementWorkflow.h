@@ -76,13 +76,26 @@ private:
     // The alignment decision (the verdict of the aligning state).
     void decideAlignment();
 
-    // Requests.
-    void read(int samples);
+    // Requests. A reading's role sets its standard-error targets (docs/controller.md,
+    // "Noise-aware sensing"): Search in free space, Entry at the entry, Final for the readings an
+    // alignment or the insertion is decided on, Check for the one after the insertion (the
+    // safety supervisor's check that the holder stood still: minSamples). `known` is what earlier
+    // readings at the same orientation already tell (null: nothing), `knownPosition` whether they
+    // also saw the same position (no motion since): the reading then needs only what is missing.
+    enum class ReadRole { Search, Entry, Final, Check };
+    void read(int samples, ReadRole role, const TrackerReading* known = nullptr,
+              bool knownPosition = false);
+    ReadRole phaseRole() const;
+    // The calibration-floor rule is on (sensing.floorFraction and a known floor).
+    bool floorRule() const;
+    // The alignment's next step should come from a refined reading (near the end, in a verified
+    // phase, the last reading not yet refined).
+    bool refinesBeforeStep() const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
     const WorkflowPhase& phase() const { return phases_[phaseIndex_]; }
-    bool readingIsFinal() const { return requestedSamples_ >= p_.sensing.finalSamples; }
+    bool readingIsFinal() const { return requestedFinal_; }
     int phaseSamples() const;
     HeuristicKind phaseHeuristic() const;
     Evaluation evaluate(const TrackerReading& r);
@@ -120,7 +133,9 @@ private:
     // The phase sequence.
     std::size_t phaseIndex_ = 0;
     bool verifying_ = false;        // the phase's final verification readings have begun
-    bool lastFinal_ = false;        // the last reading of this phase was final-size
+    bool lastFinal_ = false;        // the last reading of this phase was final (refined)
+    bool stepFromFinal_ = false;    // the last rotation was commanded from a final reading
+    bool verifyTipOnly_ = false;    // the verification out refines the tip only
     int verifications_ = 0;
     int entryMoves_ = 0;
     bool reapproaching_ = false;    // the entry phase re-approaches (a move missed the entry)
@@ -128,7 +143,7 @@ private:
     HeuristicKind searchHeuristic_ = HeuristicKind::Cross;  // what the search's values meant
 
     // Measurements and motions.
-    int requestedSamples_ = 0;
+    bool requestedFinal_ = false;  // the reading out (or last taken) has the Final role
     TrackerReading last_;
     bool haveReading_ = false;
     TrackerReading afterRotation_;

@@ -114,16 +114,18 @@ const std::vector<Entry>& sensingEntries() {
                  "tracker samples averaged per reading in free-space search phases"),
         VRCM_INT("sensing.fineSamples", sensing.fineSamples, "Samples per fine reading", "", 1,
                  5000, "samples averaged per reading while the tip is at the entry (at most)"),
-        VRCM_INT("sensing.finalSamples", sensing.finalSamples, "Samples per final reading", "",
-                 1, 10000, "samples averaged in the final verification readings (at most)"),
+        VRCM_INT("sensing.finalSamples", sensing.finalSamples, "Samples per final reading", "", 1,
+                 10000, "samples averaged in the final verification readings (at most)"),
         VRCM_INT("sensing.minSamples", sensing.minSamples, "Minimum samples", "", 1, 100,
                  "a reading may end early after this many samples"),
-        VRCM_DOUBLE("sensing.fineStdErrDeg", sensing.fineStdErrDeg,
-                    "Search orientation standard error", "deg", 1e-9, 10,
-                    "search and fine readings end once their orientation standard error is below this"),
-        VRCM_DOUBLE("sensing.fineStdErrMm", sensing.fineStdErrMm, "Search position standard error",
-                    "mm", 1e-9, 10,
-                    "search and fine readings end once their position standard error is below this"),
+        VRCM_DOUBLE(
+            "sensing.fineStdErrDeg", sensing.fineStdErrDeg, "Search orientation standard error",
+            "deg", 1e-9, 10,
+            "search and fine readings end once their orientation standard error is below this"),
+        VRCM_DOUBLE(
+            "sensing.fineStdErrMm", sensing.fineStdErrMm, "Search position standard error", "mm",
+            1e-9, 10,
+            "search and fine readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.targetStdErrDeg", sensing.targetStdErrDeg,
                     "Final orientation standard error", "deg", 1e-9, 10,
                     "final readings end once their orientation standard error is below this"),
@@ -132,12 +134,27 @@ const std::vector<Entry>& sensingEntries() {
                     "final readings end once their position standard error is below this"),
         VRCM_DOUBLE("sensing.timeoutS", sensing.timeoutS, "Tracker timeout", "s", 1e-3, 60,
                     "no OK sample for this long ends the run as tracker-lost"),
-        VRCM_DOUBLE("sensing.jitterCorrelationS", sensing.jitterCorrelationS, "Jitter correlation time",
-                    "s", -1, 60,
-                    "AR(1) correlation time of the jitter the standard errors allow for (0: independent "
-                    "samples; negative: the tracker model's where known)"),
-        VRCM_INT("sensing.estimateCorrelation", sensing.estimateCorrelation, "Estimate correlation", "", 0, 1,
+        VRCM_DOUBLE(
+            "sensing.jitterCorrelationS", sensing.jitterCorrelationS, "Jitter correlation time",
+            "s", -1, 60,
+            "AR(1) correlation time of the jitter the standard errors allow for (0: independent "
+            "samples; negative: the tracker model's where known)"),
+        VRCM_INT("sensing.estimateCorrelation", sensing.estimateCorrelation, "Estimate correlation",
+                 "", 0, 1,
                  "1: also estimate the jitter's lag-1 correlation from each reading's samples"),
+        VRCM_DOUBLE("sensing.floorFraction", sensing.floorFraction,
+                    "Fraction of the calibration floor", "", 0, 10,
+                    "a reading at the entry stops once its standard errors are this fraction of "
+                    "the calibration "
+                    "floor (0: absolute targets only; larger: faster, less accurate)"),
+        VRCM_DOUBLE("sensing.floorMm", sensing.floorMm, "Tip calibration floor", "mm", -1, 100,
+                    "the tip's uncertainty through the calibrations and the tracker's field "
+                    "(negative: from "
+                    "the run's calibrations; 0: none)"),
+        VRCM_DOUBLE(
+            "sensing.floorDeg", sensing.floorDeg, "Axis calibration floor", "deg", -1, 90,
+            "the needle axis's uncertainty through the calibrations and the tracker's field "
+            "(negative: from the run's calibrations; 0: none)"),
     };
     return all;
 }

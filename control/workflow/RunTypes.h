@@ -99,6 +99,20 @@ struct SensingParameters {
     // jitter_correlation_s where the devices know it (the station resolves it; 0 elsewhere).
     double jitterCorrelationS = -1.0;
     int estimateCorrelation = 0;  // [0, 1] 1: also estimate the correlation from each reading
+    // The calibration floor (docs/controller.md, "Noise-aware sensing"): no reading can know the
+    // needle better than the calibrations it is seen through (pivot: the tip, spin: the axis)
+    // and the tracker's static field, so a reading at the entry stops once it adds no more than
+    // floorFraction of that floor, in quadrature: tip standard error <= floorFraction * floorMm
+    // and axis standard error <= floorFraction * floorDeg (counting the samples already taken
+    // at the same pose). The absolute targets above still hold where they are looser; a floor
+    // of 0 (unknown, or an exact calibration) leaves them alone. floorFraction is the time
+    // budget: larger is faster and less accurate (`vrcm timebudget` draws the curve).
+    double floorFraction = 0.3;  // [0, 10] 0: no floor rule (the absolute targets only)
+    // [-1, 100] mm, [-1, 90] deg; negative: from the run's calibrations (the pivot's tip and the
+    // spin's axis standard errors) and the tracker model's static field, where the station
+    // knows them (0 elsewhere); 0: none.
+    double floorMm = -1.0;
+    double floorDeg = -1.0;
 };
 
 struct RunParameters {

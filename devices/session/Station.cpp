@@ -151,6 +151,24 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     if (p.sensing.jitterCorrelationS < 0)
         p.sensing.jitterCorrelationS = trackerModel ? trackerModel->jitterCorrelationS : 0.0;
     resolveExcursionMargin(p, calibration, trackerModel);
+    // The calibration floor (SensingParameters::floorMm / floorDeg): the pivot's tip and the
+    // spin's axis standard errors the run's calibrations report (the simulated procedures; a
+    // file's spin_error_deg; ideal: 0), combined in quadrature with the tracker model's static
+    // field (its RMS), which no averaging removes either. Unknown parts count 0; a floor of 0
+    // leaves the absolute targets.
+    double mm = 0.0, deg = 0.0;
+    if (calibration.procedures) {
+        mm = calibration.procedures->pivot.fit.tipStandardErrorMm;
+        deg = calibration.procedures->spin.fit.errorDeg;
+    } else if (calibration.file && calibration.file->provenance.spinErrorDeg) {
+        deg = *calibration.file->provenance.spinErrorDeg;
+    }
+    if (trackerModel && trackerModel->distortion) {
+        mm = std::hypot(mm, trackerModel->distortion->positionRmsMm);
+        deg = std::hypot(deg, trackerModel->distortion->orientationRmsDeg);
+    }
+    if (p.sensing.floorMm < 0) p.sensing.floorMm = std::isfinite(mm) ? mm : 0.0;
+    if (p.sensing.floorDeg < 0) p.sensing.floorDeg = std::isfinite(deg) ? deg : 0.0;
     return p;
 }
 

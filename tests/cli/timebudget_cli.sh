@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# vrcm timebudget: the time-accuracy curve of sensing.floorFraction per tracker preset: a CSV
+# row per preset and fraction, one PNG, the summary table (or one JSON object) with the
+# article's operating point; bad input exits 2 with one message.
+. "$(dirname "$0")/lib.bash"
+
+out=$("$vrcm" timebudget --trials 2 --fractions 0.3,1 --tracker-presets polaris-vega-field,ideal --threads 2 \
+      --csv "$tmp/t.csv" --png "$tmp/t.png" 2>"$tmp/err") || fail "timebudget exited $?: $(cat "$tmp/err")"
+for want in "Time budget: scenario default, workflow hybrid, strategy jacobian" "polaris-vega-field" "ideal" \
+            "The article (Hybrid, Table I): 0.8-1.2 s; 1.4-1.9 deg, 0.78-3.99 mm"; do
+  grep -qF -- "$want" <<<"$out" || fail "summary has no '$want': $out"
+done
+[ "$(wc -l < "$tmp/t.csv")" -eq 5 ] || fail "CSV should have a header and 2 x 2 rows: $(cat "$tmp/t.csv")"
+head -1 "$tmp/t.csv" | grep -q "^tracker_preset,floor_fraction,workflow,strategy,runs,ok,sim_time_s_median" \
+  || fail "CSV header: $(head -1 "$tmp/t.csv")"
+grep -q "^polaris-vega-field,0.3,hybrid,jacobian,2,2," "$tmp/t.csv" || fail "CSV row: $(cat "$tmp/t.csv")"
+grep -q "^ideal,1,hybrid,jacobian,2,2," "$tmp/t.csv" || fail "CSV row: $(cat "$tmp/t.csv")"
+[ "$(head -c 4 "$tmp/t.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "t.png is not a PNG"
+# A larger fraction of the floor is never slower (the same seeds; polaris-vega-field's floor is its field).
+python3 - "$tmp/t.csv" <<'PY' || fail "time does not fall with the fraction: $(cat "$tmp/t.csv")"
+import csv, sys
+rows = {(r["tracker_preset"], float(r["floor_fraction"])): float(r["sim_time_s_median"]) for r in csv.DictReader(open(sys.argv[1]))}
+assert rows[("polaris-vega-field", 1.0)] <= rows[("polaris-vega-field", 0.3)], rows
+PY
+json=$("$vrcm" timebudget --trials 1 --fractions 2 --tracker-presets ideal --workflow align-move --json \
+       --csv "$tmp/j.csv" --png "$tmp/j.png" 2>/dev/null) || fail "--json exited $?"
+python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["workflow"]=="align-move" and len(j["points"])==1 and j["points"][0]["tracker_preset"]=="ideal" and j["article"]["time_s"]==[0.8,1.2]' "$json" \
+  || fail "--json: $json"
+"$vrcm" timebudget --help | grep -qF -- "--fractions" || fail "--help lists no --fractions"
+
+expect_bad "--fractions" timebudget --fractions 0.5,-1
+expect_bad "--fractions" timebudget --fractions 11
+expect_bad "unknown tracker preset" timebudget --tracker-presets fob-2004,nope
+expect_bad "sensing.floorFraction is swept" timebudget --param sensing.floorFraction=1
+expect_bad "sensing.floorMm" timebudget --param sensing.floorMm=-3
+expect_bad "--trials" timebudget --trials 0
+echo "timebudget_cli: ok"

@@ -1,0 +1,211 @@
+// The calibration floor of noise-aware sensing (docs/controller.md, "Noise-aware sensing"): a
+// reading at the entry stops once its standard errors are a fraction of the floor the
+// calibrations set (sensing.floorFraction, floorMm, floorDeg), counting the samples already
+// taken at the same pose; the reading after the insertion is the safety check's minSamples.
+// The driver averages samples one at a time and stops as devices/RunSession does.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "control/sensing/PoseAverage.h"
+#include "control/workflow/PlacementWorkflow.h"
+#include "tests/control/workflow/test_workflow_model.h"
+
+using namespace vrcm;
+using namespace vrcm::test;
+
+namespace {
+
+struct Read {
+    WorkflowRequest request;
+    TrackerReading reading;
+    std::string phase;
+    bool afterInsertion = false;
+};
+
+struct FloorRun {
+    std::vector<Read> reads;
+    WorkflowRequest finished;
+    int samples = 0;
+    double angleErrorDeg = 0.0;
+};
+
+// The session's stop rule: stop after max(2, minSamples) samples once both standard errors are
+// at most the targets, else after `samples`.
+TrackerReading readLikeTheSession(ModelRobot& w, const WorkflowRequest& q) {
+    PoseAverage avg;
+    while (avg.count() < q.samples) {
+        avg.add(w.noisySample(), 0.01 * avg.count());
+        if (avg.count() >= std::max(2, q.minSamples) &&
+            avg.positionStdErrMm() <= q.targetStdErrMm &&
+            avg.rotationStdErrDeg() <= q.targetStdErrDeg)
+            break;
+    }
+    TrackerReading r;
+    r.ok = true;
+    r.sensorToTracker = avg.mean();
+    r.samplesUsed = avg.count();
+    r.positionStdErrMm = avg.positionStdErrMm();
+    r.rotationStdErrDeg = avg.rotationStdErrDeg();
+    return r;
+}
+
+ModelRobot noisyRobot(unsigned seed) {
+    ModelRobot w;
+    w.alpha = 12;
+    w.beta = -8;
+    w.positionRmsMm = 0.5;
+    w.orientationRmsDeg = 0.3;
+    w.rng.seed(seed);
+    return w;
+}
+
+Plan planFor(const ModelRobot& w) {
+    Plan plan;
+    plan.entryMm = w.tipAt(0, 0) + Vector3d(3, -2, 1);
+    plan.targetMm = plan.entryMm + 80.0 * w.axisAt(0, 0);
+    return plan;
+}
+
+FloorRun drive(ModelRobot& w, const RunParameters& params) {
+    const Plan plan = planFor(w);
+    PlacementWorkflow wf(plan, w.idealKnowledge(), params);
+    FloorRun run;
+    bool inserted = false;
+    WorkflowRequest q = wf.step(WorkflowOutcome::start());
+    for (int i = 0; i < 10000 && q.kind != RequestKind::Finished; ++i) {
+        WorkflowOutcome o;
+        if (q.kind == RequestKind::ReadTracker) {
+            Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted};
+            run.samples += r.reading.samplesUsed;
+            run.reads.push_back(r);
+            o = WorkflowOutcome::of(r.reading);
+        } else {
+            if (q.kind == RequestKind::Insert) inserted = true;
+            o = answerExactly(w, q);
+        }
+        q = wf.step(o);
+    }
+    run.finished = q;
+    run.angleErrorDeg = angleBetweenDeg(w.axis(), plan.direction());
+    return run;
+}
+
+RunParameters withFloor(double fraction, double floorMm, double floorDeg) {
+    RunParameters p;
+    p.workflow = WorkflowKind::Hybrid;
+    p.sensing.floorFraction = fraction;
+    p.sensing.floorMm = floorMm;
+    p.sensing.floorDeg = floorDeg;
+    return p;
+}
+
+}  // namespace
+
+TEST(SensingFloor, ReadingsAtTheEntryStopAtTheFractionOfTheFloor) {
+    const double f = 0.5, floorMm = 0.4, floorDeg = 0.05;
+    ModelRobot w = noisyRobot(3);
+    const FloorRun run = drive(w, withFloor(f, floorMm, floorDeg));
+    ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+    const SensingParameters s = RunParameters{}.sensing;
+    const double finalDeg = f * floorDeg / std::sqrt(2.0 / 3.0);
+    int entry = 0, final = 0;
+    for (const Read& r : run.reads) {
+        const WorkflowRequest& q = r.request;
+        if (r.afterInsertion || r.phase == "coarse") continue;
+        // At the entry: the tip to max(fineStdErrMm, f floorMm), the axis to the absolute target
+        // or the floor's, whichever is looser; a target may only be looser still where earlier
+        // readings at the pose already know part of it (never tighter than the floor's).
+        EXPECT_GE(q.targetStdErrMm, std::max(s.fineStdErrMm, f * floorMm) - 1e-12) << r.phase;
+        if (q.samples >= s.finalSamples) {
+            ++final;
+            EXPECT_GE(q.targetStdErrDeg, finalDeg - 1e-12);
+        } else {
+            ++entry;
+            EXPECT_GE(q.targetStdErrDeg, std::max(s.fineStdErrDeg, finalDeg) - 1e-12);
+        }
+        // A reading that stopped before its cap met its targets.
+        if (r.reading.samplesUsed < q.samples) {
+            EXPECT_LE(r.reading.positionStdErrMm, q.targetStdErrMm);
+            EXPECT_LE(r.reading.rotationStdErrDeg, q.targetStdErrDeg);
+        }
+    }
+    EXPECT_GT(entry, 0);
+    EXPECT_GT(final, 0);
+}
+
+TEST(SensingFloor, ALowerFloorBuysMoreSamplesAndAccuracy) {
+    // Seeded: the same 20 robots with the floor and with a quarter of it.
+    int more = 0;
+    double angleHigh = 0.0, angleLow = 0.0;
+    long samplesHigh = 0, samplesLow = 0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+        ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
+        const FloorRun high = drive(a, withFloor(0.5, 0.4, 0.08));
+        const FloorRun low = drive(b, withFloor(0.5, 0.1, 0.02));
+        ASSERT_EQ(high.finished.status, RunStatus::Ok) << high.finished.message;
+        ASSERT_EQ(low.finished.status, RunStatus::Ok) << low.finished.message;
+        if (low.samples > high.samples) ++more;
+        samplesHigh += high.samples;
+        samplesLow += low.samples;
+        angleHigh += high.angleErrorDeg;
+        angleLow += low.angleErrorDeg;
+    }
+    EXPECT_GE(more, 18) << "samples " << samplesHigh << " with the floor, " << samplesLow
+                        << " with a quarter";
+    EXPECT_GT(samplesLow, 2 * samplesHigh);
+    EXPECT_LT(angleLow, angleHigh);
+}
+
+TEST(SensingFloor, NoFloorKeepsTheAbsoluteTargets) {
+    ModelRobot w = noisyRobot(5);
+    const FloorRun run = drive(w, withFloor(0.0, 0.4, 0.05));
+    ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+    const SensingParameters s = RunParameters{}.sensing;
+    bool sawFinal = false;
+    for (const Read& r : run.reads) {
+        if (r.afterInsertion || r.phase == "coarse" || r.request.samples < s.finalSamples) continue;
+        sawFinal = true;
+        // The absolute final targets, or looser only by what the pose already knows.
+        EXPECT_GE(r.request.targetStdErrDeg, s.targetStdErrDeg);
+    }
+    EXPECT_TRUE(sawFinal);
+}
+
+TEST(SensingFloor, TheReadingAfterTheInsertionIsTheSafetyChecksMinimum) {
+    ModelRobot w = noisyRobot(7);
+    const FloorRun run = drive(w, withFloor(0.5, 0.4, 0.05));
+    ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+    int after = 0;
+    for (const Read& r : run.reads) {
+        if (!r.afterInsertion) continue;
+        ++after;
+        EXPECT_EQ(r.request.samples, RunParameters{}.sensing.minSamples);
+        EXPECT_EQ(r.reading.samplesUsed, RunParameters{}.sensing.minSamples);
+    }
+    EXPECT_EQ(after, 1);
+}
+
+TEST(SensingFloor, ParametersAreValidated) {
+    RunParameters p;
+    EXPECT_TRUE(setParameter(p, "sensing.floorFraction", 0.0));
+    EXPECT_TRUE(setParameter(p, "sensing.floorFraction", 10.0));
+    for (double bad : {-0.1, 10.5, std::nan("")}) {
+        const Status s = setParameter(p, "sensing.floorFraction", bad);
+        EXPECT_FALSE(s);
+        EXPECT_NE(s.message().find("sensing.floorFraction"), std::string::npos) << s.message();
+    }
+    EXPECT_TRUE(setParameter(p, "sensing.floorMm", -1.0));
+    EXPECT_TRUE(setParameter(p, "sensing.floorDeg", 0.02));
+    EXPECT_FALSE(setParameter(p, "sensing.floorMm", -2.0));
+    EXPECT_FALSE(setParameter(p, "sensing.floorDeg", 91.0));
+    RunParameters q;
+    q.sensing.floorFraction = -1.0;
+    const Status v = validate(q);
+    EXPECT_FALSE(v);
+    EXPECT_NE(v.message().find("sensing.floorFraction"), std::string::npos) << v.message();
+    EXPECT_EQ(RunParameters{}.sensing.floorFraction, 0.3);
+    EXPECT_EQ(RunParameters{}.sensing.floorMm, -1.0);
+}
