@@ -339,6 +339,14 @@ int cmdRun(const Args& args) {
                 r.excursionBoundMm, r.maxEstimatedExcursionMm);
         std::printf("time        %.3f s simulated (calibrations %.3f s more), %.3f ms controller compute\n",
                     r.simTimeS, run.calibration.simTimeS, r.computeTimeMs);
+        std::printf("            readings");
+        for (int k = 0; k < kReadPurposes; ++k)
+            std::printf("%s %s %.3f s (%d, %d samples)", k ? "," : "",
+                        toString(static_cast<ReadPurpose>(k)), r.time.readingS[k],
+                        r.time.readings[k], r.time.samples[k]);
+        std::printf(
+            "; motions rotation %.3f s, translation %.3f s, insertion %.3f s; other %.3f s\n",
+            r.time.rotationS, r.time.translationS, r.time.insertionS, r.time.otherS);
         if (image) {
             const ImagePlanFigures& f = *figures;
             std::printf("image       plan entry %s, target %s mm RAS through %s\n",

@@ -9,6 +9,7 @@
 //                   [--workflow W] [--strategy S] [--heuristic H] [--calibration C]
 //                   [--param KEY=VALUE] [--seed N] [--threads N] [--csv FILE] [--png FILE]
 //                   [--json]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -48,6 +49,72 @@ struct Point {
     double fraction = 0.0;
     MonteCarloResult m;
 };
+
+// The mean of each part of the runs' time (over the runs ok: the parts sum to the mean time).
+TimeBreakdown meanBreakdown(const MonteCarloResult& m) {
+    TimeBreakdown b;
+    int n = 0;
+    for (const RunResult& r : m.runs) {
+        if (r.status != RunStatus::Ok) continue;
+        ++n;
+        for (int k = 0; k < kReadPurposes; ++k) {
+            b.readingS[k] += r.time.readingS[k];
+            b.readings[k] += r.time.readings[k];
+            b.samples[k] += r.time.samples[k];
+        }
+        b.rotationS += r.time.rotationS;
+        b.translationS += r.time.translationS;
+        b.insertionS += r.time.insertionS;
+        b.otherS += r.time.otherS;
+    }
+    if (n == 0) return b;
+    for (int k = 0; k < kReadPurposes; ++k) {
+        b.readingS[k] /= n;
+        b.readings[k] = static_cast<int>(std::lround(double(b.readings[k]) / n));
+        b.samples[k] = static_cast<int>(std::lround(double(b.samples[k]) / n));
+    }
+    b.rotationS /= n;
+    b.translationS /= n;
+    b.insertionS /= n;
+    b.otherS /= n;
+    return b;
+}
+
+// The run ok whose time is the median (the lower one of an even count); null: none ok.
+const RunResult* medianRun(const MonteCarloResult& m) {
+    std::vector<const RunResult*> ok;
+    for (const RunResult& r : m.runs)
+        if (r.status == RunStatus::Ok) ok.push_back(&r);
+    if (ok.empty()) return nullptr;
+    std::sort(ok.begin(), ok.end(),
+              [](const RunResult* a, const RunResult* b) { return a->simTimeS < b->simTimeS; });
+    return ok[(ok.size() - 1) / 2];
+}
+
+nlohmann::ordered_json breakdownJson(const TimeBreakdown& b) {
+    nlohmann::ordered_json readings, motions;
+    for (int k = 0; k < kReadPurposes; ++k)
+        readings[toString(static_cast<ReadPurpose>(k))] = {
+            {"s", b.readingS[k]}, {"readings", b.readings[k]}, {"samples", b.samples[k]}};
+    motions = {{"rotation_s", b.rotationS},
+               {"translation_s", b.translationS},
+               {"insertion_s", b.insertionS}};
+    return {{"readings", readings}, {"motions", motions}, {"other_s", b.otherS}};
+}
+
+// "coarse 0.41 (3/90) fine ... | rotation 0.20 ..."
+std::string breakdownText(const TimeBreakdown& b) {
+    char buf[512];
+    std::string t;
+    for (int k = 0; k < kReadPurposes; ++k) {
+        std::snprintf(buf, sizeof buf, "%s %.2f (%d/%d) ", toString(static_cast<ReadPurpose>(k)),
+                      b.readingS[k], b.readings[k], b.samples[k]);
+        t += buf;
+    }
+    std::snprintf(buf, sizeof buf, "| rotation %.2f translation %.2f insertion %.2f | other %.2f",
+                  b.rotationS, b.translationS, b.insertionS, b.otherS);
+    return t + buf;
+}
 
 LineSeries box(const std::string& name, double x0, double x1, double y0, double y1) {
     LineSeries s{name, {x0, x1, x1, x0, x0}, {y0, y0, y1, y1, y0}};
@@ -165,7 +232,9 @@ int cmdTimeBudget(const Args& args) {
               "s_p95,"
               "angle_error_deg_median,entry_error_mm_median,target_displacement_mm_median,rotation_"
               "median,"
-              "samples_mean\n";
+              "samples_mean,time_coarse_s_mean,time_fine_s_mean,time_final_s_mean,time_post_"
+              "insertion_s_mean,time_rotation_s_mean,time_translation_s_mean,time_insertion_s_"
+              "mean,time_other_s_mean\n";
         std::vector<LineSeries> angle, disp;
         for (const std::string& preset : presets) {
             LineSeries a{preset, {}, {}}, d{preset, {}, {}};
@@ -179,7 +248,11 @@ int cmdTimeBudget(const Args& args) {
                    << toString(params.strategy) << ',' << m.runs.size() << ',' << m.ok << ','
                    << m.simTimeS.median << ',' << m.simTimeS.p95 << ',' << m.angleErrorDeg.median
                    << ',' << m.entryErrorMm.median << ',' << m.targetDisplacementMm.median << ','
-                   << m.rotationSteps.median << ',' << samples << '\n';
+                   << m.rotationSteps.median << ',' << samples;
+                const TimeBreakdown b = meanBreakdown(m);
+                for (double v : b.readingS) os << ',' << v;
+                os << ',' << b.rotationS << ',' << b.translationS << ',' << b.insertionS << ','
+                   << b.otherS << '\n';
                 if (m.ok > 0) {
                     a.x.push_back(m.simTimeS.median);
                     a.y.push_back(m.angleErrorDeg.median);
@@ -221,14 +294,25 @@ int cmdTimeBudget(const Args& args) {
                         {"angle_error_deg", {kArticleAngleMinDeg, kArticleAngleMaxDeg}},
                         {"target_displacement_mm", {kArticleDispMinMm, kArticleDispMaxMm}}};
         nlohmann::ordered_json pts = nlohmann::ordered_json::array();
-        for (const Point& pt : points)
-            pts.push_back({{"tracker_preset", pt.preset},
-                           {"floor_fraction", pt.fraction},
-                           {"ok", pt.m.ok},
-                           {"sim_time_s", pt.m.simTimeS.median},
-                           {"angle_error_deg", pt.m.angleErrorDeg.median},
-                           {"entry_error_mm", pt.m.entryErrorMm.median},
-                           {"target_displacement_mm", pt.m.targetDisplacementMm.median}});
+        for (const Point& pt : points) {
+            nlohmann::ordered_json q = {
+                {"tracker_preset", pt.preset},
+                {"floor_fraction", pt.fraction},
+                {"ok", pt.m.ok},
+                {"sim_time_s", pt.m.simTimeS.median},
+                {"angle_error_deg", pt.m.angleErrorDeg.median},
+                {"entry_error_mm", pt.m.entryErrorMm.median},
+                {"target_displacement_mm", pt.m.targetDisplacementMm.median},
+                {"time_mean", breakdownJson(meanBreakdown(pt.m))}};
+            if (const RunResult* r = medianRun(pt.m)) {
+                nlohmann::ordered_json mr = breakdownJson(r->time);
+                mr["sim_time_s"] = r->simTimeS;
+                mr["angle_error_deg"] = r->finalAngleErrorDeg;
+                mr["target_displacement_mm"] = r->finalTargetDisplacementMm;
+                q["time_median_run"] = mr;
+            }
+            pts.push_back(q);
+        }
         j["points"] = pts;
         j["csv"] = csv;
         j["png"] = png;
@@ -248,6 +332,17 @@ int cmdTimeBudget(const Args& args) {
                     (std::to_string(pt.m.ok) + "/" + std::to_string(pt.m.runs.size())).c_str(),
                     pt.m.simTimeS.median, pt.m.angleErrorDeg.median, pt.m.entryErrorMm.median,
                     pt.m.targetDisplacementMm.median);
+    std::printf(
+        "\nWhere the time goes (s; readings by purpose with (readings/OK samples), then motions "
+        "and the rest):\n");
+    for (const Point& pt : points) {
+        std::printf("%-20s %9s mean        %s\n", pt.preset.c_str(),
+                    significant(pt.fraction, 3).c_str(),
+                    breakdownText(meanBreakdown(pt.m)).c_str());
+        if (const RunResult* r = medianRun(pt.m))
+            std::printf("%-20s %9s median run  %s (%.2f s)\n", "", "",
+                        breakdownText(r->time).c_str(), r->simTimeS);
+    }
     std::printf("\nThe article (Hybrid, Table I): %.1f-%.1f s; %.1f-%.1f deg, %.2f-%.2f mm\n",
                 kArticleTimeMinS, kArticleTimeMaxS, kArticleAngleMinDeg, kArticleAngleMaxDeg,
                 kArticleDispMinMm, kArticleDispMaxMm);

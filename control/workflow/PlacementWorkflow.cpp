@@ -283,23 +283,23 @@ Evaluation PlacementWorkflow::evaluate(const TrackerReading& r) {
     return lastEval_;
 }
 
-PlacementWorkflow::ReadRole PlacementWorkflow::phaseRole() const {
-    return phase().freeSpace ? ReadRole::Search : ReadRole::Entry;
+ReadPurpose PlacementWorkflow::phaseRole() const {
+    return phase().freeSpace ? ReadPurpose::Search : ReadPurpose::Entry;
 }
 
-void PlacementWorkflow::read(int samples, ReadRole role, const TrackerReading* known,
+void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading* known,
                              bool knownPosition) {
     const SensingParameters& s = p_.sensing;
-    requestedFinal_ = role == ReadRole::Final;
+    requestedFinal_ = role == ReadPurpose::Final;
     WorkflowRequest q;
     q.kind = RequestKind::ReadTracker;
-    if (role == ReadRole::Check) samples = std::min(samples, s.minSamples);
+    if (role == ReadPurpose::Check) samples = std::min(samples, s.minSamples);
     q.samples = samples;
     q.minSamples = std::min(s.minSamples, samples);
-    const bool fin = role == ReadRole::Final;
+    const bool fin = role == ReadPurpose::Final;
     double deg = fin ? s.targetStdErrDeg : s.fineStdErrDeg;
     double mm = fin ? s.targetStdErrMm : s.fineStdErrMm;
-    if ((role == ReadRole::Entry || fin) && floorRule()) {
+    if ((role == ReadPurpose::Entry || fin) && floorRule()) {
         // The calibration floor: the axis's standard error is sqrt(2/3) of the rotation's (the
         // two of its three components that tilt the axis). A reading at the entry is sized by the
         // tip (the compensation, the excursion bound); the axis is refined where it decides the
@@ -315,6 +315,7 @@ void PlacementWorkflow::read(int samples, ReadRole role, const TrackerReading* k
     q.targetStdErrDeg = deg;
     q.targetStdErrMm = mm;
     q.timeoutS = s.timeoutS;
+    q.purpose = role;
     request_ = q;
     issued_ = true;
 }
@@ -383,6 +384,7 @@ void PlacementWorkflow::decideAlignment() {
     if (d.finalReadingFirst && phase().verified && !lastFinal_ &&
         verifications_ < kMaxVerifications) {
         ++verifications_;
+        verifyTipOnly_ = false;
         return push(WorkflowInput::Verify);
     }
     Joint2 delta = d.targetDeg - x_;
@@ -532,7 +534,7 @@ void PlacementWorkflow::takeRecentringReading() {
 
 // The samples already taken at this pose count: the verification adds what they lack.
 void PlacementWorkflow::requestVerification() {
-    read(p_.sensing.finalSamples, ReadRole::Final, &last_, true);
+    read(p_.sensing.finalSamples, ReadPurpose::Final, &last_, true);
     if (verifyTipOnly_) request_.targetStdErrDeg = kAnyStdErr;
 }
 
@@ -585,7 +587,7 @@ void PlacementWorkflow::commandEntryMove() {
 void PlacementWorkflow::readAfterEntryMove() {
     // A translation: the orientation is the one already read.
     if (phase().finalReadings)
-        read(p_.sensing.finalSamples, ReadRole::Final, &last_);
+        read(p_.sensing.finalSamples, ReadPurpose::Final, &last_);
     else
         read(phaseSamples(), phaseRole(), &last_);
 }
@@ -643,7 +645,7 @@ void PlacementWorkflow::readAfterInsertion() {
     // see the depth. It is the safety supervisor's check that the holder stood still during
     // the insertion (and the depth check's that the needle's line did not move), so it takes
     // the fewest samples that check needs: minSamples.
-    read(p_.sensing.fineSamples, ReadRole::Check);
+    read(p_.sensing.fineSamples, ReadPurpose::Check);
 }
 
 void PlacementWorkflow::checkDepth() {

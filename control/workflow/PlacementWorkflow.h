@@ -82,10 +82,9 @@ private:
     // safety supervisor's check that the holder stood still: minSamples). `known` is what earlier
     // readings at the same orientation already tell (null: nothing), `knownPosition` whether they
     // also saw the same position (no motion since): the reading then needs only what is missing.
-    enum class ReadRole { Search, Entry, Final, Check };
-    void read(int samples, ReadRole role, const TrackerReading* known = nullptr,
+    void read(int samples, ReadPurpose role, const TrackerReading* known = nullptr,
               bool knownPosition = false);
-    ReadRole phaseRole() const;
+    ReadPurpose phaseRole() const;
     // The calibration-floor rule is on (sensing.floorFraction and a known floor).
     bool floorRule() const;
     // The alignment's next step should come from a refined reading (near the end, in a verified

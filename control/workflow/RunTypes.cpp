@@ -62,6 +62,20 @@ std::optional<HeuristicKind> heuristicFromString(const std::string& s) {
     return fromString(s, allHeuristics());
 }
 
+const char* toString(ReadPurpose p) {
+    switch (p) {
+        case ReadPurpose::Search:
+            return "coarse";
+        case ReadPurpose::Entry:
+            return "fine";
+        case ReadPurpose::Final:
+            return "final";
+        case ReadPurpose::Check:
+            return "post_insertion";
+    }
+    return "?";
+}
+
 const char* toString(RunStatus s) {
     switch (s) {
         case RunStatus::Running: return "running";

@@ -219,6 +219,30 @@ struct StepCounts {
     int samples = 0;         // tracker samples drawn (OK or not)
 };
 
+// What a tracker reading is for (WorkflowRequest::purpose; docs/controller.md, "Noise-aware
+// sensing"): Search in free space (Hybrid's coarse phase, Align/Move's alignment), Entry at the
+// entry (Virtual RCM, Hybrid's fine phase), Final the refined readings an alignment or the
+// insertion is decided on (verifications, the entry checks), Check the one after the insertion
+// (the safety supervisor's check that the holder stood still).
+enum class ReadPurpose { Search, Entry, Final, Check };
+constexpr int kReadPurposes = 4;
+// "coarse", "fine", "final", "post_insertion": the names `vrcm run --json` "time" uses.
+const char* toString(ReadPurpose p);
+
+// Where a run's simulated time went (`vrcm run --json` "time", `vrcm timebudget --breakdown`):
+// tracker readings by purpose (from the request to the averaged reading: the samples' arrival),
+// motions by kind as the robot executes them (robot.step_time_s each in the simulator), and the
+// rest (the session's own waiting, nothing in the simulator). Sums to RunResult::simTimeS.
+struct TimeBreakdown {
+    double readingS[kReadPurposes] = {0.0, 0.0, 0.0, 0.0};
+    int readings[kReadPurposes] = {0, 0, 0, 0};
+    int samples[kReadPurposes] = {0, 0, 0, 0};  // OK samples averaged
+    double rotationS = 0.0, translationS = 0.0, insertionS = 0.0;
+    double otherS = 0.0;
+    double readingTotalS() const { return readingS[0] + readingS[1] + readingS[2] + readingS[3]; }
+    double motionTotalS() const { return rotationS + translationS + insertionS; }
+};
+
 // What a GUI shows after each step. Values that are not known yet are NaN (doubles) or
 // flagged by the have* booleans.
 struct StepEvent {
@@ -268,6 +292,7 @@ struct RunResult {
     double finalEntryErrorMm = 0.0;            // |true tip - entry| when alignment ended
     double finalTargetDisplacementMm = 0.0;    // |true tip - target| after insertion
     double simTimeS = 0.0;
+    TimeBreakdown time;  // where simTimeS went
     double computeTimeMs = 0.0;
     // The excursion bound at the skin (`vrcm run --json` "safety", docs/controller.md): over the
     // phases that hold the tip at the entry while rotating (Virtual RCM's and Hybrid's fine

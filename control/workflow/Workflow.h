@@ -31,6 +31,7 @@ struct WorkflowRequest {
     double targetStdErrDeg = 0.0;
     double targetStdErrMm = 0.0;
     double timeoutS = 0.5;
+    ReadPurpose purpose = ReadPurpose::Search;  // ReadTracker: what it is for (time accounting)
     Vector3d dqMm = Vector3d::Zero();    // MoveStage: commanded stage increment
     double dAlphaDeg = 0.0;              // Rotate: commanded increments
     double dBetaDeg = 0.0;

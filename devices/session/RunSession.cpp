@@ -213,6 +213,10 @@ struct RunSession::Impl {
         switch (q.kind) {
             case RequestKind::ReadTracker: {
                 const TrackerReading r = read(q);
+                const int k = static_cast<int>(q.purpose);
+                result.time.readingS[k] += now() - sentAt;
+                ++result.time.readings[k];
+                result.time.samples[k] += r.ok ? r.samplesUsed : 0;
                 for (SessionObserver* ob : observers) ob->onReading(r, now());
                 return WorkflowOutcome::of(r);
             }
@@ -225,6 +229,10 @@ struct RunSession::Impl {
         // Clock the robot's completion stamp says when; without, the reply's arrival (now), on
         // the same base as the samples: the robot's clock never meets the tracker's.
         if (m.ok()) freshAfter = clock ? m.completedAtS : now();
+        const double took = now() - sentAt;
+        if (q.kind == RequestKind::Rotate) result.time.rotationS += took;
+        if (q.kind == RequestKind::MoveStage) result.time.translationS += took;
+        if (q.kind == RequestKind::Insert) result.time.insertionS += took;
         if (!observers.empty()) {
             SessionMotion sm;
             sm.command = q;
@@ -303,6 +311,8 @@ struct RunSession::Impl {
         result.steps.samples = samples;
         result.maxEstimatedExcursionMm = g.maxEstimatedExcursionMm;
         result.simTimeS = now() - t0;
+        result.time.otherS =
+            result.simTimeS - result.time.readingTotalS() - result.time.motionTotalS();
         result.computeTimeMs = computeS * 1e3;
         if (truth) {
             result.finalAngleErrorDeg = angleErrorDeg(truth->axisInTracker(), truthPlan);
@@ -367,6 +377,7 @@ RunResult RunSession::result() const {
         r.steps.samples = d_->samples;
         r.maxEstimatedExcursionMm = g.maxEstimatedExcursionMm;
         r.simTimeS = d_->now() - d_->t0;
+        r.time.otherS = r.simTimeS - r.time.readingTotalS() - r.time.motionTotalS();
         r.computeTimeMs = d_->computeS * 1e3;
     }
     return r;

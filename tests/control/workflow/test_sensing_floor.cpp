@@ -23,6 +23,7 @@ struct Read {
     TrackerReading reading;
     std::string phase;
     bool afterInsertion = false;
+    bool afterMotion = false;  // a motion came between the previous reading and this one
 };
 
 struct FloorRun {
@@ -73,16 +74,18 @@ FloorRun drive(ModelRobot& w, const RunParameters& params) {
     const Plan plan = planFor(w);
     PlacementWorkflow wf(plan, w.idealKnowledge(), params);
     FloorRun run;
-    bool inserted = false;
+    bool inserted = false, moved = true;
     WorkflowRequest q = wf.step(WorkflowOutcome::start());
     for (int i = 0; i < 10000 && q.kind != RequestKind::Finished; ++i) {
         WorkflowOutcome o;
         if (q.kind == RequestKind::ReadTracker) {
-            Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted};
+            Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted, moved};
+            moved = false;
             run.samples += r.reading.samplesUsed;
             run.reads.push_back(r);
             o = WorkflowOutcome::of(r.reading);
         } else {
+            moved = true;
             if (q.kind == RequestKind::Insert) inserted = true;
             o = answerExactly(w, q);
         }
@@ -134,6 +137,46 @@ TEST(SensingFloor, ReadingsAtTheEntryStopAtTheFractionOfTheFloor) {
     }
     EXPECT_GT(entry, 0);
     EXPECT_GT(final, 0);
+}
+
+TEST(SensingFloor, AReadingAtAKnownPoseTakesOnlyWhatIsMissing) {
+    // A verification at the pose of the reading before it (no motion between) asks for what,
+    // combined with that reading, reaches the final targets: 1/b^2 = 1/t^2 - 1/known^2 for the
+    // tip; and once it stops early, the two together meet the target.
+    const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
+    const SensingParameters s = RunParameters{}.sensing;
+    const double tMm = std::max(s.targetStdErrMm, f * floorMm);
+    int known = 0, early = 0;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        ModelRobot w = noisyRobot(seed);
+        const FloorRun run = drive(w, withFloor(f, floorMm, floorDeg));
+        ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+        for (std::size_t i = 1; i < run.reads.size(); ++i) {
+            const Read& r = run.reads[i];
+            const Read& before = run.reads[i - 1];
+            if (r.afterMotion || r.afterInsertion || r.request.purpose != ReadPurpose::Final ||
+                before.request.purpose == ReadPurpose::Final)
+                continue;
+            ++known;
+            const double e = before.reading.positionStdErrMm;
+            ASSERT_GE(before.reading.samplesUsed, 2);
+            if (e <= tMm) {
+                // Already known: nothing more than the minimum is asked for.
+                EXPECT_GE(r.request.targetStdErrMm, 100.0);
+                EXPECT_EQ(r.reading.samplesUsed, std::max(2, r.request.minSamples));
+                continue;
+            }
+            EXPECT_NEAR(r.request.targetStdErrMm,
+                        1.0 / std::sqrt(1.0 / (tMm * tMm) - 1.0 / (e * e)), 1e-9 * tMm);
+            if (r.reading.samplesUsed < r.request.samples) {
+                ++early;
+                const double b = r.reading.positionStdErrMm;
+                EXPECT_LE(1.0 / std::sqrt(1.0 / (e * e) + 1.0 / (b * b)), tMm * (1 + 1e-9));
+            }
+        }
+    }
+    EXPECT_GT(known, 3);
+    EXPECT_GT(early, 0);
 }
 
 TEST(SensingFloor, ALowerFloorBuysMoreSamplesAndAccuracy) {

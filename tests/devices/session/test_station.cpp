@@ -119,6 +119,48 @@ TEST(Station, OnTheSimulatorItIsTheHandMadeAssembly) {
     }
 }
 
+// Where the time went (RunResult::time): on the simulator every motion takes robot.step_time_s,
+// the readings take the rest (nothing else waits), the reading after the insertion is the
+// safety check's minSamples, and the parts sum to the run's simulated time.
+TEST(Station, TheTimeBreakdownAccountsForEverySecond) {
+    for (const char* name : {"default", "table1-set2"}) {
+        const Scenario sc = loadScenario(name);
+        for (WorkflowKind wk : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            RunParameters p;
+            p.workflow = wk;
+            std::unique_ptr<DeviceSet> devices = simDevices(sc, 5);
+            StationSetup setup = StationSetup::forScenario(sc, p);
+            setup.seed = 5;
+            Result<StationRun> run = runStation(*devices, setup);
+            ASSERT_TRUE(run) << run.message();
+            const RunResult& r = run->result;
+            ASSERT_EQ(r.status, RunStatus::Ok) << r.message;
+            const TimeBreakdown& t = r.time;
+            const double step = sc.robot.stepTimeS;
+            EXPECT_NEAR(t.rotationS, r.steps.rotation * step, 1e-9);
+            EXPECT_NEAR(t.translationS, r.steps.translation * step, 1e-9);
+            EXPECT_NEAR(t.insertionS, r.steps.insertion * step, 1e-9);
+            EXPECT_NEAR(t.otherS, 0.0, 1e-9);
+            EXPECT_NEAR(t.readingTotalS() + t.motionTotalS() + t.otherS, r.simTimeS, 1e-9);
+            int readings = 0, samples = 0;
+            for (int k = 0; k < kReadPurposes; ++k) {
+                readings += t.readings[k];
+                samples += t.samples[k];
+                // A sample every 1/rate_hz: a reading takes at least its samples' time.
+                EXPECT_GE(t.readingS[k] + 1e-9, t.samples[k] / sc.tracker.rateHz) << k;
+            }
+            EXPECT_EQ(readings, r.steps.readings);
+            EXPECT_LE(samples, r.steps.samples);
+            const int check = static_cast<int>(ReadPurpose::Check);
+            EXPECT_EQ(t.readings[check], r.steps.insertion);
+            EXPECT_EQ(t.samples[check], r.steps.insertion * p.sensing.minSamples);
+            EXPECT_GT(t.readings[static_cast<int>(ReadPurpose::Final)], 0);
+            EXPECT_EQ(t.readings[static_cast<int>(ReadPurpose::Search)] > 0,
+                      wk == WorkflowKind::Hybrid);
+        }
+    }
+}
+
 TEST(Station, ARefusedCalibrationGivesTheCalibrationFailedResult) {
     const Scenario sc = loadScenario("table1-set2");
     std::unique_ptr<DeviceSet> devices = simDevices(sc, 1);
