@@ -146,14 +146,17 @@ TEST(Station, TheTimeBreakdownAccountsForEverySecond) {
             for (int k = 0; k < kReadPurposes; ++k) {
                 readings += t.readings[k];
                 samples += t.samples[k];
-                // A sample every 1/rate_hz: a reading takes at least its samples' time.
-                EXPECT_GE(t.readingS[k] + 1e-9, t.samples[k] / sc.tracker.rateHz) << k;
+                // A sample every 1/rate_hz, the first at the request: a reading of n takes
+                // at least (n - 1) / rate_hz.
+                EXPECT_GE(t.readingS[k] + 1e-9, (t.samples[k] - t.readings[k]) / sc.tracker.rateHz)
+                    << k;
             }
             EXPECT_EQ(readings, r.steps.readings);
             EXPECT_LE(samples, r.steps.samples);
             const int check = static_cast<int>(ReadPurpose::Check);
-            EXPECT_EQ(t.readings[check], r.steps.insertion);
-            EXPECT_EQ(t.samples[check], r.steps.insertion * p.sensing.minSamples);
+            // One check after the insertion (a depth correction's own reading is a final one).
+            EXPECT_EQ(t.readings[check], 1);
+            EXPECT_EQ(t.samples[check], p.sensing.minSamples);
             EXPECT_GT(t.readings[static_cast<int>(ReadPurpose::Final)], 0);
             EXPECT_EQ(t.readings[static_cast<int>(ReadPurpose::Search)] > 0,
                       wk == WorkflowKind::Hybrid);
