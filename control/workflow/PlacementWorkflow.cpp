@@ -72,6 +72,43 @@ TrackerReading mergedSamePose(const TrackerReading& before, const TrackerReading
     return c;
 }
 
+// A reading carried through a commanded translation `dp` (tracker frame) whose result errs by
+// `fraction` of its length (1 sigma, 3-D): the orientation is unchanged, the position moves by dp
+// and gains that error.
+TrackerReading carriedThrough(const TrackerReading& before, const Vector3d& dp, double fraction) {
+    TrackerReading c = before;
+    c.sensorToTracker.translation() += dp;
+    c.positionStdErrMm = std::hypot(before.positionStdErrMm, fraction * dp.norm());
+    return c;
+}
+
+// A new reading `r` after a translation, merged with the reading before carried through it
+// (`predicted`): the rotations by their samples, the positions by their inverse variances. If
+// the two positions disagree beyond three standard errors of their difference, the stage did
+// not move as commanded and only the new position counts.
+// `sampleSigmaMm` (0: unknown) is the per-sample scatter a longer reading showed: a reading of a
+// few samples may underestimate its own, and is not trusted below sampleSigmaMm / sqrt(n).
+TrackerReading mergedWithCarried(const TrackerReading& predicted, const TrackerReading& r,
+                                 double sampleSigmaMm) {
+    TrackerReading c = mergedAfterTranslation(predicted, r);
+    const double a = predicted.positionStdErrMm;
+    double b = r.positionStdErrMm;
+    if (sampleSigmaMm > 0.0 && r.samplesUsed > 0)
+        b = std::max(b, sampleSigmaMm / std::sqrt(double(r.samplesUsed)));
+    c.positionStdErrMm = b;
+    if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return c;
+    const Vector3d pa = predicted.sensorToTracker.translation();
+    const Vector3d pb = r.sensorToTracker.translation();
+    if ((pa - pb).norm() > 3.0 * std::hypot(a, b)) return c;
+    const double wa = 1.0 / (a * a), wb = 1.0 / (b * b);
+    c.sensorToTracker.translation() = (wa * pa + wb * pb) / (wa + wb);
+    c.positionStdErrMm = combinedStdErr(a, b);
+    return c;
+}
+
+// Samples enough for a reading's scatter to estimate the per-sample noise.
+constexpr int kScatterSamples = 10;
+
 // A standard error nothing more is needed for (the targets' range ends at 10).
 constexpr double kAnyStdErr = 1e3;
 
@@ -290,6 +327,10 @@ ReadPurpose PlacementWorkflow::phaseRole() const {
 void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading* known,
                              bool knownPosition) {
     const SensingParameters& s = p_.sensing;
+    // The per-sample scatter, from the last reading of enough samples (each reading's is its
+    // standard error times sqrt n): what a reading of few samples is not trusted below.
+    if (reading_.ok && reading_.samplesUsed >= kScatterSamples)
+        sampleSigmaMm_ = reading_.positionStdErrMm * std::sqrt(double(reading_.samplesUsed));
     requestedFinal_ = role == ReadPurpose::Final;
     WorkflowRequest q;
     q.kind = RequestKind::ReadTracker;
@@ -323,7 +364,21 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     issued_ = true;
 }
 
+void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
+                                             const TrackerReading& before) {
+    carryPosition_ = p_.sensing.moveErrorFraction >= 0.0;
+    beforeMove_ =
+        carryPosition_ ? carriedThrough(before, lastMoveMm_, p_.sensing.moveErrorFraction) : before;
+    read(samples, role, &beforeMove_, carryPosition_);
+}
+
+TrackerReading PlacementWorkflow::mergedAfterMove() const {
+    return carryPosition_ ? mergedWithCarried(beforeMove_, reading_, sampleSigmaMm_)
+                          : mergedAfterTranslation(beforeMove_, reading_);
+}
+
 void PlacementWorkflow::move(const Vector3d& dp) {
+    lastMoveMm_ = dp;
     ++counts_.translation;
     WorkflowRequest q;
     q.kind = RequestKind::MoveStage;
@@ -378,16 +433,20 @@ void PlacementWorkflow::decideAlignment() {
             ++verifications_;
             // The axis's error is then the refined reading's that commanded the step: only the tip
             // (the entry, the insertion depth) is refined here.
-            verifyTipOnly_ = floorRule() && stepFromFinal_;
+            verifyTipOnly_ = floorRule() && (stepFromFinal_ || axisRefined_);
+            verifyAxisOnly_ = false;
             return push(WorkflowInput::Verify);
         }
         converged_ = true;
         return push(WorkflowInput::PhaseDone);
     }
-    if (d.finalReadingFirst && phase().verified && !lastFinal_ &&
+    if (d.finalReadingFirst && phase().verified && !lastFinal_ && !axisRefined_ &&
         verifications_ < kMaxVerifications) {
+        // The strategy decides its next step on a refined reading: the axis (the step moves
+        // the tip; if it decides there is no step, the tip is refined then).
         ++verifications_;
         verifyTipOnly_ = false;
+        verifyAxisOnly_ = floorRule();
         return push(WorkflowInput::Verify);
     }
     Joint2 delta = d.targetDeg - x_;
@@ -395,9 +454,11 @@ void PlacementWorkflow::decideAlignment() {
     if (!std::isfinite(len)) return end(RunStatus::NotConverged, "the search diverged");
     if (refinesBeforeStep()) {
         // Near the end a step may be the last: it carries the error of the reading it is taken
-        // from, so that reading is refined to the floor first (docs/controller.md).
+        // from, so that reading's axis is refined to the floor first (docs/controller.md). Its
+        // tip is not: the step moves the tip, and the reading after it measures it again.
         ++verifications_;
         verifyTipOnly_ = false;
+        verifyAxisOnly_ = true;
         return push(WorkflowInput::Verify);
     }
     // maxStepDeg caps each joint's motion in one command (the safety supervisor's limit).
@@ -448,14 +509,15 @@ bool PlacementWorkflow::floorRule() const {
 }
 
 bool PlacementWorkflow::refinesBeforeStep() const {
-    if (!floorRule() || !phase().verified || lastFinal_ || verifications_ >= kMaxVerifications ||
-        !haveEval_)
+    if (!floorRule() || !phase().verified || lastFinal_ || axisRefined_ ||
+        verifications_ >= kMaxVerifications || !haveEval_)
         return false;
     return lastEval_.angleDeg < kRefineWithinSigmas * lastEval_.angleSigmaDeg;
 }
 
 void PlacementWorkflow::commandRotation() {
-    stepFromFinal_ = lastFinal_;
+    stepFromFinal_ = lastFinal_ || axisRefined_;
+    axisRefined_ = false;
     tipBeforeRotation_ = tipOf(last_);
     tipStdErrBeforeRotation_ = tipStdErrMm(last_);
     rotationBeforeRotation_ = last_.sensorToTracker.linear();
@@ -512,12 +574,14 @@ void PlacementWorkflow::takeRotationRefusal() {
 void PlacementWorkflow::commandCompensation() { move(plan_.entryMm - tipOf(afterRotation_)); }
 
 void PlacementWorkflow::readAfterCompensation() {
-    read(phaseSamples(), phaseRole(), &afterRotation_);
+    readAfterTranslation(phaseSamples(), phaseRole(), afterRotation_);
 }
 
 void PlacementWorkflow::takeCompensationReading() {
-    noteExcursion(reading_);
-    last_ = mergedAfterTranslation(afterRotation_, reading_);
+    // The estimate is the whole one: this reading with the one before carried through the move
+    // (a reading of few samples on its own scatters by more than the excursion).
+    last_ = mergedAfterMove();
+    noteExcursion(last_);
     lastFinal_ = readingIsFinal();
     strategy_->observe(x_, evaluate(last_));
     decideAlignment();
@@ -525,11 +589,15 @@ void PlacementWorkflow::takeCompensationReading() {
 
 void PlacementWorkflow::commandRecentring() { move(pendingMove_); }
 
-void PlacementWorkflow::readAfterRecentring() { read(phaseSamples(), phaseRole(), &last_); }
+void PlacementWorkflow::readAfterRecentring() {
+    readAfterTranslation(phaseSamples(), phaseRole(), last_);
+}
 
 void PlacementWorkflow::takeRecentringReading() {
-    noteExcursion(reading_);
-    last_ = mergedAfterTranslation(last_, reading_);
+    // The estimate is the whole one: this reading with the one before carried through the move
+    // (a reading of few samples on its own scatters by more than the excursion).
+    last_ = mergedAfterMove();
+    noteExcursion(last_);
     lastFinal_ = readingIsFinal();
     strategy_->reevaluate(evaluate(last_));
     decideAlignment();
@@ -539,11 +607,14 @@ void PlacementWorkflow::takeRecentringReading() {
 void PlacementWorkflow::requestVerification() {
     read(p_.sensing.finalSamples, ReadPurpose::Final, &last_, true);
     if (verifyTipOnly_) request_.targetStdErrDeg = kAnyStdErr;
+    if (verifyAxisOnly_) request_.targetStdErrMm = kAnyStdErr;
 }
 
 void PlacementWorkflow::takeVerification() {
     last_ = mergedSamePose(last_, reading_);
-    lastFinal_ = true;
+    // An axis-only refinement leaves the tip as it was: not final.
+    lastFinal_ = !verifyAxisOnly_;
+    if (verifyAxisOnly_) axisRefined_ = true;
     verifying_ = true;
     strategy_->reevaluate(evaluate(last_));
     decideAlignment();
@@ -557,6 +628,7 @@ void PlacementWorkflow::advancePhase() {
     verifying_ = false;
     lastFinal_ = false;
     stepFromFinal_ = false;
+    axisRefined_ = false;
     verifications_ = 0;
     entryMoves_ = 0;
     reapproaching_ = false;
@@ -589,14 +661,17 @@ void PlacementWorkflow::commandEntryMove() {
 
 void PlacementWorkflow::readAfterEntryMove() {
     // A translation: the orientation is the one already read.
-    if (phase().finalReadings)
-        read(p_.sensing.finalSamples, ReadPurpose::Final, &last_);
-    else
-        read(phaseSamples(), phaseRole(), &last_);
+    if (phase().finalReadings) {
+        readAfterTranslation(p_.sensing.finalSamples, ReadPurpose::Final, last_);
+        // The entry and the depth are decided here; the axis was decided by the alignment
+        // before, and a translation leaves it as it was.
+        if (floorRule()) request_.targetStdErrDeg = kAnyStdErr;
+    } else
+        readAfterTranslation(phaseSamples(), phaseRole(), last_);
 }
 
 void PlacementWorkflow::takeEntryReading() {
-    last_ = mergedAfterTranslation(last_, reading_);
+    last_ = mergedAfterMove();
     lastFinal_ = readingIsFinal();
     evaluate(last_);
     checkEntry();

@@ -90,6 +90,12 @@ private:
     // The alignment's next step should come from a refined reading (near the end, in a verified
     // phase, the last reading not yet refined).
     bool refinesBeforeStep() const;
+    // A reading after a translation (commanded by the last move()): it starts from `before`,
+    // carried through the move with SensingParameters::moveErrorFraction where that is known
+    // (its position then counts too), else from `before`'s orientation only; mergedAfterMove()
+    // is the whole once the reading is in.
+    void readAfterTranslation(int samples, ReadPurpose role, const TrackerReading& before);
+    TrackerReading mergedAfterMove() const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
@@ -135,6 +141,8 @@ private:
     bool lastFinal_ = false;        // the last reading of this phase was final (refined)
     bool stepFromFinal_ = false;    // the last rotation was commanded from a final reading
     bool verifyTipOnly_ = false;    // the verification out refines the tip only
+    bool verifyAxisOnly_ = false;   // ... the axis only (before a step that moves the tip)
+    bool axisRefined_ = false;      // the axis is refined since the last rotation, the tip not
     int verifications_ = 0;
     int entryMoves_ = 0;
     bool reapproaching_ = false;    // the entry phase re-approaches (a move missed the entry)
@@ -146,6 +154,10 @@ private:
     TrackerReading last_;
     bool haveReading_ = false;
     TrackerReading afterRotation_;
+    Vector3d lastMoveMm_ = Vector3d::Zero();  // the last translation commanded (tracker frame)
+    TrackerReading beforeMove_;               // what a reading after a translation starts from
+    bool carryPosition_ = false;              // ... its position carried through the move
+    double sampleSigmaMm_ = 0.0;              // per-sample position scatter (0: not yet seen)
     Evaluation lastEval_;
     bool haveEval_ = false;
     Joint2 x_ = Joint2::Zero();

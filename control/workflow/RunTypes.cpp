@@ -169,6 +169,11 @@ const std::vector<Entry>& sensingEntries() {
             "sensing.floorDeg", sensing.floorDeg, "Axis calibration floor", "deg", -1, 90,
             "the needle axis's uncertainty through the calibrations and the tracker's field "
             "(negative: from the run's calibrations; 0: none)"),
+        VRCM_DOUBLE("sensing.moveErrorFraction", sensing.moveErrorFraction,
+                    "Translation error fraction", "", -1, 1,
+                    "a stage translation's 1-sigma error relative to its length: a reading after "
+                    "a translation starts from the one before, carried through the move "
+                    "(negative: from the stage calibration)"),
     };
     return all;
 }

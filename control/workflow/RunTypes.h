@@ -113,6 +113,14 @@ struct SensingParameters {
     // knows them (0 elsewhere); 0: none.
     double floorMm = -1.0;
     double floorDeg = -1.0;
+    // A stage translation's 1-sigma error relative to its length (3-D): the open-loop execution
+    // error and the calibrated stage matrix's own error. A reading after a translation starts
+    // from the one before it carried through the commanded move with that uncertainty, so it
+    // needs only what the two together still lack (docs/controller.md, "Noise-aware sensing").
+    // [-1, 1]; negative: from the run's stage calibration (sqrt 2 times its moves' relative
+    // along-move residual, the execution error's estimate; 0.05 without a stage calibration),
+    // where the station resolves it; left negative: no carrying (each reading on its own).
+    double moveErrorFraction = -1.0;
 };
 
 struct RunParameters {

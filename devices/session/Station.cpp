@@ -169,6 +169,20 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     }
     if (p.sensing.floorMm < 0) p.sensing.floorMm = std::isfinite(mm) ? mm : 0.0;
     if (p.sensing.floorDeg < 0) p.sensing.floorDeg = std::isfinite(deg) ? deg : 0.0;
+    // A translation's relative error (SensingParameters::moveErrorFraction): the stage
+    // calibration's single-axis moves measure the execution error along each move (with the
+    // jitter's share); the fitted matrix carries an error of the same order, hence sqrt 2.
+    // Without a stage calibration (ideal, a file) nothing tells: 5 %, above the open-loop steppers'
+    // execution errors the contract's robots have (at most a few per cent).
+    if (p.sensing.moveErrorFraction < 0) {
+        double along = -1.0;
+        if (calibration.procedures && calibration.procedures->stage.fit.ok() &&
+            calibration.procedures->stage.fit.moves > 0)
+            along = calibration.procedures->stage.fit.alongRelativeRms;
+        // At most 1: a stage whose moves miss by more than their length carries nothing.
+        p.sensing.moveErrorFraction =
+            along >= 0.0 && std::isfinite(along) ? std::min(1.0, std::sqrt(2.0) * along) : 0.05;
+    }
     return p;
 }
 

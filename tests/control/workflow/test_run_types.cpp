@@ -56,6 +56,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "sensing.floorFraction",
                                                "sensing.floorMm",
                                                "sensing.floorDeg",
+                                               "sensing.moveErrorFraction",
                                                "fixed.incrementDeg",
                                                "fixed.halvings",
                                                "adaptive.initialDeg",

@@ -24,6 +24,8 @@ struct Read {
     std::string phase;
     bool afterInsertion = false;
     bool afterMotion = false;  // a motion came between the previous reading and this one
+    RequestKind before = RequestKind::Finished;  // the request before this reading (none: Finished)
+    RequestKind next = RequestKind::Finished;    // the request after it
 };
 
 struct FloorRun {
@@ -31,6 +33,7 @@ struct FloorRun {
     WorkflowRequest finished;
     int samples = 0;
     double angleErrorDeg = 0.0;
+    double entryErrorMm = -1.0;  // the true tip's distance from the entry when the insertion began
 };
 
 // The session's stop rule: stop after max(2, minSamples) samples once both standard errors are
@@ -70,34 +73,45 @@ Plan planFor(const ModelRobot& w) {
     return plan;
 }
 
-FloorRun drive(ModelRobot& w, const RunParameters& params) {
+// `stageGain`: the stage moves that many times what the controller's (ideal) knowledge says.
+FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.0) {
     const Plan plan = planFor(w);
     PlacementWorkflow wf(plan, w.idealKnowledge(), params);
+    w.S *= stageGain;
     FloorRun run;
     bool inserted = false, moved = true;
+    RequestKind before = RequestKind::Finished;
     WorkflowRequest q = wf.step(WorkflowOutcome::start());
     for (int i = 0; i < 10000 && q.kind != RequestKind::Finished; ++i) {
         WorkflowOutcome o;
-        if (q.kind == RequestKind::ReadTracker) {
-            Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted, moved};
+        const bool read = q.kind == RequestKind::ReadTracker;
+        if (read) {
+            Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted, moved, before};
             moved = false;
             run.samples += r.reading.samplesUsed;
             run.reads.push_back(r);
             o = WorkflowOutcome::of(r.reading);
         } else {
             moved = true;
-            if (q.kind == RequestKind::Insert) inserted = true;
+            if (q.kind == RequestKind::Insert && !inserted) {
+                inserted = true;
+                run.entryErrorMm = (w.tip() - plan.entryMm).norm();
+            }
             o = answerExactly(w, q);
         }
+        before = q.kind;
         q = wf.step(o);
+        if (read) run.reads.back().next = q.kind;
     }
     run.finished = q;
     run.angleErrorDeg = angleBetweenDeg(w.axis(), plan.direction());
     return run;
 }
 
-RunParameters withFloor(double fraction, double floorMm, double floorDeg) {
+RunParameters withFloor(double fraction, double floorMm, double floorDeg,
+                        double moveErrorFraction = -1.0) {
     RunParameters p;
+    p.sensing.moveErrorFraction = moveErrorFraction;
     p.workflow = WorkflowKind::Hybrid;
     p.sensing.floorFraction = fraction;
     p.sensing.floorMm = floorMm;
@@ -160,8 +174,9 @@ TEST(SensingFloor, AReadingAtAKnownPoseTakesOnlyWhatIsMissing) {
             ++known;
             const double e = before.reading.positionStdErrMm;
             ASSERT_GE(before.reading.samplesUsed, 2);
-            if (e <= tMm) {
-                // The tip already known: nothing more is asked of it.
+            if (e <= tMm || r.next == RequestKind::Rotate) {
+                // The tip already known, or a refinement before a step (which moves the tip):
+                // nothing more is asked of it.
                 EXPECT_GE(r.request.targetStdErrMm, 100.0);
                 continue;
             }
@@ -250,4 +265,90 @@ TEST(SensingFloor, ParametersAreValidated) {
     EXPECT_NE(v.message().find("sensing.floorFraction"), std::string::npos) << v.message();
     EXPECT_EQ(RunParameters{}.sensing.floorFraction, 0.3);
     EXPECT_EQ(RunParameters{}.sensing.floorMm, -1.0);
+}
+
+TEST(SensingFloor, ARefinementBeforeAStepRefinesTheAxisOnly) {
+    // Near the end of a verified alignment the reading a step is taken from is refined first: its
+    // axis to the final targets (the step carries its error), its tip not at all (the step moves
+    // the tip, and the reading after it measures it again).
+    const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
+    int refinements = 0;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        ModelRobot w = noisyRobot(seed);
+        const FloorRun run = drive(w, withFloor(f, floorMm, floorDeg));
+        ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+        for (const Read& r : run.reads) {
+            if (r.request.purpose != ReadPurpose::Final || r.afterMotion ||
+                r.next != RequestKind::Rotate)
+                continue;
+            ++refinements;
+            EXPECT_GE(r.request.targetStdErrMm, 100.0) << "seed " << seed;
+            EXPECT_LT(r.request.targetStdErrDeg, 1.0) << "seed " << seed;
+        }
+    }
+    EXPECT_GT(refinements, 0);
+}
+
+TEST(SensingFloor, AReadingAfterATranslationStartsFromTheOneBeforeCarriedThroughIt) {
+    // With a stage known to 1 % of each move, a reading after a translation needs only what the
+    // one before, carried through the move, lacks: the same seeded robots take fewer samples
+    // and reach the entry as closely (noise-limited: the mean over 12 robots within a third).
+    const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
+    long samplesCarried = 0, samplesAlone = 0;
+    double entryCarried = 0.0, entryAlone = 0.0;
+    int lighter = 0;
+    const int n = 12;
+    for (unsigned seed = 1; seed <= n; ++seed) {
+        ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
+        const FloorRun carried = drive(a, withFloor(f, floorMm, floorDeg, 0.01));
+        const FloorRun alone = drive(b, withFloor(f, floorMm, floorDeg, -1.0));
+        ASSERT_EQ(carried.finished.status, RunStatus::Ok) << carried.finished.message;
+        ASSERT_EQ(alone.finished.status, RunStatus::Ok) << alone.finished.message;
+        samplesCarried += carried.samples;
+        samplesAlone += alone.samples;
+        entryCarried += carried.entryErrorMm;
+        entryAlone += alone.entryErrorMm;
+        int afterMoves = 0, afterMovesAlone = 0;
+        for (const Read& r : carried.reads)
+            if (r.before == RequestKind::MoveStage) afterMoves += r.reading.samplesUsed;
+        for (const Read& r : alone.reads)
+            if (r.before == RequestKind::MoveStage) afterMovesAlone += r.reading.samplesUsed;
+        if (afterMoves < afterMovesAlone) ++lighter;
+    }
+    EXPECT_GE(lighter, n - 2) << samplesCarried << " samples carried, " << samplesAlone << " alone";
+    EXPECT_LT(samplesCarried, samplesAlone);
+    EXPECT_LT(entryCarried, 1.35 * entryAlone)
+        << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
+}
+
+TEST(SensingFloor, AStageThatDoesNotMoveAsCommandedStillEndsAtTheEntry) {
+    // The stage moves 1.5 times what the controller knows while the run claims 1 %: a carried
+    // position would put the tip a third of each move off where it is (17 mm after the 50 mm
+    // approach). A reading after a move that disagrees with the carried position by more than
+    // three standard errors of the difference counts alone, so the run still ends at the entry,
+    // within the excursion bound; what stays unseen is at most about three standard errors of the
+    // few samples read after the last small move.
+    const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
+        const FloorRun carried = drive(a, withFloor(f, floorMm, floorDeg, 0.01), 1.5);
+        const FloorRun alone = drive(b, withFloor(f, floorMm, floorDeg, -1.0), 1.5);
+        ASSERT_EQ(alone.finished.status, RunStatus::Ok) << alone.finished.message;
+        ASSERT_EQ(carried.finished.status, RunStatus::Ok) << carried.finished.message;
+        ASSERT_GE(carried.entryErrorMm, 0.0);
+        EXPECT_LT(carried.entryErrorMm, RunParameters{}.excursionBoundMm)
+            << "seed " << seed << ": " << alone.entryErrorMm << " mm without carrying";
+    }
+}
+
+TEST(SensingFloor, TheTranslationErrorIsValidated) {
+    RunParameters p;
+    EXPECT_EQ(p.sensing.moveErrorFraction, -1.0);
+    EXPECT_TRUE(setParameter(p, "sensing.moveErrorFraction", 0.0));
+    EXPECT_TRUE(setParameter(p, "sensing.moveErrorFraction", 1.0));
+    for (double bad : {-1.5, 1.01, std::nan("")}) {
+        const Status s = setParameter(p, "sensing.moveErrorFraction", bad);
+        EXPECT_FALSE(s);
+        EXPECT_NE(s.message().find("sensing.moveErrorFraction"), std::string::npos) << s.message();
+    }
 }

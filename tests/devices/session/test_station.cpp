@@ -4,6 +4,8 @@
 // refused where it is needed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -162,6 +164,40 @@ TEST(Station, TheTimeBreakdownAccountsForEverySecond) {
                       wk == WorkflowKind::Hybrid);
         }
     }
+}
+
+// The "from the devices" parameters resolve from the run's own calibrations: the floor from the
+// pivot's tip and the spin's axis standard errors, a translation's relative error from the stage
+// calibration's moves (sqrt 2 times their along-move residual); without procedures (ideal) the
+// floor is 0 and the translation error the stated 5 %. Values asked for stay as asked.
+TEST(Station, TheRunsSensingParametersComeFromItsCalibrations) {
+    const Scenario sc = loadScenario("default");
+    SimulatedWorld world(sc, 2);
+    world.connectAndEnable();
+    const CalibrationRun rep = runSimulatedCalibrations(world);
+    ASSERT_TRUE(rep.ok()) << rep.status.message();
+    CalibrationReport report;
+    report.procedures = rep;
+    report.calibration = rep.calibration;
+    const RunParameters used = resolveRunParameters(RunParameters{}, report, &sc.tracker);
+    EXPECT_DOUBLE_EQ(used.sensing.floorMm, rep.pivot.fit.tipStandardErrorMm);
+    EXPECT_DOUBLE_EQ(used.sensing.floorDeg, rep.spin.fit.errorDeg);
+    ASSERT_GT(rep.stage.fit.moves, 0);
+    EXPECT_GT(rep.stage.fit.alongRelativeRms, 0.0);
+    EXPECT_DOUBLE_EQ(used.sensing.moveErrorFraction,
+                     std::sqrt(2.0) * rep.stage.fit.alongRelativeRms);
+    // A few per cent at most for this stage (no execution error, fob-2004's jitter).
+    EXPECT_LT(used.sensing.moveErrorFraction, 0.05);
+
+    CalibrationReport ideal;
+    ideal.calibration = idealCalibrations(world);
+    const RunParameters fromIdeal = resolveRunParameters(RunParameters{}, ideal, &sc.tracker);
+    EXPECT_EQ(fromIdeal.sensing.floorMm, 0.0);
+    EXPECT_EQ(fromIdeal.sensing.moveErrorFraction, 0.05);
+
+    RunParameters asked;
+    asked.sensing.moveErrorFraction = 0.2;
+    EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).sensing.moveErrorFraction, 0.2);
 }
 
 TEST(Station, ARefusedCalibrationGivesTheCalibrationFailedResult) {
