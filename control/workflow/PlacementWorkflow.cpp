@@ -366,13 +366,21 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
 
 void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
                                              const TrackerReading& before) {
-    carryPosition_ = p_.sensing.moveErrorFraction >= 0.0;
+    // Carrying hides a move that did not happen (a stalled stepper) when the move is below what
+    // the few samples then read resolve: the safety supervisor's motion check needs the readings
+    // after the alignment's moves as they were. Only the final entry check carries, and only from
+    // a reading that was not carried itself: an unseen stall there leaves the tip where the
+    // alignment left it (the error that correction was to remove), and never accumulates.
+    carryPosition_ = p_.sensing.moveErrorFraction >= 0.0 &&
+                     phase().kind == WorkflowPhase::Kind::Entry && phase().finalReadings &&
+                     !lastCarried_;
     beforeMove_ =
         carryPosition_ ? carriedThrough(before, lastMoveMm_, p_.sensing.moveErrorFraction) : before;
     read(samples, role, &beforeMove_, carryPosition_);
 }
 
-TrackerReading PlacementWorkflow::mergedAfterMove() const {
+TrackerReading PlacementWorkflow::mergedAfterMove() {
+    lastCarried_ = carryPosition_;
     return carryPosition_ ? mergedWithCarried(beforeMove_, reading_, sampleSigmaMm_)
                           : mergedAfterTranslation(beforeMove_, reading_);
 }
@@ -403,6 +411,7 @@ void PlacementWorkflow::requestFirstReading() { read(phaseSamples(), phaseRole()
 
 void PlacementWorkflow::takeFirstReading() {
     last_ = reading_;
+    lastCarried_ = false;
     haveReading_ = true;
     lastFinal_ = readingIsFinal();
     push(beginVerdict(phase()));
@@ -554,6 +563,7 @@ void PlacementWorkflow::takeRotationReading() {
                        std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_), turned,
                        std::hypot(r.rotationStdErrDeg, rotationStdErrBeforeRotation_));
     last_ = r;
+    lastCarried_ = false;
     lastFinal_ = readingIsFinal();
     if (!phase().freeSpace && (tip - plan_.entryMm).norm() > entryTolerance(r)) {
         afterRotation_ = r;

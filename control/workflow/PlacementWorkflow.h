@@ -95,7 +95,7 @@ private:
     // (its position then counts too), else from `before`'s orientation only; mergedAfterMove()
     // is the whole once the reading is in.
     void readAfterTranslation(int samples, ReadPurpose role, const TrackerReading& before);
-    TrackerReading mergedAfterMove() const;
+    TrackerReading mergedAfterMove();
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
@@ -157,6 +157,7 @@ private:
     Vector3d lastMoveMm_ = Vector3d::Zero();  // the last translation commanded (tracker frame)
     TrackerReading beforeMove_;               // what a reading after a translation starts from
     bool carryPosition_ = false;              // ... its position carried through the move
+    bool lastCarried_ = false;                // last_'s position was carried (not carried again)
     double sampleSigmaMm_ = 0.0;              // per-sample position scatter (0: not yet seen)
     Evaluation lastEval_;
     bool haveEval_ = false;

@@ -180,6 +180,8 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 //   trackerStaticLengthMm < 0        the model's field correlation length, else 0
 //   sensing.floorMm < 0              the pivot's tip standard error (+ the model's static field)
 //   sensing.floorDeg < 0             the spin's axis error (+ the model's static field), else 0
+//   sensing.moveErrorFraction < 0    sqrt 2 x the stage calibration's along-move residual, else
+//   0.05
 RunParameters resolveRunParameters(const RunParameters& requested,
                                    const CalibrationReport& calibration,
                                    const TrackerSpec* trackerModel);

@@ -289,34 +289,38 @@ TEST(SensingFloor, ARefinementBeforeAStepRefinesTheAxisOnly) {
     EXPECT_GT(refinements, 0);
 }
 
-TEST(SensingFloor, AReadingAfterATranslationStartsFromTheOneBeforeCarriedThroughIt) {
-    // With a stage known to 1 % of each move, a reading after a translation needs only what the
-    // one before, carried through the move, lacks: the same seeded robots take fewer samples
-    // and reach the entry as closely (noise-limited: the mean over 12 robots within a third).
+TEST(SensingFloor, TheFinalEntryCheckStartsFromTheReadingBeforeCarriedThroughTheMove) {
+    // With a stage known to 1 % of each move, the reading after a correction of the final entry
+    // check needs only what the one before, carried through the move, lacks: it asks a looser
+    // target than a reading on its own (the final target), and the same seeded robots reach the
+    // entry as closely (noise-limited: the mean over the robots within a third). Only the final
+    // check carries: the readings after the alignment's own moves are as they were.
     const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
-    long samplesCarried = 0, samplesAlone = 0;
+    const double finalMm = std::max(RunParameters{}.sensing.targetStdErrMm, f * floorMm);
     double entryCarried = 0.0, entryAlone = 0.0;
-    int lighter = 0;
-    const int n = 12;
+    int carriedReads = 0;
+    const int n = 40;
     for (unsigned seed = 1; seed <= n; ++seed) {
         ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
         const FloorRun carried = drive(a, withFloor(f, floorMm, floorDeg, 0.01));
         const FloorRun alone = drive(b, withFloor(f, floorMm, floorDeg, -1.0));
         ASSERT_EQ(carried.finished.status, RunStatus::Ok) << carried.finished.message;
         ASSERT_EQ(alone.finished.status, RunStatus::Ok) << alone.finished.message;
-        samplesCarried += carried.samples;
-        samplesAlone += alone.samples;
         entryCarried += carried.entryErrorMm;
         entryAlone += alone.entryErrorMm;
-        int afterMoves = 0, afterMovesAlone = 0;
-        for (const Read& r : carried.reads)
-            if (r.before == RequestKind::MoveStage) afterMoves += r.reading.samplesUsed;
-        for (const Read& r : alone.reads)
-            if (r.before == RequestKind::MoveStage) afterMovesAlone += r.reading.samplesUsed;
-        if (afterMoves < afterMovesAlone) ++lighter;
+        for (const Read& r : carried.reads) {
+            if (r.before != RequestKind::MoveStage || r.request.purpose != ReadPurpose::Final)
+                continue;
+            ++carriedReads;
+            EXPECT_GT(r.request.targetStdErrMm, finalMm) << "seed " << seed;
+        }
+        for (const Read& r : alone.reads) {
+            if (r.before == RequestKind::MoveStage && r.request.purpose == ReadPurpose::Final) {
+                EXPECT_LE(r.request.targetStdErrMm, finalMm + 1e-12) << "seed " << seed;
+            }
+        }
     }
-    EXPECT_GE(lighter, n - 2) << samplesCarried << " samples carried, " << samplesAlone << " alone";
-    EXPECT_LT(samplesCarried, samplesAlone);
+    EXPECT_GT(carriedReads, 0);
     EXPECT_LT(entryCarried, 1.35 * entryAlone)
         << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
 }
