@@ -340,17 +340,17 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     const bool fin = role == ReadPurpose::Final;
     double deg = fin ? s.targetStdErrDeg : s.fineStdErrDeg;
     double mm = fin ? s.targetStdErrMm : s.fineStdErrMm;
-    if ((role == ReadPurpose::Entry || fin) && floorRule()) {
-        // The calibration floor: the axis's standard error is sqrt(2/3) of the rotation's (the
-        // two of its three components that tilt the axis). A reading at the entry is sized by the
-        // tip (the compensation, the excursion bound); the axis is refined where it decides the
-        // result (refinesBeforeStep, the verification). The tip's floor relaxes only the final
-        // readings: the excursion and the compensation at the entry act on the tip's motion,
-        // which a static error (the tool's calibration, the tracker's field) leaves alone, so
-        // no floor excuses a reading at the entry from fineStdErrMm.
+    if (fin && floorRule()) {
+        // The calibration floor relaxes the final readings only, the axis's standard error
+        // being sqrt(2/3) of the rotation's (the two of its three components that tilt the
+        // axis). The readings at the entry steer: the excursion bound and the compensation act
+        // on the tip's motion, the search on the axis's change from step to step, and a static
+        // error (the tool's calibration, the spin's, the tracker's field) leaves both alone, so
+        // no floor excuses them from fineStdErrMm and fineStdErrDeg (a fob-2004-field floor of
+        // 0.5 deg let them stop at 0.18 deg and Virtual RCM ran out of its 400 rotations).
         if (s.floorDeg > 0.0)
             deg = std::max(deg, s.floorFraction * s.floorDeg / std::sqrt(2.0 / 3.0));
-        if (s.floorMm > 0.0 && fin) mm = std::max(mm, s.floorFraction * s.floorMm);
+        if (s.floorMm > 0.0) mm = std::max(mm, s.floorFraction * s.floorMm);
     }
     if (known) {
         deg = stillNeeded(deg, known->rotationStdErrDeg, known->samplesUsed);
