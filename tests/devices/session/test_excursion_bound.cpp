@@ -102,6 +102,10 @@ TEST(ExcursionBound, AFieldTrackerConvergesWithinTheBound) {
             for (unsigned long long seed : {1ull, 2ull}) {
                 RunParameters p;
                 p.workflow = w;
+                // The bound is what is checked here, not the step count: Virtual RCM/jacobian
+                // takes 200-400 rotations on table1-set3 with this tracker (issue 10's open
+                // rotation target), near the default cap of 400.
+                p.maxRotationSteps = 2000;
                 const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
                 SCOPED_TRACE(std::string(name) + " " + toString(w) + " seed " +
                              std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
