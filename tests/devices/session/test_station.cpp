@@ -17,6 +17,7 @@
 #include "devices/session/Station.h"
 #include "devices/sim/CalibrationSimulated.h"
 #include "devices/sim/SimulatedWorld.h"
+#include "devices/studies/Study.h"
 #include "tests/devices/plain_transport.h"
 
 using namespace vrcm;
@@ -198,6 +199,22 @@ TEST(Station, TheRunsSensingParametersComeFromItsCalibrations) {
     RunParameters asked;
     asked.sensing.moveErrorFraction = 0.2;
     EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).sensing.moveErrorFraction, 0.2);
+}
+
+// A tracker field's floor (2.5 mm, 0.5 deg) times sensing.floorFraction 0.3 is 0.76 mm: a final
+// tip read only to that leaves two standard errors of 1.5 mm against the 2 mm bound the insertion
+// is decided on (Align/Move's single move on table1-set2 then ended not-converged in 1 of 20
+// seeds). The final targets stop at the entry's (fineStdErrMm, fineStdErrDeg).
+TEST(Station, AFieldTrackersFloorLeavesTheInsertionItsBound) {
+    Scenario sc = loadScenario("table1-set2");
+    sc.tracker = trackerPreset("fob-2004-field");
+    RunParameters p;
+    p.workflow = WorkflowKind::AlignMove;
+    p.strategy = StrategyName{"fixed"};
+    for (unsigned long long seed = 1; seed <= 20; ++seed) {
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
+        EXPECT_EQ(r.status, RunStatus::Ok) << "seed " << seed << ": " << r.message;
+    }
 }
 
 TEST(Station, ARefusedCalibrationGivesTheCalibrationFailedResult) {
