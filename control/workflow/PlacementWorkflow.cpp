@@ -376,9 +376,12 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // after the alignment's moves as they were. Only the final entry check carries, and only from
     // a reading that was not carried itself: an unseen stall there leaves the tip where the
     // alignment left it (the error that correction was to remove), and never accumulates.
+    // And only a move small against what is known: a long one (Align/Move's single move, 50-70
+    // mm) crosses more of a tracker field's variation than the stage calibration's moves saw.
     carryPosition_ = p_.sensing.moveErrorFraction >= 0.0 &&
                      phase().kind == WorkflowPhase::Kind::Entry && phase().finalReadings &&
-                     !lastCarried_;
+                     !lastCarried_ &&
+                     p_.sensing.moveErrorFraction * lastMoveMm_.norm() <= before.positionStdErrMm;
     beforeMove_ =
         carryPosition_ ? carriedThrough(before, lastMoveMm_, p_.sensing.moveErrorFraction) : before;
     read(samples, role, &beforeMove_, carryPosition_);
