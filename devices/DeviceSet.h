@@ -50,10 +50,20 @@ struct SimulatorInfo {
 
 // Calibrations a simulator ran in its own world (tool pivoted and spun by its simulated
 // person, stage pattern driven by its robot, seen through its noisy tracker).
+// What simulated calibrations measured of their own precision: what the station resolves the
+// run's "from the calibrations" parameters from (resolveRunParameters), in process or over the
+// network alike.
+struct CalibrationPrecision {
+    double tipStandardErrorMm = 0.0;      // the pivot fit's (3-D)
+    double spinErrorDeg = 0.0;            // the spin fit's axis error
+    double stageAlongRelativeRms = -1.0;  // the per-move stage fit's; negative: not known
+};
+
 struct WorldCalibration {
     ToolCalibration tool;
     StageCalibration stage;
     double simTimeS = 0.0;  // simulated time the three calibrations took
+    std::optional<CalibrationPrecision> precision;  // simulated calibrations only
 };
 
 // Control of a simulated world beyond what devices do. Every call but setPlaybackSpeed is

@@ -52,6 +52,7 @@ public:
         }
         return p;
     }
+    bool more() const { return i_ < w_.size(); }
     void finish() const {
         if (i_ != w_.size()) throw Failure(ErrorKind::Protocol, "trailing words");
     }
@@ -207,8 +208,14 @@ Result<WorldCalibration> IgtlSimulatorLink::calibrate(const std::string& mode) {
 }
 
 std::string IgtlSimulatorLink::formatCalibration(const WorldCalibration& c) {
-    return "tool " + shortest(cat({c.tool.tipInSensorMm, c.tool.baseInSensorMm})) + " stage " +
-           shortest(rowMajor(c.stage.matrix)) + " simtime " + shortest(c.simTimeS);
+    std::string t = "tool " + shortest(cat({c.tool.tipInSensorMm, c.tool.baseInSensorMm})) +
+                    " stage " + shortest(rowMajor(c.stage.matrix)) + " simtime " +
+                    shortest(c.simTimeS);
+    if (c.precision)
+        t += " precision " + shortest(std::vector<double>{c.precision->tipStandardErrorMm,
+                                                          c.precision->spinErrorDeg,
+                                                          c.precision->stageAlongRelativeRms});
+    return t;
 }
 
 Result<WorldCalibration> IgtlSimulatorLink::parseCalibration(const std::string& text) {
@@ -220,6 +227,10 @@ Result<WorldCalibration> IgtlSimulatorLink::parseCalibration(const std::string& 
         c.tool.baseInSensorMm = vec(tool, 3);
         c.stage.matrix = fromRowMajor(g.read("stage", 9));
         c.simTimeS = g.read("simtime", 1)[0];
+        if (g.more()) {  // servers before 2026-12-24 send no precision
+            const std::vector<double> p = g.read("precision", 3);
+            c.precision = CalibrationPrecision{p[0], p[1], p[2]};
+        }
         g.finish();
         return c;
     } catch (const Failure& f) {

@@ -110,6 +110,21 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
 
 }  // namespace
 
+CalibrationPrecision precisionOf(const CalibrationRun& run) {
+    CalibrationPrecision p;
+    p.tipStandardErrorMm = run.pivot.fit.tipStandardErrorMm;
+    p.spinErrorDeg = run.spin.fit.errorDeg;
+    if (run.stage.fit.ok() && run.stage.fit.moves > 0)
+        p.stageAlongRelativeRms = run.stage.fit.alongRelativeRms;
+    return p;
+}
+
+std::optional<CalibrationPrecision> precisionOf(const CalibrationReport& report) {
+    if (report.precision) return report.precision;
+    if (report.procedures) return precisionOf(*report.procedures);
+    return std::nullopt;
+}
+
 namespace {
 // The excursion margin's static terms (RunParameters::toolTipUncertaintyMm,
 // trackerStaticErrorMm, trackerStaticLengthMm), where the run leaves them to the station
@@ -124,8 +139,9 @@ void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
                             const TrackerSpec* model) {
     if (params.toolTipUncertaintyMm < 0.0) {
         params.toolTipUncertaintyMm = 0.0;
-        if (cal.source.kind != CalibrationSource::Kind::Ideal && cal.procedures)
-            params.toolTipUncertaintyMm = cal.procedures->pivot.fit.tipStandardErrorMm;
+        const std::optional<CalibrationPrecision> precision = precisionOf(cal);
+        if (cal.source.kind != CalibrationSource::Kind::Ideal && precision)
+            params.toolTipUncertaintyMm = precision->tipStandardErrorMm;
     }
     const bool field = model && model->distortion;
     if (params.trackerStaticErrorMm < 0.0) {
@@ -157,9 +173,10 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     // field (its RMS), which no averaging removes either. Unknown parts count 0; a floor of 0
     // leaves the absolute targets.
     double mm = 0.0, deg = 0.0;
-    if (calibration.procedures) {
-        mm = calibration.procedures->pivot.fit.tipStandardErrorMm;
-        deg = calibration.procedures->spin.fit.errorDeg;
+    const std::optional<CalibrationPrecision> precision = precisionOf(calibration);
+    if (precision) {
+        mm = precision->tipStandardErrorMm;
+        deg = precision->spinErrorDeg;
     } else if (calibration.file && calibration.file->provenance.spinErrorDeg) {
         deg = *calibration.file->provenance.spinErrorDeg;
     }
@@ -175,10 +192,7 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     // Without a stage calibration (ideal, a file) nothing tells: 5 %, above the open-loop steppers'
     // execution errors the contract's robots have (at most a few per cent).
     if (p.sensing.moveErrorFraction < 0) {
-        double along = -1.0;
-        if (calibration.procedures && calibration.procedures->stage.fit.ok() &&
-            calibration.procedures->stage.fit.moves > 0)
-            along = calibration.procedures->stage.fit.alongRelativeRms;
+        const double along = precision ? precision->stageAlongRelativeRms : -1.0;
         // At most 1: a stage whose moves miss by more than their length carries nothing.
         p.sensing.moveErrorFraction =
             along >= 0.0 && std::isfinite(along) ? std::min(1.0, std::sqrt(2.0) * along) : 0.05;
@@ -270,6 +284,7 @@ Result<CalibrationReport> calibrate(DeviceSet& devices, const CalibrationSource&
         rep.calibration.tool = w->tool;
         rep.calibration.stage = w->stage;
         rep.simTimeS = w->simTimeS;
+        rep.precision = w->precision;
         return rep;
     }
     HandHeldMotion* hand = devices.handHeld();

@@ -86,6 +86,9 @@ struct CalibrationReport {
     std::optional<CalibrationRun> procedures;
     // file: what the file held, provenance included.
     std::optional<CalibrationFile> file;
+    // simulate: what the calibrations measured of their own precision, from the procedures
+    // run here or from a simulator that calibrates in its world (precisionOf below).
+    std::optional<CalibrationPrecision> precision;
     bool ok() const { return status.ok(); }
     // The residual checks' warnings (simulate through our devices; none otherwise): residuals
     // far above the tracker's jitter, the sign of a static field distortion.
@@ -182,6 +185,11 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 //   sensing.floorDeg < 0             the spin's axis error (+ the model's static field), else 0
 //   sensing.moveErrorFraction < 0    sqrt 2 x the stage calibration's along-move residual, else
 //   0.05
+// The precision simulated calibrations measured: the procedures' own fits; for a report, its
+// own (a simulator that calibrates in its world sends it), else its procedures'.
+CalibrationPrecision precisionOf(const CalibrationRun& run);
+std::optional<CalibrationPrecision> precisionOf(const CalibrationReport& report);
+
 RunParameters resolveRunParameters(const RunParameters& requested,
                                    const CalibrationReport& calibration,
                                    const TrackerSpec* trackerModel);

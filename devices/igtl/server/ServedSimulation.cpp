@@ -5,6 +5,7 @@
 
 #include "devices/files/ScenarioFile.h"
 #include "devices/igtl/IgtlSimulator.h"
+#include "devices/session/Station.h"
 #include "devices/sim/CalibrationSimulated.h"
 #include "devices/sim/SimulatedWorld.h"
 
@@ -87,6 +88,7 @@ Reply ServedSimulation::handle(const Command& c, DevicePacer* pacer) {
         if (!rep.ok()) return Reply{Outcome::Refused, w->clock().nowS(), rep.status.message()};
         cal.tool = rep.calibration.tool;
         cal.stage = rep.calibration.stage;
+        cal.precision = precisionOf(rep);
     } else {
         const CalibrationSet ideal = idealCalibrations(*w);
         cal.tool = ideal.tool;
