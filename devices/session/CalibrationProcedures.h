@@ -136,7 +136,7 @@ struct CalibrationOptions {
     // spread over the cone's rim and rolled about the shaft make that sum about 5 times larger
     // per pose (docs/controller.md, "Calibration floor").
     int pivotPoses = 400;
-    int spinPoses = 100;
+    int spinPoses = 400;
     HandHeldPivotMotion pivotMotion{45.0, 20.0,
                                     180.0};  // what a simulated person does (ignored without one)
     HandHeldSpinMotion spinMotion;
