@@ -107,7 +107,7 @@ struct SensingParameters {
     // at the same pose). The absolute targets above still hold where they are looser; a floor
     // of 0 (unknown, or an exact calibration) leaves them alone. floorFraction is the time
     // budget: larger is faster and less accurate (`vrcm timebudget` draws the curve).
-    double floorFraction = 2.0;  // [0, 10] 0: no floor rule (the absolute targets only)
+    double floorFraction = 1.75;  // [0, 10] 0: no floor rule (the absolute targets only)
     // [-1, 100] mm, [-1, 90] deg; negative: from the run's calibrations (the pivot's tip and the
     // spin's axis standard errors) and the tracker model's static field, where the station
     // knows them (0 elsewhere); 0: none.

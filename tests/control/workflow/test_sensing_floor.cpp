@@ -263,7 +263,7 @@ TEST(SensingFloor, ParametersAreValidated) {
     const Status v = validate(q);
     EXPECT_FALSE(v);
     EXPECT_NE(v.message().find("sensing.floorFraction"), std::string::npos) << v.message();
-    EXPECT_EQ(RunParameters{}.sensing.floorFraction, 2.0);
+    EXPECT_EQ(RunParameters{}.sensing.floorFraction, 1.75);
     EXPECT_EQ(RunParameters{}.sensing.floorMm, -1.0);
 }
 
