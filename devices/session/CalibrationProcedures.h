@@ -136,6 +136,8 @@ struct CalibrationOptions {
     // spread over the cone's rim and rolled about the shaft make that sum about 5 times larger
     // per pose (docs/controller.md, "Calibration floor").
     int pivotPoses = 400;
+    // The spin: the axis's error falls as 1/sqrt(poses) and is the final angle error's floor; 400
+    // poses (100 before) halve it (docs/controller.md, "Why the default is 1.75").
     int spinPoses = 400;
     HandHeldPivotMotion pivotMotion{45.0, 20.0,
                                     180.0};  // what a simulated person does (ignored without one)
