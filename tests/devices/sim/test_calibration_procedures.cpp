@@ -190,6 +190,37 @@ TEST(CalibrationProcedures, NoisySpinMatchesItsReportedError) {
     EXPECT_NEAR(ratio / trials, 1.0, 0.45);
 }
 
+TEST(CalibrationProcedures, TheStationsSpinHalvesTheHundredPoseOne) {
+    // The spin's axis error is the final angle error's floor (docs/controller.md, "Why the
+    // default is 1.75"). Its first-order standard error falls as 1/sqrt(poses): the station's
+    // 400 poses report half the 100-pose error (the reported error is sigma-based, so its mean
+    // ratio is sqrt(100/400) = 0.5 within a few per cent), and the true RMS axis error over 60
+    // seeds (2 dof each: its square's relative sd is 0.13) is below 0.65 of the 100-pose one.
+    const Scenario s = loadScenario("default");
+    const CalibrationOptions station;
+    CalibrationOptions hundred = station;
+    hundred.spinPoses = 100;
+    ASSERT_GE(station.spinPoses, 400);
+    double reportedNow = 0, reportedBefore = 0, errNow = 0, errBefore = 0;
+    const int trials = 60;
+    for (int t = 0; t < trials; ++t) {
+        for (const bool before : {true, false}) {
+            SimulatedWorld w(s, 5000 + static_cast<unsigned>(t));
+            w.connectAndEnable();
+            const PivotProcedureResult p = simulatePivotCalibration(w);
+            ASSERT_TRUE(p.fit.ok()) << p.fit.status.message();
+            const SpinProcedureResult sp =
+                simulateSpinCalibration(w, p.fit.tipInSensorMm, before ? hundred : station);
+            ASSERT_TRUE(sp.fit.ok()) << sp.fit.status.message();
+            const double e = angleBetweenDeg(sp.fit.axisInSensor, w.trueTool().axisInSensor());
+            (before ? reportedBefore : reportedNow) += sp.fit.errorDeg / trials;
+            (before ? errBefore : errNow) += e * e / trials;
+        }
+    }
+    EXPECT_NEAR(reportedNow / reportedBefore, 0.5, 0.05);
+    EXPECT_LT(std::sqrt(errNow), 0.65 * std::sqrt(errBefore));
+}
+
 TEST(CalibrationProcedures, NoisyStageMatchesTheLeastSquaresPrediction) {
     // Without execution errors every station's mean position has per-axis variance
     // v = sigma^2 / K (sigma = rms / sqrt(3), K samples); the per-move fit's error is
