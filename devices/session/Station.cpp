@@ -108,24 +108,6 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
     return m;
 }
 
-}  // namespace
-
-CalibrationPrecision precisionOf(const CalibrationRun& run) {
-    CalibrationPrecision p;
-    p.tipStandardErrorMm = run.pivot.fit.tipStandardErrorMm;
-    p.spinErrorDeg = run.spin.fit.errorDeg;
-    if (run.stage.fit.ok() && run.stage.fit.moves > 0)
-        p.stageAlongRelativeRms = run.stage.fit.alongRelativeRms;
-    return p;
-}
-
-std::optional<CalibrationPrecision> precisionOf(const CalibrationReport& report) {
-    if (report.precision) return report.precision;
-    if (report.procedures) return precisionOf(*report.procedures);
-    return std::nullopt;
-}
-
-namespace {
 // The excursion margin's static terms (RunParameters::toolTipUncertaintyMm,
 // trackerStaticErrorMm, trackerStaticLengthMm), where the run leaves them to the station
 // (negative): the pivot fit's standard error of the tip (0 for the true tool; 0, unknown, for
@@ -136,10 +118,10 @@ namespace {
 // with the field's correlation length as the distance over which it changes. A local metal
 // source has no such bound near its core and is not included.
 void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
+                            const std::optional<CalibrationPrecision>& precision,
                             const TrackerSpec* model) {
     if (params.toolTipUncertaintyMm < 0.0) {
         params.toolTipUncertaintyMm = 0.0;
-        const std::optional<CalibrationPrecision> precision = precisionOf(cal);
         if (cal.source.kind != CalibrationSource::Kind::Ideal && precision)
             params.toolTipUncertaintyMm = precision->tipStandardErrorMm;
     }
@@ -159,6 +141,21 @@ void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
 
 }  // namespace
 
+CalibrationPrecision precisionOf(const CalibrationRun& run) {
+    CalibrationPrecision p;
+    p.tipStandardErrorMm = run.pivot.fit.tipStandardErrorMm;
+    p.spinErrorDeg = run.spin.fit.errorDeg;
+    if (run.stage.fit.ok() && run.stage.fit.moves > 0)
+        p.stageAlongRelativeRms = run.stage.fit.alongRelativeRms;
+    return p;
+}
+
+std::optional<CalibrationPrecision> precisionOf(const CalibrationReport& report) {
+    if (report.precision) return report.precision;
+    if (report.procedures) return precisionOf(*report.procedures);
+    return std::nullopt;
+}
+
 RunParameters resolveRunParameters(const RunParameters& requested,
                                    const CalibrationReport& calibration,
                                    const TrackerSpec* trackerModel) {
@@ -166,14 +163,14 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     // The jitter's correlation time: the simulator's jitter_correlation_s; none known elsewhere.
     if (p.sensing.jitterCorrelationS < 0)
         p.sensing.jitterCorrelationS = trackerModel ? trackerModel->jitterCorrelationS : 0.0;
-    resolveExcursionMargin(p, calibration, trackerModel);
+    const std::optional<CalibrationPrecision> precision = precisionOf(calibration);
+    resolveExcursionMargin(p, calibration, precision, trackerModel);
     // The calibration floor (SensingParameters::floorMm / floorDeg): the pivot's tip and the
     // spin's axis standard errors the run's calibrations report (the simulated procedures; a
     // file's spin_error_deg; ideal: 0), combined in quadrature with the tracker model's static
     // field (its RMS), which no averaging removes either. Unknown parts count 0; a floor of 0
     // leaves the absolute targets.
     double mm = 0.0, deg = 0.0;
-    const std::optional<CalibrationPrecision> precision = precisionOf(calibration);
     if (precision) {
         mm = precision->tipStandardErrorMm;
         deg = precision->spinErrorDeg;

@@ -179,6 +179,25 @@ TEST(RunSession, ExcursionReportMatchesTheTruthWithoutNoise) {
     }
 }
 
+namespace {
+
+// A run with the true tool, seed 1, and the worst true tip-to-entry distance the fine phase's
+// rotations and translations (before the insertion) left.
+RunResult runWatchingTheFinePhase(const Scenario& sc, const RunParameters& p, double& worstMm) {
+    worstMm = 0.0;
+    bool fine = false;
+    return runSimulated(sc, p, CalibrationMode::Ideal, 1,
+                        [&](const StepEvent& e) {
+                            if (e.phase == "fine") fine = true;
+                            if (fine && (e.action == "rotate" || e.action == "translate") &&
+                                e.steps.insertion == 0)
+                                worstMm = std::max(worstMm, e.trueTipToEntryMm);
+                        })
+        .result;
+}
+
+}  // namespace
+
 // A true excursion the controller cannot see: the figures are reported as they are, the true one
 // above the bound included (nothing is clipped to it, and it is not the estimate). A static field
 // uniform over the working volume (correlation length 10 m: it varies by about 5 * 300 / 10000 =
@@ -201,13 +220,7 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsExceededUnseen) {
     RunParameters p;
     p.workflow = WorkflowKind::VirtualRcm;
     double worst = 0.0;
-    bool fine = false;
-    const RunResult r =
-        runSimulated(sc, p, CalibrationMode::Ideal, 1, [&](const StepEvent& e) {
-            if (e.phase == "fine") fine = true;
-            if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
-                worst = std::max(worst, e.trueTipToEntryMm);
-        }).result;
+    const RunResult r = runWatchingTheFinePhase(sc, p, worst);
     EXPECT_EQ(r.excursionBoundMm, p.excursionBoundMm);
     EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
     EXPECT_GE(r.maxExcursionMm, uniform.positionRmsMm - r.maxEstimatedExcursionMm - 1.0);
@@ -231,13 +244,7 @@ TEST(RunSession, ExcursionReportIsHonestWhenTheBoundIsBroken) {
     p.workflow = WorkflowKind::VirtualRcm;
     p.maxLeverMm = 1.0;
     double worst = 0.0;
-    bool fine = false;
-    const RunResult r =
-        runSimulated(sc, p, CalibrationMode::Ideal, 1, [&](const StepEvent& e) {
-            if (e.phase == "fine") fine = true;
-            if (fine && (e.action == "rotate" || e.action == "translate") && e.steps.insertion == 0)
-                worst = std::max(worst, e.trueTipToEntryMm);
-        }).result;
+    const RunResult r = runWatchingTheFinePhase(sc, p, worst);
     EXPECT_EQ(r.excursionBoundMm, 2.0);
     EXPECT_GT(r.maxExcursionMm, r.excursionBoundMm) << toString(r.status) << ": " << r.message;
     EXPECT_GT(r.maxEstimatedExcursionMm, r.excursionBoundMm);
