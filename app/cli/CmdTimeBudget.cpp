@@ -271,6 +271,7 @@ int cmdTimeBudget(const Args& args) {
         PlotOptions po;
         po.logY = true;
         po.height = 600;
+        po.xFromZero = true;  // the article's 0.8-1.2 s box off the left edge
         const std::string xLabel =
             "median simulated procedure time (s; calibrations excluded, insertion included)";
         writeStackedPng(png, {linePlotPng(angle, "Time budget: angle error (" + what + ")", xLabel,

@@ -329,6 +329,7 @@ std::string linePlotPng(const std::vector<LineSeries>& series, const std::string
             y1 = std::max(y1, y);
         }
     if (!(x1 >= x0)) x0 = 0.0, x1 = 1.0;
+    if (o.xFromZero) x0 = std::min(x0, 0.0);
     if (!(y1 >= y0)) y0 = 0.0, y1 = 1.0;
     if (o.logY) {
         y0 = std::floor(y0);

@@ -31,13 +31,14 @@ struct LineDecoration {
 };
 
 // Report plots (linePlotPng, heatMapPng): size, a logarithmic y axis (non-positive values are
-// left out), equal scales on both axes (a plan view), and whether the y axis starts at 0.
+// left out), equal scales on both axes (a plan view), and whether the y and x axes start at 0.
 struct PlotOptions {
     int width = 1100;
     int height = 720;
     bool logY = false;
     bool equalAspect = false;
     bool yFromZero = true;
+    bool xFromZero = false;
 };
 
 struct HistogramPanel {
