@@ -5,6 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include <Eigen/Eigenvalues>
+
 #include "control/core/Text.h"
 
 namespace vrcm {
@@ -77,19 +79,23 @@ double ExcursionEstimator::scaleBound(int j, bool upper) const {
         std::max(0.0, s2 + (upper ? 1.0 : -1.0) * kSigmas * std::sqrt(std::max(0.0, var))));
 }
 
+void ExcursionEstimator::alphaDrift(double& D, double& sb) const {
+    D = priorLever_ * priorLever_;
+    sb = std::numeric_limits<double>::infinity();
+    const double saUp = scaleBound(0, true), sbLo = scaleBound(1, false),
+                 sbUp = scaleBound(1, true);
+    if (sbUp >= 0.0) sb = sbUp;
+    if (!obs_[1].empty() && saUp >= 0.0 && sbLo > 0.0)
+        D = std::min(D, (saUp / sbLo) * (saUp / sbLo) * squaredLever(1, 0.0, 0.0));
+}
+
 double ExcursionEstimator::squaredLever(int j, double betaLo, double betaHi) const {
     const std::vector<Observation>& obs = obs_[j];
     if (obs.empty()) return priorLever_ * priorLever_;
     // Alpha's lever changes with beta: D |sin(s_b dbeta)|, D = (s_a / s_b)^2 k_beta^2.
     double D = priorLever_ * priorLever_;
     double sb = std::numeric_limits<double>::infinity();
-    if (j == 0) {
-        const double saUp = scaleBound(0, true), sbLo = scaleBound(1, false),
-                     sbUp = scaleBound(1, true);
-        if (sbUp >= 0.0) sb = sbUp;
-        if (!obs_[1].empty() && saUp >= 0.0 && sbLo > 0.0)
-            D = std::min(D, (saUp / sbLo) * (saUp / sbLo) * squaredLever(1, 0.0, 0.0));
-    }
+    if (j == 0) alphaDrift(D, sb);
     if (j == 1) {
         double num = 0.0, var = 0.0, a2 = 0.0;
         for (const Observation& o : obs) {
@@ -207,6 +213,224 @@ Eigen::Vector2d ExcursionEstimator::clip(const Eigen::Vector2d& d, double betaDe
     // linear shortening is enough.
     const double t = full > 0.0 ? budget / full : 0.0;
     return t * d;
+}
+
+// ---- the vector model (swept compensation) -------------------------------------------------
+
+namespace {
+// A 3-D standard error of zero (an exact tracker) still weighs a move: its fit's residuals,
+// the model's own error, then set the scale.
+constexpr double kMinSigmaMm = 1e-6;
+}  // namespace
+
+void ExcursionEstimator::observeVector(const Eigen::Vector2d& d, double betaDeg,
+                                       const Matrix3d& sensorRotation, const Vector3d& dTipMm,
+                                       double sigmaMm) {
+    if (!d.allFinite() || !dTipMm.allFinite() || !std::isfinite(betaDeg) ||
+        !std::isfinite(sigmaMm) || !sensorRotation.allFinite() || d.lpNorm<1>() <= 0.0)
+        return;
+    const double s = std::max(kMinSigmaMm, sigmaMm);
+    vecObs_.push_back({d, std::min(betaDeg, betaDeg + d(1)), std::max(betaDeg, betaDeg + d(1)),
+                       sensorRotation.transpose() * dTipMm, 3.0 / (s * s)});
+}
+
+DisplacementPrediction ExcursionEstimator::predictDisplacement(const Eigen::Vector2d& d,
+                                                               double betaDeg,
+                                                               const Matrix3d& sensorRotation,
+                                                               double rotationSigmaDeg) const {
+    DisplacementPrediction best;
+    if (vecObs_.empty() || !d.allFinite() || d.lpNorm<1>() <= 0.0) return best;
+    const double lo = std::min(betaDeg, betaDeg + d(1)), hi = std::max(betaDeg, betaDeg + d(1));
+    const double mid = 0.5 * (lo + hi);
+    // Alpha's column turns by at most s_b dbeta (rad) times s_a |r| (mm per commanded degree).
+    double D = 0.0, sb = 0.0;
+    alphaDrift(D, sb);
+    const double ka = lever(0, lo, hi) * (leverKnown(0) ? scale_ : 1.0);
+    const double alphaTurnMm = std::sqrt(ka * ka + D);  // s_a |r|, per commanded degree
+    // Alpha's column at beta' differs from its value at beta by at most alphaTurnMm times the
+    // turn s_b |beta' - beta| (first order, `drift1`), and from its first-order (linear in
+    // beta) model by half that times the turn squared (`drift2`).
+    auto turn = [&](double dBetaDeg) {
+        return std::isfinite(sb) ? std::min(2.0, sb * degToRad(std::abs(dBetaDeg))) : 2.0;
+    };
+    auto drift1 = [&](double dBetaDeg) { return alphaTurnMm * turn(dBetaDeg); };
+    auto drift2 = [&](double dBetaDeg) {
+        const double t = turn(dBetaDeg);
+        return std::isfinite(sb) && t < 2.0 ? 0.5 * alphaTurnMm * t * t : 2.0 * alphaTurnMm;
+    };
+    // The moves nearest in beta first.
+    std::vector<std::pair<double, const VectorObservation*>> near;
+    near.reserve(vecObs_.size());
+    for (const VectorObservation& o : vecObs_)
+        near.emplace_back(std::max(hi - o.betaLo, o.betaHi - lo), &o);
+    std::sort(near.begin(), near.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    const double theta = degToRad(safety_ * d.norm());
+    const double orient = 2.0 * degToRad(std::max(0.0, rotationSigmaDeg));
+    const double kbUp = leverMmPerDeg(1, betaDeg);
+    double bestUpper = std::numeric_limits<double>::infinity();
+    // The design of a move: (da, db), and with alpha's drift fitted (da (beta_mid - mid)).
+    auto design = [&](const Eigen::Vector2d& dd, double betaMid, bool withDrift) {
+        Eigen::VectorXd x(withDrift ? 3 : 2);
+        x(0) = dd(0);
+        x(1) = dd(1);
+        if (withDrift) x(2) = dd(0) * degToRad(betaMid - mid);
+        return x;
+    };
+    for (bool withDrift : {false, true}) {
+        const int k = withDrift ? 3 : 2;
+        const Eigen::VectorXd xNew = design(d, mid, withDrift);
+        std::size_t n = std::min<std::size_t>(2, near.size());
+        for (;;) {
+            Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k);
+            Eigen::MatrixXd B = Eigen::MatrixXd::Zero(k, 3);
+            for (std::size_t i = 0; i < n; ++i) {
+                const VectorObservation& o = *near[i].second;
+                const Eigen::VectorXd x = design(o.dDeg, 0.5 * (o.betaLo + o.betaHi), withDrift);
+                A += o.weight * x * x.transpose();
+                B += o.weight * x * o.dTipSensorMm.transpose();
+            }
+            // The prediction needs xNew within what the moves spanned (a direction the moves
+            // never took is not predicted): the pseudo-inverse over the resolved directions.
+            Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+            const Eigen::VectorXd lam = eig.eigenvalues();
+            const double top = lam.maxCoeff();
+            Eigen::MatrixXd Ainv = Eigen::MatrixXd::Zero(k, k);
+            int rank = 0;
+            double outside = 0.0;
+            for (int c = 0; c < k; ++c) {
+                const Eigen::VectorXd u = eig.eigenvectors().col(c);
+                if (top > 0.0 && lam(c) > 1e-12 * top) {
+                    Ainv += u * u.transpose() / lam(c);
+                    ++rank;
+                } else {
+                    outside += std::pow(u.dot(xNew), 2);
+                }
+            }
+            const int dof = 3 * int(n) - 3 * rank;
+            if (rank > 0 && dof > 0 && outside <= 1e-12 * xNew.squaredNorm()) {
+                const Eigen::MatrixXd J = (Ainv * B).transpose();  // 3 x k
+                double chi2 = 0.0, model = 0.0;
+                const Eigen::VectorXd h = Ainv * xNew;
+                for (std::size_t i = 0; i < n; ++i) {
+                    const VectorObservation& o = *near[i].second;
+                    const Eigen::VectorXd x =
+                        design(o.dDeg, 0.5 * (o.betaLo + o.betaHi), withDrift);
+                    const Vector3d pred = J * x;
+                    chi2 += o.weight * (o.dTipSensorMm - pred).squaredNorm();
+                    // What the move carries that the model does not: alpha's column seen at
+                    // another beta (beyond the fitted drift), second-order and arc terms.
+                    const double thetaI = degToRad(safety_ * o.dDeg.norm());
+                    const double dist = near[i].first;
+                    const double bias =
+                        (withDrift ? drift2(dist) : drift1(dist)) * std::abs(o.dDeg(0)) +
+                        0.625 * thetaI * pred.norm();
+                    model += o.weight * std::abs(h.dot(x)) * bias;
+                }
+                const double c2 = std::max(1.0, chi2 / dof);
+                const Vector3d meanS = J * xNew;
+                const double se = std::sqrt(3.0 * c2 * std::max(0.0, xNew.dot(h)));
+                const double m = meanS.norm();
+                // Each joint's share, from the fit or (when the moves did not separate the
+                // joints) from the levers' upper bounds: its execution error.
+                const double perJoint =
+                    std::min((J.col(0) * d(0)).norm() + (J.col(1) * d(1)).norm(),
+                             ka * std::abs(d(0)) + kbUp * std::abs(d(1)));
+                // The move's own drift about its middle (the model takes alpha's column there).
+                const double own = (withDrift ? drift2(0.5 * (hi - lo)) : drift1(0.5 * (hi - lo))) *
+                                   std::abs(d(0));
+                const double err = 2.0 * se + model + own + orient * m + (safety_ - 1.0) * perJoint;
+                const double quad = 0.625 * theta * m;
+                if (std::isfinite(err + quad) && m + err + quad < bestUpper) {
+                    bestUpper = m + err + quad;
+                    best.known = true;
+                    best.meanMm = sensorRotation * meanS;
+                    best.errorMm = err;
+                    best.quadraticErrorMm = quad;
+                }
+            }
+            if (n >= near.size()) break;
+            n = std::min(near.size(), 2 * n);
+        }
+    }
+    return best;
+}
+
+namespace {
+// The largest tau in [0, 1] with ok(tau), by bisection from tau = 0 (ok(0) is checked by the
+// caller): the returned value always satisfies ok (or is 0).
+template <class Ok>
+double largestFitting(Ok ok) {
+    if (ok(1.0)) return 1.0;
+    double a = 0.0, b = 1.0;
+    for (int i = 0; i < 30; ++i) {
+        const double c = 0.5 * (a + b);
+        (ok(c) ? a : b) = c;
+    }
+    return a;
+}
+}  // namespace
+
+Eigen::Vector2d ExcursionEstimator::sweptClip(const Eigen::Vector2d& d, double betaDeg,
+                                              const Matrix3d& sensorRotation,
+                                              double rotationSigmaDeg, const Vector3d& v,
+                                              double offsetMm, double perDegMm) const {
+    const double room = bound_ - offsetMm;
+    if (!(v.norm() <= room) || vecObs_.empty()) return Eigen::Vector2d::Zero();
+    auto fits = [&](double tau) {
+        if (tau <= 0.0) return true;
+        const Eigen::Vector2d step = tau * d;
+        const DisplacementPrediction p =
+            predictDisplacement(step, betaDeg, sensorRotation, rotationSigmaDeg);
+        return p.known && (v + p.meanMm).norm() + p.errorMm + p.quadraticErrorMm +
+                                  perDegMm * step.lpNorm<1>() <=
+                              room;
+    };
+    return largestFitting(fits) * d;
+}
+
+Vector3d ExcursionEstimator::sweptStart(const Eigen::Vector2d& d, double betaDeg,
+                                        const Matrix3d& sensorRotation, double rotationSigmaDeg,
+                                        const Vector3d& v, double offsetMm, double perDegMm,
+                                        double moveErrorFraction, double readingMm,
+                                        Eigen::Vector2d* stepDeg) const {
+    if (stepDeg) *stepDeg = Eigen::Vector2d::Zero();
+    if (vecObs_.empty()) return Vector3d::Zero();
+    const double f = std::max(0.0, moveErrorFraction);
+    // The start: the move there is made from this reading, to within f of its length.
+    const double startRoom = std::max(
+        0.0, (bound_ - offsetMm - std::max(0.0, readingMm) - 2.0 * f * v.norm()) / (1.0 + 2.0 * f));
+    // The far end, read from the start.
+    const double endRoom = bound_ - offsetMm;
+    // Started rho before the entry along the prediction (|mean| = m, error radius g), the sweep
+    // ends at most |m - rho| + g from it: rho in [m + g - endRoom, min(m, startRoom)], the
+    // middle of the sweep (m + g) / 2 where that is allowed.
+    auto start = [&](double m, double g, double& rho) {
+        const double lo = std::max(0.0, m + g - endRoom), hi = std::min(m, startRoom);
+        rho = std::clamp(0.5 * (m + g), lo, hi);
+        return lo <= hi;
+    };
+    auto predicted = [&](double tau, double& m, double& g) {
+        const Eigen::Vector2d step = tau * d;
+        const DisplacementPrediction p =
+            predictDisplacement(step, betaDeg, sensorRotation, rotationSigmaDeg);
+        m = p.meanMm.norm();
+        g = p.errorMm + p.quadraticErrorMm + perDegMm * step.lpNorm<1>();
+        return p;
+    };
+    auto fits = [&](double tau) {
+        if (tau <= 0.0) return true;
+        double m = 0.0, g = 0.0, rho = 0.0;
+        const DisplacementPrediction p = predicted(tau, m, g);
+        return p.known && m > 0.0 && start(m, g, rho);
+    };
+    const double tau = largestFitting(fits);
+    if (!(tau > 0.0)) return Vector3d::Zero();
+    double m = 0.0, g = 0.0, rho = 0.0;
+    const DisplacementPrediction p = predicted(tau, m, g);
+    start(m, g, rho);
+    if (stepDeg) *stepDeg = tau * d;
+    return -rho * p.meanMm / m;
 }
 
 }  // namespace vrcm

@@ -82,6 +82,18 @@ struct ExcursionMargin {
     std::string describe() const;
 };
 
+// The tip's displacement over a rotation predicted as a vector (the swept compensation,
+// docs/controller.md): meanMm in the tracker frame, and errorMm a bound on the true
+// displacement's distance from it (two standard errors of the fit plus the model's terms).
+// For the move t dTheta (t in [0, 1]) the error bound is t errorMm + t^2 quadraticErrorMm (the
+// move's own second-order and arc terms grow with the square of its angle).
+struct DisplacementPrediction {
+    bool known = false;
+    Vector3d meanMm = Vector3d::Zero();
+    double errorMm = 0.0;
+    double quadraticErrorMm = 0.0;
+};
+
 class ExcursionEstimator {
 public:
     ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor);
@@ -103,6 +115,52 @@ public:
     // margin included) from the entry now and the static change perDegMm; returns t * dTheta.
     Eigen::Vector2d clip(const Eigen::Vector2d& dThetaDeg, double betaDeg, double offsetMm,
                          double perDegMm = 0.0) const;
+    // The vector model (the swept compensation). The tool is a rigid body turning about the
+    // RCM point, which is fixed in the sensor frame: in the sensor frame beta's displacement
+    // per commanded degree (s_b b x r) is the same at every pose, alpha's (s_a a x r, a seen
+    // from the sensor) turns about b as beta changes, by at most s_b |dbeta| times
+    // s_a |r| <= sqrt(k_a(beta)^2 + D) (D as above), and neither depends on alpha. The
+    // displacements seen, rotated into the sensor frame of the pose each began at, are fitted
+    // as dtip_s = J_s (da, db) by weighted least squares over the moves nearest in beta
+    // (nested pools; the one with the least upper bound |mean| + error wins). The error bound is
+    // two standard errors of the prediction (scaled up by the fit's residuals when they exceed
+    // the readings' noise) plus: the pooled moves' own drift (alpha's column over their beta
+    // distance) and second-order terms carried through the fit's weights, the move's second-order
+    // and arc terms (5/8 theta |mean|), its execution error ((safety - 1) per joint) and the
+    // sensor orientation's error (two standard errors).
+    //   sensorRotation: the sensor's orientation (tracker frame) where the move begins.
+    void observeVector(const Eigen::Vector2d& dThetaDeg, double betaDeg,
+                       const Matrix3d& sensorRotation, const Vector3d& dTipMm, double sigmaMm);
+    DisplacementPrediction predictDisplacement(const Eigen::Vector2d& dThetaDeg, double betaDeg,
+                                               const Matrix3d& sensorRotation,
+                                               double rotationSigmaDeg) const;
+    // The longest multiple t dTheta (t in [0, 1]) whose swept path keeps
+    //     max(|v|, |v + mean| + error + quadraticError + perDegMm |t dTheta|_1) + offsetMm
+    //         <= bound,
+    // predicted for the step t dTheta itself (v the tip's measured offset from the entry now,
+    // offsetMm the margin's constant part); zero when nothing is predicted. The distance from
+    // a point along the chord is convex, so the path's largest value is at one of its ends;
+    // the arc's sagitta is in the error.
+    Eigen::Vector2d sweptClip(const Eigen::Vector2d& dThetaDeg, double betaDeg,
+                              const Matrix3d& sensorRotation, double rotationSigmaDeg,
+                              const Vector3d& offsetFromEntryMm, double offsetMm,
+                              double perDegMm) const;
+    // Where to put the tip (relative to the entry) so that a rotation sweeps it across the
+    // entry, for the longest step t dTheta that then fits (in *stepDeg): minus rho along the
+    // prediction (|mean| = m, error radius g = errors + perDegMm |t dTheta|_1), so that the
+    // sweep ends at most |m - rho| + g from the entry: rho = (m + g) / 2 (both ends equally far)
+    // where allowed, within [m + g - (bound - offsetMm), min(m, start room)]. The start room:
+    // the move there, from the tip's offset v, is made to within moveErrorFraction f of its
+    // length (two standard errors of it count), from a reading of standard error readingMm,
+    // which counts with one standard error more than the margin's two (the sweep puts the tip
+    // near the edge of the room on every step, so the allowance is for a run of hundreds of
+    // moves, not for one): (bound - offsetMm - readingMm - 2 f |v|) / (1 + 2 f). Zero when no
+    // step fits so.
+    Vector3d sweptStart(const Eigen::Vector2d& dThetaDeg, double betaDeg,
+                        const Matrix3d& sensorRotation, double rotationSigmaDeg,
+                        const Vector3d& offsetFromEntryMm, double offsetMm, double perDegMm,
+                        double moveErrorFraction, double readingMm,
+                        Eigen::Vector2d* stepDeg = nullptr) const;
     double boundMm() const { return bound_; }
     // The joint's scale (true degrees per commanded degree) as measured from the sensor's
     // rotation: upper (upper = true) or lower confidence bound; negative when not measured.
@@ -115,6 +173,16 @@ public:
         double var;       // its variance
         double betaDeg;   // commanded beta at the move (alpha: where it was measured)
     };
+    struct VectorObservation {
+        Eigen::Vector2d dDeg;   // commanded
+        double betaLo, betaHi;  // commanded beta over the move
+        Vector3d dTipSensorMm;  // the displacement in the sensor frame where it began
+        double weight;          // per-axis 1 / variance
+    };
+    std::vector<VectorObservation> vecObs_;
+    // Alpha's drift coefficient D (mm^2 per commanded deg^2) and beta's scale upper bound
+    // (infinite when not measured).
+    void alphaDrift(double& D, double& sbUp) const;
     double squaredLever(int joint, double betaLo, double betaHi) const;
     double lever(int joint, double betaLo, double betaHi) const;
     void add(int joint, double moved, double sigma, double angle, double betaDeg);

@@ -28,6 +28,8 @@ namespace {
 // Budgets of the retries the workflow allows itself.
 constexpr int kMaxVerifications = 3;  // final-size readings confirming one alignment
 constexpr int kMaxRecentrings = 3;    // moves back onto the entry in a row when out of room
+// A move to sweep the tip across the entry is made when it lengthens the step by this factor.
+constexpr double kSweepGain = 1.25;
 constexpr int kMaxRefusals = 3;       // refused rotations in a row before the run ends: limit
 constexpr int kMaxDepthCorrections = 1;
 // A step within this many standard errors of the reading it comes from carries more than a tenth
@@ -485,11 +487,36 @@ void PlacementWorkflow::decideAlignment() {
         // Near the patient: the tip's excursion before compensation stays under the bound,
         // with the margin for what the readings cannot resolve (docs/controller.md).
         const ExcursionMargin margin = excursionMargin(last_);
-        const double distance = (tipOf(last_) - plan_.entryMm).norm();
+        const Vector3d offEntry = tipOf(last_) - plan_.entryMm;
+        const double distance = offEntry.norm();
         const double offset = distance + margin.offsetMm();
-        const Joint2 safe = excursion_.clip(delta, x_(1), offset, margin.perDegMm());
-        const bool starved = p_.excursionBoundMm - offset < 0.25 * p_.excursionBoundMm ||
-                             safe.norm() < 1e-3 * delta.norm();
+        Joint2 safe = excursion_.clip(delta, x_(1), offset, margin.perDegMm());
+        if (p_.sweptCompensation != 0) {
+            // The displacement predicted as a vector bounds the path too (either bound holds).
+            const Matrix3d R = last_.sensorToTracker.linear();
+            const Joint2 swept =
+                excursion_.sweptClip(delta, x_(1), R, last_.rotationStdErrDeg, offEntry,
+                                     margin.offsetMm(), margin.perDegMm());
+            if (swept.norm() > safe.norm()) safe = swept;
+            if (sweepsAcross() && !aimedThisDecision_ && safe.norm() < delta.norm()) {
+                // Put the tip where the rotation sweeps it across the entry when that
+                // lengthens the step by a quarter or more (a move and a reading).
+                Joint2 aimed = Joint2::Zero();
+                const Vector3d aim = excursion_.sweptStart(
+                    delta, x_(1), R, last_.rotationStdErrDeg, offEntry, margin.offsetMm(),
+                    margin.perDegMm(), moveErrorFraction(), margin.readingMm, &aimed);
+                if (aimed.norm() > kSweepGain * safe.norm()) {
+                    aimedThisDecision_ = true;
+                    aimMm_ = aim;
+                    pendingMove_ = plan_.entryMm + aim - tipOf(last_);
+                    return push(WorkflowInput::Recentre);
+                }
+            }
+        }
+        const bool starved =
+            p_.excursionBoundMm - ((offEntry - aimMm_).norm() + margin.offsetMm()) <
+                0.25 * p_.excursionBoundMm ||
+            safe.norm() < 1e-3 * delta.norm();
         if (starved) {
             // Little room left: bring the tip back onto the entry, and read longer from now on
             // (the reading's share of the margin shrinks), before rotating on.
@@ -502,6 +529,7 @@ void PlacementWorkflow::decideAlignment() {
                 ++recentrings_;
                 if (longer) fineSamplesNow_ = std::min(p_.sensing.finalSamples, 2 * phaseSamples());
                 pendingMove_ = err;
+                aimMm_ = Vector3d::Zero();
                 return push(WorkflowInput::Recentre);
             }
             if (safe.norm() <= 0.0 || hopeless)
@@ -514,6 +542,8 @@ void PlacementWorkflow::decideAlignment() {
                         p_.excursionBoundMm, distance, margin.describe().c_str(), phaseSamples()));
         }
         recentrings_ = 0;
+        desiredRotation_ = delta;
+        rotationShortened_ = safe.norm() < delta.norm();
         delta = safe;
     }
     pendingRotation_ = delta;
@@ -532,7 +562,20 @@ bool PlacementWorkflow::refinesBeforeStep() const {
     return lastEval_.angleDeg < kRefineWithinSigmas * lastEval_.angleSigmaDeg;
 }
 
+double PlacementWorkflow::moveErrorFraction() const {
+    // A translation's relative error; without a stage calibration's figure, 5 %
+    // (SensingParameters::moveErrorFraction).
+    return p_.sensing.moveErrorFraction >= 0.0 ? p_.sensing.moveErrorFraction : 0.05;
+}
+
+bool PlacementWorkflow::sweepsAcross() const {
+    // Only the cross heuristic leaves the tip's position out of the evaluation: with the
+    // distance heuristic the readings between rotations are taken with the tip on the entry.
+    return p_.sweptCompensation != 0 && phaseHeuristic() == HeuristicKind::Cross;
+}
+
 void PlacementWorkflow::commandRotation() {
+    aimedThisDecision_ = false;
     stepFromFinal_ = lastFinal_ || axisRefined_;
     axisRefined_ = false;
     tipBeforeRotation_ = tipOf(last_);
@@ -567,15 +610,33 @@ void PlacementWorkflow::takeRotationReading() {
     const double turned =
         radToDeg(Eigen::AngleAxisd(r.sensorToTracker.linear() * rotationBeforeRotation_.transpose())
                      .angle());
+    const double sigma = std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_);
     excursion_.observe(pendingRotation_, x_(1) - pendingRotation_(1), tip - tipBeforeRotation_,
-                       std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_), turned,
+                       sigma, turned,
                        std::hypot(r.rotationStdErrDeg, rotationStdErrBeforeRotation_));
+    if (p_.sweptCompensation != 0 && !phase().freeSpace)
+        excursion_.observeVector(pendingRotation_, x_(1) - pendingRotation_(1),
+                                 rotationBeforeRotation_, tip - tipBeforeRotation_, sigma);
     last_ = r;
     lastCarried_ = false;
     lastFinal_ = readingIsFinal();
-    if (!phase().freeSpace && (tip - plan_.entryMm).norm() > entryTolerance(r)) {
-        afterRotation_ = r;
-        return push(WorkflowInput::Compensate);
+    if (!phase().freeSpace) {
+        // Swept: after a step the bound shortened, the compensation puts the tip where the
+        // same step again would sweep it across the entry (the search mostly goes on the way it
+        // went; if it turns, the step rule sees where the tip is).
+        Vector3d aim = Vector3d::Zero();
+        if (sweepsAcross() && rotationShortened_) {
+            const ExcursionMargin margin = excursionMargin(r);
+            aim = excursion_.sweptStart(desiredRotation_, x_(1), r.sensorToTracker.linear(),
+                                        r.rotationStdErrDeg, tip - plan_.entryMm, margin.offsetMm(),
+                                        margin.perDegMm(), moveErrorFraction(), margin.readingMm);
+        }
+        aimMm_ = aim;
+        compensationTargetMm_ = plan_.entryMm + aim;
+        if ((tip - compensationTargetMm_).norm() > entryTolerance(r)) {
+            afterRotation_ = r;
+            return push(WorkflowInput::Compensate);
+        }
     }
     strategy_->observe(x_, evaluate(r));
     decideAlignment();
@@ -589,7 +650,9 @@ void PlacementWorkflow::takeRotationRefusal() {
     decideAlignment();
 }
 
-void PlacementWorkflow::commandCompensation() { move(plan_.entryMm - tipOf(afterRotation_)); }
+void PlacementWorkflow::commandCompensation() {
+    move(compensationTargetMm_ - tipOf(afterRotation_));
+}
 
 void PlacementWorkflow::readAfterCompensation() {
     readAfterTranslation(phaseSamples(), phaseRole(), afterRotation_);

@@ -168,6 +168,17 @@ private:
     double tipStdErrBeforeRotation_ = 0.0;
     Matrix3d rotationBeforeRotation_ = Matrix3d::Identity();
     double rotationStdErrBeforeRotation_ = 0.0;
+    // Swept compensation (docs/controller.md): where the tip was put relative to the entry
+    // (zero: onto it), where the compensation after a rotation puts it, the increment the
+    // search asked for before the bound shortened it, and whether this decision has moved the
+    // tip to sweep already.
+    Vector3d aimMm_ = Vector3d::Zero();
+    Vector3d compensationTargetMm_ = Vector3d::Zero();
+    Joint2 desiredRotation_ = Joint2::Zero();
+    bool rotationShortened_ = false;
+    bool aimedThisDecision_ = false;
+    bool sweepsAcross() const;
+    double moveErrorFraction() const;
     // Near the patient: the longer readings taken once the margin left too little room (0: the
     // phase's own sample size).
     int fineSamplesNow_ = 0;

@@ -187,6 +187,9 @@ const std::vector<Entry>& workflowEntries() {
                     "prior bound on the tip's distance from a rotation axis (first steps)"),
         VRCM_DOUBLE("excursionSafetyFactor", excursionSafetyFactor, "Excursion safety factor", "",
                     1, 10, "margin on the estimated tip lever"),
+        VRCM_INT("sweptCompensation", sweptCompensation, "Swept compensation", "", 0, 1,
+                 "1: the rotation sweeps the tip across the entry (half the predicted "
+                 "displacement before it); 0: the tip is compensated onto the entry"),
         VRCM_DOUBLE("toolTipUncertaintyMm", toolTipUncertaintyMm, "Tool tip uncertainty", "mm", -1,
                     50,
                     "standard error of the calibrated tip in the excursion margin (-1: from the "

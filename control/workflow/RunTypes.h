@@ -139,6 +139,12 @@ struct RunParameters {
     // is not yet observed, its step is limited to excursionBoundMm / (safety * maxLeverMm) rad.
     double maxLeverMm = 200.0;            // [1, 2000]
     double excursionSafetyFactor = 1.25;  // [1, 10] margin on the estimated lever
+    // Swept compensation (docs/controller.md, "Safety near the patient"): the step rule also
+    // bounds the tip's path with the displacement predicted as a vector, and, with the cross
+    // heuristic, the tip is put half the predicted displacement before the entry so that the
+    // rotation sweeps it across. 0: off (the lever bound only, the tip compensated onto the
+    // entry).
+    int sweptCompensation = 1;  // [0, 1]
     // The static errors in the excursion margin (negative: resolved by the station from the
     // calibration and the tracker model, 0 where nothing is known; docs/controller.md, "Safety
     // near the patient"): the calibrated tool tip's standard error (the pivot fit's; 0 for the

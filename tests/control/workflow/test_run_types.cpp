@@ -76,6 +76,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "excursionBoundMm",
                                                "maxLeverMm",
                                                "excursionSafetyFactor",
+                                               "sweptCompensation",
                                                "toolTipUncertaintyMm",
                                                "trackerStaticErrorMm",
                                                "trackerStaticLengthMm",

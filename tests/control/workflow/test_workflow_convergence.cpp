@@ -112,8 +112,9 @@ TEST(WorkflowConvergence, MotionAccountingMatchesTheRequestsIssued) {
             EXPECT_EQ(s.coarseRotation, s.rotation);
         }
         if (c.w == WorkflowKind::VirtualRcm) {
-            // One compensation per rotation at most, plus the approach and final checks.
-            EXPECT_LE(s.translation, s.rotation + p.maxEntryMoves + 2 + 3);
+            // One compensation per rotation at most and one move to sweep the tip across the
+            // entry before it (sweptCompensation), plus the approach and final checks.
+            EXPECT_LE(s.translation, 2 * s.rotation + p.maxEntryMoves + 2 + 3);
             EXPECT_EQ(s.coarseRotation, 0);
         }
         if (c.w == WorkflowKind::Hybrid) {

@@ -143,3 +143,36 @@ TEST(ExcursionBound, FewSamplesConvergeWithSmallerSteps) {
     EXPECT_EQ(ok, trials);
     EXPECT_GE(rotationsFew, rotationsDefault);
 }
+
+// The swept compensation (docs/controller.md, "Safety near the patient"): the tip put half the
+// predicted displacement before the entry, so that each rotation sweeps it across, and the
+// displacement predicted as a vector. On the large-beta robots, with the fob-2004 tracker and
+// without noise, Virtual RCM/jacobian takes longer steps at the skin (fewer rotations over
+// the same path) and the true excursion stays within the bound at every motion, as it does
+// without the sweep.
+TEST(ExcursionBound, SweptCompensationTakesLongerStepsWithinTheBound) {
+    for (const char* preset : {"fob-2004", "ideal"}) {
+        for (double beta : {-62.0, 58.0}) {
+            const Scenario sc = largeBeta(beta, preset);
+            RunParameters swept;
+            swept.workflow = WorkflowKind::VirtualRcm;
+            swept.strategy = StrategyName{"jacobian"};
+            RunParameters plain = swept;
+            plain.sweptCompensation = 0;
+            ASSERT_EQ(swept.sweptCompensation, 1);  // the default
+            const RunResult a = runSimulated(sc, swept, CalibrationMode::Simulate, 3).result;
+            const RunResult b = runSimulated(sc, plain, CalibrationMode::Simulate, 3).result;
+            SCOPED_TRACE(std::string(preset) + " beta " + std::to_string(beta) + ": swept " +
+                         toString(a.status) + " " + std::to_string(a.steps.rotation) +
+                         " rotations, plain " + toString(b.status) + " " +
+                         std::to_string(b.steps.rotation));
+            EXPECT_EQ(a.status, RunStatus::Ok) << a.message;
+            EXPECT_EQ(b.status, RunStatus::Ok) << b.message;
+            EXPECT_GT(a.maxExcursionFromRestMm, 0.0);
+            EXPECT_LE(a.maxExcursionFromRestMm, swept.excursionBoundMm);
+            EXPECT_LE(b.maxExcursionFromRestMm, plain.excursionBoundMm);
+            // Longer steps: at most three quarters of the rotations.
+            EXPECT_LT(a.steps.rotation, 0.75 * b.steps.rotation);
+        }
+    }
+}
