@@ -105,9 +105,14 @@ void BrpServer::acceptLoop() {
         std::optional<TcpConnection> conn = listener_.accept(0.1);
         if (!conn) continue;
         std::unique_ptr<Client> old;
+        Client* hungUp = nullptr;
         {
             std::lock_guard<std::mutex> lk(clientMu_);
-            if (client_ && !client_->done.load()) {
+            if (client_ && !client_->done.load() && client_->conn.peerHungUp()) {
+                // A client that closed its end is gone, though its reader may not have seen
+                // the end yet: a navigation program that reconnects at once is not refused.
+                hungUp = client_.get();
+            } else if (client_ && !client_->done.load()) {
                 ++refused_;
                 logLine("BRP: refusing " + conn->peer() + ": a navigation client (" +
                         client_->conn.peer() + ") is connected");
@@ -115,6 +120,8 @@ void BrpServer::acceptLoop() {
                 continue;
             }
         }
+        // Its reader answers what it sent before closing, then ends.
+        if (hungUp && hungUp->reader.joinable()) hungUp->reader.join();
         {
             std::lock_guard<std::mutex> ls(sendMu_);
             std::lock_guard<std::mutex> lc(clientMu_);

@@ -198,6 +198,13 @@ bool TcpConnection::waitReadable(double timeoutS) {
     return ev != 0;
 }
 
+bool TcpConnection::peerHungUp() const {
+    if (fd_ < 0) return true;
+    pollfd p{fd_, static_cast<short>(POLLRDHUP), 0};
+    const int r = ::poll(&p, 1, 0);
+    return r > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR)) != 0;
+}
+
 void TcpConnection::setSendBufferBytes(int bytes) {
     if (fd_ >= 0) ::setsockopt(fd_, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
 }

@@ -48,6 +48,9 @@ public:
     ReadStatus readExact(void* buf, std::size_t n, Deadline deadline, std::size_t& got);
     // True when at least one byte (or EOF) can be read before timeoutS.
     bool waitReadable(double timeoutS);
+    // True when the peer has closed its end (or the connection is gone), seen at once without
+    // reading: what it sent before may still wait to be read.
+    bool peerHungUp() const;
     // Caps the kernel's send buffer (a server that must notice a peer that does not read
     // soon, and keep what it queues for it short).
     void setSendBufferBytes(int bytes);

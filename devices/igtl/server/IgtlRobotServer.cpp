@@ -59,7 +59,7 @@ void IgtlRobotServer::acceptLoop() {
     while (!stop_.load()) {
         std::optional<TcpConnection> c = listener_.accept(0.1);
         if (!c) continue;
-        if (busy_.load()) {
+        if (busy_.load() && !sessionGone()) {
             // One controller at a time: answer the newcomer's first command with a refusal.
             emit("robot: refusing " + c->peer() + ": another controller is connected");
             try {
@@ -83,7 +83,12 @@ void IgtlRobotServer::acceptLoop() {
             }
             continue;
         }
+        // A controller that hung up: its session halts and disables the robot, then ends.
         if (sessionThread_.joinable()) sessionThread_.join();
+        {
+            std::lock_guard<std::mutex> lk(sessionMu_);
+            sessionEnding_ = false;
+        }
         busy_ = true;
         ++sessions_;
         sessionThread_ = std::thread([this, conn = std::move(*c)]() mutable {
@@ -93,8 +98,17 @@ void IgtlRobotServer::acceptLoop() {
     }
 }
 
+bool IgtlRobotServer::sessionGone() const {
+    std::lock_guard<std::mutex> lk(sessionMu_);
+    return sessionEnding_ || (sessionConn_ && sessionConn_->peerHungUp());
+}
+
 void IgtlRobotServer::serve(TcpConnection conn) {
     const std::string peer = conn.peer();
+    {
+        std::lock_guard<std::mutex> lk(sessionMu_);
+        sessionConn_ = &conn;
+    }
     emit("robot: controller " + peer + " connected");
     {
         // Every session starts disabled (docs/robot-protocol.md: STATE connected after HELLO),
@@ -334,6 +348,11 @@ void IgtlRobotServer::serve(TcpConnection conn) {
         endReason = e.what();
     }
     if (sendFailed.load()) endReason = "sending to the controller failed";
+    {
+        std::lock_guard<std::mutex> lk(sessionMu_);
+        sessionConn_ = nullptr;
+        sessionEnding_ = true;
+    }
     // Whatever ended the session: halt, wait for the motion under way, and disable.
     robot_.stop();
     cancelPace = true;

@@ -78,6 +78,13 @@ private:
     std::thread sessionThread_;
     std::atomic<bool> stop_{false};
     std::atomic<bool> busy_{false};
+    // The session's connection while it reads commands, and whether it has stopped reading:
+    // a controller that hung up is not "another controller" (the next one waits for its
+    // session to halt the robot and end, instead of being refused).
+    bool sessionGone() const;
+    mutable std::mutex sessionMu_;
+    const TcpConnection* sessionConn_ = nullptr;
+    bool sessionEnding_ = false;
     std::atomic<std::uint64_t> motions_{0};
     std::atomic<std::uint64_t> sessions_{0};
     std::mutex logMu_;

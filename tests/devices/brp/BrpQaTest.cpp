@@ -227,3 +227,21 @@ TEST(BrpQa, OneNavigationClientAtATimeAndGarbageDropsOnlyTheSender) {
     Navigation again(ep.server->port());  // the server goes on
     again.command("3", "PLANNING");
 }
+
+// A navigation program that closes and reconnects at once (Slicer's OpenIGTLinkIF does, on a
+// reconnect) is served, not refused as a second client: the server sees the hang-up before
+// its reader does. Each connection's last command is answered before it closes.
+TEST(BrpQa, AClientThatHungUpMakesRoomForTheNextAtOnce) {
+    Endpoint ep(CalibrationSource::ideal());
+    for (int i = 0; i < 30; ++i) {
+        Navigation nav(ep.server->port());
+        nav.command(std::to_string(100 + i), i % 2 ? "PLANNING" : "CALIBRATION");
+    }
+    EXPECT_EQ(ep.server->clientsRefused(), 0u);
+    // A client that is still connected is still refused.
+    Navigation first(ep.server->port());
+    first.command("1", "PLANNING");
+    TcpConnection second = TcpConnection::connect("127.0.0.1", ep.server->port(), 2.0);
+    EXPECT_TRUE(closedByPeer(second));
+    EXPECT_EQ(ep.server->clientsRefused(), 1u);
+}

@@ -456,6 +456,27 @@ TEST(IgtlRobotServer, OneControllerAtATime) {
     server.stop();
 }
 
+// A controller that disconnects and connects again at once (a station's reconnect) is served:
+// the server sees the hang-up before the session's reader does, lets that session halt and
+// disable the robot, then takes the newcomer instead of refusing it as "another controller".
+TEST(IgtlRobotServer, AControllerThatHungUpMakesRoomForTheNextAtOnce) {
+    SimulatedWorld world(loadScenario("default"), 1);
+    (void)world.robot().request(DeviceRequest::Connect);
+    IgtlRobotServerConfig scfg;
+    scfg.port = 0;
+    IgtlRobotServer server(world.robot(), scfg);
+    server.start();
+    for (int i = 0; i < 20; ++i) {
+        IgtlRobotClient c(clientFor(server.port()));
+        const Status a = c.request(DeviceRequest::Connect);
+        ASSERT_TRUE(a.ok()) << "connection " << i << ": " << a.message();
+        ASSERT_TRUE(c.request(DeviceRequest::Enable).ok()) << "connection " << i;
+        (void)c.request(DeviceRequest::Disconnect);
+    }
+    EXPECT_EQ(server.sessions(), 20u);
+    server.stop();
+}
+
 // A session starts disabled whatever the device was left in (issue 12, defect 7: a fresh
 // vrcm-sim-server's robot is enabled by its world, and the STATE after HELLO said `enabled`
 // where docs/robot-protocol.md shows `connected`).
