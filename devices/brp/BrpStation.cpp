@@ -119,10 +119,15 @@ void BrpStation::requestStop() {
 }
 
 void BrpStation::emergencyStop() {
-    devices_.robot().stop();  // first, whatever else happens
-    std::lock_guard<std::mutex> lk(mu_);
-    estop_ = true;
-    if (run_) run_->emergencyStop();
+    {
+        // The run's E-STOP (its flag, then its robot's halt) before anything else halts the
+        // robot: the run then ends as an E-STOP, never as the halted robot's refusal of its
+        // next motion.
+        std::lock_guard<std::mutex> lk(mu_);
+        estop_ = true;
+        if (run_) run_->emergencyStop();
+    }
+    devices_.robot().stop();  // with no run under way too
 }
 
 std::optional<Pose> BrpStation::needlePose() {

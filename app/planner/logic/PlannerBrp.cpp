@@ -252,9 +252,12 @@ void PlannerBrp::requestStop() {
 }
 
 void PlannerBrp::emergencyStop() {
-    // The robot of the run under way first, from this thread (Robot::stop() may be called from
-    // any thread while the controlling thread moves it; the hub keeps it while the run lasts),
-    // then the station's E-STOP on the GUI thread (the run's emergency stop, the log, the view).
+    // The run's E-STOP first, from this thread (the run controller is thread-safe): its
+    // session's flag, then its robot's halt, so that the run ends as an E-STOP and never as the
+    // halted robot's refusal of its next motion. Then the robot of the run under way (Robot::
+    // stop() may be called from any thread while the controlling thread moves it; the hub keeps
+    // it while the run lasts), then the station's E-STOP on the GUI thread (the log, the view).
+    logic_.jobs().emergencyStop();
     {
         std::lock_guard<std::mutex> lk(mu_);
         estop_ = true;
