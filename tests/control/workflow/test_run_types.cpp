@@ -80,6 +80,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "toolTipUncertaintyMm",
                                                "trackerStaticErrorMm",
                                                "trackerStaticLengthMm",
+                                               "trackerStaticTurnMm",
                                                "maxStepDeg",
                                                "coarseToleranceDeg",
                                                "entryToleranceMm",
