@@ -564,9 +564,10 @@ bool PlacementWorkflow::refinesBeforeStep() const {
 }
 
 double PlacementWorkflow::moveErrorFraction() const {
-    // A translation's relative error; without a stage calibration's figure, 5 %
-    // (SensingParameters::moveErrorFraction).
-    return p_.sensing.moveErrorFraction >= 0.0 ? p_.sensing.moveErrorFraction : 0.05;
+    // A translation's relative error (SensingParameters::moveErrorFraction); left unresolved
+    // (a workflow assembled without the station), the station's own default for "unknown".
+    return p_.sensing.moveErrorFraction >= 0.0 ? p_.sensing.moveErrorFraction
+                                               : SensingParameters::kUnknownMoveErrorFraction;
 }
 
 bool PlacementWorkflow::sweepsAcross() const {

@@ -121,6 +121,9 @@ struct SensingParameters {
     // along-move residual, the execution error's estimate; 0.05 without a stage calibration),
     // where the station resolves it; left negative: no carrying (each reading on its own).
     double moveErrorFraction = -1.0;
+    // The relative error taken when no stage calibration tells (ideal, a calibration file):
+    // above the open-loop steppers' execution errors the contract's robots have (a few per cent).
+    static constexpr double kUnknownMoveErrorFraction = 0.05;
 };
 
 struct RunParameters {

@@ -194,13 +194,14 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     // A translation's relative error (SensingParameters::moveErrorFraction): the stage
     // calibration's single-axis moves measure the execution error along each move (with the
     // jitter's share); the fitted matrix carries an error of the same order, hence sqrt 2.
-    // Without a stage calibration (ideal, a file) nothing tells: 5 %, above the open-loop steppers'
-    // execution errors the contract's robots have (at most a few per cent).
+    // Without a stage calibration (ideal, a file) nothing tells:
+    // SensingParameters::kUnknownMoveErrorFraction.
     if (p.sensing.moveErrorFraction < 0) {
         const double along = precision ? precision->stageAlongRelativeRms : -1.0;
         // At most 1: a stage whose moves miss by more than their length carries nothing.
-        p.sensing.moveErrorFraction =
-            along >= 0.0 && std::isfinite(along) ? std::min(1.0, std::sqrt(2.0) * along) : 0.05;
+        p.sensing.moveErrorFraction = along >= 0.0 && std::isfinite(along)
+                                          ? std::min(1.0, std::sqrt(2.0) * along)
+                                          : SensingParameters::kUnknownMoveErrorFraction;
     }
     return p;
 }
