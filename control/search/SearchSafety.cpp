@@ -25,12 +25,8 @@ double squareVariance(double m, double sigma) {
 }  // namespace
 
 namespace {
-// The static change's parts: per rad turned (the tool's error and the static error's part that
-// turns with the sensor, at most all of it) and per mm the sensor moves.
-double turningMm(const ExcursionMargin& m) {
-    return m.staticTurnMm >= 0.0 ? std::min(m.staticTurnMm, m.staticMm) : m.staticMm;
-}
-double staticPerRadMm(const ExcursionMargin& m) { return m.toolMm + turningMm(m); }
+// The static change's parts: per rad turned and per mm the sensor moves.
+double staticPerRadMm(const ExcursionMargin& m) { return m.toolMm + m.staticMm; }
 double staticPerMm(const ExcursionMargin& m) {
     return m.staticLengthMm > 0.0 ? 2.0 * m.staticMm / m.staticLengthMm : 0.0;
 }
@@ -56,10 +52,10 @@ double ExcursionMargin::perDegMm() const {
 std::string ExcursionMargin::describe() const {
     return format(
         "%.0f x (reading %.2f + field change %.2f) mm + %.3f mm per degree turned (tool "
-        "calibration %.2f mm, tracker static error %.2f mm over %.0f mm, %.2f mm of it turning "
-        "with the sensor, tip %.0f mm from the sensor)",
+        "calibration %.2f mm, tracker static error %.2f mm over %.0f mm, tip %.0f mm from the "
+        "sensor)",
         kSigmas, readingMm, staticPerMm(*this) * boundMm + unknownFieldMm(*this), perDegMm(),
-        toolMm, staticMm, staticLengthMm, turningMm(*this), leverMm);
+        toolMm, staticMm, staticLengthMm, leverMm);
 }
 
 ExcursionEstimator::ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor)

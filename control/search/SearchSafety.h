@@ -56,22 +56,18 @@ namespace vrcm {
 // (b, r the field's position and orientation errors at the sensor's position p_s, p the tip
 // in the sensor frame, R the sensor's orientation, delta the tool calibration's tip error).
 // Between two poses a rotation theta (rad) apart whose sensor positions are d apart,
-//     |Delta s| <= theta (sigma_tool + sigma_turn) + 2 sigma_static d / L    (RMS)
+//     |Delta s| <= theta (sigma_tool + sigma_static) + 2 sigma_static d / L    (RMS)
 // with sigma_static^2 = rms(b)^2 + (2/3) rms(r)^2 |p|^2 the tip's static error and L the
 // field's correlation length: a smooth field's error changes by rms(b) d / L over d (its
 // rotation part, a derivative field, by sqrt(3) rms(r) d / L), and a fixed error vector turns
-// by at most theta |.|. Only the parts that turn with the sensor turn: R delta and
-// r x R p (sigma_turn = sqrt(2/3) rms(r) |p|); b is an error of the sensor's position in the
-// tracker frame and changes only as the sensor moves (the d term). With the split unknown
-// (staticTurnMm < 0) the whole static error counts as turning. Over a rotation of the tip's
-// excursion e, the sensor moves by at most d <= e + theta |p|. Without a known length
-// (L <= 0) two poses' field errors count as independent (sqrt(2) sigma_static).
+// by at most theta |.|. Over a rotation of the tip's excursion e, the sensor moves by at most
+// d <= e + theta |p|. Without a known length (L <= 0) two poses' field errors count as
+// independent (sqrt(2) sigma_static).
 struct ExcursionMargin {
     static constexpr double kSigmas = 2.0;
     double readingMm = 0.0;       // the reading's standard error of the tip
     double toolMm = 0.0;          // the tool calibration's standard error of the tip (delta)
     double staticMm = 0.0;        // the tracker's static error at the tip (sigma_static)
-    double staticTurnMm = -1.0;   // its part that turns with the sensor (sigma_turn; < 0: all)
     double staticLengthMm = 0.0;  // L, the distance over which it changes
     double leverMm = 0.0;         // |p|, the tip's distance from the sensor
     double boundMm = 0.0;         // e's bound (the excursion bound)

@@ -280,7 +280,6 @@ ExcursionMargin PlacementWorkflow::excursionMargin(const TrackerReading& r) cons
     m.readingMm = tipStdErrMm(r);
     m.toolMm = std::max(0.0, p_.toolTipUncertaintyMm);
     m.staticMm = std::max(0.0, p_.trackerStaticErrorMm);
-    m.staticTurnMm = p_.trackerStaticTurnMm;  // negative: unknown, all of it turns
     m.staticLengthMm = std::max(0.0, p_.trackerStaticLengthMm);
     m.leverMm = k_.tipInSensorMm.norm();
     m.boundMm = p_.excursionBoundMm;

@@ -202,10 +202,6 @@ const std::vector<Entry>& workflowEntries() {
                     "mm", -1, 100000,
                     "distance over which the static error changes (0: unknown, -1: from the "
                     "tracker model)"),
-        VRCM_DOUBLE("trackerStaticTurnMm", trackerStaticTurnMm, "Tracker static error turning",
-                    "mm", -1, 50,
-                    "part of the static error at the tip that turns with the sensor, 3-D RMS "
-                    "(-1: from the tracker model, else all of it)"),
         VRCM_DOUBLE("maxStepDeg", maxStepDeg, "Maximum rotation step", "deg", 0.01, 90,
                     "cap on each joint's motion in one rotation command"),
         VRCM_DOUBLE("coarseToleranceDeg", coarseToleranceDeg, "Coarse tolerance", "deg", 1e-6, 20,

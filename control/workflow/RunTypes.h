@@ -154,13 +154,9 @@ struct RunParameters {
     // true tool), the tracker's static error at the tip (a field's 3-D RMS) and the distance
     // over which that error changes (the field's correlation length; 0: unknown, two poses'
     // errors independent). They shift where the tip rests; a motion suffers their change.
-    // trackerStaticTurnMm is the static error's part that turns with the sensor (the field's
-    // orientation error over the sensor-to-tip lever; a position error does not turn): from
-    // the tracker model, else (an explicit static error, or none known) all of it.
     double toolTipUncertaintyMm = -1.0;   // [-1, 50]
     double trackerStaticErrorMm = -1.0;   // [-1, 50]
     double trackerStaticLengthMm = -1.0;  // [-1, 100000]
-    double trackerStaticTurnMm = -1.0;    // [-1, 50]
     double maxStepDeg = 90.0;             // [0.01, 90] cap on each joint in one rotation command
     // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.
     double coarseToleranceDeg = 1.0;      // [1e-6, 20]

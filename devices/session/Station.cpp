@@ -109,15 +109,14 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
 }
 
 // The excursion margin's static terms (RunParameters::toolTipUncertaintyMm,
-// trackerStaticErrorMm, trackerStaticLengthMm, trackerStaticTurnMm), where the run leaves them
-// to the station (negative): the pivot fit's standard error of the tip (0 for the true tool; 0,
-// unknown, for a calibration file), and the tracker model's static field as the tip reads it,
-// its position error b at the sensor and its orientation error r over the sensor-to-tip lever
-// p (the part perpendicular to the lever, 2/3 of it in the mean),
+// trackerStaticErrorMm, trackerStaticLengthMm), where the run leaves them to the station
+// (negative): the pivot fit's standard error of the tip (0 for the true tool; 0, unknown, for
+// a calibration file), and the tracker model's static field as the tip reads it, its position
+// error b at the sensor and its orientation error r over the sensor-to-tip lever p (the part
+// perpendicular to the lever, 2/3 of it in the mean),
 //     sigma_static = sqrt(b^2 + (2/3) (r |p|)^2),  b, r the field's 3-D RMS (mm, rad),
-// with the field's correlation length as the distance over which it changes, and of it the
-// part that turns with the sensor, sqrt(2/3) r |p| (b does not turn). A local metal source has
-// no such bound near its core and is not included.
+// with the field's correlation length as the distance over which it changes. A local metal
+// source has no such bound near its core and is not included.
 void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
                             const std::optional<CalibrationPrecision>& precision,
                             const TrackerSpec* model) {
@@ -127,22 +126,15 @@ void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
             params.toolTipUncertaintyMm = precision->tipStandardErrorMm;
     }
     const bool field = model && model->distortion;
-    const double r = field ? degToRad(model->distortion->orientationRmsDeg) *
-                                 cal.calibration.tool.tipInSensorMm.norm()
-                           : 0.0;
-    const bool modelStatic = params.trackerStaticErrorMm < 0.0;
-    if (modelStatic) {
+    if (params.trackerStaticErrorMm < 0.0) {
         params.trackerStaticErrorMm = 0.0;
         if (field) {
             const double b = model->distortion->positionRmsMm;
+            const double r = degToRad(model->distortion->orientationRmsDeg) *
+                             cal.calibration.tool.tipInSensorMm.norm();
             params.trackerStaticErrorMm = std::sqrt(b * b + 2.0 / 3.0 * r * r);
         }
     }
-    // The part that turns with the sensor: the orientation error's, when the static error is
-    // the model's; a static error given explicitly is of unknown make-up, all of it turning.
-    if (params.trackerStaticTurnMm < 0.0)
-        params.trackerStaticTurnMm =
-            modelStatic ? std::sqrt(2.0 / 3.0) * r : params.trackerStaticErrorMm;
     if (params.trackerStaticLengthMm < 0.0)
         params.trackerStaticLengthMm = field ? model->distortion->correlationLengthMm : 0.0;
 }

@@ -181,8 +181,6 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 //   toolTipUncertaintyMm < 0         the pivot fit's tip standard error (0: ideal or a file)
 //   trackerStaticErrorMm < 0         the model's field at the tip, else 0 (docs/controller.md)
 //   trackerStaticLengthMm < 0        the model's field correlation length, else 0
-//   trackerStaticTurnMm < 0          the model's orientation part sqrt(2/3) r |p| when the
-//                                    static error is the model's, else the static error
 //   sensing.floorMm < 0              the pivot's tip standard error (+ the model's static field)
 //   sensing.floorDeg < 0             the spin's axis error (+ the model's static field), else 0
 //   sensing.moveErrorFraction < 0    sqrt 2 x the stage calibration's along-move residual, else

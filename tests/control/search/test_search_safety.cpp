@@ -145,35 +145,6 @@ TEST(SearchSafety, MarginCountsTheStaticErrorsChangeOverTheStep) {
     EXPECT_NEAR(m.perDegMm(), 1.25 * 2.0 * degToRad(1.0) * 1.6, 1e-12);
 }
 
-// Of the tracker's static error only the part that turns with the sensor (the field's
-// orientation error over the tip lever, r x R p) turns with a rotation at a fixed sensor
-// position; the field's position error b does not, and counts only through the sensor's
-// displacement (the per-mm term). Unknown make-up (negative): all of it turns, as before.
-TEST(SearchSafety, MarginTurnsOnlyTheStaticErrorsOrientationPart) {
-    ExcursionMargin m;
-    m.readingMm = 0.3;
-    m.toolMm = 0.4;
-    m.staticMm = 1.2;
-    m.staticLengthMm = 100.0;
-    m.leverMm = 100.0;
-    m.boundMm = 2.0;
-    m.safety = 1.0;
-    const double all = m.perDegMm();
-    EXPECT_NEAR(all, 2.0 * degToRad(1.0) * (0.4 + 1.2 + 2.0 * 1.2), 1e-12);
-    m.staticTurnMm = 0.5;
-    EXPECT_NEAR(m.perDegMm(), 2.0 * degToRad(1.0) * (0.4 + 0.5 + 2.0 * 1.2), 1e-12);
-    EXPECT_NE(m.describe().find("0.50 mm of it turning"), std::string::npos) << m.describe();
-    // The constant part (the sensor moving by the excursion) keeps the whole static error.
-    EXPECT_NEAR(m.offsetMm(), 2.0 * (0.3 + 2.0 * 1.2 * 2.0 / 100.0), 1e-12);
-    // A position error alone does not turn at all: only the tool's error and the field's
-    // change over the sensor's displacement remain per degree.
-    m.staticTurnMm = 0.0;
-    EXPECT_NEAR(m.perDegMm(), 2.0 * degToRad(1.0) * (0.4 + 2.0 * 1.2), 1e-12);
-    // The turning part is a part: never more than the whole.
-    m.staticTurnMm = 5.0;
-    EXPECT_NEAR(m.perDegMm(), all, 1e-12);
-}
-
 TEST(SearchSafety, ClipLeavesRoomForTheStaticChange) {
     ExcursionEstimator e(2.0, 200.0, 1.0);
     e.observe(Eigen::Vector2d(1.0, 0.0), 0.0, Vector3d(0.5, 0.0, 0.0));

@@ -80,7 +80,6 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "toolTipUncertaintyMm",
                                                "trackerStaticErrorMm",
                                                "trackerStaticLengthMm",
-                                               "trackerStaticTurnMm",
                                                "maxStepDeg",
                                                "coarseToleranceDeg",
                                                "entryToleranceMm",

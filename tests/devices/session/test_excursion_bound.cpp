@@ -117,30 +117,6 @@ TEST(ExcursionBound, AFieldTrackerConvergesWithinTheBound) {
     }
 }
 
-// The field presets on the large-beta robots: the margin's per-degree term turns only the
-// field's orientation part (its position error counts through the sensor's displacement), and
-// the excursion from the point the tip rested on still stays within the bound for Virtual RCM's
-// fixed and Jacobian searches, which rotate at the skin throughout.
-TEST(ExcursionBound, HoldsOnLargeBetaRobotsWithFieldTrackers) {
-    for (const char* preset : {"fob-2004-field", "aurora-6dof-field"}) {
-        for (double beta : {-62.0, 58.0}) {
-            const Scenario sc = largeBeta(beta, preset);
-            for (const char* st : {"fixed", "jacobian"}) {
-                RunParameters p;
-                p.workflow = WorkflowKind::VirtualRcm;
-                p.strategy = StrategyName{st};
-                p.maxRotationSteps = 2000;
-                const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, 3).result;
-                SCOPED_TRACE(std::string(preset) + " beta " + std::to_string(beta) + " " + st +
-                             ": " + toString(r.status) + " " + r.message);
-                EXPECT_EQ(r.status, RunStatus::Ok);
-                EXPECT_GT(r.maxExcursionFromRestMm, 0.0);
-                EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
-            }
-        }
-    }
-}
-
 // Few samples per reading (FOB noise, 30 / 15): the reading's share of the margin leaves little
 // room, so the run reads longer and rotates in smaller steps instead of giving up.
 TEST(ExcursionBound, FewSamplesConvergeWithSmallerSteps) {

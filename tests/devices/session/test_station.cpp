@@ -201,38 +201,6 @@ TEST(Station, TheRunsSensingParametersComeFromItsCalibrations) {
     EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).sensing.moveErrorFraction, 0.2);
 }
 
-// The excursion margin's static error from a field model (fob-2004-field: b 2.54 mm, r 0.5 deg
-// over the sensor-to-tip lever p) and, of it, the part that turns with the sensor, the
-// orientation error's sqrt(2/3) r |p| (b does not turn). A static error asked for is of unknown
-// make-up: all of it turns. No field: nothing static.
-TEST(Station, TheStaticErrorsTurningPartIsTheFieldsOrientationPart) {
-    Scenario sc = loadScenario("default");
-    sc.tracker = trackerPreset("fob-2004-field");
-    SimulatedWorld world(sc, 2);
-    world.connectAndEnable();
-    CalibrationReport report;
-    report.calibration = idealCalibrations(world);
-    const double lever = report.calibration.tool.tipInSensorMm.norm();
-    ASSERT_GT(lever, 10.0);
-    const double r = degToRad(0.5) * lever;
-    const RunParameters used = resolveRunParameters(RunParameters{}, report, &sc.tracker);
-    EXPECT_NEAR(used.trackerStaticErrorMm, std::sqrt(2.54 * 2.54 + 2.0 / 3.0 * r * r), 1e-9);
-    EXPECT_NEAR(used.trackerStaticTurnMm, std::sqrt(2.0 / 3.0) * r, 1e-9);
-    EXPECT_LT(used.trackerStaticTurnMm, 0.5 * used.trackerStaticErrorMm);
-
-    RunParameters asked;
-    asked.trackerStaticErrorMm = 0.3;
-    EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).trackerStaticTurnMm, 0.3);
-    asked.trackerStaticTurnMm = 0.1;
-    EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).trackerStaticTurnMm, 0.1);
-
-    const TrackerSpec plain = trackerPreset("fob-2004");
-    const RunParameters none = resolveRunParameters(RunParameters{}, report, &plain);
-    EXPECT_EQ(none.trackerStaticErrorMm, 0.0);
-    EXPECT_EQ(none.trackerStaticTurnMm, 0.0);
-    EXPECT_EQ(resolveRunParameters(RunParameters{}, report, nullptr).trackerStaticTurnMm, 0.0);
-}
-
 // A tracker field's floor (2.5 mm, 0.5 deg) times sensing.floorFraction 0.3 is 0.76 mm: a final
 // tip read only to that leaves two standard errors of 1.5 mm against the 2 mm bound the insertion
 // is decided on (Align/Move's single move on table1-set2 then ended not-converged in 1 of 20

@@ -107,11 +107,9 @@ TEST(TrackerField, RmsOverTheWorkingVolumeIsThePresets) {
 // measured tip's static error s (the field seen at the sensor, over the sensor-to-tip lever) is
 // as large as the field, but what a motion at the skin suffers is its CHANGE between the pose
 // before and the pose after: a rotation theta about the tip with the tip moved by e. The margin
-// bounds that change by theta sigma_turn + 2 sigma_s (e + theta |p|) / L, sigma_s =
-// sqrt(b^2 + (2/3) (r |p|)^2) and sigma_turn = sqrt(2/3) r |p| its part that turns with the
-// sensor (the position error b does not turn); the field's own change must stay within it (RMS
-// over many poses and fields) at every step size, and be far below the static error itself for
-// small steps.
+// bounds that change by theta sigma_s + 2 sigma_s (e + theta |p|) / L, sigma_s =
+// sqrt(b^2 + (2/3) (r |p|)^2); the field's own change must stay within it (RMS over many poses
+// and fields) at every step size, and be far below the static error itself for small steps.
 TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBounds) {
     for (const char* name : {"fob-2004-field", "aurora-6dof-field", "polaris-vega-field"}) {
         const TrackerSpec t = trackerPreset(name);
@@ -145,8 +143,6 @@ TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBound
                     m.staticMm = std::sqrt(
                         d.positionRmsMm * d.positionRmsMm +
                         2.0 / 3.0 * std::pow(degToRad(d.orientationRmsDeg) * p.norm(), 2));
-                    m.staticTurnMm =
-                        std::sqrt(2.0 / 3.0) * degToRad(d.orientationRmsDeg) * p.norm();
                     m.staticLengthMm = d.correlationLengthMm;
                     m.leverMm = p.norm();
                     m.boundMm = e;
@@ -170,61 +166,6 @@ TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBound
                 EXPECT_LT(change2, 0.01 * static2);
             }
         }
-    }
-}
-
-// A field that is nearly all orientation error and changes slowly over space (2 deg RMS, 0.05 mm,
-// L = 2000 mm): a rotation about the tip at a fixed sensor position then changes the measured
-// tip by r x (R' - R) p, which the margin's turning part sqrt(2/3) r |p| per rad bounds, and
-// which a margin turning only the tool's error (nothing static) would not.
-TEST(TrackerField, ARotationTurnsTheOrientationPartOfTheStaticError) {
-    TrackerSpec t = trackerPreset("fob-2004-field");
-    DistortionSpec& d = *t.distortion;
-    d.positionRmsMm = 0.05;
-    d.orientationRmsDeg = 2.0;
-    d.correlationLengthMm = 2000.0;
-    for (double stepDeg : {1.0, 4.0, 16.0}) {
-        double change2 = 0.0, model2 = 0.0, unturned2 = 0.0;
-        for (unsigned long long seed = 1; seed <= 8; ++seed) {
-            const TrackerDistortion f(t, stream(seed));
-            std::mt19937_64 rng(seed + 2000);
-            std::uniform_real_distribution<double> u(-0.4 * d.volumeSizeMm, 0.4 * d.volumeSizeMm);
-            std::uniform_real_distribution<double> lever(40.0, 160.0);
-            std::normal_distribution<double> n(0, 1);
-            auto unit = [&] { return Vector3d(n(rng), n(rng), n(rng)).normalized(); };
-            for (int i = 0; i < 400; ++i) {
-                const Vector3d p = lever(rng) * unit();
-                const Pose before =
-                    makePose(Eigen::AngleAxisd(3.0 * n(rng), unit()).toRotationMatrix(),
-                             d.volumeCenterMm + Vector3d(u(rng), u(rng), u(rng)));
-                const Vector3d tip = before * p;
-                const Matrix3d turn =
-                    Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
-                const Pose after =
-                    makePose(turn * before.linear(), tip - turn * before.linear() * p);
-                const auto s = [&](const Pose& truth) -> Vector3d {
-                    return f.apply(truth) * p - truth * p;
-                };
-                ExcursionMargin m;
-                const double r = degToRad(d.orientationRmsDeg) * p.norm();
-                m.staticMm = std::sqrt(d.positionRmsMm * d.positionRmsMm + 2.0 / 3.0 * r * r);
-                m.staticTurnMm = std::sqrt(2.0 / 3.0) * r;
-                m.staticLengthMm = d.correlationLengthMm;
-                m.leverMm = p.norm();
-                m.boundMm = 0.0;
-                const double model =
-                    (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
-                m.staticTurnMm = 0.0;
-                const double unturned =
-                    (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
-                change2 += (s(after) - s(before)).squaredNorm();
-                model2 += model * model;
-                unturned2 += unturned * unturned;
-            }
-        }
-        SCOPED_TRACE("step " + std::to_string(stepDeg) + " deg");
-        EXPECT_LE(change2, model2);
-        EXPECT_GT(change2, 4.0 * unturned2);
     }
 }
 
