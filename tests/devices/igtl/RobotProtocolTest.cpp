@@ -438,13 +438,25 @@ TEST(IgtlRobotServer, MalformedCommandsNeverMoveTheRobot) {
     }
 }
 
+// The default scenario's simulated robot, connected, served on a free port.
+struct ServedDefaultRobot {
+    SimulatedWorld world{loadScenario("default"), 1};
+    IgtlRobotServer server;
+    ServedDefaultRobot() : server(connected(world), anyPort()) { server.start(); }
+    static Robot& connected(SimulatedWorld& w) {
+        (void)w.robot().request(DeviceRequest::Connect);
+        return w.robot();
+    }
+    static IgtlRobotServerConfig anyPort() {
+        IgtlRobotServerConfig c;
+        c.port = 0;
+        return c;
+    }
+};
+
 TEST(IgtlRobotServer, OneControllerAtATime) {
-    SimulatedWorld world(loadScenario("default"), 1);
-    (void)world.robot().request(DeviceRequest::Connect);
-    IgtlRobotServerConfig scfg;
-    scfg.port = 0;
-    IgtlRobotServer server(world.robot(), scfg);
-    server.start();
+    ServedDefaultRobot served;
+    IgtlRobotServer& server = served.server;
     IgtlRobotClient first(clientFor(server.port()));
     ASSERT_TRUE(first.request(DeviceRequest::Connect).ok()) << first.fault().message();
     IgtlRobotClient second(clientFor(server.port()));
@@ -460,12 +472,8 @@ TEST(IgtlRobotServer, OneControllerAtATime) {
 // the server sees the hang-up before the session's reader does, lets that session halt and
 // disable the robot, then takes the newcomer instead of refusing it as "another controller".
 TEST(IgtlRobotServer, AControllerThatHungUpMakesRoomForTheNextAtOnce) {
-    SimulatedWorld world(loadScenario("default"), 1);
-    (void)world.robot().request(DeviceRequest::Connect);
-    IgtlRobotServerConfig scfg;
-    scfg.port = 0;
-    IgtlRobotServer server(world.robot(), scfg);
-    server.start();
+    ServedDefaultRobot served;
+    IgtlRobotServer& server = served.server;
     for (int i = 0; i < 20; ++i) {
         IgtlRobotClient c(clientFor(server.port()));
         const Status a = c.request(DeviceRequest::Connect);
