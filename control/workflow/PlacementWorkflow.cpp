@@ -87,16 +87,12 @@ TrackerReading carriedThrough(const TrackerReading& before, const Vector3d& dp, 
 // A new reading `r` after a translation, merged with the reading before carried through it
 // (`predicted`): the rotations by their samples, the positions by their inverse variances. If
 // the two positions disagree beyond three standard errors of their difference, the stage did
-// not move as commanded and only the new position counts.
-// `sampleSigmaMm` (0: unknown) is the per-sample scatter a longer reading showed: a reading of a
-// few samples may underestimate its own, and is not trusted below sampleSigmaMm / sqrt(n).
-TrackerReading mergedWithCarried(const TrackerReading& predicted, const TrackerReading& r,
-                                 double sampleSigmaMm) {
+// not move as commanded and only the new position counts. (A reading's standard errors are
+// already the ones it is trusted to: PlacementWorkflow::trusted.)
+TrackerReading mergedWithCarried(const TrackerReading& predicted, const TrackerReading& r) {
     TrackerReading c = mergedAfterTranslation(predicted, r);
     const double a = predicted.positionStdErrMm;
-    double b = r.positionStdErrMm;
-    if (sampleSigmaMm > 0.0 && r.samplesUsed > 0)
-        b = std::max(b, sampleSigmaMm / std::sqrt(double(r.samplesUsed)));
+    const double b = r.positionStdErrMm;
     c.positionStdErrMm = b;
     if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return c;
     const Vector3d pa = predicted.sensorToTracker.translation();
@@ -107,9 +103,6 @@ TrackerReading mergedWithCarried(const TrackerReading& predicted, const TrackerR
     c.positionStdErrMm = combinedStdErr(a, b);
     return c;
 }
-
-// Samples enough for a reading's scatter to estimate the per-sample noise.
-constexpr int kScatterSamples = 10;
 
 // A standard error nothing more is needed for (the targets' range ends at 10).
 constexpr double kAnyStdErr = 1e3;
@@ -221,7 +214,7 @@ WorkflowRequest PlacementWorkflow::step(const WorkflowOutcome& o) {
     // Take what the input carries.
     if (in == WorkflowInput::Reading) {
         ++counts_.readings;
-        reading_ = o.reading;
+        reading_ = trusted(o.reading);
     }
     if (o.kind == WorkflowOutcome::Kind::Motion) {
         motion_ = o.motion;
@@ -273,6 +266,13 @@ int PlacementWorkflow::phaseSamples() const {
     if (verifying_) return p_.sensing.finalSamples;
     return phase().freeSpace ? p_.sensing.samples
                              : std::max(p_.sensing.fineSamples, fineSamplesNow_);
+}
+
+TrackerReading PlacementWorkflow::trusted(TrackerReading r) {
+    scatter_.add(r.samplesUsed, r.positionStdErrMm, r.rotationStdErrDeg);
+    r.positionStdErrMm = std::max(r.positionStdErrMm, scatter_.positionStdErrMm(r.samplesUsed));
+    r.rotationStdErrDeg = std::max(r.rotationStdErrDeg, scatter_.rotationStdErrDeg(r.samplesUsed));
+    return r;
 }
 
 ExcursionMargin PlacementWorkflow::excursionMargin(const TrackerReading& r) const {
@@ -329,10 +329,6 @@ ReadPurpose PlacementWorkflow::phaseRole() const {
 void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading* known,
                              bool knownPosition) {
     const SensingParameters& s = p_.sensing;
-    // The per-sample scatter, from the last reading of enough samples (each reading's is its
-    // standard error times sqrt n): what a reading of few samples is not trusted below.
-    if (reading_.ok && reading_.samplesUsed >= kScatterSamples)
-        sampleSigmaMm_ = reading_.positionStdErrMm * std::sqrt(double(reading_.samplesUsed));
     requestedFinal_ = role == ReadPurpose::Final;
     WorkflowRequest q;
     q.kind = RequestKind::ReadTracker;
@@ -365,6 +361,11 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     }
     q.targetStdErrDeg = deg;
     q.targetStdErrMm = mm;
+    // At the skin the excursion margin is a few of the reading's standard errors: no early stop
+    // there before the run's pooled scatter allows the targets (a reading that stops on its
+    // own standard error reading low is trusted no better than the pool: trusted()).
+    if (role == ReadPurpose::Entry)
+        q.minSamples = std::max(q.minSamples, scatter_.samplesFor(mm, deg, samples));
     q.timeoutS = s.timeoutS;
     q.purpose = role;
     request_ = q;
@@ -391,7 +392,7 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
 
 TrackerReading PlacementWorkflow::mergedAfterMove() {
     lastCarried_ = carryPosition_;
-    return carryPosition_ ? mergedWithCarried(beforeMove_, reading_, sampleSigmaMm_)
+    return carryPosition_ ? mergedWithCarried(beforeMove_, reading_)
                           : mergedAfterTranslation(beforeMove_, reading_);
 }
 

@@ -15,6 +15,7 @@
 #include "control/heuristic/Heuristic.h"
 #include "control/search/SearchSafety.h"
 #include "control/search/SearchStrategy.h"
+#include "control/sensing/SampleScatter.h"
 #include "control/workflow/Workflow.h"
 #include "control/workflow/WorkflowPhases.h"
 #include "control/workflow/WorkflowStateMachine.h"
@@ -158,7 +159,11 @@ private:
     TrackerReading beforeMove_;               // what a reading after a translation starts from
     bool carryPosition_ = false;              // ... its position carried through the move
     bool lastCarried_ = false;                // last_'s position was carried (not carried again)
-    double sampleSigmaMm_ = 0.0;              // per-sample position scatter (0: not yet seen)
+    // The run's readings' pooled scatter: what a reading of few samples is not trusted below.
+    SampleScatter scatter_;
+    // A reading as it arrives, pooled into scatter_, with its standard errors raised to the
+    // pool's floor for its size (control/sensing/SampleScatter.h).
+    TrackerReading trusted(TrackerReading r);
     Evaluation lastEval_;
     bool haveEval_ = false;
     Joint2 x_ = Joint2::Zero();

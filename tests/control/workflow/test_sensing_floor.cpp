@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/sensing/PoseAverage.h"
+#include "control/sensing/SampleScatter.h"
 #include "control/workflow/PlacementWorkflow.h"
 #include "tests/control/workflow/test_workflow_model.h"
 
@@ -156,7 +157,9 @@ TEST(SensingFloor, ReadingsAtTheEntryStopAtTheFractionOfTheFloor) {
 TEST(SensingFloor, AReadingAtAKnownPoseTakesOnlyWhatIsMissing) {
     // A verification at the pose of the reading before it (no motion between) asks for what,
     // combined with that reading, reaches the final targets: 1/b^2 = 1/t^2 - 1/known^2 for the
-    // tip; and once it stops early, the two together meet the target.
+    // tip; and once it stops early, the two together meet the target. The reading before counts
+    // with the standard error it is trusted to: its own, or the floor of the run's pooled
+    // scatter for its size where that is larger (control/sensing/SampleScatter.h).
     const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
     const SensingParameters s = RunParameters{}.sensing;
     const double tMm = std::max(s.targetStdErrMm, f * floorMm);
@@ -165,14 +168,18 @@ TEST(SensingFloor, AReadingAtAKnownPoseTakesOnlyWhatIsMissing) {
         ModelRobot w = noisyRobot(seed);
         const FloorRun run = drive(w, withFloor(f, floorMm, floorDeg));
         ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+        SampleScatter pool;
         for (std::size_t i = 1; i < run.reads.size(); ++i) {
             const Read& r = run.reads[i];
             const Read& before = run.reads[i - 1];
+            pool.add(before.reading.samplesUsed, before.reading.positionStdErrMm,
+                     before.reading.rotationStdErrDeg);
             if (r.afterMotion || r.afterInsertion || r.request.purpose != ReadPurpose::Final ||
                 before.request.purpose == ReadPurpose::Final)
                 continue;
             ++known;
-            const double e = before.reading.positionStdErrMm;
+            const double e = std::max(before.reading.positionStdErrMm,
+                                      pool.positionStdErrMm(before.reading.samplesUsed));
             ASSERT_GE(before.reading.samplesUsed, 2);
             if (e <= tMm || r.next == RequestKind::Rotate) {
                 // The tip already known, or a refinement before a step (which moves the tip):

@@ -176,3 +176,29 @@ TEST(ExcursionBound, SweptCompensationTakesLongerStepsWithinTheBound) {
         }
     }
 }
+
+// A random robot (tests/golden/make_random_scenarios.py, index 5002: non-orthogonal scaled stage,
+// start beta 30-60 deg, up to 80 deg misaligned) with the polaris-vega-field tracker, whose
+// readings at the skin end after three samples: such a reading estimates its own standard error
+// from 6 degrees of freedom, and one in 25 reads it below half the truth. The swept
+// compensation puts the tip up to the bound minus three reading standard errors from the entry,
+// so a reading that read low once put it there from a position 0.06 mm off (seed 9016 reached
+// 2.011 mm from rest before the run's pooled scatter floored each reading,
+// control/sensing/SampleScatter.h). Thirty seeds, the bound from rest at every motion.
+TEST(ExcursionBound, HoldsWhenAFewSampleReadingReadsItsScatterLow) {
+    const Scenario sc = loadScenario(std::string(VRCM_TEST_DIR) +
+                                     "/devices/session/data/random-5002-polaris-vega-field.json");
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    p.strategy = StrategyName{"jacobian"};
+    double worst = 0.0;
+    for (unsigned long long seed = 9000; seed < 9030; ++seed) {
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
+        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+        EXPECT_EQ(r.status, RunStatus::Ok);
+        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
+        worst = std::max(worst, r.maxExcursionFromRestMm);
+    }
+    // The sweep did take the tip near the bound (a bound kept far away would prove nothing).
+    EXPECT_GT(worst, 0.8 * p.excursionBoundMm);
+}
