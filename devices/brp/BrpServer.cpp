@@ -39,7 +39,7 @@ void BrpServer::logLine(const std::string& line) {
 
 bool BrpServer::clientConnected() const {
     std::lock_guard<std::mutex> lk(clientMu_);
-    return client_ && !client_->done.load();
+    return liveClient() != nullptr;
 }
 
 std::string BrpServer::describe(const IgtlMessage& m) {
@@ -108,14 +108,15 @@ void BrpServer::acceptLoop() {
         Client* hungUp = nullptr;
         {
             std::lock_guard<std::mutex> lk(clientMu_);
-            if (client_ && !client_->done.load() && client_->conn.peerHungUp()) {
+            Client* live = liveClient();
+            if (live && live->conn.peerHungUp()) {
                 // A client that closed its end is gone, though its reader may not have seen
                 // the end yet: a navigation program that reconnects at once is not refused.
-                hungUp = client_.get();
-            } else if (client_ && !client_->done.load()) {
+                hungUp = live;
+            } else if (live) {
                 ++refused_;
                 logLine("BRP: refusing " + conn->peer() + ": a navigation client (" +
-                        client_->conn.peer() + ") is connected");
+                        live->conn.peer() + ") is connected");
                 conn->close();
                 continue;
             }
@@ -144,7 +145,7 @@ void BrpServer::send(const IgtlMessage& m) {
     Client* c = nullptr;
     {
         std::lock_guard<std::mutex> lc(clientMu_);
-        c = client_ && !client_->done.load() ? client_.get() : nullptr;
+        c = liveClient();
     }
     if (!c) {
         logLine("BRP: not sent (no client): " + describe(m));

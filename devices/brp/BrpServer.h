@@ -68,6 +68,10 @@ class BrpServer {
     void workerLoop();
     void send(const IgtlMessage& m);
     void logLine(const std::string& line);
+    // The connected client whose reader has not ended, or null; clientMu_ held.
+    Client* liveClient() const {
+        return client_ && !client_->done.load() ? client_.get() : nullptr;
+    }
 
     BrpProtocol& protocol_;
     BrpServerConfig cfg_;

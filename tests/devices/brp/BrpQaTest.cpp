@@ -228,9 +228,9 @@ TEST(BrpQa, OneNavigationClientAtATimeAndGarbageDropsOnlyTheSender) {
     again.command("3", "PLANNING");
 }
 
-// A navigation program that closes and reconnects at once (Slicer's OpenIGTLinkIF does, on a
-// reconnect) is served, not refused as a second client: the server sees the hang-up before
-// its reader does. Each connection's last command is answered before it closes.
+// A navigation program that closes and reconnects at once is served, not refused as a second
+// client: the server sees the hang-up before its reader does. Each connection's last command is
+// answered before it closes.
 TEST(BrpQa, AClientThatHungUpMakesRoomForTheNextAtOnce) {
     Endpoint ep(CalibrationSource::ideal());
     for (int i = 0; i < 30; ++i) {
