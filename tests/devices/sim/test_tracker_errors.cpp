@@ -169,6 +169,60 @@ TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBound
     }
 }
 
+// A field that is nearly all orientation error and changes slowly over space (2 deg RMS, 0.05 mm,
+// L = 2000 mm): a rotation about the tip at a fixed sensor position then changes the measured
+// tip by r x (R' - R) p, which the margin's per-radian static term (sigma_tool + sigma_s)
+// bounds, and which a margin without that term (the static error changing only as the sensor
+// moves, 2 sigma_s d / L) would not: the test the margin's turning term needs (the one above
+// passes without it).
+TEST(TrackerField, ARotationTurnsTheStaticErrorWhichTheMarginBounds) {
+    TrackerSpec t = trackerPreset("fob-2004-field");
+    DistortionSpec& d = *t.distortion;
+    d.positionRmsMm = 0.05;
+    d.orientationRmsDeg = 2.0;
+    d.correlationLengthMm = 2000.0;
+    for (double stepDeg : {1.0, 4.0, 16.0}) {
+        double change2 = 0.0, model2 = 0.0, unturned2 = 0.0;
+        for (unsigned long long seed = 1; seed <= 8; ++seed) {
+            const TrackerDistortion f(t, stream(seed));
+            std::mt19937_64 rng(seed + 2000);
+            std::uniform_real_distribution<double> u(-0.4 * d.volumeSizeMm, 0.4 * d.volumeSizeMm);
+            std::uniform_real_distribution<double> lever(40.0, 160.0);
+            std::normal_distribution<double> n(0, 1);
+            auto unit = [&] { return Vector3d(n(rng), n(rng), n(rng)).normalized(); };
+            for (int i = 0; i < 400; ++i) {
+                const Vector3d p = lever(rng) * unit();
+                const Pose before =
+                    makePose(Eigen::AngleAxisd(3.0 * n(rng), unit()).toRotationMatrix(),
+                             d.volumeCenterMm + Vector3d(u(rng), u(rng), u(rng)));
+                const Vector3d tip = before * p;
+                const Matrix3d turn =
+                    Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
+                const Pose after =
+                    makePose(turn * before.linear(), tip - turn * before.linear() * p);
+                const auto s = [&](const Pose& truth) -> Vector3d {
+                    return f.apply(truth) * p - truth * p;
+                };
+                ExcursionMargin m;
+                const double r = degToRad(d.orientationRmsDeg) * p.norm();
+                m.staticMm = std::sqrt(d.positionRmsMm * d.positionRmsMm + 2.0 / 3.0 * r * r);
+                m.staticLengthMm = d.correlationLengthMm;
+                m.leverMm = p.norm();
+                m.boundMm = 0.0;
+                const double model =
+                    (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
+                const double unturned = model - m.safety * degToRad(stepDeg) * m.staticMm;
+                change2 += (s(after) - s(before)).squaredNorm();
+                model2 += model * model;
+                unturned2 += unturned * unturned;
+            }
+        }
+        SCOPED_TRACE("step " + std::to_string(stepDeg) + " deg");
+        EXPECT_LE(change2, model2);
+        EXPECT_GT(change2, 4.0 * unturned2);
+    }
+}
+
 TEST(TrackerField, ReportedPoseIsTheTruthSeenThroughTheField) {
     // Noise-free jitter, so every sample is exactly the static part.
     Scenario s = scenario(R"({"preset": "ideal", "distortion": {"position_rms_mm": 2, "orientation_rms_deg": 0.4}})");
