@@ -34,8 +34,6 @@ double SampleScatter::floorOf(double sum, int samples) const {
 int SampleScatter::samplesFor(double positionTargetMm, double rotationTargetDeg, int cap) const {
     const int top = std::max(1, cap);
     if (!(dof_ > 0.0)) return 1;
-    // The pooled estimate itself (not its upper bound): the reading's own standard error still
-    // has to reach the targets as well.
     double n = 1.0;
     if (positionTargetMm > 0.0)
         n = std::max(n, position_ / dof_ / (positionTargetMm * positionTargetMm));

@@ -28,9 +28,11 @@ class SampleScatter {
     // reading of 2 or more samples was added.
     double positionStdErrMm(int samples) const { return floorOf(position_, samples); }
     double rotationStdErrDeg(int samples) const { return floorOf(rotation_, samples); }
-    // The fewest samples whose floors are within both targets (a reading that stops earlier
-    // stops on its own standard error reading low: early stopping picks exactly those); 1
-    // before any reading, at most `cap`. A target <= 0 asks nothing.
+    // The fewest samples at which the pooled per-sample variance itself (not its upper bound:
+    // the reading's own standard error still has to reach the targets too) meets both targets,
+    // v / target^2: a reading that stops earlier stops on its own standard error reading low,
+    // and early stopping picks exactly those. 1 before any reading, at most `cap`; a target
+    // <= 0 asks nothing.
     int samplesFor(double positionTargetMm, double rotationTargetDeg, int cap) const;
     // The pooled per-sample standard deviations (3-D, RMS angle), 0 before any reading.
     double positionSigmaMm() const;

@@ -65,6 +65,19 @@ TEST(SampleScatter, PoolsReadingsByTheirDegreesOfFreedom) {
     EXPECT_EQ(s.rotationStdErrDeg(4), 0.0);
 }
 
+TEST(SampleScatter, NoReadingStopsBeforeThePoolAllowsItsTargets) {
+    SampleScatter s;
+    EXPECT_EQ(s.samplesFor(0.05, 0.01, 400), 1);  // nothing known yet
+    // Per-sample variances 0.03 mm^2 (3 x 0.1^2) and 0.12 deg^2 (3 x 0.2^2): v / target^2.
+    s.add(3, 0.1, 0.2);
+    EXPECT_EQ(s.samplesFor(0.052, 0.0, 400), 12);    // 0.03 / 0.052^2 = 11.1
+    EXPECT_EQ(s.samplesFor(0.0, 0.11, 400), 10);     // 0.12 / 0.11^2 = 9.9
+    EXPECT_EQ(s.samplesFor(0.052, 0.052, 400), 45);  // the rotation's 44.4 governs
+    EXPECT_EQ(s.samplesFor(0.01, 0.0, 100), 100);    // 300 capped
+    EXPECT_EQ(s.samplesFor(1.0, 1.0, 400), 1);
+    EXPECT_EQ(s.samplesFor(0.0, 0.0, 400), 1);
+}
+
 TEST(SampleScatter, FindsTheTrackersSigmaAndCoversFewSampleReadings) {
     // Polaris-like jitter, three samples a reading (the fewest a reading at the skin takes).
     const double sigma = 0.05, sigmaDeg = 0.02;
