@@ -37,6 +37,55 @@ TrackerSpec fieldSpec(double posRms, double rotRmsDeg, double lengthMm) {
     return t;
 }
 
+// Random motions at the skin through a field like `d`: the sensor posed anywhere in the field's
+// volume, the tip 40-160 mm from it, a rotation about the tip, then the tip moved by what
+// `move` draws. Each gives the change of the measured tip's static error over the motion, that
+// error before it, and the excursion margin for the field (the bound at the tip's move).
+struct FieldStep {
+    Vector3d change;
+    Vector3d before;
+    ExcursionMargin margin;
+};
+
+class FieldMotions {
+  public:
+    FieldMotions(const DistortionSpec& d, unsigned long long seed)
+        : rng(seed), d_(d), u_(-0.4 * d.volumeSizeMm, 0.4 * d.volumeSizeMm), lever_(40.0, 160.0) {}
+    Vector3d unit() { return Vector3d(n_(rng), n_(rng), n_(rng)).normalized(); }
+    template <class Move>
+    FieldStep step(const TrackerDistortion& f, double stepDeg, Move move) {
+        const Vector3d p = lever_(rng) * unit();  // the tip in the sensor frame
+        const Pose before = makePose(Eigen::AngleAxisd(3.0 * n_(rng), unit()).toRotationMatrix(),
+                                     d_.volumeCenterMm + Vector3d(u_(rng), u_(rng), u_(rng)));
+        const Vector3d tip = before * p;
+        const Matrix3d turn = Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
+        const Vector3d moved = move();
+        const Pose after =
+            makePose(turn * before.linear(), tip + moved - turn * before.linear() * p);
+        const auto s = [&](const Pose& truth) -> Vector3d {
+            return f.apply(truth) * p - truth * p;
+        };
+        FieldStep out{s(after) - s(before), s(before), ExcursionMargin{}};
+        const double r = degToRad(d_.orientationRmsDeg) * p.norm();
+        out.margin.staticMm = std::sqrt(d_.positionRmsMm * d_.positionRmsMm + 2.0 / 3.0 * r * r);
+        out.margin.staticLengthMm = d_.correlationLengthMm;
+        out.margin.leverMm = p.norm();
+        out.margin.boundMm = moved.norm();
+        return out;
+    }
+    // The margin's one-sigma bound on the change over a step of stepDeg.
+    static double model(const ExcursionMargin& m, double stepDeg) {
+        return (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
+    }
+
+    std::mt19937_64 rng;  // also for what `move` draws
+
+  private:
+    const DistortionSpec& d_;
+    std::uniform_real_distribution<double> u_, lever_;
+    std::normal_distribution<double> n_{0, 1};
+};
+
 std::vector<Pose> samples(SimulatedWorld& w, int n) {
     std::vector<Pose> out;
     for (int i = 0; i < n; ++i) {
@@ -118,40 +167,19 @@ TEST(TrackerField, ATipDisplacementSuffersOnlyTheFieldsChangeWhichTheMarginBound
             double change2 = 0.0, model2 = 0.0, static2 = 0.0, sigma2 = 0.0;
             for (unsigned long long seed = 1; seed <= 8; ++seed) {
                 const TrackerDistortion f(t, stream(seed));
-                std::mt19937_64 rng(seed + 1000);
-                std::uniform_real_distribution<double> u(-0.4 * d.volumeSizeMm,
-                                                         0.4 * d.volumeSizeMm);
-                std::uniform_real_distribution<double> lever(40.0, 160.0), exc(0.0, 2.0);
-                std::normal_distribution<double> n(0, 1);
-                auto unit = [&] { return Vector3d(n(rng), n(rng), n(rng)).normalized(); };
+                FieldMotions motions(d, seed + 1000);
+                std::uniform_real_distribution<double> exc(0.0, 2.0);
                 for (int i = 0; i < 400; ++i) {
-                    const Vector3d p = lever(rng) * unit();  // the tip in the sensor frame
-                    const Pose before =
-                        makePose(Eigen::AngleAxisd(3.0 * n(rng), unit()).toRotationMatrix(),
-                                 d.volumeCenterMm + Vector3d(u(rng), u(rng), u(rng)));
-                    const Vector3d tip = before * p;
                     // Turn about the tip by the step, then move the tip by e.
-                    const Matrix3d turn =
-                        Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
-                    const double e = exc(rng);
-                    Pose after = makePose(turn * before.linear(),
-                                          tip + e * unit() - turn * before.linear() * p);
-                    const auto s = [&](const Pose& truth) -> Vector3d {
-                        return f.apply(truth) * p - truth * p;
-                    };
-                    ExcursionMargin m;
-                    m.staticMm = std::sqrt(
-                        d.positionRmsMm * d.positionRmsMm +
-                        2.0 / 3.0 * std::pow(degToRad(d.orientationRmsDeg) * p.norm(), 2));
-                    m.staticLengthMm = d.correlationLengthMm;
-                    m.leverMm = p.norm();
-                    m.boundMm = e;
-                    const double model =
-                        (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
-                    change2 += (s(after) - s(before)).squaredNorm();
+                    const FieldStep st = motions.step(f, stepDeg, [&] {
+                        const double e = exc(motions.rng);
+                        return Vector3d(e * motions.unit());
+                    });
+                    const double model = FieldMotions::model(st.margin, stepDeg);
+                    change2 += st.change.squaredNorm();
                     model2 += model * model;
-                    static2 += s(before).squaredNorm();
-                    sigma2 += m.staticMm * m.staticMm;
+                    static2 += st.before.squaredNorm();
+                    sigma2 += st.margin.staticMm * st.margin.staticMm;
                 }
             }
             SCOPED_TRACE(std::string(name) + ", step " + std::to_string(stepDeg) + " deg");
@@ -185,34 +213,14 @@ TEST(TrackerField, ARotationTurnsTheStaticErrorWhichTheMarginBounds) {
         double change2 = 0.0, model2 = 0.0, unturned2 = 0.0;
         for (unsigned long long seed = 1; seed <= 8; ++seed) {
             const TrackerDistortion f(t, stream(seed));
-            std::mt19937_64 rng(seed + 2000);
-            std::uniform_real_distribution<double> u(-0.4 * d.volumeSizeMm, 0.4 * d.volumeSizeMm);
-            std::uniform_real_distribution<double> lever(40.0, 160.0);
-            std::normal_distribution<double> n(0, 1);
-            auto unit = [&] { return Vector3d(n(rng), n(rng), n(rng)).normalized(); };
+            FieldMotions motions(d, seed + 2000);
             for (int i = 0; i < 400; ++i) {
-                const Vector3d p = lever(rng) * unit();
-                const Pose before =
-                    makePose(Eigen::AngleAxisd(3.0 * n(rng), unit()).toRotationMatrix(),
-                             d.volumeCenterMm + Vector3d(u(rng), u(rng), u(rng)));
-                const Vector3d tip = before * p;
-                const Matrix3d turn =
-                    Eigen::AngleAxisd(degToRad(stepDeg), unit()).toRotationMatrix();
-                const Pose after =
-                    makePose(turn * before.linear(), tip - turn * before.linear() * p);
-                const auto s = [&](const Pose& truth) -> Vector3d {
-                    return f.apply(truth) * p - truth * p;
-                };
-                ExcursionMargin m;
-                const double r = degToRad(d.orientationRmsDeg) * p.norm();
-                m.staticMm = std::sqrt(d.positionRmsMm * d.positionRmsMm + 2.0 / 3.0 * r * r);
-                m.staticLengthMm = d.correlationLengthMm;
-                m.leverMm = p.norm();
-                m.boundMm = 0.0;
-                const double model =
-                    (m.offsetMm() + m.perDegMm() * stepDeg) / ExcursionMargin::kSigmas;
+                const FieldStep st =
+                    motions.step(f, stepDeg, [] { return Vector3d(Vector3d::Zero()); });
+                const ExcursionMargin& m = st.margin;
+                const double model = FieldMotions::model(m, stepDeg);
                 const double unturned = model - m.safety * degToRad(stepDeg) * m.staticMm;
-                change2 += (s(after) - s(before)).squaredNorm();
+                change2 += st.change.squaredNorm();
                 model2 += model * model;
                 unturned2 += unturned * unturned;
             }
