@@ -171,10 +171,12 @@ endif()
 # The refactoring guard (tests/golden/golden.py): run, calibrate, table1, montecarlo and
 # landscape outputs on the built-in scenarios and random robots stay bit-identical to the
 # recorded ones. A change that means to alter behaviour re-records them and says why.
+# About 85 s in the plain build; under the sanitizers 880-900 s (the CI's sanitizer stage at
+# b80f9b9 and 67c51a1), hence twice that as the limit: a hang still ends, a slow machine does not fail it.
 if(TARGET vrcm)
   add_test(NAME golden.outputs_unchanged
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
-  set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT 900)
+  set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT 1800)
 endif()
 
 # Fuzz targets (issue 11): each is replayed over its seed corpus and every kept crashing input
