@@ -1,7 +1,8 @@
 // `vrcm timebudget`: the time-accuracy curve of the sensing's time budget (docs/controller.md,
 // "Noise-aware sensing"): one scenario run with each tracker preset in place of its own and
 // sensing.floorFraction (the fraction of the calibration floor a reading at the entry stops at)
-// swept over the given values, N seeded trials per point. Median simulated procedure time
+// swept over the given values, the tip's sensing.floorFractionMm in proportion, N seeded trials
+// per point. Median simulated procedure time
 // (calibrations excluded, insertion included) against the median angle error and target
 // displacement, one curve per preset, the article's operating point (Hybrid, Table I: 0.8-1.2 s,
 // 1.4-1.9 deg, 0.78-3.99 mm) marked; a CSV row per preset and fraction.
@@ -139,7 +140,8 @@ int cmdTimeBudget(const Args& args) {
             "timebudget", "Usage: vrcm timebudget [options]",
             "The time budget: simulated procedure time (calibrations excluded, insertion\n"
             "included) against accuracy as sensing.floorFraction, the fraction of the\n"
-            "calibration floor at which a reading at the entry stops, is swept; one curve per\n"
+            "calibration floor at which a reading at the entry stops, is swept (the tip's\n"
+            "sensing.floorFractionMm in proportion); one curve per\n"
             "tracker preset (the scenario's tracker replaced by it), the article's operating\n"
             "point (0.8-1.2 s; 1.4-1.9 deg, 0.78-3.99 mm) marked. N seeded trials per point;\n"
             "medians over the runs that ended ok.");
@@ -208,6 +210,11 @@ int cmdTimeBudget(const Args& args) {
             for (double f : fractions) {
                 RunParameters p = params;
                 p.sensing.floorFraction = f;
+                // The tip's fraction keeps its ratio to the swept one (2 / 1.75 by default), so
+                // that the default's point is on the curve.
+                if (params.sensing.floorFractionMm > 0.0 && params.sensing.floorFraction > 0.0)
+                    p.sensing.floorFractionMm =
+                        f * params.sensing.floorFractionMm / params.sensing.floorFraction;
                 Point pt{preset, f, {}};
                 pt.m = runMonteCarlo(
                     s, p, calibration, static_cast<int>(trials), first, static_cast<int>(threads),

@@ -346,14 +346,15 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
         // error (the tool's calibration, the spin's, the tracker's field) leaves both alone, so
         // no floor excuses them from fineStdErrMm and fineStdErrDeg (a fob-2004-field floor of
         // 0.5 deg let them stop at 0.18 deg and Virtual RCM ran out of its 400 rotations).
-        // Never looser than the readings at the entry: the tip's two standard errors count
-        // against the excursion bound when the insertion is decided (checkPath), and a field's
-        // floor of 2.5 mm would leave none of it.
+        // The tip has its own fraction (sensing.floorFractionMm). Never looser than the
+        // readings at the entry: the tip's two standard errors count against the excursion
+        // bound when the insertion is decided (checkPath), and a field's floor of 2.5 mm would
+        // leave none of it.
         if (s.floorDeg > 0.0)
             deg = std::max(deg, std::min(s.fineStdErrDeg,
                                          s.floorFraction * s.floorDeg / std::sqrt(2.0 / 3.0)));
-        if (s.floorMm > 0.0)
-            mm = std::max(mm, std::min(s.fineStdErrMm, s.floorFraction * s.floorMm));
+        const double tipFraction = s.floorFractionMm < 0.0 ? s.floorFraction : s.floorFractionMm;
+        if (s.floorMm > 0.0) mm = std::max(mm, std::min(s.fineStdErrMm, tipFraction * s.floorMm));
     }
     if (known) {
         deg = stillNeeded(deg, known->rotationStdErrDeg, known->samplesUsed);

@@ -161,6 +161,10 @@ const std::vector<Entry>& sensingEntries() {
                     "a reading at the entry stops once its standard errors are this fraction of "
                     "the calibration "
                     "floor (0: absolute targets only; larger: faster, less accurate)"),
+        VRCM_DOUBLE("sensing.floorFractionMm", sensing.floorFractionMm,
+                    "Tip's fraction of the floor", "", -1, 10,
+                    "the tip's final readings stop at this fraction of the tip's calibration "
+                    "floor (negative: sensing.floorFraction; 0: the absolute target only)"),
         VRCM_DOUBLE("sensing.floorMm", sensing.floorMm, "Tip calibration floor", "mm", -1, 100,
                     "the tip's uncertainty through the calibrations and the tracker's field "
                     "(negative: from "

@@ -108,6 +108,11 @@ struct SensingParameters {
     // of 0 (unknown, or an exact calibration) leaves them alone. floorFraction is the time
     // budget: larger is faster and less accurate (`vrcm timebudget` draws the curve).
     double floorFraction = 1.75;  // [0, 10] 0: no floor rule (the absolute targets only)
+    // The tip's own fraction (its final readings), where the rule is on: the tip's readings
+    // cost most with the trackers whose position jitter dominates (aurora-6dof), and the
+    // target displacement, of which the tip is one part beside the axis times the depth, stays
+    // within the time budget's accuracy at 2 (docs/controller.md, "The time budget").
+    double floorFractionMm = 2.0;  // [-1, 10] negative: floorFraction; 0: the absolute target
     // [-1, 100] mm, [-1, 90] deg; negative: from the run's calibrations (the pivot's tip and the
     // spin's axis standard errors) and the tracker model's static field, where the station
     // knows them (0 elsewhere); 0: none.

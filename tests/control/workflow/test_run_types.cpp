@@ -54,6 +54,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "sensing.jitterCorrelationS",
                                                "sensing.estimateCorrelation",
                                                "sensing.floorFraction",
+                                               "sensing.floorFractionMm",
                                                "sensing.floorMm",
                                                "sensing.floorDeg",
                                                "sensing.moveErrorFraction",

@@ -115,6 +115,8 @@ RunParameters withFloor(double fraction, double floorMm, double floorDeg,
     p.sensing.moveErrorFraction = moveErrorFraction;
     p.workflow = WorkflowKind::Hybrid;
     p.sensing.floorFraction = fraction;
+    p.sensing.floorFractionMm =
+        -1.0;  // the tip's as the axis's: one fraction (TheTipHasItsOwnFraction)
     p.sensing.floorMm = floorMm;
     p.sensing.floorDeg = floorDeg;
     return p;
@@ -152,6 +154,36 @@ TEST(SensingFloor, ReadingsAtTheEntryStopAtTheFractionOfTheFloor) {
     }
     EXPECT_GT(entry, 0);
     EXPECT_GT(final, 0);
+}
+
+TEST(SensingFloor, TheTipHasItsOwnFraction) {
+    // The final readings ask the tip for floorFractionMm of its floor and the axis for
+    // floorFraction of its own; floorFractionMm < 0 takes floorFraction. A target is looser
+    // than that only by what the pose already knows (1/b^2 = 1/t^2 - 1/known^2): with a floor
+    // well below what the readings at the entry know, the tightest is near it.
+    const double floorMm = 0.1, floorDeg = 0.05, f = 0.3;
+    const double finalDeg = f * floorDeg / std::sqrt(2.0 / 3.0);
+    for (const double fMm : {0.45, -1.0}) {
+        const double tMm = (fMm < 0.0 ? f : fMm) * floorMm;
+        double tightestMm = 1e9, tightestDeg = 1e9;
+        for (unsigned seed = 1; seed <= 3; ++seed) {
+            ModelRobot w = noisyRobot(seed);
+            RunParameters p = withFloor(f, floorMm, floorDeg);
+            p.sensing.floorFractionMm = fMm;
+            const FloorRun run = drive(w, p);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            for (const Read& r : run.reads) {
+                if (r.request.purpose != ReadPurpose::Final) continue;
+                tightestMm = std::min(tightestMm, r.request.targetStdErrMm);
+                tightestDeg = std::min(tightestDeg, r.request.targetStdErrDeg);
+            }
+        }
+        EXPECT_GE(tightestMm, tMm * (1 - 1e-12)) << "fMm " << fMm;
+        EXPECT_LT(tightestMm, 1.2 * tMm) << "fMm " << fMm;
+        EXPECT_GE(tightestDeg, finalDeg * (1 - 1e-12)) << "fMm " << fMm;
+        EXPECT_LT(tightestDeg, 1.2 * finalDeg) << "fMm " << fMm;
+    }
+    EXPECT_EQ(RunParameters{}.sensing.floorFractionMm, 2.0);
 }
 
 TEST(SensingFloor, AReadingAtAKnownPoseTakesOnlyWhatIsMissing) {
@@ -256,6 +288,10 @@ TEST(SensingFloor, ParametersAreValidated) {
     RunParameters p;
     EXPECT_TRUE(setParameter(p, "sensing.floorFraction", 0.0));
     EXPECT_TRUE(setParameter(p, "sensing.floorFraction", 10.0));
+    EXPECT_TRUE(setParameter(p, "sensing.floorFractionMm", -1.0));
+    EXPECT_TRUE(setParameter(p, "sensing.floorFractionMm", 0.0));
+    for (double bad : {-1.5, 10.5, std::nan("")})
+        EXPECT_FALSE(setParameter(p, "sensing.floorFractionMm", bad)) << bad;
     for (double bad : {-0.1, 10.5, std::nan("")}) {
         const Status s = setParameter(p, "sensing.floorFraction", bad);
         EXPECT_FALSE(s);
