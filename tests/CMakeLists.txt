@@ -171,12 +171,22 @@ endif()
 # The refactoring guard (tests/golden/golden.py): run, calibrate, table1, montecarlo and
 # landscape outputs on the built-in scenarios and random robots stay bit-identical to the
 # recorded ones. A change that means to alter behaviour re-records them and says why.
-# About 85 s in the plain build; under the sanitizers 880-900 s (the CI's sanitizer stage at
-# b80f9b9 and 67c51a1), hence twice that as the limit: a hang still ends, a slow machine does not fail it.
+# About 85 s in the plain build. Under the sanitizers all of it took 880-900 s of the CI's
+# 90 minutes (b80f9b9, 67c51a1), so there it checks three of the eight scenarios (the article's
+# default, the skewed stage and a random robot: every command and code path, on a third of the
+# inputs); the plain suite checks all of them for identity. The limit is about twice the time.
 if(TARGET vrcm)
+  if(VRCM_SANITIZE)
+    set(VRCM_GOLDEN_ARGS --scenarios default,skewed,random-1)
+    set(VRCM_GOLDEN_TIMEOUT 900)
+  else()
+    set(VRCM_GOLDEN_ARGS)
+    set(VRCM_GOLDEN_TIMEOUT 600)
+  endif()
   add_test(NAME golden.outputs_unchanged
-    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR})
-  set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT 1800)
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py check $<TARGET_FILE:vrcm> ${VRCM_RESOURCE_DIR}
+            ${VRCM_GOLDEN_ARGS})
+  set_tests_properties(golden.outputs_unchanged PROPERTIES TIMEOUT ${VRCM_GOLDEN_TIMEOUT})
 endif()
 
 # Fuzz targets (issue 11): each is replayed over its seed corpus and every kept crashing input

@@ -2,7 +2,10 @@
 """The refactoring guard: vrcm's study outputs, recorded once, must stay bit-identical.
 
     golden.py record VRCM RESOURCE_DIR     writes tests/golden/expected/*.txt
-    golden.py check  VRCM RESOURCE_DIR     runs the same commands, compares, exits 1 on a change
+    golden.py check  VRCM RESOURCE_DIR [--scenarios A,B,...]
+                                           runs the same commands, compares, exits 1 on a change;
+                                           with --scenarios only those scenarios' outputs (and
+                                           table1's only when "table1" is listed)
 
 It runs `vrcm run --json` (every workflow x strategy, both calibration sources, two seeds,
 both heuristics where they apply), `vrcm calibrate pivot|spin|stage --json` and `--trials 5`,
@@ -68,10 +71,12 @@ def table_text(text):
                    if not l.startswith("CSV:") and "wall" not in l and "histograms:" not in l)
 
 
-def outputs(vrcm, resources):
-    """Yields (section name, normalised text)."""
+def outputs(vrcm, resources, only=None):
+    """Yields (section name, normalised text); `only`: the scenario names to run (None: all)."""
     tmp = tempfile.mkdtemp(prefix="vrcm-golden-")
     for name, sc in scenarios(resources):
+        if only is not None and name not in only:
+            continue
         lines = []
         for cal in ["simulate", "ideal"]:
             for seed in ([None, "3"] if cal == "simulate" else [None]):
@@ -114,6 +119,8 @@ def outputs(vrcm, resources):
             text += "## %s\n%s" % (h, csv_text(c))
         yield "landscape-%s" % name, text
 
+    if only is not None and "table1" not in only:
+        return
     for s in STRATEGIES:
         c = os.path.join(tmp, "t1.csv")
         rc, out = run(vrcm, ["table1", "--strategy", s, "--trials", "5", "--threads", "2", "--csv", c], tmp)
@@ -121,12 +128,21 @@ def outputs(vrcm, resources):
 
 
 def main():
-    if len(sys.argv) != 4 or sys.argv[1] not in ("record", "check"):
+    args = sys.argv[1:]
+    only = None
+    if len(args) == 5 and args[0] == "check" and args[3] == "--scenarios":
+        only = set(x for x in args[4].split(",") if x)
+        known = set(n for n, _ in scenarios(args[2])) | {"table1"}
+        if not only or not only <= known:
+            sys.exit("golden: --scenarios: unknown %s (known: %s)" %
+                     (", ".join(sorted(only - known)) or "(none given)", ", ".join(sorted(known))))
+        args = args[:3]
+    if len(args) != 3 or args[0] not in ("record", "check"):
         sys.exit(__doc__)
-    mode, vrcm, resources = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+    mode, vrcm, resources = args[0], os.path.abspath(args[1]), args[2]
     os.makedirs(EXPECTED, exist_ok=True)
     seen, changed = set(), []
-    for name, text in outputs(vrcm, resources):
+    for name, text in outputs(vrcm, resources, only):
         path = os.path.join(EXPECTED, name + ".txt")
         seen.add(name + ".txt")
         if mode == "record":
@@ -153,7 +169,8 @@ def main():
         for c in changed:
             print(c)
         sys.exit(1)
-    print("golden: all %d outputs identical" % len(seen))
+    print("golden: all %d outputs identical%s" % (len(seen), "" if only is None else
+                                                   " (scenarios %s)" % ",".join(sorted(only))))
 
 
 if __name__ == "__main__":
