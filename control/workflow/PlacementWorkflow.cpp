@@ -451,12 +451,10 @@ void PlacementWorkflow::decideAlignment() {
         // A pose reached by a step taken from a refined reading needs no refinement of its own:
         // the step's error is that reading's, and this one shows nothing worth correcting.
         if (!lastFinal_ && verifications_ < kMaxVerifications) {
-            ++verifications_;
             // The axis's error is then the refined reading's that commanded the step: only the tip
             // (the entry, the insertion depth) is refined here.
-            verifyTipOnly_ = floorRule() && (stepFromFinal_ || axisRefined_);
-            verifyAxisOnly_ = false;
-            return push(WorkflowInput::Verify);
+            return verify(floorRule() && (stepFromFinal_ || axisRefined_) ? Refine::Tip
+                                                                          : Refine::Both);
         }
         converged_ = true;
         return push(WorkflowInput::PhaseDone);
@@ -465,10 +463,7 @@ void PlacementWorkflow::decideAlignment() {
         verifications_ < kMaxVerifications) {
         // The strategy decides its next step on a refined reading: the axis (the step moves
         // the tip; if it decides there is no step, the tip is refined then).
-        ++verifications_;
-        verifyTipOnly_ = false;
-        verifyAxisOnly_ = floorRule();
-        return push(WorkflowInput::Verify);
+        return verify(floorRule() ? Refine::Axis : Refine::Both);
     }
     Joint2 delta = d.targetDeg - x_;
     const double len = delta.norm();
@@ -477,10 +472,7 @@ void PlacementWorkflow::decideAlignment() {
         // Near the end a step may be the last: it carries the error of the reading it is taken
         // from, so that reading's axis is refined to the floor first (docs/controller.md). Its
         // tip is not: the step moves the tip, and the reading after it measures it again.
-        ++verifications_;
-        verifyTipOnly_ = false;
-        verifyAxisOnly_ = true;
-        return push(WorkflowInput::Verify);
+        return verify(Refine::Axis);
     }
     // maxStepDeg caps each joint's motion in one command (the safety supervisor's limit).
     const double largest = delta.cwiseAbs().maxCoeff();
@@ -687,18 +679,24 @@ void PlacementWorkflow::takeRecentringReading() {
     decideAlignment();
 }
 
+void PlacementWorkflow::verify(Refine what) {
+    ++verifications_;
+    refine_ = what;
+    push(WorkflowInput::Verify);
+}
+
 // The samples already taken at this pose count: the verification adds what they lack.
 void PlacementWorkflow::requestVerification() {
     read(p_.sensing.finalSamples, ReadPurpose::Final, &last_, true);
-    if (verifyTipOnly_) request_.targetStdErrDeg = kAnyStdErr;
-    if (verifyAxisOnly_) request_.targetStdErrMm = kAnyStdErr;
+    if (refine_ == Refine::Tip) request_.targetStdErrDeg = kAnyStdErr;
+    if (refine_ == Refine::Axis) request_.targetStdErrMm = kAnyStdErr;
 }
 
 void PlacementWorkflow::takeVerification() {
     last_ = mergedSamePose(last_, reading_);
     // An axis-only refinement leaves the tip as it was: not final.
-    lastFinal_ = !verifyAxisOnly_;
-    if (verifyAxisOnly_) axisRefined_ = true;
+    lastFinal_ = refine_ != Refine::Axis;
+    if (refine_ == Refine::Axis) axisRefined_ = true;
     verifying_ = true;
     strategy_->reevaluate(evaluate(last_));
     decideAlignment();
