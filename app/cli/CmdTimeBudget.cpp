@@ -48,6 +48,7 @@ std::vector<std::string> splitList(const std::string& option, const std::string&
 struct Point {
     std::string preset;
     double fraction = 0.0;
+    double tipFraction = 0.0;  // sensing.floorFractionMm as run
     MonteCarloResult m;
 };
 
@@ -215,7 +216,7 @@ int cmdTimeBudget(const Args& args) {
                 if (params.sensing.floorFractionMm > 0.0 && params.sensing.floorFraction > 0.0)
                     p.sensing.floorFractionMm =
                         f * params.sensing.floorFractionMm / params.sensing.floorFraction;
-                Point pt{preset, f, {}};
+                Point pt{preset, f, p.sensing.floorFractionMm, {}};
                 pt.m = runMonteCarlo(
                     s, p, calibration, static_cast<int>(trials), first, static_cast<int>(threads),
                     [&done, total](int d, int) { printProgress("timebudget", done + d, total); });
@@ -231,7 +232,7 @@ int cmdTimeBudget(const Args& args) {
 
     const std::string what = scenario.name + ", " + toString(params.workflow) + " / " +
                              toString(params.strategy) + ", " + std::to_string(trials) +
-                             " trials per point";
+                             " trials per point; f: sensing.floorFraction";
     try {
         std::ostringstream os;
         os.precision(12);
@@ -265,6 +266,14 @@ int cmdTimeBudget(const Args& args) {
                     a.y.push_back(m.angleErrorDeg.median);
                     d.x.push_back(m.simTimeS.median);
                     d.y.push_back(m.targetDisplacementMm.median);
+                    // Each point names its fraction; the default's is emphasised.
+                    const bool isDefault = pt.fraction == RunParameters{}.sensing.floorFraction;
+                    const std::string label =
+                        "f " + shortest(pt.fraction) + (isDefault ? " (default)" : "");
+                    for (LineSeries* l : {&a, &d}) {
+                        l->labels.push_back(label);
+                        l->emphasised.push_back(isDefault ? 1 : 0);
+                    }
                 }
             }
             angle.push_back(a);
@@ -306,6 +315,7 @@ int cmdTimeBudget(const Args& args) {
             nlohmann::ordered_json q = {
                 {"tracker_preset", pt.preset},
                 {"floor_fraction", pt.fraction},
+                {"floor_fraction_mm", pt.tipFraction},
                 {"ok", pt.m.ok},
                 {"sim_time_s", pt.m.simTimeS.median},
                 {"angle_error_deg", pt.m.angleErrorDeg.median},

@@ -250,6 +250,43 @@ void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
                 if (std::isfinite(y) && std::isfinite(s.x[i])) p.drawEllipse(QPointF(a.px(s.x[i]), a.py(y)), 2.6, 2.6);
             }
         }
+        // Emphasised points: a larger dot ringed in black. Labels above and right of their point
+        // (left of it near the right edge); points that fall within a few pixels of each other
+        // share one label, theirs joined.
+        const QFont before = p.font();
+        QFont lf = before;
+        lf.setPointSizeF(8.5);
+        p.setFont(lf);
+        std::vector<std::pair<QPointF, std::string>> tags;
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            const double y = yOf(s.y[i]);
+            if (!std::isfinite(y) || !std::isfinite(s.x[i])) continue;
+            const QPointF pt(a.px(s.x[i]), a.py(y));
+            if (i < s.emphasised.size() && s.emphasised[i]) {
+                p.setPen(QPen(Qt::black, 1.5));
+                p.setBrush(c);
+                p.drawEllipse(pt, 6.0, 6.0);
+            }
+            if (i >= s.labels.size() || s.labels[i].empty()) continue;
+            auto near = std::find_if(tags.begin(), tags.end(), [&pt](const auto& t) {
+                return std::hypot(t.first.x() - pt.x(), t.first.y() - pt.y()) < 10.0;
+            });
+            if (near != tags.end())
+                near->second += ", " + s.labels[i];
+            else
+                tags.emplace_back(pt, s.labels[i]);
+        }
+        p.setClipping(false);
+        const QFontMetricsF fm(lf);
+        p.setPen(c.darker(130));
+        for (const auto& [pt, text] : tags) {
+            const double w = fm.horizontalAdvance(q(text)) + 4;
+            const bool left = pt.x() + 5 + w > a.r.right();
+            p.drawText(QRectF(left ? pt.x() - 5 - w : pt.x() + 5, pt.y() - 22, w, 18),
+                       (left ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, q(text));
+        }
+        p.setClipRect(a.r.adjusted(-8, -8, 8, 8));
+        p.setFont(before);
     }
     p.setClipping(false);
 }

@@ -14,6 +14,10 @@ struct LineSeries {
     std::vector<double> x, y;
     bool dashed = false;  // report plots: a bound, a reference
     bool points = false;  // report plots: markers only (entry, target, start, end)
+    // Report plots: a label beside each point (index i: the point's; empty: none), and the
+    // points drawn larger where `emphasised` is set (e.g. a default operating point).
+    std::vector<std::string> labels = {};
+    std::vector<char> emphasised = {};
 };
 
 // What writeLinePlotPng draws with the series of the same index: x ranges marked (shaded[i]:

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# vrcm timebudget: the time-accuracy curve of sensing.floorFraction per tracker preset: a CSV
+# vrcm timebudget: the time-accuracy curve of sensing.floorFraction (the tip's
+# sensing.floorFractionMm in proportion) per tracker preset: a CSV
 # row per preset and fraction, one PNG, the summary table (or one JSON object) with the
 # article's operating point; bad input exits 2 with one message.
 . "$(dirname "$0")/lib.bash"
@@ -30,6 +31,15 @@ json=$("$vrcm" timebudget --trials 1 --fractions 2 --tracker-presets ideal --wor
        --csv "$tmp/j.csv" --png "$tmp/j.png" 2>/dev/null) || fail "--json exited $?"
 python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["workflow"]=="align-move" and len(j["points"])==1 and j["points"][0]["tracker_preset"]=="ideal" and j["article"]["time_s"]==[0.8,1.2]; p=j["points"][0]; t=p["time_median_run"]; assert abs(sum(v["s"] for v in t["readings"].values())+sum(t["motions"].values())+t["other_s"]-t["sim_time_s"])<1e-6 and t["readings"]["post_insertion"]["readings"]==1, p' "$json" \
   || fail "--json: $json"
+# The tip's fraction follows the swept one in proportion (2 / 1.75 by default); -1 (the axis's) stays.
+json=$("$vrcm" timebudget --trials 1 --fractions 0.875,3.5 --tracker-presets ideal --json \
+       --csv "$tmp/j.csv" --png "$tmp/j.png" 2>/dev/null) || fail "--json exited $?"
+python3 -c 'import json,sys; p=json.loads(sys.argv[1])["points"]; assert [round(x["floor_fraction_mm"], 12) for x in p]==[1.0, 4.0], p' "$json" \
+  || fail "the tip's fraction does not follow the sweep: $json"
+json=$("$vrcm" timebudget --trials 1 --fractions 1 --tracker-presets ideal --param sensing.floorFractionMm=-1 --json \
+       --csv "$tmp/j.csv" --png "$tmp/j.png" 2>/dev/null) || fail "--json exited $?"
+python3 -c 'import json,sys; p=json.loads(sys.argv[1])["points"]; assert p[0]["floor_fraction_mm"]==-1, p' "$json" \
+  || fail "sensing.floorFractionMm=-1 was not kept: $json"
 "$vrcm" timebudget --help | grep -qF -- "--fractions" || fail "--help lists no --fractions"
 
 expect_bad "--fractions" timebudget --fractions 0.5,-1
