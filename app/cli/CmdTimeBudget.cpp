@@ -232,7 +232,7 @@ int cmdTimeBudget(const Args& args) {
 
     const std::string what = scenario.name + ", " + toString(params.workflow) + " / " +
                              toString(params.strategy) + ", " + std::to_string(trials) +
-                             " trials per point; f: sensing.floorFraction";
+                             " trials per point";
     try {
         std::ostringstream os;
         os.precision(12);
@@ -289,7 +289,8 @@ int cmdTimeBudget(const Args& args) {
         po.height = 600;
         po.xFromZero = true;  // the article's 0.8-1.2 s box off the left edge
         const std::string xLabel =
-            "median simulated procedure time (s; calibrations excluded, insertion included)";
+            "median simulated procedure time (s; calibrations excluded, insertion included); "
+            "f: sensing.floorFraction";
         writeStackedPng(png, {linePlotPng(angle, "Time budget: angle error (" + what + ")", xLabel,
                                           "median angle error (deg)", po),
                               linePlotPng(disp, "Time budget: target displacement (" + what + ")",

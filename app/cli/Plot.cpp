@@ -208,6 +208,12 @@ void drawReportAxes(QPainter& p, const Axes& a, const std::string& xLabel, const
 // Lines, dashes and markers of report series inside the axes; `halo` outlines them (on a heat map).
 void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& series, bool logY, bool halo) {
     const auto yOf = [logY](double y) { return logY ? (y > 0.0 ? std::log10(y) : NAN) : y; };
+    struct Label {
+        QPointF at;
+        std::string text;
+        QColor color;
+    };
+    std::vector<Label> labels;
     p.setClipRect(a.r.adjusted(-8, -8, 8, 8));
     for (size_t k = 0; k < series.size(); ++k) {
         const LineSeries& s = series[k];
@@ -250,13 +256,8 @@ void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
                 if (std::isfinite(y) && std::isfinite(s.x[i])) p.drawEllipse(QPointF(a.px(s.x[i]), a.py(y)), 2.6, 2.6);
             }
         }
-        // Emphasised points: a larger dot ringed in black. Labels above and right of their point
-        // (left of it near the right edge); points that fall within a few pixels of each other
-        // share one label, theirs joined.
-        const QFont before = p.font();
-        QFont lf = before;
-        lf.setPointSizeF(8.5);
-        p.setFont(lf);
+        // Emphasised points: a larger dot ringed in black. Points of one series that fall within
+        // a few pixels of each other share one label, theirs joined.
         std::vector<std::pair<QPointF, std::string>> tags;
         for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
             const double y = yOf(s.y[i]);
@@ -276,18 +277,40 @@ void drawSeries(QPainter& p, const Axes& a, const std::vector<LineSeries>& serie
             else
                 tags.emplace_back(pt, s.labels[i]);
         }
-        p.setClipping(false);
-        const QFontMetricsF fm(lf);
-        p.setPen(c.darker(130));
-        for (const auto& [pt, text] : tags) {
-            const double w = fm.horizontalAdvance(q(text)) + 4;
-            const bool left = pt.x() + 5 + w > a.r.right();
-            p.drawText(QRectF(left ? pt.x() - 5 - w : pt.x() + 5, pt.y() - 22, w, 18),
-                       (left ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, q(text));
-        }
-        p.setClipRect(a.r.adjusted(-8, -8, 8, 8));
-        p.setFont(before);
+        for (auto& [pt, text] : tags) labels.push_back({pt, std::move(text), c.darker(130)});
     }
+    // The labels last, over every line: each at the first of above-right, below-right,
+    // above-left and below-left of its point that stays inside the plot and clear of the labels
+    // placed before it (the first, if none is).
+    p.setClipping(false);
+    const QFont before = p.font();
+    QFont lf = before;
+    lf.setPointSizeF(8.5);
+    p.setFont(lf);
+    const QFontMetricsF fm(lf);
+    std::vector<QRectF> placed;
+    for (const Label& l : labels) {
+        const double w = fm.horizontalAdvance(q(l.text)) + 4, h = 16;
+        const QRectF options[] = {QRectF(l.at.x() + 5, l.at.y() - 20, w, h),
+                                  QRectF(l.at.x() + 5, l.at.y() + 4, w, h),
+                                  QRectF(l.at.x() - 5 - w, l.at.y() - 20, w, h),
+                                  QRectF(l.at.x() - 5 - w, l.at.y() + 4, w, h)};
+        const QRectF* best = nullptr;
+        for (const QRectF& r : options) {
+            if (!a.r.contains(r)) continue;
+            if (std::none_of(placed.begin(), placed.end(),
+                             [&r](const QRectF& o) { return o.intersects(r); })) {
+                best = &r;
+                break;
+            }
+            if (!best) best = &r;
+        }
+        if (!best) best = &options[l.at.x() + 5 + w > a.r.right() ? 2 : 0];
+        placed.push_back(*best);
+        p.setPen(l.color);
+        p.drawText(*best, Qt::AlignLeft | Qt::AlignVCenter, q(l.text));
+    }
+    p.setFont(before);
     p.setClipping(false);
 }
 
