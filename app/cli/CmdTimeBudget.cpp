@@ -2,10 +2,10 @@
 // "Noise-aware sensing"): one scenario run with each tracker preset in place of its own and
 // sensing.floorFraction (the fraction of the calibration floor a reading at the entry stops at)
 // swept over the given values, the tip's sensing.floorFractionMm in proportion, N seeded trials
-// per point. Median simulated procedure time
-// (calibrations excluded, insertion included) against the median angle error and target
-// displacement, one curve per preset, the article's operating point (Hybrid, Table I: 0.8-1.2 s,
-// 1.4-1.9 deg, 0.78-3.99 mm) marked; a CSV row per preset and fraction.
+// per point. Median simulated procedure time (calibrations excluded, insertion included) against
+// the median angle error and target displacement, one curve per preset, each point labelled with
+// its fraction, the article's operating point (Hybrid, Table I: 0.8-1.2 s, 1.4-1.9 deg,
+// 0.78-3.99 mm) marked; a CSV row per preset and fraction.
 //   vrcm timebudget [--scenario S] [--trials N] [--fractions A,B,...] [--tracker-presets P,Q,...]
 //                   [--workflow W] [--strategy S] [--heuristic H] [--calibration C]
 //                   [--param KEY=VALUE] [--seed N] [--threads N] [--csv FILE] [--png FILE]
