@@ -64,13 +64,18 @@ TrackerReading mergedAfterTranslation(const TrackerReading& before, const Tracke
 }
 
 // Two readings at the same pose (no motion between them): one reading of all their samples.
+// The positions by their inverse variances (a position carried through a rotation knows more
+// than its samples: withCarriedTip), by their samples where a standard error is not known.
 TrackerReading mergedSamePose(const TrackerReading& before, const TrackerReading& r) {
     TrackerReading c = mergedAfterTranslation(before, r);
-    const double wa = std::max(1, before.samplesUsed), wb = std::max(1, r.samplesUsed);
+    const double a = before.positionStdErrMm, b = r.positionStdErrMm;
+    const bool known = a > 0.0 && b > 0.0 && std::isfinite(a) && std::isfinite(b);
+    const double wa = known ? 1.0 / (a * a) : std::max(1, before.samplesUsed);
+    const double wb = known ? 1.0 / (b * b) : std::max(1, r.samplesUsed);
     c.sensorToTracker.translation() =
         (wa * before.sensorToTracker.translation() + wb * r.sensorToTracker.translation()) /
         (wa + wb);
-    c.positionStdErrMm = combinedStdErr(before.positionStdErrMm, r.positionStdErrMm);
+    c.positionStdErrMm = combinedStdErr(a, b);
     return c;
 }
 
@@ -588,8 +593,45 @@ void PlacementWorkflow::commandRotation() {
 }
 
 void PlacementWorkflow::readAfterRotation() {
+    const double betaBefore = x_(1);
     x_ += pendingRotation_;
-    read(phaseSamples(), phaseRole());
+    // At the entry a small rotation moves the tip by little: the reading after it starts from
+    // the tip before, known to that reading's standard error and, added in quadrature as if it
+    // were one more, the most the excursion estimator lets this rotation move the tip (the
+    // lever's upper bound and the static errors' change, SearchSafety.h). A stalled or partial
+    // rotation moves the tip less, so no unseen motion hides in the carried tip, and the axis,
+    // which the rotation turns, is read afresh. In free space the tip is not needed.
+    carryTip_ = false;
+    if (p_.sensing.carryRotations != 0 && !phase().freeSpace && last_.samplesUsed >= 2) {
+        const double moved = excursion_.predictedExcursionMm(pendingRotation_, betaBefore,
+                                                             excursionMargin(last_).perDegMm());
+        carriedTipStdErrMm_ = std::hypot(tipStdErrBeforeRotation_, moved);
+        carryTip_ = std::isfinite(carriedTipStdErrMm_) && carriedTipStdErrMm_ > 0.0;
+    }
+    if (!carryTip_) return read(phaseSamples(), phaseRole());
+    TrackerReading known;
+    known.positionStdErrMm = carriedTipStdErrMm_;
+    known.rotationStdErrDeg = std::numeric_limits<double>::infinity();  // nothing known
+    known.samplesUsed = last_.samplesUsed;
+    read(phaseSamples(), phaseRole(), &known, true);
+}
+
+TrackerReading PlacementWorkflow::withCarriedTip(const TrackerReading& r) const {
+    const double a = carriedTipStdErrMm_, b = tipStdErrMm(r);
+    if (!(b > 0.0) || !std::isfinite(b)) return r;
+    const Vector3d tip = tipOf(r);
+    // Beyond three standard errors the rotation did something its bound does not allow (a
+    // collision, a slipped holder): only the new reading counts.
+    if ((tip - tipBeforeRotation_).norm() > 3.0 * std::hypot(a, b)) return r;
+    const double wa = 1.0 / (a * a), wb = 1.0 / (b * b);
+    TrackerReading c = r;
+    // Moving the sensor's position moves the tip by as much (the orientation is r's).
+    c.sensorToTracker.translation() += (wa * tipBeforeRotation_ + wb * tip) / (wa + wb) - tip;
+    // tipStdErrMm(c) is the combined one: the orientation's share of it is r's.
+    const double both = combinedStdErr(a, b);
+    const double orientationShare = b * b - r.positionStdErrMm * r.positionStdErrMm;
+    c.positionStdErrMm = std::sqrt(std::max(0.0, both * both - orientationShare));
+    return c;
 }
 
 void PlacementWorkflow::noteExcursion(const TrackerReading& r) {
@@ -599,20 +641,26 @@ void PlacementWorkflow::noteExcursion(const TrackerReading& r) {
 }
 
 void PlacementWorkflow::takeRotationReading() {
-    const TrackerReading& r = reading_;
-    const Vector3d tip = tipOf(r);
-    noteExcursion(r);
-    const double turned =
-        radToDeg(Eigen::AngleAxisd(r.sensorToTracker.linear() * rotationBeforeRotation_.transpose())
-                     .angle());
-    const double sigma = std::hypot(tipStdErrMm(r), tipStdErrBeforeRotation_);
-    excursion_.observe(pendingRotation_, x_(1) - pendingRotation_(1), tip - tipBeforeRotation_,
+    // The excursion estimator learns from the new reading alone: the carried tip would pull the
+    // displacement it sees towards zero.
+    const TrackerReading& fresh = reading_;
+    const Vector3d tipFresh = tipOf(fresh);
+    noteExcursion(fresh);
+    const double turned = radToDeg(
+        Eigen::AngleAxisd(fresh.sensorToTracker.linear() * rotationBeforeRotation_.transpose())
+            .angle());
+    const double sigma = std::hypot(tipStdErrMm(fresh), tipStdErrBeforeRotation_);
+    excursion_.observe(pendingRotation_, x_(1) - pendingRotation_(1), tipFresh - tipBeforeRotation_,
                        sigma, turned,
-                       std::hypot(r.rotationStdErrDeg, rotationStdErrBeforeRotation_));
+                       std::hypot(fresh.rotationStdErrDeg, rotationStdErrBeforeRotation_));
     if (p_.sweptCompensation != 0 && !phase().freeSpace)
         excursion_.observeVector(pendingRotation_, x_(1) - pendingRotation_(1),
-                                 rotationBeforeRotation_, tip - tipBeforeRotation_, sigma);
+                                 rotationBeforeRotation_, tipFresh - tipBeforeRotation_, sigma);
+    const TrackerReading r = carryTip_ ? withCarriedTip(fresh) : fresh;
+    const Vector3d tip = tipOf(r);
     last_ = r;
+    // A tip carried through a rotation hides no motion (its uncertainty allows for any the
+    // rotation can make): a translation after it may carry it on.
     lastCarried_ = false;
     lastFinal_ = readingIsFinal();
     if (!phase().freeSpace) {

@@ -102,6 +102,10 @@ private:
     // is the whole once the reading is in.
     void readAfterTranslation(int samples, ReadPurpose role, const TrackerReading& before);
     TrackerReading mergedAfterMove();
+    // A reading after a rotation at the entry with the tip before it carried through
+    // (sensing.carryRotations): the tip's two estimates by their inverse variances, unless they
+    // disagree beyond three standard errors of their difference; the orientation is r's.
+    TrackerReading withCarriedTip(const TrackerReading& r) const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
@@ -177,6 +181,10 @@ private:
     double tipStdErrBeforeRotation_ = 0.0;
     Matrix3d rotationBeforeRotation_ = Matrix3d::Identity();
     double rotationStdErrBeforeRotation_ = 0.0;
+    // The reading out after a rotation starts from the tip before it (sensing.carryRotations),
+    // known to this standard error: the tip's before and the rotation's largest displacement.
+    bool carryTip_ = false;
+    double carriedTipStdErrMm_ = 0.0;
     // Swept compensation (docs/controller.md): where the tip was put relative to the entry
     // (zero: onto it), where the compensation after a rotation puts it, the increment the
     // search asked for before the bound shortened it, and whether this decision has moved the

@@ -178,6 +178,11 @@ const std::vector<Entry>& sensingEntries() {
                     "a stage translation's 1-sigma error relative to its length: a reading after "
                     "a translation starts from the one before, carried through the move "
                     "(negative: from the stage calibration)"),
+        VRCM_INT("sensing.carryRotations", sensing.carryRotations,
+                 "Carry the tip through rotations", "", 0, 1,
+                 "1: a reading after a rotation at the entry starts from the tip before it, with "
+                 "the most the rotation can move the tip as its uncertainty; the axis is read "
+                 "afresh"),
     };
     return all;
 }

@@ -126,6 +126,11 @@ struct SensingParameters {
     // along-move residual, the execution error's estimate; 0.05 without a stage calibration),
     // where the station resolves it; left negative: no carrying (each reading on its own).
     double moveErrorFraction = -1.0;
+    // [0, 1] 1: a reading after a rotation at the entry starts from the tip before it, with the
+    // most the excursion estimator lets the rotation move the tip as added uncertainty (a stalled
+    // or partial rotation moves it less), so that it needs only what the two together still lack;
+    // the axis is always read afresh (docs/controller.md, "Noise-aware sensing").
+    int carryRotations = 1;
     // The relative error taken when no stage calibration tells (ideal, a calibration file):
     // above the open-loop steppers' execution errors the contract's robots have (a few per cent).
     static constexpr double kUnknownMoveErrorFraction = 0.05;

@@ -58,6 +58,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "sensing.floorMm",
                                                "sensing.floorDeg",
                                                "sensing.moveErrorFraction",
+                                               "sensing.carryRotations",
                                                "fixed.incrementDeg",
                                                "fixed.halvings",
                                                "adaptive.initialDeg",

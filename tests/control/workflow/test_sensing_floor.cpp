@@ -368,6 +368,51 @@ TEST(SensingFloor, TheFinalEntryCheckStartsFromTheReadingBeforeCarriedThroughThe
         << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
 }
 
+TEST(SensingFloor, AReadingAfterARotationAtTheEntryStartsFromTheTipBefore) {
+    // sensing.carryRotations: after a rotation at the entry the tip is known from the reading
+    // before it, to that reading's standard error and the most the rotation can move it, so the
+    // reading asks its tip for less than a reading on its own and its axis for as much; the runs
+    // take fewer samples and reach the entry as closely (noise-limited: the mean over the
+    // seeded robots within a third). The rotations in free space carry nothing.
+    const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
+    const SensingParameters s = RunParameters{}.sensing;
+    double entryCarried = 0.0, entryAlone = 0.0;
+    int samplesCarried = 0, samplesAlone = 0, relaxed = 0;
+    const int n = 30;
+    for (unsigned seed = 1; seed <= n; ++seed) {
+        RunParameters on = withFloor(f, floorMm, floorDeg), off = on;
+        off.sensing.carryRotations = 0;
+        ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
+        const FloorRun carried = drive(a, on);
+        const FloorRun alone = drive(b, off);
+        ASSERT_EQ(carried.finished.status, RunStatus::Ok) << carried.finished.message;
+        ASSERT_EQ(alone.finished.status, RunStatus::Ok) << alone.finished.message;
+        entryCarried += carried.entryErrorMm;
+        entryAlone += alone.entryErrorMm;
+        samplesCarried += carried.samples;
+        samplesAlone += alone.samples;
+        for (const Read& r : carried.reads) {
+            if (r.before != RequestKind::Rotate) continue;
+            EXPECT_LE(r.request.targetStdErrDeg, s.fineStdErrDeg + 1e-12) << "seed " << seed;
+            if (r.phase == "coarse") {
+                EXPECT_LE(r.request.targetStdErrMm, s.fineStdErrMm + 1e-12) << "seed " << seed;
+            } else if (r.request.targetStdErrMm > s.fineStdErrMm) {
+                ++relaxed;
+            }
+        }
+        for (const Read& r : alone.reads) {
+            if (r.before == RequestKind::Rotate) {
+                EXPECT_LE(r.request.targetStdErrMm, s.fineStdErrMm + 1e-12) << "seed " << seed;
+            }
+        }
+    }
+    EXPECT_GT(relaxed, n / 2)
+        << "readings after a rotation at the entry that asked less of the tip";
+    EXPECT_LT(samplesCarried, samplesAlone);
+    EXPECT_LT(entryCarried, 1.35 * entryAlone)
+        << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
+}
+
 TEST(SensingFloor, AStageThatDoesNotMoveAsCommandedStillEndsAtTheEntry) {
     // The stage moves 1.5 times what the controller knows while the run claims 1 %: a carried
     // position would put the tip a third of each move off where it is (17 mm after the 50 mm
@@ -393,6 +438,9 @@ TEST(SensingFloor, TheTranslationErrorIsValidated) {
     EXPECT_EQ(p.sensing.moveErrorFraction, -1.0);
     EXPECT_TRUE(setParameter(p, "sensing.moveErrorFraction", 0.0));
     EXPECT_TRUE(setParameter(p, "sensing.moveErrorFraction", 1.0));
+    EXPECT_EQ(p.sensing.carryRotations, 1);
+    EXPECT_TRUE(setParameter(p, "sensing.carryRotations", 0.0));
+    EXPECT_FALSE(setParameter(p, "sensing.carryRotations", 2.0));
     for (double bad : {-1.5, 1.01, std::nan("")}) {
         const Status s = setParameter(p, "sensing.moveErrorFraction", bad);
         EXPECT_FALSE(s);
