@@ -35,6 +35,9 @@ constexpr int kMaxDepthCorrections = 1;
 // A step within this many standard errors of the reading it comes from carries more than a tenth
 // of noise: it is taken from a reading refined to the calibration floor (refinesBeforeStep).
 constexpr double kRefineWithinSigmas = 10.0;
+// A carried position's move is told from a stall by this many standard errors (the threshold
+// halfway: half of them each way).
+constexpr double kStallSigmas = 5.0;
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -332,7 +335,7 @@ ReadPurpose PlacementWorkflow::phaseRole() const {
 }
 
 void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading* known,
-                             bool knownPosition) {
+                             bool knownPosition, double capMm) {
     const SensingParameters& s = p_.sensing;
     requestedFinal_ = role == ReadPurpose::Final;
     WorkflowRequest q;
@@ -365,6 +368,7 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
         deg = stillNeeded(deg, known->rotationStdErrDeg, known->samplesUsed);
         if (knownPosition) mm = stillNeeded(mm, known->positionStdErrMm, known->samplesUsed);
     }
+    mm = std::min(mm, capMm);
     q.targetStdErrDeg = deg;
     q.targetStdErrMm = mm;
     // At the skin the excursion margin is a few of the reading's standard errors: no early stop
@@ -387,19 +391,52 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // alignment left it (the error that correction was to remove), and never accumulates.
     // And only a move small against what is known: a long one (Align/Move's single move, 50-70
     // mm) crosses more of a tracker field's variation than the stage calibration's moves saw.
-    carryPosition_ = p_.sensing.moveErrorFraction >= 0.0 &&
-                     phase().kind == WorkflowPhase::Kind::Entry && phase().finalReadings &&
-                     !lastCarried_ &&
-                     p_.sensing.moveErrorFraction * lastMoveMm_.norm() <= before.positionStdErrMm;
+    const bool small = p_.sensing.moveErrorFraction >= 0.0 &&
+                       phase().kind == WorkflowPhase::Kind::Entry && !lastCarried_ &&
+                       p_.sensing.moveErrorFraction * lastMoveMm_.norm() <= before.positionStdErrMm;
+    carryPosition_ = small && phase().finalReadings;
+    // The entry's other moves (the approach's corrections, re-approaches) carry only with the
+    // move tested for a stall: the new reading alone must tell the tip that moved from the tip
+    // that stayed, |dp| apart, at kStallSigmas standard errors of the difference along the move
+    // (the 3-D standard errors a and b: sqrt((a^2 + b^2) / 3) <= |dp| / kStallSigmas), and it
+    // does so only where that costs less than a reading on its own (a move of a few standard
+    // errors) and where what is carried is worth it (a quarter of what a reading on its own
+    // reads, or more: not the approach's first reading from the free-space one of few samples,
+    // which would keep the correction after it from carrying). A stall then leaves a fresh
+    // reading that counts alone (mergedAfterMove).
+    stallTest_ = false;
+    double capMm = kAnyStdErr;
+    if (small && !phase().finalReadings) {
+        const double a =
+            std::hypot(before.positionStdErrMm, p_.sensing.moveErrorFraction * lastMoveMm_.norm());
+        const double d = lastMoveMm_.norm() / kStallSigmas;
+        const double b = std::sqrt(std::max(0.0, 3.0 * d * d - a * a));
+        const double alone = p_.sensing.fineStdErrMm;
+        if (b > alone && a <= 2.0 * alone && before.samplesUsed >= 2) {
+            carryPosition_ = stallTest_ = true;
+            capMm = b;
+        }
+    }
     beforeMove_ =
         carryPosition_ ? carriedThrough(before, lastMoveMm_, p_.sensing.moveErrorFraction) : before;
-    read(samples, role, &beforeMove_, carryPosition_);
+    read(samples, role, &beforeMove_, carryPosition_, capMm);
 }
 
 TrackerReading PlacementWorkflow::mergedAfterMove() {
     lastCarried_ = carryPosition_;
-    return carryPosition_ ? mergedWithCarried(beforeMove_, reading_)
-                          : mergedAfterTranslation(beforeMove_, reading_);
+    if (!carryPosition_) return mergedAfterTranslation(beforeMove_, reading_);
+    if (stallTest_) {
+        // Less than half the move seen along it: the stage stalled (or slipped back).
+        const Vector3d along = lastMoveMm_.normalized();
+        const double seen =
+            (reading_.sensorToTracker.translation() - beforeMove_.sensorToTracker.translation())
+                .dot(along);
+        if (seen < -0.5 * lastMoveMm_.norm()) {
+            lastCarried_ = false;
+            return mergedAfterTranslation(beforeMove_, reading_);
+        }
+    }
+    return mergedWithCarried(beforeMove_, reading_);
 }
 
 void PlacementWorkflow::move(const Vector3d& dp) {

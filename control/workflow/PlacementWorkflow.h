@@ -88,8 +88,10 @@ private:
     // safety supervisor's check that the holder stood still: minSamples). `known` is what earlier
     // readings at the same orientation already tell (null: nothing), `knownPosition` whether they
     // also saw the same position (no motion since): the reading then needs only what is missing.
+    // `capMm`: the new reading's own position standard error at most this (the stall test of
+    // a carried position, readAfterTranslation).
     void read(int samples, ReadPurpose role, const TrackerReading* known = nullptr,
-              bool knownPosition = false);
+              bool knownPosition = false, double capMm = 1e3);
     ReadPurpose phaseRole() const;
     // The calibration-floor rule is on (sensing.floorFraction and a known floor).
     bool floorRule() const;
@@ -166,6 +168,7 @@ private:
     Vector3d lastMoveMm_ = Vector3d::Zero();  // the last translation commanded (tracker frame)
     TrackerReading beforeMove_;               // what a reading after a translation starts from
     bool carryPosition_ = false;              // ... its position carried through the move
+    bool stallTest_ = false;                  // ... with the move tested for a stall
     bool lastCarried_ = false;                // last_'s position was carried (not carried again)
     // The run's readings' pooled scatter: what a reading of few samples is not trusted below.
     SampleScatter scatter_;

@@ -27,6 +27,9 @@ struct Read {
     bool afterMotion = false;  // a motion came between the previous reading and this one
     RequestKind before = RequestKind::Finished;  // the request before this reading (none: Finished)
     RequestKind next = RequestKind::Finished;    // the request after it
+    Vector3d freshTipMm = Vector3d::Zero();      // the tip this reading alone shows
+    Vector3d tipAfterMm = Vector3d::Zero();      // the workflow's measured tip once it is in
+    double lastMoveMm = 0.0;                     // the length of the last translation before it
 };
 
 struct FloorRun {
@@ -74,13 +77,20 @@ Plan planFor(const ModelRobot& w) {
     return plan;
 }
 
-// `stageGain`: the stage moves that many times what the controller's (ideal) knowledge says.
-FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.0) {
-    const Plan plan = planFor(w);
+// `stageGain`: the stage moves that many times what the controller's (ideal) knowledge says;
+// `stallAfter` >= 0: the stage stalls after that many translations (they complete unmoved).
+// `approachMm`: the entry that much farther along the needle.
+FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.0,
+               int stallAfter = -1, double approachMm = 0.0) {
+    Plan plan = planFor(w);
+    plan.entryMm += approachMm * w.axisAt(0, 0);
+    plan.targetMm += approachMm * w.axisAt(0, 0);
     PlacementWorkflow wf(plan, w.idealKnowledge(), params);
     w.S *= stageGain;
     FloorRun run;
     bool inserted = false, moved = true;
+    int translations = 0;
+    double lastMoveMm = 0.0;
     RequestKind before = RequestKind::Finished;
     WorkflowRequest q = wf.step(WorkflowOutcome::start());
     for (int i = 0; i < 10000 && q.kind != RequestKind::Finished; ++i) {
@@ -88,6 +98,7 @@ FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.
         const bool read = q.kind == RequestKind::ReadTracker;
         if (read) {
             Read r{q, readLikeTheSession(w, q), wf.progress().phase, inserted, moved, before};
+            r.lastMoveMm = lastMoveMm;
             moved = false;
             run.samples += r.reading.samplesUsed;
             run.reads.push_back(r);
@@ -98,11 +109,19 @@ FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.
                 inserted = true;
                 run.entryErrorMm = (w.tip() - plan.entryMm).norm();
             }
-            o = answerExactly(w, q);
+            if (q.kind == RequestKind::MoveStage) lastMoveMm = q.dqMm.norm();
+            const bool stalled =
+                q.kind == RequestKind::MoveStage && stallAfter >= 0 && translations++ >= stallAfter;
+            o = stalled ? WorkflowOutcome::of(MotionOutcome::Completed) : answerExactly(w, q);
         }
         before = q.kind;
         q = wf.step(o);
-        if (read) run.reads.back().next = q.kind;
+        if (read) {
+            Read& r = run.reads.back();
+            r.next = q.kind;
+            r.freshTipMm = r.reading.sensorToTracker * w.idealKnowledge().tipInSensorMm;
+            r.tipAfterMm = wf.progress().measuredTipMm;
+        }
     }
     run.finished = q;
     run.angleErrorDeg = angleBetweenDeg(w.axis(), plan.direction());
@@ -411,6 +430,69 @@ TEST(SensingFloor, AReadingAfterARotationAtTheEntryStartsFromTheTipBefore) {
     EXPECT_LT(samplesCarried, samplesAlone);
     EXPECT_LT(entryCarried, 1.35 * entryAlone)
         << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
+}
+
+TEST(SensingFloor, TheApproachsCorrectionCarriesWithTheMoveTestedForAStall) {
+    // A stage 4 % longer than known leaves the approach's 50 mm move about 2 mm short of the
+    // entry. The reading after the correction starts from the one before carried through it,
+    // asking its tip only what tells the move from a stall (looser than a reading on its own:
+    // fineStdErrMm); without a known translation error it reads on its own.
+    const SensingParameters s = RunParameters{}.sensing;
+    int tested = 0;
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+        for (double kappa : {0.01, -1.0}) {
+            ModelRobot w = noisyRobot(seed);
+            const FloorRun run = drive(w, withFloor(1.75, 0.1, 0.02, kappa), 1.04);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            EXPECT_LT(run.entryErrorMm, 0.5) << "seed " << seed << ", kappa " << kappa;
+            for (const Read& r : run.reads) {
+                if (r.before != RequestKind::MoveStage || r.phase != "approach") continue;
+                const bool looser = r.request.targetStdErrMm > s.fineStdErrMm + 1e-12 &&
+                                    r.request.targetStdErrMm < 100.0;
+                if (kappa < 0.0) {
+                    EXPECT_FALSE(looser) << "seed " << seed;
+                }
+                if (looser) ++tested;
+            }
+        }
+    }
+    EXPECT_GT(tested, 5);
+}
+
+TEST(SensingFloor, AStallAfterTheApproachIsSeen) {
+    // The stage 4 % longer than known takes the tip 1.6 mm past the entry 40 mm ahead. When the
+    // stage then stalls (the approach's correction completes without moving), the reading after
+    // the correction sees less than half the move along it and counts alone: the measured tip is
+    // that reading's position (with the orientation of both), not a mean with the position the
+    // correction was to reach (the stage moving, the test also meets such readings). The final
+    // entry check's own small move carries without this test (docs/controller.md).
+    int stalls = 0, moves = 0;
+    for (unsigned seed = 1; seed <= 12; ++seed) {
+        for (int stallAfter : {1, -1}) {
+            ModelRobot w = noisyRobot(seed);
+            w.positionRmsMm = 2.5;  // fob-2004's: the reading reads to what tells a stall
+            const FloorRun run = drive(w, withFloor(1.75, 0.1, 0.02, 0.01), 1.04, stallAfter, 40.0);
+            bool first = true;
+            for (const Read& r : run.reads) {
+                if (r.before != RequestKind::MoveStage || r.phase != "approach") continue;
+                const bool tested =
+                    r.request.targetStdErrMm > RunParameters{}.sensing.fineStdErrMm &&
+                    r.request.targetStdErrMm < 100.0;
+                const bool correction = !first;
+                first = false;
+                if (!correction || !tested) continue;
+                const double apart = (r.tipAfterMm - r.freshTipMm).norm();
+                if (stallAfter >= 0) {
+                    ++stalls;
+                    EXPECT_LT(apart, 0.25 * r.lastMoveMm) << "seed " << seed;
+                } else {
+                    ++moves;
+                }
+            }
+        }
+    }
+    EXPECT_GT(stalls, 5);
+    EXPECT_GT(moves, 5);
 }
 
 TEST(SensingFloor, AStageThatDoesNotMoveAsCommandedStillEndsAtTheEntry) {
