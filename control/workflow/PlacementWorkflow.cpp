@@ -386,9 +386,10 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
                                              const TrackerReading& before) {
     // Carrying hides a move that did not happen (a stalled stepper) when the move is below what
     // the few samples then read resolve: the safety supervisor's motion check needs the readings
-    // after the alignment's moves as they were. Only the final entry check carries, and only from
-    // a reading that was not carried itself: an unseen stall there leaves the tip where the
-    // alignment left it (the error that correction was to remove), and never accumulates.
+    // after the alignment's moves as they were. Without a stall test (below) only the final entry
+    // check carries, and never from a reading that was carried itself: an unseen stall there
+    // leaves the tip where the alignment left it (the error that correction was to remove), and
+    // never accumulates.
     // And only a move small against what is known: a long one (Align/Move's single move, 50-70
     // mm) crosses more of a tracker field's variation than the stage calibration's moves saw.
     const bool small = p_.sensing.moveErrorFraction >= 0.0 &&
