@@ -92,23 +92,34 @@ TrackerReading carriedThrough(const TrackerReading& before, const Vector3d& dp, 
     return c;
 }
 
+// A carried estimate of a point (pa, 3-D standard error a) and a new one (pb, b) merged by
+// their inverse variances into *p, *se. False, and nothing merged, when a standard error is
+// unusable or the two disagree beyond three standard errors of their difference: the motion
+// between them was not what the carried one assumed, and only the new one counts.
+bool mergedPoint(const Vector3d& pa, double a, const Vector3d& pb, double b, Vector3d* p,
+                 double* se) {
+    if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return false;
+    if ((pa - pb).norm() > 3.0 * std::hypot(a, b)) return false;
+    const double wa = 1.0 / (a * a), wb = 1.0 / (b * b);
+    *p = (wa * pa + wb * pb) / (wa + wb);
+    *se = combinedStdErr(a, b);
+    return true;
+}
+
 // A new reading `r` after a translation, merged with the reading before carried through it
-// (`predicted`): the rotations by their samples, the positions by their inverse variances. If
-// the two positions disagree beyond three standard errors of their difference, the stage did
-// not move as commanded and only the new position counts. (A reading's standard errors are
-// already the ones it is trusted to: PlacementWorkflow::trusted.)
+// (`predicted`): the rotations by their samples, the positions by mergedPoint (a disagreement
+// means the stage did not move as commanded). (A reading's standard errors are already the
+// ones it is trusted to: PlacementWorkflow::trusted.)
 TrackerReading mergedWithCarried(const TrackerReading& predicted, const TrackerReading& r) {
     TrackerReading c = mergedAfterTranslation(predicted, r);
-    const double a = predicted.positionStdErrMm;
-    const double b = r.positionStdErrMm;
-    c.positionStdErrMm = b;
-    if (!(a > 0.0) || !(b > 0.0) || !std::isfinite(a) || !std::isfinite(b)) return c;
-    const Vector3d pa = predicted.sensorToTracker.translation();
-    const Vector3d pb = r.sensorToTracker.translation();
-    if ((pa - pb).norm() > 3.0 * std::hypot(a, b)) return c;
-    const double wa = 1.0 / (a * a), wb = 1.0 / (b * b);
-    c.sensorToTracker.translation() = (wa * pa + wb * pb) / (wa + wb);
-    c.positionStdErrMm = combinedStdErr(a, b);
+    c.positionStdErrMm = r.positionStdErrMm;
+    Vector3d p;
+    double se = 0.0;
+    if (mergedPoint(predicted.sensorToTracker.translation(), predicted.positionStdErrMm,
+                    r.sensorToTracker.translation(), r.positionStdErrMm, &p, &se)) {
+        c.sensorToTracker.translation() = p;
+        c.positionStdErrMm = se;
+    }
     return c;
 }
 
@@ -655,18 +666,17 @@ void PlacementWorkflow::readAfterRotation() {
 }
 
 TrackerReading PlacementWorkflow::withCarriedTip(const TrackerReading& r) const {
-    const double a = carriedTipStdErrMm_, b = tipStdErrMm(r);
-    if (!(b > 0.0) || !std::isfinite(b)) return r;
+    // A disagreement here means the rotation did something its bound does not allow (a
+    // collision, a slipped holder).
+    const double b = tipStdErrMm(r);
     const Vector3d tip = tipOf(r);
-    // Beyond three standard errors the rotation did something its bound does not allow (a
-    // collision, a slipped holder): only the new reading counts.
-    if ((tip - tipBeforeRotation_).norm() > 3.0 * std::hypot(a, b)) return r;
-    const double wa = 1.0 / (a * a), wb = 1.0 / (b * b);
+    Vector3d merged;
+    double both = 0.0;
+    if (!mergedPoint(tipBeforeRotation_, carriedTipStdErrMm_, tip, b, &merged, &both)) return r;
     TrackerReading c = r;
     // Moving the sensor's position moves the tip by as much (the orientation is r's).
-    c.sensorToTracker.translation() += (wa * tipBeforeRotation_ + wb * tip) / (wa + wb) - tip;
+    c.sensorToTracker.translation() += merged - tip;
     // tipStdErrMm(c) is the combined one: the orientation's share of it is r's.
-    const double both = combinedStdErr(a, b);
     const double orientationShare = b * b - r.positionStdErrMm * r.positionStdErrMm;
     c.positionStdErrMm = std::sqrt(std::max(0.0, both * both - orientationShare));
     return c;

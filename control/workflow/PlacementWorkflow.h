@@ -105,8 +105,8 @@ private:
     void readAfterTranslation(int samples, ReadPurpose role, const TrackerReading& before);
     TrackerReading mergedAfterMove();
     // A reading after a rotation at the entry with the tip before it carried through
-    // (sensing.carryRotations): the tip's two estimates by their inverse variances, unless they
-    // disagree beyond three standard errors of their difference; the orientation is r's.
+    // (sensing.carryRotations): the tip's two estimates merged as a carried position is
+    // (mergedPoint); the orientation is r's.
     TrackerReading withCarriedTip(const TrackerReading& r) const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});

@@ -60,6 +60,13 @@ TrackerReading readLikeTheSession(ModelRobot& w, const WorkflowRequest& q) {
     return r;
 }
 
+// A reading after an approach move that asks its tip for what tells the move from a stall:
+// looser than a reading on its own, but something.
+bool stallTested(const Read& r) {
+    return r.request.targetStdErrMm > RunParameters{}.sensing.fineStdErrMm + 1e-12 &&
+           r.request.targetStdErrMm < 100.0;
+}
+
 ModelRobot noisyRobot(unsigned seed) {
     ModelRobot w;
     w.alpha = 12;
@@ -437,7 +444,6 @@ TEST(SensingFloor, TheApproachsCorrectionCarriesWithTheMoveTestedForAStall) {
     // entry. The reading after the correction starts from the one before carried through it,
     // asking its tip only what tells the move from a stall (looser than a reading on its own:
     // fineStdErrMm); without a known translation error it reads on its own.
-    const SensingParameters s = RunParameters{}.sensing;
     int tested = 0;
     for (unsigned seed = 1; seed <= 10; ++seed) {
         for (double kappa : {0.01, -1.0}) {
@@ -447,8 +453,7 @@ TEST(SensingFloor, TheApproachsCorrectionCarriesWithTheMoveTestedForAStall) {
             EXPECT_LT(run.entryErrorMm, 0.5) << "seed " << seed << ", kappa " << kappa;
             for (const Read& r : run.reads) {
                 if (r.before != RequestKind::MoveStage || r.phase != "approach") continue;
-                const bool looser = r.request.targetStdErrMm > s.fineStdErrMm + 1e-12 &&
-                                    r.request.targetStdErrMm < 100.0;
+                const bool looser = stallTested(r);
                 if (kappa < 0.0) {
                     EXPECT_FALSE(looser) << "seed " << seed;
                 }
@@ -475,9 +480,7 @@ TEST(SensingFloor, AStallAfterTheApproachIsSeen) {
             bool first = true;
             for (const Read& r : run.reads) {
                 if (r.before != RequestKind::MoveStage || r.phase != "approach") continue;
-                const bool tested =
-                    r.request.targetStdErrMm > RunParameters{}.sensing.fineStdErrMm &&
-                    r.request.targetStdErrMm < 100.0;
+                const bool tested = stallTested(r);
                 const bool correction = !first;
                 first = false;
                 if (!correction || !tested) continue;
