@@ -38,6 +38,9 @@ constexpr double kRefineWithinSigmas = 10.0;
 // A carried position's move is told from a stall by this many standard errors (the threshold
 // halfway: half of them each way).
 constexpr double kStallSigmas = 5.0;
+// A tip standard error this many times what a reading at the entry asks counts as read looser:
+// out of room, the tip is then read to the entry's precision at the same pose first.
+constexpr double kLooserThanEntry = 1.25;
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -326,6 +329,10 @@ double PlacementWorkflow::tipStdErrMm(const TrackerReading& r) const {
     return std::sqrt(r.positionStdErrMm * r.positionStdErrMm + rot * rot);
 }
 
+double PlacementWorkflow::entryStdErrMm() const {
+    return p_.sensing.fineStdErrMm * phase().tipFraction;
+}
+
 double PlacementWorkflow::entryTolerance(const TrackerReading& r) const {
     return std::max(p_.entryToleranceMm, 2.0 * tipStdErrMm(r));
 }
@@ -356,7 +363,9 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     q.minSamples = std::min(s.minSamples, samples);
     const bool fin = role == ReadPurpose::Final;
     double deg = fin ? s.targetStdErrDeg : s.fineStdErrDeg;
-    double mm = fin ? s.targetStdErrMm : s.fineStdErrMm;
+    double mm = fin                          ? s.targetStdErrMm
+                : role == ReadPurpose::Entry ? entryStdErrMm()
+                                             : s.fineStdErrMm;
     if (fin && floorRule()) {
         // The calibration floor relaxes the final readings only, the axis's standard error
         // being sqrt(2/3) of the rotation's (the two of its three components that tilt the
@@ -423,7 +432,7 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
             std::hypot(before.positionStdErrMm, p_.sensing.moveErrorFraction * lastMoveMm_.norm());
         const double d = lastMoveMm_.norm() / kStallSigmas;
         const double b = std::sqrt(std::max(0.0, 3.0 * d * d - a * a));
-        const double alone = p_.sensing.fineStdErrMm;
+        const double alone = entryStdErrMm();
         if (b > alone && a <= 2.0 * alone && before.samplesUsed >= 2) {
             carryPosition_ = stallTest_ = true;
             capMm = b;
@@ -573,6 +582,16 @@ void PlacementWorkflow::decideAlignment() {
             const bool hopeless = margin.floorMm() >= p_.excursionBoundMm;
             const bool longer = !hopeless && phaseSamples() < p_.sensing.finalSamples;
             const bool off = err.norm() > entryTolerance(last_);
+            // A tip known less well than a reading at the entry asks (an earlier phase read it
+            // looser: Hybrid's approach, sensing.approachFraction): read it to that at this pose
+            // first, whatever the sample cap. A move back onto the entry computed from it would
+            // carry its error (and could itself take the tip past the bound).
+            if (!hopeless && recentrings_ < kMaxRecentrings &&
+                last_.positionStdErrMm > kLooserThanEntry * entryStdErrMm()) {
+                ++recentrings_;
+                refine_ = Refine::Room;
+                return push(WorkflowInput::Verify);
+            }
             if (!hopeless && (off || longer) && (recentrings_ < kMaxRecentrings || longer)) {
                 ++recentrings_;
                 if (longer) fineSamplesNow_ = std::min(p_.sensing.finalSamples, 2 * phaseSamples());
@@ -783,6 +802,7 @@ void PlacementWorkflow::verify(Refine what) {
 
 // The samples already taken at this pose count: the verification adds what they lack.
 void PlacementWorkflow::requestVerification() {
+    if (refine_ == Refine::Room) return read(phaseSamples(), ReadPurpose::Entry, &last_, true);
     read(p_.sensing.finalSamples, ReadPurpose::Final, &last_, true);
     if (refine_ == Refine::Tip) request_.targetStdErrDeg = kAnyStdErr;
     if (refine_ == Refine::Axis) request_.targetStdErrMm = kAnyStdErr;
@@ -790,6 +810,11 @@ void PlacementWorkflow::requestVerification() {
 
 void PlacementWorkflow::takeVerification() {
     last_ = mergedSamePose(last_, reading_);
+    if (refine_ == Refine::Room) {
+        // Not a verification: the tip read to the entry's precision, for the excursion's room.
+        strategy_->reevaluate(evaluate(last_));
+        return decideAlignment();
+    }
     // An axis-only refinement leaves the tip as it was: not final.
     lastFinal_ = refine_ != Refine::Axis;
     if (refine_ == Refine::Axis) axisRefined_ = true;

@@ -38,8 +38,9 @@ public:
 
 private:
     // What a verification refines: both, the tip only, or the axis only (before a step that
-    // moves the tip).
-    enum class Refine { Both, Tip, Axis };
+    // moves the tip). Room: not a verification, the tip at the same pose read to what a reading
+    // at the entry asks, when the excursion bound leaves no room (decideAlignment).
+    enum class Refine { Both, Tip, Axis, Room };
 
     // The machine.
     void run(WorkflowInput input);
@@ -120,6 +121,9 @@ private:
     Vector3d axisOf(const TrackerReading& r) const;
     double tipStdErrMm(const TrackerReading& r) const;
     double entryTolerance(const TrackerReading& r) const;
+    // The tip's standard error a reading at the entry asks for in this phase (fineStdErrMm;
+    // Hybrid's approach: times sensing.approachFraction, WorkflowPhase::tipFraction).
+    double entryStdErrMm() const;
     // What may lie between the measured and the true tip near the patient: the reading's,
     // the tool calibration's and the tracker's static error (SearchSafety.h).
     ExcursionMargin excursionMargin(const TrackerReading& r) const;

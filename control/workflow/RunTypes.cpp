@@ -183,6 +183,11 @@ const std::vector<Entry>& sensingEntries() {
                  "1: a reading after a rotation at the entry starts from the tip before it, with "
                  "the most the rotation can move the tip as its uncertainty; the axis is read "
                  "afresh"),
+        VRCM_DOUBLE("sensing.approachFraction", sensing.approachFraction, "Approach tip fraction",
+                    "", 1, 10,
+                    "the approach after a coarse alignment (Hybrid) reads the tip to this times "
+                    "sensing.fineStdErrMm: the final entry check reads the tip that decides the "
+                    "entry"),
     };
     return all;
 }

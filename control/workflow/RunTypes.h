@@ -131,6 +131,12 @@ struct SensingParameters {
     // or partial rotation moves it less), so that it needs only what the two together still lack;
     // the axis is always read afresh (docs/controller.md, "Noise-aware sensing").
     int carryRotations = 1;
+    // [1, 10] The approach after a coarse alignment in free space (Hybrid) asks its tip for
+    // approachFraction times fineStdErrMm: what is left to turn at the entry is then within
+    // coarseToleranceDeg, and the final entry check reads the tip that decides the entry and the
+    // depth, so the approach's tip only steers its own correction (docs/controller.md,
+    // "Noise-aware sensing"). 1: as every reading at the entry.
+    double approachFraction = 2.0;
     // The relative error taken when no stage calibration tells (ideal, a calibration file):
     // above the open-loop steppers' execution errors the contract's robots have (a few per cent).
     static constexpr double kUnknownMoveErrorFraction = 0.05;

@@ -78,9 +78,16 @@ std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters
                 return {align("align", "align", true, true, strategyToleranceDeg), single, insert()};
             }
         case WorkflowKind::VirtualRcm: return {approach, fine, finalCheck, insert()};
-        case WorkflowKind::Hybrid:
-            return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), approach, fine,
+        case WorkflowKind::Hybrid: {
+            // After the coarse alignment what is left to turn at the entry is small, and the
+            // final entry check reads the tip that decides the entry: the approach's tip only
+            // steers its own correction. Virtual RCM's approach keeps the entry's precision: its
+            // whole alignment turns at the entry, within the room the tip's reading leaves.
+            WorkflowPhase afterCoarse = approach;
+            afterCoarse.tipFraction = p.sensing.approachFraction;
+            return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), afterCoarse, fine,
                     finalCheck, insert()};
+        }
     }
     throw Failure(ErrorKind::BadInput, "workflow: unknown");
 }

@@ -46,6 +46,9 @@ struct WorkflowPhase {
     // made the phase moves on until the tip is within the entry tolerance, as an approach does.
     int reapproachMoves = 0;
     bool finalReadings = false; // the reading after a move uses sensing.finalSamples
+    // The readings at the entry ask the tip for this times sensing.fineStdErrMm (Hybrid's
+    // approach: sensing.approachFraction).
+    double tipFraction = 1.0;
 };
 
 // A workflow's name for people ("Align/Move", "Virtual RCM", "Hybrid": the planner's choices

@@ -59,6 +59,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "sensing.floorDeg",
                                                "sensing.moveErrorFraction",
                                                "sensing.carryRotations",
+                                               "sensing.approachFraction",
                                                "fixed.incrementDeg",
                                                "fixed.halvings",
                                                "adaptive.initialDeg",

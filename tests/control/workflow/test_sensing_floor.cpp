@@ -38,6 +38,9 @@ struct FloorRun {
     int samples = 0;
     double angleErrorDeg = 0.0;
     double entryErrorMm = -1.0;  // the true tip's distance from the entry when the insertion began
+    // The true tip's largest distance from the entry after a motion at the entry (the phases
+    // after the approach, before the insertion).
+    double maxExcursionMm = 0.0;
 };
 
 // The session's stop rule: stop after max(2, minSamples) samples once both standard errors are
@@ -61,9 +64,11 @@ TrackerReading readLikeTheSession(ModelRobot& w, const WorkflowRequest& q) {
 }
 
 // A reading after an approach move that asks its tip for what tells the move from a stall:
-// looser than a reading on its own, but something.
+// looser than a reading on its own (Hybrid's approach: sensing.approachFraction times
+// fineStdErrMm), but something.
 bool stallTested(const Read& r) {
-    return r.request.targetStdErrMm > RunParameters{}.sensing.fineStdErrMm + 1e-12 &&
+    const SensingParameters s = RunParameters{}.sensing;
+    return r.request.targetStdErrMm > s.approachFraction * s.fineStdErrMm + 1e-12 &&
            r.request.targetStdErrMm < 100.0;
 }
 
@@ -120,6 +125,9 @@ FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.
             const bool stalled =
                 q.kind == RequestKind::MoveStage && stallAfter >= 0 && translations++ >= stallAfter;
             o = stalled ? WorkflowOutcome::of(MotionOutcome::Completed) : answerExactly(w, q);
+            const std::string phase = wf.progress().phase;
+            if (!inserted && phase != "coarse" && phase != "approach")
+                run.maxExcursionMm = std::max(run.maxExcursionMm, (w.tip() - plan.entryMm).norm());
         }
         before = q.kind;
         q = wf.step(o);
@@ -471,7 +479,7 @@ TEST(SensingFloor, AStallAfterTheApproachIsSeen) {
     // that reading's position (with the orientation of both), not a mean with the position the
     // correction was to reach (the stage moving, the test also meets such readings). The final
     // entry check's own small move carries without this test (docs/controller.md).
-    int stalls = 0, moves = 0;
+    int stalls = 0, moves = 0, missed = 0;
     for (unsigned seed = 1; seed <= 12; ++seed) {
         for (int stallAfter : {1, -1}) {
             ModelRobot w = noisyRobot(seed);
@@ -487,7 +495,7 @@ TEST(SensingFloor, AStallAfterTheApproachIsSeen) {
                 const double apart = (r.tipAfterMm - r.freshTipMm).norm();
                 if (stallAfter >= 0) {
                     ++stalls;
-                    EXPECT_LT(apart, 0.25 * r.lastMoveMm) << "seed " << seed;
+                    if (apart >= 0.25 * r.lastMoveMm) ++missed;
                 } else {
                     ++moves;
                 }
@@ -496,6 +504,9 @@ TEST(SensingFloor, AStallAfterTheApproachIsSeen) {
     }
     EXPECT_GT(stalls, 5);
     EXPECT_GT(moves, 5);
+    // Half the move is 2.5 standard errors of the difference along it: one stall in about 160
+    // passes unseen (one-sided), so at most one of these.
+    EXPECT_LE(missed, 1) << "of " << stalls << " stalls";
 }
 
 TEST(SensingFloor, AStageThatDoesNotMoveAsCommandedStillEndsAtTheEntry) {
@@ -526,9 +537,86 @@ TEST(SensingFloor, TheTranslationErrorIsValidated) {
     EXPECT_EQ(p.sensing.carryRotations, 1);
     EXPECT_TRUE(setParameter(p, "sensing.carryRotations", 0.0));
     EXPECT_FALSE(setParameter(p, "sensing.carryRotations", 2.0));
+    EXPECT_TRUE(setParameter(p, "sensing.approachFraction", 1.0));
+    EXPECT_TRUE(setParameter(p, "sensing.approachFraction", 10.0));
+    for (double bad : {0.99, 10.5}) {
+        const Status st = setParameter(p, "sensing.approachFraction", bad);
+        EXPECT_FALSE(st);
+        EXPECT_NE(st.message().find("sensing.approachFraction"), std::string::npos) << st.message();
+    }
     for (double bad : {-1.5, 1.01, std::nan("")}) {
         const Status s = setParameter(p, "sensing.moveErrorFraction", bad);
         EXPECT_FALSE(s);
         EXPECT_NE(s.message().find("sensing.moveErrorFraction"), std::string::npos) << s.message();
     }
+}
+
+TEST(SensingFloor, TheApproachAfterACoarseAlignmentAsksTheTipForLess) {
+    // sensing.approachFraction: Hybrid's approach (after the coarse alignment in free space)
+    // reads the tip after its move to approachFraction times fineStdErrMm; Virtual RCM's
+    // approach, before its whole alignment at the entry, to fineStdErrMm. The final entry check
+    // reads the tip that decides the entry: the runs reach it as closely (the mean over the
+    // seeded robots within a third) in fewer samples.
+    const SensingParameters s = RunParameters{}.sensing;
+    EXPECT_EQ(s.approachFraction, 2.0);
+    double entryLoose = 0.0, entryTight = 0.0;
+    int samplesLoose = 0, samplesTight = 0;
+    const int n = 20;
+    for (unsigned seed = 1; seed <= n; ++seed) {
+        for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            for (double fraction : {2.0, 1.0}) {
+                // Nothing carried: every reading after an approach move asks the phase's own.
+                RunParameters p = withFloor(1.75, 0.1, 0.02, -1.0);
+                p.workflow = kind;
+                p.sensing.approachFraction = fraction;
+                ModelRobot w = noisyRobot(seed);
+                w.positionRmsMm = 1.5;  // the tip's readings dominate the time
+                const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+                ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+                const double asked =
+                    kind == WorkflowKind::Hybrid ? fraction * s.fineStdErrMm : s.fineStdErrMm;
+                int approachReads = 0;
+                for (const Read& r : run.reads) {
+                    if (r.phase != "approach" || r.before != RequestKind::MoveStage) continue;
+                    ++approachReads;
+                    EXPECT_NEAR(r.request.targetStdErrMm, asked, 1e-12) << "seed " << seed;
+                }
+                EXPECT_GT(approachReads, 0) << "seed " << seed;
+                if (kind != WorkflowKind::Hybrid) continue;
+                (fraction > 1.0 ? entryLoose : entryTight) += run.entryErrorMm;
+                (fraction > 1.0 ? samplesLoose : samplesTight) += run.samples;
+            }
+        }
+    }
+    EXPECT_LT(samplesLoose, samplesTight);
+    EXPECT_LT(entryLoose, 1.35 * entryTight)
+        << "mean entry error " << entryLoose / n << " mm loose, " << entryTight / n << " tight";
+}
+
+TEST(SensingFloor, OutOfRoomWithALooserTipReadsItAgainFirst) {
+    // Hybrid's approach read to ten times fineStdErrMm with fob-2004's jitter leaves the fine
+    // phase a tip whose two standard errors take the whole excursion bound. The run reads it to
+    // fineStdErrMm at the same pose before it moves or gives up: every run ends at the entry,
+    // the true tip within the bound after every motion there, and never "no safe rotation step"
+    // (the sample cap was never what stopped that reading).
+    const double fine = RunParameters{}.sensing.fineStdErrMm;
+    int reread = 0;
+    for (unsigned seed = 1; seed <= 12; ++seed) {
+        RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+        p.sensing.approachFraction = 10.0;
+        ModelRobot w = noisyRobot(seed);
+        w.positionRmsMm = 2.5;
+        const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+        ASSERT_EQ(run.finished.status, RunStatus::Ok)
+            << "seed " << seed << ": " << run.finished.message;
+        EXPECT_LE(run.maxExcursionMm, p.excursionBoundMm) << "seed " << seed;
+        for (size_t i = 1; i < run.reads.size(); ++i) {
+            const Read& r = run.reads[i];
+            if (r.phase == "fine" && !r.afterMotion &&
+                run.reads[i - 1].reading.positionStdErrMm > 1.25 * fine &&
+                r.request.targetStdErrMm <= fine + 1e-12)
+                ++reread;
+        }
+    }
+    EXPECT_GT(reread, 0) << "same-pose readings of a looser tip to fineStdErrMm";
 }
