@@ -420,11 +420,11 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // move tested for a stall: the new reading alone must tell the tip that moved from the tip
     // that stayed, |dp| apart, at kStallSigmas standard errors of the difference along the move
     // (the 3-D standard errors a and b: sqrt((a^2 + b^2) / 3) <= |dp| / kStallSigmas), and it
-    // does so only where that costs less than a reading on its own (a move of a few standard
-    // errors) and where what is carried is worth it (a quarter of what a reading on its own
-    // reads, or more: not the approach's first reading from the free-space one of few samples,
-    // which would keep the correction after it from carrying). A stall then leaves a fresh
-    // reading that counts alone (mergedAfterMove).
+    // does so only where that costs less than a reading on its own (entryStdErrMm: a move of a
+    // few standard errors) and where what is carried is worth it (a quarter of what a reading
+    // on its own reads, or more: not the approach's first reading from the free-space one of
+    // few samples, which would keep the correction after it from carrying). A stall then
+    // leaves a fresh reading that counts alone (mergedAfterMove).
     stallTest_ = false;
     double capMm = kAnyStdErr;
     if (small && !phase().finalReadings) {
