@@ -329,6 +329,12 @@ double PlacementWorkflow::tipStdErrMm(const TrackerReading& r) const {
     return std::sqrt(r.positionStdErrMm * r.positionStdErrMm + rot * rot);
 }
 
+double PlacementWorkflow::fieldChangeMm(double moveMm) const {
+    const double s = std::max(0.0, p_.trackerStaticErrorMm), length = p_.trackerStaticLengthMm;
+    if (length <= 0.0) return std::sqrt(2.0) * s;
+    return std::min(std::sqrt(2.0) * s, 2.0 * s * moveMm / length);
+}
+
 double PlacementWorkflow::entryStdErrMm() const {
     return p_.sensing.fineStdErrMm * phase().tipFraction;
 }
@@ -412,7 +418,13 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // never accumulates.
     // And only a move small against what is known: a long one (Align/Move's single move, 50-70
     // mm) crosses more of a tracker field's variation than the stage calibration's moves saw.
-    const bool small = p_.sensing.moveErrorFraction >= 0.0 &&
+    // Across a move over which the field changes the tip by more than the reading before knew
+    // it, not even the orientation carries: the reading after it is read, and counts, alone (the
+    // approach's reading would otherwise average its axis with the free-space one 50 mm away,
+    // through another part of the field, and the first rotation at the entry would be decided
+    // on that).
+    acrossField_ = fieldChangeMm(lastMoveMm_.norm()) > before.positionStdErrMm;
+    const bool small = !acrossField_ && p_.sensing.moveErrorFraction >= 0.0 &&
                        phase().kind == WorkflowPhase::Kind::Entry && !lastCarried_ &&
                        p_.sensing.moveErrorFraction * lastMoveMm_.norm() <= before.positionStdErrMm;
     carryPosition_ = small && phase().finalReadings;
@@ -440,11 +452,12 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     }
     beforeMove_ =
         carryPosition_ ? carriedThrough(before, lastMoveMm_, p_.sensing.moveErrorFraction) : before;
-    read(samples, role, &beforeMove_, carryPosition_, capMm);
+    read(samples, role, acrossField_ ? nullptr : &beforeMove_, carryPosition_, capMm);
 }
 
 TrackerReading PlacementWorkflow::mergedAfterMove() {
     lastCarried_ = carryPosition_;
+    if (acrossField_) return reading_;
     if (!carryPosition_) return mergedAfterTranslation(beforeMove_, reading_);
     if (stallTest_) {
         // Less than half the move seen along it: the stage stalled (or slipped back).

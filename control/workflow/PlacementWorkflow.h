@@ -124,6 +124,11 @@ private:
     // The tip's standard error a reading at the entry asks for in this phase (fineStdErrMm;
     // Hybrid's approach: times sensing.approachFraction, WorkflowPhase::tipFraction).
     double entryStdErrMm() const;
+    // How much the tracker's static field changes the tip over a translation of moveMm: its
+    // error sigma_static (trackerStaticErrorMm) changes by 2 sigma_static d / L over d, at most
+    // sqrt(2) sigma_static (two independent poses, also where L is unknown): the excursion
+    // margin's model (SearchSafety.h). 0 without a field.
+    double fieldChangeMm(double moveMm) const;
     // What may lie between the measured and the true tip near the patient: the reading's,
     // the tool calibration's and the tracker's static error (SearchSafety.h).
     ExcursionMargin excursionMargin(const TrackerReading& r) const;
@@ -173,6 +178,7 @@ private:
     TrackerReading beforeMove_;               // what a reading after a translation starts from
     bool carryPosition_ = false;              // ... its position carried through the move
     bool stallTest_ = false;                  // ... with the move tested for a stall
+    bool acrossField_ = false;                // ... across a field's change: nothing carried
     bool lastCarried_ = false;                // last_'s position was carried (not carried again)
     // The run's readings' pooled scatter: what a reading of few samples is not trusted below.
     SampleScatter scatter_;

@@ -620,3 +620,37 @@ TEST(SensingFloor, OutOfRoomWithALooserTipReadsItAgainFirst) {
     }
     EXPECT_GT(reread, 0) << "same-pose readings of a looser tip to fineStdErrMm";
 }
+
+TEST(SensingFloor, AMoveAcrossAFieldsChangeCarriesNothing) {
+    // With a tracker field (trackerStaticErrorMm, trackerStaticLengthMm), a translation over
+    // which the field changes the tip by more than the reading before knew it (min(sqrt 2,
+    // 2 d / L) sigma_static: the approach's 50 mm) carries nothing, not even the orientation:
+    // the reading after it asks its axis for the whole target, and the workflow's tip is that
+    // reading's own. Without a field the free-space reading's axis carries into it.
+    const SensingParameters s = RunParameters{}.sensing;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        for (bool field : {true, false}) {
+            RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+            if (field) {
+                p.trackerStaticErrorMm = 1.0;
+                p.trackerStaticLengthMm = 40.0;
+            }
+            ModelRobot w = noisyRobot(seed);
+            const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            const auto first = std::find_if(run.reads.begin(), run.reads.end(), [](const Read& r) {
+                return r.phase == "approach" && r.before == RequestKind::MoveStage;
+            });
+            ASSERT_NE(first, run.reads.end());
+            ASSERT_GT(first->lastMoveMm, 40.0);
+            const double apart = (first->tipAfterMm - first->freshTipMm).norm();
+            if (field) {
+                EXPECT_EQ(first->request.targetStdErrDeg, s.fineStdErrDeg) << "seed " << seed;
+                EXPECT_LT(apart, 1e-9) << "seed " << seed;
+            } else {
+                EXPECT_GT(first->request.targetStdErrDeg, s.fineStdErrDeg) << "seed " << seed;
+                EXPECT_GT(apart, 1e-6) << "seed " << seed;
+            }
+        }
+    }
+}
