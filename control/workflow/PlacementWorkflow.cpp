@@ -41,6 +41,11 @@ constexpr double kStallSigmas = 5.0;
 // A tip standard error this many times what a reading at the entry asks counts as read looser:
 // out of room, the tip is then read to the entry's precision at the same pose first.
 constexpr double kLooserThanEntry = 1.25;
+// The final entry check moves the tip onto the entry once it is off by more than this many of
+// its standard errors (elsewhere two): its move is small and carried, so the reading after it
+// costs a few samples, and an offset the size of the tip's own uncertainty left uncorrected
+// counts in the entry's error as much as that uncertainty does.
+constexpr double kFinalEntrySigmas = 1.0;
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -339,8 +344,8 @@ double PlacementWorkflow::entryStdErrMm() const {
     return p_.sensing.fineStdErrMm * phase().tipFraction;
 }
 
-double PlacementWorkflow::entryTolerance(const TrackerReading& r) const {
-    return std::max(p_.entryToleranceMm, 2.0 * tipStdErrMm(r));
+double PlacementWorkflow::entryTolerance(const TrackerReading& r, double sigmas) const {
+    return std::max(p_.entryToleranceMm, sigmas * tipStdErrMm(r));
 }
 
 double PlacementWorkflow::entryUpperBoundMm(const TrackerReading& r) const {
@@ -359,7 +364,7 @@ ReadPurpose PlacementWorkflow::phaseRole() const {
 }
 
 void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading* known,
-                             bool knownPosition, double capMm) {
+                             bool knownPosition, double capMm, bool axisOnly) {
     const SensingParameters& s = p_.sensing;
     requestedFinal_ = role == ReadPurpose::Final;
     WorkflowRequest q;
@@ -369,6 +374,12 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     q.minSamples = std::min(s.minSamples, samples);
     const bool fin = role == ReadPurpose::Final;
     double deg = fin ? s.targetStdErrDeg : s.fineStdErrDeg;
+    // The approach's readings steer the tip onto the entry; the axis they see across their
+    // moves adds up (mergedAfterTranslation) and is read to fineStdErrDeg when the alignment at
+    // the entry begins (beginAlignment, Refine::Steer), not after every correction.
+    if (role == ReadPurpose::Entry && phase().kind == WorkflowPhase::Kind::Entry &&
+        !phase().finalReadings)
+        deg = kAnyStdErr;
     double mm = fin                          ? s.targetStdErrMm
                 : role == ReadPurpose::Entry ? entryStdErrMm()
                                              : s.fineStdErrMm;
@@ -380,27 +391,33 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
         // error (the tool's calibration, the spin's, the tracker's field) leaves both alone, so
         // no floor excuses them from fineStdErrMm and fineStdErrDeg (a fob-2004-field floor of
         // 0.5 deg let them stop at 0.18 deg and Virtual RCM ran out of its 400 rotations).
-        // The tip has its own fraction (sensing.floorFractionMm). Never looser than the
-        // readings at the entry: the tip's two standard errors count against the excursion
-        // bound when the insertion is decided (checkPath), and a field's floor of 2.5 mm would
-        // leave none of it.
+        // The tip has its own fraction (sensing.floorFractionMm). Never looser than the phase's
+        // readings at the entry (entryStdErrMm): the tip's two standard errors count against the
+        // excursion bound when the insertion is decided (checkPath), and a field's floor of 2.5 mm
+        // would leave none of it.
         if (s.floorDeg > 0.0)
             deg = std::max(deg, std::min(s.fineStdErrDeg,
                                          s.floorFraction * s.floorDeg / std::sqrt(2.0 / 3.0)));
         const double tipFraction = s.floorFractionMm < 0.0 ? s.floorFraction : s.floorFractionMm;
-        if (s.floorMm > 0.0) mm = std::max(mm, std::min(s.fineStdErrMm, tipFraction * s.floorMm));
+        if (s.floorMm > 0.0) mm = std::max(mm, std::min(entryStdErrMm(), tipFraction * s.floorMm));
     }
     if (known) {
         deg = stillNeeded(deg, known->rotationStdErrDeg, known->samplesUsed);
         if (knownPosition) mm = stillNeeded(mm, known->positionStdErrMm, known->samplesUsed);
     }
     mm = std::min(mm, capMm);
+    if (axisOnly) mm = kAnyStdErr;
     q.targetStdErrDeg = deg;
     q.targetStdErrMm = mm;
     // At the skin the excursion margin is a few of the reading's standard errors: no early stop
     // there before the run's pooled scatter allows the targets (a reading that stops on its
-    // own standard error reading low is trusted no better than the pool: trusted()).
-    if (role == ReadPurpose::Entry)
+    // own standard error reading low is trusted no better than the pool: trusted()). The final
+    // entry check's too where its tip is read on its own (across a field's change): the
+    // insertion is decided on that tip's two standard errors (checkPath), and three fob-2004
+    // samples once read 0.20 mm where the pool allows 0.85.
+    const bool tipAlone = !known || !knownPosition;
+    if (role == ReadPurpose::Entry ||
+        (role == ReadPurpose::Final && phase().kind == WorkflowPhase::Kind::Entry && tipAlone))
         q.minSamples = std::max(q.minSamples, scatter_.samplesFor(mm, deg, samples));
     q.timeoutS = s.timeoutS;
     q.purpose = role;
@@ -411,11 +428,17 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
 void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
                                              const TrackerReading& before) {
     // Carrying hides a move that did not happen (a stalled stepper) when the move is below what
-    // the few samples then read resolve: the safety supervisor's motion check needs the readings
-    // after the alignment's moves as they were. Without a stall test (below) only the final entry
-    // check carries, and never from a reading that was carried itself: an unseen stall there
-    // leaves the tip where the alignment left it (the error that correction was to remove), and
-    // never accumulates.
+    // the few samples then read resolve. Without a stall test (below) only the final entry
+    // check's moves carry, and at the entry the alignment's compensation or recentring after a
+    // step taken from a refined reading (the last correction, made once: no rotation is expected
+    // after it), and never from a reading that was carried itself (lastCarried_, which a
+    // rotation's reading that merged the carried tip keeps): an unseen stall there leaves the
+    // tip where the rotation or the alignment left it (the error that move was to remove), and
+    // never accumulates. The safety supervisor checks a rotation against the reading before it
+    // as it arrived: carried untested after every compensation, the few samples of those
+    // readings hid a rotation that did not happen
+    // (SafetySession.ARobotThatStopsMovingHaltsWithMotionMismatch). Every other move carries
+    // only with the stall test (below).
     // And only a move small against what is known: a long one (Align/Move's single move, 50-70
     // mm) crosses more of a tracker field's variation than the stage calibration's moves saw.
     // Across a move over which the field changes the tip by more than the reading before knew
@@ -424,22 +447,26 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // through another part of the field, and the first rotation at the entry would be decided
     // on that).
     acrossField_ = fieldChangeMm(lastMoveMm_.norm()) > before.positionStdErrMm;
+    const bool alignAtEntry = phase().kind == WorkflowPhase::Kind::Align && !phase().freeSpace;
     const bool small = !acrossField_ && p_.sensing.moveErrorFraction >= 0.0 &&
-                       phase().kind == WorkflowPhase::Kind::Entry && !lastCarried_ &&
+                       (phase().kind == WorkflowPhase::Kind::Entry || alignAtEntry) &&
+                       !lastCarried_ &&
                        p_.sensing.moveErrorFraction * lastMoveMm_.norm() <= before.positionStdErrMm;
-    carryPosition_ = small && phase().finalReadings;
-    // The entry's other moves (the approach's corrections, re-approaches) carry only with the
-    // move tested for a stall: the new reading alone must tell the tip that moved from the tip
-    // that stayed, |dp| apart, at kStallSigmas standard errors of the difference along the move
-    // (the 3-D standard errors a and b: sqrt((a^2 + b^2) / 3) <= |dp| / kStallSigmas), and it
-    // does so only where that costs less than a reading on its own (entryStdErrMm: a move of a
-    // few standard errors) and where what is carried is worth it (a quarter of what a reading
-    // on its own reads, or more: not the approach's first reading from the free-space one of
-    // few samples, which would keep the correction after it from carrying). A stall then
-    // leaves a fresh reading that counts alone (mergedAfterMove).
+    // A move at the entry carries with the move tested for a stall where the new reading can
+    // tell the tip that moved from the tip that stayed, |dp| apart, at kStallSigmas standard
+    // errors of the difference along the move (the 3-D standard errors a and b:
+    // sqrt((a^2 + b^2) / 3) <= |dp| / kStallSigmas), for less than a reading on its own
+    // (entryStdErrMm: a move of a few standard errors), and where what is carried is worth it
+    // (a quarter of what a reading on its own reads, or more: not the approach's first reading
+    // from the free-space one of few samples, which would keep the correction after it from
+    // carrying). A stall then leaves a fresh reading that counts alone (mergedAfterMove). A move
+    // too short for that carries untested only where said above: a stall it hides is below
+    // what a reading on its own would have told (a final check's 2 mm move against a stage
+    // that had stopped went unseen, and the tip was inserted 2.1 mm from the entry).
     stallTest_ = false;
+    carryPosition_ = false;
     double capMm = kAnyStdErr;
-    if (small && !phase().finalReadings) {
+    if (small) {
         const double a =
             std::hypot(before.positionStdErrMm, p_.sensing.moveErrorFraction * lastMoveMm_.norm());
         const double d = lastMoveMm_.norm() / kStallSigmas;
@@ -448,6 +475,8 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
         if (b > alone && a <= 2.0 * alone && before.samplesUsed >= 2) {
             carryPosition_ = stallTest_ = true;
             capMm = b;
+        } else {
+            carryPosition_ = phase().finalReadings || (alignAtEntry && stepFromFinal_);
         }
     }
     beforeMove_ =
@@ -456,7 +485,8 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
 }
 
 TrackerReading PlacementWorkflow::mergedAfterMove() {
-    lastCarried_ = carryPosition_;
+    // A move tested for a stall hides none.
+    lastCarried_ = carryPosition_ && !stallTest_;
     if (acrossField_) return reading_;
     if (!carryPosition_) return mergedAfterTranslation(beforeMove_, reading_);
     if (stallTest_) {
@@ -506,6 +536,13 @@ void PlacementWorkflow::takeFirstReading() {
 }
 
 void PlacementWorkflow::beginAlignment() {
+    // At the entry the first step is decided on the axis: the approach read its tip only (read),
+    // so what the axis still lacks of a reading at the entry is read first, at the same pose.
+    if (!phase().freeSpace && !steered_ && last_.rotationStdErrDeg > p_.sensing.fineStdErrDeg) {
+        steered_ = true;
+        refine_ = Refine::Steer;
+        return push(WorkflowInput::Verify);
+    }
     const Evaluation e = evaluate(last_);
     if (searchStarted_)
         strategy_->beginPhase(x_, e, phase().toleranceDeg, phaseHeuristic() == searchHeuristic_);
@@ -697,14 +734,16 @@ void PlacementWorkflow::readAfterRotation() {
     read(phaseSamples(), phaseRole(), &known, true);
 }
 
-TrackerReading PlacementWorkflow::withCarriedTip(const TrackerReading& r) const {
+TrackerReading PlacementWorkflow::withCarriedTip(const TrackerReading& r, bool* carried) const {
     // A disagreement here means the rotation did something its bound does not allow (a
     // collision, a slipped holder).
+    *carried = false;
     const double b = tipStdErrMm(r);
     const Vector3d tip = tipOf(r);
     Vector3d merged;
     double both = 0.0;
     if (!mergedPoint(tipBeforeRotation_, carriedTipStdErrMm_, tip, b, &merged, &both)) return r;
+    *carried = true;
     TrackerReading c = r;
     // Moving the sensor's position moves the tip by as much (the orientation is r's).
     c.sensorToTracker.translation() += merged - tip;
@@ -736,12 +775,14 @@ void PlacementWorkflow::takeRotationReading() {
     if (p_.sweptCompensation != 0 && !phase().freeSpace)
         excursion_.observeVector(pendingRotation_, x_(1) - pendingRotation_(1),
                                  rotationBeforeRotation_, tipFresh - tipBeforeRotation_, sigma);
-    const TrackerReading r = carryTip_ ? withCarriedTip(fresh) : fresh;
+    bool carried = false;
+    const TrackerReading r = carryTip_ ? withCarriedTip(fresh, &carried) : fresh;
     const Vector3d tip = tipOf(r);
     last_ = r;
-    // A tip carried through a rotation hides no motion (its uncertainty allows for any the
-    // rotation can make): a translation after it may carry it on.
-    lastCarried_ = false;
+    // A tip carried through a rotation hides no motion of the rotation's (its uncertainty allows
+    // for any the rotation can make), but keeps what the tip before it may hide (lastCarried_):
+    // only a reading that counts on its own clears that.
+    lastCarried_ = lastCarried_ && carried;
     lastFinal_ = readingIsFinal();
     if (!phase().freeSpace) {
         // Swept: after a step the bound shortened, the compensation puts the tip where the
@@ -816,6 +857,8 @@ void PlacementWorkflow::verify(Refine what) {
 // The samples already taken at this pose count: the verification adds what they lack.
 void PlacementWorkflow::requestVerification() {
     if (refine_ == Refine::Room) return read(phaseSamples(), ReadPurpose::Entry, &last_, true);
+    if (refine_ == Refine::Steer)
+        return read(phaseSamples(), ReadPurpose::Entry, &last_, true, kAnyStdErr, true);
     read(p_.sensing.finalSamples, ReadPurpose::Final, &last_, true);
     if (refine_ == Refine::Tip) request_.targetStdErrDeg = kAnyStdErr;
     if (refine_ == Refine::Axis) request_.targetStdErrMm = kAnyStdErr;
@@ -823,6 +866,8 @@ void PlacementWorkflow::requestVerification() {
 
 void PlacementWorkflow::takeVerification() {
     last_ = mergedSamePose(last_, reading_);
+    // Not a verification: the axis read for the alignment's first step, which begins now.
+    if (refine_ == Refine::Steer) return beginAlignment();
     if (refine_ == Refine::Room) {
         // Not a verification: the tip read to the entry's precision, for the excursion's room.
         strategy_->reevaluate(evaluate(last_));
@@ -848,12 +893,14 @@ void PlacementWorkflow::advancePhase() {
     verifications_ = 0;
     entryMoves_ = 0;
     reapproaching_ = false;
+    steered_ = false;
     push(beginVerdict(phase()));
 }
 
 void PlacementWorkflow::checkEntry() {
     const Vector3d err = plan_.entryMm - tipOf(last_);
-    const bool off = err.norm() > entryTolerance(last_);
+    const bool off =
+        err.norm() > entryTolerance(last_, phase().finalReadings ? kFinalEntrySigmas : 2.0);
     bool again = false;
     if (entryMoves_ < phase().maxMoves) {
         again = phase().alwaysMove || off;
@@ -998,6 +1045,7 @@ WorkflowProgress PlacementWorkflow::progress() const {
     if (haveReading_) {
         g.measuredTipMm = tipOf(last_);
         g.measuredDirection = axisOf(last_);
+        g.measuredTipStdErrMm = tipStdErrMm(last_);
     }
     g.alphaCommandedDeg = x_(0);
     g.betaCommandedDeg = x_(1);

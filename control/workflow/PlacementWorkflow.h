@@ -39,8 +39,10 @@ public:
 private:
     // What a verification refines: both, the tip only, or the axis only (before a step that
     // moves the tip). Room: not a verification, the tip at the same pose read to what a reading
-    // at the entry asks, when the excursion bound leaves no room (decideAlignment).
-    enum class Refine { Both, Tip, Axis, Room };
+    // at the entry asks, when the excursion bound leaves no room (decideAlignment). Steer: not
+    // one either, the axis at the same pose read to what a reading at the entry asks before the
+    // alignment there begins (the approach's readings steer the tip only: beginAlignment).
+    enum class Refine { Both, Tip, Axis, Room, Steer };
 
     // The machine.
     void run(WorkflowInput input);
@@ -90,9 +92,9 @@ private:
     // readings at the same orientation already tell (null: nothing), `knownPosition` whether they
     // also saw the same position (no motion since): the reading then needs only what is missing.
     // `capMm`: the new reading's own position standard error at most this (the stall test of
-    // a carried position, readAfterTranslation).
+    // a carried position, readAfterTranslation). `axisOnly`: no target for the position.
     void read(int samples, ReadPurpose role, const TrackerReading* known = nullptr,
-              bool knownPosition = false, double capMm = 1e3);
+              bool knownPosition = false, double capMm = 1e3, bool axisOnly = false);
     ReadPurpose phaseRole() const;
     // The calibration-floor rule is on (sensing.floorFraction and a known floor).
     bool floorRule() const;
@@ -108,7 +110,8 @@ private:
     // A reading after a rotation at the entry with the tip before it carried through
     // (sensing.carryRotations): the tip's two estimates merged as a carried position is
     // (mergedPoint); the orientation is r's.
-    TrackerReading withCarriedTip(const TrackerReading& r) const;
+    // *merged: whether the carried tip counted (false: r's alone, a disagreement).
+    TrackerReading withCarriedTip(const TrackerReading& r, bool* merged) const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
@@ -120,9 +123,12 @@ private:
     Vector3d tipOf(const TrackerReading& r) const;
     Vector3d axisOf(const TrackerReading& r) const;
     double tipStdErrMm(const TrackerReading& r) const;
-    double entryTolerance(const TrackerReading& r) const;
+    // How far the measured tip may be from where it is wanted: entryToleranceMm, or `sigmas`
+    // of its standard errors where those are larger.
+    double entryTolerance(const TrackerReading& r, double sigmas = 2.0) const;
     // The tip's standard error a reading at the entry asks for in this phase (fineStdErrMm;
-    // Hybrid's approach: times sensing.approachFraction, WorkflowPhase::tipFraction).
+    // Hybrid's: times sensing.approachFraction or sensing.finalFraction,
+    // WorkflowPhase::tipFraction).
     double entryStdErrMm() const;
     // How much the tracker's static field changes the tip over a translation of moveMm: its
     // error sigma_static (trackerStaticErrorMm) changes by 2 sigma_static d / L over d, at most
@@ -166,6 +172,7 @@ private:
     int verifications_ = 0;
     int entryMoves_ = 0;
     bool reapproaching_ = false;    // the entry phase re-approaches (a move missed the entry)
+    bool steered_ = false;          // this phase's alignment has had its axis read (Steer)
     bool searchStarted_ = false;
     HeuristicKind searchHeuristic_ = HeuristicKind::Cross;  // what the search's values meant
 
@@ -179,7 +186,9 @@ private:
     bool carryPosition_ = false;              // ... its position carried through the move
     bool stallTest_ = false;                  // ... with the move tested for a stall
     bool acrossField_ = false;                // ... across a field's change: nothing carried
-    bool lastCarried_ = false;                // last_'s position was carried (not carried again)
+    // last_'s position was carried through a move no reading tested for a stall (one that did not
+    // happen may hide in it): it is not carried again until a reading on its own has counted.
+    bool lastCarried_ = false;
     // The run's readings' pooled scatter: what a reading of few samples is not trusted below.
     SampleScatter scatter_;
     // A reading as it arrives, pooled into scatter_, with its standard errors raised to the

@@ -188,6 +188,9 @@ const std::vector<Entry>& sensingEntries() {
                     "the approach after a coarse alignment (Hybrid) reads the tip to this times "
                     "sensing.fineStdErrMm: the final entry check reads the tip that decides the "
                     "entry"),
+        VRCM_DOUBLE("sensing.finalFraction", sensing.finalFraction, "Final tip fraction", "", 1, 10,
+                    "after the coarse alignment (Hybrid) the fine alignment and the final entry "
+                    "check read the tip to this times sensing.fineStdErrMm"),
     };
     return all;
 }

@@ -137,6 +137,13 @@ struct SensingParameters {
     // depth, so the approach's tip only steers its own correction (docs/controller.md,
     // "Noise-aware sensing"). 1: as every reading at the entry.
     double approachFraction = 2.0;
+    // [1, 10] After the coarse alignment (Hybrid) the fine alignment at the entry and the final
+    // entry check ask their tip for finalFraction times fineStdErrMm, and the final readings'
+    // floor rule stops there too: what is left to turn at the entry is within
+    // coarseToleranceDeg, so their tip steers little room, and the final entry check moves the
+    // tip onto the entry whenever it is off by more than it is known (docs/controller.md,
+    // "Noise-aware sensing"). 1: as Virtual RCM's.
+    double finalFraction = 1.25;
     // The relative error taken when no stage calibration tells (ideal, a calibration file):
     // above the open-loop steppers' execution errors the contract's robots have (a few per cent).
     static constexpr double kUnknownMoveErrorFraction = 0.05;

@@ -83,6 +83,7 @@ struct WorkflowProgress {
     bool haveMeasurement = false;
     Vector3d measuredTipMm = Vector3d::Zero();
     Vector3d measuredDirection = Vector3d::UnitZ();
+    double measuredTipStdErrMm = 0.0;  // the measured tip's 3-D standard error
     double alphaCommandedDeg = 0.0;
     double betaCommandedDeg = 0.0;
     double depthCommandedMm = 0.0;

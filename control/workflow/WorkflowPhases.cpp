@@ -83,10 +83,15 @@ std::vector<WorkflowPhase> workflowPhases(WorkflowKind kind, const RunParameters
             // final entry check reads the tip that decides the entry: the approach's tip only
             // steers its own correction. Virtual RCM's approach keeps the entry's precision: its
             // whole alignment turns at the entry, within the room the tip's reading leaves.
+            // The fine alignment and the final check that follow turn within coarseToleranceDeg:
+            // their tip steers little room, and the final check moves the tip onto the entry
+            // whenever it is off by more than it is known (sensing.finalFraction).
             WorkflowPhase afterCoarse = approach;
             afterCoarse.tipFraction = p.sensing.approachFraction;
-            return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), afterCoarse, fine,
-                    finalCheck, insert()};
+            WorkflowPhase fineAfterCoarse = fine, finalAfterCoarse = finalCheck;
+            fineAfterCoarse.tipFraction = finalAfterCoarse.tipFraction = p.sensing.finalFraction;
+            return {align("coarse", "coarse", true, false, p.coarseToleranceDeg), afterCoarse,
+                    fineAfterCoarse, finalAfterCoarse, insert()};
         }
     }
     throw Failure(ErrorKind::BadInput, "workflow: unknown");

@@ -46,8 +46,9 @@ struct WorkflowPhase {
     // made the phase moves on until the tip is within the entry tolerance, as an approach does.
     int reapproachMoves = 0;
     bool finalReadings = false; // the reading after a move uses sensing.finalSamples
-    // The readings at the entry ask the tip for this times sensing.fineStdErrMm (Hybrid's
-    // approach: sensing.approachFraction).
+    // The readings at the entry ask the tip for this times sensing.fineStdErrMm, the final
+    // readings' floor rule stopping there too (Hybrid's approach: sensing.approachFraction; its
+    // fine alignment and final check: sensing.finalFraction).
     double tipFraction = 1.0;
 };
 

@@ -60,6 +60,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "sensing.moveErrorFraction",
                                                "sensing.carryRotations",
                                                "sensing.approachFraction",
+                                               "sensing.finalFraction",
                                                "fixed.incrementDeg",
                                                "fixed.halvings",
                                                "adaptive.initialDeg",

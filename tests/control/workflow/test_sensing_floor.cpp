@@ -29,6 +29,9 @@ struct Read {
     RequestKind next = RequestKind::Finished;    // the request after it
     Vector3d freshTipMm = Vector3d::Zero();      // the tip this reading alone shows
     Vector3d tipAfterMm = Vector3d::Zero();      // the workflow's measured tip once it is in
+    double tipStdErrAfterMm = 0.0;               // ... and its standard error
+    Vector3d freshAxis = Vector3d::UnitZ();      // the axis this reading alone shows
+    Vector3d axisAfter = Vector3d::UnitZ();      // the workflow's measured axis once it is in
     double lastMoveMm = 0.0;                     // the length of the last translation before it
 };
 
@@ -136,6 +139,12 @@ FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.
             r.next = q.kind;
             r.freshTipMm = r.reading.sensorToTracker * w.idealKnowledge().tipInSensorMm;
             r.tipAfterMm = wf.progress().measuredTipMm;
+            r.tipStdErrAfterMm = wf.progress().measuredTipStdErrMm;
+            const ControllerKnowledge k = w.idealKnowledge();
+            r.freshAxis =
+                (r.reading.sensorToTracker.linear() * (k.tipInSensorMm - k.baseInSensorMm))
+                    .normalized();
+            r.axisAfter = wf.progress().measuredDirection;
         }
     }
     run.finished = q;
@@ -369,13 +378,14 @@ TEST(SensingFloor, ARefinementBeforeAStepRefinesTheAxisOnly) {
 TEST(SensingFloor, TheFinalEntryCheckStartsFromTheReadingBeforeCarriedThroughTheMove) {
     // With a stage known to 1 % of each move, the reading after a correction of the final entry
     // check needs only what the one before, carried through the move, lacks: it asks a looser
-    // target than a reading on its own (the final target), and the same seeded robots reach the
-    // entry as closely (noise-limited: the mean over the robots within a third). Only the final
-    // check carries: the readings after the alignment's own moves are as they were.
+    // target than a reading on its own (the final target), in fewer samples, and the seeded
+    // robots reach the entry within the final target (the mean 3-D error of a reading to it is
+    // 0.92 of it; the check leaves at most one standard error). (A reading on its own there
+    // also waits for the pooled scatter, and so reads past its target: no measure of the carry.)
     const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
     const double finalMm = std::max(RunParameters{}.sensing.targetStdErrMm, f * floorMm);
     double entryCarried = 0.0, entryAlone = 0.0;
-    int carriedReads = 0;
+    int carriedReads = 0, samplesCarried = 0, samplesAlone = 0;
     const int n = 40;
     for (unsigned seed = 1; seed <= n; ++seed) {
         ModelRobot a = noisyRobot(seed), b = noisyRobot(seed);
@@ -385,6 +395,8 @@ TEST(SensingFloor, TheFinalEntryCheckStartsFromTheReadingBeforeCarriedThroughThe
         ASSERT_EQ(alone.finished.status, RunStatus::Ok) << alone.finished.message;
         entryCarried += carried.entryErrorMm;
         entryAlone += alone.entryErrorMm;
+        samplesCarried += carried.samples;
+        samplesAlone += alone.samples;
         for (const Read& r : carried.reads) {
             if (r.before != RequestKind::MoveStage || r.request.purpose != ReadPurpose::Final)
                 continue;
@@ -398,18 +410,21 @@ TEST(SensingFloor, TheFinalEntryCheckStartsFromTheReadingBeforeCarriedThroughThe
         }
     }
     EXPECT_GT(carriedReads, 0);
-    EXPECT_LT(entryCarried, 1.35 * entryAlone)
+    EXPECT_LT(samplesCarried, samplesAlone);
+    EXPECT_LT(entryCarried / n, finalMm)
         << "mean entry error " << entryCarried / n << " mm carried, " << entryAlone / n << " alone";
 }
 
 TEST(SensingFloor, AReadingAfterARotationAtTheEntryStartsFromTheTipBefore) {
     // sensing.carryRotations: after a rotation at the entry the tip is known from the reading
     // before it, to that reading's standard error and the most the rotation can move it, so the
-    // reading asks its tip for less than a reading on its own and its axis for as much; the runs
-    // take fewer samples and reach the entry as closely (noise-limited: the mean over the
-    // seeded robots within a third). The rotations in free space carry nothing.
+    // reading asks its tip for less than a reading on its own (Hybrid's fine alignment:
+    // finalFraction times fineStdErrMm) and its axis for as much; the runs take fewer samples and
+    // reach the entry as closely (noise-limited: the mean over the seeded robots within a
+    // third). The rotations in free space carry nothing.
     const double f = 0.3, floorMm = 0.4, floorDeg = 0.05;
     const SensingParameters s = RunParameters{}.sensing;
+    const double alone1 = s.finalFraction * s.fineStdErrMm;
     double entryCarried = 0.0, entryAlone = 0.0;
     int samplesCarried = 0, samplesAlone = 0, relaxed = 0;
     const int n = 30;
@@ -430,13 +445,15 @@ TEST(SensingFloor, AReadingAfterARotationAtTheEntryStartsFromTheTipBefore) {
             EXPECT_LE(r.request.targetStdErrDeg, s.fineStdErrDeg + 1e-12) << "seed " << seed;
             if (r.phase == "coarse") {
                 EXPECT_LE(r.request.targetStdErrMm, s.fineStdErrMm + 1e-12) << "seed " << seed;
-            } else if (r.request.targetStdErrMm > s.fineStdErrMm) {
+            } else if (r.request.targetStdErrMm > alone1) {
                 ++relaxed;
             }
         }
         for (const Read& r : alone.reads) {
             if (r.before == RequestKind::Rotate) {
-                EXPECT_LE(r.request.targetStdErrMm, s.fineStdErrMm + 1e-12) << "seed " << seed;
+                EXPECT_LE(r.request.targetStdErrMm,
+                          (r.phase == "coarse" ? s.fineStdErrMm : alone1) + 1e-12)
+                    << "seed " << seed;
             }
         }
     }
@@ -625,9 +642,8 @@ TEST(SensingFloor, AMoveAcrossAFieldsChangeCarriesNothing) {
     // With a tracker field (trackerStaticErrorMm, trackerStaticLengthMm), a translation over
     // which the field changes the tip by more than the reading before knew it (min(sqrt 2,
     // 2 d / L) sigma_static: the approach's 50 mm) carries nothing, not even the orientation:
-    // the reading after it asks its axis for the whole target, and the workflow's tip is that
-    // reading's own. Without a field the free-space reading's axis carries into it.
-    const SensingParameters s = RunParameters{}.sensing;
+    // the workflow's tip and axis after it are that reading's own. Without a field the
+    // free-space reading's tip and axis carry into it.
     for (unsigned seed = 1; seed <= 6; ++seed) {
         for (bool field : {true, false}) {
             RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
@@ -644,13 +660,193 @@ TEST(SensingFloor, AMoveAcrossAFieldsChangeCarriesNothing) {
             ASSERT_NE(first, run.reads.end());
             ASSERT_GT(first->lastMoveMm, 40.0);
             const double apart = (first->tipAfterMm - first->freshTipMm).norm();
+            const double turned = angleBetweenDeg(first->axisAfter, first->freshAxis);
             if (field) {
-                EXPECT_EQ(first->request.targetStdErrDeg, s.fineStdErrDeg) << "seed " << seed;
                 EXPECT_LT(apart, 1e-9) << "seed " << seed;
+                EXPECT_LT(turned, 1e-9) << "seed " << seed;
             } else {
-                EXPECT_GT(first->request.targetStdErrDeg, s.fineStdErrDeg) << "seed " << seed;
                 EXPECT_GT(apart, 1e-6) << "seed " << seed;
+                EXPECT_GT(turned, 1e-9) << "seed " << seed;
             }
         }
+    }
+}
+
+namespace {
+constexpr double kNoTarget = 100.0;  // a request's standard error this large asks for nothing
+}  // namespace
+
+TEST(SensingFloor, TheApproachSteersTheTipAndTheAlignmentReadsTheAxisFirst) {
+    // The approach's readings ask the tip only: the axis adds up across its moves and is read to
+    // fineStdErrDeg at the same pose once, when the alignment at the entry begins, before its
+    // first rotation there (an axis-only reading), and only where the approach left it short.
+    const SensingParameters s = RunParameters{}.sensing;
+    int steered = 0;
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+        for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+            p.workflow = kind;
+            ModelRobot w = noisyRobot(seed);
+            w.positionRmsMm = 1.5;
+            const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            int approachReads = 0, axisOnly = 0;
+            bool rotatedAtEntry = false;
+            for (const Read& r : run.reads) {
+                if (r.phase == "approach") {
+                    ++approachReads;
+                    EXPECT_GT(r.request.targetStdErrDeg, kNoTarget) << "seed " << seed;
+                    EXPECT_LT(r.request.targetStdErrMm, kNoTarget) << "seed " << seed;
+                    continue;
+                }
+                if (r.phase == "coarse" || rotatedAtEntry) continue;
+                if (r.before == RequestKind::Rotate) {
+                    rotatedAtEntry = true;
+                    continue;
+                }
+                // (The strategy's own axis refinement before its last step is a final reading.)
+                if (r.request.purpose == ReadPurpose::Entry &&
+                    r.request.targetStdErrMm > kNoTarget && r.request.targetStdErrDeg < kNoTarget) {
+                    ++axisOnly;
+                    EXPECT_FALSE(r.afterMotion) << "seed " << seed << ": at the same pose";
+                    // What the approach's samples lack of fineStdErrDeg: looser than it.
+                    EXPECT_GE(r.request.targetStdErrDeg, s.fineStdErrDeg) << "seed " << seed;
+                }
+            }
+            EXPECT_GT(approachReads, 0) << "seed " << seed;
+            EXPECT_LE(axisOnly, 1) << "seed " << seed;
+            steered += axisOnly;
+        }
+    }
+    EXPECT_GT(steered, 0) << "axis-only readings before the first rotation at the entry";
+}
+
+TEST(SensingFloor, AStageThatStallsAtTheEntryIsNeverInsertedFarFromIt) {
+    // Readings carried untested after moves at the entry (the final check's, the compensation
+    // after the last step) may hide a stall below what a reading on its own resolves, never two
+    // in a row; longer moves are tested for one. A stage that stops translating at any point of
+    // the run (its moves complete unmoved) ends it before the insertion, or inserts with the
+    // true tip within the excursion bound of the entry (before the test: 2.13 mm, a final
+    // check's 2.1 mm move carried untested).
+    int stopped = 0, inserted = 0;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            for (int after = 1; after <= 12; ++after) {
+                RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+                p.workflow = kind;
+                ModelRobot w = noisyRobot(seed);
+                w.positionRmsMm = 1.5;
+                const FloorRun run = drive(w, p, 1.0, after, 50.0);
+                if (run.entryErrorMm < 0.0) {
+                    ++stopped;
+                    continue;
+                }
+                ++inserted;
+                EXPECT_LE(run.entryErrorMm, p.excursionBoundMm)
+                    << "seed " << seed << " " << workflowLabel(kind) << ", stalls after " << after
+                    << " moves: " << toString(run.finished.status) << " " << run.finished.message;
+            }
+        }
+    }
+    EXPECT_GT(stopped, 0);
+    EXPECT_GT(inserted, 0);
+}
+
+TEST(SensingFloor, TheFinalEntryCheckCorrectsWhatItsTipKnows) {
+    // The final entry check moves the tip onto the entry once it is off by more than one of its
+    // standard errors (its moves are carried: cheap to read): at the insertion the measured tip
+    // is within max(entryToleranceMm, its standard error) of the entry, unless the check used
+    // its two moves.
+    const RunParameters defaults;
+    for (unsigned seed = 1; seed <= 10; ++seed) {
+        for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+            p.workflow = kind;
+            ModelRobot w = noisyRobot(seed);
+            w.positionRmsMm = 1.5;
+            const Plan plan = [&] {
+                Plan q = planFor(w);
+                q.entryMm += 50.0 * w.axisAt(0, 0);
+                return q;
+            }();
+            const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            const auto last = std::find_if(run.reads.rbegin(), run.reads.rend(), [](const Read& r) {
+                return !r.afterInsertion && r.next == RequestKind::Insert;
+            });
+            ASSERT_NE(last, run.reads.rend());
+            // The final check's moves: those after the alignment's last rotation.
+            int moves = 0;
+            for (auto it = run.reads.rbegin(); it != run.reads.rend(); ++it) {
+                if (it->before == RequestKind::Rotate) break;
+                if (it->before == RequestKind::MoveStage) ++moves;
+            }
+            const double off = (last->tipAfterMm - plan.entryMm).norm();
+            if (moves < 2) {
+                EXPECT_LE(off, std::max(defaults.entryToleranceMm, last->tipStdErrAfterMm) + 1e-9)
+                    << "seed " << seed << " " << workflowLabel(kind);
+            }
+        }
+    }
+}
+
+TEST(SensingFloor, TheFinalReadingsAfterTheCoarseAlignmentAskTheFinalFraction) {
+    // sensing.finalFraction: after Hybrid's coarse alignment the fine alignment's readings and
+    // the final entry check's ask the tip for finalFraction times fineStdErrMm (the final
+    // readings' floor rule stopping there too); Virtual RCM's for fineStdErrMm. Nothing carried
+    // (carryRotations 0, no translation error known), so every reading after a rotation or a
+    // move at the entry asks exactly that.
+    const SensingParameters s = RunParameters{}.sensing;
+    EXPECT_EQ(s.finalFraction, 1.25);
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
+            RunParameters p = withFloor(1.75, 0.5, 0.02, -1.0);
+            p.workflow = kind;
+            p.sensing.carryRotations = 0;
+            ModelRobot w = noisyRobot(seed);
+            const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+            ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+            const double asked =
+                (kind == WorkflowKind::Hybrid ? s.finalFraction : 1.0) * s.fineStdErrMm;
+            int checked = 0;
+            for (const Read& r : run.reads) {
+                if (r.phase == "coarse" || r.phase == "approach" || r.afterInsertion ||
+                    !r.afterMotion)
+                    continue;
+                ++checked;
+                EXPECT_NEAR(r.request.targetStdErrMm, asked, 1e-12)
+                    << "seed " << seed << " " << workflowLabel(kind) << " " << r.phase;
+            }
+            EXPECT_GT(checked, 0);
+        }
+    }
+    RunParameters p;
+    EXPECT_TRUE(setParameter(p, "sensing.finalFraction", 1.0));
+    EXPECT_TRUE(setParameter(p, "sensing.finalFraction", 10.0));
+    for (double bad : {0.99, 10.5}) {
+        const Status st = setParameter(p, "sensing.finalFraction", bad);
+        EXPECT_FALSE(st) << bad;
+        EXPECT_NE(st.message().find("sensing.finalFraction"), std::string::npos) << st.message();
+    }
+}
+
+TEST(SensingFloor, AFinalReadingOfTheTipAloneWaitsForThePooledScatter) {
+    // Align/Move's single move is read with a final reading whose tip counts alone (the move is
+    // long): it does not stop before the run's pooled scatter allows its targets, however low
+    // its first samples' own standard error reads (the insertion is decided on it).
+    const SensingParameters s = RunParameters{}.sensing;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+        p.workflow = WorkflowKind::AlignMove;
+        ModelRobot w = noisyRobot(seed);
+        w.positionRmsMm = 2.5;
+        const FloorRun run = drive(w, p, 1.0, -1, 50.0);
+        ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
+        const auto single = std::find_if(run.reads.begin(), run.reads.end(), [](const Read& r) {
+            return r.before == RequestKind::MoveStage && r.lastMoveMm > 20.0;
+        });
+        ASSERT_NE(single, run.reads.end());
+        EXPECT_GT(single->request.minSamples, 4 * s.minSamples) << "seed " << seed;
+        EXPECT_GE(single->reading.samplesUsed, single->request.minSamples);
     }
 }
