@@ -44,6 +44,11 @@ double ExcursionMargin::floorMm() const {
     return kSigmas * (staticPerMm(*this) * boundMm + unknownFieldMm(*this));
 }
 
+double ExcursionMargin::fieldChangeMm(double moveMm) const {
+    if (staticLengthMm <= 0.0) return unknownFieldMm(*this);
+    return std::min(std::sqrt(2.0) * staticMm, staticPerMm(*this) * moveMm);
+}
+
 double ExcursionMargin::perDegMm() const {
     return kSigmas * safety * degToRad(1.0) *
            (staticPerRadMm(*this) + staticPerMm(*this) * leverMm);

@@ -78,6 +78,10 @@ struct ExcursionMargin {
     double perDegMm() const;
     // The offset with an infinitely long reading: when it alone fills the bound no step is safe.
     double floorMm() const;
+    // How much the static error changes the tip over a translation of moveMm: 2 sigma_static d
+    // / L over d, at most sqrt(2) sigma_static (two independent poses, also where L is unknown).
+    // 0 without a static error.
+    double fieldChangeMm(double moveMm) const;
     // "2 x (reading 0.20 + field 0.02) mm + 2 x (tool calibration 0.58 + ...) mm/rad"
     std::string describe() const;
 };

@@ -334,12 +334,6 @@ double PlacementWorkflow::tipStdErrMm(const TrackerReading& r) const {
     return std::sqrt(r.positionStdErrMm * r.positionStdErrMm + rot * rot);
 }
 
-double PlacementWorkflow::fieldChangeMm(double moveMm) const {
-    const double s = std::max(0.0, p_.trackerStaticErrorMm), length = p_.trackerStaticLengthMm;
-    if (length <= 0.0) return std::sqrt(2.0) * s;
-    return std::min(std::sqrt(2.0) * s, 2.0 * s * moveMm / length);
-}
-
 double PlacementWorkflow::entryStdErrMm() const {
     return p_.sensing.fineStdErrMm * phase().tipFraction;
 }
@@ -446,7 +440,8 @@ void PlacementWorkflow::readAfterTranslation(int samples, ReadPurpose role,
     // approach's reading would otherwise average its axis with the free-space one 50 mm away,
     // through another part of the field, and the first rotation at the entry would be decided
     // on that).
-    acrossField_ = fieldChangeMm(lastMoveMm_.norm()) > before.positionStdErrMm;
+    acrossField_ =
+        excursionMargin(before).fieldChangeMm(lastMoveMm_.norm()) > before.positionStdErrMm;
     const bool alignAtEntry = phase().kind == WorkflowPhase::Kind::Align && !phase().freeSpace;
     const bool small = !acrossField_ && p_.sensing.moveErrorFraction >= 0.0 &&
                        (phase().kind == WorkflowPhase::Kind::Entry || alignAtEntry) &&

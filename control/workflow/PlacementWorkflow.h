@@ -130,11 +130,6 @@ private:
     // Hybrid's: times sensing.approachFraction or sensing.finalFraction,
     // WorkflowPhase::tipFraction).
     double entryStdErrMm() const;
-    // How much the tracker's static field changes the tip over a translation of moveMm: its
-    // error sigma_static (trackerStaticErrorMm) changes by 2 sigma_static d / L over d, at most
-    // sqrt(2) sigma_static (two independent poses, also where L is unknown): the excursion
-    // margin's model (SearchSafety.h). 0 without a field.
-    double fieldChangeMm(double moveMm) const;
     // What may lie between the measured and the true tip near the patient: the reading's,
     // the tool calibration's and the tracker's static error (SearchSafety.h).
     ExcursionMargin excursionMargin(const TrackerReading& r) const;

@@ -145,6 +145,21 @@ TEST(SearchSafety, MarginCountsTheStaticErrorsChangeOverTheStep) {
     EXPECT_NEAR(m.perDegMm(), 1.25 * 2.0 * degToRad(1.0) * 1.6, 1e-12);
 }
 
+// The field's change over a translation (the workflow's "across a field's change" rule):
+// 2 sigma d / L, at most sqrt 2 sigma (two independent poses, also where L is unknown).
+TEST(SearchSafety, TheFieldChangesTheTipOverATranslationByAtMostTwoPosesWorth) {
+    ExcursionMargin m;
+    m.staticMm = 1.2;
+    m.staticLengthMm = 100.0;
+    EXPECT_NEAR(m.fieldChangeMm(10.0), 2.0 * 1.2 * 10.0 / 100.0, 1e-12);
+    EXPECT_NEAR(m.fieldChangeMm(500.0), std::sqrt(2.0) * 1.2, 1e-12);
+    EXPECT_EQ(m.fieldChangeMm(0.0), 0.0);
+    m.staticLengthMm = 0.0;
+    EXPECT_NEAR(m.fieldChangeMm(1.0), std::sqrt(2.0) * 1.2, 1e-12);
+    m.staticMm = 0.0;
+    EXPECT_EQ(m.fieldChangeMm(50.0), 0.0);
+}
+
 TEST(SearchSafety, ClipLeavesRoomForTheStaticChange) {
     ExcursionEstimator e(2.0, 200.0, 1.0);
     e.observe(Eigen::Vector2d(1.0, 0.0), 0.0, Vector3d(0.5, 0.0, 0.0));
