@@ -674,6 +674,19 @@ TEST(SensingFloor, AMoveAcrossAFieldsChangeCarriesNothing) {
 
 namespace {
 constexpr double kNoTarget = 100.0;  // a request's standard error this large asks for nothing
+
+// The tests below: the floor rule on, a 1 % translation error, a seeded robot with FOB-like
+// tip jitter (1.5 mm), its entry 50 mm along the needle (drive's approachMm).
+RunParameters jitteryParams(WorkflowKind kind) {
+    RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
+    p.workflow = kind;
+    return p;
+}
+ModelRobot jitteryRobot(unsigned seed) {
+    ModelRobot w = noisyRobot(seed);
+    w.positionRmsMm = 1.5;
+    return w;
+}
 }  // namespace
 
 TEST(SensingFloor, TheApproachSteersTheTipAndTheAlignmentReadsTheAxisFirst) {
@@ -684,10 +697,8 @@ TEST(SensingFloor, TheApproachSteersTheTipAndTheAlignmentReadsTheAxisFirst) {
     int steered = 0;
     for (unsigned seed = 1; seed <= 8; ++seed) {
         for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
-            RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
-            p.workflow = kind;
-            ModelRobot w = noisyRobot(seed);
-            w.positionRmsMm = 1.5;
+            const RunParameters p = jitteryParams(kind);
+            ModelRobot w = jitteryRobot(seed);
             const FloorRun run = drive(w, p, 1.0, -1, 50.0);
             ASSERT_EQ(run.finished.status, RunStatus::Ok) << run.finished.message;
             int approachReads = 0, axisOnly = 0;
@@ -732,10 +743,8 @@ TEST(SensingFloor, AStageThatStallsAtTheEntryIsNeverInsertedFarFromIt) {
     for (unsigned seed = 1; seed <= 4; ++seed) {
         for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
             for (int after = 1; after <= 12; ++after) {
-                RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
-                p.workflow = kind;
-                ModelRobot w = noisyRobot(seed);
-                w.positionRmsMm = 1.5;
+                const RunParameters p = jitteryParams(kind);
+                ModelRobot w = jitteryRobot(seed);
                 const FloorRun run = drive(w, p, 1.0, after, 50.0);
                 if (run.entryErrorMm < 0.0) {
                     ++stopped;
@@ -760,10 +769,8 @@ TEST(SensingFloor, TheFinalEntryCheckCorrectsWhatItsTipKnows) {
     const RunParameters defaults;
     for (unsigned seed = 1; seed <= 10; ++seed) {
         for (WorkflowKind kind : {WorkflowKind::Hybrid, WorkflowKind::VirtualRcm}) {
-            RunParameters p = withFloor(1.75, 0.1, 0.02, 0.01);
-            p.workflow = kind;
-            ModelRobot w = noisyRobot(seed);
-            w.positionRmsMm = 1.5;
+            const RunParameters p = jitteryParams(kind);
+            ModelRobot w = jitteryRobot(seed);
             const Plan plan = [&] {
                 Plan q = planFor(w);
                 q.entryMm += 50.0 * w.axisAt(0, 0);
