@@ -46,6 +46,8 @@ constexpr double kLooserThanEntry = 1.25;
 // costs a few samples, and an offset the size of the tip's own uncertainty left uncorrected
 // counts in the entry's error as much as that uncertainty does.
 constexpr double kFinalEntrySigmas = 1.0;
+// Everywhere else a tip counts as on the entry within this many of its standard errors.
+constexpr double kEntrySigmas = 2.0;
 
 // Sample-weighted mean of two rotations (quaternions on the same hemisphere).
 Matrix3d meanRotation(const Matrix3d& a, double wa, const Matrix3d& b, double wb) {
@@ -405,10 +407,11 @@ void PlacementWorkflow::read(int samples, ReadPurpose role, const TrackerReading
     q.targetStdErrMm = mm;
     // At the skin the excursion margin is a few of the reading's standard errors: no early stop
     // there before the run's pooled scatter allows the targets (a reading that stops on its
-    // own standard error reading low is trusted no better than the pool: trusted()). The final
-    // entry check's too where its tip is read on its own (across a field's change): the
-    // insertion is decided on that tip's two standard errors (checkPath), and three fob-2004
-    // samples once read 0.20 mm where the pool allows 0.85.
+    // own standard error reading low is trusted no better than the pool: trusted()). So does
+    // a final reading at the entry whose tip is read on its own (Align/Move's single move, a
+    // final check's move across a field's change): the insertion is decided on that tip's two
+    // standard errors (checkPath), and three fob-2004 samples once read 0.20 mm where the pool
+    // allows 0.85. Carried and same-pose final readings keep their own stop.
     const bool tipAlone = !known || !knownPosition;
     if (role == ReadPurpose::Entry ||
         (role == ReadPurpose::Final && phase().kind == WorkflowPhase::Kind::Entry && tipAlone))
@@ -626,7 +629,7 @@ void PlacementWorkflow::decideAlignment() {
             // What no reading, however long, can shrink.
             const bool hopeless = margin.floorMm() >= p_.excursionBoundMm;
             const bool longer = !hopeless && phaseSamples() < p_.sensing.finalSamples;
-            const bool off = err.norm() > entryTolerance(last_);
+            const bool off = err.norm() > entryTolerance(last_, kEntrySigmas);
             // A tip known less well than a reading at the entry asks (an earlier phase read it
             // looser: Hybrid's approach, sensing.approachFraction): read it to that at this pose
             // first, whatever the sample cap. A move back onto the entry computed from it would
@@ -792,7 +795,7 @@ void PlacementWorkflow::takeRotationReading() {
         }
         aimMm_ = aim;
         compensationTargetMm_ = plan_.entryMm + aim;
-        if ((tip - compensationTargetMm_).norm() > entryTolerance(r)) {
+        if ((tip - compensationTargetMm_).norm() > entryTolerance(r, kEntrySigmas)) {
             afterRotation_ = r;
             return push(WorkflowInput::Compensate);
         }
@@ -894,8 +897,8 @@ void PlacementWorkflow::advancePhase() {
 
 void PlacementWorkflow::checkEntry() {
     const Vector3d err = plan_.entryMm - tipOf(last_);
-    const bool off =
-        err.norm() > entryTolerance(last_, phase().finalReadings ? kFinalEntrySigmas : 2.0);
+    const bool off = err.norm() > entryTolerance(last_, phase().finalReadings ? kFinalEntrySigmas
+                                                                              : kEntrySigmas);
     bool again = false;
     if (entryMoves_ < phase().maxMoves) {
         again = phase().alwaysMove || off;

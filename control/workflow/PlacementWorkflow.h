@@ -110,8 +110,8 @@ private:
     // A reading after a rotation at the entry with the tip before it carried through
     // (sensing.carryRotations): the tip's two estimates merged as a carried position is
     // (mergedPoint); the orientation is r's.
-    // *merged: whether the carried tip counted (false: r's alone, a disagreement).
-    TrackerReading withCarriedTip(const TrackerReading& r, bool* merged) const;
+    // *carried: whether the carried tip counted (false: r's alone, a disagreement).
+    TrackerReading withCarriedTip(const TrackerReading& r, bool* carried) const;
     void move(const Vector3d& dpTrackerMm);
     void finish(RunStatus s, std::string why = {});
 
@@ -125,7 +125,7 @@ private:
     double tipStdErrMm(const TrackerReading& r) const;
     // How far the measured tip may be from where it is wanted: entryToleranceMm, or `sigmas`
     // of its standard errors where those are larger.
-    double entryTolerance(const TrackerReading& r, double sigmas = 2.0) const;
+    double entryTolerance(const TrackerReading& r, double sigmas) const;
     // The tip's standard error a reading at the entry asks for in this phase (fineStdErrMm;
     // Hybrid's: times sensing.approachFraction or sensing.finalFraction,
     // WorkflowPhase::tipFraction).

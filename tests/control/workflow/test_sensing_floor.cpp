@@ -137,10 +137,10 @@ FloorRun drive(ModelRobot& w, const RunParameters& params, double stageGain = 1.
         if (read) {
             Read& r = run.reads.back();
             r.next = q.kind;
-            r.freshTipMm = r.reading.sensorToTracker * w.idealKnowledge().tipInSensorMm;
+            const ControllerKnowledge k = w.idealKnowledge();
+            r.freshTipMm = r.reading.sensorToTracker * k.tipInSensorMm;
             r.tipAfterMm = wf.progress().measuredTipMm;
             r.tipStdErrAfterMm = wf.progress().measuredTipStdErrMm;
-            const ControllerKnowledge k = w.idealKnowledge();
             r.freshAxis =
                 (r.reading.sensorToTracker.linear() * (k.tipInSensorMm - k.baseInSensorMm))
                     .normalized();
