@@ -58,13 +58,6 @@ double niceStep(double range, int n) {
     return (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0) * p;
 }
 
-std::vector<double> ticks(double lo, double hi, int n) {
-    std::vector<double> t;
-    const double s = niceStep(hi - lo, n);
-    for (double v = std::ceil(lo / s - 1e-9) * s; v <= hi + 1e-9 * s; v += s) t.push_back(std::abs(v) < 1e-12 * s ? 0.0 : v);
-    return t;
-}
-
 QString tickText(double v, double step) {
     const int dec = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
     return QString::number(v, 'f', std::min(dec, 6));
@@ -93,7 +86,7 @@ void drawAxes(QPainter& p, const Axes& a, const std::string& xLabel, const std::
     QFont f = p.font();
     f.setPointSizeF(10);
     p.setFont(f);
-    const std::vector<double> xt = ticks(a.x0, a.x1, 8), yt = ticks(a.y0, a.y1, 6);
+    const std::vector<double> xt = axisTicks(a.x0, a.x1, 8), yt = axisTicks(a.y0, a.y1, 6);
     const double xs = niceStep(a.x1 - a.x0, 8), ys = niceStep(a.y1 - a.y0, 6);
     for (double v : xt) {
         const double x = a.px(v);
@@ -182,7 +175,7 @@ void drawReportAxes(QPainter& p, const Axes& a, const std::string& xLabel, const
         p.drawText(QRectF(a.r.left() - 78, y - 9, 70, 18), Qt::AlignRight | Qt::AlignVCenter, t);
     }
     // The x axis, its ticks and both labels as drawAxes draws them, without its y ticks.
-    const std::vector<double> xt = ticks(a.x0, a.x1, 8);
+    const std::vector<double> xt = axisTicks(a.x0, a.x1, 8);
     const double xs = niceStep(a.x1 - a.x0, 8);
     for (double v : xt) {
         const double x = a.px(v);
@@ -358,7 +351,7 @@ void drawColorBar(QPainter& p, const QRectF& bar, double lo, double hi, const st
     f.setPointSizeF(10);
     p.setFont(f);
     const double cs = niceStep(hi - lo, 6);
-    for (double v : ticks(lo, hi, 6)) {
+    for (double v : axisTicks(lo, hi, 6)) {
         const double y = bar.bottom() - (v - lo) / (hi - lo) * bar.height();
         p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 5, y));
         p.drawText(QRectF(bar.right() + 7, y - 9, 70, 18), Qt::AlignLeft | Qt::AlignVCenter, tickText(v, cs));
@@ -373,6 +366,22 @@ void drawColorBar(QPainter& p, const QRectF& bar, double lo, double hi, const st
 }
 
 }  // namespace
+
+std::vector<double> axisTicks(double lo, double hi, int n) {
+    std::vector<double> t;
+    const double s = niceStep(hi - lo, n);
+    // Counted in whole steps: a range below the values' own resolution (every run with the
+    // same error to the last digit) would never advance v += s.
+    const double first = std::ceil(lo / s - 1e-9), last = std::floor(hi / s + 1e-9);
+    if (!std::isfinite(first) || !std::isfinite(last) || last - first > 10.0 * n + 10.0 ||
+        lo + s == lo)
+        return {lo};
+    for (double k = first; k <= last; k += 1.0) {
+        const double v = k * s;
+        t.push_back(std::abs(v) < 1e-12 * s ? 0.0 : v);
+    }
+    return t;
+}
 
 std::string linePlotPng(const std::vector<LineSeries>& series, const std::string& title, const std::string& xLabel,
                         const std::string& yLabel, const PlotOptions& o) {
@@ -724,7 +733,8 @@ void writeHistogramsPng(const std::string& path, const std::vector<HistogramPane
             lo -= 0.5;
             hi += 0.5;
             bins = static_cast<int>(std::lround(hi - lo));
-        } else if (!(hi > lo)) {
+        } else if (!(hi - lo > 1e-9 * std::max(std::abs(lo), std::abs(hi)))) {
+            // One value (to the last few digits: a noise-free tracker's runs)
             lo -= 0.5;
             hi += 0.5;
         }

@@ -83,6 +83,10 @@ std::string heatMapPng(const std::vector<double>& xs, const std::vector<double>&
 // PNG images (e.g. from linePlotPng) one below the other, as one PNG file.
 void writeStackedPng(const std::string& path, const std::vector<std::string>& pngs);
 
+// Axis ticks over [lo, hi]: 1, 2 or 5 times a power of ten apart, about n of them; {lo} alone
+// when the range is below the values' own resolution.
+std::vector<double> axisTicks(double lo, double hi, int n);
+
 // A grid of histograms (2 columns), one per panel, with the median marked.
 void writeHistogramsPng(const std::string& path, const std::vector<HistogramPanel>& panels,
                         const std::string& title);
