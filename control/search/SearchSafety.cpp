@@ -84,6 +84,65 @@ double ExcursionEstimator::scaleBound(int j, bool upper) const {
         std::max(0.0, s2 + (upper ? 1.0 : -1.0) * kSigmas * std::sqrt(std::max(0.0, var))));
 }
 
+namespace {
+// Moves before the rotation stage's execution error counts as measured (two scales are fitted
+// from the same moves).
+constexpr std::size_t kMinTurns = 6;
+// The execution error's variance is taken this many of its standard errors above what the turns
+// show; the allowance for a move is kSigmas standard deviations of that: a prediction bound for
+// the next move's error (about 95 % of moves within it), not a confidence bound on the
+// deviation (which would count the uncertainty twice).
+constexpr double kVarianceSigmas = 1.0;
+}  // namespace
+
+void ExcursionEstimator::measureExecution() {
+    executionBound_ = -1.0;
+    const std::size_t n = turns_.size();
+    const double det = rotA_.determinant(), tr = rotA_.trace();
+    if (n < kMinTurns || !(tr > 0.0) || !(det > 1e-9 * tr * tr)) return;
+    const Eigen::Vector2d s2 = rotA_.inverse() * rotB_;  // (s_a^2, s_b^2), central
+    if (!(s2.minCoeff() > 0.0)) return;
+    std::vector<double> w(n);
+    double r2 = 0.0, nu = 0.0, wSum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Turn& t = turns_[i];
+        const double phi0sq = s2(0) * t.a2 + s2(1) * t.b2;
+        const double r = t.phiDeg - std::sqrt(phi0sq);
+        r2 += r * r;
+        nu += t.varDeg2;
+        w[i] = (s2(0) * s2(0) * t.a2 * t.a2 + s2(1) * s2(1) * t.b2 * t.b2) / phi0sq;
+        wSum += w[i];
+    }
+    if (!(wSum > 0.0) || !std::isfinite(r2 + nu + wSum)) return;
+    // Less scatter than the readings' noise explains tells nothing below the noise's own
+    // resolution: counted as that noise.
+    const double seen = std::max(nu, double(n) / double(n - 2) * r2);
+    // The largest e^2 whose expected sum of squares lies within kVarianceSigmas standard errors
+    // (taken at that e^2) above what was seen: inverted, not the estimate plus its own spread
+    // (which undercovers when the estimate falls low).
+    auto above = [&](double e2) {
+        double var = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double total = turns_[i].varDeg2 + e2 * w[i];
+            var += 2.0 * total * total;
+        }
+        return e2 * wSum + nu - kVarianceSigmas * std::sqrt(var) - seen;
+    };
+    const double prior = std::max(0.0, safety_ - 1.0) / kSigmas;
+    if (!(above(prior * prior) > 0.0)) return;  // no tighter than the prior
+    double lo = 0.0, hi = prior * prior;        // above(0) <= 0: seen >= nu
+    for (int i = 0; i < 50; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (above(mid) > 0.0 ? hi : lo) = mid;
+    }
+    executionBound_ = kSigmas * std::sqrt(hi);
+}
+
+double ExcursionEstimator::executionErrorFraction() const {
+    const double prior = std::max(0.0, safety_ - 1.0);
+    return executionBound_ >= 0.0 ? std::min(prior, executionBound_) : prior;
+}
+
 void ExcursionEstimator::alphaDrift(double& D, double& sb) const {
     D = priorLever_ * priorLever_;
     sb = std::numeric_limits<double>::infinity();
@@ -159,6 +218,8 @@ void ExcursionEstimator::observe(const Eigen::Vector2d& d, double betaDeg, const
         rotA_ += x * x.transpose();
         rotVarA_ += squareVariance(rotatedDeg, rotatedSigmaDeg) * x * x.transpose();
         rotB_ += x * unbiasedSquare(rotatedDeg, rotatedSigmaDeg);
+        turns_.push_back({a * a, b * b, rotatedDeg, rotatedSigmaDeg * rotatedSigmaDeg / 3.0});
+        measureExecution();
     }
     // Single-joint move: the whole displacement belongs to that joint.
     const double rel = 1e-9 * std::max(a, b);
@@ -273,6 +334,11 @@ DisplacementPrediction ExcursionEstimator::predictDisplacement(const Eigen::Vect
     const double theta = degToRad(safety_ * d.norm());
     const double orient = 2.0 * degToRad(std::max(0.0, rotationSigmaDeg));
     const double kbUp = leverMmPerDeg(1, betaDeg);
+    const double execution = executionErrorFraction();
+    // Each joint's share of it: the prior is a bound on either joint (both may err by it at
+    // once), a measured one a bound on independent errors (root-sum-square).
+    const bool measuredExecution = executionBound_ >= 0.0 && executionBound_ < safety_ - 1.0;
+    auto shares = [&](double x, double y) { return measuredExecution ? std::hypot(x, y) : x + y; };
     double bestUpper = std::numeric_limits<double>::infinity();
     // The design of a move: (da, db), and with alpha's drift fitted (da (beta_mid - mid)).
     auto design = [&](const Eigen::Vector2d& dd, double betaMid, bool withDrift) {
@@ -339,12 +405,12 @@ DisplacementPrediction ExcursionEstimator::predictDisplacement(const Eigen::Vect
                 // Each joint's share, from the fit or (when the moves did not separate the
                 // joints) from the levers' upper bounds: its execution error.
                 const double perJoint =
-                    std::min((J.col(0) * d(0)).norm() + (J.col(1) * d(1)).norm(),
-                             ka * std::abs(d(0)) + kbUp * std::abs(d(1)));
+                    std::min(shares((J.col(0) * d(0)).norm(), (J.col(1) * d(1)).norm()),
+                             shares(ka * std::abs(d(0)), kbUp * std::abs(d(1))));
                 // The move's own drift about its middle (the model takes alpha's column there).
                 const double own = (withDrift ? drift2(0.5 * (hi - lo)) : drift1(0.5 * (hi - lo))) *
                                    std::abs(d(0));
-                const double err = 2.0 * se + model + own + orient * m + (safety_ - 1.0) * perJoint;
+                const double err = 2.0 * se + model + own + orient * m + execution * perJoint;
                 const double quad = 0.625 * theta * m;
                 if (std::isfinite(err + quad) && m + err + quad < bestUpper) {
                     bestUpper = m + err + quad;

@@ -130,8 +130,8 @@ public:
     // two standard errors of the prediction (scaled up by the fit's residuals when they exceed
     // the readings' noise) plus: the pooled moves' own drift (alpha's column over their beta
     // distance) and second-order terms carried through the fit's weights, the move's second-order
-    // and arc terms (5/8 theta |mean|), its execution error ((safety - 1) per joint) and the
-    // sensor orientation's error (two standard errors).
+    // and arc terms (5/8 theta |mean|), its execution error (executionErrorFraction() of each
+    // joint's share) and the sensor orientation's error (two standard errors).
     //   sensorRotation: the sensor's orientation (tracker frame) where the move begins.
     void observeVector(const Eigen::Vector2d& dThetaDeg, double betaDeg,
                        const Matrix3d& sensorRotation, const Vector3d& dTipMm, double sigmaMm);
@@ -166,6 +166,19 @@ public:
                         double moveErrorFraction, double readingMm,
                         Eigen::Vector2d* stepDeg = nullptr) const;
     double boundMm() const { return bound_; }
+    // The rotation stage's execution error per move, as a fraction of each joint's commanded
+    // motion, that the vector model allows: safety - 1 until measured (kMinTurns rotations),
+    // then kSigmas times a bound e on its standard deviation, never more than safety - 1. With
+    // the stage's scales s_j fitted (scaleBound's least squares, central), a move's measured
+    // angle phi misses phi0 = sqrt(s_a^2 da^2 + s_b^2 db^2) by
+    //     (s_a^2 da^2 e_a + s_b^2 db^2 e_b) / phi0 + noise,
+    // so the n moves' sum of squares n / (n - 2) sum r_i^2 (2 scales fitted) has expectation
+    // e^2 sum w_i + sum nu_i and variance sum 2 (nu_i + e^2 w_i)^2, with
+    // w_i = (s_a^4 da^4 + s_b^4 db^4) / phi0^2 and nu_i the angle's variance along the
+    // rotation (a third of the 3-D one). e^2 is the largest whose expectation lies within one
+    // standard error above the sum seen (a sum below the noise's own expectation counts as
+    // that noise): a prediction bound for the next move's error, docs/controller.md.
+    double executionErrorFraction() const;
     // The joint's scale (true degrees per commanded degree) as measured from the sensor's
     // rotation: upper (upper = true) or lower confidence bound; negative when not measured.
     double scaleBound(int joint, bool upper) const;
@@ -201,6 +214,14 @@ public:
     Eigen::Matrix2d rotVarA_ = Eigen::Matrix2d::Zero();  // sum var_i x x^T
     Eigen::Vector2d rotB_ = Eigen::Vector2d::Zero();     // sum x (phi^2 - sigma^2)
     double scale_ = 1.0;
+    // Every rotation's commanded squares, its measured angle (deg) and that angle's variance
+    // along the rotation (deg^2): the execution error's measure.
+    struct Turn {
+        double a2, b2, phiDeg, varDeg2;
+    };
+    std::vector<Turn> turns_;
+    double executionBound_ = -1.0;  // kSigmas e (upper), negative while not measured
+    void measureExecution();
 };
 
 }  // namespace vrcm

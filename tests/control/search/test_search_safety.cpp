@@ -170,3 +170,131 @@ TEST(SearchSafety, ClipLeavesRoomForTheStaticChange) {
     EXPECT_NEAR(e.clip(d, 0.0, 0.0, 0.25).norm(), 2.0 / 0.75, 1e-9);
     EXPECT_NEAR(e.predictedExcursionMm(d, 0.0, 0.25), 3.0, 1e-9);
 }
+
+namespace {
+
+// A rotation stage that executes each commanded joint increment as d (1 + e), e drawn from
+// N(0, execution^2) per joint and move (the contract's open-loop steppers), seen by a sensor
+// on the tool: its orientation is the stage's, its measured turn has the noise of two
+// readings of 3-D standard error readingDeg each.
+struct NoisyStage {
+    Stage s;
+    double execution = 0.0;
+    double readingDeg = 0.0;
+    Eigen::Vector2d at = Eigen::Vector2d(5.0, 20.0);  // true (commanded-scale) joints
+    Matrix3d rotation(const Eigen::Vector2d& q) const {
+        return (Eigen::AngleAxisd(degToRad(s.sa * q(0)), Vector3d::UnitX()) *
+                Eigen::AngleAxisd(degToRad(s.beta0 + s.sb * q(1)), Vector3d::UnitY()))
+            .toRotationMatrix();
+    }
+    // Executes d; feeds the estimator what the sensor saw. Returns the true tip displacement.
+    Vector3d move(ExcursionEstimator& e, const Eigen::Vector2d& d, std::mt19937_64& rng,
+                  bool withTurn = true) {
+        std::normal_distribution<double> exec(0.0, execution);
+        const Eigen::Vector2d done(d(0) * (1.0 + exec(rng)), d(1) * (1.0 + exec(rng)));
+        const Matrix3d before = rotation(at);
+        const Vector3d dtip = s.tip(at(0) + done(0), at(1) + done(1)) - s.tip(at(0), at(1));
+        const double turned =
+            radToDeg(Eigen::AngleAxisd(rotation(at + done) * before.transpose()).angle());
+        const double pair = std::sqrt(2.0) * readingDeg;  // the two readings' 3-D error
+        std::normal_distribution<double> along(0.0, pair / std::sqrt(3.0));
+        e.observe(d, at(1), dtip, 0.0, withTurn ? turned + along(rng) : -1.0, pair);
+        e.observeVector(d, at(1), before, dtip, 0.0);
+        at += done;
+        return dtip;
+    }
+};
+
+NoisyStage noisyStage(double execution, double readingDeg) {
+    NoisyStage n;
+    n.s.p = Vector3d(6.0, -4.0, 45.0);
+    n.s.sa = 0.97;
+    n.s.sb = 1.04;
+    n.s.beta0 = 0.0;
+    n.execution = execution;
+    n.readingDeg = readingDeg;
+    return n;
+}
+
+// Combined steps of about 1.5 deg in turning directions, as Virtual RCM's search takes them.
+Eigen::Vector2d searchStep(int i) {
+    const double a = 0.6 + 0.35 * i;
+    return 1.5 * Eigen::Vector2d(std::cos(a), std::sin(a));
+}
+
+}  // namespace
+
+// The vector model allows each joint's execution error: safety - 1 until the stage has shown
+// its own. From the sensor's turns, net of the readings' noise, a bound that the next move's
+// error stays within about 95 % of the time (a bound too low would let a step reach past the
+// excursion bound), far tighter than the prior for a stage that errs by a few percent.
+TEST(SearchSafety, TheRotationStagesExecutionErrorIsMeasuredFromTheSensorsTurns) {
+    const double prior = 0.25;
+    for (double execution : {0.0, 0.005, 0.01, 0.03}) {
+        int within = 0, draws = 0;
+        double mean = 0.0;
+        const int runs = 100, moves = 40;
+        for (int seed = 1; seed <= runs; ++seed) {
+            std::mt19937_64 rng(seed);
+            NoisyStage st = noisyStage(execution, 0.05);
+            ExcursionEstimator e(2.0, 200.0, 1.0 + prior);
+            for (int i = 0; i < moves; ++i) {
+                if (i < 5) {
+                    EXPECT_EQ(e.executionErrorFraction(), prior) << "not measured yet";
+                }
+                st.move(e, searchStep(i), rng);
+            }
+            const double bound = e.executionErrorFraction();
+            EXPECT_LE(bound, prior);
+            mean += bound / runs;
+            std::normal_distribution<double> next(0.0, execution);
+            for (int k = 0; k < 20; ++k, ++draws)
+                if (std::abs(next(rng)) <= bound) ++within;
+        }
+        EXPECT_GE(within, 0.95 * draws) << "execution " << execution;
+        // About kSigmas e plus the readings' noise's share (a 2.7 % noise on each turn here).
+        EXPECT_LT(mean, ExcursionMargin::kSigmas * 1.2 * execution + 0.06)
+            << "execution " << execution;
+    }
+    // The sensor's turn alone (no angle known) measures nothing.
+    std::mt19937_64 rng(1);
+    NoisyStage st = noisyStage(0.01, 0.05);
+    ExcursionEstimator e(2.0, 200.0, 1.0 + prior);
+    for (int i = 0; i < 20; ++i) st.move(e, searchStep(i), rng, false);
+    EXPECT_EQ(e.executionErrorFraction(), prior);
+}
+
+// What the measured execution error buys: the predicted displacement's error radius shrinks,
+// and still covers the true displacement of a step the stage executes with its own error.
+TEST(SearchSafety, AMeasuredExecutionErrorTightensThePredictionAndStillCoversIt) {
+    const double execution = 0.02;
+    int inside = 0, trials = 0;
+    double measuredRadius = 0.0, priorRadius = 0.0;
+    for (int seed = 1; seed <= 40; ++seed) {
+        std::mt19937_64 rng(seed), same(seed);
+        NoisyStage a = noisyStage(execution, 0.05), b = a;
+        ExcursionEstimator measured(2.0, 200.0, 1.25), unmeasured(2.0, 200.0, 1.25);
+        for (int i = 0; i < 30; ++i) {
+            a.move(measured, searchStep(i), rng);
+            b.move(unmeasured, searchStep(i), same, false);
+        }
+        const Eigen::Vector2d d = searchStep(30);
+        const DisplacementPrediction p =
+            measured.predictDisplacement(d, a.at(1), a.rotation(a.at), 0.0);
+        const DisplacementPrediction q =
+            unmeasured.predictDisplacement(d, b.at(1), b.rotation(b.at), 0.0);
+        ASSERT_TRUE(p.known && q.known);
+        measuredRadius += p.errorMm + p.quadraticErrorMm;
+        priorRadius += q.errorMm + q.quadraticErrorMm;
+        for (int k = 0; k < 10; ++k) {
+            NoisyStage trial = a;
+            ExcursionEstimator scratch = measured;
+            const Vector3d truth = trial.move(scratch, d, rng);
+            ++trials;
+            if ((truth - p.meanMm).norm() <= p.errorMm + p.quadraticErrorMm) ++inside;
+        }
+    }
+    EXPECT_LT(measuredRadius, 0.7 * priorRadius)
+        << measuredRadius / 40 << " mm measured, " << priorRadius / 40 << " mm with the prior";
+    EXPECT_GE(inside, trials - 2) << inside << " of " << trials;
+}
