@@ -376,8 +376,9 @@ std::vector<double> axisTicks(double lo, double hi, int n) {
     if (!std::isfinite(first) || !std::isfinite(last) || last - first > 10.0 * n + 10.0 ||
         lo + s == lo)
         return {lo};
-    for (double k = first; k <= last; k += 1.0) {
-        const double v = k * s;
+    const int count = static_cast<int>(last - first);
+    for (int i = 0; i <= count; ++i) {
+        const double v = (first + i) * s;
         t.push_back(std::abs(v) < 1e-12 * s ? 0.0 : v);
     }
     return t;

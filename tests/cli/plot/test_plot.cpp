@@ -26,4 +26,8 @@ TEST(PlotTicks, ARangeBelowTheValuesResolutionGivesOneTick) {
     ASSERT_EQ(t.size(), 1u);
     EXPECT_EQ(t.front(), v);
     EXPECT_LE(axisTicks(v, v + 1e-13, 8).size(), 90u);
+    // Where a whole step is about the values' resolution (k += 1 would stop advancing).
+    const double big = std::ldexp(1.0, 53);
+    EXPECT_LE(axisTicks(big, big + 4.0, 8).size(), 90u);
+    EXPECT_LE(axisTicks(3.0 * big, 3.0 * big + 64.0, 8).size(), 90u);
 }
