@@ -66,11 +66,16 @@ std::string ExcursionMargin::describe() const {
 ExcursionEstimator::ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor)
     : bound_(boundMm), priorLever_(degToRad(maxLeverMm)), safety_(safetyFactor) {}
 
+bool ExcursionEstimator::bothScalesResolved() const {
+    const double det = rotA_.determinant(), tr = rotA_.trace();
+    return tr > 0.0 && det > 1e-9 * tr * tr;
+}
+
+double ExcursionEstimator::priorExecution() const { return std::max(0.0, safety_ - 1.0); }
+
 double ExcursionEstimator::scaleBound(int j, bool upper) const {
-    const double det = rotA_.determinant();
-    const double tr = rotA_.trace();
     double s2 = 0.0, var = 0.0;
-    if (tr > 0.0 && det > 1e-9 * tr * tr) {
+    if (bothScalesResolved()) {
         const Eigen::Matrix2d inv = rotA_.inverse();
         s2 = (inv * rotB_)(j);
         var = (inv * rotVarA_ * inv)(j, j);
@@ -98,8 +103,7 @@ constexpr double kVarianceSigmas = 1.0;
 void ExcursionEstimator::measureExecution() {
     executionBound_ = -1.0;
     const std::size_t n = turns_.size();
-    const double det = rotA_.determinant(), tr = rotA_.trace();
-    if (n < kMinTurns || !(tr > 0.0) || !(det > 1e-9 * tr * tr)) return;
+    if (n < kMinTurns || !bothScalesResolved()) return;
     const Eigen::Vector2d s2 = rotA_.inverse() * rotB_;  // (s_a^2, s_b^2), central
     if (!(s2.minCoeff() > 0.0)) return;
     std::vector<double> w(n);
@@ -128,7 +132,7 @@ void ExcursionEstimator::measureExecution() {
         }
         return e2 * wSum + nu - kVarianceSigmas * std::sqrt(var) - seen;
     };
-    const double prior = std::max(0.0, safety_ - 1.0) / kSigmas;
+    const double prior = priorExecution() / kSigmas;
     if (!(above(prior * prior) > 0.0)) return;  // no tighter than the prior
     double lo = 0.0, hi = prior * prior;        // above(0) <= 0: seen >= nu
     for (int i = 0; i < 50; ++i) {
@@ -139,8 +143,7 @@ void ExcursionEstimator::measureExecution() {
 }
 
 double ExcursionEstimator::executionErrorFraction() const {
-    const double prior = std::max(0.0, safety_ - 1.0);
-    return executionBound_ >= 0.0 ? std::min(prior, executionBound_) : prior;
+    return executionBound_ >= 0.0 ? std::min(priorExecution(), executionBound_) : priorExecution();
 }
 
 void ExcursionEstimator::alphaDrift(double& D, double& sb) const {
@@ -337,7 +340,7 @@ DisplacementPrediction ExcursionEstimator::predictDisplacement(const Eigen::Vect
     const double execution = executionErrorFraction();
     // Each joint's share of it: the prior is a bound on either joint (both may err by it at
     // once), a measured one a bound on independent errors (root-sum-square).
-    const bool measuredExecution = executionBound_ >= 0.0 && executionBound_ < safety_ - 1.0;
+    const bool measuredExecution = execution < priorExecution();
     auto shares = [&](double x, double y) { return measuredExecution ? std::hypot(x, y) : x + y; };
     double bestUpper = std::numeric_limits<double>::infinity();
     // The design of a move: (da, db), and with alpha's drift fitted (da (beta_mid - mid)).

@@ -222,6 +222,9 @@ public:
     std::vector<Turn> turns_;
     double executionBound_ = -1.0;  // kSigmas e (upper), negative while not measured
     void measureExecution();
+    double priorExecution() const;  // safety - 1
+    // Both scales resolved by the turns' least squares (rotA_ well conditioned).
+    bool bothScalesResolved() const;
 };
 
 }  // namespace vrcm
