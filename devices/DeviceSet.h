@@ -56,7 +56,10 @@ struct SimulatorInfo {
 struct CalibrationPrecision {
     double tipStandardErrorMm = 0.0;      // the pivot fit's (3-D)
     double spinErrorDeg = 0.0;            // the spin fit's axis error
-    double stageAlongRelativeRms = -1.0;  // the per-move stage fit's; negative: not known
+    // The per-move stage fit's StageAxisCalibrationResult::moveErrorFraction and moveErrorBound;
+    // negative: not known.
+    double stageMoveErrorFraction = -1.0;
+    double stageMoveErrorBound = -1.0;
 };
 
 struct WorldCalibration {

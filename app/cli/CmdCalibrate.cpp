@@ -123,7 +123,11 @@ Json resultJson(const std::string& kind, const RunOutcome& o) {
            {"condition_number", f.conditionNumber},
            {"moves", f.moves},
            {"across_residual_rms_mm", f.acrossResidualRmsMm},
-           {"along_relative_rms", f.alongRelativeRms}};
+           {"along_relative_rms", f.alongRelativeRms},
+           {"execution_error", f.executionError},
+           {"execution_error_upper", f.executionErrorUpper},
+           {"move_error_fraction", f.moveErrorFraction},
+           {"move_error_bound", f.moveErrorBound}};
     addWarning(j, o.stage.residuals);
     return j;
 }
@@ -170,6 +174,14 @@ void printText(const std::string& kind, const Scenario& s, unsigned long long se
             "number %.4f, %d stations, %d moves fitted, %d stage motions\n",
             f.residualRmsMm, f.acrossResidualRmsMm, 100.0 * f.alongRelativeRms, f.conditionNumber,
             f.stations, f.moves, o.stage.motions);
+        if (f.executionError >= 0.0)
+            std::printf(
+                "  execution error %.2f %% per move; a later move misses by %.2f %% of its "
+                "length (1 sigma, worst direction)\n",
+                100.0 * f.executionError, 100.0 * f.moveErrorFraction);
+        if (f.moveErrorBound >= 0.0)
+            std::printf("  bounds (95 %%): execution error %.2f %%, a later move's miss %.2f %%\n",
+                        100.0 * f.executionErrorUpper, 100.0 * f.moveErrorBound);
         printCheck("stage", o.stage.residuals, "mm");
     }
 }
@@ -193,7 +205,8 @@ int cmdCalibrate(const Args& args) {
              "stage   the robot moves the stage out +-40 mm along each axis and back: the matrix "
              "M\n"
              "        (tracker mm per commanded mm) fitted from each move's displacement, axis\n"
-             "        directions, scales, inter-axis angles",
+             "        directions, scales, inter-axis angles; the execution error per move and a\n"
+             "        later move's miss, estimated and bounded (one-sided 95 %)",
              kind, {"pivot", "spin", "stage"})
             .required();
         o.text("--scenario", "S", "built-in scenario name or scenario file", scenarioArg).required();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -50,6 +51,88 @@ int patternRank(const Eigen::MatrixXd& Q, double tolerance) {
     return rank;
 }
 
+// The execution error's estimate and bound, and a later translation's error (see the header).
+// Q the commanded moves (rows), IH = I - H, B the difference matrix, G = IH B B^T IH, across2 and
+// gain the across residuals' sum of squares and its noise gain (sums over the moves), single
+// the single-axis moves.
+void boundExecution(StageAxisCalibrationResult& r, const std::vector<StageMove>& mv,
+                    const Eigen::MatrixXd& Q, const Eigen::MatrixXd& IH, const Eigen::MatrixXd& B,
+                    const Eigen::MatrixXd& G, double across2, double gain,
+                    const std::vector<int>& single) {
+    const double z = StageAxisCalibrationResult::kUpperSigmas;
+    const Eigen::Index K = Q.rows();
+    // The station noise's variance per axis: E across2 = v gain.
+    const double v = gain > 0.0 ? across2 / gain : 0.0;
+    // Move k's residual along its own column, relative to its length: E a_k^2 = e^2 c_k + n_k,
+    // c_k from every move's execution error through IH (move j's error along column i is
+    // e_ji dq_ji M_i), n_k the noise's v G_kk.
+    double seen = 0.0, C = 0.0, N = 0.0, c2 = 0.0;
+    std::vector<double> c, n;
+    for (int k : single) {
+        const Vector3d along = r.matrix * mv[static_cast<std::size_t>(k)].commandedMm;
+        const double L2 = along.squaredNorm();
+        const Vector3d u = along / std::sqrt(L2);
+        const Vector3d res = mv[static_cast<std::size_t>(k)].displacementMm - along;
+        seen += std::pow(res.dot(u), 2) / L2;
+        double ck = 0.0;
+        for (Eigen::Index j = 0; j < K; ++j) {
+            double s = 0.0;
+            for (int i = 0; i < 3; ++i) s += std::pow(Q(j, i) * r.matrix.col(i).dot(u), 2);
+            ck += IH(k, j) * IH(k, j) * s;
+        }
+        c.push_back(ck / L2);
+        n.push_back(v * G(k, k) / L2);
+        C += c.back();
+        N += n.back();
+        c2 += c.back() * c.back();
+    }
+    if (!(C > 0.0)) return;  // every column fitted by one move: nothing left to measure e by
+    r.executionError = std::sqrt(std::max(0.0, (seen - N) / C));
+    // A later move dq: its own error diag(|M_i|^2) e^2; the fitted matrix's, (M^ - M) dq =
+    // (E^T + (B eps)^T) w with w = P dq, P = Q (Q^T Q)^-1: e^2 sum_j w_j^2 sum_i dq_ji^2 |M_i|^2
+    // and 3 v |B^T w|^2. Relative to |M dq|^2, at its worst over the directions dq.
+    const Eigen::MatrixXd P = Q * (Q.transpose() * Q).inverse();
+    Matrix3d own = Matrix3d::Zero(), fit = Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i) own(i, i) = r.matrix.col(i).squaredNorm();
+    for (Eigen::Index j = 0; j < K; ++j) {
+        double s = 0.0;
+        for (int i = 0; i < 3; ++i) s += Q(j, i) * Q(j, i) * r.matrix.col(i).squaredNorm();
+        fit += s * P.row(j).transpose() * P.row(j);
+    }
+    const Eigen::MatrixXd BP = B.transpose() * P;
+    const Matrix3d noise = 3.0 * BP.transpose() * BP;
+    const Matrix3d W = r.matrix.transpose() * r.matrix;
+    auto worst = [&](double e, double var) {
+        const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix3d> ges(
+            e * e * (own + fit) + var * noise, W, Eigen::EigenvaluesOnly);
+        return ges.info() == Eigen::Success ? std::sqrt(std::max(0.0, ges.eigenvalues().maxCoeff()))
+                                            : -1.0;
+    };
+    r.moveErrorFraction = worst(r.executionError, v);
+    // The sum's spread (independent chi-squares of one degree each); the bound needs the sum's
+    // expectation to outgrow it (enough residuals).
+    if (!(C > z * std::sqrt(2.0 * c2))) return;
+    auto low = [&](double e2) {
+        double s = 0.0;
+        for (std::size_t m = 0; m < c.size(); ++m) s += std::pow(e2 * c[m] + n[m], 2);
+        return e2 * C + N - z * std::sqrt(2.0 * s);
+    };
+    // low() is concave with a positive final slope, so increasing: one crossing.
+    seen = std::max(seen, N);
+    double lo = 0.0, hi = std::max(seen / C, 1e-12);
+    while (low(hi) <= seen) hi *= 2.0;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (low(mid) <= seen ? lo : hi) = mid;
+    }
+    r.executionErrorUpper = std::sqrt(lo);
+    // The noise's variance bounded over the across components (chi-square, that many degrees).
+    const double shrink =
+        r.acrossComponents > 0 ? 1.0 - z * std::sqrt(2.0 / r.acrossComponents) : 0.0;
+    if (!(shrink > 0.0)) return;
+    r.moveErrorBound = worst(r.executionErrorUpper, v / shrink);
+}
+
 }  // namespace
 
 StageAxisCalibrationResult calibrateStageAxesFromMoves(const std::vector<StageMove>& mv,
@@ -90,7 +173,8 @@ StageAxisCalibrationResult calibrateStageAxesFromMoves(const std::vector<StageMo
     const Eigen::MatrixXd IH = Eigen::MatrixXd::Identity(K, K) - H;
     const Eigen::MatrixXd G = IH * B * B.transpose() * IH;
     double rss = 0.0, across2 = 0.0, gain = 0.0, along2 = 0.0;
-    int acrossComponents = 0, single = 0;
+    int acrossComponents = 0;
+    std::vector<int> single;
     for (int k = 0; k < K; ++k) {
         const Vector3d dq = mv[static_cast<std::size_t>(k)].commandedMm;
         const Vector3d res = mv[static_cast<std::size_t>(k)].displacementMm - r.matrix * dq;
@@ -117,7 +201,7 @@ StageAxisCalibrationResult calibrateStageAxesFromMoves(const std::vector<StageMo
             const Vector3d along = r.matrix * dq;
             if (along.norm() > 0) {
                 along2 += std::pow(res.dot(along) / along.squaredNorm(), 2);
-                ++single;
+                single.push_back(k);
             }
         }
     }
@@ -125,8 +209,10 @@ StageAxisCalibrationResult calibrateStageAxesFromMoves(const std::vector<StageMo
     r.acrossResidualRmsMm = std::sqrt(across2 / K);
     r.acrossNoiseGain = gain / K;
     r.acrossComponents = std::max(0, acrossComponents - 6);
-    r.alongRelativeRms = single > 0 ? std::sqrt(along2 / single) : 0.0;
+    r.alongRelativeRms =
+        single.empty() ? 0.0 : std::sqrt(along2 / static_cast<double>(single.size()));
     finish(r, opt);
+    if (r.ok()) boundExecution(r, mv, Q, IH, B, G, across2, gain, single);
     return r;
 }
 

@@ -59,8 +59,28 @@ struct StageAxisCalibrationResult {
     double acrossNoiseGain = 0.0;
     int acrossComponents = 0;
     // RMS over the single-axis moves of the residual along the move relative to its length:
-    // the execution error (plus the jitter's share), an estimate of robot.stage.execution_error.
+    // the execution error and the jitter's share, biased low by the fit's own degrees of freedom.
     double alongRelativeRms = 0.0;
+    // The per-move execution error e (robot.stage.execution_error's estimate) from those along
+    // residuals: net of the station noise's share (its variance per axis from the across
+    // residuals, acrossResidualRmsMm against acrossNoiseGain) and of the fit's degrees of
+    // freedom; negative where the pattern leaves no along residual (one move per axis).
+    double executionError = -1.0;
+    // Its upper confidence bound: the largest e whose expected sum of squared along residuals
+    // lies within kUpperSigmas standard deviations above the one seen (a sum below the noise's
+    // own expectation counts as that noise); negative where executionError is.
+    double executionErrorUpper = -1.0;
+    // A later translation's 1-sigma 3-D error relative to its length, in the worst direction:
+    // its own execution error and the fitted matrix's error, from the moves' execution errors
+    // and from the station noise (its variance per axis from the across residuals).
+    // moveErrorFraction from the estimates (executionError, that variance), negative where
+    // executionError is; moveErrorBound from their upper bounds (executionErrorUpper, the
+    // variance bounded the same way over the across residuals' components), negative where
+    // either cannot be bounded.
+    double moveErrorFraction = -1.0;
+    double moveErrorBound = -1.0;
+    // One-sided: a bound that covers about 95 % of fits.
+    static constexpr double kUpperSigmas = 1.645;
 };
 
 StageAxisCalibrationResult calibrateStageAxes(const std::vector<StageStation>& stations,

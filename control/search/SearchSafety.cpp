@@ -466,14 +466,16 @@ Eigen::Vector2d ExcursionEstimator::sweptClip(const Eigen::Vector2d& d, double b
 Vector3d ExcursionEstimator::sweptStart(const Eigen::Vector2d& d, double betaDeg,
                                         const Matrix3d& sensorRotation, double rotationSigmaDeg,
                                         const Vector3d& v, double offsetMm, double perDegMm,
-                                        double moveErrorFraction, double readingMm,
+                                        double moveErrorBound, double readingMm,
                                         Eigen::Vector2d* stepDeg) const {
     if (stepDeg) *stepDeg = Eigen::Vector2d::Zero();
     if (vecObs_.empty()) return Vector3d::Zero();
-    const double f = std::max(0.0, moveErrorFraction);
-    // The start: the move there is made from this reading, to within f of its length.
-    const double startRoom = std::max(
-        0.0, (bound_ - offsetMm - std::max(0.0, readingMm) - 2.0 * f * v.norm()) / (1.0 + 2.0 * f));
+    const double f = std::max(0.0, moveErrorBound);
+    // The start: the move there is made from this reading, to within kStartSigmas f of its
+    // length (at most |v| + rho).
+    const double k = kStartSigmas * f;
+    const double startRoom =
+        std::max(0.0, (bound_ - offsetMm - std::max(0.0, readingMm) - k * v.norm()) / (1.0 + k));
     // The far end, read from the start.
     const double endRoom = bound_ - offsetMm;
     // Started rho before the entry along the prediction (|mean| = m, error radius g), the sweep

@@ -100,6 +100,9 @@ struct DisplacementPrediction {
 
 class ExcursionEstimator {
 public:
+    // The sweep start's allowance for the move there, in multiples of its error bound (sweptStart).
+    static constexpr double kStartSigmas = 3.0;
+
     ExcursionEstimator(double boundMm, double maxLeverMm, double safetyFactor);
 
     // A rotation of (dAlpha, dBeta) commanded degrees, begun at commanded beta betaDeg, moved
@@ -154,16 +157,17 @@ public:
     // prediction (|mean| = m, error radius g = errors + perDegMm |t dTheta|_1), so that the
     // sweep ends at most |m - rho| + g from the entry: rho = (m + g) / 2 (both ends equally far)
     // where allowed, within [m + g - (bound - offsetMm), min(m, start room)]. The start room:
-    // the move there, from the tip's offset v, is made to within moveErrorFraction f of its
-    // length (two standard errors of it count), from a reading of standard error readingMm,
-    // which counts with one standard error more than the margin's two (the sweep puts the tip
-    // near the edge of the room on every step, so the allowance is for a run of hundreds of
-    // moves, not for one): (bound - offsetMm - readingMm - 2 f |v|) / (1 + 2 f). Zero when no
-    // step fits so.
+    // the move there, from the tip's offset v, misses by at most kStartSigmas f of its length
+    // (f the translation's error bound, RunParameters::moveErrorBound), from a reading of
+    // standard error readingMm; both count with one standard error more than the margin's two
+    // (the sweep puts the tip near the edge of the room on every step, so the allowance is for a
+    // run of hundreds of moves, not for one: with two, a noise-free tracker saw a 3-sigma miss
+    // take the tip 0.004 mm past the bound): (bound - offsetMm - readingMm - 3 f |v|) /
+    // (1 + 3 f). Zero when no step fits so.
     Vector3d sweptStart(const Eigen::Vector2d& dThetaDeg, double betaDeg,
                         const Matrix3d& sensorRotation, double rotationSigmaDeg,
                         const Vector3d& offsetFromEntryMm, double offsetMm, double perDegMm,
-                        double moveErrorFraction, double readingMm,
+                        double moveErrorBound, double readingMm,
                         Eigen::Vector2d* stepDeg = nullptr) const;
     double boundMm() const { return bound_; }
     // The rotation stage's execution error per move, as a fraction of each joint's commanded

@@ -609,7 +609,7 @@ void PlacementWorkflow::decideAlignment() {
                 Joint2 aimed = Joint2::Zero();
                 const Vector3d aim = excursion_.sweptStart(
                     delta, x_(1), R, last_.rotationStdErrDeg, offEntry, margin.offsetMm(),
-                    margin.perDegMm(), moveErrorFraction(), margin.readingMm, &aimed);
+                    margin.perDegMm(), moveErrorBound(), margin.readingMm, &aimed);
                 if (aimed.norm() > kSweepGain * safe.norm()) {
                     aimedThisDecision_ = true;
                     aimMm_ = aim;
@@ -677,11 +677,11 @@ bool PlacementWorkflow::refinesBeforeStep() const {
     return lastEval_.angleDeg < kRefineWithinSigmas * lastEval_.angleSigmaDeg;
 }
 
-double PlacementWorkflow::moveErrorFraction() const {
-    // A translation's relative error (SensingParameters::moveErrorFraction); left unresolved
+double PlacementWorkflow::moveErrorBound() const {
+    // A translation's relative error, bounded (RunParameters::moveErrorBound); left unresolved
     // (a workflow assembled without the station), the station's own default for "unknown".
-    return p_.sensing.moveErrorFraction >= 0.0 ? p_.sensing.moveErrorFraction
-                                               : SensingParameters::kUnknownMoveErrorFraction;
+    return p_.moveErrorBound >= 0.0 ? p_.moveErrorBound
+                                    : SensingParameters::kUnknownMoveErrorFraction;
 }
 
 bool PlacementWorkflow::sweepsAcross() const {
@@ -791,7 +791,7 @@ void PlacementWorkflow::takeRotationReading() {
             const ExcursionMargin margin = excursionMargin(r);
             aim = excursion_.sweptStart(desiredRotation_, x_(1), r.sensorToTracker.linear(),
                                         r.rotationStdErrDeg, tip - plan_.entryMm, margin.offsetMm(),
-                                        margin.perDegMm(), moveErrorFraction(), margin.readingMm);
+                                        margin.perDegMm(), moveErrorBound(), margin.readingMm);
         }
         aimMm_ = aim;
         compensationTargetMm_ = plan_.entryMm + aim;

@@ -212,7 +212,7 @@ private:
     bool rotationShortened_ = false;
     bool aimedThisDecision_ = false;
     bool sweepsAcross() const;
-    double moveErrorFraction() const;
+    double moveErrorBound() const;
     // Near the patient: the longer readings taken once the margin left too little room (0: the
     // phase's own sample size).
     int fineSamplesNow_ = 0;

@@ -219,6 +219,9 @@ const std::vector<Entry>& workflowEntries() {
                     "mm", -1, 100000,
                     "distance over which the static error changes (0: unknown, -1: from the "
                     "tracker model)"),
+        VRCM_DOUBLE("moveErrorBound", moveErrorBound, "Translation error bound", "", -1, 1,
+                    "a stage translation's relative error, bounded: the margin of the move to a "
+                    "sweep's start (-1: from the stage calibration)"),
         VRCM_DOUBLE("maxStepDeg", maxStepDeg, "Maximum rotation step", "deg", 0.01, 90,
                     "cap on each joint's motion in one rotation command"),
         VRCM_DOUBLE("coarseToleranceDeg", coarseToleranceDeg, "Coarse tolerance", "deg", 1e-6, 20,

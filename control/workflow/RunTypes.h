@@ -122,8 +122,8 @@ struct SensingParameters {
     // error and the calibrated stage matrix's own error. A reading after a translation starts
     // from the one before it carried through the commanded move with that uncertainty, so it
     // needs only what the two together still lack (docs/controller.md, "Noise-aware sensing").
-    // [-1, 1]; negative: from the run's stage calibration (sqrt 2 times its moves' relative
-    // along-move residual, the execution error's estimate; 0.05 without a stage calibration),
+    // [-1, 1]; negative: from the run's stage calibration (the bound its moves put on the
+    // execution error and on the fitted matrix's error; 0.05 without a stage calibration),
     // where the station resolves it; left negative: no carrying (each reading on its own).
     double moveErrorFraction = -1.0;
     // [0, 1] 1: a reading after a rotation at the entry starts from the tip before it, with the
@@ -180,6 +180,11 @@ struct RunParameters {
     double toolTipUncertaintyMm = -1.0;   // [-1, 50]
     double trackerStaticErrorMm = -1.0;   // [-1, 50]
     double trackerStaticLengthMm = -1.0;  // [-1, 100000]
+    // A stage translation's error relative to its length, bounded (an upper bound on its 1-sigma
+    // 3-D error in the worst direction, StageAxisCalibrationResult::moveErrorBound): the margin of
+    // the move that puts the tip where a rotation sweeps it across the entry. Negative: from the
+    // run's stage calibration, SensingParameters::kUnknownMoveErrorFraction without one.
+    double moveErrorBound = -1.0;         // [-1, 1]
     double maxStepDeg = 90.0;             // [0.01, 90] cap on each joint in one rotation command
     // Hybrid: the coarse (free-space) phase ends at this tolerance; the fine phase finishes.
     double coarseToleranceDeg = 1.0;      // [1e-6, 20]

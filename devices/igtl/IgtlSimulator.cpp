@@ -214,7 +214,8 @@ std::string IgtlSimulatorLink::formatCalibration(const WorldCalibration& c) {
     if (c.precision)
         t += " precision " + shortest(std::vector<double>{c.precision->tipStandardErrorMm,
                                                           c.precision->spinErrorDeg,
-                                                          c.precision->stageAlongRelativeRms});
+                                                          c.precision->stageMoveErrorFraction,
+                                                          c.precision->stageMoveErrorBound});
     return t;
 }
 
@@ -228,8 +229,8 @@ Result<WorldCalibration> IgtlSimulatorLink::parseCalibration(const std::string& 
         c.stage.matrix = fromRowMajor(g.read("stage", 9));
         c.simTimeS = g.read("simtime", 1)[0];
         if (g.more()) {  // servers before 2026-12-24 send no precision
-            const std::vector<double> p = g.read("precision", 3);
-            c.precision = CalibrationPrecision{p[0], p[1], p[2]};
+            const std::vector<double> p = g.read("precision", 4);
+            c.precision = CalibrationPrecision{p[0], p[1], p[2], p[3]};
         }
         g.finish();
         return c;

@@ -108,15 +108,17 @@ SafetyModel safetyModelOf(const StationSetup& setup, const RunParameters& params
     return m;
 }
 
-// The excursion margin's static terms (RunParameters::toolTipUncertaintyMm,
-// trackerStaticErrorMm, trackerStaticLengthMm), where the run leaves them to the station
+// The excursion margin's terms (RunParameters::toolTipUncertaintyMm, trackerStaticErrorMm,
+// trackerStaticLengthMm, moveErrorBound), where the run leaves them to the station
 // (negative): the pivot fit's standard error of the tip (0 for the true tool; 0, unknown, for
 // a calibration file), and the tracker model's static field as the tip reads it, its position
 // error b at the sensor and its orientation error r over the sensor-to-tip lever p (the part
 // perpendicular to the lever, 2/3 of it in the mean),
 //     sigma_static = sqrt(b^2 + (2/3) (r |p|)^2),  b, r the field's 3-D RMS (mm, rad),
 // with the field's correlation length as the distance over which it changes. A local metal
-// source has no such bound near its core and is not included.
+// source has no such bound near its core and is not included. The translation's error bound:
+// the stage calibration's (StageAxisCalibrationResult::moveErrorBound), else the default for
+// an unknown stage.
 void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
                             const std::optional<CalibrationPrecision>& precision,
                             const TrackerSpec* model) {
@@ -137,6 +139,12 @@ void resolveExcursionMargin(RunParameters& params, const CalibrationReport& cal,
     }
     if (params.trackerStaticLengthMm < 0.0)
         params.trackerStaticLengthMm = field ? model->distortion->correlationLengthMm : 0.0;
+    if (params.moveErrorBound < 0.0) {
+        const double b = precision ? precision->stageMoveErrorBound : -1.0;
+        params.moveErrorBound = b >= 0.0 && std::isfinite(b)
+                                    ? std::min(1.0, b)
+                                    : SensingParameters::kUnknownMoveErrorFraction;
+    }
 }
 
 }  // namespace
@@ -145,8 +153,10 @@ CalibrationPrecision precisionOf(const CalibrationRun& run) {
     CalibrationPrecision p;
     p.tipStandardErrorMm = run.pivot.fit.tipStandardErrorMm;
     p.spinErrorDeg = run.spin.fit.errorDeg;
-    if (run.stage.fit.ok() && run.stage.fit.moves > 0)
-        p.stageAlongRelativeRms = run.stage.fit.alongRelativeRms;
+    if (run.stage.fit.ok() && run.stage.fit.moves > 0) {
+        p.stageMoveErrorFraction = run.stage.fit.moveErrorFraction;
+        p.stageMoveErrorBound = run.stage.fit.moveErrorBound;
+    }
     return p;
 }
 
@@ -183,16 +193,16 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     }
     if (p.sensing.floorMm < 0) p.sensing.floorMm = std::isfinite(mm) ? mm : 0.0;
     if (p.sensing.floorDeg < 0) p.sensing.floorDeg = std::isfinite(deg) ? deg : 0.0;
-    // A translation's relative error (SensingParameters::moveErrorFraction): the stage
-    // calibration's single-axis moves measure the execution error along each move (with the
-    // jitter's share); the fitted matrix carries an error of the same order, hence sqrt 2.
-    // Without a stage calibration (ideal, a file) nothing tells:
+    // A translation's relative error (SensingParameters::moveErrorFraction): what the stage
+    // calibration's moves bound of it (StageAxisCalibrationResult::moveErrorFraction: the
+    // execution error's upper bound and the fitted matrix's own error). Without a stage
+    // calibration (ideal, a file) or where its pattern cannot bound it, nothing tells:
     // SensingParameters::kUnknownMoveErrorFraction.
     if (p.sensing.moveErrorFraction < 0) {
-        const double along = precision ? precision->stageAlongRelativeRms : -1.0;
+        const double f = precision ? precision->stageMoveErrorFraction : -1.0;
         // At most 1: a stage whose moves miss by more than their length carries nothing.
-        p.sensing.moveErrorFraction = along >= 0.0 && std::isfinite(along)
-                                          ? std::min(1.0, std::sqrt(2.0) * along)
+        p.sensing.moveErrorFraction = f >= 0.0 && std::isfinite(f)
+                                          ? std::min(1.0, f)
                                           : SensingParameters::kUnknownMoveErrorFraction;
     }
     return p;

@@ -18,7 +18,7 @@ out=$("$vrcm" calibrate spin --scenario table1-set2 --json) || fail "spin exited
 python3 -c 'import json,sys,math; a=json.load(sys.stdin)["axis_in_sensor"]; assert abs(math.sqrt(sum(x*x for x in a))-1)<1e-9' <<<"$out" || fail "axis not unit: $out"
 
 out=$("$vrcm" calibrate stage --scenario skewed --json) || fail "stage exited $?"
-[ "$(keys <<<"$out")" = "matrix,axes_in_tracker,scale,inter_axis_angles_deg,residual_rms_mm,condition_number,moves,across_residual_rms_mm,along_relative_rms" ] || fail "stage keys: $out"
+[ "$(keys <<<"$out")" = "matrix,axes_in_tracker,scale,inter_axis_angles_deg,residual_rms_mm,condition_number,moves,across_residual_rms_mm,along_relative_rms,execution_error,execution_error_upper,move_error_fraction,move_error_bound" ] || fail "stage keys: $out"
 
 # An ideal tracker and exact steppers: the stage matrix of 'skewed' is recovered exactly
 # (its columns' scales are the file's 1.12, 0.9, 1.06).

@@ -84,6 +84,7 @@ TEST(RunTypes, StrategyParametersKeepTheirKeysAndOrder) {
                                                "toolTipUncertaintyMm",
                                                "trackerStaticErrorMm",
                                                "trackerStaticLengthMm",
+                                               "moveErrorBound",
                                                "maxStepDeg",
                                                "coarseToleranceDeg",
                                                "entryToleranceMm",

@@ -69,6 +69,29 @@ TEST(ExcursionBound, HoldsOnLargeBetaRobotsForBothCalibrations) {
     EXPECT_GE(fine, 60);
 }
 
+// A noise-free tracker: Virtual RCM's sweeps put the tip at the edge of the room on every step,
+// and only the stage's execution error (0.5 % per move and axis) and the calibrated matrix's
+// error move it past. The move to each sweep's start is allowed kStartSigmas times the stage
+// calibration's bound on a move's miss; twice the along residual's sqrt 2 (the rule before,
+// 0.3 % on an unlucky fit against 0.55 % true) let a 3-sigma miss take the tip 0.004 mm past
+// the bound on a random robot (here a bound of 0.2 % or less takes some seeds past it). Many
+// seeds, every one kept, and the runs did work at the edge (worst 1.99 mm).
+TEST(ExcursionBound, HoldsWithANoiseFreeTrackerWhereOnlyTheStageErrs) {
+    Scenario sc = largeBeta(58.0, "ideal");
+    sc.robot.stage.executionError = 0.005;
+    RunParameters p;
+    p.workflow = WorkflowKind::VirtualRcm;
+    double worst = 0.0;
+    for (unsigned seed = 1; seed <= 40; ++seed) {
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
+        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+        EXPECT_EQ(r.status, RunStatus::Ok);
+        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
+        worst = std::max(worst, r.maxExcursionFromRestMm);
+    }
+    EXPECT_GT(worst, 0.9 * p.excursionBoundMm);
+}
+
 // No room at all: a static error of unknown extent (0.3 mm, no correlation length: two poses'
 // errors independent) takes 2 sqrt(2) 0.3 = 0.85 mm of a 0.5 mm bound whatever the step. The
 // run ends not-converged before any rotation at the skin and says why, with the numbers.

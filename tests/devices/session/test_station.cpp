@@ -168,9 +168,9 @@ TEST(Station, TheTimeBreakdownAccountsForEverySecond) {
 }
 
 // The "from the devices" parameters resolve from the run's own calibrations: the floor from the
-// pivot's tip and the spin's axis standard errors, a translation's relative error from the stage
-// calibration's moves (sqrt 2 times their along-move residual); without procedures (ideal) the
-// floor is 0 and the translation error the stated 5 %. Values asked for stay as asked.
+// pivot's tip and the spin's axis standard errors, a translation's relative error and its bound
+// from the stage calibration's moves; without procedures (ideal) the floor is 0 and the
+// translation error and its bound the stated 5 %. Values asked for stay as asked.
 TEST(Station, TheRunsSensingParametersComeFromItsCalibrations) {
     const Scenario sc = loadScenario("default");
     SimulatedWorld world(sc, 2);
@@ -185,20 +185,27 @@ TEST(Station, TheRunsSensingParametersComeFromItsCalibrations) {
     EXPECT_DOUBLE_EQ(used.sensing.floorDeg, rep.spin.fit.errorDeg);
     ASSERT_GT(rep.stage.fit.moves, 0);
     EXPECT_GT(rep.stage.fit.alongRelativeRms, 0.0);
-    EXPECT_DOUBLE_EQ(used.sensing.moveErrorFraction,
-                     std::sqrt(2.0) * rep.stage.fit.alongRelativeRms);
-    // A few per cent at most for this stage (no execution error, fob-2004's jitter).
+    EXPECT_DOUBLE_EQ(used.sensing.moveErrorFraction, rep.stage.fit.moveErrorFraction);
+    EXPECT_DOUBLE_EQ(used.moveErrorBound, rep.stage.fit.moveErrorBound);
+    // A few per cent at most for this stage (no execution error, fob-2004's jitter), the bound
+    // above the estimate.
+    EXPECT_GT(used.sensing.moveErrorFraction, 0.0);
     EXPECT_LT(used.sensing.moveErrorFraction, 0.05);
+    EXPECT_GT(used.moveErrorBound, used.sensing.moveErrorFraction);
 
     CalibrationReport ideal;
     ideal.calibration = idealCalibrations(world);
     const RunParameters fromIdeal = resolveRunParameters(RunParameters{}, ideal, &sc.tracker);
     EXPECT_EQ(fromIdeal.sensing.floorMm, 0.0);
     EXPECT_EQ(fromIdeal.sensing.moveErrorFraction, 0.05);
+    EXPECT_EQ(fromIdeal.moveErrorBound, 0.05);
 
     RunParameters asked;
     asked.sensing.moveErrorFraction = 0.2;
-    EXPECT_EQ(resolveRunParameters(asked, report, &sc.tracker).sensing.moveErrorFraction, 0.2);
+    asked.moveErrorBound = 0.3;
+    const RunParameters kept = resolveRunParameters(asked, report, &sc.tracker);
+    EXPECT_EQ(kept.sensing.moveErrorFraction, 0.2);
+    EXPECT_EQ(kept.moveErrorBound, 0.3);
 }
 
 // A tracker field's floor (2.5 mm, 0.5 deg) times sensing.floorFraction 0.3 is 0.76 mm: a final

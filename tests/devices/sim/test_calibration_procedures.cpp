@@ -7,8 +7,9 @@
 
 #include <Eigen/Dense>
 
-#include "devices/sim/CalibrationSimulated.h"
+#include "control/search/SearchSafety.h"
 #include "devices/files/ScenarioFile.h"
+#include "devices/sim/CalibrationSimulated.h"
 
 using namespace vrcm;
 
@@ -294,6 +295,61 @@ TEST(CalibrationProcedures, PerMoveStageFitIsUnbiasedUnderAccumulatingExecutionE
     EXPECT_NEAR(chiMoves, 1.0, 0.35);
     EXPECT_LT(std::abs(meanErr), 4.0 * sigmaE / 2.0 / std::sqrt(3.0 * trials));
     EXPECT_GT(chiStations, 1.5) << "the station fit's errors within the per-move model";
+}
+
+TEST(CalibrationProcedures, StageMeasuresItsExecutionErrorAndBoundsALaterMovesMiss) {
+    // The per-move fit's along residuals, net of the jitter's share and of the fit's own degrees
+    // of freedom, estimate the execution error e: with a noise-free tracker E e^2 is exact (9
+    // degrees per trial, 100 trials: sd of the mean ratio 0.05). Its upper bound (one-sided
+    // 95 %) covers the true e in most trials, noise-free and under aurora-6dof's jitter (the
+    // binomial sd of 100 trials is 2.2 %). A later 3 mm move in a random direction, commanded
+    // through the fitted matrix and executed with a fresh error, misses by
+    // |M diag(1 + e) dq - M^ dq|: the estimate moveErrorFraction (the worst direction's) is at
+    // least the misses' RMS, and kStartSigmas times the bound covers all but a few of them
+    // (measured: none of 2000 in each case; the rule before, twice sqrt 2 times the along
+    // residual's RMS, let 5-6 % of them past).
+    std::mt19937_64 rng(77);
+    std::normal_distribution<double> g(0, 1);
+    for (const char* preset : {"ideal", "aurora-6dof"}) {
+        for (double e : {0.005, 0.02}) {
+            Scenario s = loadScenario("skewed");
+            s.tracker = trackerPreset(preset);
+            s.robot.stage.executionError = e;
+            const bool exact = std::string(preset) == "ideal";
+            const int trials = 100;
+            int covered = 0, misses = 0, beyond = 0;
+            double ratio = 0.0, miss2 = 0.0, estimate = 0.0;
+            for (int t = 0; t < trials; ++t) {
+                SimulatedWorld w(s, 9000 + static_cast<unsigned>(t));
+                w.connectAndEnable();
+                const StageProcedureResult r = simulateStageCalibration(w);
+                ASSERT_TRUE(r.fit.ok()) << r.fit.status.message();
+                ASSERT_GE(r.fit.executionError, 0.0);
+                ASSERT_GE(r.fit.executionErrorUpper, r.fit.executionError);
+                ASSERT_GE(r.fit.moveErrorBound, r.fit.moveErrorFraction);
+                ratio += r.fit.executionError * r.fit.executionError / (e * e) / trials;
+                if (r.fit.executionErrorUpper >= e) ++covered;
+                estimate += r.fit.moveErrorFraction / trials;
+                const Matrix3d M = w.stageMatrix();
+                for (int k = 0; k < 20; ++k) {
+                    const Vector3d want = 3.0 * Vector3d(g(rng), g(rng), g(rng)).normalized();
+                    const Vector3d dq = r.fit.matrix.inverse() * want;
+                    const Vector3d exec(1 + e * g(rng), 1 + e * g(rng), 1 + e * g(rng));
+                    const double miss = (M * exec.cwiseProduct(dq) - want).norm() / want.norm();
+                    miss2 += miss * miss;
+                    ++misses;
+                    if (miss > ExcursionEstimator::kStartSigmas * r.fit.moveErrorBound) ++beyond;
+                }
+            }
+            SCOPED_TRACE(std::string(preset) + " e " + std::to_string(e));
+            if (exact) {
+                EXPECT_NEAR(ratio, 1.0, 0.2);
+            }
+            EXPECT_GE(covered, 90);
+            EXPECT_GE(estimate, std::sqrt(miss2 / misses));
+            EXPECT_LE(beyond, misses / 500);
+        }
+    }
 }
 
 TEST(CalibrationProcedures, StageWarnsUnderDistortionNotUnderJitterOrExecutionError) {
