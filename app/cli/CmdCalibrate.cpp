@@ -252,8 +252,8 @@ int cmdCalibrate(const Args& args) {
 
     // Trials: errors against the ground truth.
     Stats tipErr, pivotErr, rmsErr, axisErr, reportedErr, mDirErr, mScaleErr, mErr, resid, cond,
-        ratio;
-    int refused = 0, warned = 0;
+        ratio, execErr, execUpper, moveBound;
+    int refused = 0, warned = 0, execCovered = 0, execBounded = 0;
     std::string lastRefusal;
     for (unsigned long long t = 0; t < trials; ++t) {
         const RunOutcome o = runOnce(s, kind, seed + t);
@@ -286,6 +286,16 @@ int cmdCalibrate(const Args& args) {
             mErr.add((f.matrix - o.trueM).norm());
             resid.add(f.residualRmsMm);
             cond.add(f.conditionNumber);
+            // The execution error's estimate against the robot's own (the scenario's), and how
+            // often its bound covers it.
+            if (f.executionError >= 0.0)
+                execErr.add(f.executionError - s.robot.stage.executionError);
+            if (f.executionErrorUpper >= 0.0) {
+                execUpper.add(f.executionErrorUpper);
+                ++execBounded;
+                if (f.executionErrorUpper >= s.robot.stage.executionError) ++execCovered;
+            }
+            if (f.moveErrorBound >= 0.0) moveBound.add(f.moveErrorBound);
         }
     }
     Json j{{"calibration", kind}, {"scenario", s.name}, {"tracker", s.tracker.preset}, {"first_seed", seed},
@@ -303,6 +313,12 @@ int cmdCalibrate(const Args& args) {
         j["matrix_error"] = mErr.json();
         j["residual_rms_mm"] = resid.json();
         j["condition_number"] = cond.json();
+        j["execution_error_error"] = execErr.json();
+        j["execution_error_upper"] = execUpper.json();
+        j["move_error_bound"] = moveBound.json();
+        j["execution_error_true"] = s.robot.stage.executionError;
+        j["execution_error_bounded"] = execBounded;
+        j["execution_error_covered"] = execCovered;
     }
     // The residual check over the trials: its ratio (residual / what the jitter leaves) and how
     // many trials warned.
@@ -320,6 +336,10 @@ int cmdCalibrate(const Args& args) {
             std::printf("  %-28s %12.5g %12.5g %12.5g %12.5g\n", it.key().c_str(), v["mean"].get<double>(),
                         v["sd"].get<double>(), v["min"].get<double>(), v["max"].get<double>());
         }
+        if (kind == "stage" && execBounded > 0)
+            std::printf(
+                "  execution error: the robot's %.4g; its bound covered it in %d of %d trials\n",
+                s.robot.stage.executionError, execCovered, execBounded);
         std::printf("  residual check: %d of %llu trials warned\n", warned,
                     trials - static_cast<unsigned long long>(refused));
         if (refused) std::printf("  last refusal: %s\n", lastRefusal.c_str());

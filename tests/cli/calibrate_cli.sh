@@ -38,6 +38,16 @@ import json,sys
 o=json.load(sys.stdin)
 assert o["trials"]==5 and o["refused"]==0
 for k in ("mean","sd","min","max"): assert o["tip_error_mm"][k] < 1e-6, o' <<<"$out" || fail "ideal trials: $out"
+# The stage's execution error over trials: the estimate against the robot's own (skewed: 1 %),
+# and its one-sided 95 % bound covering it in most trials.
+out=$("$vrcm" calibrate stage --scenario skewed --trials 20 --json) || fail "stage trials exited $?"
+python3 -c '
+import json,sys
+o=json.load(sys.stdin)
+assert o["execution_error_true"]==0.01 and o["execution_error_bounded"]==20, o
+assert o["execution_error_covered"]>=15, o
+assert abs(o["execution_error_error"]["mean"])<0.005, o
+assert o["move_error_bound"]["min"]>0, o' <<<"$out" || fail "stage trials: $out"
 out=$("$vrcm" calibrate spin --scenario table1-set1 --trials 4) || fail "text trials exited $?"
 grep -q "axis_error_deg" <<<"$out" || fail "text trials: $out"
 expect_bad "unknown calibration 'pivto'" calibrate pivto --scenario default
