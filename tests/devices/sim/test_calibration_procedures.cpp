@@ -307,7 +307,7 @@ TEST(CalibrationProcedures, StageMeasuresItsExecutionErrorAndBoundsALaterMovesMi
     // |M diag(1 + e) dq - M^ dq|: the estimate moveErrorFraction (the worst direction's) is at
     // least the misses' RMS, and kStartSigmas times the bound covers all but a few of them
     // (measured: none of 2000 in each case; the rule before, twice sqrt 2 times the along
-    // residual's RMS, let 5-6 % of them past).
+    // residual's RMS, let 4.8-5.7 % of them past).
     std::mt19937_64 rng(77);
     std::normal_distribution<double> g(0, 1);
     for (const char* preset : {"ideal", "aurora-6dof"}) {
