@@ -126,6 +126,14 @@ std::string stageReportHtml(const StageProcedureResult& r, const GroundTruth* tr
     s += "angles between axes " + fixed(f.interAxisAnglesDeg[0], 1) + "° / " + fixed(f.interAxisAnglesDeg[1], 1) +
          "° / " + fixed(f.interAxisAnglesDeg[2], 1) + "°<br>residual RMS <b>" + fixed(f.residualRmsMm, 2) +
          " mm</b> · condition " + fixed(f.conditionNumber, 2) + " · " + std::to_string(f.stations) + " stations";
+    // The execution error and a later move's miss the run's margins take (estimate, bound).
+    if (f.executionError >= 0.0) {
+        s += "<br>execution error <b>" + fixed(100.0 * f.executionError, 2) + "%</b>";
+        if (f.executionErrorUpper >= 0.0)
+            s += " (at most " + fixed(100.0 * f.executionErrorUpper, 2) + "%)";
+        s += " per move · a later move misses by " + fixed(100.0 * f.moveErrorFraction, 2) + "%";
+        if (f.moveErrorBound >= 0.0) s += " (at most " + fixed(100.0 * f.moveErrorBound, 2) + "%)";
+    }
     return s + stageTruth(f.matrix, truth) + residualWarningHtml(r.residuals);
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "app/planner/logic/CalibrationStore.h"
+#include "control/core/Text.h"
 #include "devices/files/ScenarioFile.h"
 #include "devices/sim/SimulatedWorld.h"
 
@@ -60,6 +61,21 @@ TEST(CalibrationStore, ReportsShowTheTruthsError) {
     refused.fit.status = Status::refused("too few poses <3");
     EXPECT_EQ(pivotReportHtml(refused, &world),
               "<span style='color:#c02020'><b>Refused:</b> too few poses &lt;3</span>");
+
+    // The stage's report names its execution error and a later move's miss, each with its bound.
+    const StageProcedureResult stage = stageCalibration(world.tracker(), world.robot());
+    ASSERT_TRUE(stage.fit.ok()) << stage.fit.status.message();
+    const std::string stageHtml = stageReportHtml(stage, &world);
+    EXPECT_NE(
+        stageHtml.find("execution error <b>" + fixed(100.0 * stage.fit.executionError, 2) +
+                       "%</b> (at most " + fixed(100.0 * stage.fit.executionErrorUpper, 2) + "%)"),
+        std::string::npos)
+        << stageHtml;
+    EXPECT_NE(
+        stageHtml.find("a later move misses by " + fixed(100.0 * stage.fit.moveErrorFraction, 2) +
+                       "% (at most " + fixed(100.0 * stage.fit.moveErrorBound, 2) + "%)"),
+        std::string::npos)
+        << stageHtml;
 
     CalibrationStore s;
     s.stage = StageCalibration{world.stageMatrix()};
