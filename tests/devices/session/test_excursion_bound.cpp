@@ -36,6 +36,21 @@ Scenario largeBeta(double betaDeg, const std::string& preset, double tiltDeg = 4
     return sc;
 }
 
+// Runs seeds first .. first + count - 1 with simulated calibrations, each ending ok within the
+// bound from rest; the worst excursion from rest over them.
+double worstOverSeeds(const Scenario& sc, const RunParameters& p, unsigned long long first,
+                      unsigned long long count) {
+    double worst = 0.0;
+    for (unsigned long long seed = first; seed < first + count; ++seed) {
+        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
+        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
+        EXPECT_EQ(r.status, RunStatus::Ok);
+        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
+        worst = std::max(worst, r.maxExcursionFromRestMm);
+    }
+    return worst;
+}
+
 }  // namespace
 
 TEST(ExcursionBound, HoldsOnLargeBetaRobotsForBothCalibrations) {
@@ -81,15 +96,7 @@ TEST(ExcursionBound, HoldsWithANoiseFreeTrackerWhereOnlyTheStageErrs) {
     sc.robot.stage.executionError = 0.005;
     RunParameters p;
     p.workflow = WorkflowKind::VirtualRcm;
-    double worst = 0.0;
-    for (unsigned seed = 1; seed <= 40; ++seed) {
-        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
-        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
-        EXPECT_EQ(r.status, RunStatus::Ok);
-        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
-        worst = std::max(worst, r.maxExcursionFromRestMm);
-    }
-    EXPECT_GT(worst, 0.9 * p.excursionBoundMm);
+    EXPECT_GT(worstOverSeeds(sc, p, 1, 40), 0.9 * p.excursionBoundMm);
 }
 
 // No room at all: a static error of unknown extent (0.3 mm, no correlation length: two poses'
@@ -214,14 +221,6 @@ TEST(ExcursionBound, HoldsWhenAFewSampleReadingReadsItsScatterLow) {
     RunParameters p;
     p.workflow = WorkflowKind::VirtualRcm;
     p.strategy = StrategyName{"jacobian"};
-    double worst = 0.0;
-    for (unsigned long long seed = 9000; seed < 9030; ++seed) {
-        const RunResult r = runSimulated(sc, p, CalibrationMode::Simulate, seed).result;
-        SCOPED_TRACE("seed " + std::to_string(seed) + ": " + toString(r.status) + " " + r.message);
-        EXPECT_EQ(r.status, RunStatus::Ok);
-        EXPECT_LE(r.maxExcursionFromRestMm, p.excursionBoundMm);
-        worst = std::max(worst, r.maxExcursionFromRestMm);
-    }
     // The sweep did take the tip near the bound (a bound kept far away would prove nothing).
-    EXPECT_GT(worst, 0.8 * p.excursionBoundMm);
+    EXPECT_GT(worstOverSeeds(sc, p, 9000, 30), 0.8 * p.excursionBoundMm);
 }
