@@ -122,8 +122,8 @@ struct SensingParameters {
     // error and the calibrated stage matrix's own error. A reading after a translation starts
     // from the one before it carried through the commanded move with that uncertainty, so it
     // needs only what the two together still lack (docs/controller.md, "Noise-aware sensing").
-    // [-1, 1]; negative: from the run's stage calibration (the bound its moves put on the
-    // execution error and on the fitted matrix's error; 0.05 without a stage calibration),
+    // [-1, 1]; negative: from the run's stage calibration (its moves' estimate of the execution
+    // error and of the fitted matrix's error; 0.05 without a stage calibration),
     // where the station resolves it; left negative: no carrying (each reading on its own).
     double moveErrorFraction = -1.0;
     // [0, 1] 1: a reading after a rotation at the entry starts from the tip before it, with the

@@ -194,9 +194,9 @@ RunParameters resolveRunParameters(const RunParameters& requested,
     if (p.sensing.floorMm < 0) p.sensing.floorMm = std::isfinite(mm) ? mm : 0.0;
     if (p.sensing.floorDeg < 0) p.sensing.floorDeg = std::isfinite(deg) ? deg : 0.0;
     // A translation's relative error (SensingParameters::moveErrorFraction): what the stage
-    // calibration's moves bound of it (StageAxisCalibrationResult::moveErrorFraction: the
-    // execution error's upper bound and the fitted matrix's own error). Without a stage
-    // calibration (ideal, a file) or where its pattern cannot bound it, nothing tells:
+    // calibration's moves estimate of it (StageAxisCalibrationResult::moveErrorFraction: the
+    // execution error's estimate and the fitted matrix's own error). Without a stage
+    // calibration (ideal, a file) or where its pattern cannot measure it, nothing tells:
     // SensingParameters::kUnknownMoveErrorFraction.
     if (p.sensing.moveErrorFraction < 0) {
         const double f = precision ? precision->stageMoveErrorFraction : -1.0;

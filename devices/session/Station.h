@@ -183,8 +183,10 @@ Result<PreparedRun> prepareRun(DeviceSet& devices, const StationSetup& setup);
 //   trackerStaticLengthMm < 0        the model's field correlation length, else 0
 //   sensing.floorMm < 0              the pivot's tip standard error (+ the model's static field)
 //   sensing.floorDeg < 0             the spin's axis error (+ the model's static field), else 0
-//   sensing.moveErrorFraction < 0    the stage calibration's bound on a translation's error
+//   sensing.moveErrorFraction < 0    the stage calibration's estimate of a translation's error
 //                                    (StageAxisCalibrationResult::moveErrorFraction), else 0.05
+//   moveErrorBound < 0               its bound (StageAxisCalibrationResult::moveErrorBound),
+//                                    else 0.05
 // The precision simulated calibrations measured: the procedures' own fits; for a report, its
 // own (a simulator that calibrates in its world sends it), else its procedures'.
 CalibrationPrecision precisionOf(const CalibrationRun& run);
